@@ -1,0 +1,168 @@
+"""Wheeled inverted pendulum (WIP) about upright, derived from the spec; LQR gains over leg height.
+
+Planar model with both sides lumped: the wheel discs (mass ``m_w``, pitch
+inertia ``I_w`` about the axle) roll without slip on flat ground; everything
+else is one rigid "pendulum" (legs held at their posture) of mass ``m_p``,
+CoM ``ell`` above the axle, pitch inertia ``I_p`` about its CoM. Generalised
+coordinates ``x`` (axle position, m) and ``theta`` (pitch, rad, positive
+tilts the top forward); input ``u`` = sum of both wheel motor torques (N·m),
+acting on the wheels with reaction on the pendulum. Lagrange's equations,
+linearised about ``theta = 0``::
+
+    [m_p + m_w + I_w/r^2    m_p ell         ] [x'']   [      0       ]   [1/r]
+    [m_p ell                I_p + m_p ell^2 ] [th''] = [m_p g ell th ] + [-1 ] u
+
+(The paper's printed pendulum equation has theta^2 where theta'^2 belongs;
+this derivation is independent of it and checked against MuJoCo's numerical
+linearisation of the full model in ``tests/test_balance.py``.)
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import control
+import numpy as np
+
+from wheeljump import kinematics
+from wheeljump.model import POINT_RADIUS
+from wheeljump.robot import RobotSpec
+
+
+@dataclass(frozen=True)
+class PendulumParams:
+    """Lumped WIP parameters at one leg length (SI)."""
+
+    wheel_mass: float  # kg, both wheel discs
+    wheel_inertia: float  # kg m^2, both discs about the axle
+    pendulum_mass: float  # kg, everything else
+    com_height: float  # m, pendulum CoM above the axle (ell)
+    pendulum_inertia: float  # kg m^2, about its CoM, pitch axis
+    wheel_radius: float  # m
+    gravity: float  # m/s^2
+
+
+def pendulum_params(spec: RobotSpec, length: float) -> PendulumParams:
+    """Lumped WIP parameters of ``spec`` standing at leg length ``length`` (m)."""
+    post = kinematics.inverse(spec, length)
+    pts = kinematics.forward(spec, post.q_hip, post.q_knee)
+    lg, wh, b = spec.leg, spec.wheel, spec.body
+    ax, az = pts.axle
+    sphere = 0.4 * POINT_RADIUS**2  # a lumped mass is a small sphere in the MuJoCo model
+    # (mass, x, z relative to the axle, own pitch inertia) of every non-wheel part, both sides.
+    parts = [
+        (b.mass, -ax, -az + b.size[2] / 2, b.mass * (b.size[0] ** 2 + b.size[2] ** 2) / 12),
+        (2 * lg.thigh_mass, -ax, -az, 2 * lg.thigh_mass * sphere),
+        (2 * lg.knee_motor_mass, pts.knee[0] - ax, pts.knee[1] - az,
+         2 * lg.knee_motor_mass * sphere),
+        (2 * (lg.calf_mass + wh.axle_mass), 0.0, 0.0, 2 * (lg.calf_mass + wh.axle_mass) * sphere),
+    ]
+    m_p = sum(p[0] for p in parts)
+    cx = sum(p[0] * p[1] for p in parts) / m_p
+    cz = sum(p[0] * p[2] for p in parts) / m_p
+    i_p = sum(p[3] + p[0] * ((p[1] - cx) ** 2 + (p[2] - cz) ** 2) for p in parts)
+    m_w = 2 * wh.mass
+    return PendulumParams(
+        wheel_mass=m_w,
+        wheel_inertia=m_w * wh.radius**2 / 2,
+        pendulum_mass=m_p,
+        com_height=math.hypot(cx, cz),
+        pendulum_inertia=i_p,
+        wheel_radius=wh.radius,
+        gravity=spec.gravity,
+    )
+
+
+def linearise(p: PendulumParams) -> tuple[np.ndarray, np.ndarray]:
+    """Continuous-time (A, B) for state ``[x, theta, x', theta']`` and input ``u`` (N·m)."""
+    r = p.wheel_radius
+    mass = np.array(
+        [
+            [p.pendulum_mass + p.wheel_mass + p.wheel_inertia / r**2, p.pendulum_mass * p.com_height],
+            [p.pendulum_mass * p.com_height, p.pendulum_inertia + p.pendulum_mass * p.com_height**2],
+        ]
+    )
+    minv = np.linalg.inv(mass)
+    stiff = minv @ np.array([[0.0, 0.0], [0.0, p.pendulum_mass * p.gravity * p.com_height]])
+    gain = minv @ np.array([1.0 / r, -1.0])
+    a = np.zeros((4, 4))
+    a[0, 2] = a[1, 3] = 1.0
+    a[2:, :2] = stiff
+    b = np.zeros((4, 1))
+    b[2:, 0] = gain
+    return a, b
+
+
+@dataclass(frozen=True)
+class BalanceConfig:
+    """LQR weights (state ``[x m, theta rad, x' m/s, theta' rad/s]``, input N·m) or poles."""
+
+    q_weights: tuple[float, float, float, float] = (20.0, 100.0, 5.0, 1.0)
+    r_weight: float = 1.0
+    method: str = "lqr"  # "lqr" or "place"
+    poles: tuple[float, float, float, float] = (-3.0, -4.0, -12.0, -14.0)  # 1/s, for "place"
+    yaw_frequency: float = 6.0  # rad/s, yaw hold natural frequency
+    yaw_damping_ratio: float = 1.0
+
+
+def gains(spec: RobotSpec, length: float, cfg: BalanceConfig = BalanceConfig()) -> np.ndarray:
+    """State-feedback gain K (1x4), ``u = -K (x - x_ref)``, at leg length ``length`` (m)."""
+    a, b = linearise(pendulum_params(spec, length))
+    if cfg.method == "lqr":
+        k, _, _ = control.lqr(a, b, np.diag(cfg.q_weights), np.array([[cfg.r_weight]]))
+    elif cfg.method == "place":
+        k = control.place(a, b, list(cfg.poles))
+    else:
+        raise ValueError(f"balance method must be 'lqr' or 'place', got {cfg.method!r}")
+    return np.asarray(k, dtype=float).reshape(1, 4)
+
+
+def yaw_gains(spec: RobotSpec, cfg: BalanceConfig = BalanceConfig()) -> tuple[float, float]:
+    """(kp N·m/rad, kd N·m·s/rad) of the differential wheel torque that holds the heading.
+
+    Differential torque ``d`` on each wheel (right +d, left -d) turns the robot with
+    yaw torque ``d * hip_spacing / r``. The effective yaw inertia counts the body
+    box, the lumped leg masses at half the hip spacing and the wheels' rolling inertia.
+    """
+    b, lg, wh = spec.body, spec.leg, spec.wheel
+    half = lg.hip_spacing / 2
+    side_mass = lg.thigh_mass + lg.knee_motor_mass + lg.calf_mass + wh.axle_mass
+    inertia = (
+        b.mass * (b.size[0] ** 2 + b.size[1] ** 2) / 12
+        + 2 * side_mass * half**2
+        + 2 * (wh.mass + wh.mass / 2) * half**2
+    )
+    w = cfg.yaw_frequency
+    scale = wh.radius / lg.hip_spacing
+    return inertia * w * w * scale, 2 * cfg.yaw_damping_ratio * inertia * w * scale
+
+
+@dataclass(frozen=True)
+class GainSchedule:
+    """LQR gains tabulated over leg length, linearly interpolated (pure Python, fast)."""
+
+    lengths: tuple[float, ...]
+    table: tuple[tuple[float, float, float, float], ...]
+
+    def at(self, length: float) -> tuple[float, float, float, float]:
+        ls = self.lengths
+        if length <= ls[0]:
+            return self.table[0]
+        if length >= ls[-1]:
+            return self.table[-1]
+        i = bisect.bisect_right(ls, length)
+        s = (length - ls[i - 1]) / (ls[i] - ls[i - 1])
+        k0, k1 = self.table[i - 1], self.table[i]
+        return tuple(k0[j] + s * (k1[j] - k0[j]) for j in range(4))  # type: ignore[return-value]
+
+
+@lru_cache(maxsize=32)
+def schedule(spec: RobotSpec, cfg: BalanceConfig = BalanceConfig(), n: int = 12) -> GainSchedule:
+    """Gains at ``n`` leg lengths from the tuck length to 99 % of the reach."""
+    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
+    lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
+    table = tuple(tuple(float(v) for v in gains(spec, length, cfg)[0]) for length in lengths)
+    return GainSchedule(lengths, table)  # type: ignore[arg-type]

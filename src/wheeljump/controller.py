@@ -1,0 +1,343 @@
+"""The jump phase machine: a state snapshot in, six joint torques out. No MuJoCo here.
+
+Phases: STANCE (balance on the wheels, leg height tracked along smooth
+minimum-jerk trajectories; the squat to the take-off posture is a STANCE
+height change) -> PUSH (knee torque from the plan's push profile, until the
+profile releases and both wheels leave the ground) -> FLIGHT (legs tuck from
+the lift-off length to the tuck length, then re-extend for landing) -> LANDING
+(compliant legs, balance on the wheels, then back up to the stance height).
+
+Hips in push-off: they hold the hip->axle line vertical under the CoM (the
+squat constraint, as a function of the measured knee angle), with the body
+upright. The original left them passive; holding them keeps the push vertical,
+so the 1-D W-JBD model applies and the landing posture is repeatable, at the
+cost of a small hip torque (a few N·m). In flight the legs keep the same
+posture relative to the body.
+
+Sign conventions (see :mod:`kinematics`): pushing the ground away takes a
+negative knee torque. Torque tuples are ordered like the actuators:
+``(left hip, left knee, left wheel, right hip, right knee, right wheel)``.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from wheeljump import balance, kinematics
+from wheeljump.robot import RobotSpec
+
+STANCE, PUSH, FLIGHT, LANDING = 0, 1, 2, 3
+PHASE_NAMES = ("stance", "push", "flight", "landing")
+
+
+@dataclass(slots=True)
+class State:
+    """What the controller sees at one control step (sensor readings, SI)."""
+
+    t: float = 0.0  # s
+    pitch: float = 0.0  # rad, positive tilts the top forward
+    pitch_rate: float = 0.0  # rad/s
+    yaw: float = 0.0  # rad
+    yaw_rate: float = 0.0  # rad/s
+    base_vz: float = 0.0  # m/s, body vertical speed (world)
+    q_hip: tuple[float, float] = (0.0, 0.0)  # rad (left, right)
+    dq_hip: tuple[float, float] = (0.0, 0.0)
+    q_knee: tuple[float, float] = (0.0, 0.0)
+    dq_knee: tuple[float, float] = (0.0, 0.0)
+    q_wheel: tuple[float, float] = (0.0, 0.0)
+    dq_wheel: tuple[float, float] = (0.0, 0.0)
+    wheel_force: tuple[float, float] = (0.0, 0.0)  # N, normal contact force on each wheel
+
+
+class PushProfile(Protocol):
+    """A take-off knee torque profile (see :mod:`profiles`)."""
+
+    def reset(self, holding_torque: float) -> None:
+        """Start a push; ``holding_torque`` (N·m, >= 0) is the knee torque magnitude just before."""
+
+    def torque(self, t: float, vz: float, az: float, length: float, jac: float,
+               dt: float) -> float:
+        """Knee torque magnitude (N·m, >= 0, pushing) for the step ``[t, t + dt)``.
+
+        ``t`` is the time since push start (s), ``vz`` the body's vertical speed (m/s),
+        ``az`` its last-step vertical acceleration (m/s^2, for predicting the cut),
+        ``length`` the leg length (m) and ``jac`` = |dL/dq_knee| (m/rad).
+        """
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Gains and timings of the phase machine (named, documented constants)."""
+
+    hip_kp: float = 150.0  # N·m/rad
+    hip_kd: float = 3.0  # N·m·s/rad
+    knee_kp: float = 300.0  # N·m/rad
+    knee_kd: float = 5.0  # N·m·s/rad
+    landing_knee_kp: float = 60.0  # N·m/rad, compliant legs at touchdown (overdamped)
+    landing_knee_kd: float = 8.0  # N·m·s/rad
+    stance_length: float = 0.30  # m, leg length when standing
+    squat_time: float = 0.8  # s, duration of a stance height change (minimum jerk)
+    settle_time: float = 0.2  # s, balance before the squat starts
+    hold_time: float = 0.15  # s, hold at the take-off posture before the push
+    tuck_time: float = 0.08  # s, tuck start length -> tuck length (quintic)
+    extension_ratio: float = 0.9  # after the push, the knees stay passive until the leg
+    # reaches this fraction of its reach (or stops extending); then the tuck starts
+    extend_time: float = 0.10  # s, tuck length -> landing length, started at the apex
+    landing_hold_time: float = 0.4  # s, compliant hold after touchdown before rising
+    liftoff_force: float = 1.0  # N, both wheels below this: airborne
+    touchdown_force: float = 5.0  # N, either wheel above this after the apex: touchdown
+    knee_torque_rate_limit: float | None = None  # N·m/s on knee commands in push and flight
+    balance: balance.BalanceConfig = field(default_factory=balance.BalanceConfig)
+
+
+@dataclass(frozen=True)
+class JumpPlan:
+    """Everything the phase machine needs to jump (made by :mod:`plans`)."""
+
+    squat_length: float  # m, take-off posture
+    tuck_length: float  # m, leg length at the top of the flight
+    landing_length: float  # m, leg length at touchdown
+    profile: PushProfile
+    smooth: bool = False  # rate-limit the knee torque through push, release and flight
+
+
+class PostureTable:
+    """Squat-constraint postures tabulated over leg length (fast interpolation)."""
+
+    def __init__(self, spec: RobotSpec, n: int = 241) -> None:
+        lo, hi = 0.98 * spec.leg.min_length, 0.999 * spec.max_length
+        self.lengths = [lo + (hi - lo) * i / (n - 1) for i in range(n)]
+        post = [kinematics.inverse(spec, length) for length in self.lengths]
+        self.q_hip = [p.q_hip for p in post]
+        self.q_knee = [p.q_knee for p in post]
+        self.leg_angle = [p.leg_angle for p in post]
+
+    def at(self, length: float) -> tuple[float, float, float, float]:
+        """(q_hip, q_knee, dq_hip/dL, dq_knee/dL) at ``length`` (clamped to the table)."""
+        ls = self.lengths
+        i = min(max(bisect.bisect_right(ls, length), 1), len(ls) - 1)
+        dl = ls[i] - ls[i - 1]
+        s = min(max((length - ls[i - 1]) / dl, 0.0), 1.0)
+        dh = (self.q_hip[i] - self.q_hip[i - 1]) / dl
+        dk = (self.q_knee[i] - self.q_knee[i - 1]) / dl
+        return self.q_hip[i - 1] + s * dh * dl, self.q_knee[i - 1] + s * dk * dl, dh, dk
+
+
+@dataclass
+class HeightTrajectory:
+    """Smooth leg length change from ``start`` (moving at ``start_rate``) to ``end`` at rest,
+    over ``[t0, t0 + duration]``: a quintic with zero acceleration at both ends (minimum
+    jerk when ``start_rate`` is 0)."""
+
+    start: float  # m
+    end: float  # m
+    t0: float = 0.0  # s
+    duration: float = 1.0  # s
+    start_rate: float = 0.0  # m/s
+
+    def at(self, t: float) -> tuple[float, float]:
+        """(length m, rate m/s)."""
+        return kinematics.quintic(self.start, self.start_rate, self.end, self.duration,
+                                  t - self.t0)
+
+
+class Controller:
+    """Balance, height control and the jump phase machine."""
+
+    def __init__(self, spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> None:
+        self.spec, self.cfg = spec, cfg
+        self.postures = PostureTable(spec)
+        self.gains = balance.schedule(spec, cfg.balance)
+        self.yaw_kp, self.yaw_kd = balance.yaw_gains(spec, cfg.balance)
+        lg, wh = spec.leg, spec.wheel
+        # Weight each leg carries above its axle (N): everything but wheel, axle mass and calf.
+        self._leg_load = (spec.total_mass - 2 * (wh.mass + wh.axle_mass + lg.calf_mass)) \
+            * spec.gravity / 2
+        self.phase = STANCE
+        self.height = HeightTrajectory(cfg.stance_length, cfg.stance_length, 0.0, 1.0)
+        self.x_ref: float | None = None  # m, odometry; set at the first step
+        self.speed_ref = 0.0  # m/s, forward speed command
+        self.yaw_ref = 0.0
+        self.plan: JumpPlan | None = None
+        self.events: dict[str, float] = {}
+        self._prev_vz = 0.0
+        self._prev_knee_cmd = [0.0, 0.0]
+        self._push_t0 = 0.0
+        self._released = False
+        self._tuck: HeightTrajectory | None = None
+
+    # ---- commands -----------------------------------------------------------
+    def set_height(self, length: float, t: float, duration: float | None = None) -> None:
+        """Move smoothly to leg length ``length`` (m) starting at time ``t`` (s)."""
+        current, _ = self.height.at(t)
+        self.height = HeightTrajectory(current, length, t, duration or self.cfg.squat_time)
+
+    def start_push(self, plan: JumpPlan, state: State) -> None:
+        """Begin the push-off of ``plan`` now (the robot should hold the squat posture)."""
+        self.plan = plan
+        self.phase = PUSH
+        self._push_t0 = state.t
+        self._released = False
+        q_knee = 0.5 * (state.q_knee[0] + state.q_knee[1])
+        holding = -self._gravity_knee_torque(q_knee)
+        plan.profile.reset(holding)
+        self.events["push_start"] = state.t
+
+    # ---- estimation ---------------------------------------------------------
+    def axle_position(self, s: State) -> float:
+        """Wheel odometry: axle x (m) from the wheels' absolute angles."""
+        r = self.spec.wheel.radius
+        ang = 0.0
+        for i in (0, 1):
+            ang += s.pitch + s.q_hip[i] + s.q_knee[i] + s.q_wheel[i]
+        return r * ang / 2
+
+    def axle_speed(self, s: State) -> float:
+        r = self.spec.wheel.radius
+        rate = 0.0
+        for i in (0, 1):
+            rate += s.pitch_rate + s.dq_hip[i] + s.dq_knee[i] + s.dq_wheel[i]
+        return r * rate / 2
+
+    def leg_length(self, s: State) -> float:
+        q = 0.5 * (s.q_knee[0] + s.q_knee[1])
+        return kinematics.leg_length(self.spec, q)
+
+    def _gravity_knee_torque(self, q_knee: float) -> float:
+        """Knee torque that carries the robot's weight statically (N·m, negative)."""
+        return self._leg_load * kinematics.dlength_dknee(self.spec, q_knee)
+
+    # ---- the step -----------------------------------------------------------
+    def step(self, s: State) -> tuple[float, float, float, float, float, float]:
+        """Six torques (N·m) for this control step."""
+        cfg = self.cfg
+        dt = self.spec.sim.timestep
+        az = (s.base_vz - self._prev_vz) / dt
+        self._prev_vz = s.base_vz
+        if self.phase == STANCE:
+            length, rate = self.height.at(s.t)
+            return self._stance(s, length, rate, cfg.knee_kp, cfg.knee_kd)
+        if self.phase == PUSH:
+            return self._push(s, az, dt)
+        if self.phase == FLIGHT:
+            return self._flight(s)
+        length, rate = self.height.at(s.t)
+        if s.t < self.events["touchdown"] + cfg.landing_hold_time:
+            return self._stance(s, length, rate, cfg.landing_knee_kp, cfg.landing_knee_kd)
+        return self._stance(s, length, rate, cfg.knee_kp, cfg.knee_kd)
+
+    def _wheel_torques(self, s: State, length: float) -> tuple[float, float]:
+        k = self.gains.at(length)
+        if self.x_ref is None:
+            self.x_ref = self.axle_position(s)
+        self.x_ref += self.speed_ref * self.spec.sim.timestep
+        x = self.axle_position(s) - self.x_ref
+        v = self.axle_speed(s) - self.speed_ref
+        u = -(k[0] * x + k[1] * s.pitch + k[2] * v + k[3] * s.pitch_rate)
+        d = -(self.yaw_kp * (s.yaw - self.yaw_ref) + self.yaw_kd * s.yaw_rate)
+        lim = self.spec.actuators.wheel_torque_limit
+        left = min(max(u / 2 - d, -lim), lim)
+        right = min(max(u / 2 + d, -lim), lim)
+        return left, right
+
+    def _joint_pd(self, s: State, length: float, rate: float, kp: float, kd: float,
+                  hip_kp: float, hip_kd: float) -> tuple[list[float], list[float]]:
+        qh, qk, dh, dk = self.postures.at(length)
+        ff = self._gravity_knee_torque(qk)
+        hips, knees = [], []
+        for i in (0, 1):
+            hips.append(hip_kp * (qh - s.q_hip[i]) + hip_kd * (dh * rate - s.dq_hip[i]))
+            knees.append(ff + kp * (qk - s.q_knee[i]) + kd * (dk * rate - s.dq_knee[i]))
+        return hips, knees
+
+    def _pack(self, hips, knees, wheels):
+        a = self.spec.actuators
+        hl, kl = a.hip_torque_limit, a.knee_torque_limit
+        c = [min(max(h, -hl), hl) for h in hips]
+        k = [min(max(v, -kl), kl) for v in knees]
+        return (c[0], k[0], wheels[0], c[1], k[1], wheels[1])
+
+    def _stance(self, s, length, rate, kp, kd):
+        hips, knees = self._joint_pd(s, length, rate, kp, kd, self.cfg.hip_kp, self.cfg.hip_kd)
+        self._prev_knee_cmd = knees
+        return self._pack(hips, knees, self._wheel_torques(s, length))
+
+    def _rate_limited(self, knees: list[float]) -> list[float]:
+        lim = self.cfg.knee_torque_rate_limit
+        if lim is None or self.plan is None or not self.plan.smooth:
+            return knees
+        step = lim * self.spec.sim.timestep
+        out = []
+        for i in (0, 1):
+            prev = self._prev_knee_cmd[i]
+            out.append(min(max(knees[i], prev - step), prev + step))
+        return out
+
+    def _push(self, s: State, az: float, dt: float):
+        plan = self.plan
+        assert plan is not None
+        t = s.t - self._push_t0
+        length = self.leg_length(s)
+        q_mean = 0.5 * (s.q_knee[0] + s.q_knee[1])
+        jac = -kinematics.dlength_dknee(self.spec, q_mean)
+        push = plan.profile.torque(t, s.base_vz, az, length, jac, dt)
+        # Hips hold the hip->axle line under the CoM for the measured knee angle.
+        hips = []
+        for i in (0, 1):
+            qk = s.q_knee[i]
+            length = kinematics.leg_length(self.spec, qk)
+            target = kinematics.hip_angle_for_leg_angle(
+                self.spec, qk, self._leg_angle(length), 0.0) - s.pitch
+            hips.append(self.cfg.hip_kp * (target - s.q_hip[i]) - self.cfg.hip_kd * s.dq_hip[i])
+        knees = self._rate_limited([-push, -push])
+        self._prev_knee_cmd = knees
+        if push == 0.0 and t > dt:
+            self._released = True
+        rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * -jac  # m/s, leg extension rate
+        reach = self.cfg.extension_ratio * self.spec.max_length
+        if length >= reach or (self._released and rate <= 0.0):
+            self.events["liftoff"] = s.t
+            self.phase = FLIGHT
+            self._tuck = HeightTrajectory(length, plan.tuck_length, s.t, self.cfg.tuck_time,
+                                          max(rate, 0.0))
+            self._apex_seen = False
+            return self._flight(s)
+        # Wheels free in push-off: balance torques here would spin the wheels against the
+        # ground while the calves swing, and the friction they need lifts the wheels early.
+        return self._pack(hips, knees, (0.0, 0.0))
+
+    def _leg_angle(self, length: float) -> float:
+        ls = self.postures.lengths
+        i = min(max(bisect.bisect_right(ls, length), 1), len(ls) - 1)
+        sfrac = (length - ls[i - 1]) / (ls[i] - ls[i - 1])
+        a = self.postures.leg_angle
+        return a[i - 1] + sfrac * (a[i] - a[i - 1])
+
+    def _flight(self, s: State):
+        plan, cfg = self.plan, self.cfg
+        assert plan is not None and self._tuck is not None
+        if not self._apex_seen and s.base_vz <= 0.0:
+            self._apex_seen = True
+            self.events["apex"] = s.t
+            tuck_now, _ = self._tuck.at(s.t)
+            self._tuck = HeightTrajectory(tuck_now, plan.landing_length, s.t, cfg.extend_time)
+        length, rate = self._tuck.at(s.t)
+        hips, knees = self._joint_pd(s, length, rate, cfg.knee_kp, cfg.knee_kd,
+                                     cfg.hip_kp, cfg.hip_kd)
+        # No weight on the legs in flight: drop the gravity feed-forward.
+        qk = self.postures.at(length)[1]
+        ff = self._gravity_knee_torque(qk)
+        knees = self._rate_limited([k - ff for k in knees])
+        self._prev_knee_cmd = knees
+        if self._apex_seen and (s.wheel_force[0] > cfg.touchdown_force
+                                or s.wheel_force[1] > cfg.touchdown_force):
+            self.events["touchdown"] = s.t
+            self.phase = LANDING
+            self.x_ref = self.axle_position(s)
+            self.height = HeightTrajectory(length, length, s.t, 1.0)
+            self.set_height(self.cfg.stance_length, s.t + cfg.landing_hold_time)
+            return self._stance(s, length, 0.0, cfg.landing_knee_kp, cfg.landing_knee_kd)
+        return self._pack(hips, knees, (0.0, 0.0))

@@ -1,0 +1,149 @@
+"""Sagittal-plane leg kinematics of the serial two-link leg. Pure math, no MuJoCo.
+
+Conventions (the MuJoCo model follows them): x forward, z up, every joint turns
+about +y. A link at absolute angle ``phi`` (from straight down, positive about
++y) points along ``(-sin phi, -cos phi)`` in (x, z). The hip angle ``q_hip`` is
+the thigh's angle relative to the body, the knee angle ``q_knee`` the calf's
+relative to the thigh (0 = straight leg). Knees point forward: ``q_knee > 0``,
+``q_hip < 0``. The paper's knee angle is ``alpha = pi - q_knee`` (pi = straight).
+
+"Leg length" ``L`` is the hip-to-axle distance (m).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from wheeljump.robot import RobotSpec
+
+
+def leg_length(spec: RobotSpec, q_knee: float) -> float:
+    """Hip-to-axle distance (m) at knee angle ``q_knee`` (rad)."""
+    l1, l2 = spec.leg.thigh_length, spec.leg.calf_length
+    return math.sqrt(max(l1 * l1 + l2 * l2 + 2 * l1 * l2 * math.cos(q_knee), 0.0))
+
+
+def knee_angle(spec: RobotSpec, length: float) -> float:
+    """Knee angle ``q_knee`` (rad, >= 0) that gives hip-to-axle distance ``length`` (m)."""
+    l1, l2 = spec.leg.thigh_length, spec.leg.calf_length
+    c = (length * length - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    return math.acos(min(1.0, max(-1.0, c)))
+
+
+def dlength_dknee(spec: RobotSpec, q_knee: float) -> float:
+    """dL/dq_knee (m/rad): negative, bending the knee shortens the leg."""
+    l1, l2 = spec.leg.thigh_length, spec.leg.calf_length
+    length = leg_length(spec, q_knee)
+    return -l1 * l2 * math.sin(q_knee) / max(length, 1e-9)
+
+
+def leg_offset_angle(spec: RobotSpec, q_knee: float) -> float:
+    """Angle (rad) from the thigh to the hip->axle line, so that ``leg angle = phi_thigh + it``."""
+    l1, l2 = spec.leg.thigh_length, spec.leg.calf_length
+    return math.atan2(l2 * math.sin(q_knee), l1 + l2 * math.cos(q_knee))
+
+
+@dataclass(frozen=True)
+class LegPoints:
+    """Knee and axle positions (x, z) relative to the hip, m."""
+
+    knee: tuple[float, float]
+    axle: tuple[float, float]
+
+
+def forward(spec: RobotSpec, q_hip: float, q_knee: float, pitch: float = 0.0) -> LegPoints:
+    """Knee and axle relative to the hip for joint angles and body pitch (rad)."""
+    l1, l2 = spec.leg.thigh_length, spec.leg.calf_length
+    phi1 = pitch + q_hip
+    phi2 = phi1 + q_knee
+    knee = (-l1 * math.sin(phi1), -l1 * math.cos(phi1))
+    axle = (knee[0] - l2 * math.sin(phi2), knee[1] - l2 * math.cos(phi2))
+    return LegPoints(knee, axle)
+
+
+def hip_angle_for_leg_angle(
+    spec: RobotSpec, q_knee: float, leg_angle: float, pitch: float = 0.0
+) -> float:
+    """Hip angle that points the hip->axle line at ``leg_angle`` (rad from down, about +y)."""
+    return leg_angle - leg_offset_angle(spec, q_knee) - pitch
+
+
+def com_lever(spec: RobotSpec, q_knee: float, leg_angle: float) -> float:
+    """x of the whole robot's CoM minus x of the axle (m), body upright."""
+    q_hip = hip_angle_for_leg_angle(spec, q_knee, leg_angle)
+    pts = forward(spec, q_hip, q_knee)
+    m_knee = spec.leg.knee_motor_mass
+    m_total = spec.total_mass / 2  # per side
+    # Per side: body/2 and thigh at the hip (x = 0), knee motor at the knee, the rest at the axle.
+    com_x = (m_knee * pts.knee[0] + (m_total - 0.5 * spec.body.mass - spec.leg.thigh_mass
+                                     - m_knee) * pts.axle[0]) / m_total
+    return com_x - pts.axle[0]
+
+
+def balanced_leg_angle(spec: RobotSpec, q_knee: float) -> float:
+    """Leg angle (rad) that puts the CoM right above the axle with the body upright.
+
+    The paper's squat constraints: body upright, CoM over the wheel axles. The
+    knee motors sit forward of the hip->axle line, so the axle moves slightly
+    forward of the hip. Solved by secant iteration (the lever is near-linear).
+    """
+    a0, a1 = 0.0, 0.05
+    f0, f1 = com_lever(spec, q_knee, a0), com_lever(spec, q_knee, a1)
+    for _ in range(30):
+        if abs(f1 - f0) < 1e-15:
+            break
+        a0, a1, f0 = a1, a1 - f1 * (a1 - a0) / (f1 - f0), f1
+        f1 = com_lever(spec, q_knee, a1)
+        if abs(f1) < 1e-12:
+            break
+    return a1
+
+
+@dataclass(frozen=True)
+class Posture:
+    """Joint targets for a leg length with the squat constraints met."""
+
+    length: float  # m
+    q_hip: float  # rad
+    q_knee: float  # rad
+    leg_angle: float  # rad
+
+
+def inverse(spec: RobotSpec, length: float) -> Posture:
+    """Hip and knee angles for leg length ``length`` (m), body upright, CoM over the axle."""
+    q_knee = knee_angle(spec, length)
+    leg_angle = balanced_leg_angle(spec, q_knee)
+    q_hip = hip_angle_for_leg_angle(spec, q_knee, leg_angle)
+    return Posture(length, q_hip, q_knee, leg_angle)
+
+
+def min_jerk(s: float) -> float:
+    """Minimum-jerk blend 0 -> 1 for s in [0, 1]: zero speed and acceleration at both ends."""
+    if s <= 0.0:
+        return 0.0
+    if s >= 1.0:
+        return 1.0
+    return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+
+
+def min_jerk_rate(s: float) -> float:
+    """d/ds of :func:`min_jerk`."""
+    if s <= 0.0 or s >= 1.0:
+        return 0.0
+    return 30.0 * s * s * (1.0 - s) ** 2
+
+
+def quintic(x0: float, v0: float, x1: float, duration: float, t: float) -> tuple[float, float]:
+    """Quintic from (x0, v0, zero acceleration) to (x1, at rest) over ``duration``: (x, x')."""
+    if t <= 0.0:
+        return x0, v0
+    if t >= duration:
+        return x1, 0.0
+    T, h = duration, x1 - x0
+    a3 = (20 * h - 12 * v0 * T) / (2 * T**3)
+    a4 = (-30 * h + 16 * v0 * T) / (2 * T**4)
+    a5 = (12 * h - 6 * v0 * T) / (2 * T**5)
+    x = x0 + v0 * t + t**3 * (a3 + t * (a4 + t * a5))
+    v = v0 + t * t * (3 * a3 + t * (4 * a4 + t * 5 * a5))
+    return x, v

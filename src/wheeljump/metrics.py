@@ -1,0 +1,130 @@
+"""Metrics of one jump, defined once, read from a recorded Trajectory (sim or real log).
+
+Sign convention for energy: a knee motor's mechanical power is ``tau * q_knee'``
+(applied torque times joint speed); it is positive when the motor does work on
+the robot. ``energy`` integrates only the positive part (no regeneration is
+credited), for both knees, from push-off start to touchdown.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from wheeljump.controller import FLIGHT, LANDING, PUSH
+from wheeljump.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class JumpMetrics:
+    desired_height: float  # m
+    wheel_clearance: float  # m, highest (lower-wheel) bottom point in flight
+    height_error: float  # (achieved - desired) / desired
+    energy: float  # J, positive knee work, push start -> touchdown
+    pushoff_energy: float  # J, positive knee work, push start -> lift-off
+    peak_knee_torque: float  # N·m, |applied| max over the jump
+    max_torque_step: float  # N·m per ms, knee command rate, push start -> touchdown
+    landing_torque_step: float  # N·m per ms, the same over the landing
+    takeoff_speed: float  # m/s, body vertical speed at lift-off
+    flight_time: float  # s
+    landing_peak_force: float  # N, peak vertical ground force after touchdown
+    landed: bool
+    fell: bool
+    failure: str | None = None
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _positive_work(tr: Trajectory, i0: int, i1: int) -> float:
+    if i1 <= i0:
+        return 0.0
+    power = tr.knee_torque[i0:i1] * tr.knee_speed[i0:i1]
+    return float(np.sum(np.clip(power, 0.0, None)) * tr.timestep)
+
+
+def wheel_clearance(tr: Trajectory) -> float:
+    """Highest height (m) of the lower wheel's lowest point during flight (0 if no flight)."""
+    flying = tr.phase == FLIGHT
+    if not np.any(flying):
+        return 0.0
+    return float(np.max(np.min(tr.wheel_bottom[flying], axis=1)))
+
+
+def height_error(achieved: float, desired: float) -> float:
+    return (achieved - desired) / desired
+
+
+def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
+    """All jump metrics of ``tr`` against the desired wheel clearance (m)."""
+    n = len(tr.time)
+    idx = np.arange(n)
+    pushing = np.flatnonzero(tr.phase == PUSH)
+    flying = np.flatnonzero(tr.phase == FLIGHT)
+    landing = np.flatnonzero(tr.phase == LANDING)
+    i_push = int(pushing[0]) if len(pushing) else n
+    i_lift = int(flying[0]) if len(flying) else n
+    i_touch = int(landing[0]) if len(landing) else n
+    clearance = wheel_clearance(tr)
+    ms = tr.timestep * 1000.0
+    cmd = tr.knee_torque_cmd
+    rate = np.abs(np.diff(cmd, axis=0)) / ms if n > 1 else np.zeros((0, 2))
+    jump_steps = rate[i_push:max(i_push, i_touch - 1)]
+    land_steps = rate[max(i_touch - 1, 0):]
+    jump_span = (idx >= i_push) & (idx < i_touch)
+    failure = tr.diverged
+    if failure is None and tr.fell:
+        failure = "fell"
+    elif failure is None and not len(flying):
+        failure = "no lift-off"
+    elif failure is None and i_touch == n:
+        failure = "no touchdown"
+    return JumpMetrics(
+        desired_height=desired_height,
+        wheel_clearance=clearance,
+        height_error=height_error(clearance, desired_height),
+        energy=_positive_work(tr, i_push, i_touch),
+        pushoff_energy=_positive_work(tr, i_push, i_lift),
+        peak_knee_torque=float(np.max(np.abs(tr.knee_torque[jump_span]))) if jump_span.any()
+        else 0.0,
+        max_torque_step=float(np.max(jump_steps)) if jump_steps.size else 0.0,
+        landing_torque_step=float(np.max(land_steps)) if land_steps.size else 0.0,
+        takeoff_speed=float(tr.body_vz[i_lift]) if i_lift < n else 0.0,
+        flight_time=float((i_touch - i_lift) * tr.timestep) if i_touch < n else 0.0,
+        landing_peak_force=float(np.max(np.sum(tr.ground_force[i_touch:], axis=1)))
+        if i_touch < n else 0.0,
+        landed="landed" in tr.events and not tr.fell and tr.diverged is None,
+        fell=bool(tr.fell),
+        failure=failure,
+    )
+
+
+@dataclass(frozen=True)
+class StandMetrics:
+    height_target: float  # m
+    height_rms_error: float  # m, after settling
+    max_pitch: float  # rad, whole run
+    steady_pitch: float  # rad, max |pitch| over the last second
+    drift: float  # m of wheel travel, start to end
+    fell: bool
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def stand_metrics(tr: Trajectory, height_target: float, leg_lengths: np.ndarray,
+                  settled_from: float) -> StandMetrics:
+    """Stand metrics; ``leg_lengths`` (m) per step from the measured knee angles."""
+    after = tr.time >= settled_from
+    err = leg_lengths[after] - height_target
+    last = tr.time >= tr.time[-1] - 1.0
+    axle = tr.axle_x.mean(axis=1)
+    return StandMetrics(
+        height_target=height_target,
+        height_rms_error=float(np.sqrt(np.mean(err**2))) if err.size else float("nan"),
+        max_pitch=float(np.max(np.abs(tr.pitch))),
+        steady_pitch=float(np.max(np.abs(tr.pitch[last]))),
+        drift=float(abs(axle[-1] - axle[0])),
+        fell=bool(tr.fell or tr.diverged is not None),
+    )

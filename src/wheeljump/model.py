@@ -1,0 +1,129 @@
+"""RobotSpec -> MJCF -> mujoco.MjModel.
+
+Full 3D, floating base, six torque-driven joints (per side: hip, knee, wheel),
+cylinder wheels on a floor plane. Point masses are small spheres that carry
+mass but never collide; only the wheels and the body box touch the floor.
+Torque limits are the actuators' ``ctrlrange`` (clamped by MuJoCo); the
+torque-speed derating of ``joint_speed_limit`` is applied by :mod:`sim`.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import mujoco
+
+from wheeljump.robot import RobotSpec
+
+SIDES = ("left", "right")  # left is +y
+JOINTS = ("hip", "knee", "wheel")
+KNEE_RANGE = (0.02, 2.95)  # rad, mechanical stops: just short of straight .. fully folded
+POINT_RADIUS = 0.012  # m, radius of the spheres that carry lumped masses (inertia only)
+
+# Floor contact: time constant 15 ms, critically damped. Stiffer contacts (4-10 ms) chatter
+# under a 35 N·m push and lose the wheels early; this keeps rest penetration at 0.2 mm.
+CONTACT_SOLREF = "0.015 1"
+CONTACT_SOLIMP = "0.9 0.95 0.001"
+
+
+def _f(x: float) -> str:
+    return f"{x:.9g}"
+
+
+def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = None) -> str:
+    """The MJCF text of the robot.
+
+    Args:
+        spec: the robot.
+        leg_stiffness: optional ``(stiffness N·m/rad, q_hip rad, q_knee rad)``: adds a
+            joint spring on hips and knees around that posture. Used only to hold
+            the legs rigid for linearisation checks; jumps and stance never use it.
+    """
+    b, lg, wh, act = spec.body, spec.leg, spec.wheel, spec.actuators
+    sx, sy, sz = (s / 2 for s in b.size)
+    z0 = lg.thigh_length + lg.calf_length + wh.radius + sz  # base height with straight legs
+    fr = act.joint_friction
+    spring_hip = spring_knee = ""
+    if leg_stiffness is not None:
+        k, qh, qk = leg_stiffness
+        spring_hip = f' stiffness="{_f(k)}" springref="{_f(qh)}"'
+        spring_knee = f' stiffness="{_f(k)}" springref="{_f(qk)}"'
+    legs = []
+    for side in SIDES:
+        y = lg.hip_spacing / 2 * (1 if side == "left" else -1)
+        legs.append(f"""
+      <body name="{side}_thigh" pos="0 {_f(y)} {_f(-sz)}">
+        <joint name="{side}_hip" damping="{_f(act.hip_damping)}" frictionloss="{_f(fr)}"{spring_hip}/>
+        <geom name="{side}_hip_mass" type="sphere" size="{POINT_RADIUS}" mass="{_f(lg.thigh_mass)}" class="point"/>
+        <geom name="{side}_knee_motor" type="sphere" size="{POINT_RADIUS}" pos="0 0 {_f(-lg.thigh_length)}" mass="{_f(lg.knee_motor_mass)}" class="point"/>
+        <geom name="{side}_thigh_link" type="capsule" fromto="0 0 0 0 0 {_f(-lg.thigh_length)}" size="0.008" mass="0" class="visual"/>
+        <body name="{side}_calf" pos="0 0 {_f(-lg.thigh_length)}">
+          <joint name="{side}_knee" range="{_f(KNEE_RANGE[0])} {_f(KNEE_RANGE[1])}" damping="{_f(act.knee_damping)}" frictionloss="{_f(fr)}"{spring_knee}/>
+          <geom name="{side}_calf_link" type="capsule" fromto="0 0 0 0 0 {_f(-lg.calf_length)}" size="0.008" mass="0" class="visual"/>
+          <geom name="{side}_axle_mass" type="sphere" size="{POINT_RADIUS}" pos="0 0 {_f(-lg.calf_length)}" mass="{_f(lg.calf_mass + wh.axle_mass)}" class="point"/>
+          <body name="{side}_wheel" pos="0 0 {_f(-lg.calf_length)}">
+            <joint name="{side}_wheel" damping="{_f(act.wheel_damping)}"/>
+            <geom name="{side}_wheel" type="cylinder" size="{_f(wh.radius)} {_f(wh.width / 2)}" zaxis="0 1 0" mass="{_f(wh.mass)}" class="collide" rgba="0.15 0.15 0.15 1"/>
+            <site name="{side}_wheel_touch" type="cylinder" size="{_f(wh.radius * 1.02)} {_f(wh.width / 2 * 1.1)}" zaxis="0 1 0" rgba="0 0 0 0"/>
+          </body>
+        </body>
+      </body>""")
+    actuators = []
+    for side in SIDES:
+        for j, lim in zip(
+            JOINTS, (act.hip_torque_limit, act.knee_torque_limit, act.wheel_torque_limit), strict=True
+        ):
+            actuators.append(
+                f'    <motor name="{side}_{j}" joint="{side}_{j}" ctrlrange="{_f(-lim)} {_f(lim)}"/>'
+            )
+    sensors = [
+        '    <framequat name="base_quat" objtype="body" objname="base"/>',
+        '    <gyro name="base_gyro" site="imu"/>',
+        '    <framepos name="base_pos" objtype="body" objname="base"/>',
+        '    <framelinvel name="base_linvel" objtype="body" objname="base"/>',
+    ]
+    for side in SIDES:
+        for j in JOINTS:
+            sensors.append(f'    <jointpos name="{side}_{j}_pos" joint="{side}_{j}"/>')
+            sensors.append(f'    <jointvel name="{side}_{j}_vel" joint="{side}_{j}"/>')
+        sensors.append(f'    <touch name="{side}_wheel_force" site="{side}_wheel_touch"/>')
+        sensors.append(f'    <framepos name="{side}_axle_pos" objtype="body" objname="{side}_wheel"/>')
+    nl = "\n"
+    return f"""<mujoco model="wheeljump_{spec.hash()}">
+  <compiler angle="radian" autolimits="true" inertiafromgeom="true"/>
+  <option timestep="{_f(spec.sim.timestep)}" gravity="0 0 {_f(-spec.gravity)}" integrator="implicitfast"/>
+  <visual><global offwidth="1280" offheight="720"/></visual>
+  <default>
+    <joint type="hinge" axis="0 1 0"/>
+    <default class="point"><geom contype="0" conaffinity="0" group="3" rgba="0.8 0.3 0.2 1"/></default>
+    <default class="visual"><geom contype="0" conaffinity="0" group="1" rgba="0.6 0.6 0.65 1"/></default>
+    <default class="collide"><geom contype="1" conaffinity="0" condim="3" friction="{_f(spec.ground.friction)} 0.005 0.0001" solref="{CONTACT_SOLREF}" solimp="{CONTACT_SOLIMP}"/></default>
+  </default>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.85 0.85 0.85" rgb2="0.7 0.7 0.7" width="512" height="512"/>
+    <material name="grid" texture="grid" texrepeat="8 8" reflectance="0.1"/>
+  </asset>
+  <worldbody>
+    <light pos="0 -1 3" dir="0 0.3 -1" directional="true"/>
+    <geom name="floor" type="plane" size="20 20 0.1" material="grid" contype="0" conaffinity="1" condim="3" friction="{_f(spec.ground.friction)} 0.005 0.0001" solref="{CONTACT_SOLREF}" solimp="{CONTACT_SOLIMP}"/>
+    <body name="base" pos="0 0 {_f(z0)}">
+      <freejoint name="root"/>
+      <geom name="body" type="box" size="{_f(sx)} {_f(sy)} {_f(sz)}" mass="{_f(b.mass)}" class="collide" rgba="0.2 0.45 0.8 1"/>
+      <site name="imu" pos="0 0 0" size="0.01"/>
+      <camera name="side" pos="0 -1.6 0.35" xyaxes="1 0 0 0 0 1" mode="trackcom"/>{"".join(legs)}
+    </body>
+  </worldbody>
+  <actuator>
+{nl.join(actuators)}
+  </actuator>
+  <sensor>
+{nl.join(sensors)}
+  </sensor>
+</mujoco>
+"""
+
+
+@lru_cache(maxsize=32)
+def build(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = None) -> mujoco.MjModel:
+    """Compiled model (cached per spec; MjModel is read-only in use)."""
+    return mujoco.MjModel.from_xml_string(mjcf(spec, leg_stiffness))

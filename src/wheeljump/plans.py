@@ -1,0 +1,162 @@
+"""Jump plans: a method name and parameters -> a JumpPlan for the controller.
+
+Baselines (keep their torque steps on purpose):
+- ``wjbd``: the W-JBD virtual spring (K_s, rest length L_0); the squat depth is
+  solved from the model for the desired clearance; the flight crouch returns to
+  the squat posture.
+- ``velocity``: the torque limit until the body reaches the model's take-off speed.
+
+``botp``: a smooth profile (:mod:`profiles`) with searched parameters, including
+the flight tuck depth and the squat depth; knee commands rate-limited.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from wheeljump import profiles, wjbd
+from wheeljump.controller import ControllerConfig, JumpPlan
+from wheeljump.errors import InputError
+from wheeljump.files import write_json_atomic
+from wheeljump.robot import RobotSpec
+
+METHODS = ("wjbd", "velocity", "botp")
+DEFAULT_STIFFNESS = 1036.34  # N/m, the original code's virtual spring
+DEFAULT_REST_LENGTH = 0.40  # m, the original code's spring rest length
+DEFAULT_SQUAT = 0.20  # m, take-off posture of the velocity baseline and BOTP's default
+SMOOTH_TORQUE_RATE = 1500.0  # N·m/s: BOTP knee command slew limit (1.5 N·m per ms)
+
+
+def check_height(spec: RobotSpec, height: float, cfg: ControllerConfig = ControllerConfig()
+                 ) -> float:
+    """Validate a desired wheel clearance (m) against the robot's reachable range."""
+    top = reachable_max(spec, cfg)
+    lo = 0.05
+    if not isinstance(height, int | float) or not math.isfinite(height) or not (
+            lo <= height <= top):
+        raise InputError(
+            f"height must be a clearance in [{lo:.2f}, {top:.3f}] m for this robot "
+            f"(its reachable range), got {height!r}")
+    return float(height)
+
+
+_REACH: dict[str, float] = {}
+
+
+def reachable_max(spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> float:
+    """Highest clearance (m) the refined W-JBD predicts within the limits, rounded down to mm."""
+    key = spec.hash()
+    if key not in _REACH:
+        _REACH[key] = math.floor(wjbd.max_clearance(spec, cfg.tuck_time) * 1000) / 1000
+    return _REACH[key]
+
+
+def wjbd_plan(spec: RobotSpec, height: float, model: str = "refined",
+              stiffness: float = DEFAULT_STIFFNESS, rest_length: float = DEFAULT_REST_LENGTH,
+              cfg: ControllerConfig = ControllerConfig()) -> JumpPlan:
+    """The W-JBD virtual-spring baseline for desired clearance ``height`` (m)."""
+    if model == "paper":
+        squat = rest_length - wjbd.paper_squat_depth(spec, height, stiffness, rest_length)
+    else:
+        squat = wjbd.solve_spring_squat(spec, height, stiffness, rest_length, cfg.tuck_time)
+    squat = max(squat, spec.leg.min_length)
+    prof = profiles.Spring(stiffness, rest_length, spec.actuators.knee_torque_limit)
+    return JumpPlan(squat, squat, squat, prof)
+
+
+def velocity_plan(spec: RobotSpec, height: float, model: str = "refined",
+                  squat_length: float = DEFAULT_SQUAT,
+                  cfg: ControllerConfig = ControllerConfig()) -> JumpPlan:
+    """The original code's fallback: torque limit until the model's take-off speed."""
+    lim = spec.actuators.knee_torque_limit
+    if model == "paper":
+        v = wjbd.paper_takeoff_speed(spec, height, DEFAULT_REST_LENGTH, squat_length)
+    else:
+        v = wjbd.solve_takeoff_speed(
+            spec, lambda th: profiles.Velocity(th, lim), height, squat_length, squat_length,
+            cfg.tuck_time)
+    return JumpPlan(squat_length, squat_length, squat_length, profiles.Velocity(v, lim))
+
+
+@dataclass(frozen=True)
+class BotpParams:
+    """Searched parameters of a smooth plan (SI). ``shape`` holds the profile's own."""
+
+    profile: str
+    takeoff_speed: float  # m/s
+    squat_length: float  # m
+    tuck_length: float  # m
+    landing_length: float  # m
+    shape: dict[str, float] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"profile": self.profile, "takeoff_speed": self.takeoff_speed,
+                "squat_length": self.squat_length, "tuck_length": self.tuck_length,
+                "landing_length": self.landing_length, "shape": dict(self.shape)}
+
+
+def make_profile(spec: RobotSpec, p: BotpParams):
+    lim = spec.actuators.knee_torque_limit
+    if p.profile == "sigmoid":
+        return profiles.Sigmoid(p.shape["steepness"], p.takeoff_speed, lim,
+                                p.shape.get("release_time", 0.02))
+    if p.profile == "spline":
+        knots = tuple(p.shape[f"knot{i}"] for i in range(1, 5))
+        return profiles.Spline(knots, p.shape["duration"], p.takeoff_speed, lim,
+                               p.shape.get("release_time", 0.02))
+    raise InputError(f"unknown profile {p.profile!r}; valid profiles: "
+                     f"{', '.join(profiles.PROFILES)}")
+
+
+def botp_plan(spec: RobotSpec, p: BotpParams) -> JumpPlan:
+    return JumpPlan(p.squat_length, p.tuck_length, p.landing_length, make_profile(spec, p),
+                    smooth=True)
+
+
+def smooth_config(cfg: ControllerConfig = ControllerConfig()) -> ControllerConfig:
+    """The controller config for smooth (BOTP) plans: knee commands slew-limited."""
+    from dataclasses import replace
+
+    return replace(cfg, knee_torque_rate_limit=SMOOTH_TORQUE_RATE)
+
+
+# ---------------------------------------------------------------- plan files
+def save_plan(path: str | Path, spec: RobotSpec, height: float, p: BotpParams,
+              extra: dict[str, Any] | None = None) -> None:
+    doc = {"kind": "wheeljump-plan", "version": 1, "robot_hash": spec.hash(),
+           "desired_height": height, "params": p.as_dict()}
+    if extra:
+        doc.update(extra)
+    write_json_atomic(path, doc)
+
+
+def load_plan(path: str | Path, spec: RobotSpec) -> tuple[float, BotpParams]:
+    """Read a plan file; refuse one made for another robot."""
+    p = Path(path)
+    try:
+        doc = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise InputError(f"plan file not found: {p}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise InputError(f"plan file {p} is not valid JSON (truncated or not a plan)") from None
+    if not isinstance(doc, dict) or doc.get("kind") != "wheeljump-plan":
+        raise InputError(f"{p} is not a wheeljump plan (expected kind 'wheeljump-plan')")
+    if doc.get("robot_hash") != spec.hash():
+        raise InputError(
+            f"plan {p} was made for robot {doc.get('robot_hash')}, not this robot "
+            f"({spec.hash()}); optimize again for this robot or pass its --robot file")
+    try:
+        q = doc["params"]
+        params = BotpParams(str(q["profile"]), float(q["takeoff_speed"]),
+                            float(q["squat_length"]), float(q["tuck_length"]),
+                            float(q["landing_length"]),
+                            {k: float(v) for k, v in q.get("shape", {}).items()})
+        height = float(doc["desired_height"])
+    except (KeyError, TypeError, ValueError):
+        raise InputError(f"plan {p} is missing or has malformed fields") from None
+    profiles.check_name(params.profile)
+    return height, params

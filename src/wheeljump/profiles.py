@@ -1,0 +1,203 @@
+"""Take-off knee torque profiles: pure functions of time, parameters and the body speed. No MuJoCo.
+
+A profile gives the knee torque *magnitude* per knee (N·m, >= 0, pushing) for
+each control step of the push-off. Most end the push when the body's vertical
+speed reaches a take-off speed threshold; the crossing is predicted within the
+control step from the last step's acceleration (what a 1 kHz controller can
+do), so the delivered impulse, and the clearance, is continuous in the
+threshold rather than a 1 ms staircase.
+
+Profiles:
+- ``spring``: the paper's W-JBD virtual spring ``F = K_s (L_0 - L)`` shared by
+  both legs, ``tau = F/2 |dL/dq|``, clipped at the limit (a torque step at start).
+- ``velocity``: the original code's fallback: the torque limit until the cut, then 0.
+- ``sigmoid``: the paper's BOTP curve, continuous from the holding torque towards
+  the limit with steepness ``a``, released by a smooth ramp after the cut.
+- ``spline``: a shape-preserving (PCHIP) curve through the holding torque and four
+  torque knots at fractions of a push duration, released by the same ramp.
+Every profile stays within ``[0, limit]`` by construction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from wheeljump.errors import InputError
+from wheeljump.kinematics import min_jerk
+
+
+def cut_fraction(vz: float, az: float, threshold: float, dt: float) -> float | None:
+    """Fraction of the coming step ``[0, 1)`` spent before ``vz`` reaches ``threshold``.
+
+    Returns None if the crossing is not within this step (prediction from ``az``).
+    """
+    if vz >= threshold:
+        return 0.0
+    if az <= 0.0:
+        return None
+    f = (threshold - vz) / (az * dt)
+    return f if f < 1.0 else None
+
+
+@dataclass
+class _Cut:
+    """Speed-threshold cut, then a smooth (minimum-jerk) ramp to zero of ``release_time`` s."""
+
+    threshold: float  # m/s
+    release_time: float  # s; 0 = a step to zero (the baselines)
+    t_cut: float | None = None
+    tau_cut: float = 0.0
+
+    def reset(self) -> None:
+        self.t_cut = None
+
+    def ramp(self, t_since_cut: float) -> float:
+        if self.release_time <= 0.0:
+            return 0.0
+        return 1.0 - min_jerk(t_since_cut / self.release_time)
+
+    def apply(self, push: float, t: float, vz: float, az: float, dt: float) -> float:
+        """Torque for step ``[t, t+dt)`` given the un-cut push torque ``push``."""
+        if self.t_cut is None:
+            f = cut_fraction(vz, az, self.threshold, dt)
+            if f is None:
+                return push
+            self.t_cut, self.tau_cut = t + f * dt, push
+            after = self.tau_cut * self.ramp(0.5 * (1.0 - f) * dt)
+            return f * push + (1.0 - f) * after
+        return self.tau_cut * self.ramp(t + 0.5 * dt - self.t_cut)
+
+
+@dataclass
+class Spring:
+    """The W-JBD virtual spring (N/m, m), clipped at the torque limit (N·m)."""
+
+    stiffness: float
+    rest_length: float
+    limit: float
+    name: str = "spring"
+
+    def reset(self, holding_torque: float) -> None:
+        pass
+
+    def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
+        force = self.stiffness * max(0.0, self.rest_length - length)
+        return min(self.limit, 0.5 * force * jac)
+
+
+@dataclass
+class Velocity:
+    """Torque limit until the body reaches ``takeoff_speed`` (m/s), then a step to zero."""
+
+    takeoff_speed: float
+    limit: float
+    name: str = "velocity"
+    _cut: _Cut = field(init=False)
+
+    def __post_init__(self) -> None:
+        self._cut = _Cut(self.takeoff_speed, 0.0)
+
+    def reset(self, holding_torque: float) -> None:
+        self._cut.reset()
+
+    def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
+        return self._cut.apply(self.limit, t, vz, az, dt)
+
+
+@dataclass
+class Sigmoid:
+    """The paper's BOTP curve ``limit / (1 + exp(-10 a (t + t_s)))``, continuous at start.
+
+    Args:
+        steepness: ``a`` (1/s, scaled by 10 as the original: a in [2, 20]).
+        takeoff_speed: body vertical speed (m/s) at which the push is released.
+        limit: knee torque limit (N·m).
+        release_time: duration (s) of the smooth ramp to zero after the cut.
+    """
+
+    steepness: float
+    takeoff_speed: float
+    limit: float
+    release_time: float = 0.02
+    name: str = "sigmoid"
+    _cut: _Cut = field(init=False)
+    _t_shift: float = field(init=False, default=0.0)
+
+    def __post_init__(self) -> None:
+        self._cut = _Cut(self.takeoff_speed, self.release_time)
+
+    def reset(self, holding_torque: float) -> None:
+        self._cut.reset()
+        h = min(max(holding_torque, 1e-3 * self.limit), 0.999 * self.limit)
+        self._t_shift = -math.log(self.limit / h - 1.0) / (10.0 * self.steepness)
+
+    def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
+        x = -10.0 * self.steepness * (t + 0.5 * dt + self._t_shift)
+        push = self.limit / (1.0 + math.exp(min(x, 700.0)))
+        return self._cut.apply(push, t, vz, az, dt)
+
+
+def pchip(xs: list[float], ys: list[float], x: float) -> float:
+    """Monotone cubic (Fritsch-Carlson) interpolation; stays within the knots' range."""
+    n = len(xs)
+    if x <= xs[0]:
+        return ys[0]
+    if x >= xs[-1]:
+        return ys[-1]
+    h = [xs[i + 1] - xs[i] for i in range(n - 1)]
+    d = [(ys[i + 1] - ys[i]) / h[i] for i in range(n - 1)]
+    m = [0.0] * n
+    for i in range(1, n - 1):
+        if d[i - 1] * d[i] > 0:
+            w1, w2 = 2 * h[i] + h[i - 1], h[i] + 2 * h[i - 1]
+            m[i] = (w1 + w2) / (w1 / d[i - 1] + w2 / d[i])
+    m[0], m[-1] = 0.0, 0.0  # flat ends: the curve starts level with the holding torque
+    i = 0
+    while x > xs[i + 1]:
+        i += 1
+    t = (x - xs[i]) / h[i]
+    h00, h10 = (1 + 2 * t) * (1 - t) ** 2, t * (1 - t) ** 2
+    h01, h11 = t * t * (3 - 2 * t), t * t * (t - 1)
+    return h00 * ys[i] + h10 * h[i] * m[i] + h01 * ys[i + 1] + h11 * h[i] * m[i + 1]
+
+
+@dataclass
+class Spline:
+    """PCHIP through the holding torque at t=0 and ``knots`` (fractions of the limit) at
+    ``duration * (1, 2, 3, 4) / 4``; held after; released at the speed cut by a smooth ramp.
+    """
+
+    knots: tuple[float, ...]
+    duration: float  # s
+    takeoff_speed: float  # m/s
+    limit: float  # N·m
+    release_time: float = 0.02
+    name: str = "spline"
+    _cut: _Cut = field(init=False)
+    _xs: list[float] = field(init=False, default_factory=list)
+    _ys: list[float] = field(init=False, default_factory=list)
+
+    def __post_init__(self) -> None:
+        self._cut = _Cut(self.takeoff_speed, self.release_time)
+
+    def reset(self, holding_torque: float) -> None:
+        self._cut.reset()
+        n = len(self.knots)
+        self._xs = [self.duration * i / n for i in range(n + 1)]
+        self._ys = [min(max(holding_torque, 0.0), self.limit)] + [
+            self.limit * min(max(k, 0.0), 1.0) for k in self.knots]
+
+    def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
+        push = pchip(self._xs, self._ys, t + 0.5 * dt)
+        return self._cut.apply(push, t, vz, az, dt)
+
+
+PROFILES = ("sigmoid", "spline")  # the smooth, searchable families
+ALL_PROFILES = ("spring", "velocity", *PROFILES)
+
+
+def check_name(name: str) -> str:
+    if name not in PROFILES:
+        raise InputError(f"unknown profile {name!r}; valid profiles: {', '.join(PROFILES)}")
+    return name

@@ -1,0 +1,304 @@
+"""RobotSpec: the wheeled-bipedal robot, in SI units, validated, read from and written to TOML.
+
+The default is the paper's 7.8 kg robot (Zhuang et al., ICARM 2021; see
+``shared/reference/original.md``): a 5 kg box body, two serial two-link legs
+(hip pitch, knee) of 0.22 m links, and 1 kg wheels of 0.05 m radius.
+
+Mass placement (as the original Webots model): each thigh's mass is lumped at
+its hip, each knee motor at its knee, each calf's mass and the wheel's force
+sensor (``axle_mass``) at the axle, and the wheel is a uniform disc.
+
+TOML layout (a contract; keys left out take the default robot's values)::
+
+    [body]      mass, size
+    [leg]       thigh_length, calf_length, thigh_mass, calf_mass, knee_motor_mass,
+                hip_spacing, min_length
+    [wheel]     radius, width, mass, axle_mass
+    [actuators] hip_torque_limit, knee_torque_limit, wheel_torque_limit, joint_speed_limit,
+                hip_damping, knee_damping, wheel_damping, joint_friction
+    [ground]    friction
+    [sim]       timestep
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+from wheeljump.errors import InputError
+
+INF = math.inf
+
+
+@dataclass(frozen=True)
+class Body:
+    """The base (trunk): a uniform box, CoM at its centre; the hips sit at its bottom face."""
+
+    mass: float = 5.0  # kg
+    size: tuple[float, float, float] = (0.15, 0.10, 0.23)  # m, [x (forward), y (lateral), z]
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One serial two-link leg (both legs are equal)."""
+
+    thigh_length: float = 0.22  # m, hip to knee
+    calf_length: float = 0.22  # m, knee to wheel axle
+    thigh_mass: float = 0.1  # kg, lumped at the hip
+    calf_mass: float = 0.1  # kg, lumped at the axle
+    knee_motor_mass: float = 0.1  # kg, at the knee
+    hip_spacing: float = 0.25  # m, lateral distance between the two hips
+    min_length: float = 0.10  # m, shortest collision-free hip-to-axle distance
+
+
+@dataclass(frozen=True)
+class Wheel:
+    """A wheel: a uniform disc on the axle at the end of the calf."""
+
+    radius: float = 0.05  # m
+    width: float = 0.03  # m
+    mass: float = 1.0  # kg, the rotating disc
+    axle_mass: float = 0.1  # kg, non-rotating mass at the axle (the original's force sensor)
+
+
+@dataclass(frozen=True)
+class Actuators:
+    """Six torque-driven joints; limits are the motor drivers' (N·m, rad/s)."""
+
+    hip_torque_limit: float = 35.0  # N·m
+    knee_torque_limit: float = 35.0  # N·m
+    wheel_torque_limit: float = 5.0  # N·m
+    joint_speed_limit: float = INF  # rad/s; torque derated linearly to zero at this speed
+    hip_damping: float = 0.0  # N·m·s/rad
+    knee_damping: float = 0.1  # N·m·s/rad
+    wheel_damping: float = 0.0  # N·m·s/rad
+    joint_friction: float = 0.0  # N·m, dry (Coulomb) friction on hips and knees
+
+
+@dataclass(frozen=True)
+class Ground:
+    friction: float = 1.0  # Coulomb friction coefficient wheel/floor
+
+
+@dataclass(frozen=True)
+class Sim:
+    timestep: float = 0.001  # s, physics step = control period
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """The whole robot. Frozen: derive a variant with :func:`dataclasses.replace`."""
+
+    body: Body = field(default_factory=Body)
+    leg: Leg = field(default_factory=Leg)
+    wheel: Wheel = field(default_factory=Wheel)
+    actuators: Actuators = field(default_factory=Actuators)
+    ground: Ground = field(default_factory=Ground)
+    sim: Sim = field(default_factory=Sim)
+    gravity: float = 9.81  # m/s^2
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    # --- derived masses (kg) -------------------------------------------------
+    @property
+    def total_mass(self) -> float:
+        """M: everything."""
+        return self.lifted_mass + 2 * (self.wheel.mass + self.wheel.axle_mass)
+
+    @property
+    def lifted_mass(self) -> float:
+        """m_b of the paper: what the knees lift (body, thighs, calves, knee motors)."""
+        lg = self.leg
+        return self.body.mass + 2 * (lg.thigh_mass + lg.calf_mass + lg.knee_motor_mass)
+
+    @property
+    def max_length(self) -> float:
+        """Longest hip-to-axle distance (straight leg), m."""
+        return self.leg.thigh_length + self.leg.calf_length
+
+    @property
+    def hip_height_above_body_com(self) -> float:
+        """Hips sit at the body's bottom face: this is minus half the body height (m)."""
+        return -0.5 * self.body.size[2]
+
+    def hash(self) -> str:
+        """A short stable hash of every field: studies, plans and libraries carry it."""
+        text = json.dumps(to_dict(self), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+DEFAULT_ROBOT = None  # set below, after validation is defined
+
+
+_SECTIONS: dict[str, type] = {
+    "body": Body,
+    "leg": Leg,
+    "wheel": Wheel,
+    "actuators": Actuators,
+    "ground": Ground,
+    "sim": Sim,
+}
+
+# (key, lower bound, lower inclusive, upper bound); everything positive unless listed here
+_NONNEGATIVE = {
+    "hip_damping",
+    "knee_damping",
+    "wheel_damping",
+    "joint_friction",
+    "thigh_mass",
+    "calf_mass",
+    "knee_motor_mass",
+    "axle_mass",
+}
+
+
+def _check_number(section: str, key: str, value: Any) -> float:
+    name = f"[{section}] {key}"
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InputError(f"{name} must be a number, got {value!r}")
+    v = float(value)
+    if math.isnan(v):
+        raise InputError(f"{name} must be a number, got NaN")
+    if key == "joint_speed_limit":
+        if not v > 0:
+            raise InputError(f"{name} must be > 0 rad/s (or inf for no limit), got {v}")
+        return v
+    if math.isinf(v):
+        raise InputError(f"{name} must be finite, got {v}")
+    if key in _NONNEGATIVE:
+        if v < 0:
+            raise InputError(f"{name} must be >= 0, got {v}")
+    elif not v > 0:
+        raise InputError(f"{name} must be > 0, got {v}")
+    return v
+
+
+def validate(spec: RobotSpec) -> None:
+    """Raise :class:`InputError` naming the key and its valid range if the spec is invalid."""
+    for section in _SECTIONS:
+        part = getattr(spec, section)
+        for f in fields(part):
+            value = getattr(part, f.name)
+            if f.name == "size":
+                if not isinstance(value, tuple | list) or len(value) != 3:
+                    raise InputError(f"[body] size must be [x, y, z] in m, got {value!r}")
+                for v in value:
+                    _check_number(section, "size", v)
+            else:
+                _check_number(section, f.name, value)
+    _check_number("robot", "gravity", spec.gravity)
+    lg, wh = spec.leg, spec.wheel
+    reach = lg.thigh_length + lg.calf_length
+    shortest = abs(lg.thigh_length - lg.calf_length)
+    if lg.min_length <= shortest or lg.min_length >= reach:
+        raise InputError(
+            f"[leg] min_length must be in ({shortest:g}, {reach:g}) m (the leg's reach), "
+            f"got {lg.min_length:g}"
+        )
+    if lg.min_length < wh.radius:
+        raise InputError(
+            f"[leg] min_length must be >= [wheel] radius ({wh.radius:g} m) so a tucked wheel "
+            f"stays clear of the body, got {lg.min_length:g}"
+        )
+    if lg.hip_spacing <= wh.width:
+        raise InputError(
+            f"[leg] hip_spacing must be > [wheel] width ({wh.width:g} m), got {lg.hip_spacing:g}"
+        )
+    if spec.sim.timestep > 0.005:
+        raise InputError(f"[sim] timestep must be in (0, 0.005] s, got {spec.sim.timestep:g}")
+    if spec.ground.friction > 10:
+        raise InputError(f"[ground] friction must be in (0, 10], got {spec.ground.friction:g}")
+    # The leg must reach the ground with a usable stance range above its tuck length.
+    if reach - lg.min_length < 0.05:
+        raise InputError(
+            f"[leg] thigh_length + calf_length ({reach:g} m) must exceed min_length "
+            f"({lg.min_length:g} m) by at least 0.05 m for the leg to reach the ground and squat"
+        )
+
+
+def to_dict(spec: RobotSpec) -> dict[str, Any]:
+    """Plain nested dict (TOML/JSON-ready; an infinite speed limit is written as ``inf``)."""
+    out: dict[str, Any] = {}
+    for section in _SECTIONS:
+        d = dataclasses.asdict(getattr(spec, section))
+        if "size" in d:
+            d["size"] = list(d["size"])
+        out[section] = d
+    out["robot"] = {"gravity": spec.gravity}
+    return out
+
+
+def from_dict(data: dict[str, Any]) -> RobotSpec:
+    """Build a spec from a nested dict; missing keys take the default robot's values."""
+    if not isinstance(data, dict):
+        raise InputError("robot spec must be a table of sections")
+    parts: dict[str, Any] = {}
+    gravity = 9.81
+    for section, content in data.items():
+        if section == "robot":
+            if not isinstance(content, dict) or set(content) - {"gravity"}:
+                raise InputError("[robot] accepts only: gravity")
+            gravity = content.get("gravity", gravity)
+            continue
+        if section not in _SECTIONS:
+            raise InputError(
+                f"unknown section [{section}]; valid sections: {', '.join(_SECTIONS)}, robot"
+            )
+        if not isinstance(content, dict):
+            raise InputError(f"[{section}] must be a table")
+        cls = _SECTIONS[section]
+        valid = [f.name for f in fields(cls)]
+        for key in content:
+            if key not in valid:
+                raise InputError(
+                    f"unknown key [{section}] {key}; valid keys: {', '.join(valid)}"
+                )
+        kwargs = dict(content)
+        for key, value in kwargs.items():
+            if key == "size":
+                if not isinstance(value, list) or len(value) != 3:
+                    raise InputError(f"[body] size must be [x, y, z] in m, got {value!r}")
+                kwargs[key] = tuple(value)
+            else:
+                _check_number(section, key, value)
+        parts[section] = cls(**kwargs)
+    _check_number("robot", "gravity", gravity)
+    return RobotSpec(**parts, gravity=float(gravity))
+
+
+def load(path: str | Path) -> RobotSpec:
+    """Read a robot spec from a TOML file (one-line :class:`InputError` on any problem)."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError:
+        raise InputError(f"robot file not found: {p}") from None
+    except OSError as e:
+        raise InputError(f"cannot read robot file {p}: {e.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"robot file {p} is not valid TOML: {e}") from None
+    return from_dict(data)
+
+
+def dumps(spec: RobotSpec) -> str:
+    """TOML text of the spec (infinite values are written as TOML ``inf``)."""
+    return tomli_w.dumps(to_dict(spec))
+
+
+def resolve(path: str | Path | None) -> RobotSpec:
+    """The spec in ``path``, or the default robot when ``path`` is None."""
+    return RobotSpec() if path is None else load(path)
+
+
+DEFAULT_ROBOT = RobotSpec()

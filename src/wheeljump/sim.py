@@ -1,0 +1,264 @@
+"""Runs one episode in MuJoCo: the controller drives the model, a Trajectory is recorded.
+
+The control loop runs at the physics rate (one ``mj_step`` per control step).
+The motor model lives here: commands are clamped to the torque limits and,
+when ``joint_speed_limit`` is finite, derated linearly to zero torque at that
+speed in the direction of motion (a motor driver's torque-speed envelope;
+braking torque stays available). Faults are caught within the step they
+happen: a non-finite or exploding state, or MuJoCo's bad-acceleration warning,
+ends the episode with ``Trajectory.diverged`` set to the reason.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from wheeljump import kinematics, model
+from wheeljump.controller import LANDING, STANCE, Controller, ControllerConfig, JumpPlan, State
+from wheeljump.robot import RobotSpec
+from wheeljump.trajectory import Trajectory
+
+FALL_PITCH = 0.8  # rad: beyond this the robot has fallen
+MAX_SPEED = 500.0  # m/s or rad/s on any dof: the simulation has diverged
+MAX_PENETRATION = 0.02  # m of wheel below the floor: runaway penetration
+
+
+@dataclass(frozen=True)
+class JumpTiming:
+    """How long a jump episode may run (s)."""
+
+    after_touchdown: float = 2.0  # s: `landed` must happen within this
+    max_flight: float = 1.5  # s: no touchdown by then ends the episode
+    balanced_for: float = 0.2  # s of calm before `landed`
+    settle_after_landed: float = 0.1  # s recorded after `landed`
+
+
+class Simulator:
+    """One MuJoCo model and data for a spec, with named sensor access."""
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        self.model = model.build(spec)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._s = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
+        self._wheel_body = [m.body(f"{side}_wheel").id for side in model.SIDES]
+        self._base = m.body("base").id
+        self._qvel_wheel = [int(m.jnt_dofadr[m.joint(f"{s}_wheel").id]) for s in model.SIDES]
+        self._act_joint_dof = [int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)]
+        self._limits = [float(m.actuator_ctrlrange[i, 1]) for i in range(m.nu)]
+        self.state = State()
+
+    def reset(self, length: float) -> None:
+        """Stand still at leg length ``length`` (m), wheels on the floor, body upright."""
+        m, d, spec = self.model, self.data, self.spec
+        mujoco.mj_resetData(m, d)
+        post = kinematics.inverse(spec, length)
+        pts = kinematics.forward(spec, post.q_hip, post.q_knee)
+        d.qpos[2] = spec.wheel.radius - pts.axle[1] + spec.body.size[2] / 2
+        d.qpos[0] = -pts.axle[0]  # axle at x = 0
+        for side in model.SIDES:
+            d.qpos[m.jnt_qposadr[m.joint(f"{side}_hip").id]] = post.q_hip
+            d.qpos[m.jnt_qposadr[m.joint(f"{side}_knee").id]] = post.q_knee
+        mujoco.mj_forward(m, d)
+
+    def read(self) -> State:
+        """The controller's view of the robot now."""
+        d, s, st = self.data, self._s, self.state
+        sd = d.sensordata.tolist()
+        w, x, y, z = sd[s["base_quat"]: s["base_quat"] + 4]
+        st.t = d.time
+        st.pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
+        st.yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        g = s["base_gyro"]
+        st.pitch_rate = sd[g + 1]
+        st.yaw_rate = sd[g + 2]
+        st.base_vz = sd[s["base_linvel"] + 2]
+        st.q_hip = (sd[s["left_hip_pos"]], sd[s["right_hip_pos"]])
+        st.dq_hip = (sd[s["left_hip_vel"]], sd[s["right_hip_vel"]])
+        st.q_knee = (sd[s["left_knee_pos"]], sd[s["right_knee_pos"]])
+        st.dq_knee = (sd[s["left_knee_vel"]], sd[s["right_knee_vel"]])
+        st.q_wheel = (sd[s["left_wheel_pos"]], sd[s["right_wheel_pos"]])
+        st.dq_wheel = (sd[s["left_wheel_vel"]], sd[s["right_wheel_vel"]])
+        st.wheel_force = (sd[s["left_wheel_force"]], sd[s["right_wheel_force"]])
+        return st
+
+    def motor(self, torques: tuple[float, ...]) -> list[float]:
+        """Commanded torques -> applied torques (limits and torque-speed derating)."""
+        out = []
+        limit_speed = self.spec.actuators.joint_speed_limit
+        qvel = self.data.qvel
+        for i, tau in enumerate(torques):
+            lim = self._limits[i]
+            lo, hi = -lim, lim
+            if math.isfinite(limit_speed) and i % 3 != 2:  # hips and knees
+                w = float(qvel[self._act_joint_dof[i]])
+                avail = lim * max(0.0, 1.0 - abs(w) / limit_speed)
+                if w > 0:
+                    hi = avail
+                elif w < 0:
+                    lo = -avail
+            out.append(min(max(tau, lo), hi))
+        return out
+
+    def wheel_bottoms(self) -> tuple[float, float]:
+        """Height (m) of each wheel's lowest point: the cylinder's rim or edge, whichever is lower."""
+        d, r, hw = self.data, self.spec.wheel.radius, self.spec.wheel.width / 2
+        out = []
+        for b in self._wheel_body:
+            az = float(d.xmat[b, 7])  # z component of the wheel axis (its local y)
+            out.append(float(d.xpos[b, 2]) - r * math.sqrt(max(0.0, 1.0 - az * az))
+                       - hw * abs(az))
+        return out[0], out[1]
+
+    def fault(self) -> str | None:
+        """Why the simulation can no longer be trusted, or None."""
+        d = self.data
+        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            return "bad acceleration (MuJoCo warning)"
+        v = d.qvel
+        vmax = float(np.max(np.abs(v)))
+        if not math.isfinite(vmax) or not np.all(np.isfinite(d.qpos)):
+            return "non-finite state"
+        if vmax > MAX_SPEED:
+            return f"exploding velocity ({vmax:.3g} > {MAX_SPEED:g})"
+        if min(self.wheel_bottoms()) < -MAX_PENETRATION:
+            return "runaway wheel penetration"
+        return None
+
+
+def _record(tr: Trajectory, k: int, sim: Simulator, st: State, phase: int,
+            cmd: tuple[float, ...]) -> None:
+    d = sim.data
+    tr.time[k] = d.time
+    tr.phase[k] = phase
+    tr.body_height[k] = d.xpos[sim._base, 2]
+    tr.body_vz[k] = st.base_vz
+    tr.body_x[k] = d.xpos[sim._base, 0]
+    tr.pitch[k] = st.pitch
+    tr.wheel_bottom[k] = sim.wheel_bottoms()
+    for j, b in enumerate(sim._wheel_body):
+        tr.axle_x[k, j] = d.xpos[b, 0]
+    tr.hip_angle[k] = st.q_hip
+    tr.knee_angle[k] = st.q_knee
+    tr.knee_speed[k] = st.dq_knee
+    tr.knee_torque_cmd[k] = (cmd[1], cmd[4])
+    f = d.actuator_force
+    tr.hip_torque[k] = (f[0], f[3])
+    tr.knee_torque[k] = (f[1], f[4])
+    tr.wheel_torque[k] = (f[2], f[5])
+    tr.ground_force[k] = st.wheel_force
+
+
+def run(sim: Simulator, ctrl: Controller, duration: float,
+        hook: Callable[[Controller, State], bool] | None = None,
+        push_impulse: tuple[float, float] | None = None) -> Trajectory:
+    """Run the loop for up to ``duration`` s of simulated time.
+
+    Args:
+        hook: called every step before the controller; returns True to end the episode.
+        push_impulse: ``(time s, impulse N·s)``: a horizontal push on the body over 10 ms.
+    """
+    m, d = sim.model, sim.data
+    dt = m.opt.timestep
+    n = int(round(duration / dt)) + 1
+    tr = Trajectory.empty(n, dt)
+    push_t, push_f, push_steps = None, 0.0, max(1, int(round(0.01 / dt)))
+    if push_impulse is not None:
+        push_t, push_f = push_impulse[0], push_impulse[1] / (push_steps * dt)
+    k_push = -1 if push_t is None else int(round(push_t / dt))
+    k = 0
+    for k in range(n):
+        st = sim.read()
+        if hook is not None and hook(ctrl, st):
+            break
+        cmd = ctrl.step(st)
+        d.ctrl[:] = sim.motor(cmd)
+        if k_push <= k < k_push + push_steps:
+            d.xfrc_applied[sim._base, 0] = push_f
+        elif k == k_push + push_steps:
+            d.xfrc_applied[sim._base, 0] = 0.0
+        mujoco.mj_step(m, d)
+        _record(tr, k, sim, st, ctrl.phase, cmd)
+        reason = sim.fault()
+        if reason is not None:
+            tr.diverged = reason
+            k += 1
+            break
+        if abs(st.pitch) > FALL_PITCH:
+            tr.fell = True
+            k += 1
+            break
+    else:
+        k = n
+    out = tr.truncated(k)
+    out.events = dict(ctrl.events)
+    return out
+
+
+def stand(spec: RobotSpec, height: float, duration: float, push: float = 0.0,
+          cfg: ControllerConfig = ControllerConfig()) -> Trajectory:
+    """Balance at the stance length, squat smoothly to leg length ``height`` (m) and hold.
+
+    ``push`` (N·s) is a horizontal impulse on the body at mid-time.
+    """
+    sim = Simulator(spec)
+    sim.reset(cfg.stance_length)
+    ctrl = Controller(spec, cfg)
+    started = False
+
+    def hook(c: Controller, st: State) -> bool:
+        nonlocal started
+        if not started and st.t >= cfg.settle_time:
+            c.set_height(height, st.t)
+            started = True
+        return False
+
+    tr = run(sim, ctrl, duration, hook, (duration / 2, push) if push else None)
+    tr.events["squat_start"] = cfg.settle_time
+    tr.events["squat_end"] = cfg.settle_time + cfg.squat_time
+    return tr
+
+
+def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig = ControllerConfig(),
+         timing: JumpTiming = JumpTiming()) -> Trajectory:
+    """One whole jump: settle, squat to the take-off posture, push, fly, land, balance again."""
+    sim = Simulator(spec)
+    sim.reset(cfg.stance_length)
+    ctrl = Controller(spec, cfg)
+    t_squat = cfg.settle_time
+    t_push = t_squat + cfg.squat_time + cfg.hold_time
+    squat_started = False
+    calm_since: list[float] = []
+
+    def hook(c: Controller, st: State) -> bool:
+        nonlocal squat_started
+        if not squat_started and st.t >= t_squat:
+            c.set_height(plan.squat_length, st.t)
+            squat_started = True
+        if c.phase == STANCE and st.t >= t_push - 1e-9 and "push_start" not in c.events:
+            c.start_push(plan, st)
+        if "liftoff" in c.events and "touchdown" not in c.events:
+            return st.t > c.events["liftoff"] + timing.max_flight
+        if c.phase == LANDING:
+            td = c.events["touchdown"]
+            if "landed" in c.events:
+                return st.t >= c.events["landed"] + timing.settle_after_landed
+            calm = abs(st.pitch) < 0.05 and abs(st.pitch_rate) < 0.3 and abs(st.base_vz) < 0.05
+            if calm:
+                if not calm_since:
+                    calm_since.append(st.t)
+                if st.t - calm_since[0] >= timing.balanced_for:
+                    c.events["landed"] = st.t
+            else:
+                calm_since.clear()
+            return st.t > td + timing.after_touchdown
+        return False
+
+    horizon = t_push + 0.5 + timing.max_flight + timing.after_touchdown
+    return run(sim, ctrl, horizon, hook)
