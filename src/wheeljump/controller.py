@@ -22,7 +22,6 @@ negative knee torque. Torque tuples are ordered like the actuators:
 from __future__ import annotations
 
 import bisect
-import math
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -79,10 +78,11 @@ class ControllerConfig:
     landing_knee_kp: float = 60.0  # N·m/rad, compliant legs at touchdown (overdamped)
     landing_knee_kd: float = 8.0  # N·m·s/rad
     stance_length: float = 0.30  # m, leg length when standing
-    squat_time: float = 0.8  # s, duration of a stance height change (minimum jerk)
-    settle_time: float = 0.2  # s, balance before the squat starts
-    hold_time: float = 0.15  # s, hold at the take-off posture before the push
-    tuck_time: float = 0.08  # s, tuck start length -> tuck length (quintic)
+    squat_time: float = 0.5  # s, duration of a stance height change (minimum jerk)
+    settle_time: float = 0.1  # s, balance before the squat starts
+    hold_time: float = 0.1  # s, hold at the take-off posture before the push
+    tuck_time: float = 0.08  # s, tuck start length -> tuck length (quintic from the
+    # extension rate at the tuck start; longer tucks overshoot into the straight-leg stop)
     extension_ratio: float = 0.9  # after the push, the knees stay passive until the leg
     # reaches this fraction of its reach (or stops extending); then the tuck starts
     extend_time: float = 0.10  # s, tuck length -> landing length, started at the apex
@@ -319,7 +319,8 @@ class Controller:
     def _flight(self, s: State):
         plan, cfg = self.plan, self.cfg
         assert plan is not None and self._tuck is not None
-        if not self._apex_seen and s.base_vz <= 0.0:
+        in_flight = s.t - self.events["liftoff"]
+        if not self._apex_seen and s.base_vz <= 0.0 and in_flight >= cfg.tuck_time:
             self._apex_seen = True
             self.events["apex"] = s.t
             tuck_now, _ = self._tuck.at(s.t)

@@ -70,7 +70,7 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
     ms = tr.timestep * 1000.0
     cmd = tr.knee_torque_cmd
     rate = np.abs(np.diff(cmd, axis=0)) / ms if n > 1 else np.zeros((0, 2))
-    jump_steps = rate[i_push:max(i_push, i_touch - 1)]
+    jump_steps = rate[max(i_push - 1, 0):max(i_push, i_touch - 1)]  # incl. the step into push
     land_steps = rate[max(i_touch - 1, 0):]
     jump_span = (idx >= i_push) & (idx < i_touch)
     failure = tr.diverged

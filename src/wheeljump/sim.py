@@ -35,7 +35,7 @@ class JumpTiming:
     after_touchdown: float = 2.0  # s: `landed` must happen within this
     max_flight: float = 1.5  # s: no touchdown by then ends the episode
     balanced_for: float = 0.2  # s of calm before `landed`
-    settle_after_landed: float = 0.1  # s recorded after `landed`
+    settle_after_landed: float = 0.0  # s recorded after `landed`
 
 
 class Simulator:
@@ -53,6 +53,7 @@ class Simulator:
         self._act_joint_dof = [int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)]
         self._limits = [float(m.actuator_ctrlrange[i, 1]) for i in range(m.nu)]
         self.state = State()
+        self._badqacc = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
 
     def reset(self, length: float) -> None:
         """Stand still at leg length ``length`` (m), wheels on the floor, body upright."""
@@ -88,10 +89,15 @@ class Simulator:
         st.wheel_force = (sd[s["left_wheel_force"]], sd[s["right_wheel_force"]])
         return st
 
-    def motor(self, torques: tuple[float, ...]) -> list[float]:
-        """Commanded torques -> applied torques (limits and torque-speed derating)."""
-        out = []
+    def motor(self, torques: tuple[float, ...]) -> tuple[float, ...] | list[float]:
+        """Commanded torques -> applied torques (limits and torque-speed derating).
+
+        The torque limits are the actuators' ctrlrange, which MuJoCo clamps itself.
+        """
         limit_speed = self.spec.actuators.joint_speed_limit
+        if not math.isfinite(limit_speed):
+            return torques
+        out = []
         qvel = self.data.qvel
         for i, tau in enumerate(torques):
             lim = self._limits[i]
@@ -116,43 +122,50 @@ class Simulator:
                        - hw * abs(az))
         return out[0], out[1]
 
-    def fault(self) -> str | None:
-        """Why the simulation can no longer be trusted, or None."""
+    def fault(self, wheel_bottoms: tuple[float, float]) -> str | None:
+        """Why the simulation can no longer be trusted, or None (checked every step)."""
         d = self.data
-        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+        if self._badqacc.number > 0:
             return "bad acceleration (MuJoCo warning)"
-        v = d.qvel
-        vmax = float(np.max(np.abs(v)))
-        if not math.isfinite(vmax) or not np.all(np.isfinite(d.qpos)):
+        vmax = float(np.abs(d.qvel).max())
+        if not math.isfinite(vmax) or not math.isfinite(float(d.qpos.sum())):
             return "non-finite state"
         if vmax > MAX_SPEED:
             return f"exploding velocity ({vmax:.3g} > {MAX_SPEED:g})"
-        if min(self.wheel_bottoms()) < -MAX_PENETRATION:
+        if min(wheel_bottoms) < -MAX_PENETRATION:
             return "runaway wheel penetration"
         return None
 
 
-def _record(tr: Trajectory, k: int, sim: Simulator, st: State, phase: int,
-            cmd: tuple[float, ...]) -> None:
-    d = sim.data
-    tr.time[k] = d.time
-    tr.phase[k] = phase
-    tr.body_height[k] = d.xpos[sim._base, 2]
-    tr.body_vz[k] = st.base_vz
-    tr.body_x[k] = d.xpos[sim._base, 0]
-    tr.pitch[k] = st.pitch
-    tr.wheel_bottom[k] = sim.wheel_bottoms()
-    for j, b in enumerate(sim._wheel_body):
-        tr.axle_x[k, j] = d.xpos[b, 0]
-    tr.hip_angle[k] = st.q_hip
-    tr.knee_angle[k] = st.q_knee
-    tr.knee_speed[k] = st.dq_knee
-    tr.knee_torque_cmd[k] = (cmd[1], cmd[4])
-    f = d.actuator_force
-    tr.hip_torque[k] = (f[0], f[3])
-    tr.knee_torque[k] = (f[1], f[4])
-    tr.wheel_torque[k] = (f[2], f[5])
-    tr.ground_force[k] = st.wheel_force
+class _Recorder:
+    """Collects one row per control step in Python lists (cheaper than numpy setitem)."""
+
+    def __init__(self, sim: Simulator) -> None:
+        self.sim = sim
+        self.rows: list[tuple] = []
+
+    def add(self, st: State, phase: int, cmd: tuple[float, ...],
+            bottoms: tuple[float, float]) -> None:
+        d, sim = self.sim.data, self.sim
+        xpos, f = d.xpos, d.actuator_force
+        wl, wr = sim._wheel_body
+        b = sim._base
+        self.rows.append((
+            d.time, phase, xpos[b, 2], st.base_vz, xpos[b, 0], st.pitch, bottoms[0], bottoms[1],
+            xpos[wl, 0], xpos[wr, 0], st.q_hip[0], st.q_hip[1], st.q_knee[0], st.q_knee[1],
+            st.dq_knee[0], st.dq_knee[1], cmd[1], cmd[4], f[1], f[4], f[0], f[3], f[2], f[5],
+            st.wheel_force[0], st.wheel_force[1]))
+
+    def trajectory(self, timestep: float) -> Trajectory:
+        a = np.array(self.rows, dtype=float).reshape(-1, 26)
+        pair = lambda i: a[:, i:i + 2].copy()  # noqa: E731
+        return Trajectory(
+            time=a[:, 0].copy(), phase=a[:, 1].astype(int), body_height=a[:, 2].copy(),
+            body_vz=a[:, 3].copy(), body_x=a[:, 4].copy(), pitch=a[:, 5].copy(),
+            wheel_bottom=pair(6), axle_x=pair(8), hip_angle=pair(10), knee_angle=pair(12),
+            knee_speed=pair(14), knee_torque_cmd=pair(16), knee_torque=pair(18),
+            hip_torque=pair(20), wheel_torque=pair(22), ground_force=pair(24),
+            timestep=timestep)
 
 
 def run(sim: Simulator, ctrl: Controller, duration: float,
@@ -167,12 +180,13 @@ def run(sim: Simulator, ctrl: Controller, duration: float,
     m, d = sim.model, sim.data
     dt = m.opt.timestep
     n = int(round(duration / dt)) + 1
-    tr = Trajectory.empty(n, dt)
-    push_t, push_f, push_steps = None, 0.0, max(1, int(round(0.01 / dt)))
+    rec = _Recorder(sim)
+    push_steps = max(1, int(round(0.01 / dt)))
+    k_push, push_f = -10**9, 0.0
     if push_impulse is not None:
-        push_t, push_f = push_impulse[0], push_impulse[1] / (push_steps * dt)
-    k_push = -1 if push_t is None else int(round(push_t / dt))
-    k = 0
+        k_push = int(round(push_impulse[0] / dt))
+        push_f = push_impulse[1] / (push_steps * dt)
+    fell, diverged = False, None
     for k in range(n):
         st = sim.read()
         if hook is not None and hook(ctrl, st):
@@ -184,21 +198,18 @@ def run(sim: Simulator, ctrl: Controller, duration: float,
         elif k == k_push + push_steps:
             d.xfrc_applied[sim._base, 0] = 0.0
         mujoco.mj_step(m, d)
-        _record(tr, k, sim, st, ctrl.phase, cmd)
-        reason = sim.fault()
-        if reason is not None:
-            tr.diverged = reason
-            k += 1
+        bottoms = sim.wheel_bottoms()
+        rec.add(st, ctrl.phase, cmd, bottoms)
+        diverged = sim.fault(bottoms)
+        if diverged is not None:
             break
         if abs(st.pitch) > FALL_PITCH:
-            tr.fell = True
-            k += 1
+            fell = True
             break
-    else:
-        k = n
-    out = tr.truncated(k)
-    out.events = dict(ctrl.events)
-    return out
+    tr = rec.trajectory(dt)
+    tr.fell, tr.diverged = fell, diverged
+    tr.events = dict(ctrl.events)
+    return tr
 
 
 def stand(spec: RobotSpec, height: float, duration: float, push: float = 0.0,
@@ -249,7 +260,9 @@ def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig = ControllerConf
             td = c.events["touchdown"]
             if "landed" in c.events:
                 return st.t >= c.events["landed"] + timing.settle_after_landed
-            calm = abs(st.pitch) < 0.05 and abs(st.pitch_rate) < 0.3 and abs(st.base_vz) < 0.05
+            f = c.cfg.touchdown_force
+            calm = (abs(st.pitch) < 0.05 and abs(st.pitch_rate) < 0.3
+                    and st.wheel_force[0] > f and st.wheel_force[1] > f)
             if calm:
                 if not calm_since:
                     calm_since.append(st.t)

@@ -207,7 +207,7 @@ def predict(spec: RobotSpec, profile, squat_length: float, tuck_length: float,
         h = dt / 4
         lifted_now = False
         for _ in range(4):
-            k1l, (k1v, n1) = rate, accel(length, rate, tau2)
+            k1l, (k1v, _) = rate, accel(length, rate, tau2)
             k2l, (k2v, _) = rate + h / 2 * k1v, accel(length + h / 2 * k1l, rate + h / 2 * k1v, tau2)
             k3l, (k3v, _) = rate + h / 2 * k2v, accel(length + h / 2 * k2l, rate + h / 2 * k2v, tau2)
             k4l, (k4v, _) = rate + h * k3v, accel(length + h * k3l, rate + h * k3v, tau2)

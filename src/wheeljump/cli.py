@@ -1,0 +1,230 @@
+"""The ``wheeljump`` command line: thin; parses, calls the library, prints.
+
+Exit codes: 0 ok; 2 bad usage or input (one line on stderr); 3 the job ran
+but failed (e.g. the robot fell); 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import click
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from wheeljump import robot as robot_mod
+from wheeljump.errors import EXIT_INPUT, InputError
+
+console = Console()
+
+
+def _spec(path: str | None) -> robot_mod.RobotSpec:
+    return robot_mod.resolve(path)
+
+
+def _positive(name: str, value: float, lo: float = 0.0, hi: float = math.inf,
+              unit: str = "") -> float:
+    if not math.isfinite(value) or not (lo < value <= hi):
+        rng = f"({lo:g}, {hi:g}]" if math.isfinite(hi) else f"> {lo:g}"
+        raise InputError(f"{name} must be a finite number in {rng} {unit}, got {value}".strip())
+    return value
+
+
+def _print(data: dict, as_json: bool, title: str) -> None:
+    if as_json:
+        click.echo(json.dumps(data, indent=2, sort_keys=False))
+        return
+    table = Table(title=title, show_header=True)
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    for k, v in data.items():
+        if isinstance(v, float):
+            v = f"{v:.6g}"
+        elif isinstance(v, dict):
+            v = ", ".join(f"{a}={b:.4g}" if isinstance(b, float) else f"{a}={b}"
+                          for a, b in v.items())
+        table.add_row(k, str(v))
+    console.print(table)
+
+
+@click.group()
+@click.version_option(package_name="wheeljump")
+def cli() -> None:
+    """Make a wheeled-bipedal robot jump to exactly the height asked."""
+
+
+# ---------------------------------------------------------------- robot
+@cli.group()
+def robot() -> None:
+    """Show or export the robot."""
+
+
+@robot.command("show")
+@click.option("--robot", "robot_file", type=str, default=None, help="Robot TOML (default: built-in).")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON.")
+def robot_show(robot_file: str | None, as_json: bool) -> None:
+    """Print the robot spec and its derived masses."""
+    from wheeljump import wjbd
+
+    spec = _spec(robot_file)
+    data = robot_mod.to_dict(spec)
+    data["derived"] = {"total_mass": spec.total_mass, "lifted_mass": spec.lifted_mass,
+                       "max_length": spec.max_length, "hash": spec.hash(),
+                       "max_clearance_model": wjbd.max_clearance(spec)}
+    if as_json:
+        click.echo(json.dumps(data, indent=2, default=str))
+        return
+    if robot_file is None:
+        console.print("[bold]default robot[/bold] (the paper's 7.8 kg robot)")
+    for section, content in data.items():
+        _print(content, False, f"[{section}]")
+
+
+@robot.command("export")
+@click.option("--mjcf", "mjcf_file", required=True, type=click.Path(dir_okay=False),
+              help="Write the MuJoCo model here.")
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option("--toml", "toml_file", type=click.Path(dir_okay=False), default=None,
+              help="Also write the spec as TOML.")
+def robot_export(mjcf_file: str, robot_file: str | None, toml_file: str | None) -> None:
+    """Write the MJCF (open it with: python -m mujoco.viewer --mjcf FILE)."""
+    from wheeljump import model
+    from wheeljump.files import write_text_atomic
+
+    spec = _spec(robot_file)
+    write_text_atomic(mjcf_file, model.mjcf(spec))
+    if toml_file:
+        write_text_atomic(toml_file, robot_mod.dumps(spec))
+    click.echo(f"wrote {mjcf_file}")
+
+
+# ---------------------------------------------------------------- stand
+@cli.command()
+@click.option("--height", type=float, required=True, help="Leg height, hip to axle (m).")
+@click.option("--duration", type=float, default=5.0, show_default=True, help="Seconds.")
+@click.option("--push", type=float, default=0.0, show_default=True,
+              help="Horizontal impulse on the body at mid-time (N·s).")
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option("--json", "as_json", is_flag=True)
+def stand(height: float, duration: float, push: float, robot_file: str | None,
+          as_json: bool) -> None:
+    """Balance, squat smoothly to a leg height and hold."""
+    from wheeljump import kinematics, metrics, sim
+    from wheeljump.controller import ControllerConfig
+
+    spec = _spec(robot_file)
+    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
+    if not math.isfinite(height) or not (lo <= height <= hi):
+        raise InputError(f"--height must be a leg length in [{lo:.3f}, {hi:.3f}] m for this "
+                         f"robot, got {height}")
+    cfg = ControllerConfig()
+    _positive("--duration", duration, cfg.settle_time + cfg.squat_time + 1.0, 600.0, "s")
+    if not math.isfinite(push) or abs(push) > 20:
+        raise InputError(f"--push must be an impulse in [-20, 20] N·s, got {push}")
+    tr = sim.stand(spec, height, duration, push, cfg)
+    lengths = np.array([kinematics.leg_length(spec, q) for q in tr.knee_angle.mean(axis=1)])
+    m = metrics.stand_metrics(tr, height, lengths, cfg.settle_time + cfg.squat_time + 0.5)
+    _print(m.as_dict(), as_json, f"stand at {height} m")
+    if m.fell:
+        sys.exit(3)
+
+
+# ---------------------------------------------------------------- jump
+def _jump_plan(spec, height, method, model, stiffness, plan_file):
+    from wheeljump import plans, wjbd
+
+    wjbd.check_model(model)
+    cfg = None
+    if method == "wjbd":
+        plan = plans.wjbd_plan(spec, height, model, stiffness)
+    elif method == "velocity":
+        plan = plans.velocity_plan(spec, height, model)
+    else:
+        if plan_file is None:
+            raise InputError("--method botp needs --plan PLAN.json (from `wheeljump optimize`)")
+        _, params = plans.load_plan(plan_file, spec)
+        plan = plans.botp_plan(spec, params)
+        cfg = plans.smooth_config()
+    return plan, cfg
+
+
+@cli.command()
+@click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
+@click.option("--method", type=click.Choice(["wjbd", "velocity", "botp"]), default="wjbd",
+              show_default=True)
+@click.option("--model", type=click.Choice(["refined", "paper"]), default="refined",
+              show_default=True, help="W-JBD model that plans the baselines.")
+@click.option("--stiffness", type=float, default=1036.34, show_default=True,
+              help="Virtual spring K_s (N/m) for --method wjbd.")
+@click.option("--plan", "plan_file", type=str, default=None, help="Plan JSON for --method botp.")
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option("--save-trajectory", type=click.Path(dir_okay=False), default=None,
+              help="Write the time series (.csv or .npz).")
+@click.option("--json", "as_json", is_flag=True)
+def jump(height, method, model, stiffness, plan_file, robot_file, save_trajectory, as_json):
+    """Jump to a wheel clearance with a baseline or an optimized plan."""
+    from wheeljump import metrics, plans, sim
+
+    spec = _spec(robot_file)
+    plans.check_height(spec, height)
+    _positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
+    plan, cfg = _jump_plan(spec, height, method, model, stiffness, plan_file)
+    tr = sim.jump(spec, plan, cfg) if cfg else sim.jump(spec, plan)
+    m = metrics.jump_metrics(tr, height)
+    out = {"method": method, "model": model if method != "botp" else None, **m.as_dict()}
+    if save_trajectory:
+        tr.save(save_trajectory)
+    _print(out, as_json, f"jump to {height} m ({method})")
+
+
+# ---------------------------------------------------------------- plot
+@cli.group()
+def plot() -> None:
+    """Figures."""
+
+
+@plot.command("trajectory")
+@click.argument("file", type=str)
+@click.option("--out", required=True, type=click.Path(dir_okay=False), help="PNG to write.")
+def plot_trajectory(file: str, out: str) -> None:
+    """Wheel and body height, knee torque and angle over time, phases shaded."""
+    from wheeljump import report
+    from wheeljump.trajectory import Trajectory
+
+    p = Path(file)
+    if not p.is_file():
+        raise InputError(f"trajectory file not found: {p}")
+    try:
+        tr = Trajectory.load(p)
+    except Exception:
+        raise InputError(f"{p} is not a wheeljump trajectory (.csv or .npz from "
+                         f"`jump --save-trajectory`)") from None
+    report.plot_trajectory(tr, out)
+    click.echo(f"wrote {out}")
+
+
+def main() -> None:
+    """Entry point: every user error becomes one line on stderr and a non-zero exit."""
+    try:
+        cli.main(standalone_mode=False)
+    except InputError as e:
+        click.echo(f"error: {e}", err=True)
+        sys.exit(e.exit_code)
+    except click.exceptions.Abort:
+        click.echo("interrupted", err=True)
+        sys.exit(130)
+    except click.ClickException as e:
+        msg = e.format_message().replace("\n", " ")
+        click.echo(f"error: {msg}", err=True)
+        sys.exit(EXIT_INPUT)
+    except KeyboardInterrupt:
+        click.echo("interrupted", err=True)
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    main()

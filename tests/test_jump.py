@@ -1,0 +1,44 @@
+"""A whole jump in MuJoCo: lift-off, flight, touchdown, landing, metrics."""
+
+import numpy as np
+import pytest
+
+from wheeljump import metrics, plans, robot, sim
+from wheeljump.controller import FLIGHT, LANDING, PUSH
+
+SPEC = robot.RobotSpec()
+
+
+@pytest.fixture(scope="module")
+def jump_03():
+    tr = sim.jump(SPEC, plans.wjbd_plan(SPEC, 0.3))
+    return tr, metrics.jump_metrics(tr, 0.3)
+
+
+def test_wjbd_jump_lands_within_the_error_bound(jump_03):
+    _, m = jump_03
+    assert m.landed and not m.fell
+    assert abs(m.height_error) <= 0.05
+
+
+def test_phases_follow_in_order_and_detection_matches_contact(jump_03):
+    tr, _ = jump_03
+    ph = tr.phase
+    firsts = [int(np.flatnonzero(ph == p)[0]) for p in (PUSH, FLIGHT, LANDING)]
+    assert firsts == sorted(firsts)
+    td = firsts[2]
+    assert tr.ground_force[td].max() > 5.0  # touchdown detected on a loaded wheel
+    assert tr.ground_force[td - 1].max() <= 5.0
+    assert tr.wheel_bottom[td - 5:td + 1].min() < 0.002  # wheel at the floor, m
+    fl = np.flatnonzero(ph == FLIGHT)
+    assert tr.wheel_bottom[fl].min(axis=1).max() > 0.2  # really airborne
+
+
+def test_wjbd_keeps_its_torque_step(jump_03):
+    _, m = jump_03
+    assert m.max_torque_step >= 15.0  # N·m per ms: the baseline's defect, kept on purpose
+
+
+def test_energy_is_positive_work_of_the_knees(jump_03):
+    _, m = jump_03
+    assert 0 < m.pushoff_energy <= m.energy

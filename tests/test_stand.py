@@ -1,0 +1,46 @@
+"""Standing: balance at a leg height, squat smoothly, recover a push."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from wheeljump import kinematics, metrics, robot, sim
+from wheeljump.controller import ControllerConfig
+
+CFG = ControllerConfig()
+
+
+def _stand(spec, height, duration=3.0, push=0.0):
+    tr = sim.stand(spec, height, duration, push, CFG)
+    lengths = np.array([kinematics.leg_length(spec, q) for q in tr.knee_angle.mean(axis=1)])
+    return metrics.stand_metrics(tr, height, lengths, CFG.settle_time + CFG.squat_time + 0.5)
+
+
+def test_stands_and_squats_default_robot():
+    m = _stand(robot.RobotSpec(), 0.2)
+    assert not m.fell
+    assert m.height_rms_error < 0.002  # m
+    assert m.steady_pitch < 0.02  # rad
+    assert m.drift < 0.02  # m
+
+
+def test_recovers_a_push():
+    m = _stand(robot.RobotSpec(), 0.3, 4.0, push=1.0)
+    assert not m.fell and m.steady_pitch < 0.02
+
+
+def test_other_robot_stands_with_its_own_gains():
+    spec = robot.RobotSpec(
+        body=robot.Body(mass=6.0),
+        leg=dataclasses.replace(robot.Leg(), thigh_length=0.20, calf_length=0.20),
+        wheel=dataclasses.replace(robot.Wheel(), radius=0.06),
+    )
+    m = _stand(spec, 0.3)
+    assert not m.fell and m.steady_pitch < 0.02 and m.height_rms_error < 0.002
+
+
+def test_rolls_without_slip_at_rest():
+    tr = sim.stand(robot.RobotSpec(), 0.3, 1.5, 0.0, CFG)
+    assert tr.axle_x[-1].mean() - tr.axle_x[0].mean() == pytest.approx(0.0, abs=0.005)
+    assert tr.wheel_bottom[-1].min() > -0.001  # m of rest penetration
