@@ -44,3 +44,23 @@ def test_rolls_without_slip_at_rest():
     tr = sim.stand(robot.RobotSpec(), 0.3, 1.5, 0.0, CFG)
     assert tr.axle_x[-1].mean() - tr.axle_x[0].mean() == pytest.approx(0.0, abs=0.005)
     assert tr.wheel_bottom[-1].min() > -0.001  # m of rest penetration
+
+
+def test_squat_from_040_to_020_and_back_within_a_second_each_way():
+    from wheeljump.controller import Controller
+
+    spec = robot.RobotSpec()
+    simulator = sim.Simulator(spec)
+    simulator.reset(0.4)
+    ctrl = Controller(spec, dataclasses.replace(CFG, stance_length=0.4))
+
+    def hook(c, st):
+        if abs(st.t - 0.5) < 1e-9:
+            c.set_height(0.2, st.t, 1.0)
+        if abs(st.t - 2.0) < 1e-9:
+            c.set_height(0.4, st.t, 1.0)
+        return False
+
+    tr = sim.run(simulator, ctrl, 3.5, hook)
+    assert not tr.fell and tr.diverged is None
+    assert np.abs(tr.pitch).max() < 0.05  # rad
