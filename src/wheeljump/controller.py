@@ -288,9 +288,9 @@ class Controller:
         hips = []
         for i in (0, 1):
             qk = s.q_knee[i]
-            length = kinematics.leg_length(self.spec, qk)
+            leg_i = kinematics.leg_length(self.spec, qk)
             target = kinematics.hip_angle_for_leg_angle(
-                self.spec, qk, self._leg_angle(length), 0.0) - s.pitch
+                self.spec, qk, self._leg_angle(leg_i), 0.0) - s.pitch
             hips.append(self.cfg.hip_kp * (target - s.q_hip[i]) - self.cfg.hip_kd * s.dq_hip[i])
         knees = self._rate_limited([-push, -push])
         self._prev_knee_cmd = knees
