@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -56,16 +56,6 @@ class Trajectory:
     fell: bool = False
     diverged: str | None = None  # reason, if the simulation blew up
 
-    @classmethod
-    def empty(cls, n: int, timestep: float) -> Trajectory:
-        arrays = {k: np.zeros((n, c) if c > 1 else n) for k, (_, c) in COLUMNS.items()}
-        return cls(**arrays, timestep=timestep)
-
-    def truncated(self, n: int) -> Trajectory:
-        kw = {k: getattr(self, k)[:n].copy() for k in COLUMNS}
-        return Trajectory(**kw, events=dict(self.events), timestep=self.timestep,
-                          fell=self.fell, diverged=self.diverged)
-
     def save(self, path: str | Path) -> None:
         """Write NPZ (``.npz``) or CSV (anything else), atomically."""
         p = Path(path)
@@ -108,4 +98,4 @@ class Trajectory:
         return cls(**kw, events=events, timestep=dt)
 
 
-__all__ = ["COLUMNS", "Trajectory", "fields"]
+__all__ = ["COLUMNS", "Trajectory"]
