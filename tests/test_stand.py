@@ -5,16 +5,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from wheeljump import kinematics, metrics, robot, sim
+from wheeljump import metrics, robot, sim
 from wheeljump.controller import ControllerConfig
 
 CFG = ControllerConfig()
 
 
 def _stand(spec, height, duration=3.0, push=0.0):
-    tr = sim.stand(spec, height, duration, push, CFG)
-    lengths = np.array([kinematics.leg_length(spec, q) for q in tr.knee_angle.mean(axis=1)])
-    return metrics.stand_metrics(tr, height, lengths, CFG.settle_time + CFG.squat_time + 0.5)
+    return metrics.stand_metrics(sim.stand(spec, height, duration, push, CFG), height, spec)
 
 
 def test_stands_and_squats_default_robot():

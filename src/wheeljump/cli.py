@@ -12,7 +12,6 @@ import sys
 from pathlib import Path
 
 import click
-import numpy as np
 from rich.console import Console
 from rich.table import Table
 
@@ -113,7 +112,7 @@ def robot_export(mjcf_file: str, robot_file: str | None, toml_file: str | None) 
 def stand(height: float, duration: float, push: float, robot_file: str | None,
           as_json: bool) -> None:
     """Balance, squat smoothly to a leg height and hold."""
-    from wheeljump import kinematics, metrics, sim
+    from wheeljump import metrics, sim
     from wheeljump.controller import ControllerConfig
 
     spec = _spec(robot_file)
@@ -122,12 +121,12 @@ def stand(height: float, duration: float, push: float, robot_file: str | None,
         raise InputError(f"--height must be a leg length in [{lo:.3f}, {hi:.3f}] m for this "
                          f"robot, got {height}")
     cfg = ControllerConfig()
-    _positive("--duration", duration, cfg.settle_time + cfg.squat_time + 1.0, 600.0, "s")
+    shortest = cfg.settle_time + cfg.squat_time + metrics.SETTLE_MARGIN + 0.5
+    _positive("--duration", duration, shortest, 600.0, "s")
     if not math.isfinite(push) or abs(push) > 20:
         raise InputError(f"--push must be an impulse in [-20, 20] N·s, got {push}")
     tr = sim.stand(spec, height, duration, push, cfg)
-    lengths = np.array([kinematics.leg_length(spec, q) for q in tr.knee_angle.mean(axis=1)])
-    m = metrics.stand_metrics(tr, height, lengths, cfg.settle_time + cfg.squat_time + 0.5)
+    m = metrics.stand_metrics(tr, height, spec)
     _print(m.as_dict(), as_json, f"stand at {height} m")
     if m.fell:
         sys.exit(3)

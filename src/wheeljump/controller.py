@@ -115,12 +115,22 @@ class PostureTable:
         self.q_knee = [p.q_knee for p in post]
         self.leg_angle = [p.leg_angle for p in post]
 
-    def at(self, length: float) -> tuple[float, float, float, float]:
-        """(q_hip, q_knee, dq_hip/dL, dq_knee/dL) at ``length`` (clamped to the table)."""
+    def _segment(self, length: float) -> tuple[int, float, float]:
+        """(index i of the segment's upper end, fraction in it, segment length), clamped."""
         ls = self.lengths
         i = min(max(bisect.bisect_right(ls, length), 1), len(ls) - 1)
         dl = ls[i] - ls[i - 1]
-        s = min(max((length - ls[i - 1]) / dl, 0.0), 1.0)
+        return i, min(max((length - ls[i - 1]) / dl, 0.0), 1.0), dl
+
+    def leg_angle_at(self, length: float) -> float:
+        """Balanced leg angle (rad) at ``length`` (m)."""
+        i, s, _ = self._segment(length)
+        a = self.leg_angle
+        return a[i - 1] + s * (a[i] - a[i - 1])
+
+    def at(self, length: float) -> tuple[float, float, float, float]:
+        """(q_hip, q_knee, dq_hip/dL, dq_knee/dL) at ``length`` (clamped to the table)."""
+        i, s, dl = self._segment(length)
         dh = (self.q_hip[i] - self.q_hip[i - 1]) / dl
         dk = (self.q_knee[i] - self.q_knee[i - 1]) / dl
         return self.q_hip[i - 1] + s * dh * dl, self.q_knee[i - 1] + s * dk * dl, dh, dk
@@ -290,7 +300,7 @@ class Controller:
             qk = s.q_knee[i]
             leg_i = kinematics.leg_length(self.spec, qk)
             target = kinematics.hip_angle_for_leg_angle(
-                self.spec, qk, self._leg_angle(leg_i), 0.0) - s.pitch
+                self.spec, qk, self.postures.leg_angle_at(leg_i), 0.0) - s.pitch
             hips.append(self.cfg.hip_kp * (target - s.q_hip[i]) - self.cfg.hip_kd * s.dq_hip[i])
         knees = self._rate_limited([-push, -push])
         self._prev_knee_cmd = knees
@@ -308,13 +318,6 @@ class Controller:
         # Wheels free in push-off: balance torques here would spin the wheels against the
         # ground while the calves swing, and the friction they need lifts the wheels early.
         return self._pack(hips, knees, (0.0, 0.0))
-
-    def _leg_angle(self, length: float) -> float:
-        ls = self.postures.lengths
-        i = min(max(bisect.bisect_right(ls, length), 1), len(ls) - 1)
-        sfrac = (length - ls[i - 1]) / (ls[i] - ls[i - 1])
-        a = self.postures.leg_angle
-        return a[i - 1] + sfrac * (a[i] - a[i - 1])
 
     def _flight(self, s: State):
         plan, cfg = self.plan, self.cfg

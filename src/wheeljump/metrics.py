@@ -12,7 +12,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from wheeljump import kinematics
 from wheeljump.controller import FLIGHT, LANDING, PUSH
+from wheeljump.robot import RobotSpec
 from wheeljump.trajectory import Trajectory
 
 
@@ -113,10 +115,13 @@ class StandMetrics:
         return asdict(self)
 
 
-def stand_metrics(tr: Trajectory, height_target: float, leg_lengths: np.ndarray,
-                  settled_from: float) -> StandMetrics:
-    """Stand metrics; ``leg_lengths`` (m) per step from the measured knee angles."""
-    after = tr.time >= settled_from
+SETTLE_MARGIN = 0.5  # s after the squat ends before the height error counts
+
+
+def stand_metrics(tr: Trajectory, height_target: float, spec: RobotSpec) -> StandMetrics:
+    """Stand metrics; the leg height is read from the measured knee angles (FK)."""
+    leg_lengths = np.array([kinematics.leg_length(spec, q) for q in tr.knee_angle.mean(axis=1)])
+    after = tr.time >= tr.events["squat_end"] + SETTLE_MARGIN
     err = leg_lengths[after] - height_target
     last = tr.time >= tr.time[-1] - 1.0
     axle = tr.axle_x.mean(axis=1)
