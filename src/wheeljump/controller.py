@@ -89,7 +89,9 @@ class ControllerConfig:
     landing_hold_time: float = 0.4  # s, compliant hold after touchdown before rising
     liftoff_force: float = 1.0  # N, both wheels below this: airborne
     touchdown_force: float = 5.0  # N, either wheel above this after the apex: touchdown
-    knee_torque_rate_limit: float | None = None  # N·m/s on knee commands in push and flight
+    knee_torque_rate_limit: float | None = None  # N·m/s on knee commands in the push (smooth plans)
+    smooth_flight_knee_kp: float = 40.0  # N·m/rad, flight knee gains of smooth plans: soft
+    smooth_flight_knee_kd: float = 1.0  # N·m·s/rad   enough that the tuck has no torque steps
     balance: balance.BalanceConfig = field(default_factory=balance.BalanceConfig)
 
 
@@ -101,7 +103,8 @@ class JumpPlan:
     tuck_length: float  # m, leg length at the top of the flight
     landing_length: float  # m, leg length at touchdown
     profile: PushProfile
-    smooth: bool = False  # rate-limit the knee torque through push, release and flight
+    smooth: bool = False  # rate-limited push, soft flight knees: no torque steps
+    tuck_time: float | None = None  # s, flight tuck duration (None: the config's)
 
 
 class PostureTable:
@@ -286,6 +289,10 @@ class Controller:
             out.append(min(max(knees[i], prev - step), prev + step))
         return out
 
+    def _tuck_time(self) -> float:
+        t = self.plan.tuck_time if self.plan is not None else None
+        return self.cfg.tuck_time if t is None else t
+
     def _push(self, s: State, az: float, dt: float):
         plan = self.plan
         assert plan is not None
@@ -311,7 +318,7 @@ class Controller:
         if length >= reach or (self._released and rate <= 0.0):
             self.events["liftoff"] = s.t
             self.phase = FLIGHT
-            self._tuck = HeightTrajectory(length, plan.tuck_length, s.t, self.cfg.tuck_time,
+            self._tuck = HeightTrajectory(length, plan.tuck_length, s.t, self._tuck_time(),
                                           max(rate, 0.0))
             self._apex_seen = False
             return self._flight(s)
@@ -323,14 +330,15 @@ class Controller:
         plan, cfg = self.plan, self.cfg
         assert plan is not None and self._tuck is not None
         in_flight = s.t - self.events["liftoff"]
-        if not self._apex_seen and s.base_vz <= 0.0 and in_flight >= cfg.tuck_time:
+        if not self._apex_seen and s.base_vz <= 0.0 and in_flight >= self._tuck_time():
             self._apex_seen = True
             self.events["apex"] = s.t
             tuck_now, _ = self._tuck.at(s.t)
             self._tuck = HeightTrajectory(tuck_now, plan.landing_length, s.t, cfg.extend_time)
         length, rate = self._tuck.at(s.t)
-        hips, knees = self._joint_pd(s, length, rate, cfg.knee_kp, cfg.knee_kd,
-                                     cfg.hip_kp, cfg.hip_kd)
+        kp, kd = ((cfg.smooth_flight_knee_kp, cfg.smooth_flight_knee_kd) if plan.smooth
+                  else (cfg.knee_kp, cfg.knee_kd))
+        hips, knees = self._joint_pd(s, length, rate, kp, kd, cfg.hip_kp, cfg.hip_kd)
         # No weight on the legs in flight: drop the gravity feed-forward.
         qk = self.postures.at(length)[1]
         ff = self._gravity_knee_torque(qk)

@@ -24,7 +24,8 @@ from wheeljump.robot import RobotSpec
 from wheeljump.trajectory import Trajectory
 
 FALL_PITCH = 0.8  # rad: beyond this the robot has fallen
-MAX_SPEED = 500.0  # m/s or rad/s on any dof: the simulation has diverged
+MAX_SPEED = 500.0  # m/s or rad/s on any dof but the wheels: the simulation has diverged
+MAX_WHEEL_SPEED = 5000.0  # rad/s: a wheel off the ground may spin up freely, not this fast
 MAX_PENETRATION = 0.02  # m of wheel below the floor: runaway penetration
 
 
@@ -127,11 +128,17 @@ class Simulator:
         d = self.data
         if self._badqacc.number > 0:
             return "bad acceleration (MuJoCo warning)"
-        vmax = float(np.abs(d.qvel).max())
+        speeds = np.abs(d.qvel)
+        vmax = float(speeds.max())
         if not math.isfinite(vmax) or not math.isfinite(float(d.qpos.sum())):
             return "non-finite state"
         if vmax > MAX_SPEED:
-            return f"exploding velocity ({vmax:.3g} > {MAX_SPEED:g})"
+            wheels = float(speeds[self._qvel_wheel].max())
+            body = float(np.delete(speeds, self._qvel_wheel).max())
+            if body > MAX_SPEED:
+                return f"exploding velocity ({body:.3g} > {MAX_SPEED:g})"
+            if wheels > MAX_WHEEL_SPEED:
+                return f"exploding wheel speed ({wheels:.3g} > {MAX_WHEEL_SPEED:g} rad/s)"
         if min(wheel_bottoms) < -MAX_PENETRATION:
             return "runaway wheel penetration"
         return None
