@@ -177,12 +177,14 @@ class _Recorder:
 
 def run(sim: Simulator, ctrl: Controller, duration: float,
         hook: Callable[[Controller, State], bool] | None = None,
-        push_impulse: tuple[float, float] | None = None) -> Trajectory:
+        push_impulse: tuple[float, float] | None = None,
+        on_step: Callable[[mujoco.MjData], None] | None = None) -> Trajectory:
     """Run the loop for up to ``duration`` s of simulated time.
 
     Args:
         hook: called every step before the controller; returns True to end the episode.
         push_impulse: ``(time s, impulse N·s)``: a horizontal push on the body over 10 ms.
+        on_step: called with the MjData after each ``mj_step`` (one call per trajectory row).
     """
     m, d = sim.model, sim.data
     dt = m.opt.timestep
@@ -205,6 +207,8 @@ def run(sim: Simulator, ctrl: Controller, duration: float,
         elif k == k_push + push_steps:
             d.xfrc_applied[sim._base, 0] = 0.0
         mujoco.mj_step(m, d)
+        if on_step is not None:
+            on_step(d)
         bottoms = sim.wheel_bottoms()
         rec.add(st, ctrl.phase, cmd, bottoms)
         diverged = sim.fault(bottoms)
@@ -244,8 +248,12 @@ def stand(spec: RobotSpec, height: float, duration: float, push: float = 0.0,
 
 
 def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig = ControllerConfig(),
-         timing: JumpTiming = JumpTiming()) -> Trajectory:
-    """One whole jump: settle, squat to the take-off posture, push, fly, land, balance again."""
+         timing: JumpTiming = JumpTiming(),
+         on_step: Callable[[mujoco.MjData], None] | None = None) -> Trajectory:
+    """One whole jump: settle, squat to the take-off posture, push, fly, land, balance again.
+
+    ``on_step`` is called with the MjData after each physics step (e.g. to render).
+    """
     sim = Simulator(spec)
     sim.reset(cfg.stance_length)
     ctrl = Controller(spec, cfg)
@@ -281,4 +289,4 @@ def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig = ControllerConf
         return False
 
     horizon = t_push + 0.5 + timing.max_flight + timing.after_touchdown
-    return run(sim, ctrl, horizon, hook)
+    return run(sim, ctrl, horizon, hook, on_step=on_step)
