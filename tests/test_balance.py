@@ -1,4 +1,27 @@
-"""The analytic wheeled-inverted-pendulum linearisation against MuJoCo's numerical one."""
+"""The analytic wheeled-inverted-pendulum linearisation against MuJoCo's numerical one.
+
+``mujoco.mjd_transitionFD`` linearises one 1 ms step of the full model. Read as
+"next-instant accelerations" it says nothing about the WIP when the legs are
+held by joint springs (or the stance PD): a spring transmits no torque until it
+deflects, so in that instant the light legs swing freely under the wheel torque
+and the body's pitch is not yet coupled to the axle (that reading gave a pitch
+stiffness of 1.8 1/s^2 against 66.6 at 0.2 m, and the wrong sign for the wheel
+torque). Two readings that are sound, and the tests below use both:
+
+- the full model, legs held by stiff joint springs: the unstable eigenvalue of the
+  transition matrix, its mode shape and the input gain onto that mode. The slow
+  mode is the WIP's; the springs only add fast leg modes.
+- the same model with the legs welded at the posture (the WIP's own assumption):
+  the one-step accelerations along the planar tangents (tilt about the axle line;
+  torque on both wheels) are the rows of the analytic (A, B).
+
+Tolerance 5 %. Measured: about 1.5 % on the eigenvalue, 2.5 % on the input gain,
+within 2 % on the welded rows. The floor contact's 15 ms time constant
+(``model.CONTACT_SOLREF``) causes most of it: with a 5 ms one the eigenvalue
+agrees to 0.02 %.
+"""
+
+import math
 
 import mujoco
 import numpy as np
@@ -6,69 +29,123 @@ import pytest
 
 from wheeljump import balance, kinematics, model
 from wheeljump.robot import RobotSpec
-from wheeljump.sim import Simulator
+
+TOL = 0.05  # relative
+LEG_STIFFNESS = 3200.0  # N·m/rad: the eigenvalue is converged (800 lowers it by 5 %)
+PITCH_DOF = 4  # free joint: dofs 3..5 turn about the body axes; upright base -> 4 is pitch
+LENGTHS = [0.2, 0.3, 0.4]  # m
 
 
-def _reduced_fd(spec: RobotSpec, length: float):
-    """(d theta''/d theta, d theta''/d u, d x''/d theta, d x''/d u) from mjd_transitionFD.
+def _welded_model(spec: RobotSpec, length: float) -> mujoco.MjModel:
+    """The full model with hips and knees removed: the legs are rigid at the posture."""
+    post = kinematics.inverse(spec, length)
+    ms = mujoco.MjSpec.from_string(model.mjcf(spec))
+    for side in model.SIDES:
+        for joint, body, q in (("hip", "thigh", post.q_hip), ("knee", "calf", post.q_knee)):
+            name = f"{side}_{joint}"
+            ms.delete(ms.actuator(name))
+            ms.delete(ms.sensor(f"{name}_pos"))
+            ms.delete(ms.sensor(f"{name}_vel"))
+            ms.delete(ms.joint(name))
+            ms.body(f"{side}_{body}").quat = [math.cos(q / 2), 0.0, math.sin(q / 2), 0.0]
+    return ms.compile()
 
-    Legs are held rigid by stiff joint springs; perturbations are the tangent vectors of
-    the reduced coordinates: tilting the whole robot about the axle line (wheels keep
-    their world orientation) and the torque on both wheels. The reduced accelerations are
-    read off the base: theta'' is its pitch acceleration, x'' its x acceleration minus
-    the lever times theta''.
+
+def _equilibrium(m: mujoco.MjModel, spec: RobotSpec, length: float) -> mujoco.MjData:
+    """Standing at ``length``, axle at x = 0, base upright, settled into the contact.
+
+    Settling zeroes the velocities every step and keeps the base upright (the pitch
+    equilibrium is unstable); the contact and any leg springs relax.
     """
     post = kinematics.inverse(spec, length)
-    m = model.build(spec, (800.0, post.q_hip, post.q_knee))
-    sim = Simulator(spec)
+    axle_x, axle_z = kinematics.forward(spec, post.q_hip, post.q_knee).axle
     d = mujoco.MjData(m)
-    sim.reset(length)
-    d.qpos[:] = sim.data.qpos
-    # settle vertically into the contact
-    for _ in range(200):
+    d.qpos[:3] = (-axle_x, 0.0, spec.wheel.radius - axle_z + spec.body.size[2] / 2)
+    d.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+    for side in model.SIDES:
+        for joint, q in (("hip", post.q_hip), ("knee", post.q_knee)):
+            if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{side}_{joint}") >= 0:
+                d.joint(f"{side}_{joint}").qpos = q
+    for _ in range(300):
         mujoco.mj_step(m, d)
         d.qvel[:] = 0.0
-        d.qpos[3:7] = [1, 0, 0, 0]
-    nv, dt = m.nv, m.opt.timestep
-    a = np.zeros((2 * nv, 2 * nv))
-    b = np.zeros((2 * nv, m.nu))
-    mujoco.mjd_transitionFD(m, d, 1e-6, True, a, b, None, None)
-    # tangent of pitch about the axle: base moves on a circle about the axle, base rotates,
-    # wheel joints counter-rotate (no rolling)
-    axle_z = float(d.xpos[m.body("left_wheel").id, 2])
-    lever = float(d.qpos[2]) - axle_z
-    t_theta = np.zeros(nv)
-    t_theta[0] = lever
-    t_theta[4] = 1.0
-    for side in model.SIDES:
-        t_theta[m.jnt_dofadr[m.joint(f"{side}_wheel").id]] = -1.0
-    def reduced(qacc):
-        # base pitch is theta; the axle's x acceleration is the base's minus lever * theta''
-        return np.array([qacc[0] - lever * qacc[4], qacc[4]])
+        d.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+    mujoco.mj_forward(m, d)
+    return d
 
-    acc_theta = reduced(a[nv:, :nv] @ t_theta / dt)
+
+def _transition(m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    """Discrete (A, B) of one step, state ``[dq (tangent, nv), qvel (nv)]``."""
+    a = np.zeros((2 * m.nv, 2 * m.nv))
+    b = np.zeros((2 * m.nv, m.nu))
+    mujoco.mjd_transitionFD(m, d, 1e-6, True, a, b, None, None)
+    return a, b
+
+
+def _wheel_torque(m: mujoco.MjModel) -> np.ndarray:
+    """Control vector of 1 N·m in total, shared by the two wheels."""
     u = np.zeros(m.nu)
     for side in model.SIDES:
-        u[m.actuator(f"{side}_wheel").id] = 0.5  # total wheel torque 1 N·m
-    acc_u = reduced(b[nv:] @ u / dt)
-    return acc_theta, acc_u
+        u[m.actuator(f"{side}_wheel").id] = 0.5
+    return u
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="open defect (issue 2): the finite-difference pitch stiffness of the full model "
-    "disagrees with the analytic WIP; the balance works in simulation, the cross-check does not",
-)
-@pytest.mark.parametrize("length", [0.2, 0.35])
-def test_linearisation_matches_mujoco(length):
+def _axle_jacobian(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
+    """d(axle position)/d(qvel) (3 x nv); both axles move alike in planar motion."""
+    jac = np.zeros((3, m.nv))
+    mujoco.mj_jacBody(m, d, jac, None, m.body("left_wheel").id)
+    return jac
+
+
+@pytest.mark.parametrize("length", LENGTHS)
+def test_unstable_mode_of_the_full_model_matches(length):
     spec = RobotSpec()
     a, b = balance.linearise(balance.pendulum_params(spec, length))
-    acc_theta, acc_u = _reduced_fd(spec, length)
-    # rows: [x'', theta'']; tolerance 5 %: soft contacts and the stiff-spring legs
-    assert acc_theta[1] == pytest.approx(a[3, 1], rel=0.05)
-    assert acc_theta[0] == pytest.approx(a[2, 1], rel=0.05)
-    assert acc_u[1] == pytest.approx(b[3, 0], rel=0.05)
-    assert acc_u[0] == pytest.approx(b[2, 0], rel=0.05)
+    rate = math.sqrt(a[3, 1])  # analytic unstable eigenvalue, 1/s
+    post = kinematics.inverse(spec, length)
+    m = model.build(spec, (LEG_STIFFNESS, post.q_hip, post.q_knee))
+    d = _equilibrium(m, spec, length)
+    ad, bd = _transition(m, d)
+    dt = m.opt.timestep
+    mu, right = np.linalg.eig(ad)
+    lam = np.log(mu.astype(complex)) / dt
+    i = int(np.argmax(np.where(np.abs(lam.imag) < 1e-6, lam.real, -np.inf)))
+    v = right[:, i].real / right[PITCH_DOF, i].real  # mode with 1 rad of pitch
+    mu_left, left = np.linalg.eig(ad.T)
+    w = left[:, int(np.argmin(np.abs(mu_left - mu[i])))].real
+    # Modal amplitude z = w.x / w.v (rad of pitch) obeys z' = lam z + g u; the WIP's
+    # left eigenvector reads lam theta + theta', so its g is b[3] / (2 lam).
+    g = w @ bd @ _wheel_torque(m) / (dt * (w @ v))
+    assert lam[i].real == pytest.approx(rate, rel=TOL)
+    assert _axle_jacobian(m, d)[0] @ v[: m.nv] == pytest.approx(a[2, 1] / a[3, 1], rel=TOL)
+    assert g == pytest.approx(b[3, 0] / (2 * rate), rel=TOL)
+
+
+@pytest.mark.parametrize("length", LENGTHS)
+def test_linearisation_matches_mujoco_with_legs_welded(length):
+    spec = RobotSpec()
+    a, b = balance.linearise(balance.pendulum_params(spec, length))
+    m = _welded_model(spec, length)
+    d = _equilibrium(m, spec, length)
+    ad, bd = _transition(m, d)
+    nv, dt = m.nv, m.opt.timestep
+    # tilt about the axle line: the base turns about +y and its origin moves on a
+    # circle about the axle (y x (base - axle)); the wheels keep their world angle
+    lever = d.body("base").xpos - d.body("left_wheel").xpos
+    tilt = np.zeros(nv)
+    tilt[:3] = np.cross((0.0, 1.0, 0.0), lever)
+    tilt[PITCH_DOF] = 1.0
+    for side in model.SIDES:
+        tilt[m.jnt_dofadr[m.joint(f"{side}_wheel").id]] = -1.0
+    axle = _axle_jacobian(m, d)
+    assert axle @ tilt == pytest.approx(np.zeros(3), abs=1e-12)  # the tangent keeps the axle put
+    acc_tilt = ad[nv:, :nv] @ tilt / dt  # qacc per rad of tilt
+    acc_u = bd[nv:] @ _wheel_torque(m) / dt  # qacc per N·m
+    # rows of the analytic A, B: [x'', theta'']
+    assert axle[0] @ acc_tilt == pytest.approx(a[2, 1], rel=TOL)
+    assert acc_tilt[PITCH_DOF] == pytest.approx(a[3, 1], rel=TOL)
+    assert axle[0] @ acc_u == pytest.approx(b[2, 0], rel=TOL)
+    assert acc_u[PITCH_DOF] == pytest.approx(b[3, 0], rel=TOL)
 
 
 def test_lqr_closed_loop_is_stable_over_the_schedule():
