@@ -156,7 +156,8 @@ class GainSchedule:
         i = bisect.bisect_right(ls, length)
         s = (length - ls[i - 1]) / (ls[i] - ls[i - 1])
         k0, k1 = self.table[i - 1], self.table[i]
-        return tuple(k0[j] + s * (k1[j] - k0[j]) for j in range(4))  # type: ignore[return-value]
+        return (k0[0] + s * (k1[0] - k0[0]), k0[1] + s * (k1[1] - k0[1]),
+                k0[2] + s * (k1[2] - k0[2]), k0[3] + s * (k1[3] - k0[3]))
 
 
 @lru_cache(maxsize=32)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Protocol
 
 from wheeljump import balance, kinematics
@@ -117,26 +118,37 @@ class PostureTable:
         self.q_hip = [p.q_hip for p in post]
         self.q_knee = [p.q_knee for p in post]
         self.leg_angle = [p.leg_angle for p in post]
+        # Per segment i (from lengths[i - 1] to lengths[i]; index 0 unused): its length (m)
+        # and the slopes dq_hip/dL, dq_knee/dL (rad/m).
+        ls = self.lengths
+        self._dl = [0.0] + [ls[i] - ls[i - 1] for i in range(1, n)]
+        self._dh = [0.0] + [(self.q_hip[i] - self.q_hip[i - 1]) / self._dl[i] for i in range(1, n)]
+        self._dk = [0.0] + [(self.q_knee[i] - self.q_knee[i - 1]) / self._dl[i]
+                            for i in range(1, n)]
 
-    def _segment(self, length: float) -> tuple[int, float, float]:
-        """(index i of the segment's upper end, fraction in it, segment length), clamped."""
+    def _segment(self, length: float) -> tuple[int, float]:
+        """(index i of the segment's upper end, fraction in it), clamped."""
         ls = self.lengths
         i = min(max(bisect.bisect_right(ls, length), 1), len(ls) - 1)
-        dl = ls[i] - ls[i - 1]
-        return i, min(max((length - ls[i - 1]) / dl, 0.0), 1.0), dl
+        return i, min(max((length - ls[i - 1]) / self._dl[i], 0.0), 1.0)
 
     def leg_angle_at(self, length: float) -> float:
         """Balanced leg angle (rad) at ``length`` (m)."""
-        i, s, _ = self._segment(length)
+        i, s = self._segment(length)
         a = self.leg_angle
         return a[i - 1] + s * (a[i] - a[i - 1])
 
     def at(self, length: float) -> tuple[float, float, float, float]:
         """(q_hip, q_knee, dq_hip/dL, dq_knee/dL) at ``length`` (clamped to the table)."""
-        i, s, dl = self._segment(length)
-        dh = (self.q_hip[i] - self.q_hip[i - 1]) / dl
-        dk = (self.q_knee[i] - self.q_knee[i - 1]) / dl
+        i, s = self._segment(length)
+        dh, dk, dl = self._dh[i], self._dk[i], self._dl[i]
         return self.q_hip[i - 1] + s * dh * dl, self.q_knee[i - 1] + s * dk * dl, dh, dk
+
+
+@lru_cache(maxsize=32)
+def posture_table(spec: RobotSpec) -> PostureTable:
+    """The (read-only) posture table of ``spec``, built once per spec."""
+    return PostureTable(spec)
 
 
 @dataclass
@@ -162,13 +174,19 @@ class Controller:
 
     def __init__(self, spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> None:
         self.spec, self.cfg = spec, cfg
-        self.postures = PostureTable(spec)
+        self.postures = posture_table(spec)
         self.gains = balance.schedule(spec, cfg.balance)
         self.yaw_kp, self.yaw_kd = balance.yaw_gains(spec, cfg.balance)
         lg, wh = spec.leg, spec.wheel
         # Weight each leg carries above its axle (N): everything but wheel, axle mass and calf.
         self._leg_load = (spec.total_mass - 2 * (wh.mass + wh.axle_mass + lg.calf_mass)) \
             * spec.gravity / 2
+        # Per-episode constants read every step.
+        self._dt = spec.sim.timestep  # s, control period
+        a = spec.actuators
+        self._hip_limit, self._knee_limit = a.hip_torque_limit, a.knee_torque_limit  # N·m
+        self._wheel_limit = a.wheel_torque_limit  # N·m
+        self._reach = cfg.extension_ratio * spec.max_length  # m, push-off ends here
         self.phase = STANCE
         self.height = HeightTrajectory(cfg.stance_length, cfg.stance_length, 0.0, 1.0)
         self.x_ref: float | None = None  # m, odometry; set at the first step
@@ -227,7 +245,7 @@ class Controller:
     def step(self, s: State) -> tuple[float, float, float, float, float, float]:
         """Six torques (N·m) for this control step."""
         cfg = self.cfg
-        dt = self.spec.sim.timestep
+        dt = self._dt
         az = (s.base_vz - self._prev_vz) / dt
         self._prev_vz = s.base_vz
         if self.phase == STANCE:
@@ -246,12 +264,12 @@ class Controller:
         k = self.gains.at(length)
         if self.x_ref is None:
             self.x_ref = self.axle_position(s)
-        self.x_ref += self.speed_ref * self.spec.sim.timestep
+        self.x_ref += self.speed_ref * self._dt
         x = self.axle_position(s) - self.x_ref
         v = self.axle_speed(s) - self.speed_ref
         u = -(k[0] * x + k[1] * s.pitch + k[2] * v + k[3] * s.pitch_rate)
         d = -(self.yaw_kp * (s.yaw - self.yaw_ref) + self.yaw_kd * s.yaw_rate)
-        lim = self.spec.actuators.wheel_torque_limit
+        lim = self._wheel_limit
         left = min(max(u / 2 - d, -lim), lim)
         right = min(max(u / 2 + d, -lim), lim)
         return left, right
@@ -260,18 +278,17 @@ class Controller:
                   hip_kp: float, hip_kd: float) -> tuple[list[float], list[float]]:
         qh, qk, dh, dk = self.postures.at(length)
         ff = self._gravity_knee_torque(qk)
-        hips, knees = [], []
-        for i in (0, 1):
-            hips.append(hip_kp * (qh - s.q_hip[i]) + hip_kd * (dh * rate - s.dq_hip[i]))
-            knees.append(ff + kp * (qk - s.q_knee[i]) + kd * (dk * rate - s.dq_knee[i]))
+        hips = [hip_kp * (qh - s.q_hip[0]) + hip_kd * (dh * rate - s.dq_hip[0]),
+                hip_kp * (qh - s.q_hip[1]) + hip_kd * (dh * rate - s.dq_hip[1])]
+        knees = [ff + kp * (qk - s.q_knee[0]) + kd * (dk * rate - s.dq_knee[0]),
+                 ff + kp * (qk - s.q_knee[1]) + kd * (dk * rate - s.dq_knee[1])]
         return hips, knees
 
     def _pack(self, hips, knees, wheels):
-        a = self.spec.actuators
-        hl, kl = a.hip_torque_limit, a.knee_torque_limit
-        c = [min(max(h, -hl), hl) for h in hips]
-        k = [min(max(v, -kl), kl) for v in knees]
-        return (c[0], k[0], wheels[0], c[1], k[1], wheels[1])
+        """Actuator-ordered torques, hips and knees clamped to their limits."""
+        hl, kl = self._hip_limit, self._knee_limit
+        return (min(max(hips[0], -hl), hl), min(max(knees[0], -kl), kl), wheels[0],
+                min(max(hips[1], -hl), hl), min(max(knees[1], -kl), kl), wheels[1])
 
     def _stance(self, s, length, rate, kp, kd):
         hips, knees = self._joint_pd(s, length, rate, kp, kd, self.cfg.hip_kp, self.cfg.hip_kd)
@@ -282,7 +299,7 @@ class Controller:
         lim = self.cfg.knee_torque_rate_limit
         if lim is None or self.plan is None or not self.plan.smooth:
             return knees
-        step = lim * self.spec.sim.timestep
+        step = lim * self._dt
         out = []
         for i in (0, 1):
             prev = self._prev_knee_cmd[i]
@@ -314,8 +331,7 @@ class Controller:
         if push == 0.0 and t > dt:
             self._released = True
         rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * -jac  # m/s, leg extension rate
-        reach = self.cfg.extension_ratio * self.spec.max_length
-        if length >= reach or (self._released and rate <= 0.0):
+        if length >= self._reach or (self._released and rate <= 0.0):
             self.events["liftoff"] = s.t
             self.phase = FLIGHT
             self._tuck = HeightTrajectory(length, plan.tuck_length, s.t, self._tuck_time(),

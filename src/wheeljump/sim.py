@@ -12,6 +12,7 @@ ends the episode with ``Trajectory.diverged`` set to the reason.
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -46,15 +47,26 @@ class Simulator:
         self.spec = spec
         self.model = model.build(spec)
         self.data = mujoco.MjData(self.model)
-        m = self.model
+        m, d = self.model, self.data
         self._s = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
+        # (left, right) readers of the per-side sensors, for a sensordata list.
+        self._hip_pos = _left_right(self._s, "hip_pos")
+        self._hip_vel = _left_right(self._s, "hip_vel")
+        self._knee_pos = _left_right(self._s, "knee_pos")
+        self._knee_vel = _left_right(self._s, "knee_vel")
+        self._wheel_pos = _left_right(self._s, "wheel_pos")
+        self._wheel_vel = _left_right(self._s, "wheel_vel")
+        self._wheel_force = _left_right(self._s, "wheel_force")
         self._wheel_body = [m.body(f"{side}_wheel").id for side in model.SIDES]
         self._base = m.body("base").id
         self._qvel_wheel = [int(m.jnt_dofadr[m.joint(f"{s}_wheel").id]) for s in model.SIDES]
         self._act_joint_dof = [int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)]
         self._limits = [float(m.actuator_ctrlrange[i, 1]) for i in range(m.nu)]
         self.state = State()
-        self._badqacc = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+        self._badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+        # Views into the MjData buffers (they live as long as the data): read every step.
+        self._sensordata, self._qpos, self._qvel = d.sensordata, d.qpos, d.qvel
+        self._xpos, self._xmat = d.xpos, d.xmat
 
     def reset(self, length: float) -> None:
         """Stand still at leg length ``length`` (m), wheels on the floor, body upright."""
@@ -71,23 +83,20 @@ class Simulator:
 
     def read(self) -> State:
         """The controller's view of the robot now."""
-        d, s, st = self.data, self._s, self.state
-        sd = d.sensordata.tolist()
+        s, st = self._s, self.state
+        sd = self._sensordata.tolist()  # plain floats: cheaper than numpy scalars
         w, x, y, z = sd[s["base_quat"]: s["base_quat"] + 4]
-        st.t = d.time
+        st.t = self.data.time
         st.pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
         st.yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         g = s["base_gyro"]
         st.pitch_rate = sd[g + 1]
         st.yaw_rate = sd[g + 2]
         st.base_vz = sd[s["base_linvel"] + 2]
-        st.q_hip = (sd[s["left_hip_pos"]], sd[s["right_hip_pos"]])
-        st.dq_hip = (sd[s["left_hip_vel"]], sd[s["right_hip_vel"]])
-        st.q_knee = (sd[s["left_knee_pos"]], sd[s["right_knee_pos"]])
-        st.dq_knee = (sd[s["left_knee_vel"]], sd[s["right_knee_vel"]])
-        st.q_wheel = (sd[s["left_wheel_pos"]], sd[s["right_wheel_pos"]])
-        st.dq_wheel = (sd[s["left_wheel_vel"]], sd[s["right_wheel_vel"]])
-        st.wheel_force = (sd[s["left_wheel_force"]], sd[s["right_wheel_force"]])
+        st.q_hip, st.dq_hip = self._hip_pos(sd), self._hip_vel(sd)
+        st.q_knee, st.dq_knee = self._knee_pos(sd), self._knee_vel(sd)
+        st.q_wheel, st.dq_wheel = self._wheel_pos(sd), self._wheel_vel(sd)
+        st.wheel_force = self._wheel_force(sd)
         return st
 
     def motor(self, torques: tuple[float, ...]) -> tuple[float, ...] | list[float]:
@@ -115,22 +124,36 @@ class Simulator:
 
     def wheel_bottoms(self) -> tuple[float, float]:
         """Height (m) of each wheel's lowest point: the cylinder's rim or edge, whichever is lower."""
-        d, r, hw = self.data, self.spec.wheel.radius, self.spec.wheel.width / 2
+        xpos, xmat = self._xpos, self._xmat
+        r, hw = self.spec.wheel.radius, self.spec.wheel.width / 2
         out = []
         for b in self._wheel_body:
-            az = float(d.xmat[b, 7])  # z component of the wheel axis (its local y)
-            out.append(float(d.xpos[b, 2]) - r * math.sqrt(max(0.0, 1.0 - az * az))
+            az = xmat.item(b, 7)  # z component of the wheel axis (its local y)
+            out.append(xpos.item(b, 2) - r * math.sqrt(max(0.0, 1.0 - az * az))
                        - hw * abs(az))
         return out[0], out[1]
 
     def fault(self, wheel_bottoms: tuple[float, float]) -> str | None:
         """Why the simulation can no longer be trusted, or None (checked every step)."""
-        d = self.data
         if self._badqacc.number > 0:
             return "bad acceleration (MuJoCo warning)"
-        speeds = np.abs(d.qvel)
+        # Plain-Python check of the usual, healthy case (a sum is finite only if every
+        # term is); anything else gets the full check with its reason.
+        qvel = self._qvel.tolist()
+        if not (math.isfinite(sum(qvel)) and max(map(abs, qvel)) <= MAX_SPEED
+                and math.isfinite(sum(self._qpos.tolist()))):
+            reason = self._state_fault()
+            if reason is not None:
+                return reason
+        if min(wheel_bottoms) < -MAX_PENETRATION:
+            return "runaway wheel penetration"
+        return None
+
+    def _state_fault(self) -> str | None:
+        """A non-finite state or a speed beyond the limits, or None."""
+        speeds = np.abs(self._qvel)
         vmax = float(speeds.max())
-        if not math.isfinite(vmax) or not math.isfinite(float(d.qpos.sum())):
+        if not math.isfinite(vmax) or not math.isfinite(float(self._qpos.sum())):
             return "non-finite state"
         if vmax > MAX_SPEED:
             wheels = float(speeds[self._qvel_wheel].max())
@@ -139,9 +162,12 @@ class Simulator:
                 return f"exploding velocity ({body:.3g} > {MAX_SPEED:g})"
             if wheels > MAX_WHEEL_SPEED:
                 return f"exploding wheel speed ({wheels:.3g} > {MAX_WHEEL_SPEED:g} rad/s)"
-        if min(wheel_bottoms) < -MAX_PENETRATION:
-            return "runaway wheel penetration"
         return None
+
+
+def _left_right(adr: dict[str, int], name: str) -> Callable[[list[float]], tuple[float, float]]:
+    """Reader of sensor ``name`` on both sides: sensordata list -> (left, right)."""
+    return operator.itemgetter(adr[f"left_{name}"], adr[f"right_{name}"])
 
 
 class _Recorder:
@@ -153,12 +179,12 @@ class _Recorder:
 
     def add(self, st: State, phase: int, cmd: tuple[float, ...],
             bottoms: tuple[float, float]) -> None:
-        d, sim = self.sim.data, self.sim
-        xpos, f = d.xpos, d.actuator_force
+        sim = self.sim
+        xpos, f = sim._xpos, sim.data.actuator_force.tolist()
         wl, wr = sim._wheel_body
         b = sim._base
         self.rows.append((
-            d.time, phase, xpos[b, 2], st.base_vz, xpos[b, 0], st.pitch, bottoms[0], bottoms[1],
+            sim.data.time, phase, xpos[b, 2], st.base_vz, xpos[b, 0], st.pitch, bottoms[0], bottoms[1],
             xpos[wl, 0], xpos[wr, 0], st.q_hip[0], st.q_hip[1], st.q_knee[0], st.q_knee[1],
             st.dq_knee[0], st.dq_knee[1], cmd[1], cmd[4], f[1], f[4], f[0], f[3], f[2], f[5],
             st.wheel_force[0], st.wheel_force[1]))
@@ -187,6 +213,7 @@ def run(sim: Simulator, ctrl: Controller, duration: float,
         on_step: called with the MjData after each ``mj_step`` (one call per trajectory row).
     """
     m, d = sim.model, sim.data
+    ctrl_in = d.ctrl  # the actuator inputs, written every step
     dt = m.opt.timestep
     n = int(round(duration / dt)) + 1
     rec = _Recorder(sim)
@@ -201,7 +228,7 @@ def run(sim: Simulator, ctrl: Controller, duration: float,
         if hook is not None and hook(ctrl, st):
             break
         cmd = ctrl.step(st)
-        d.ctrl[:] = sim.motor(cmd)
+        ctrl_in[:] = sim.motor(cmd)
         if k_push <= k < k_push + push_steps:
             d.xfrc_applied[sim._base, 0] = push_f
         elif k == k_push + push_steps:
