@@ -180,6 +180,69 @@ def jump(height, method, model, stiffness, plan_file, robot_file, save_trajector
     _print(out, as_json, f"jump to {height} m ({method})")
 
 
+# ---------------------------------------------------------------- render
+RENDER_SUFFIXES = (".mp4", ".gif", ".png")
+
+
+def _size(text: str | None, default: tuple[int, int]) -> tuple[int, int]:
+    if text is None:
+        return default
+    w, sep, h = text.lower().partition("x")
+    if not (sep and w.isdigit() and h.isdigit()):
+        raise InputError(f"--size must be WIDTHxHEIGHT in pixels, e.g. 640x480, got {text!r}")
+    return int(w), int(h)
+
+
+@cli.command()
+@click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
+@click.option("--method", type=click.Choice(["wjbd", "velocity", "botp"]), default="wjbd",
+              show_default=True)
+@click.option("--model", type=click.Choice(["refined", "paper"]), default="refined",
+              show_default=True, help="W-JBD model that plans the baselines.")
+@click.option("--stiffness", type=float, default=1036.34, show_default=True,
+              help="Virtual spring K_s (N/m) for --method wjbd.")
+@click.option("--plan", "plan_file", type=str, default=None, help="Plan JSON for --method botp.")
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option("--out", required=True, type=click.Path(dir_okay=False),
+              help="Video (.mp4, .gif) or afterimage (.png) to write.")
+@click.option("--fps", type=int, default=30, show_default=True, help="Video frames per second.")
+@click.option("--speed", type=float, default=1.0, show_default=True,
+              help="Video playback rate (0.25: four times slower than real time).")
+@click.option("--size", type=str, default=None,
+              help="WIDTHxHEIGHT in pixels (default: 640x480 video, 1600x800 afterimage).")
+@click.option("--poses", type=int, default=12, show_default=True, help="Afterimage: poses shown.")
+@click.option("--spread", type=float, default=None,
+              help="Afterimage: horizontal offset between poses (m); 0 overlays them in place "
+                   "(default: half the robot's length).")
+def render(height, method, model, stiffness, plan_file, robot_file, out, fps, speed, size, poses,
+           spread):
+    """Render a jump headless: a video (.mp4, .gif) or a stroboscopic afterimage (.png)."""
+    import time
+
+    from wheeljump import render as render_mod
+
+    suffix = Path(out).suffix.lower()
+    if suffix not in RENDER_SUFFIXES:
+        raise InputError(f"--out must end in {', '.join(RENDER_SUFFIXES)} (video or afterimage), "
+                         f"got {out!r}")
+    render_mod.gl_backend()  # no OpenGL backend (or a bad MUJOCO_GL) fails here, in one line
+    from wheeljump import plans  # imports mujoco, which rejects a bad MUJOCO_GL with a traceback
+
+    spec = _spec(robot_file)
+    plans.check_height(spec, height)
+    _positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
+    plan, cfg = _jump_plan(spec, height, method, model, stiffness, plan_file)
+    t0 = time.perf_counter()
+    if suffix == ".png":
+        w, h = _size(size, (1600, 800))
+        render_mod.render_afterimage(spec, plan, cfg, out, width=w, height=h, n_poses=poses,
+                                     spread=spread)
+    else:
+        w, h = _size(size, (640, 480))
+        render_mod.render_video(spec, plan, cfg, out, fps=fps, width=w, height=h, speed=speed)
+    click.echo(f"wrote {out} ({time.perf_counter() - t0:.1f} s, {render_mod.gl_backend()})")
+
+
 # ---------------------------------------------------------------- plot
 @cli.group()
 def plot() -> None:
