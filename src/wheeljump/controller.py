@@ -14,6 +14,19 @@ so the 1-D W-JBD model applies and the landing posture is repeatable, at the
 cost of a small hip torque (a few N·m). In flight the legs keep the same
 posture relative to the body.
 
+Two flight laws:
+- *baseline* plans (the W-JBD spring, the velocity cut) keep the original's:
+  flight starts when the leg is nearly straight (or stops extending), stiff
+  knee PD on a quintic tuck from the measured extension rate (torque steps);
+- *smooth* plans (BOTP): flight starts at the measured lift-off (both wheel
+  forces below ``liftoff_force`` for ``liftoff_steps``); the leg follows a
+  :class:`kinematics.Tuck` (brake the extension within the reach, then a
+  minimum-jerk tuck), tracked by an inertial feed-forward (the reduced mass of
+  the wheel, axle and calf against the rest, times the reference acceleration)
+  plus a soft PD; the push torque still applied at lift-off is released by a
+  minimum-jerk ramp within the slew limit, and every knee command is
+  slew-limited to ``knee_torque_rate_limit``.
+
 Sign conventions (see :mod:`kinematics`): pushing the ground away takes a
 negative knee torque. Torque tuples are ordered like the actuators:
 ``(left hip, left knee, left wheel, right hip, right knee, right wheel)``.
@@ -22,6 +35,7 @@ negative knee torque. Torque tuples are ordered like the actuators:
 from __future__ import annotations
 
 import bisect
+import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Protocol
@@ -90,9 +104,12 @@ class ControllerConfig:
     landing_hold_time: float = 0.4  # s, compliant hold after touchdown before rising
     liftoff_force: float = 1.0  # N, both wheels below this: airborne
     touchdown_force: float = 5.0  # N, either wheel above this after the apex: touchdown
-    knee_torque_rate_limit: float | None = None  # N·m/s on knee commands in the push (smooth plans)
+    knee_torque_rate_limit: float | None = None  # N·m/s, knee command slew (smooth plans)
     smooth_flight_knee_kp: float = 40.0  # N·m/rad, flight knee gains of smooth plans: soft
-    smooth_flight_knee_kd: float = 1.0  # N·m·s/rad   enough that the tuck has no torque steps
+    smooth_flight_knee_kd: float = 1.0  # N·m·s/rad  (the feed-forward does the tracking)
+    liftoff_steps: int = 3  # control steps both wheels must be unloaded (smooth plans)
+    brake_time: float = 0.05  # s, smooth plans: stop the leg's extension after lift-off
+    reach_ratio: float = 0.97  # the braking leg stays within this fraction of its reach
     balance: balance.BalanceConfig = field(default_factory=balance.BalanceConfig)
 
 
@@ -168,6 +185,11 @@ class HeightTrajectory:
         return kinematics.quintic(self.start, self.start_rate, self.end, self.duration,
                                   t - self.t0)
 
+    def accel(self, t: float) -> float:
+        """Length acceleration (m/s^2)."""
+        return kinematics.quintic_accel(self.start, self.start_rate, self.end, self.duration,
+                                        t - self.t0)
+
 
 class Controller:
     """Balance, height control and the jump phase machine."""
@@ -199,6 +221,13 @@ class Controller:
         self._push_t0 = 0.0
         self._released = False
         self._tuck: HeightTrajectory | None = None
+        self._smooth_tuck: kinematics.Tuck | None = None
+        self._extend: HeightTrajectory | None = None  # smooth plans, after the apex
+        self._unloaded_steps = 0
+        self._tail: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # t0, T, left, right
+        lower = lg.calf_mass + wh.mass + wh.axle_mass  # kg below the knee, per leg
+        upper = (spec.total_mass - 2 * lower) / 2  # kg above it, per leg
+        self._leg_reduced_mass = upper * lower / (upper + lower)  # kg
 
     # ---- commands -----------------------------------------------------------
     def set_height(self, length: float, t: float, duration: float | None = None) -> None:
@@ -210,6 +239,7 @@ class Controller:
         """Begin the push-off of ``plan`` now (the robot should hold the squat posture)."""
         self.plan = plan
         self.phase = PUSH
+        self._unloaded_steps = 0
         self._push_t0 = state.t
         self._released = False
         q_knee = 0.5 * (state.q_knee[0] + state.q_knee[1])
@@ -331,6 +361,10 @@ class Controller:
         if push == 0.0 and t > dt:
             self._released = True
         rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * -jac  # m/s, leg extension rate
+        unloaded = max(s.wheel_force[0], s.wheel_force[1]) < self.cfg.liftoff_force
+        self._unloaded_steps = self._unloaded_steps + 1 if unloaded else 0
+        if plan.smooth and self._unloaded_steps >= self.cfg.liftoff_steps:
+            return self._start_smooth_flight(s, length, rate)
         if length >= self._reach or (self._released and rate <= 0.0):
             self.events["liftoff"] = s.t
             self.phase = FLIGHT
@@ -342,8 +376,67 @@ class Controller:
         # ground while the calves swing, and the friction they need lifts the wheels early.
         return self._pack(hips, knees, (0.0, 0.0))
 
+    def _start_smooth_flight(self, s: State, length: float, rate: float):
+        cfg = self.cfg
+        self.events["liftoff"] = s.t
+        self.phase = FLIGHT
+        self._apex_seen = False
+        self._extend = None
+        self._smooth_tuck = kinematics.Tuck(length, rate, self.plan.tuck_length, self._tuck_time(),
+                                            cfg.reach_ratio * self.spec.max_length,
+                                            cfg.brake_time, s.t)
+        left, right = self._prev_knee_cmd
+        slew = cfg.knee_torque_rate_limit or math.inf
+        ramp = max(self._dt, kinematics.MIN_JERK_PEAK * max(abs(left), abs(right)) / slew)
+        self._tail = (s.t, ramp, left, right)
+        return self._flight(s)
+
+    def _release_tail(self, t: float) -> tuple[float, float]:
+        """What is left of the push torque (N·m per knee), ramped to zero after lift-off."""
+        t0, ramp, left, right = self._tail
+        k = 1.0 - kinematics.min_jerk((t - t0) / ramp)
+        return left * k, right * k
+
+    def _smooth_flight(self, s: State):
+        plan, cfg, tuck = self.plan, self.cfg, self._smooth_tuck
+        if not self._apex_seen and s.base_vz <= 0.0 and s.t >= tuck.end_time:
+            self._apex_seen = True
+            self.events["apex"] = s.t
+            self._extend = HeightTrajectory(plan.tuck_length, plan.landing_length, s.t,
+                                            cfg.extend_time)
+        if self._extend is None:
+            length, rate, acc = tuck.at(s.t)
+        else:
+            length, rate = self._extend.at(s.t)
+            acc = self._extend.accel(s.t)
+        hips, knees = self._joint_pd(s, length, rate, cfg.smooth_flight_knee_kp,
+                                     cfg.smooth_flight_knee_kd, cfg.hip_kp, cfg.hip_kd)
+        qk = self.postures.at(length)[1]
+        # No weight on the legs in flight (drop the gravity feed-forward); the inertial one
+        # makes the leg follow the reference without stiff gains.
+        ff = (self._leg_reduced_mass * acc * kinematics.dlength_dknee(self.spec, qk)
+              - self._gravity_knee_torque(qk))
+        tail = self._release_tail(s.t)
+        knees = self._rate_limited([knees[0] + ff + tail[0], knees[1] + ff + tail[1]])
+        self._prev_knee_cmd = knees
+        if self._apex_seen and (s.wheel_force[0] > cfg.touchdown_force
+                                or s.wheel_force[1] > cfg.touchdown_force):
+            return self._touchdown(s, length)
+        return self._pack(hips, knees, (0.0, 0.0))
+
+    def _touchdown(self, s: State, length: float):
+        cfg = self.cfg
+        self.events["touchdown"] = s.t
+        self.phase = LANDING
+        self.x_ref = self.axle_position(s)
+        self.height = HeightTrajectory(length, length, s.t, 1.0)
+        self.set_height(cfg.stance_length, s.t + cfg.landing_hold_time)
+        return self._stance(s, length, 0.0, cfg.landing_knee_kp, cfg.landing_knee_kd)
+
     def _flight(self, s: State):
         plan, cfg = self.plan, self.cfg
+        if plan.smooth:
+            return self._smooth_flight(s)
         assert plan is not None and self._tuck is not None
         in_flight = s.t - self.events["liftoff"]
         if not self._apex_seen and s.base_vz <= 0.0 and in_flight >= self._tuck_time():
@@ -362,10 +455,5 @@ class Controller:
         self._prev_knee_cmd = knees
         if self._apex_seen and (s.wheel_force[0] > cfg.touchdown_force
                                 or s.wheel_force[1] > cfg.touchdown_force):
-            self.events["touchdown"] = s.t
-            self.phase = LANDING
-            self.x_ref = self.axle_position(s)
-            self.height = HeightTrajectory(length, length, s.t, 1.0)
-            self.set_height(self.cfg.stance_length, s.t + cfg.landing_hold_time)
-            return self._stance(s, length, 0.0, cfg.landing_knee_kp, cfg.landing_knee_kd)
+            return self._touchdown(s, length)
         return self._pack(hips, knees, (0.0, 0.0))

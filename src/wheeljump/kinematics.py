@@ -118,6 +118,9 @@ def inverse(spec: RobotSpec, length: float) -> Posture:
     return Posture(length, q_hip, q_knee, leg_angle)
 
 
+MIN_JERK_PEAK = 1.875  # steepest slope of the minimum-jerk blend, in height per duration
+
+
 def min_jerk(s: float) -> float:
     """Minimum-jerk blend 0 -> 1 for s in [0, 1]: zero speed and acceleration at both ends."""
     if s <= 0.0:
@@ -147,3 +150,62 @@ def quintic(x0: float, v0: float, x1: float, duration: float, t: float) -> tuple
     x = x0 + v0 * t + t**3 * (a3 + t * (a4 + t * a5))
     v = v0 + t * t * (3 * a3 + t * (4 * a4 + t * 5 * a5))
     return x, v
+
+
+def quintic_accel(x0: float, v0: float, x1: float, duration: float, t: float) -> float:
+    """x'' of :func:`quintic` (m/s^2 for lengths in m)."""
+    if t <= 0.0 or t >= duration:
+        return 0.0
+    T, h = duration, x1 - x0
+    a3 = (20 * h - 12 * v0 * T) / (2 * T**3)
+    a4 = (-30 * h + 16 * v0 * T) / (2 * T**4)
+    a5 = (12 * h - 6 * v0 * T) / (2 * T**5)
+    return t * (6 * a3 + t * (12 * a4 + t * 20 * a5))
+
+
+@dataclass(frozen=True)
+class Tuck:
+    """The flight tuck of the leg length: brake, then tuck; continuous in length, rate and
+    acceleration, and never longer than ``reach``.
+
+    1. *Brake*: from the lift-off length ``start`` (m) and extension rate ``start_rate``
+       (m/s, >= 0) to rest, symmetric so it never overshoots, over ``brake_time`` (s) or
+       less if the leg would otherwise pass ``reach`` (m).
+    2. *Tuck*: minimum jerk from there to ``end`` (m) over ``duration`` (s).
+    """
+
+    start: float
+    start_rate: float
+    end: float
+    duration: float
+    reach: float
+    brake_time: float
+    t0: float = 0.0  # s, lift-off time
+
+    @property
+    def brake(self) -> tuple[float, float]:
+        """(length at rest after braking m, braking time s)."""
+        v = max(self.start_rate, 0.0)
+        if v <= 0.0:
+            return self.start, 0.0
+        stop = min(self.start + 0.5 * v * self.brake_time, max(self.reach, self.start))
+        return stop, 2.0 * (stop - self.start) / v
+
+    @property
+    def end_time(self) -> float:
+        return self.t0 + self.brake[1] + self.duration
+
+    def at(self, t: float) -> tuple[float, float, float]:
+        """(length m, rate m/s, acceleration m/s^2) at time ``t`` (s)."""
+        stop, t_b = self.brake
+        u = t - self.t0
+        if u < t_b:
+            x, v = quintic(self.start, max(self.start_rate, 0.0), stop, t_b, u)
+            return x, v, quintic_accel(self.start, max(self.start_rate, 0.0), stop, t_b, u)
+        u -= t_b
+        if u >= self.duration:
+            return self.end, 0.0, 0.0
+        s, h = u / self.duration, self.end - stop
+        rate = h * min_jerk_rate(s) / self.duration
+        acc = h * 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / self.duration**2
+        return stop + h * min_jerk(s), rate, acc

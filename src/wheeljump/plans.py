@@ -92,29 +92,39 @@ class BotpParams:
     tuck_length: float  # m
     landing_length: float  # m
     shape: dict[str, float] = field(default_factory=dict)
+    tuck_time: float = ControllerConfig.tuck_time  # s, lift-off -> tuck length
 
     def as_dict(self) -> dict[str, Any]:
         return {"profile": self.profile, "takeoff_speed": self.takeoff_speed,
                 "squat_length": self.squat_length, "tuck_length": self.tuck_length,
-                "landing_length": self.landing_length, "shape": dict(self.shape)}
+                "landing_length": self.landing_length, "tuck_time": self.tuck_time,
+                "shape": dict(self.shape)}
+
+    @classmethod
+    def from_dict(cls, q: dict[str, Any]) -> BotpParams:
+        """Inverse of :meth:`as_dict`; raises KeyError, TypeError or ValueError if malformed."""
+        return cls(str(q["profile"]), float(q["takeoff_speed"]), float(q["squat_length"]),
+                   float(q["tuck_length"]), float(q["landing_length"]),
+                   {k: float(v) for k, v in q.get("shape", {}).items()},
+                   float(q.get("tuck_time", ControllerConfig.tuck_time)))
 
 
 def make_profile(spec: RobotSpec, p: BotpParams):
     lim = spec.actuators.knee_torque_limit
     if p.profile == "sigmoid":
         return profiles.Sigmoid(p.shape["steepness"], p.takeoff_speed, lim,
-                                p.shape.get("release_time", 0.02))
+                                p.shape.get("release_time", 0.02), SMOOTH_TORQUE_RATE)
     if p.profile == "spline":
         knots = tuple(p.shape[f"knot{i}"] for i in range(1, 5))
         return profiles.Spline(knots, p.shape["duration"], p.takeoff_speed, lim,
-                               p.shape.get("release_time", 0.02))
+                               p.shape.get("release_time", 0.02), SMOOTH_TORQUE_RATE)
     raise InputError(f"unknown profile {p.profile!r}; valid profiles: "
                      f"{', '.join(profiles.PROFILES)}")
 
 
 def botp_plan(spec: RobotSpec, p: BotpParams) -> JumpPlan:
     return JumpPlan(p.squat_length, p.tuck_length, p.landing_length, make_profile(spec, p),
-                    smooth=True)
+                    smooth=True, tuck_time=p.tuck_time)
 
 
 def smooth_config(cfg: ControllerConfig = ControllerConfig()) -> ControllerConfig:
@@ -150,11 +160,7 @@ def load_plan(path: str | Path, spec: RobotSpec) -> tuple[float, BotpParams]:
             f"plan {p} was made for robot {doc.get('robot_hash')}, not this robot "
             f"({spec.hash()}); optimize again for this robot or pass its --robot file")
     try:
-        q = doc["params"]
-        params = BotpParams(str(q["profile"]), float(q["takeoff_speed"]),
-                            float(q["squat_length"]), float(q["tuck_length"]),
-                            float(q["landing_length"]),
-                            {k: float(v) for k, v in q.get("shape", {}).items()})
+        params = BotpParams.from_dict(doc["params"])
         height = float(doc["desired_height"])
     except (KeyError, TypeError, ValueError):
         raise InputError(f"plan {p} is missing or has malformed fields") from None

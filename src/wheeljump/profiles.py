@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass, field
 
 from wheeljump.errors import InputError
-from wheeljump.kinematics import min_jerk
+from wheeljump.kinematics import MIN_JERK_PEAK, min_jerk
 
 
 def cut_fraction(vz: float, az: float, threshold: float, dt: float) -> float | None:
@@ -42,20 +42,29 @@ def cut_fraction(vz: float, az: float, threshold: float, dt: float) -> float | N
 
 @dataclass
 class _Cut:
-    """Speed-threshold cut, then a smooth (minimum-jerk) ramp to zero of ``release_time`` s."""
+    """Speed-threshold cut, then a smooth (minimum-jerk) ramp to zero of ``release_time`` s,
+    lengthened so that its steepest slope stays within ``max_rate`` (N·m/s)."""
 
     threshold: float  # m/s
     release_time: float  # s; 0 = a step to zero (the baselines)
+    max_rate: float = math.inf  # N·m/s
     t_cut: float | None = None
     tau_cut: float = 0.0
+    _duration: float = 0.0
 
     def reset(self) -> None:
         self.t_cut = None
 
     def ramp(self, t_since_cut: float) -> float:
-        if self.release_time <= 0.0:
+        if self._duration <= 0.0:
             return 0.0
-        return 1.0 - min_jerk(t_since_cut / self.release_time)
+        return 1.0 - min_jerk(t_since_cut / self._duration)
+
+    def _start(self, t_cut: float, tau_cut: float) -> None:
+        self.t_cut, self.tau_cut = t_cut, tau_cut
+        # A minimum-jerk ramp's steepest slope is 1.875 * height / duration.
+        self._duration = self.release_time and max(self.release_time,
+                                                   MIN_JERK_PEAK * tau_cut / self.max_rate)
 
     def apply(self, push: float, t: float, vz: float, az: float, dt: float) -> float:
         """Torque for step ``[t, t+dt)`` given the un-cut push torque ``push``."""
@@ -63,7 +72,7 @@ class _Cut:
             f = cut_fraction(vz, az, self.threshold, dt)
             if f is None:
                 return push
-            self.t_cut, self.tau_cut = t + f * dt, push
+            self._start(t + f * dt, push)
             after = self.tau_cut * self.ramp(0.5 * (1.0 - f) * dt)
             return f * push + (1.0 - f) * after
         return self.tau_cut * self.ramp(t + 0.5 * dt - self.t_cut)
@@ -113,19 +122,25 @@ class Sigmoid:
         steepness: ``a`` (1/s, scaled by 10 as the original: a in [2, 20]).
         takeoff_speed: body vertical speed (m/s) at which the push is released.
         limit: knee torque limit (N·m).
-        release_time: duration (s) of the smooth ramp to zero after the cut.
+        release_time: shortest duration (s) of the smooth ramp to zero after the cut.
+        max_rate: steepest torque slope (N·m/s) the release ramp may have.
     """
 
     steepness: float
     takeoff_speed: float
     limit: float
     release_time: float = 0.02
+    max_rate: float = math.inf
     name: str = "sigmoid"
     _cut: _Cut = field(init=False)
     _t_shift: float = field(init=False, default=0.0)
 
     def __post_init__(self) -> None:
-        self._cut = _Cut(self.takeoff_speed, self.release_time)
+        self._cut = _Cut(self.takeoff_speed, self.release_time, self.max_rate)
+
+    def peak_rate(self) -> float:
+        """Steepest slope (N·m/s) of the rising curve: ``limit * 10 a / 4``."""
+        return self.limit * 10.0 * self.steepness / 4.0
 
     def reset(self, holding_torque: float) -> None:
         self._cut.reset()
@@ -173,13 +188,14 @@ class Spline:
     takeoff_speed: float  # m/s
     limit: float  # N·m
     release_time: float = 0.02
+    max_rate: float = math.inf  # N·m/s, steepest slope of the release ramp
     name: str = "spline"
     _cut: _Cut = field(init=False)
     _xs: list[float] = field(init=False, default_factory=list)
     _ys: list[float] = field(init=False, default_factory=list)
 
     def __post_init__(self) -> None:
-        self._cut = _Cut(self.takeoff_speed, self.release_time)
+        self._cut = _Cut(self.takeoff_speed, self.release_time, self.max_rate)
 
     def reset(self, holding_torque: float) -> None:
         self._cut.reset()

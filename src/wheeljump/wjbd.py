@@ -152,8 +152,13 @@ def _knee_geometry(spec: RobotSpec, length: float) -> tuple[float, float, float,
 
 def predict(spec: RobotSpec, profile, squat_length: float, tuck_length: float,
             tuck_time: float, extension_ratio: float = 0.9,
-            holding_torque: float | None = None, max_push_time: float = 0.6) -> JumpPrediction:
+            holding_torque: float | None = None, max_push_time: float = 0.6,
+            brake_time: float | None = None, reach_ratio: float = 0.97) -> JumpPrediction:
     """Integrate push-off and flight for ``profile`` (see :mod:`profiles`) from the squat.
+
+    The flight tuck is the baselines' quintic from the lift-off length and rate, or, with
+    ``brake_time`` (s), the smooth plans' :class:`kinematics.Tuck` (brake within
+    ``reach_ratio`` of the leg's reach, then tuck).
 
     The profile is reset and driven exactly as the controller drives it, at the
     control period ``spec.sim.timestep``; the leg dynamics are integrated with
@@ -237,10 +242,13 @@ def predict(spec: RobotSpec, profile, squat_length: float, tuck_length: float,
     z_com0 = spec.wheel.radius + offset0
     best, tf, t_f, step = 0.0, 0.0, 0.0, 0.0005
     l_start = length
+    tuck = (kinematics.Tuck(length, rate, tuck_length, tuck_time, reach_ratio * spec.max_length,
+                            brake_time) if brake_time is not None else None)
     while True:
         t_f += step
         z_com = z_com0 + v_com * t_f - 0.5 * g * t_f * t_f
-        leg = kinematics.quintic(l_start, rate, tuck_length, tuck_time, t_f)[0]
+        leg = (tuck.at(t_f)[0] if tuck is not None
+               else kinematics.quintic(l_start, rate, tuck_length, tuck_time, t_f)[0])
         cc = _knee_geometry(spec, leg)[0]
         z_axle = z_com - (ms.hip * leg + ms.knee * cc) / ms.total
         best = max(best, z_axle - spec.wheel.radius)
@@ -301,3 +309,25 @@ def solve_spring_squat(spec: RobotSpec, clearance: float, stiffness: float, rest
     lo = spec.leg.min_length
     hi = min(rest_length, spec.max_length) - 1e-3
     return _bisect(f, hi, lo, clearance)
+
+
+def takeoff_speed_for(spec: RobotSpec, make_profile, clearance: float, squat_length: float,
+                      tuck_length: float, tuck_time: float, lo: float = 0.3, hi: float = 8.0,
+                      xtol: float = 1e-4, brake_time: float | None = None) -> float:
+    """Like :func:`solve_takeoff_speed`, by Brent's method (about 8 model runs, not 40).
+
+    Returns the threshold (m/s) whose refined-model clearance is ``clearance``; if no
+    threshold in ``[lo, hi]`` reaches it, the end of the range nearest to it.
+    """
+    from scipy.optimize import brentq
+
+    def f(v: float) -> float:
+        return predict(spec, make_profile(v), squat_length, tuck_length, tuck_time,
+                       brake_time=brake_time).clearance - clearance
+
+    f_lo, f_hi = f(lo), f(hi)
+    if f_lo >= 0.0:
+        return lo
+    if f_hi <= 0.0:
+        return hi
+    return float(brentq(f, lo, hi, xtol=xtol))
