@@ -15,10 +15,12 @@ torque). Two readings that are sound, and the tests below use both:
   the one-step accelerations along the planar tangents (tilt about the axle line;
   torque on both wheels) are the rows of the analytic (A, B).
 
-Tolerance 5 %. Measured: about 1.5 % on the eigenvalue, 2.5 % on the input gain,
-within 2 % on the welded rows. The floor contact's 15 ms time constant
-(``model.CONTACT_SOLREF``) causes most of it: with a 5 ms one the eigenvalue
-agrees to 0.02 %.
+The WIP assumes a rigid point contact, so these checks build the model with
+``model.RIGID_CONTACT`` (5 ms); the jumps use a tyre-like compliant contact, with
+which the eigenvalue is about 15 % lower (the tyre adds a soft vertical mode).
+Tolerance 5 %. Measured with the 15 ms hard-onset contact of an earlier version:
+about 1.5 % on the eigenvalue, 2.5 % on the input gain, within 2 % on the welded
+rows; with the 5 ms one the eigenvalue agrees to 0.02 %.
 """
 
 import math
@@ -39,7 +41,7 @@ LENGTHS = [0.2, 0.3, 0.4]  # m
 def _welded_model(spec: RobotSpec, length: float) -> mujoco.MjModel:
     """The full model with hips and knees removed: the legs are rigid at the posture."""
     post = kinematics.inverse(spec, length)
-    ms = mujoco.MjSpec.from_string(model.mjcf(spec))
+    ms = mujoco.MjSpec.from_string(model.mjcf(spec, contact=model.RIGID_CONTACT))
     for side in model.SIDES:
         for joint, body, q in (("hip", "thigh", post.q_hip), ("knee", "calf", post.q_knee)):
             name = f"{side}_{joint}"
@@ -103,7 +105,7 @@ def test_unstable_mode_of_the_full_model_matches(length):
     a, b = balance.linearise(balance.pendulum_params(spec, length))
     rate = math.sqrt(a[3, 1])  # analytic unstable eigenvalue, 1/s
     post = kinematics.inverse(spec, length)
-    m = model.build(spec, (LEG_STIFFNESS, post.q_hip, post.q_knee))
+    m = model.build(spec, (LEG_STIFFNESS, post.q_hip, post.q_knee), model.RIGID_CONTACT)
     d = _equilibrium(m, spec, length)
     ad, bd = _transition(m, d)
     dt = m.opt.timestep

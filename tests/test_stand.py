@@ -41,7 +41,7 @@ def test_other_robot_stands_with_its_own_gains():
 def test_rolls_without_slip_at_rest():
     tr = sim.stand(robot.RobotSpec(), 0.3, 1.5, 0.0, CFG)
     assert tr.axle_x[-1].mean() - tr.axle_x[0].mean() == pytest.approx(0.0, abs=0.005)
-    assert tr.wheel_bottom[-1].min() > -0.001  # m of rest penetration
+    assert tr.wheel_bottom[-1].min() > -0.002  # m of rest penetration (tyre-like contact)
 
 
 def test_squat_from_040_to_020_and_back_within_a_second_each_way():

@@ -18,14 +18,15 @@ Two flight laws:
 - *baseline* plans (the W-JBD spring, the velocity cut) keep the original's:
   flight starts when the leg is nearly straight (or stops extending), stiff
   knee PD on a quintic tuck from the measured extension rate (torque steps);
-- *smooth* plans (BOTP): flight starts at the measured lift-off (both wheel
-  forces below ``liftoff_force`` for ``liftoff_steps``); the leg follows a
-  :class:`kinematics.Tuck` (brake the extension within the reach, then a
-  minimum-jerk tuck), tracked by an inertial feed-forward (the reduced mass of
-  the wheel, axle and calf against the rest, times the reference acceleration)
-  plus a soft PD; the push torque still applied at lift-off is released by a
-  minimum-jerk ramp within the slew limit, and every knee command is
-  slew-limited to ``knee_torque_rate_limit``.
+- *smooth* plans (BOTP): flight starts when the profile's release ramp ends
+  (a time interpolated within the control step, so the jump is a continuous
+  function of the plan; wheel-contact sensing proved chaotic: the wheels
+  bounce on and off the ground for a few ms around lift-off). The leg then
+  follows a :class:`kinematics.Tuck` (brake the extension within the reach,
+  which also lifts the wheels if they are still down, then a minimum-jerk
+  tuck), tracked by an inertial feed-forward (the reduced mass of the wheel,
+  axle and calf against the rest, times the reference acceleration) plus a soft
+  PD; every knee command is slew-limited to ``knee_torque_rate_limit``.
 
 Sign conventions (see :mod:`kinematics`): pushing the ground away takes a
 negative knee torque. Torque tuples are ordered like the actuators:
@@ -35,7 +36,6 @@ negative knee torque. Torque tuples are ordered like the actuators:
 from __future__ import annotations
 
 import bisect
-import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Protocol
@@ -107,7 +107,6 @@ class ControllerConfig:
     knee_torque_rate_limit: float | None = None  # N·m/s, knee command slew (smooth plans)
     smooth_flight_knee_kp: float = 40.0  # N·m/rad, flight knee gains of smooth plans: soft
     smooth_flight_knee_kd: float = 1.0  # N·m·s/rad  (the feed-forward does the tracking)
-    liftoff_steps: int = 3  # control steps both wheels must be unloaded (smooth plans)
     brake_time: float = 0.05  # s, smooth plans: stop the leg's extension after lift-off
     reach_ratio: float = 0.97  # the braking leg stays within this fraction of its reach
     balance: balance.BalanceConfig = field(default_factory=balance.BalanceConfig)
@@ -223,8 +222,6 @@ class Controller:
         self._tuck: HeightTrajectory | None = None
         self._smooth_tuck: kinematics.Tuck | None = None
         self._extend: HeightTrajectory | None = None  # smooth plans, after the apex
-        self._unloaded_steps = 0
-        self._tail: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # t0, T, left, right
         lower = lg.calf_mass + wh.mass + wh.axle_mass  # kg below the knee, per leg
         upper = (spec.total_mass - 2 * lower) / 2  # kg above it, per leg
         self._leg_reduced_mass = upper * lower / (upper + lower)  # kg
@@ -239,7 +236,6 @@ class Controller:
         """Begin the push-off of ``plan`` now (the robot should hold the squat posture)."""
         self.plan = plan
         self.phase = PUSH
-        self._unloaded_steps = 0
         self._push_t0 = state.t
         self._released = False
         q_knee = 0.5 * (state.q_knee[0] + state.q_knee[1])
@@ -361,10 +357,12 @@ class Controller:
         if push == 0.0 and t > dt:
             self._released = True
         rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * -jac  # m/s, leg extension rate
-        unloaded = max(s.wheel_force[0], s.wheel_force[1]) < self.cfg.liftoff_force
-        self._unloaded_steps = self._unloaded_steps + 1 if unloaded else 0
-        if plan.smooth and self._unloaded_steps >= self.cfg.liftoff_steps:
-            return self._start_smooth_flight(s, length, rate)
+        if plan.smooth:
+            end = plan.profile.release_end()
+            if end is not None and t + dt >= end:
+                return self._start_smooth_flight(s, length, rate, self._push_t0 + end)
+            if length >= self._reach:  # pushed to the reach before the release ended
+                return self._start_smooth_flight(s, length, rate, s.t)
         if length >= self._reach or (self._released and rate <= 0.0):
             self.events["liftoff"] = s.t
             self.phase = FLIGHT
@@ -376,26 +374,19 @@ class Controller:
         # ground while the calves swing, and the friction they need lifts the wheels early.
         return self._pack(hips, knees, (0.0, 0.0))
 
-    def _start_smooth_flight(self, s: State, length: float, rate: float):
+    def _start_smooth_flight(self, s: State, length: float, rate: float, t0: float):
+        """Flight from the release end ``t0`` (s, within this step): the reference starts
+        from the measured length and rate, extrapolated back to ``t0``."""
         cfg = self.cfg
-        self.events["liftoff"] = s.t
+        self.events["liftoff"] = t0
         self.phase = FLIGHT
         self._apex_seen = False
         self._extend = None
-        self._smooth_tuck = kinematics.Tuck(length, rate, self.plan.tuck_length, self._tuck_time(),
+        start = length - max(rate, 0.0) * (s.t - t0)
+        self._smooth_tuck = kinematics.Tuck(start, rate, self.plan.tuck_length, self._tuck_time(),
                                             cfg.reach_ratio * self.spec.max_length,
-                                            cfg.brake_time, s.t)
-        left, right = self._prev_knee_cmd
-        slew = cfg.knee_torque_rate_limit or math.inf
-        ramp = max(self._dt, kinematics.MIN_JERK_PEAK * max(abs(left), abs(right)) / slew)
-        self._tail = (s.t, ramp, left, right)
+                                            cfg.brake_time, t0)
         return self._flight(s)
-
-    def _release_tail(self, t: float) -> tuple[float, float]:
-        """What is left of the push torque (N·m per knee), ramped to zero after lift-off."""
-        t0, ramp, left, right = self._tail
-        k = 1.0 - kinematics.min_jerk((t - t0) / ramp)
-        return left * k, right * k
 
     def _smooth_flight(self, s: State):
         plan, cfg, tuck = self.plan, self.cfg, self._smooth_tuck
@@ -416,8 +407,7 @@ class Controller:
         # makes the leg follow the reference without stiff gains.
         ff = (self._leg_reduced_mass * acc * kinematics.dlength_dknee(self.spec, qk)
               - self._gravity_knee_torque(qk))
-        tail = self._release_tail(s.t)
-        knees = self._rate_limited([knees[0] + ff + tail[0], knees[1] + ff + tail[1]])
+        knees = self._rate_limited([knees[0] + ff, knees[1] + ff])
         self._prev_knee_cmd = knees
         if self._apex_seen and (s.wheel_force[0] > cfg.touchdown_force
                                 or s.wheel_force[1] > cfg.touchdown_force):

@@ -20,17 +20,27 @@ JOINTS = ("hip", "knee", "wheel")
 KNEE_RANGE = (0.02, 2.95)  # rad, mechanical stops: just short of straight .. fully folded
 POINT_RADIUS = 0.012  # m, radius of the spheres that carry lumped masses (inertia only)
 
-# Floor contact: time constant 15 ms, critically damped. Stiffer contacts (4-10 ms) chatter
-# under a 35 N·m push and lose the wheels early; this keeps rest penetration at 0.2 mm.
-CONTACT_SOLREF = "0.015 1"
-CONTACT_SOLIMP = "0.9 0.95 0.001"
+# Floor contact, a tyre-like compliance: time constant 15 ms, overdamped (1.5), and an
+# impedance that starts soft (0.5 at contact, 0.99 beyond 3 mm of penetration); rest
+# penetration 1.6 mm, about 15 mm at a 0.4 m landing.
+# Measured: with a hard-onset contact (solimp 0.9 0.95 0.001) the wheels bounce on and off
+# the ground for a few ms as the push-off load fades, and the clearance jumps by up to 7 %
+# between take-off speeds 0.002 m/s apart (a chaotic objective no optimizer can polish);
+# with this one the clearance is smooth in the plan (largest step 0.2-0.7 % over the same
+# sweeps at 0.3 m). Stiffer contacts (4-10 ms) chatter under a 35 N·m push.
+CONTACT_SOLREF = "0.015 1.5"
+CONTACT_SOLIMP = "0.5 0.99 0.003"
 
 
 def _f(x: float) -> str:
     return f"{x:.9g}"
 
 
-def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = None) -> str:
+RIGID_CONTACT = ("0.005 1", "0.9 0.95 0.001")  # (solref, solimp) near a rigid point contact
+
+
+def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = None,
+         contact: tuple[str, str] = (CONTACT_SOLREF, CONTACT_SOLIMP)) -> str:
     """The MJCF text of the robot.
 
     Args:
@@ -38,7 +48,10 @@ def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = Non
         leg_stiffness: optional ``(stiffness N·m/rad, q_hip rad, q_knee rad)``: adds a
             joint spring on hips and knees around that posture. Used only to hold
             the legs rigid for linearisation checks; jumps and stance never use it.
+        contact: the floor contact's MuJoCo ``(solref, solimp)``; :data:`RIGID_CONTACT`
+            for checks against models that assume a rigid contact.
     """
+    solref, solimp = contact
     b, lg, wh, act = spec.body, spec.leg, spec.wheel, spec.actuators
     sx, sy, sz = (s / 2 for s in b.size)
     z0 = lg.thigh_length + lg.calf_length + wh.radius + sz  # base height with straight legs
@@ -97,7 +110,7 @@ def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = Non
     <joint type="hinge" axis="0 1 0"/>
     <default class="point"><geom contype="0" conaffinity="0" group="3" rgba="0.8 0.3 0.2 1"/></default>
     <default class="visual"><geom contype="0" conaffinity="0" group="1" rgba="0.6 0.6 0.65 1"/></default>
-    <default class="collide"><geom contype="1" conaffinity="0" condim="3" friction="{_f(spec.ground.friction)} 0.005 0.0001" solref="{CONTACT_SOLREF}" solimp="{CONTACT_SOLIMP}"/></default>
+    <default class="collide"><geom contype="1" conaffinity="0" condim="3" friction="{_f(spec.ground.friction)} 0.005 0.0001" solref="{solref}" solimp="{solimp}"/></default>
   </default>
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.85 0.85 0.85" rgb2="0.7 0.7 0.7" width="512" height="512"/>
@@ -105,7 +118,7 @@ def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = Non
   </asset>
   <worldbody>
     <light pos="0 -1 3" dir="0 0.3 -1" directional="true"/>
-    <geom name="floor" type="plane" size="20 20 0.1" material="grid" contype="0" conaffinity="1" condim="3" friction="{_f(spec.ground.friction)} 0.005 0.0001" solref="{CONTACT_SOLREF}" solimp="{CONTACT_SOLIMP}"/>
+    <geom name="floor" type="plane" size="20 20 0.1" material="grid" contype="0" conaffinity="1" condim="3" friction="{_f(spec.ground.friction)} 0.005 0.0001" solref="{solref}" solimp="{solimp}"/>
     <body name="base" pos="0 0 {_f(z0)}">
       <freejoint name="root"/>
       <geom name="body" type="box" size="{_f(sx)} {_f(sy)} {_f(sz)}" mass="{_f(b.mass)}" class="collide" rgba="0.2 0.45 0.8 1"/>
@@ -124,6 +137,7 @@ def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = Non
 
 
 @lru_cache(maxsize=32)
-def build(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = None) -> mujoco.MjModel:
+def build(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = None,
+          contact: tuple[str, str] = (CONTACT_SOLREF, CONTACT_SOLIMP)) -> mujoco.MjModel:
     """Compiled model (cached per spec; MjModel is read-only in use)."""
-    return mujoco.MjModel.from_xml_string(mjcf(spec, leg_stiffness))
+    return mujoco.MjModel.from_xml_string(mjcf(spec, leg_stiffness, contact))

@@ -3,7 +3,9 @@
 Baselines (keep their torque steps on purpose):
 - ``wjbd``: the W-JBD virtual spring (K_s, rest length L_0); the squat depth is
   solved from the model for the desired clearance; the flight crouch returns to
-  the squat posture.
+  the squat posture. Where even the deepest squat (``min_length``) cannot reach
+  the height with K_s (the default spring tops out near 0.45 m), the refined
+  model raises K_s just enough instead.
 - ``velocity``: the torque limit until the body reaches the model's take-off speed.
 
 ``botp``: a smooth profile (:mod:`profiles`) with searched parameters, including
@@ -63,6 +65,10 @@ def wjbd_plan(spec: RobotSpec, height: float, model: str = "refined",
         squat = rest_length - wjbd.paper_squat_depth(spec, height, stiffness, rest_length)
     else:
         squat = wjbd.solve_spring_squat(spec, height, stiffness, rest_length, cfg.tuck_time)
+        if squat <= spec.leg.min_length + 1e-3:  # the spring cannot reach it: stiffen it
+            squat = spec.leg.min_length
+            stiffness = max(stiffness, wjbd.solve_spring_stiffness(
+                spec, height, squat, rest_length, cfg.tuck_time))
     squat = max(squat, spec.leg.min_length)
     prof = profiles.Spring(stiffness, rest_length, spec.actuators.knee_torque_limit)
     return JumpPlan(squat, squat, squat, prof)

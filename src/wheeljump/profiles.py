@@ -60,6 +60,11 @@ class _Cut:
             return 0.0
         return 1.0 - min_jerk(t_since_cut / self._duration)
 
+    @property
+    def end_time(self) -> float | None:
+        """When the release ramp reaches zero (s since push start), once the cut happened."""
+        return None if self.t_cut is None else self.t_cut + self._duration
+
     def _start(self, t_cut: float, tau_cut: float) -> None:
         self.t_cut, self.tau_cut = t_cut, tau_cut
         # A minimum-jerk ramp's steepest slope is 1.875 * height / duration.
@@ -138,6 +143,10 @@ class Sigmoid:
     def __post_init__(self) -> None:
         self._cut = _Cut(self.takeoff_speed, self.release_time, self.max_rate)
 
+    def release_end(self) -> float | None:
+        """Time (s since push start) the torque reaches zero after the cut, or None yet."""
+        return self._cut.end_time
+
     def peak_rate(self) -> float:
         """Steepest slope (N·m/s) of the rising curve: ``limit * 10 a / 4``."""
         return self.limit * 10.0 * self.steepness / 4.0
@@ -203,6 +212,10 @@ class Spline:
         self._xs = [self.duration * i / n for i in range(n + 1)]
         self._ys = [min(max(holding_torque, 0.0), self.limit)] + [
             self.limit * min(max(k, 0.0), 1.0) for k in self.knots]
+
+    def release_end(self) -> float | None:
+        """Time (s since push start) the torque reaches zero after the cut, or None yet."""
+        return self._cut.end_time
 
     def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
         push = pchip(self._xs, self._ys, t + 0.5 * dt)

@@ -311,6 +311,23 @@ def solve_spring_squat(spec: RobotSpec, clearance: float, stiffness: float, rest
     return _bisect(f, hi, lo, clearance)
 
 
+def solve_spring_stiffness(spec: RobotSpec, clearance: float, squat_length: float,
+                           rest_length: float, tuck_time: float, lo: float = 100.0,
+                           hi: float = 20000.0) -> float:
+    """Stiffness K_s (N/m) for which the spring push from ``squat_length`` reaches
+    ``clearance`` (refined model): for heights the default spring cannot reach even from
+    the deepest squat."""
+    from wheeljump.profiles import Spring
+
+    lim = spec.actuators.knee_torque_limit
+
+    def f(k: float) -> float:
+        prof = Spring(k, rest_length, lim)
+        return predict(spec, prof, squat_length, squat_length, tuck_time).clearance
+
+    return _bisect(f, lo, hi, clearance)
+
+
 def takeoff_speed_for(spec: RobotSpec, make_profile, clearance: float, squat_length: float,
                       tuck_length: float, tuck_time: float, lo: float = 0.3, hi: float = 8.0,
                       xtol: float = 1e-4, brake_time: float | None = None) -> float:
