@@ -44,8 +44,10 @@ def _print(data: dict, as_json: bool, title: str) -> None:
         if isinstance(v, float):
             v = f"{v:.6g}"
         elif isinstance(v, dict):
+            flat = {**{a: b for a, b in v.items() if not isinstance(b, dict)},
+                    **{a: b for d in v.values() if isinstance(d, dict) for a, b in d.items()}}
             v = ", ".join(f"{a}={b:.4g}" if isinstance(b, float) else f"{a}={b}"
-                          for a, b in v.items())
+                          for a, b in flat.items())
         table.add_row(k, str(v))
     console.print(table)
 
@@ -133,7 +135,7 @@ def stand(height: float, duration: float, push: float, robot_file: str | None,
 
 
 # ---------------------------------------------------------------- jump
-def _jump_plan(spec, height, method, model, stiffness, plan_file):
+def _jump_plan(spec, height, method, model, stiffness, plan_file, study=None, storage=None):
     from wheeljump import plans, wjbd
 
     wjbd.check_model(model)
@@ -143,9 +145,15 @@ def _jump_plan(spec, height, method, model, stiffness, plan_file):
     elif method == "velocity":
         plan = plans.velocity_plan(spec, height, model)
     else:
-        if plan_file is None:
-            raise InputError("--method botp needs --plan PLAN.json (from `wheeljump optimize`)")
-        _, params = plans.load_plan(plan_file, spec)
+        if plan_file is None and study is None:
+            raise InputError("--method botp needs --plan PLAN.json or --study NAME "
+                             "(from `wheeljump optimize`)")
+        if plan_file is not None:
+            _, params = plans.load_plan(plan_file, spec)
+        else:
+            from wheeljump import botp
+
+            _, params = botp.load_study_plan(spec, storage or botp.DEFAULT_STORAGE, study)
         plan = plans.botp_plan(spec, params)
         cfg = plans.smooth_config()
     return plan, cfg
@@ -160,18 +168,21 @@ def _jump_plan(spec, height, method, model, stiffness, plan_file):
 @click.option("--stiffness", type=float, default=1036.34, show_default=True,
               help="Virtual spring K_s (N/m) for --method wjbd.")
 @click.option("--plan", "plan_file", type=str, default=None, help="Plan JSON for --method botp.")
+@click.option("--study", type=str, default=None, help="Stored study for --method botp (its best).")
+@click.option("--storage", type=str, default=None, help="Storage URL of --study.")
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option("--save-trajectory", type=click.Path(dir_okay=False), default=None,
               help="Write the time series (.csv or .npz).")
 @click.option("--json", "as_json", is_flag=True)
-def jump(height, method, model, stiffness, plan_file, robot_file, save_trajectory, as_json):
+def jump(height, method, model, stiffness, plan_file, study, storage, robot_file, save_trajectory,
+         as_json):
     """Jump to a wheel clearance with a baseline or an optimized plan."""
     from wheeljump import metrics, plans, sim
 
     spec = _spec(robot_file)
     plans.check_height(spec, height)
     _positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
-    plan, cfg = _jump_plan(spec, height, method, model, stiffness, plan_file)
+    plan, cfg = _jump_plan(spec, height, method, model, stiffness, plan_file, study, storage)
     tr = sim.jump(spec, plan, cfg) if cfg else sim.jump(spec, plan)
     m = metrics.jump_metrics(tr, height)
     out = {"method": method, "model": model if method != "botp" else None, **m.as_dict()}
@@ -267,6 +278,78 @@ def plot_trajectory(file: str, out: str) -> None:
                          f"`jump --save-trajectory`)") from None
     report.plot_trajectory(tr, out)
     click.echo(f"wrote {out}")
+
+
+# ---------------------------------------------------------------- optimize
+@cli.command()
+@click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
+@click.option("--trials", type=int, default=100, show_default=True,
+              help="Budget: finished trials in the study (a resumed study counts its own).")
+@click.option("--profile", type=str, default="sigmoid", show_default=True,
+              help="Torque profile family: sigmoid or spline.")
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option("--storage", type=str, default=None,
+              help="Optuna storage URL (default: sqlite:///wheeljump-studies.db here).")
+@click.option("--study", "study", type=str, default=None,
+              help="Study name (default: from the robot hash, profile and height).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--workers", type=int, default=1, show_default=True,
+              help="Worker processes sharing the study.")
+@click.option("--resume", is_flag=True, help="Continue the stored study.")
+@click.option("--patience", type=int, default=None,
+              help="Early stop after this many trials without improvement (0: never).")
+@click.option("--out", "out_file", type=click.Path(dir_okay=False), default=None,
+              help="Write the best plan as JSON.")
+@click.option("--json", "as_json", is_flag=True)
+def optimize(height, trials, profile, robot_file, storage, study, seed, workers, resume, patience,
+             out_file, as_json):
+    """BOTP: Bayesian optimization of the take-off plan for one height."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from wheeljump import botp, plans, profiles
+
+    spec = _spec(robot_file)
+    plans.check_height(spec, height)
+    profiles.check_name(profile)
+    settings = botp.Settings(profile=profile, trials=trials, seed=seed)
+    if patience is not None:
+        if patience < 0:
+            raise InputError(f"--patience must be >= 0 trials, got {patience}")
+        settings = botp.Settings(profile=profile, trials=trials, seed=seed, patience=patience)
+    settings.check()
+    storage = storage or botp.DEFAULT_STORAGE
+    name = botp.prepare(spec, height, settings, storage, study, resume, workers)
+    bar = Progress(TextColumn("[bold]BOTP {task.fields[h]} m"), BarColumn(), MofNCompleteColumn(),
+                   TextColumn("best error {task.fields[err]}  energy {task.fields[energy]}"),
+                   TimeElapsedColumn(), console=Console(stderr=True), transient=as_json)
+    with bar:
+        task = bar.add_task("botp", total=trials, h=f"{height:g}", err="-", energy="-")
+
+        def show(p: botp.Progress) -> None:
+            err = "-" if p.best_error is None else f"{100 * p.best_error:+.3f} %"
+            energy = "-" if p.best_energy is None else f"{p.best_energy:.1f} J"
+            bar.update(task, completed=min(p.done, trials), err=err, energy=energy)
+
+        res = botp.run(spec, height, settings, storage, name, workers, show)
+    resume_cmd = (f"wheeljump optimize --height {height:g} --trials {trials} --profile {profile} "
+                  f"--storage {storage} --study {res.study} --resume"
+                  + (f" --robot {robot_file}" if robot_file else ""))
+    if res.params is None:
+        click.echo(f"error: no feasible trial in {res.n_trials} finished trials; "
+                   f"continue with: {resume_cmd}", err=True)
+        sys.exit(130 if res.interrupted else 3)
+    if out_file:
+        plans.save_plan(out_file, spec, height, res.params,
+                        {"study": res.study, "storage": storage, "metrics": res.metrics.as_dict()})
+    out = {"method": "botp", **res.metrics.as_dict(), "params": res.params.as_dict(),
+           "profile": profile, "n_trials": res.n_trials, "trial_of_best": res.trial_of_best,
+           "trials_to_tolerance": res.trials_to_tolerance, "wall_time": res.wall_time,
+           "study": res.study, "storage": storage}
+    _print(out, as_json, f"BOTP jump to {height} m")
+    if res.interrupted:
+        click.echo(f"interrupted after {res.n_trials} finished trials; resume with: {resume_cmd}",
+                   err=True)
+        sys.exit(130)
 
 
 def main() -> None:

@@ -240,11 +240,14 @@ def predict(spec: RobotSpec, profile, squat_length: float, tuck_length: float,
     v_com = (ms.hip * rate + ms.knee * dc * rate) / ms.total
     offset0 = (ms.hip * length + ms.knee * c) / ms.total  # axle below the CoM
     z_com0 = spec.wheel.radius + offset0
-    best, tf, t_f, step = 0.0, 0.0, 0.0, 0.0005
+    best, t_f, step = 0.0, 0.0, 0.0005
     l_start = length
     tuck = (kinematics.Tuck(length, rate, tuck_length, tuck_time, reach_ratio * spec.max_length,
                             brake_time) if brake_time is not None else None)
-    while True:
+    t_tucked = tuck.end_time if tuck is not None else tuck_time  # s after lift-off
+    cc = _knee_geometry(spec, tuck_length)[0]
+    tucked_offset = (ms.hip * tuck_length + ms.knee * cc) / ms.total  # axle below the CoM
+    while t_f < t_tucked or v_com - g * t_f > 0.0:  # until tucked and past the CoM apex
         t_f += step
         z_com = z_com0 + v_com * t_f - 0.5 * g * t_f * t_f
         leg = (tuck.at(t_f)[0] if tuck is not None
@@ -252,11 +255,11 @@ def predict(spec: RobotSpec, profile, squat_length: float, tuck_length: float,
         cc = _knee_geometry(spec, leg)[0]
         z_axle = z_com - (ms.hip * leg + ms.knee * cc) / ms.total
         best = max(best, z_axle - spec.wheel.radius)
-        if z_axle <= spec.wheel.radius and t_f > 0.01:
-            tf = t_f
-            break
-        if v_com * t_f - 0.5 * g * t_f * t_f < -1.0:
-            break
+        if z_axle <= spec.wheel.radius and t_f > 0.01:  # landed before the tuck ended
+            return JumpPrediction(best, rate + 0.0, length, work, t, t_f, True)
+    # Tucked and falling: the axle follows the CoM down to the ground (quadratic).
+    drop = z_com0 - tucked_offset - spec.wheel.radius  # axle height above touchdown at t=0
+    tf = (v_com + math.sqrt(max(v_com * v_com + 2 * g * drop, 0.0))) / g
     return JumpPrediction(best, rate + 0.0, length, work, t, tf, True)
 
 

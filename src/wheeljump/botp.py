@@ -1,0 +1,556 @@
+"""BOTP: Bayesian optimization of a take-off plan for one robot and one height (Optuna).
+
+The sampler is Optuna's ``GPSampler`` (a Gaussian process with log-EI, and
+q-batch log-EI while other workers' trials are running); the simulation is
+deterministic, so it is told so.
+
+**Search space** (:func:`search_space`). The paper searched the push only; we
+also search what it left fixed:
+
+- ``speed_ratio``: the take-off speed threshold *relative to the refined W-JBD
+  model's* for the trial's own posture and profile shape,
+  ``takeoff_speed = v_model * (1 + speed_ratio)``, within ``+-SPEED_BAND``. The
+  model carries the height, the GP corrects its last few per cent: this is how
+  W-JBD narrows the search.
+- the profile's shape: ``steepness`` (sigmoid) or four knots and a duration (spline);
+- ``squat_length`` (take-off posture), ``tuck_length`` (leg length at the top of
+  the flight, down to the spec's collision-free minimum) and ``tuck_time``. The
+  legs land in the take-off posture (``landing_length = squat_length``); the
+  re-extension for landing starts at the apex.
+
+**Objective** (minimised): ``J = e^2 + ENERGY_WEIGHT * E / (M g h)`` with ``e``
+the signed relative height error, ``E`` the knee energy (J, push-off and flight)
+and ``M g h`` the potential energy of the asked height (J), which makes the
+energy term dimensionless and of order 1-3. With ``E`` roughly proportional to
+the height, the optimum of ``J`` undershoots by about ``ENERGY_WEIGHT * E/(M g h)
+/ 2``, i.e. 0.05 % at the default weight; a 1 % energy saving is worth as much as
+a 0.5 % height error near the optimum.
+
+**Constraints** (Optuna's, feasible when ``<= 0``; the GP models each): the knee
+command's largest step (``max_torque_step - MAX_TORQUE_STEP``), the landing
+(``max |pitch| after touchdown - MAX_LANDING_PITCH``, 1 if the robot did not land)
+and the knee range (the leg must not slam into its straight stop). Torque limits
+hold by construction (profiles and the motor clamp). A simulation that diverges,
+falls or raises is a trial with ``J`` of a missed jump and violated constraints,
+never a crash.
+
+**Height polish**: whenever a trial becomes the best feasible one while its
+``|e| > tolerance / 2``, the next trial is enqueued at the same parameters with
+the take-off speed scaled by ``(1 + e)^(-1/2)`` -- one Newton step of the
+ballistic scaling ``h ~ v^2``. The GP finds the low-energy region; the polish
+puts it on the height within one or two simulations (typically 5-10x less error
+per step). Polish trials are ordinary trials of the study.
+
+**Stopping**: the budget (``trials``, counted as finished trials in the study, so
+a resumed study continues to the same total), or earlier when the best feasible
+trial's ``|e| <= tolerance`` and the best objective has improved by less than
+``MIN_IMPROVEMENT`` (relative) over the last ``patience`` finished trials.
+
+**Storage**: an Optuna storage URL (any SQLAlchemy URL; a SQLite file by
+default), study names from the robot spec's hash, the profile and the height.
+Trials of a killed worker are failed by Optuna's heartbeat and retried once.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # before torch loads: GPSampler is faster so
+
+import numpy as np
+
+from wheeljump import metrics, plans, profiles, robot, sim, wjbd
+from wheeljump.controller import LANDING, ControllerConfig
+from wheeljump.errors import InputError
+from wheeljump.model import KNEE_RANGE
+from wheeljump.robot import RobotSpec
+
+ENERGY_WEIGHT = 5e-4  # weight of E / (M g h) against the squared relative height error
+SPEED_BAND = 0.20  # +- relative band of the take-off speed around the W-JBD model's
+MAX_TORQUE_STEP = 2.0  # N·m per ms, knee command, push-off start to touchdown
+MAX_LANDING_PITCH = 0.5  # rad after touchdown
+KNEE_MARGIN = 0.05  # rad above the straight-knee stop
+TOLERANCE = 0.001  # |height error| for the early stop
+TRIALS_TOLERANCE = 0.005  # |height error| that defines `trials_to_tolerance`
+PATIENCE = 15  # finished trials without a MIN_IMPROVEMENT of the best objective
+MIN_IMPROVEMENT = 0.01  # relative
+DEFAULT_TRIALS = 100
+DEFAULT_STORAGE = "sqlite:///wheeljump-studies.db"
+CONSTRAINTS = ("torque_step", "landing", "knee_range")  # names of Evaluation.constraints
+HEARTBEAT_S = 2  # a worker's running trial is failed this long (x3) after it dies
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What one BOTP run searches and how (the CLI's options)."""
+
+    profile: str = "sigmoid"
+    trials: int = DEFAULT_TRIALS
+    seed: int = 0
+    energy_weight: float = ENERGY_WEIGHT
+    tolerance: float = TOLERANCE
+    patience: int = PATIENCE  # 0 disables the early stop
+    narrowed: bool = True  # W-JBD-relative take-off speed and warm start (else: raw, random)
+    n_startup_trials: int = 4  # random trials after the warm start, before the GP
+
+    def check(self) -> Settings:
+        profiles.check_name(self.profile)
+        if not isinstance(self.trials, int) or not 1 <= self.trials <= 100_000:
+            raise InputError(f"--trials must be an integer in [1, 100000], got {self.trials!r}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError(f"--seed must be a non-negative integer, got {self.seed!r}")
+        return self
+
+
+# ---------------------------------------------------------------- search space
+def search_space(spec: RobotSpec, profile: str, narrowed: bool = True
+                 ) -> dict[str, tuple[float, float]]:
+    """Bounds of every searched parameter (SI), in a fixed order."""
+    lg = spec.leg
+    top = min(0.30, 0.75 * spec.max_length)
+    space: dict[str, tuple[float, float]] = {}
+    if narrowed:
+        space["speed_ratio"] = (-SPEED_BAND, SPEED_BAND)
+    else:
+        space["takeoff_speed"] = (1.0, 5.0)  # m/s
+    if profile == "sigmoid":
+        # the original's range of a, [2, 20], capped so the rise is within the slew limit
+        space["steepness"] = (2.0, min(20.0, 0.4 * plans.SMOOTH_TORQUE_RATE
+                                       / spec.actuators.knee_torque_limit))
+    else:
+        for i in range(1, 5):
+            space[f"knot{i}"] = (0.2, 1.0)  # fractions of the torque limit
+        space["duration"] = (0.04, 0.20)  # s to the last knot
+    space["squat_length"] = (max(lg.min_length + 0.03, 0.5 * top), top)
+    space["tuck_length"] = (lg.min_length, top)
+    space["tuck_time"] = (0.06, 0.25)  # s, after the brake
+    return space
+
+
+def warm_start(spec: RobotSpec, profile: str) -> list[dict[str, float]]:
+    """Model-derived first trials: the paper's posture (tuck back to the squat), then a
+    deeper, slower tuck. The take-off speed is the model's (ratio 0)."""
+    squat = plans.DEFAULT_SQUAT
+    shape = ({"steepness": 8.0} if profile == "sigmoid" else
+             {"knot1": 0.6, "knot2": 0.9, "knot3": 1.0, "knot4": 1.0, "duration": 0.08})
+    deep = max(spec.leg.min_length, 0.6 * squat)
+    return [
+        {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": squat,
+         "tuck_time": 0.08},
+        {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": deep,
+         "tuck_time": 0.12},
+    ]
+
+
+def to_params(spec: RobotSpec, height: float, profile: str, x: dict[str, float]) -> plans.BotpParams:
+    """Searched values -> absolute plan parameters (solves the W-JBD speed if narrowed)."""
+    shape = {k: x[k] for k in x if k == "steepness" or k.startswith("knot") or k == "duration"}
+    squat, tuck, tuck_time = x["squat_length"], x["tuck_length"], x["tuck_time"]
+    base = plans.BotpParams(profile, 1.0, squat, tuck, squat, shape, tuck_time)
+    if "takeoff_speed" in x:
+        return replace(base, takeoff_speed=x["takeoff_speed"])
+    v_model = wjbd.takeoff_speed_for(
+        spec, lambda v: plans.make_profile(spec, replace(base, takeoff_speed=v)), height,
+        squat, tuck, tuck_time, brake_time=ControllerConfig.brake_time)
+    return replace(base, takeoff_speed=v_model * (1.0 + x["speed_ratio"]))
+
+
+# ---------------------------------------------------------------- one evaluation
+@dataclass(frozen=True)
+class Evaluation:
+    """One simulated trial: its metrics, objective value and constraint values."""
+
+    params: plans.BotpParams
+    metrics: metrics.JumpMetrics
+    objective: float
+    constraints: tuple[float, float, float]
+    landing_pitch: float  # rad, max |pitch| after touchdown
+
+    @property
+    def feasible(self) -> bool:
+        return all(c <= 0.0 for c in self.constraints)
+
+
+def objective_value(m: metrics.JumpMetrics, spec: RobotSpec, height: float,
+                    energy_weight: float = ENERGY_WEIGHT) -> float:
+    """``e^2 + w E / (M g h)`` (see the module docstring)."""
+    e = m.height_error if math.isfinite(m.height_error) else -1.0
+    energy = m.energy if math.isfinite(m.energy) else 0.0
+    return e * e + energy_weight * energy / (spec.total_mass * spec.gravity * height)
+
+
+def evaluate(spec: RobotSpec, height: float, p: plans.BotpParams,
+             energy_weight: float = ENERGY_WEIGHT) -> Evaluation:
+    """Simulate the jump of ``p`` and score it; never raises on a bad simulation."""
+    try:
+        tr = sim.jump(spec, plans.botp_plan(spec, p), plans.smooth_config())
+    except Exception as exc:  # noqa: BLE001 -- a broken simulation is a failed trial
+        m = metrics.JumpMetrics(height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                                False, True, f"simulation error: {exc}")
+        return Evaluation(p, m, objective_value(m, spec, height, energy_weight), (1.0, 1.0, 1.0),
+                          math.inf)
+    m = metrics.jump_metrics(tr, height)
+    after = tr.phase == LANDING
+    landing_pitch = float(np.max(np.abs(tr.pitch[after]))) if after.any() else math.inf
+    c_land = (landing_pitch - MAX_LANDING_PITCH) if m.landed else 1.0
+    knees = tr.knee_angle[tr.phase != LANDING]
+    c_knee = (KNEE_RANGE[0] + KNEE_MARGIN) - float(knees.min()) if knees.size else 0.0
+    c_step = m.max_torque_step - MAX_TORQUE_STEP
+    return Evaluation(p, m, objective_value(m, spec, height, energy_weight),
+                      (c_step, min(c_land, 1.0), c_knee), landing_pitch)
+
+
+# ---------------------------------------------------------------- studies
+def study_name(spec: RobotSpec, height: float, profile: str) -> str:
+    return f"wheeljump-{spec.hash()}-{profile}-h{height:.3f}"
+
+
+def open_storage(url: str):
+    """An Optuna RDB storage for ``url`` (any SQLAlchemy URL), with a worker heartbeat."""
+    import optuna
+    from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
+
+    if "://" not in url:
+        raise InputError(f"--storage must be a database URL such as sqlite:///studies.db or "
+                         f"postgresql://user@host/db, got {url!r}")
+    kwargs: dict[str, Any] = {}
+    if url.startswith("sqlite"):
+        kwargs["connect_args"] = {"timeout": 60}
+    try:
+        _quiet(optuna)
+        return RDBStorage(url, engine_kwargs=kwargs, heartbeat_interval=HEARTBEAT_S,
+                          grace_period=3 * HEARTBEAT_S,
+                          heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(1))
+    except Exception as exc:  # noqa: BLE001 -- SQLAlchemy's errors are many
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InputError(f"cannot open storage {url!r}: {first[:160]} (valid: a SQLAlchemy URL "
+                         f"such as sqlite:///studies.db)") from None
+
+
+def _quiet(optuna) -> None:
+    """Optuna's info logs and experimental-feature warnings off (we pin what we use)."""
+    import warnings
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+
+
+def _sampler(spec: RobotSpec, settings: Settings, seed: int):
+    """GP-BO; the constraints are the trials' own (``Trial.set_constraint``)."""
+    import optuna
+
+    _quiet(optuna)
+    return optuna.samplers.GPSampler(
+        seed=seed, deterministic_objective=True, n_startup_trials=settings.n_startup_trials +
+        (len(warm_start(spec, settings.profile)) if settings.narrowed else 0))
+
+
+def create_or_load(spec: RobotSpec, height: float, settings: Settings, storage, name: str,
+                   resume: bool):
+    """The study ``name``: created (with its warm start enqueued) or, with ``resume``, loaded."""
+    import optuna
+
+    existing = {s.study_name: s for s in optuna.get_all_study_summaries(storage)}
+    if name in existing and not resume:
+        n = existing[name].n_trials
+        raise InputError(f"study {name!r} already exists ({n} trials); pass --resume to "
+                         f"continue it or --study NAME to start another")
+    if name not in existing and resume:
+        known = ", ".join(sorted(existing)) or "none"
+        raise InputError(f"no study {name!r} to resume in this storage (studies: {known})")
+    study = optuna.create_study(study_name=name, storage=storage, direction="minimize",
+                                load_if_exists=True, sampler=_sampler(spec, settings, settings.seed))
+    attrs = study.user_attrs
+    if not attrs:
+        study.set_user_attr("robot_hash", spec.hash())
+        study.set_user_attr("robot", robot.to_dict(spec))
+        study.set_user_attr("desired_height", height)
+        study.set_user_attr("settings", settings.__dict__)
+        if settings.narrowed:
+            for x in warm_start(spec, settings.profile):
+                study.enqueue_trial(x, skip_if_exists=True)
+    elif attrs.get("robot_hash") != spec.hash():
+        raise InputError(f"study {name!r} was made for robot {attrs.get('robot_hash')}, not this "
+                         f"robot ({spec.hash()})")
+    elif abs(float(attrs.get("desired_height", height)) - height) > 1e-12:
+        raise InputError(f"study {name!r} is for height {attrs['desired_height']} m, not {height}")
+    return study
+
+
+def load_study_plan(spec: RobotSpec, storage_url: str, name: str) -> tuple[float, plans.BotpParams]:
+    """(desired height, best feasible params) of a stored study, for ``jump --study``."""
+    import optuna
+
+    storage = open_storage(storage_url)
+    try:
+        study = optuna.load_study(study_name=name, storage=storage)
+    except KeyError:
+        names = ", ".join(s.study_name for s in optuna.get_all_study_summaries(storage)) or "none"
+        raise InputError(f"no study {name!r} in {storage_url} (studies: {names})") from None
+    if study.user_attrs.get("robot_hash") != spec.hash():
+        raise InputError(f"study {name!r} was made for robot {study.user_attrs.get('robot_hash')}, "
+                         f"not this robot ({spec.hash()}); pass its --robot file")
+    best = best_trial(study.get_trials(deepcopy=False))
+    if best is None:
+        raise InputError(f"study {name!r} has no feasible finished trial yet")
+    return float(study.user_attrs["desired_height"]), plans.BotpParams.from_dict(
+        best.user_attrs["params"])
+
+
+# ---------------------------------------------------------------- progress and stopping
+def polish_step(trial, tolerance: float) -> dict[str, float] | None:
+    """The height-polish trial for finished ``trial`` (see the module docstring), or None."""
+    e = trial.user_attrs["metrics"]["height_error"]
+    if abs(e) <= tolerance / 2 or e <= -0.5:
+        return None
+    x = dict(trial.params)
+    scale = (1.0 + e) ** -0.5
+    if "speed_ratio" in x:
+        x["speed_ratio"] = min(max((1.0 + x["speed_ratio"]) * scale - 1.0, -SPEED_BAND), SPEED_BAND)
+    else:
+        x["takeoff_speed"] *= scale
+    return x
+
+
+def _finished(trials) -> list:
+    from optuna.trial import TrialState
+
+    return sorted((t for t in trials if t.state == TrialState.COMPLETE), key=lambda t: t.number)
+
+
+def best_trial(trials):
+    """The feasible finished trial of least objective (None if there is none)."""
+    ok = [t for t in _finished(trials) if all(c <= 0 for c in t.user_attrs.get("constraints", [1]))]
+    return min(ok, key=lambda t: (t.value, t.number)) if ok else None
+
+
+@dataclass
+class Progress:
+    """What a progress bar shows after each finished trial."""
+
+    done: int
+    budget: int
+    best_error: float | None  # signed relative height error of the best trial
+    best_energy: float | None  # J
+
+
+def progress_of(trials, budget: int) -> Progress:
+    done = _finished(trials)
+    best = best_trial(trials)
+    if best is None:
+        return Progress(len(done), budget, None, None)
+    m = best.user_attrs["metrics"]
+    return Progress(len(done), budget, m["height_error"], m["energy"])
+
+
+def should_stop(trials, settings: Settings) -> bool:
+    """The documented early stop (module docstring); False when ``patience`` is 0."""
+    if settings.patience <= 0:
+        return False
+    done = _finished(trials)
+    best = best_trial(trials)
+    if best is None or abs(best.user_attrs["metrics"]["height_error"]) > settings.tolerance:
+        return False
+    best_j, since = math.inf, 0
+    for t in done:
+        feasible = all(c <= 0 for c in t.user_attrs.get("constraints", [1]))
+        if feasible and t.value < best_j * (1.0 - MIN_IMPROVEMENT):
+            best_j, since = t.value, 0
+        else:
+            since += 1
+    return since >= settings.patience
+
+
+# ---------------------------------------------------------------- optimize
+class _Objective:
+    def __init__(self, spec: RobotSpec, height: float, settings: Settings) -> None:
+        self.spec, self.height, self.settings = spec, height, settings
+        self.space = search_space(spec, settings.profile, settings.narrowed)
+        self.sim_seconds = 0.0
+
+    def __call__(self, trial) -> float:
+        x = {k: trial.suggest_float(k, lo, hi) for k, (lo, hi) in self.space.items()}
+        t0 = time.perf_counter()
+        p = to_params(self.spec, self.height, self.settings.profile, x)
+        ev = evaluate(self.spec, self.height, p, self.settings.energy_weight)
+        self.sim_seconds += time.perf_counter() - t0
+        trial.set_user_attr("params", p.as_dict())
+        trial.set_user_attr("metrics", ev.metrics.as_dict())
+        trial.set_user_attr("constraints", list(ev.constraints))
+        for key, value in zip(CONSTRAINTS, ev.constraints, strict=True):
+            trial.set_constraint(key, value)
+        trial.set_user_attr("landing_pitch", ev.landing_pitch)
+        return ev.objective
+
+
+class _StopFlag:
+    """SIGINT -> finish the trial in flight, then stop (a second Ctrl-C interrupts now)."""
+
+    def __init__(self) -> None:
+        self.set = False
+        self._old = None
+
+    def __enter__(self) -> _StopFlag:
+        def handler(signum, frame):
+            if self.set:
+                raise KeyboardInterrupt
+            self.set = True
+
+        try:
+            self._old = signal.signal(signal.SIGINT, handler)
+        except ValueError:  # not the main thread
+            self._old = None
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+
+
+def _run_worker(spec: RobotSpec, height: float, settings: Settings, storage_url: str, name: str,
+                seed: int, on_trial: Callable[[Progress], None] | None = None) -> tuple[bool, float]:
+    """Optimize in this process until the budget, the early stop or Ctrl-C.
+
+    Returns (interrupted, simulation seconds).
+    """
+    import optuna
+    from optuna.trial import TrialState
+
+    storage = open_storage(storage_url)
+    study = optuna.load_study(study_name=name, storage=storage,
+                              sampler=_sampler(spec, settings, seed))
+    objective = _Objective(spec, height, settings)
+    with _StopFlag() as flag:
+        def callback(study, trial) -> None:
+            trials = study.get_trials(deepcopy=False)
+            best = best_trial(trials)
+            if best is not None and best.number == trial.number:
+                x = polish_step(trial, settings.tolerance)
+                if x is not None:
+                    study.enqueue_trial(x, skip_if_exists=True)
+            if on_trial is not None:
+                on_trial(progress_of(trials, settings.trials))
+            n_done = sum(t.state == TrialState.COMPLETE for t in trials)
+            if flag.set or n_done >= settings.trials or should_stop(trials, settings):
+                study.stop()
+
+        trials = study.get_trials(deepcopy=False)
+        left = settings.trials - sum(t.state == TrialState.COMPLETE for t in trials)
+        if left > 0 and not should_stop(trials, settings):
+            study.optimize(objective, n_trials=None, callbacks=[callback], catch=(Exception,),
+                           gc_after_trial=False)
+        return flag.set, objective.sim_seconds
+
+
+def _worker_main(spec_dict: dict, height: float, settings: Settings, storage_url: str, name: str,
+                 seed: int) -> tuple[bool, float]:
+    return _run_worker(robot.from_dict(spec_dict), height, settings, storage_url, name, seed)
+
+
+@dataclass
+class Result:
+    """The outcome of :func:`optimize` (the replayed best plan and how it was found)."""
+
+    study: str
+    storage: str
+    params: plans.BotpParams | None
+    metrics: metrics.JumpMetrics | None
+    n_trials: int  # finished trials in the study
+    trial_of_best: int | None  # 1-based position among the finished trials
+    trials_to_tolerance: int | None  # first finished trial with |e| <= TRIALS_TOLERANCE
+    wall_time: float  # s
+    simulation_time: float  # s spent in the model solve and simulation (this process)
+    interrupted: bool
+    history: list[dict[str, Any]] = field(default_factory=list)  # per finished trial
+
+
+def summarize(trials) -> tuple[int | None, int | None, list[dict[str, Any]]]:
+    """(trial_of_best, trials_to_tolerance, history) over the finished trials, 1-based."""
+    done = _finished(trials)
+    best = best_trial(trials)
+    of_best = next((i + 1 for i, t in enumerate(done) if best and t.number == best.number), None)
+    to_tol = next((i + 1 for i, t in enumerate(done)
+                   if abs(t.user_attrs["metrics"]["height_error"]) <= TRIALS_TOLERANCE
+                   and all(c <= 0 for c in t.user_attrs["constraints"])), None)
+    history = [{"trial": i + 1, "objective": t.value, **{
+        k: t.user_attrs["metrics"][k] for k in ("height_error", "energy", "landed")},
+        "feasible": all(c <= 0 for c in t.user_attrs["constraints"]),
+        "params": t.user_attrs["params"]} for i, t in enumerate(done)]
+    return of_best, to_tol, history
+
+
+def optimize(spec: RobotSpec, height: float, settings: Settings = Settings(),
+             storage_url: str = DEFAULT_STORAGE, name: str | None = None, resume: bool = False,
+             workers: int = 1, on_trial: Callable[[Progress], None] | None = None) -> Result:
+    """Run (or resume) BOTP for ``height`` (m) and replay the best plan.
+
+    ``workers`` > 1 starts that many processes on the same study (each with its own
+    sampler seed ``seed + i``); ``on_trial`` is called with the progress after each
+    finished trial (polled from the storage when several workers run).
+    """
+    name = prepare(spec, height, settings, storage_url, name, resume, workers)
+    return run(spec, height, settings, storage_url, name, workers, on_trial)
+
+
+def prepare(spec: RobotSpec, height: float, settings: Settings, storage_url: str,
+            name: str | None, resume: bool, workers: int = 1) -> str:
+    """Check the inputs and create (or, with ``resume``, find) the study; returns its name."""
+    settings.check()
+    plans.check_height(spec, height)
+    if not isinstance(workers, int) or not 1 <= workers <= 64:
+        raise InputError(f"--workers must be an integer in [1, 64], got {workers!r}")
+    name = name or study_name(spec, height, settings.profile)
+    create_or_load(spec, height, settings, open_storage(storage_url), name, resume)
+    return name
+
+
+def run(spec: RobotSpec, height: float, settings: Settings, storage_url: str, name: str,
+        workers: int = 1, on_trial: Callable[[Progress], None] | None = None) -> Result:
+    """Optimize the prepared study ``name`` (see :func:`optimize`)."""
+    import optuna
+
+    t0 = time.perf_counter()
+    storage = open_storage(storage_url)
+    if workers == 1:
+        interrupted, sim_s = _run_worker(spec, height, settings, storage_url, name, settings.seed,
+                                         on_trial)
+    else:
+        interrupted, sim_s = _run_pool(spec, height, settings, storage_url, name, workers,
+                                       storage, on_trial)
+    study = optuna.load_study(study_name=name, storage=storage)
+    trials = study.get_trials(deepcopy=False)
+    of_best, to_tol, history = summarize(trials)
+    best = best_trial(trials)
+    params = m = None
+    if best is not None:
+        params = plans.BotpParams.from_dict(best.user_attrs["params"])
+        m = evaluate(spec, height, params, settings.energy_weight).metrics
+    return Result(name, storage_url, params, m, len(_finished(trials)), of_best, to_tol,
+                  time.perf_counter() - t0, sim_s, interrupted, history)
+
+
+def _run_pool(spec, height, settings, storage_url, name, workers, storage, on_trial
+              ) -> tuple[bool, float]:
+    """Several worker processes on one study; the parent shows progress and waits."""
+    import multiprocessing as mp
+
+    import optuna
+
+    ctx = mp.get_context("spawn")
+    spec_dict = robot.to_dict(spec)
+    with _StopFlag() as flag, ctx.Pool(workers) as pool:
+        jobs = [pool.apply_async(_worker_main, (spec_dict, height, settings, storage_url, name,
+                                                settings.seed + i)) for i in range(workers)]
+        study = optuna.load_study(study_name=name, storage=storage)
+        while not all(j.ready() for j in jobs):
+            time.sleep(0.5)
+            if on_trial is not None:
+                on_trial(progress_of(study.get_trials(deepcopy=False), settings.trials))
+        outs = [j.get() for j in jobs]
+    return flag.set or any(o[0] for o in outs), sum(o[1] for o in outs)
