@@ -1,0 +1,165 @@
+"""BOTP: search space, polish, scoring, and real studies in real SQLite files with real processes."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import optuna
+import pytest
+
+from wheeljump import botp, plans
+from wheeljump.robot import RobotSpec
+
+HEIGHT = 0.3  # m
+CLI = [sys.executable, "-m", "wheeljump.cli"]
+
+
+def _complete(url: str, name: str) -> list:
+    study = optuna.load_study(study_name=name, storage=url)
+    return [t for t in study.get_trials(deepcopy=False)
+            if t.state == optuna.trial.TrialState.COMPLETE]
+
+
+def _wait_for(predicate, timeout: float = 120.0) -> None:
+    t0 = time.monotonic()
+    while not predicate():
+        if time.monotonic() - t0 > timeout:
+            raise TimeoutError("condition not reached")
+        time.sleep(0.2)
+
+
+def _n_complete(url: str, name: str) -> int:
+    try:
+        return len(_complete(url, name))
+    except KeyError:  # study not created yet
+        return 0
+
+
+def test_search_space_stays_within_the_spec():
+    spec = RobotSpec()
+    for profile in ("sigmoid", "spline"):
+        space = botp.search_space(spec, profile)
+        assert space["tuck_length"][0] >= spec.leg.min_length
+        assert space["squat_length"][1] < spec.max_length
+        for lo, hi in space.values():
+            assert lo < hi
+        for x in botp.warm_start(spec, profile):
+            assert set(x) == set(space)
+            assert all(space[k][0] <= v <= space[k][1] for k, v in x.items())
+    # the sigmoid's steepest rise stays within the slew limit of smooth plans
+    top = botp.search_space(spec, "sigmoid")["steepness"][1]
+    assert spec.actuators.knee_torque_limit * 10 * top / 4 <= plans.SMOOTH_TORQUE_RATE + 1e-9
+
+
+def test_polish_step_is_the_ballistic_newton_step():
+    class T:
+        params = {"speed_ratio": 0.02, "steepness": 8.0}
+        user_attrs = {"metrics": {"height_error": 0.0404}}  # 4.04 % too high
+
+    x = botp.polish_step(T, botp.TOLERANCE)
+    assert (1 + x["speed_ratio"]) == pytest.approx(1.02 / 1.0404 ** 0.5, rel=1e-12)
+    assert x["steepness"] == 8.0
+    T.user_attrs = {"metrics": {"height_error": 0.0001}}
+    assert botp.polish_step(T, botp.TOLERANCE) is None  # already within tolerance / 2
+
+
+def test_the_model_warm_start_lands_near_the_height():
+    """The W-JBD-derived plan (ratio 0) is within 10 % and lands: the model narrows the search."""
+    spec = RobotSpec()
+    x = botp.warm_start(spec, "sigmoid")[0]
+    ev = botp.evaluate(spec, HEIGHT, botp.to_params(spec, HEIGHT, "sigmoid", x))
+    assert ev.metrics.landed and ev.feasible
+    assert abs(ev.metrics.height_error) < 0.10
+    assert ev.metrics.max_torque_step <= botp.MAX_TORQUE_STEP
+    assert ev.objective == pytest.approx(
+        ev.metrics.height_error ** 2 + botp.ENERGY_WEIGHT * ev.metrics.energy
+        / (spec.total_mass * spec.gravity * HEIGHT), rel=1e-12)
+
+
+def test_a_broken_simulation_is_a_failed_trial_not_a_crash():
+    spec = RobotSpec()
+    bad = plans.BotpParams("sigmoid", float("nan"), 0.2, 0.2, 0.2, {"steepness": 8.0}, 0.1)
+    ev = botp.evaluate(spec, HEIGHT, bad)
+    assert not ev.feasible
+    assert ev.objective > 0.0
+
+
+def test_a_short_study_reaches_two_percent_and_is_deterministic(tmp_path):
+    spec = RobotSpec()
+    settings = botp.Settings(trials=8, patience=0)
+    results = []
+    for i in range(2):
+        url = f"sqlite:///{tmp_path / f's{i}.db'}"
+        results.append(botp.optimize(spec, HEIGHT, settings, url))
+    a, b = results
+    assert a.n_trials == 8
+    assert a.metrics.landed and abs(a.metrics.height_error) <= 0.02
+    assert a.params == b.params and a.metrics == b.metrics  # same seed, same answer
+    assert [h["objective"] for h in a.history] == [h["objective"] for h in b.history]
+
+
+def test_sigint_stops_after_the_trial_and_resume_loses_nothing(tmp_path):
+    url = f"sqlite:///{tmp_path / 'studies.db'}"
+    name = "interrupt-me"
+    args = CLI + ["optimize", "--height", str(HEIGHT), "--storage", url, "--study", name,
+                  "--patience", "0", "--json"]
+    proc = subprocess.Popen(args + ["--trials", "40"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    _wait_for(lambda: _n_complete(url, name) >= 3)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "--resume" in err and "Traceback" not in err
+    before = {t.number: t.value for t in _complete(url, name)}
+    study = optuna.load_study(study_name=name, storage=url)
+    assert all(t.state != optuna.trial.TrialState.RUNNING for t in study.get_trials())
+    n = len(before)
+    done = subprocess.run(args + ["--trials", str(n + 3), "--resume"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    after = {t.number: t.value for t in _complete(url, name)}
+    assert {k: after[k] for k in before} == before  # every finished trial kept as it was
+    assert len(after) == n + 3
+    assert json.loads(done.stdout)["n_trials"] == n + 3
+
+
+def test_a_killed_worker_loses_at_most_its_trial_in_flight(tmp_path):
+    url = f"sqlite:///{tmp_path / 'studies.db'}"
+    name = "kill-me"
+    args = CLI + ["optimize", "--height", str(HEIGHT), "--storage", url, "--study", name,
+                  "--patience", "0", "--json"]
+    proc = subprocess.Popen(args + ["--trials", "40"], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    _wait_for(lambda: _n_complete(url, name) >= 4)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    before = {t.number: t.value for t in _complete(url, name)}
+    n = len(before)
+    done = subprocess.run(args + ["--trials", str(n + 4), "--resume"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    after = {t.number: t.value for t in _complete(url, name)}
+    assert {k: after[k] for k in before} == before
+    assert len(after) == n + 4
+
+
+def test_two_workers_share_one_study_without_losing_or_repeating_trials(tmp_path):
+    url = f"sqlite:///{tmp_path / 'studies.db'}"
+    name = "two-workers"
+    done = subprocess.run(CLI + ["optimize", "--height", str(HEIGHT), "--storage", url,
+                                 "--study", name, "--trials", "10", "--patience", "0",
+                                 "--workers", "2", "--json"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    study = optuna.load_study(study_name=name, storage=url)
+    trials = study.get_trials()
+    states = {t.state for t in trials}
+    assert states == {optuna.trial.TrialState.COMPLETE}  # none lost, none left running
+    assert 10 <= len(trials) <= 11  # each worker stops at the budget; one may overshoot by one
+    assert sorted(t.number for t in trials) == list(range(len(trials)))
+    keys = [tuple(sorted(t.params.items())) for t in trials]
+    assert len(set(keys)) == len(keys)  # no trial evaluated twice
+    assert json.loads(done.stdout)["n_trials"] == len(trials)
