@@ -26,11 +26,13 @@ the height, the optimum of ``J`` undershoots by about ``ENERGY_WEIGHT * E/(M g h
 / 2``, i.e. 0.05 % at the default weight; a 1 % energy saving is worth as much as
 a 0.5 % height error near the optimum.
 
-**Constraints** (Optuna's, feasible when ``<= 0``; the GP models each): the knee
-command's largest step (``max_torque_step - MAX_TORQUE_STEP``), the landing
-(``max |pitch| after touchdown - MAX_LANDING_PITCH``, 1 if the robot did not land)
-and the knee range (the leg must not slam into its straight stop). Torque limits
-hold by construction (profiles and the motor clamp). A simulation that diverges,
+**Constraints** (feasible when ``<= 0``): the knee command's largest step
+(``max_torque_step - MAX_TORQUE_STEP``), the landing (``max |pitch| after
+touchdown - MAX_LANDING_PITCH``, 1 if the robot did not land) and the knee range
+(the leg must not slam into its straight stop). Optuna's GP models their
+maximum as one constraint (one GP, not three: a quarter less suggest time); each
+is kept in the trial. Torque limits and the torque step hold by construction
+(profiles, slew limiter, motor clamp); the check stays as a guard. A simulation that diverges,
 falls or raises is a trial with ``J`` of a missed jump and violated constraints,
 never a crash.
 
@@ -148,16 +150,24 @@ def warm_start(spec: RobotSpec, profile: str) -> list[dict[str, float]]:
     ]
 
 
-def to_params(spec: RobotSpec, height: float, profile: str, x: dict[str, float]) -> plans.BotpParams:
-    """Searched values -> absolute plan parameters (solves the W-JBD speed if narrowed)."""
+SPEED_XTOL = 2e-3  # m/s, tolerance of the W-JBD speed solve (0.1 % of a 2 m/s take-off)
+
+
+def to_params(spec: RobotSpec, height: float, profile: str, x: dict[str, float],
+              guess: float | None = None) -> plans.BotpParams:
+    """Searched values -> absolute plan parameters (solves the W-JBD speed if narrowed;
+    ``guess``, m/s, speeds the solve up without changing its answer beyond ``SPEED_XTOL``)."""
     shape = {k: x[k] for k in x if k == "steepness" or k.startswith("knot") or k == "duration"}
     squat, tuck, tuck_time = x["squat_length"], x["tuck_length"], x["tuck_time"]
     base = plans.BotpParams(profile, 1.0, squat, tuck, squat, shape, tuck_time)
     if "takeoff_speed" in x:
         return replace(base, takeoff_speed=x["takeoff_speed"])
+    if guess is None:  # the printed model's speed for this tuck: a bracket, not the answer
+        guess = 0.8 * wjbd.paper_takeoff_speed(spec, height, 0.9 * spec.max_length, tuck)
     v_model = wjbd.takeoff_speed_for(
         spec, lambda v: plans.make_profile(spec, replace(base, takeoff_speed=v)), height,
-        squat, tuck, tuck_time, brake_time=ControllerConfig.brake_time)
+        squat, tuck, tuck_time, xtol=SPEED_XTOL, brake_time=ControllerConfig.brake_time,
+        guess=guess)
     return replace(base, takeoff_speed=v_model * (1.0 + x["speed_ratio"]))
 
 
@@ -222,6 +232,7 @@ def open_storage(url: str):
     kwargs: dict[str, Any] = {}
     if url.startswith("sqlite"):
         kwargs["connect_args"] = {"timeout": 60}
+        _sqlite_wal()
     try:
         _quiet(optuna)
         return RDBStorage(url, engine_kwargs=kwargs, heartbeat_interval=HEARTBEAT_S,
@@ -231,6 +242,30 @@ def open_storage(url: str):
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise InputError(f"cannot open storage {url!r}: {first[:160]} (valid: a SQLAlchemy URL "
                          f"such as sqlite:///studies.db)") from None
+
+
+_WAL_SET = False
+
+
+def _sqlite_wal() -> None:
+    """SQLite in WAL mode with ``synchronous=NORMAL``: several workers read while one
+    writes, and a commit costs no fsync (safe against a killed process; only a power
+    cut can lose the last commits)."""
+    global _WAL_SET
+    if _WAL_SET:
+        return
+    from sqlalchemy import event
+    from sqlalchemy.engine import Engine
+
+    @event.listens_for(Engine, "connect")
+    def _pragmas(dbapi_conn, _record) -> None:
+        if type(dbapi_conn).__module__.startswith("sqlite3"):
+            cur = dbapi_conn.cursor()
+            cur.execute("PRAGMA journal_mode=WAL")
+            cur.execute("PRAGMA synchronous=NORMAL")
+            cur.close()
+
+    _WAL_SET = True
 
 
 def _quiet(optuna) -> None:
@@ -300,13 +335,13 @@ def load_study_plan(spec: RobotSpec, storage_url: str, name: str) -> tuple[float
     if best is None:
         raise InputError(f"study {name!r} has no feasible finished trial yet")
     return float(study.user_attrs["desired_height"]), plans.BotpParams.from_dict(
-        best.user_attrs["params"])
+        _result(best)["params"])
 
 
 # ---------------------------------------------------------------- progress and stopping
 def polish_step(trial, tolerance: float) -> dict[str, float] | None:
     """The height-polish trial for finished ``trial`` (see the module docstring), or None."""
-    e = trial.user_attrs["metrics"]["height_error"]
+    e = _result(trial)["metrics"]["height_error"]
     if abs(e) <= tolerance / 2 or e <= -0.5:
         return None
     x = dict(trial.params)
@@ -318,6 +353,16 @@ def polish_step(trial, tolerance: float) -> dict[str, float] | None:
     return x
 
 
+def _result(trial) -> dict[str, Any]:
+    """What :class:`_Objective` stored in a finished trial."""
+    return trial.user_attrs["result"]
+
+
+def _feasible(trial) -> bool:
+    r = trial.user_attrs.get("result")
+    return r is not None and all(c <= 0.0 for c in r["constraints"].values())
+
+
 def _finished(trials) -> list:
     from optuna.trial import TrialState
 
@@ -326,7 +371,7 @@ def _finished(trials) -> list:
 
 def best_trial(trials):
     """The feasible finished trial of least objective (None if there is none)."""
-    ok = [t for t in _finished(trials) if all(c <= 0 for c in t.user_attrs.get("constraints", [1]))]
+    ok = [t for t in _finished(trials) if _feasible(t)]
     return min(ok, key=lambda t: (t.value, t.number)) if ok else None
 
 
@@ -345,7 +390,7 @@ def progress_of(trials, budget: int) -> Progress:
     best = best_trial(trials)
     if best is None:
         return Progress(len(done), budget, None, None)
-    m = best.user_attrs["metrics"]
+    m = _result(best)["metrics"]
     return Progress(len(done), budget, m["height_error"], m["energy"])
 
 
@@ -355,12 +400,11 @@ def should_stop(trials, settings: Settings) -> bool:
         return False
     done = _finished(trials)
     best = best_trial(trials)
-    if best is None or abs(best.user_attrs["metrics"]["height_error"]) > settings.tolerance:
+    if best is None or abs(_result(best)["metrics"]["height_error"]) > settings.tolerance:
         return False
     best_j, since = math.inf, 0
     for t in done:
-        feasible = all(c <= 0 for c in t.user_attrs.get("constraints", [1]))
-        if feasible and t.value < best_j * (1.0 - MIN_IMPROVEMENT):
+        if _feasible(t) and t.value < best_j * (1.0 - MIN_IMPROVEMENT):
             best_j, since = t.value, 0
         else:
             since += 1
@@ -380,12 +424,11 @@ class _Objective:
         p = to_params(self.spec, self.height, self.settings.profile, x)
         ev = evaluate(self.spec, self.height, p, self.settings.energy_weight)
         self.sim_seconds += time.perf_counter() - t0
-        trial.set_user_attr("params", p.as_dict())
-        trial.set_user_attr("metrics", ev.metrics.as_dict())
-        trial.set_user_attr("constraints", list(ev.constraints))
-        for key, value in zip(CONSTRAINTS, ev.constraints, strict=True):
-            trial.set_constraint(key, value)
-        trial.set_user_attr("landing_pitch", ev.landing_pitch)
+        trial.set_user_attr("result", {
+            "params": p.as_dict(), "metrics": ev.metrics.as_dict(),
+            "constraints": dict(zip(CONSTRAINTS, ev.constraints, strict=True)),
+            "landing_pitch": ev.landing_pitch if math.isfinite(ev.landing_pitch) else None})
+        trial.set_constraint("feasibility", max(ev.constraints))
         return ev.objective
 
 
@@ -476,12 +519,11 @@ def summarize(trials) -> tuple[int | None, int | None, list[dict[str, Any]]]:
     best = best_trial(trials)
     of_best = next((i + 1 for i, t in enumerate(done) if best and t.number == best.number), None)
     to_tol = next((i + 1 for i, t in enumerate(done)
-                   if abs(t.user_attrs["metrics"]["height_error"]) <= TRIALS_TOLERANCE
-                   and all(c <= 0 for c in t.user_attrs["constraints"])), None)
+                   if abs(_result(t)["metrics"]["height_error"]) <= TRIALS_TOLERANCE
+                   and _feasible(t)), None)
     history = [{"trial": i + 1, "objective": t.value, **{
-        k: t.user_attrs["metrics"][k] for k in ("height_error", "energy", "landed")},
-        "feasible": all(c <= 0 for c in t.user_attrs["constraints"]),
-        "params": t.user_attrs["params"]} for i, t in enumerate(done)]
+        k: _result(t)["metrics"][k] for k in ("height_error", "energy", "landed")},
+        "feasible": _feasible(t), "params": _result(t)["params"]} for i, t in enumerate(done)]
     return of_best, to_tol, history
 
 
@@ -529,7 +571,7 @@ def run(spec: RobotSpec, height: float, settings: Settings, storage_url: str, na
     best = best_trial(trials)
     params = m = None
     if best is not None:
-        params = plans.BotpParams.from_dict(best.user_attrs["params"])
+        params = plans.BotpParams.from_dict(_result(best)["params"])
         m = evaluate(spec, height, params, settings.energy_weight).metrics
     return Result(name, storage_url, params, m, len(_finished(trials)), of_best, to_tol,
                   time.perf_counter() - t0, sim_s, interrupted, history)

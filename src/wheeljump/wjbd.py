@@ -46,6 +46,7 @@ from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
 MODELS = ("refined", "paper")
+RK4_SUBSTEPS = 2  # per control step in the refined model's push-off (4: within 0.05 %)
 
 
 def check_model(name: str) -> str:
@@ -209,9 +210,9 @@ def predict(spec: RobotSpec, profile, squat_length: float, tuck_length: float,
             tau = min(tau, lim * max(0.0, 1.0 - knee_speed / w_max))
         tau2 = 2 * tau
         # RK4 on (L, L'), torque held over the control step.
-        h = dt / 4
+        h = dt / RK4_SUBSTEPS
         lifted_now = False
-        for _ in range(4):
+        for _ in range(RK4_SUBSTEPS):
             k1l, (k1v, _) = rate, accel(length, rate, tau2)
             k2l, (k2v, _) = rate + h / 2 * k1v, accel(length + h / 2 * k1l, rate + h / 2 * k1v, tau2)
             k3l, (k3v, _) = rate + h / 2 * k2v, accel(length + h / 2 * k2l, rate + h / 2 * k2v, tau2)
@@ -333,11 +334,13 @@ def solve_spring_stiffness(spec: RobotSpec, clearance: float, squat_length: floa
 
 def takeoff_speed_for(spec: RobotSpec, make_profile, clearance: float, squat_length: float,
                       tuck_length: float, tuck_time: float, lo: float = 0.3, hi: float = 8.0,
-                      xtol: float = 1e-4, brake_time: float | None = None) -> float:
+                      xtol: float = 1e-4, brake_time: float | None = None,
+                      guess: float | None = None) -> float:
     """Like :func:`solve_takeoff_speed`, by Brent's method (about 8 model runs, not 40).
 
     Returns the threshold (m/s) whose refined-model clearance is ``clearance``; if no
-    threshold in ``[lo, hi]`` reaches it, the end of the range nearest to it.
+    threshold in ``[lo, hi]`` reaches it, the end of the range nearest to it. A ``guess``
+    (m/s) first tries the bracket ``[0.8, 1.25] * guess``.
     """
     from scipy.optimize import brentq
 
@@ -345,6 +348,10 @@ def takeoff_speed_for(spec: RobotSpec, make_profile, clearance: float, squat_len
         return predict(spec, make_profile(v), squat_length, tuck_length, tuck_time,
                        brake_time=brake_time).clearance - clearance
 
+    if guess is not None and lo < 0.8 * guess and 1.25 * guess < hi:
+        g_lo, g_hi = 0.8 * guess, 1.25 * guess
+        if f(g_lo) < 0.0 < f(g_hi):
+            return float(brentq(f, g_lo, g_hi, xtol=xtol))
     f_lo, f_hi = f(lo), f(hi)
     if f_lo >= 0.0:
         return lo
