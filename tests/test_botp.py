@@ -57,12 +57,12 @@ def test_search_space_stays_within_the_spec():
 def test_polish_step_is_the_ballistic_newton_step():
     class T:
         params = {"speed_ratio": 0.02, "steepness": 8.0}
-        user_attrs = {"metrics": {"height_error": 0.0404}}  # 4.04 % too high
+        user_attrs = {"result": {"metrics": {"height_error": 0.0404}}}  # 4.04 % too high
 
     x = botp.polish_step(T, botp.TOLERANCE)
     assert (1 + x["speed_ratio"]) == pytest.approx(1.02 / 1.0404 ** 0.5, rel=1e-12)
     assert x["steepness"] == 8.0
-    T.user_attrs = {"metrics": {"height_error": 0.0001}}
+    T.user_attrs = {"result": {"metrics": {"height_error": 0.0001}}}
     assert botp.polish_step(T, botp.TOLERANCE) is None  # already within tolerance / 2
 
 
