@@ -36,17 +36,24 @@ is kept in the trial. Torque limits and the torque step hold by construction
 falls or raises is a trial with ``J`` of a missed jump and violated constraints,
 never a crash.
 
-**Height polish**: whenever a trial becomes the best feasible one while its
-``|e| > tolerance / 2``, the next trial is enqueued at the same parameters with
-the take-off speed scaled by ``(1 + e)^(-1/2)`` -- one Newton step of the
-ballistic scaling ``h ~ v^2``. The GP finds the low-energy region; the polish
-puts it on the height within one or two simulations (typically 5-10x less error
-per step). Polish trials are ordinary trials of the study.
+**Height polish**: whenever a trial becomes the feasible one of least objective
+while its ``|e| > tolerance / 2``, the next trial is enqueued at the same
+parameters with the take-off speed scaled by ``(1 + e)^(-1/2)`` -- one Newton
+step of the ballistic scaling ``h ~ v^2`` -- and from the polished trial the secant through
+the two, up to ``MAX_POLISH`` steps. The GP finds the low-energy region; the polish puts it
+on the height within one or two simulations (typically 5-10x less error per
+step). Polish trials are ordinary trials of the study.
+
+**The answer** is the feasible trial of least objective among those within
+``tolerance`` of the height (else among all feasible ones): the objective alone
+may prefer a plan 0.5 % low that saves 3 % energy.
 
 **Stopping**: the budget (``trials``, counted as finished trials in the study, so
-a resumed study continues to the same total), or earlier when the best feasible
-trial's ``|e| <= tolerance`` and the best objective has improved by less than
-``MIN_IMPROVEMENT`` (relative) over the last ``patience`` finished trials.
+a resumed study continues to the same total), or earlier when all three hold:
+an answer within ``tolerance`` exists; no feasible trial off the height has an
+objective more than ``MIN_IMPROVEMENT`` (relative) better than the answer's (the
+polish has caught up with the GP); and the least objective has improved by less
+than ``MIN_IMPROVEMENT`` over the last ``patience`` finished trials.
 
 **Storage**: an Optuna storage URL (any SQLAlchemy URL; a SQLite file by
 default), study names from the robot spec's hash, the profile and the height.
@@ -80,7 +87,8 @@ MAX_LANDING_PITCH = 0.5  # rad after touchdown
 KNEE_MARGIN = 0.05  # rad above the straight-knee stop
 TOLERANCE = 0.001  # |height error| for the early stop
 TRIALS_TOLERANCE = 0.005  # |height error| that defines `trials_to_tolerance`
-PATIENCE = 15  # finished trials without a MIN_IMPROVEMENT of the best objective
+MAX_POLISH = 3  # Newton steps in a row from one trial
+PATIENCE = 30  # finished trials without a MIN_IMPROVEMENT of the best objective
 MIN_IMPROVEMENT = 0.01  # relative
 DEFAULT_TRIALS = 100
 DEFAULT_STORAGE = "sqlite:///wheeljump-studies.db"
@@ -129,15 +137,16 @@ def search_space(spec: RobotSpec, profile: str, narrowed: bool = True
         for i in range(1, 5):
             space[f"knot{i}"] = (0.2, 1.0)  # fractions of the torque limit
         space["duration"] = (0.04, 0.20)  # s to the last knot
-    space["squat_length"] = (max(lg.min_length + 0.03, 0.5 * top), top)
+    space["squat_length"] = (lg.min_length + 0.03, top)
     space["tuck_length"] = (lg.min_length, top)
-    space["tuck_time"] = (0.06, 0.25)  # s, after the brake
+    space["tuck_time"] = (0.06, 0.35)  # s, after the brake
     return space
 
 
 def warm_start(spec: RobotSpec, profile: str) -> list[dict[str, float]]:
     """Model-derived first trials: the paper's posture (tuck back to the squat), then a
-    deeper, slower tuck. The take-off speed is the model's (ratio 0)."""
+    deeper, slower tuck (a slow tuck costs less flight work: kinetic energy of the legs
+    ~ 1/T^2). The take-off speed is the model's (ratio 0)."""
     squat = plans.DEFAULT_SQUAT
     shape = ({"steepness": 8.0} if profile == "sigmoid" else
              {"knot1": 0.6, "knot2": 0.9, "knot3": 1.0, "knot4": 1.0, "duration": 0.08})
@@ -146,7 +155,7 @@ def warm_start(spec: RobotSpec, profile: str) -> list[dict[str, float]]:
         {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": squat,
          "tuck_time": 0.08},
         {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": deep,
-         "tuck_time": 0.12},
+         "tuck_time": 0.20},
     ]
 
 
@@ -340,17 +349,33 @@ def load_study_plan(spec: RobotSpec, storage_url: str, name: str) -> tuple[float
 
 # ---------------------------------------------------------------- progress and stopping
 def polish_step(trial, tolerance: float) -> dict[str, float] | None:
-    """The height-polish trial for finished ``trial`` (see the module docstring), or None."""
+    """The height-polish trial for finished ``trial`` (see the module docstring), or None.
+
+    The first step is Newton's on the ballistic scaling ``h ~ v^2``; from a polished
+    trial, the secant through it and the trial it was polished from.
+    """
     e = _result(trial)["metrics"]["height_error"]
     if abs(e) <= tolerance / 2 or e <= -0.5:
         return None
     x = dict(trial.params)
-    scale = (1.0 + e) ** -0.5
-    if "speed_ratio" in x:
-        x["speed_ratio"] = min(max((1.0 + x["speed_ratio"]) * scale - 1.0, -SPEED_BAND), SPEED_BAND)
-    else:
-        x["takeoff_speed"] *= scale
+    key = "speed_ratio" if "speed_ratio" in x else "takeoff_speed"
+    v = x[key] + (1.0 if key == "speed_ratio" else 0.0)  # the take-off speed, up to a factor
+    new = v * (1.0 + e) ** -0.5
+    prev = trial.user_attrs.get("polish_from")  # (v, e) of the trial this one was polished from
+    if prev is not None and (e - prev[1]) * (v - prev[0]) > 0.0:  # a rising secant
+        new = v - e * (v - prev[0]) / (e - prev[1])
+        new = min(max(new, 0.9 * v), 1.1 * v)  # a step of at most 10 %
+    x[key] = new - (1.0 if key == "speed_ratio" else 0.0)
+    if key == "speed_ratio":
+        x[key] = min(max(x[key], -SPEED_BAND), SPEED_BAND)
     return x
+
+
+def _polish_origin(trial) -> list[float]:
+    """(v, e) of ``trial`` as :func:`polish_step` reads it from the next trial."""
+    x = trial.params
+    v = x["speed_ratio"] + 1.0 if "speed_ratio" in x else x["takeoff_speed"]
+    return [v, _result(trial)["metrics"]["height_error"]]
 
 
 def _result(trial) -> dict[str, Any]:
@@ -369,10 +394,19 @@ def _finished(trials) -> list:
     return sorted((t for t in trials if t.state == TrialState.COMPLETE), key=lambda t: t.number)
 
 
-def best_trial(trials):
+def _least_objective(trials):
     """The feasible finished trial of least objective (None if there is none)."""
     ok = [t for t in _finished(trials) if _feasible(t)]
     return min(ok, key=lambda t: (t.value, t.number)) if ok else None
+
+
+def best_trial(trials, tolerance: float = TOLERANCE):
+    """The answer: the feasible finished trial of least objective among those within
+    ``tolerance`` of the height, else among all feasible ones (None if there is none)."""
+    ok = [t for t in _finished(trials) if _feasible(t)]
+    close = [t for t in ok if abs(_result(t)["metrics"]["height_error"]) <= tolerance]
+    pool = close or ok
+    return min(pool, key=lambda t: (t.value, t.number)) if pool else None
 
 
 @dataclass
@@ -399,8 +433,11 @@ def should_stop(trials, settings: Settings) -> bool:
     if settings.patience <= 0:
         return False
     done = _finished(trials)
-    best = best_trial(trials)
+    best = best_trial(trials, settings.tolerance)
     if best is None or abs(_result(best)["metrics"]["height_error"]) > settings.tolerance:
+        return False
+    least = _least_objective(trials)
+    if least.value < best.value * (1.0 - MIN_IMPROVEMENT):  # a better plan still off height
         return False
     best_j, since = math.inf, 0
     for t in done:
@@ -472,11 +509,15 @@ def _run_worker(spec: RobotSpec, height: float, settings: Settings, storage_url:
     with _StopFlag() as flag:
         def callback(study, trial) -> None:
             trials = study.get_trials(deepcopy=False)
-            best = best_trial(trials)
-            if best is not None and best.number == trial.number:
+            least = _least_objective(trials)
+            depth = trial.user_attrs.get("polish_depth", 0)
+            if trial.state == TrialState.COMPLETE and _feasible(trial) and (
+                    (least is not None and least.number == trial.number) or 0 < depth < MAX_POLISH):
                 x = polish_step(trial, settings.tolerance)
                 if x is not None:
-                    study.enqueue_trial(x, skip_if_exists=True)
+                    study.enqueue_trial(x, {"polish_depth": depth + 1,
+                                            "polish_from": _polish_origin(trial)},
+                                        skip_if_exists=True)
             if on_trial is not None:
                 on_trial(progress_of(trials, settings.trials))
             n_done = sum(t.state == TrialState.COMPLETE for t in trials)
