@@ -108,6 +108,7 @@ class Settings:
     patience: int = PATIENCE  # 0 disables the early stop
     narrowed: bool = True  # W-JBD-relative take-off speed and warm start (else: raw, random)
     n_startup_trials: int = 4  # random trials after the warm start, before the GP
+    polish: bool = True  # the height polish (off: the plain sampler, for benchmarks)
 
     def check(self) -> Settings:
         profiles.check_name(self.profile)
@@ -511,7 +512,7 @@ def _run_worker(spec: RobotSpec, height: float, settings: Settings, storage_url:
             trials = study.get_trials(deepcopy=False)
             least = _least_objective(trials)
             depth = trial.user_attrs.get("polish_depth", 0)
-            if trial.state == TrialState.COMPLETE and _feasible(trial) and (
+            if settings.polish and trial.state == TrialState.COMPLETE and _feasible(trial) and (
                     (least is not None and least.number == trial.number) or 0 < depth < MAX_POLISH):
                 x = polish_step(trial, settings.tolerance)
                 if x is not None:
