@@ -24,7 +24,6 @@ import math
 from dataclasses import dataclass
 from functools import lru_cache
 
-import control
 import numpy as np
 
 from wheeljump import kinematics
@@ -110,6 +109,8 @@ class BalanceConfig:
 
 def gains(spec: RobotSpec, length: float, cfg: BalanceConfig = BalanceConfig()) -> np.ndarray:
     """State-feedback gain K (1x4), ``u = -K (x - x_ref)``, at leg length ``length`` (m)."""
+    import control  # python-control (and SciPy's signal and stats) load in ~1 s: only here
+
     a, b = linearise(pendulum_params(spec, length))
     if cfg.method == "lqr":
         k, _, _ = control.lqr(a, b, np.diag(cfg.q_weights), np.array([[cfg.r_weight]]))
