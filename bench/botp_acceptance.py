@@ -30,11 +30,12 @@ def baseline(spec, height: float, method: str) -> metrics.JumpMetrics:
     return metrics.jump_metrics(sim.jump(spec, plan), height)
 
 
-def main() -> dict:
+def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=100)
     ap.add_argument("--seeds", type=int, default=5)
-    args = ap.parse_args()
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args(argv)
     spec = robot.RobotSpec()
     rows, seeds = [], []
     with tempfile.TemporaryDirectory() as tmp:
@@ -70,7 +71,7 @@ def main() -> dict:
     out = {"command": f"python bench/botp_acceptance.py --trials {args.trials} --seeds {args.seeds}",
            "machine": f"{platform.node()}, Python {platform.python_version()}",
            "heights": rows, "seeds_at_0.3": seeds, "median_trials_to_tolerance": median}
-    path = Path(__file__).parent / "results" / "botp_acceptance.json"
+    path = args.out / "botp_acceptance.json"
     write_json_atomic(path, out)
     print(f"median trials_to_tolerance at 0.30 m over {args.seeds} seeds: {median} -> {path}")
     return out

@@ -23,12 +23,13 @@ from wheeljump import botp, robot
 from wheeljump.files import write_json_atomic
 
 
-def main() -> dict:
+def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=100)
     ap.add_argument("--height", type=float, default=0.3)
     ap.add_argument("--seed", type=int, default=0)
-    args = ap.parse_args()
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args(argv)
     spec = robot.RobotSpec()
     with tempfile.TemporaryDirectory() as tmp:
         url = f"sqlite:///{Path(tmp) / 'bench.db'}"
@@ -48,7 +49,7 @@ def main() -> dict:
         "best_height_error": res.metrics.height_error, "best_energy_J": res.metrics.energy,
         "trial_of_best": res.trial_of_best, "trials_to_tolerance": res.trials_to_tolerance,
     }
-    path = Path(__file__).parent / "results" / "botp_time.json"
+    path = args.out / "botp_time.json"
     write_json_atomic(path, out)
     print(f"{res.n_trials} trials in {wall:.1f} s: simulation {res.simulation_time:.1f} s "
           f"({out['simulation_per_trial_ms']:.0f} ms/trial), optimizer "
