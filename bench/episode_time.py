@@ -1,41 +1,65 @@
-"""Wall time of one full jump episode (stance, squat, push, flight, landing, recovery).
+"""Simulation speed: full jump episodes per second, against raw ``mj_step`` (issue 6, item 1).
 
-    python bench/episode_time.py [--repeats N]
+    python bench/episode_time.py [--repeats 20] [--growth 200] [--parallel 100] [--out DIR]
 
-Times ``sim.jump`` for the default robot with the W-JBD plan (the reference episode)
-and the velocity baseline, both for 0.3 m. For each it also times bare ``mj_step``
-replaying the episode's recorded actuator inputs from the same start: the same physics
-without the Python control loop, so the difference is what the loop costs.
+- **Per episode** (W-JBD and velocity plans for 0.3 m, and the BOTP warm-start plan that
+  the optimizer's first trial runs): the median wall time of ``sim.jump`` over ``--repeats``
+  episodes in one process (one core: MuJoCo and the controller are single-threaded), as
+  episodes/s and control steps/s; and bare ``mj_step`` replaying the episode's recorded
+  actuator inputs from the same start: the same physics for the same simulated time
+  without the Python control loop. ``loop_cost_ratio`` = episode / raw stepping.
+- **Growth**: ``--growth`` W-JBD episodes back to back in one process: the median time per
+  episode of the first, middle and last ten, and the resident memory before and after (a
+  leak or a slowdown shows as a ratio above 1).
+- **Parallel**: ``--parallel`` episodes in each of 1 and of 2 worker processes at once; the
+  episodes per second of all workers together, and their ratio (2 on 2 idle cores).
 
-Writes bench/results/episode_time.json and prints a summary.
+Writes ``episode_time.json`` to ``--out`` (bench/results) and prints it.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing as mp
+import os
 import platform
 import statistics
+import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from wheeljump import plans, robot, sim
+from wheeljump import botp, plans, robot, sim
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.files import write_json_atomic
 
 HEIGHT = 0.3  # m, desired wheel clearance of the timed jumps
-PLANS = {"wjbd": plans.wjbd_plan, "velocity": plans.velocity_plan}
+WINDOW = 10  # episodes per window of the growth test
 
 
-def replay_ms(spec: robot.RobotSpec, inputs: list[np.ndarray], repeats: int) -> float:
+def _botp_warm_start(spec: robot.RobotSpec, height: float) -> tuple[JumpPlan, ControllerConfig]:
+    x = botp.warm_start(spec, "sigmoid")[0]
+    return plans.botp_plan(spec, botp.to_params(spec, height, "sigmoid", x)), plans.smooth_config()
+
+
+PLANS: dict[str, Callable[[robot.RobotSpec, float], tuple[JumpPlan, ControllerConfig]]] = {
+    "wjbd": lambda spec, h: (plans.wjbd_plan(spec, h), ControllerConfig()),
+    "velocity": lambda spec, h: (plans.velocity_plan(spec, h), ControllerConfig()),
+    "botp_warm_start": _botp_warm_start,
+}
+
+
+def replay_ms(spec: robot.RobotSpec, cfg: ControllerConfig, inputs: list[np.ndarray],
+              repeats: int) -> float:
     """Median wall time (ms) of ``mj_step`` alone over the recorded actuator inputs."""
     s = sim.Simulator(spec)
     walls = []
     for _ in range(repeats):
-        s.reset(ControllerConfig().stance_length)
+        s.reset(cfg.stance_length)
         m, d = s.model, s.data
         t0 = time.perf_counter()
         for u in inputs:
@@ -45,35 +69,103 @@ def replay_ms(spec: robot.RobotSpec, inputs: list[np.ndarray], repeats: int) -> 
     return 1000 * statistics.median(walls)
 
 
-def time_episode(spec: robot.RobotSpec, plan: JumpPlan, repeats: int) -> dict[str, float]:
+def time_episode(spec: robot.RobotSpec, plan: JumpPlan, cfg: ControllerConfig,
+                 repeats: int) -> dict[str, float]:
     inputs: list[np.ndarray] = []
-    sim.jump(spec, plan, on_step=lambda d: inputs.append(d.ctrl.copy()))  # warm-up; record inputs
+    sim.jump(spec, plan, cfg, on_step=lambda d: inputs.append(d.ctrl.copy()))  # warm-up; inputs
     walls = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        tr = sim.jump(spec, plan)
+        tr = sim.jump(spec, plan, cfg)
         walls.append(time.perf_counter() - t0)
     wall_ms = 1000 * statistics.median(walls)
-    raw_ms = replay_ms(spec, inputs, repeats)
+    raw_ms = replay_ms(spec, cfg, inputs, repeats)
+    steps = len(tr.time)
     return {
-        "steps": len(tr.time), "sim_time_s": len(tr.time) * spec.sim.timestep,
+        "steps": steps, "sim_time_s": steps * spec.sim.timestep,
         "wall_ms_median": wall_ms, "wall_ms_min": 1000 * min(walls),
-        "mj_step_replay_ms": raw_ms, "control_loop_ms": wall_ms - raw_ms,
+        "episodes_per_s": 1000 / wall_ms, "control_steps_per_s": 1000 * steps / wall_ms,
+        "mj_step_replay_ms": raw_ms, "raw_steps_per_s": 1000 * len(inputs) / raw_ms,
+        "control_loop_ms": wall_ms - raw_ms, "loop_cost_ratio": wall_ms / raw_ms,
     }
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--repeats", type=int, default=20)
-    args = ap.parse_args()
+def _rss_mb() -> float:
+    """Resident memory of this process (MB), from /proc (Linux); NaN elsewhere."""
+    try:
+        pages = int(Path("/proc/self/statm").read_text().split()[1])
+    except (OSError, IndexError, ValueError):
+        return float("nan")
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def growth(spec: robot.RobotSpec, n: int) -> dict[str, object]:
+    """Per-episode wall time over ``n`` W-JBD episodes in this process."""
+    plan, cfg = PLANS["wjbd"](spec, HEIGHT)
+    sim.jump(spec, plan, cfg)  # warm-up
+    rss0 = _rss_mb()
+    walls = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        sim.jump(spec, plan, cfg)
+        walls.append(1000 * (time.perf_counter() - t0))
+    w = min(WINDOW, n)
+    mid = (n - w) // 2
+    first, middle, last = (statistics.median(walls[:w]), statistics.median(walls[mid:mid + w]),
+                           statistics.median(walls[-w:]))
+    return {"episodes": n, "window": w, "first_ms": first, "middle_ms": middle, "last_ms": last,
+            "last_over_first": last / first, "rss_mb_start": rss0, "rss_mb_end": _rss_mb(),
+            "wall_ms": walls}
+
+
+def _worker(n: int) -> float:
+    """Episodes per second of ``n`` W-JBD episodes in this (fresh) process, after a warm-up."""
     spec = robot.RobotSpec()
-    episodes = {f"{name}_{HEIGHT}": time_episode(spec, make(spec, HEIGHT), args.repeats)
-                for name, make in PLANS.items()}
-    out = {"machine": platform.platform(), "python": platform.python_version(),
-           "repeats": args.repeats, "episodes": episodes}
-    path = Path(__file__).parent / "results" / "episode_time.json"
-    write_json_atomic(path, out)
-    print(json.dumps(out, indent=2))
+    plan, cfg = PLANS["wjbd"](spec, HEIGHT)
+    sim.jump(spec, plan, cfg)
+    t0 = time.perf_counter()
+    for _ in range(n):
+        sim.jump(spec, plan, cfg)
+    return n / (time.perf_counter() - t0)
+
+
+def parallel(n: int) -> dict[str, float]:
+    """Episodes per second with 1 and 2 worker processes, each running ``n`` episodes."""
+    ctx = mp.get_context("spawn")
+    rates = {}
+    for workers in (1, 2):
+        with ctx.Pool(workers) as pool:
+            rates[workers] = pool.map(_worker, [n] * workers)
+    one, two = sum(rates[1]), sum(rates[2])
+    return {"episodes_per_worker": n, "episodes_per_s_1_process": one,
+            "episodes_per_s_2_processes": two, "per_process_2": rates[2],
+            "speedup_2_over_1": two / one}
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--growth", type=int, default=200, help="episodes in one process")
+    ap.add_argument("--parallel", type=int, default=100, help="episodes per worker process")
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args(argv)
+    spec = robot.RobotSpec()
+    load0 = os.getloadavg()[0]
+    episodes = {}
+    for name, make in PLANS.items():
+        plan, cfg = make(spec, HEIGHT)
+        episodes[f"{name}_{HEIGHT}"] = time_episode(spec, plan, cfg, args.repeats)
+    out = {"command": "python bench/episode_time.py "
+                      + " ".join(sys.argv[1:] if argv is None else argv),
+           "machine": platform.platform(), "python": platform.python_version(),
+           "mujoco": mujoco.__version__, "cores": os.cpu_count(), "repeats": args.repeats,
+           "episodes": episodes, "growth": growth(spec, args.growth),
+           "parallel": parallel(args.parallel),
+           "load_average_start_end": [load0, os.getloadavg()[0]]}
+    write_json_atomic(args.out / "episode_time.json", out)
+    shown = {**out, "growth": {k: v for k, v in out["growth"].items() if k != "wall_ms"}}
+    print(json.dumps(shown, indent=2))
+    return out
 
 
 if __name__ == "__main__":
