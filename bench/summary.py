@@ -1,0 +1,230 @@
+"""BENCHMARKS.md from the JSON in bench/results/ (full runs) and bench/results/quick/."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from wheeljump.files import write_text_atomic
+
+TARGET_EPISODES_PER_S = 50.0  # issue 6: full jump episodes per second per core
+TARGET_LOOP_RATIO = 1.5  # issue 6: episode time / raw mj_step time
+
+
+def _load(path: Path) -> dict[str, Any] | None:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+def _pct(x: float | None, digits: int = 3) -> str:
+    return "-" if x is None else f"{100 * x:.{digits}f}"
+
+
+def _num(x: float | None, fmt: str = ".1f") -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
+
+
+def _table(head: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(" --- " for _ in head) + "|"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _made_by(log: dict[str, Any], name: str, data: dict[str, Any] | None) -> str:
+    entry = log.get(name)
+    if entry:
+        return (f"Made by `{entry['command']}` (runs `{entry['script'].strip()}`) in "
+                f"{entry['seconds'] / 60:.1f} min, finished {entry['finished']}.")
+    return f"Made by `{data.get('command', '?')}`." if data else ""
+
+
+# ---------------------------------------------------------------- the four sections
+def episodes(d: dict[str, Any]) -> str:
+    rows = []
+    for name, e in d["episodes"].items():
+        rows.append([name.replace("_0.3", ""), str(e["steps"]), f"{e['wall_ms_median']:.1f}",
+                     f"{e['episodes_per_s']:.1f}", f"{e['control_steps_per_s']:,.0f}",
+                     f"{e['mj_step_replay_ms']:.1f}", f"{e['raw_steps_per_s']:,.0f}",
+                     f"{e['loop_cost_ratio']:.2f}"])
+    out = [_table(["plan (0.3 m)", "1 ms steps", "episode (ms, median)", "episodes/s",
+                   "control steps/s", "raw mj_step (ms)", "raw steps/s",
+                   "episode / raw"], rows)]
+    g, p = d["growth"], d["parallel"]
+    out.append(f"\nGrowth, {g['episodes']} W-JBD episodes in one process: median "
+               f"{g['first_ms']:.1f} ms per episode over the first {g['window']}, "
+               f"{g['middle_ms']:.1f} ms in the middle, {g['last_ms']:.1f} ms over the last "
+               f"{g['window']} (last / first {g['last_over_first']:.2f}); resident memory "
+               f"{_num(g['rss_mb_start'])} -> {_num(g['rss_mb_end'])} MB.")
+    out.append(f"\nProcesses, {p['episodes_per_worker']} W-JBD episodes each: 1 process "
+               f"{p['episodes_per_s_1_process']:.1f} episodes/s, 2 processes "
+               f"{p['episodes_per_s_2_processes']:.1f} episodes/s together "
+               f"(x{p['speedup_2_over_1']:.2f}).")
+    best = max(e["episodes_per_s"] for e in d["episodes"].values())
+    ratio = min(e["loop_cost_ratio"] for e in d["episodes"].values())
+    out.append(f"\nTargets: >= {TARGET_EPISODES_PER_S:.0f} episodes/s per core: "
+               f"{'met' if best >= TARGET_EPISODES_PER_S else 'missed'} (best {best:.1f}); "
+               f"control-loop cost <= {TARGET_LOOP_RATIO}x raw stepping: "
+               f"{'met' if ratio <= TARGET_LOOP_RATIO else 'missed'} (best {ratio:.2f}x). "
+               f"Load average {d['load_average_start_end'][0]:.1f} -> "
+               f"{d['load_average_start_end'][1]:.1f} during the run.")
+    return "\n".join(out)
+
+
+def _trials(cell: dict[str, Any], budget: int) -> str:
+    def one(v):
+        return f">{budget}" if v is None else f"{v:g}"
+
+    if cell["reached"] == 0:
+        return f">{budget}"
+    lo = one(cell["min"])
+    hi = one(cell["max"])
+    spread = lo if lo == hi else f"{lo}-{hi}"
+    return f"{one(cell['median'])} [{spread}]"
+
+
+def optimizers(d: dict[str, Any]) -> str:
+    budget, names = d["trials"], d["optimizers"]
+    ordered = [r for r in d["rows"] if r["height"] is not None]
+    if len(d["heights"]) > 1:  # the pooled rows, after the per-height ones
+        ordered += [r for r in d["rows"] if r["height"] is None]
+    rows, last = [], None
+    for r in ordered:
+        pooled = r["height"] is None
+        label = f"{r['optimizer']} (pooled)" if pooled else names[r["optimizer"]]
+        t5, t2 = r["trials_to_0.5%"], r["trials_to_0.2%"]
+        rows.append([label if label != last else "",
+                     "all" if pooled else f"{r['height']:.2f}",
+                     f"{_trials(t5, budget)} ({t5['reached']}/{r['seeds']})",
+                     f"{_trials(t2, budget)} ({t2['reached']}/{r['seeds']})",
+                     f"{_pct(r['abs_error_median'])} ({_pct(r['abs_error_max'])})",
+                     _num(r["energy_J_median"]), _num(r["wall_s_median"]),
+                     _num(r["overhead_ms_median"], ".0f"), f"{100 * r['feasible_fraction']:.0f}"])
+        last = label
+    out = [_table(["optimizer", "h (m)", "trials to 0.5 % median [min-max] (runs reaching)",
+                   "trials to 0.2 %", "final abs error % median (max)", "energy J (median)",
+                   "wall s (median)", "overhead ms/trial", "feasible trials %"], rows)]
+    pooled = {r["optimizer"]: r for r in d["rows"] if r["height"] is None}
+    ours = pooled.get("botp")
+    if ours is not None and len(pooled) > 1:
+        m_ours = ours["trials_to_0.5%"]["median"]
+        lines = []
+        for name, r in pooled.items():
+            m = r["trials_to_0.5%"]["median"]
+            if name == "botp" or m_ours is None:
+                continue
+            ratio = f">= {(budget + 1) / m_ours:.1f}x" if m is None else f"{m / m_ours:.1f}x"
+            lines.append(f"{name} {f'>{budget}' if m is None else f'{m:g}'} ({ratio})")
+        out.append(f"\nMedian trials to 0.5 % over all {ours['seeds']} runs of each optimizer "
+                   f"(heights x seeds), and peer / botp from the same run: botp "
+                   f"{_num(m_ours, 'g')}; " + "; ".join(lines) + ".")
+    return "\n".join(out)
+
+
+def accuracy(d: dict[str, Any]) -> str:
+    rows = []
+    for r in d["heights"]:
+        b, w, v = r["botp"], r["wjbd"], r["velocity"]
+        rows.append([f"{r['height']:.2f}", f"{100 * w['height_error']:+.2f}",
+                     f"{w['energy']:.1f}", f"{w['max_torque_step']:.1f}",
+                     f"{100 * v['height_error']:+.2f}", f"{v['energy']:.1f}",
+                     f"{100 * b['height_error']:+.3f}", f"{b['energy']:.1f}",
+                     f"{b['max_torque_step']:.2f}", f"{r['energy_vs_wjbd']:.2f}",
+                     f"{r['n_trials']} (#{r['trial_of_best']})"])
+    out = [_table(["h (m)", "W-JBD error %", "W-JBD energy J", "W-JBD max step N·m/ms",
+                   "velocity error %", "velocity energy J", "BOTP error %", "BOTP energy J",
+                   "BOTP max step N·m/ms", "energy BOTP / W-JBD", "BOTP trials (best)"], rows)]
+    seeds = d.get("seeds_at_0.3", [])
+    if seeds:
+        ttt = ", ".join(str(s["trials_to_tolerance"]) for s in seeds)
+        out.append(f"\nBOTP trials to 0.5 % at 0.30 m, seeds 0-{len(seeds) - 1}: {ttt} "
+                   f"(median {d.get('median_trials_to_tolerance')}).")
+    return "\n".join(out)
+
+
+def botp_time(d: dict[str, Any]) -> str:
+    return _table(["trials", "wall s", "simulation s (ms/trial)", "optimizer s (ms/trial)",
+                   "best error %", "energy J"],
+                  [[str(d["trials"]), f"{d['wall_time_s']:.1f}",
+                    f"{d['simulation_s']:.1f} ({d['simulation_per_trial_ms']:.0f})",
+                    f"{d['optimizer_s']:.1f} ({d['optimizer_per_trial_ms']:.0f})",
+                    f"{100 * d['best_height_error']:+.3f}", f"{d['best_energy_J']:.1f}"]])
+
+
+SECTIONS: list[tuple[str, str, str, Callable[[dict[str, Any]], str], str]] = [
+    ("episodes", "episode_time.json", "Simulation speed",
+     episodes, "One full jump episode (stance, squat, push, flight, landing, recovery) of the "
+     "default robot, `sim.jump`, against bare `mj_step` replaying the episode's recorded "
+     "actuator inputs for the same simulated time (the ratio is the cost of the Python "
+     "control loop), in one process on one core."),
+    ("optimizers", "optimizers.json", "Optimizer efficiency",
+     optimizers, "Every optimizer minimises the identical objective "
+     "(`botp.evaluate(spec, h, params).objective`, feasibility `Evaluation.feasible`), "
+     "sigmoid profile, the same budget of trials (100 in the full run), the default robot. "
+     "Spread is over seeds. A run counts as reaching a threshold at its first feasible trial "
+     "within it; `>100` = never within the budget (censored: medians count it as infinite). "
+     "The `(pooled)` rows take all heights and seeds of an optimizer together. "
+     "count it as infinite). Final error and energy are of the run's answer (the rule of "
+     "`botp.best_trial`: the feasible trial of least objective among those within 0.1 %, "
+     "else among all feasible). Overhead = (wall - time inside `to_params` + `evaluate`) / "
+     "trials. See bench/optimizers.py for each optimizer's exact setup."),
+    ("accuracy", "botp_acceptance.json", "Accuracy and energy: W-JBD against BOTP",
+     accuracy, "Per height: the W-JBD (virtual spring) and velocity baselines and BOTP "
+     "(`wheeljump optimize` defaults, seed 0, early stop on) replayed: height error, knee "
+     "energy (J, push start to touchdown), largest knee torque step."),
+    ("botp_time", "botp_time.json", "BOTP wall time",
+     botp_time, "One 100-trial BOTP run at 0.30 m, early stop off, into SQLite as "
+     "`wheeljump optimize` does: simulation (W-JBD speed solve + episode) against the rest."),
+]
+
+
+def _machine(log: dict[str, Any]) -> str:
+    m = log.get("machine", {})
+    libs = ", ".join(f"{k} {v}" for k, v in m.get("libraries", {}).items())
+    return (f"{m.get('cpu', '?')}, {m.get('cores', '?')} cores, {_num(m.get('memory_gib'))} GiB "
+            f"({m.get('platform', '?')}); Python {m.get('python', '?')}; {libs}.")
+
+
+def render(results: Path, quick: Path) -> str:
+    log = _load(results / "run.json") or {}
+    qlog = _load(quick / "run.json") or {}
+    parts = ["# Benchmarks", "",
+             "Written by `python -m bench` from the JSON in `bench/results/` (full runs) and "
+             "`bench/results/quick/` (`python -m bench --quick`); do not edit by hand. "
+             "Re-run one part with `python -m bench --only NAME`; `--summary` only rewrites "
+             "this file.", ""]
+    parts.append(f"**Machine** (full runs): {_machine(log)}")
+    parts.append("")
+    parts.append("**Noise**: the machine's 2 cores are shared with other work (the load "
+                 "average is recorded in each JSON), so wall times, rates and overheads can be "
+                 "off by a factor of 2-3 between runs; ratios within one table come from the "
+                 "same run. Trial counts, errors and energies do not depend on the load "
+                 "(every run is seeded and deterministic).")
+    full = sum(log[n]["seconds"] for n, *_ in SECTIONS if n in log)
+    parts.append("")
+    parts.append(f"**Run time**: the full run (`python -m bench`, each part's time as last run) "
+                 f"{full / 60:.0f} min; " + (f"the quick run (`{qlog['all']['command']}`) "
+                 f"{qlog['all']['seconds'] / 60:.1f} min." if "all" in qlog else
+                 "the quick run has not been recorded."))
+    for name, file, title, fn, intro in SECTIONS:
+        d = _load(results / file)
+        parts += ["", f"## {title}", "", intro, "", _made_by(log, name, d), ""]
+        parts.append(fn(d) if d else "(not run yet)")
+    if qlog:
+        parts += ["", "## Quick run", "",
+                  f"`{qlog.get('all', {}).get('command', 'python -m bench --quick')}`: smaller "
+                  "versions of the same benchmarks (fewer repeats and seeds, one height for the "
+                  "optimizers), a smoke test of the whole suite; its numbers are noisier.", ""]
+        for name, file, title, fn, _ in SECTIONS:
+            d = _load(quick / file)
+            if d:
+                parts += [f"### {title} (quick)", "", _made_by(qlog, name, d), "", fn(d), ""]
+    return "\n".join(parts).rstrip() + "\n"
+
+
+def write(path: Path, results: Path, quick: Path) -> None:
+    write_text_atomic(path, render(results, quick))
