@@ -1,0 +1,322 @@
+"""One-command reproduction of the paper's results on our simulator, ours beside theirs.
+
+``reproduce(out_dir, quick)`` runs, on the default robot, the W-JBD baseline and
+BOTP (a jump parameter library over the heights, resumable in
+``out_dir/studies.db``) and writes into ``out_dir``:
+
+- ``results.json``: one row per height and method, and the headline ratios;
+- ``fig_*.png``: the paper's figures (trajectories at 0.3 m, objective against
+  trial, optimal take-off speed against height with top-10 error bars, height
+  error and energy against height, knee torque through stance and push-off,
+  knee angle, the afterimage);
+- ``report.md`` and a self-contained ``report.html`` (figures embedded).
+
+Headline ratios, defined as the paper's: height error reduction
+``1 - mean|e_BOTP| / mean|e_W-JBD|``; energy reduction ``1 - mean(E_BOTP / E_W-JBD)``
+(energy: knee work from push-off start to touchdown, push-off and flight); trials
+to converge: the mean over heights of ``trials_to_tolerance`` (first trial within
+0.5 %) and of the trial that found the answer.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from wheeljump import botp, library, metrics, plans, robot, sim
+from wheeljump.files import write_json_atomic, write_text_atomic
+from wheeljump.robot import RobotSpec
+
+PAPER = {"height_error_reduction": 0.823, "energy_reduction": 0.269, "trials_to_converge": 40,
+         "botp_height_error": 0.002}
+FULL_HEIGHTS = (0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50)  # m
+QUICK_HEIGHTS = (0.20, 0.30, 0.40)  # m
+FULL_TRIALS, QUICK_TRIALS = 100, 60
+FIGURE_HEIGHT = 0.30  # m, the height of the trajectory, torque and history figures
+
+
+@dataclass(frozen=True)
+class Row:
+    height: float
+    method: str
+    m: metrics.JumpMetrics
+    trials: int | None = None  # finished trials of the study (BOTP)
+    trial_of_best: int | None = None
+    trials_to_tolerance: int | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"height": self.height, "method": self.method, **self.m.as_dict(),
+                "trials": self.trials, "trial_of_best": self.trial_of_best,
+                "trials_to_tolerance": self.trials_to_tolerance}
+
+
+def headline(rows: list[Row]) -> dict[str, float | None]:
+    w = {r.height: r for r in rows if r.method == "wjbd"}
+    b = {r.height: r for r in rows if r.method == "botp"}
+    hs = sorted(set(w) & set(b))
+    if not hs:
+        return {}
+    e_w = np.mean([abs(w[h].m.height_error) for h in hs])
+    e_b = np.mean([abs(b[h].m.height_error) for h in hs])
+    ttt = [b[h].trials_to_tolerance for h in hs]
+    return {
+        "height_error_reduction": float(1 - e_b / e_w) if e_w > 0 else None,
+        "energy_reduction": float(1 - np.mean([b[h].m.energy / w[h].m.energy for h in hs])),
+        "pushoff_energy_reduction": float(1 - np.mean([b[h].m.pushoff_energy
+                                                       / w[h].m.pushoff_energy for h in hs])),
+        "mean_trials_to_tolerance": float(np.mean(ttt)) if None not in ttt else None,
+        "mean_trial_of_best": float(np.mean([b[h].trial_of_best for h in hs])),
+        "mean_abs_height_error_wjbd": float(e_w), "mean_abs_height_error_botp": float(e_b),
+    }
+
+
+def reproduce(out_dir: str | Path, quick: bool = False, workers: int = 1,
+              on_progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Run everything and write the report (see the module docstring)."""
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    say = on_progress or (lambda _msg: None)
+    spec = robot.RobotSpec()
+    heights = list(QUICK_HEIGHTS if quick else FULL_HEIGHTS)
+    trials = QUICK_TRIALS if quick else FULL_TRIALS
+    storage = f"sqlite:///{(out / 'studies.db').resolve()}"
+    settings = botp.Settings(trials=trials)
+    say(f"BOTP library over {heights} m, {trials} trials each")
+    lib, interrupted = library.build(spec, heights, settings, storage, out / "library.json",
+                                     workers)
+    if interrupted:
+        return {"interrupted": True, "out": str(out)}
+    rows: list[Row] = []
+    trajectories = {}
+    studies = _studies(storage, lib)
+    for h in heights:
+        say(f"W-JBD and BOTP replays at {h:.2f} m")
+        tr_w = sim.jump(spec, plans.wjbd_plan(spec, h))
+        rows.append(Row(h, "wjbd", metrics.jump_metrics(tr_w, h)))
+        entry = next(e for e in lib.entries if abs(e.height - h) < 1e-9)
+        tr_b = sim.jump(spec, plans.botp_plan(spec, entry.params), plans.smooth_config())
+        of_best, to_tol, _ = botp.summarize(studies[h])
+        rows.append(Row(h, "botp", metrics.jump_metrics(tr_b, h), entry.n_trials, of_best,
+                        to_tol))
+        trajectories[h] = (tr_w, tr_b, entry)
+    head = headline(rows)
+    say("figures")
+    figures = _figures(spec, out, rows, trajectories, studies)
+    wall = time.perf_counter() - t0
+    result = {"quick": quick, "heights": heights, "trials": trials, "wall_time_s": wall,
+              "rows": [r.as_dict() for r in rows], "headline": head, "paper": PAPER,
+              "figures": figures}
+    write_json_atomic(out / "results.json", result)
+    md = _markdown(rows, head, figures, quick, trials, wall)
+    write_text_atomic(out / "report.md", md)
+    write_text_atomic(out / "report.html", _html(md, out, figures))
+    return result
+
+
+def _studies(storage_url: str, lib: library.Library) -> dict[float, list]:
+    import optuna
+
+    storage = botp.open_storage(storage_url)
+    return {e.height: optuna.load_study(study_name=e.study, storage=storage).get_trials()
+            for e in lib.entries}
+
+
+# ---------------------------------------------------------------- figures
+def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies) -> dict[str, str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from wheeljump import report
+
+    figs: dict[str, str] = {}
+    hs = sorted(trajectories)
+    h0 = min(hs, key=lambda h: abs(h - FIGURE_HEIGHT))
+    tr_w, tr_b, entry = trajectories[h0]
+
+    def save(fig, name: str, caption: str) -> None:
+        report._save(fig, out / name)
+        figs[name] = caption
+
+    def aligned(tr):
+        return tr.time - tr.events["push_start"]
+
+    # 1. trajectories at 0.3 m
+    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    for tr, name, c in ((tr_w, "W-JBD", "C0"), (tr_b, "BOTP", "C3")):
+        t = aligned(tr)
+        ax.plot(t, tr.wheel_bottom.min(axis=1), c, label=f"{name}: wheel bottom")
+        ax.plot(t, tr.body_height, c, ls="--", lw=0.9, label=f"{name}: body")
+    ax.axhline(h0, color="k", lw=0.6, ls=":", label=f"asked {h0:.2f} m")
+    ax.set(xlabel="time from push-off start (s)", ylabel="height (m)", xlim=(-0.3, 1.2))
+    ax.legend(fontsize=8)
+    save(fig, "fig_trajectory.png", f"Jump trajectory at {h0:.2f} m, W-JBD and BOTP")
+    # 2. objective against trial
+    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    _, _, hist = botp.summarize(studies[h0])
+    j = np.array([r["objective"] for r in hist])
+    n = np.arange(1, len(j) + 1)
+    ax.semilogy(n, j, ".", color="0.6", label="trial")
+    ax.semilogy(n, np.minimum.accumulate(j), "C3", label="best so far")
+    ax.set(xlabel="trial", ylabel="objective e² + w E/(Mgh)")
+    ax.legend(fontsize=8)
+    save(fig, "fig_objective.png", f"BOTP objective against trial at {h0:.2f} m")
+    # 3. optimal take-off speed against height, top-10 error bars
+    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    means, stds = [], []
+    for h in hs:
+        ok = [t for t in botp._finished(studies[h]) if botp._feasible(t)]
+        top = sorted(ok, key=lambda t: t.value)[:10]
+        v = [botp._result(t)["metrics"]["takeoff_speed"] for t in top]
+        means.append(np.mean(v))
+        stds.append(np.std(v))
+    best_v = [next(r.m.takeoff_speed for r in rows if r.method == "botp" and r.height == h)
+              for h in hs]
+    ax.errorbar(hs, means, yerr=stds, fmt="o", capsize=3, label="top-10 trials, mean ± std")
+    ax.plot(hs, best_v, "C3x-", label="best plan")
+    ax.set(xlabel="desired clearance (m)", ylabel="body take-off speed (m/s)")
+    ax.legend(fontsize=8)
+    save(fig, "fig_takeoff_speed.png", "Optimal take-off speed against height")
+    # 4, 5. height error and energy against height
+    for key, ylabel, name, scale in (("height_error", "height error (%)", "fig_error.png", 100),
+                                     ("energy", "knee energy (J)", "fig_energy.png", 1)):
+        fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+        for method, label, c in (("wjbd", "W-JBD", "C0"), ("botp", "BOTP", "C3")):
+            rs = [r for r in rows if r.method == method]
+            ax.plot([r.height for r in rs], [scale * getattr(r.m, key) for r in rs], "o-",
+                    color=c, label=label)
+        if key == "energy":
+            rs = [r for r in rows if r.method == "botp"]
+            ax.plot([r.height for r in rs], [r.m.pushoff_energy for r in rs], "s--", color="C3",
+                    alpha=0.6, label="BOTP push-off only")
+        else:
+            ax.axhline(0, color="k", lw=0.6)
+        ax.set(xlabel="desired clearance (m)", ylabel=ylabel)
+        ax.legend(fontsize=8)
+        save(fig, name, f"{ylabel.split(' (')[0].capitalize()} against height")
+    # 6, 7. knee torque and knee angle through stance and push-off
+    for name, ylabel, series in (("fig_knee_torque.png", "knee torque (N·m)",
+                                  lambda tr: tr.knee_torque[:, 0]),
+                                 ("fig_knee_angle.png", "knee angle alpha (rad)",
+                                  lambda tr: np.pi - tr.knee_angle[:, 0])):
+        fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+        for tr, label, c in ((tr_w, "W-JBD", "C0"), (tr_b, "BOTP", "C3")):
+            t = aligned(tr)
+            ax.plot(t, series(tr), c, label=label)
+            lift = tr.events["liftoff"] - tr.events["push_start"]
+            ax.axvspan(0, lift, color=c, alpha=0.08)
+            ax.axvline(lift, color=c, lw=0.6, ls=":")
+        ax.set(xlabel="time from push-off start (s); shaded: take-off phase", ylabel=ylabel,
+               xlim=(-0.6, 0.6))
+        ax.legend(fontsize=8)
+        save(fig, name, f"{ylabel.split(' (')[0].capitalize()} through stance and push-off at "
+                        f"{h0:.2f} m")
+    # 8. afterimage
+    try:
+        from wheeljump import render
+
+        render.render_afterimage(spec, plans.botp_plan(spec, entry.params), plans.smooth_config(),
+                                 out / "fig_afterimage.png", width=1200, height=600)
+        figs["fig_afterimage.png"] = f"Afterimage of the BOTP jump to {h0:.2f} m"
+    except Exception as exc:  # noqa: BLE001 -- no OpenGL: the report says so, the rest stands
+        figs["fig_afterimage.png"] = f"(not rendered: {exc})"
+    return figs
+
+
+# ---------------------------------------------------------------- reports
+def _pct(x: float | None) -> str:
+    return "-" if x is None or not math.isfinite(x) else f"{100 * x:.1f} %"
+
+
+def _num(x: float | None) -> str:
+    return "-" if x is None else f"{x:.1f}"
+
+
+def _markdown(rows: list[Row], head: dict, figures: dict[str, str], quick: bool, trials: int,
+              wall: float) -> str:
+    lines = ["# wheeljump: the paper's results on our simulator", "",
+             f"{'Quick' if quick else 'Full'} run ({trials} trials per height), "
+             f"{wall / 60:.1f} min, default robot. Command: "
+             f"`wheeljump reproduce{' --quick' if quick else ''}`.", "",
+             "| height (m) | method | achieved (m) | error | energy (J) | push-off (J) | "
+             "peak torque (N·m) | max step (N·m/ms) | landed | trials | best at | to 0.5 % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        m = r.m
+        lines.append(
+            f"| {r.height:.2f} | {'W-JBD' if r.method == 'wjbd' else 'BOTP'} | "
+            f"{m.wheel_clearance:.4f} | {100 * m.height_error:+.3f} % | {m.energy:.1f} | "
+            f"{m.pushoff_energy:.1f} | {m.peak_knee_torque:.1f} | {m.max_torque_step:.2f} | "
+            f"{m.landed} | {r.trials or '-'} | {r.trial_of_best or '-'} | "
+            f"{r.trials_to_tolerance or '-'} |")
+    lines += ["", "| headline | ours | paper |", "|---|---|---|",
+              f"| height error reduction (W-JBD -> BOTP) | "
+              f"{_pct(head.get('height_error_reduction'))} | "
+              f"{_pct(PAPER['height_error_reduction'])} |",
+              f"| energy reduction (push-off and flight) | {_pct(head.get('energy_reduction'))} | "
+              f"{_pct(PAPER['energy_reduction'])} |",
+              f"| energy reduction (push-off only) | "
+              f"{_pct(head.get('pushoff_energy_reduction'))} | - |",
+              f"| mean BOTP height error | {_pct(head.get('mean_abs_height_error_botp'))} | "
+              f"{_pct(PAPER['botp_height_error'])} |",
+              f"| trials to converge (mean first trial within 0.5 %) | "
+              f"{_num(head.get('mean_trials_to_tolerance'))} | about {PAPER['trials_to_converge']} |",
+              f"| trial that found the answer (mean) | {_num(head.get('mean_trial_of_best'))} | - |",
+              "", "Energies are the knee motors' positive work from push-off start to "
+              "touchdown. W-JBD keeps the original's flight law (stiff knee PD) and its torque "
+              "step; BOTP plans are smooth (knee commands within 1.5 N·m/ms) and search the "
+              "flight tuck too, so part of its energy saving is the flight, not the push-off "
+              "(both are shown).", ""]
+    for name, caption in figures.items():
+        lines += [f"## {caption}", "", f"![{caption}]({name})", ""]
+    return "\n".join(lines)
+
+
+def _html(md: str, out: Path, figures: dict[str, str]) -> str:
+    """A self-contained page: the markdown's tables as HTML, the figures inlined."""
+    body, in_table = [], False
+    for line in md.splitlines():
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            if set("".join(cells)) <= set("-"):
+                continue
+            if not in_table:
+                body.append("<table>")
+                in_table = True
+                body.append("<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cells) + "</tr>")
+                continue
+            body.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>")
+            continue
+        if in_table:
+            body.append("</table>")
+            in_table = False
+        if line.startswith("# "):
+            body.append(f"<h1>{html.escape(line[2:])}</h1>")
+        elif line.startswith("## "):
+            body.append(f"<h2>{html.escape(line[3:])}</h2>")
+        elif line.startswith("!["):
+            name = line[line.index("(") + 1:-1]
+            f = out / name
+            if f.is_file():
+                data = base64.b64encode(f.read_bytes()).decode()
+                body.append(f'<img alt="{html.escape(figures.get(name, name))}" '
+                            f'src="data:image/png;base64,{data}">')
+        elif line:
+            body.append(f"<p>{html.escape(line).replace('`', '')}</p>")
+    if in_table:
+        body.append("</table>")
+    style = ("body{font-family:sans-serif;max-width:1000px;margin:2em auto}"
+             "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #ccc;"
+             "padding:3px 6px;text-align:right}img{max-width:100%}")
+    return (f"<!doctype html><html><head><meta charset='utf-8'><title>wheeljump reproduction"
+            f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n")
