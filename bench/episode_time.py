@@ -5,7 +5,8 @@
 - **Per episode** (W-JBD and velocity plans for 0.3 m, and the BOTP warm-start plan that
   the optimizer's first trial runs): the median wall time of ``sim.jump`` over ``--repeats``
   episodes in one process (one core: MuJoCo and the controller are single-threaded), as
-  episodes/s and control steps/s; and bare ``mj_step`` replaying the episode's recorded
+  episodes/s and control steps/s (also by the process's CPU time, which other work on a
+  shared machine disturbs less); and bare ``mj_step`` replaying the episode's recorded
   actuator inputs from the same start: the same physics for the same simulated time
   without the Python control loop. ``loop_cost_ratio`` = episode / raw stepping.
 - **Growth**: ``--growth`` W-JBD episodes back to back in one process: the median time per
@@ -54,32 +55,34 @@ PLANS: dict[str, Callable[[robot.RobotSpec, float], tuple[JumpPlan, ControllerCo
 
 
 def replay_ms(spec: robot.RobotSpec, cfg: ControllerConfig, inputs: list[np.ndarray],
-              repeats: int) -> float:
-    """Median wall time (ms) of ``mj_step`` alone over the recorded actuator inputs."""
+              repeats: int) -> tuple[float, float]:
+    """Median (wall, CPU) time (ms) of ``mj_step`` alone over the recorded actuator inputs."""
     s = sim.Simulator(spec)
-    walls = []
+    walls, cpus = [], []
     for _ in range(repeats):
         s.reset(cfg.stance_length)
         m, d = s.model, s.data
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for u in inputs:
             d.ctrl[:] = u
             mujoco.mj_step(m, d)
         walls.append(time.perf_counter() - t0)
-    return 1000 * statistics.median(walls)
+        cpus.append(time.process_time() - c0)
+    return 1000 * statistics.median(walls), 1000 * statistics.median(cpus)
 
 
 def time_episode(spec: robot.RobotSpec, plan: JumpPlan, cfg: ControllerConfig,
                  repeats: int) -> dict[str, float]:
     inputs: list[np.ndarray] = []
     sim.jump(spec, plan, cfg, on_step=lambda d: inputs.append(d.ctrl.copy()))  # warm-up; inputs
-    walls = []
+    walls, cpus = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         tr = sim.jump(spec, plan, cfg)
         walls.append(time.perf_counter() - t0)
-    wall_ms = 1000 * statistics.median(walls)
-    raw_ms = replay_ms(spec, cfg, inputs, repeats)
+        cpus.append(time.process_time() - c0)
+    wall_ms, cpu_ms = 1000 * statistics.median(walls), 1000 * statistics.median(cpus)
+    raw_ms, raw_cpu_ms = replay_ms(spec, cfg, inputs, repeats)
     steps = len(tr.time)
     return {
         "steps": steps, "sim_time_s": steps * spec.sim.timestep,
@@ -87,6 +90,9 @@ def time_episode(spec: robot.RobotSpec, plan: JumpPlan, cfg: ControllerConfig,
         "episodes_per_s": 1000 / wall_ms, "control_steps_per_s": 1000 * steps / wall_ms,
         "mj_step_replay_ms": raw_ms, "raw_steps_per_s": 1000 * len(inputs) / raw_ms,
         "control_loop_ms": wall_ms - raw_ms, "loop_cost_ratio": wall_ms / raw_ms,
+        # CPU time of this process: less sensitive to other work on a shared machine
+        "cpu_ms_median": cpu_ms, "episodes_per_cpu_s": 1000 / cpu_ms,
+        "mj_step_replay_cpu_ms": raw_cpu_ms, "loop_cost_ratio_cpu": cpu_ms / raw_cpu_ms,
     }
 
 
