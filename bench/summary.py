@@ -50,10 +50,11 @@ def episodes(d: dict[str, Any]) -> str:
         rows.append([name.replace("_0.3", ""), str(e["steps"]), f"{e['wall_ms_median']:.1f}",
                      f"{e['episodes_per_s']:.1f}", f"{e['control_steps_per_s']:,.0f}",
                      f"{e['mj_step_replay_ms']:.1f}", f"{e['raw_steps_per_s']:,.0f}",
-                     f"{e['loop_cost_ratio']:.2f}"])
-    out = [_table(["plan (0.3 m)", "1 ms steps", "episode (ms, median)", "episodes/s",
-                   "control steps/s", "raw mj_step (ms)", "raw steps/s",
-                   "episode / raw"], rows)]
+                     f"{e['loop_cost_ratio']:.2f}", f"{e['cpu_ms_median']:.1f}",
+                     f"{e['episodes_per_cpu_s']:.1f}", f"{e['loop_cost_ratio_cpu']:.2f}"])
+    out = [_table(["plan (0.3 m)", "1 ms steps", "episode ms (wall, median)", "episodes/s",
+                   "control steps/s", "raw mj_step ms", "raw steps/s", "episode / raw",
+                   "episode ms (CPU)", "episodes per CPU s", "episode / raw (CPU)"], rows)]
     g, p = d["growth"], d["parallel"]
     out.append(f"\nGrowth, {g['episodes']} W-JBD episodes in one process: median "
                f"{g['first_ms']:.1f} ms per episode over the first {g['window']}, "
@@ -64,12 +65,13 @@ def episodes(d: dict[str, Any]) -> str:
                f"{p['episodes_per_s_1_process']:.1f} episodes/s, 2 processes "
                f"{p['episodes_per_s_2_processes']:.1f} episodes/s together "
                f"(x{p['speedup_2_over_1']:.2f}).")
-    best = max(e["episodes_per_s"] for e in d["episodes"].values())
-    ratio = min(e["loop_cost_ratio"] for e in d["episodes"].values())
+    best = max(e["episodes_per_cpu_s"] for e in d["episodes"].values())
+    ratio = min(e["loop_cost_ratio_cpu"] for e in d["episodes"].values())
     out.append(f"\nTargets: >= {TARGET_EPISODES_PER_S:.0f} episodes/s per core: "
-               f"{'met' if best >= TARGET_EPISODES_PER_S else 'missed'} (best {best:.1f}); "
-               f"control-loop cost <= {TARGET_LOOP_RATIO}x raw stepping: "
-               f"{'met' if ratio <= TARGET_LOOP_RATIO else 'missed'} (best {ratio:.2f}x). "
+               f"{'met' if best >= TARGET_EPISODES_PER_S else 'missed'} (best {best:.1f} per "
+               f"CPU second); control-loop cost <= {TARGET_LOOP_RATIO}x raw stepping: "
+               f"{'met' if ratio <= TARGET_LOOP_RATIO else 'missed'} (best {ratio:.2f}x by CPU "
+               f"time). "
                f"Load average {d['load_average_start_end'][0]:.1f} -> "
                f"{d['load_average_start_end'][1]:.1f} during the run.")
     return "\n".join(out)
@@ -105,7 +107,10 @@ def optimizers(d: dict[str, Any]) -> str:
                      _num(r["energy_J_median"]), _num(r["wall_s_median"]),
                      _num(r["overhead_ms_median"], ".0f"), f"{100 * r['feasible_fraction']:.0f}"])
         last = label
-    out = [_table(["optimizer", "h (m)", "trials to 0.5 % median [min-max] (runs reaching)",
+    out = [] if d.get("complete", True) else [
+        f"**Partial**: {len(d['runs'])} of {len(d['heights']) * len(d['optimizers']) * d['seeds']} "
+        "runs so far.\n"]
+    out += [_table(["optimizer", "h (m)", "trials to 0.5 % median [min-max] (runs reaching)",
                    "trials to 0.2 %", "final abs error % median (max)", "energy J (median)",
                    "wall s (median)", "overhead ms/trial", "feasible trials %"], rows)]
     pooled = {r["optimizer"]: r for r in d["rows"] if r["height"] is None}
@@ -119,10 +124,37 @@ def optimizers(d: dict[str, Any]) -> str:
                 continue
             ratio = f">= {(budget + 1) / m_ours:.1f}x" if m is None else f"{m / m_ours:.1f}x"
             lines.append(f"{name} {f'>{budget}' if m is None else f'{m:g}'} ({ratio})")
-        out.append(f"\nMedian trials to 0.5 % over all {ours['seeds']} runs of each optimizer "
-                   f"(heights x seeds), and peer / botp from the same run: botp "
+        out.append(f"\nMedian trials to 0.5 % over all {len(d['heights'])} heights x "
+                   f"{d['seeds']} seeds of each optimizer, and peer / botp from the same run: botp "
                    f"{_num(m_ours, 'g')}; " + "; ".join(lines) + ".")
+        out.append("\n" + _targets(d))
+    raised = sum(r.get("alpha_raised", 0) for r in d["runs"])
+    out.append(f"\nAdvisor's GP fit needed its jitter raised {raised} time(s) in this run "
+               "(near-duplicate points).")
     return "\n".join(out)
+
+
+def _targets(d: dict[str, Any]) -> str:
+    """Issue 6's optimizer targets, judged per height and pooled, from the same run."""
+    inf = math.inf
+
+    def med(name: str, h: float | None) -> float:
+        r = next((r for r in d["rows"] if r["optimizer"] == name and r["height"] == h), None)
+        m = None if r is None else r["trials_to_0.5%"]["median"]
+        return inf if m is None else m
+
+    peers = [n for n in d["optimizers"] if n != "botp"]
+    scopes = [*d["heights"], None]
+    fewer = [h for h in scopes if all(med("botp", h) < med(p, h) for p in peers)]
+    twice = [h for h in scopes if med("botp", h) < inf and 2 * med("botp", h) <= med("advisor", h)]
+
+    def where(hs: list) -> str:
+        return ", ".join("pooled" if h is None else f"{h:.2f} m" for h in hs) or "nowhere"
+
+    ok1, ok2 = len(fewer) == len(scopes), len(twice) == len(scopes)
+    return (f"Targets: BOTP reaches 0.5 % in fewer median trials than every peer: "
+            f"{'met' if ok1 else 'missed'} (holds at {where(fewer)}); at least 2x fewer than "
+            f"Advisor as it ran: {'met' if ok2 else 'missed'} (holds at {where(twice)}).")
 
 
 def accuracy(d: dict[str, Any]) -> str:
@@ -171,7 +203,27 @@ SECTIONS: list[tuple[str, str, str, Callable[[dict[str, Any]], str], str]] = [
      "count it as infinite). Final error and energy are of the run's answer (the rule of "
      "`botp.best_trial`: the feasible trial of least objective among those within 0.1 %, "
      "else among all feasible). Overhead = (wall - time inside `to_params` + `evaluate`) / "
-     "trials. See bench/optimizers.py for each optimizer's exact setup."),
+     "trials; BOTP's also holds its SQLite storage and the replay of its answer, as shipped "
+     "(the peers use in-memory studies or none). Everything runs single-threaded "
+     "(`OMP_NUM_THREADS=1`, one BLAS thread).\n\n"
+     "The optimizers (details in bench/optimizers.py): **botp** = `botp.optimize` as shipped "
+     "(Optuna GPSampler with the constraints, take-off speed searched as `speed_ratio` around "
+     "the refined W-JBD model's, two model-derived warm-start trials, height polish), early "
+     "stop off; **botp-raw** = `Settings(narrowed=False)`: raw `takeoff_speed` in (1, 5) m/s, "
+     "4 random starts, no warm start, the polish still on; **gp-raw** = also `polish=False`: "
+     "GPSampler and the constraints alone; **advisor** = the paper's optimizer as it ran "
+     "(Advisor 0.1.6's BayesianOptimization, written from its description since Advisor does "
+     "not install: 25 uniform random trials, then a scikit-learn GP with a Matern 5/2 kernel "
+     "of unit amplitude, `alpha` 1e-10 (no noise term), no output normalisation, raw parameter "
+     "units, 25 restarts of the kernel fit, scored on 100,000 uniform random candidates; next "
+     "point = argmin of mean + 5 std, the sign bug that shuns uncertain regions); "
+     "**advisor-lcb** = the same with argmin of mean - 5 std; **tpe**, **cmaes**, **random** "
+     "= Optuna's TPESampler (given the constraints), CmaEsSampler and RandomSampler with "
+     "their defaults. All but botp search the full raw space "
+     "`botp.search_space(spec, 'sigmoid', narrowed=False)` with no warm start. Advisor knew "
+     "no constraints (the paper folded penalties into its objective): here an infeasible "
+     "trial just returns the shared objective to Advisor, CMA-ES and random search, and only "
+     "feasible trials count in the table for every optimizer."),
     ("accuracy", "botp_acceptance.json", "Accuracy and energy: W-JBD against BOTP",
      accuracy, "Per height: the W-JBD (virtual spring) and velocity baselines and BOTP "
      "(`wheeljump optimize` defaults, seed 0, early stop on) replayed: height error, knee "
@@ -187,6 +239,15 @@ def _machine(log: dict[str, Any]) -> str:
     libs = ", ".join(f"{k} {v}" for k, v in m.get("libraries", {}).items())
     return (f"{m.get('cpu', '?')}, {m.get('cores', '?')} cores, {_num(m.get('memory_gib'))} GiB "
             f"({m.get('platform', '?')}); Python {m.get('python', '?')}; {libs}.")
+
+
+def _section(fn: Callable[[dict[str, Any]], str], d: dict[str, Any] | None, name: str) -> str:
+    if d is None:
+        return f"(not run yet: `python -m bench --only {name}`)"
+    try:
+        return fn(d)
+    except (KeyError, TypeError, IndexError):
+        return f"(stored JSON of an older layout: re-run `python -m bench --only {name}`)"
 
 
 def render(results: Path, quick: Path) -> str:
@@ -213,7 +274,7 @@ def render(results: Path, quick: Path) -> str:
     for name, file, title, fn, intro in SECTIONS:
         d = _load(results / file)
         parts += ["", f"## {title}", "", intro, "", _made_by(log, name, d), ""]
-        parts.append(fn(d) if d else "(not run yet)")
+        parts.append(_section(fn, d, name))
     if qlog:
         parts += ["", "## Quick run", "",
                   f"`{qlog.get('all', {}).get('command', 'python -m bench --quick')}`: smaller "
@@ -222,7 +283,8 @@ def render(results: Path, quick: Path) -> str:
         for name, file, title, fn, _ in SECTIONS:
             d = _load(quick / file)
             if d:
-                parts += [f"### {title} (quick)", "", _made_by(qlog, name, d), "", fn(d), ""]
+                parts += [f"### {title} (quick)", "", _made_by(qlog, name, d), "",
+                          _section(fn, d, name), ""]
     return "\n".join(parts).rstrip() + "\n"
 
 
