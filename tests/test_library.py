@@ -67,9 +67,12 @@ def test_a_small_real_build_and_check(tmp_path):
     assert library.load(out, spec) == lib
     for e in lib.entries:
         assert e.n_trials == 6 and 0.8 < e.speed_ratio < 1.2
+    assert [h for h, _ in lib.calibration] == [0.3]
+    mid = library.check(spec, lib, [0.3])[0]
+    assert mid["landed"] and abs(mid["height_error"]) < 0.002  # calibrated there
     rows = library.check(spec, lib)
-    assert [r["height"] for r in rows] == [0.3]
-    assert rows[0]["landed"] and abs(rows[0]["height_error"]) < 0.10
+    assert [r["height"] for r in rows] == [0.275, 0.325]
+    assert all(r["landed"] and abs(r["height_error"]) < 0.10 for r in rows)
     again, _ = library.build(spec, [0.25, 0.35], botp.Settings(trials=6, patience=0), url, out)
     assert again == lib  # the stored studies are resumed, not redone
 

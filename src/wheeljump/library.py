@@ -10,7 +10,15 @@ height between grid points is interpolated in the coordinates the search used:
 - the take-off speed as its ratio to the refined W-JBD model's speed for the
   interpolated posture and height (PCHIP of the ratio): the model carries the
   height dependence, the interpolated ratio carries the few per cent the
-  simulation differs by, which change slowly with height.
+  simulation differs by.
+
+Neighbouring optima can sit in different postures, and an interpolated posture
+then needs a ratio neither neighbour has (measured: +0.5 to +3.3 % at the
+midpoints of a 0.05 m grid). So the build *calibrates* the ratio at each midpoint:
+a few simulations (secant on the ratio, no search over the plan) put the
+interpolated plan on its height there, and the ratio is interpolated through the
+grid and midpoint knots. ``library check`` then measures at the quarter points,
+which no build step has seen.
 
 Files are JSON (``kind: wheeljump-library``), written atomically after every
 finished height, so an interrupted build leaves the last good file; building
@@ -59,6 +67,7 @@ class Library:
     robot_hash: str
     profile: str
     entries: tuple[Entry, ...]  # sorted by height
+    calibration: tuple[tuple[float, float], ...] = ()  # (midpoint height m, speed ratio)
 
     @property
     def heights(self) -> list[float]:
@@ -85,24 +94,37 @@ class Library:
         base = self.entries[0].params
         if len(self.entries) == 1:
             return base
-        lengths = ("squat_length", "tuck_length", "tuck_time")
+        p = self.posture_at(height)
+        return replace(p, takeoff_speed=model_speed(spec, height, p) * self.ratio_at(height))
+
+    def posture_at(self, height: float) -> plans.BotpParams:
+        """The interpolated plan without its take-off speed (set to 1 m/s)."""
+        base = self.entries[0].params
         x = {k: self._pchip([getattr(e.params, k) for e in self.entries], height)
-             for k in lengths}
+             for k in ("squat_length", "tuck_length", "tuck_time")}
         shape = {k: self._pchip([e.params.shape[k] for e in self.entries], height)
                  for k in base.shape}
-        ratio = self._pchip([e.speed_ratio for e in self.entries], height)
-        p = plans.BotpParams(self.profile, 1.0, x["squat_length"], x["tuck_length"],
-                             x["squat_length"], shape, x["tuck_time"])
-        return replace(p, takeoff_speed=model_speed(spec, height, p) * ratio)
+        return plans.BotpParams(self.profile, 1.0, x["squat_length"], x["tuck_length"],
+                                x["squat_length"], shape, x["tuck_time"])
 
-    def _pchip(self, values: list[float], height: float) -> float:
+    def ratio_at(self, height: float, calibrated: bool = True) -> float:
+        """The take-off speed ratio to the W-JBD model's, through the grid (and midpoint
+        calibration) knots."""
+        knots = {e.height: e.speed_ratio for e in self.entries}
+        if calibrated:
+            knots.update(dict(self.calibration))
+        hs = sorted(knots)
+        return self._pchip([knots[h] for h in hs], height, hs)
+
+    def _pchip(self, values: list[float], height: float, xs: list[float] | None = None) -> float:
         from scipy.interpolate import PchipInterpolator
 
-        return float(PchipInterpolator(self.heights, values)(height))
+        return float(PchipInterpolator(xs or self.heights, values)(height))
 
     def as_dict(self) -> dict[str, Any]:
         return {"kind": KIND, "version": VERSION, "robot_hash": self.robot_hash,
-                "profile": self.profile, "entries": [e.as_dict() for e in self.entries]}
+                "profile": self.profile, "entries": [e.as_dict() for e in self.entries],
+                "calibration": [list(c) for c in self.calibration]}
 
 
 def model_speed(spec: RobotSpec, height: float, p: plans.BotpParams) -> float:
@@ -137,7 +159,9 @@ def load(path: str | Path, spec: RobotSpec) -> Library:
                                       float(e["speed_ratio"]), dict(e["metrics"]), str(e["study"]),
                                       int(e["n_trials"])) for e in doc["entries"]),
                                key=lambda e: e.height))
-        lib = Library(str(doc["robot_hash"]), profiles.check_name(str(doc["profile"])), entries)
+        cal = tuple((float(h), float(r)) for h, r in doc.get("calibration", []))
+        lib = Library(str(doc["robot_hash"]), profiles.check_name(str(doc["profile"])), entries,
+                      cal)
     except (KeyError, TypeError, ValueError):
         raise InputError(f"library {p} is missing or has malformed fields") from None
     if not entries:
@@ -254,7 +278,42 @@ def build(spec: RobotSpec, heights: list[float], settings: botp.Settings, storag
                     report()
         interrupted |= flag.set
     entries = tuple(sorted(done.values(), key=lambda e: e.height))
-    return Library(spec.hash(), settings.profile, entries), interrupted
+    lib = Library(spec.hash(), settings.profile, entries)
+    if not interrupted and len(entries) >= 2:
+        lib = calibrate(spec, lib)
+        save(out, lib)
+    return lib, interrupted
+
+
+CALIBRATION_TOLERANCE = 2e-4  # |height error| at a midpoint after calibration
+CALIBRATION_STEPS = 5  # simulations per midpoint at most
+
+
+def calibrate(spec: RobotSpec, lib: Library) -> Library:
+    """Put the interpolated plan on its height at every midpoint (see the module docstring)."""
+    knots = []
+    for h in midpoints(lib.heights):
+        p = lib.posture_at(h)
+        v_model = model_speed(spec, h, p)
+
+        def error(ratio: float, p=p, v_model=v_model, h=h) -> float:
+            tr = sim.jump(spec, plans.botp_plan(spec, replace(p, takeoff_speed=v_model * ratio)),
+                          plans.smooth_config())
+            return metrics.jump_metrics(tr, h).height_error
+
+        r0 = lib.ratio_at(h, calibrated=False)
+        e0 = error(r0)
+        r1 = r0 * (1.0 + e0) ** -0.5
+        e1 = error(r1)
+        best = min((abs(e0), r0), (abs(e1), r1))
+        for _ in range(CALIBRATION_STEPS - 2):
+            if abs(e1) <= CALIBRATION_TOLERANCE or e1 == e0:
+                break
+            r0, e0, r1 = r1, e1, r1 - e1 * (r1 - r0) / (e1 - e0)
+            e1 = error(r1)
+            best = min(best, (abs(e1), r1))
+        knots.append((h, best[1]))
+    return replace(lib, calibration=tuple(knots))
 
 
 # ---------------------------------------------------------------- checking
@@ -269,11 +328,18 @@ def jump_at(spec: RobotSpec, lib: Library, height: float):
     return p, tr, metrics.jump_metrics(tr, height)
 
 
+def quarter_points(heights: list[float]) -> list[float]:
+    out = []
+    for a, b in zip(heights, heights[1:], strict=False):
+        out += [round(a + 0.25 * (b - a), 10), round(a + 0.75 * (b - a), 10)]
+    return out
+
+
 def check(spec: RobotSpec, lib: Library, heights: list[float] | None = None) -> list[dict]:
-    """Jump at ``heights`` (default: the midpoints between grid heights) with interpolated
-    plans; one row per height."""
+    """Jump at ``heights`` (default: the quarter points between grid heights, which neither
+    the search nor the midpoint calibration saw) with interpolated plans; one row each."""
     rows = []
-    for h in heights if heights is not None else midpoints(lib.heights):
+    for h in heights if heights is not None else quarter_points(lib.heights):
         p, _, m = jump_at(spec, lib, h)
         rows.append({"height": h, "height_error": m.height_error, "energy": m.energy,
                      "max_torque_step": m.max_torque_step, "landed": m.landed,
