@@ -1,28 +1,89 @@
-"""Atomic file writes: a kill at any moment leaves either the old file or the new one."""
+"""Atomic file writes: a kill at any moment leaves either the old file or the new one.
+
+Every file the tool writes goes through here: the bytes go to a temporary file
+beside the target (same directory, so the rename stays on one file system), are
+fsynced, and the temporary file is renamed over the target; the directory is then
+fsynced so the rename itself survives a power cut. A writer that needs a path of
+its own (an encoder, ``savefig``) writes inside :func:`atomic_path`. The final file
+gets the mode a plain ``open()`` would give it (``0o666`` less the umask), not
+``mkstemp``'s ``0o600``.
+"""
 
 from __future__ import annotations
 
 import json
 import os
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from wheeljump.errors import InputError
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:  # e.g. a platform without directory descriptors
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _cannot_write(target: Path, e: OSError) -> InputError:
+    return InputError(f"cannot write {target}: {e.strerror or e} (check the directory exists, "
+                      f"is writable and has space)")
+
+
+@contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """A temporary path beside ``path``; if the block succeeds, the file written there is
+    fsynced and renamed over ``path``; if it raises, ``path`` is left as it was.
+
+    The temporary name keeps ``path``'s suffix (encoders pick the format by it).
+
+    Raises:
+        InputError: the directory cannot be created or written (one line, no traceback).
+    """
+    target = Path(path)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}",
+                                        dir=target.parent)
+        os.close(fd)
+    except OSError as e:
+        raise _cannot_write(target, e) from None
+    tmp = Path(tmp_name)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, target)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise _cannot_write(target, e) from None
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    _fsync_dir(target.parent)
+
 
 def write_bytes_atomic(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path``, fsync it, then rename over ``path``."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``data`` to ``path`` atomically (see the module docstring)."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        f.write(data)
 
 
 def write_text_atomic(path: str | Path, text: str) -> None:
@@ -31,3 +92,30 @@ def write_text_atomic(path: str | Path, text: str) -> None:
 
 def write_json_atomic(path: str | Path, obj: Any) -> None:
     write_text_atomic(path, json.dumps(obj, indent=2, sort_keys=True) + "\n")
+
+
+def check_writable(path: str | Path, option: str = "output") -> Path:
+    """Refuse, before any long job, an output ``path`` that cannot be written.
+
+    The nearest existing ancestor must be a writable directory (missing directories
+    below it are created on write) and ``path`` must not be a directory.
+
+    Args:
+        path: the file to be written.
+        option: how the user named it (e.g. ``--out``), for the message.
+
+    Returns:
+        ``path`` as a Path.
+    """
+    target = Path(path)
+    if target.is_dir():
+        raise InputError(f"{option} {target} is a directory; give a file name")
+    parent = target.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise InputError(f"{option} {target}: {parent} is not a directory; give a path in "
+                         f"an existing or creatable directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"{option} {target}: directory {parent} is not writable")
+    return target

@@ -21,9 +21,7 @@ import math
 import os
 import subprocess
 import sys
-import tempfile
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -31,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from wheeljump.errors import InputError
+from wheeljump.files import atomic_path
 
 if TYPE_CHECKING:
     import mujoco
@@ -327,23 +326,6 @@ def _check_size(width: int, height: int, even: bool = False) -> None:
             raise InputError(f"mp4 needs an even image {name}, got {v} px")
 
 
-@contextmanager
-def _atomic(path: Path) -> Iterator[Path]:
-    """A temporary path beside ``path``, renamed over it if the block succeeds."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # as a plain open() would, not mkstemp's 0600
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 # ---------------------------------------------------------------- video
 def _caption(img: np.ndarray, text: str) -> np.ndarray:
     from PIL import Image, ImageDraw, ImageFont
@@ -417,7 +399,7 @@ def _write_video(out: Path, frames: list[np.ndarray], fps: int) -> None:
 
         ims = [Image.fromarray(f).quantize(colors=128, method=Image.Quantize.MEDIANCUT)
                for f in frames]
-        with _atomic(out) as tmp:
+        with atomic_path(out) as tmp:
             ims[0].save(tmp, format="GIF", save_all=True, append_images=ims[1:],
                         duration=round(1000 / fps), loop=0, optimize=False)
         return
@@ -427,7 +409,7 @@ def _write_video(out: Path, frames: list[np.ndarray], fps: int) -> None:
     except ImportError:
         raise InputError("mp4 needs the packages imageio and imageio-ffmpeg "
                          "(pip install imageio imageio-ffmpeg); .gif needs neither") from None
-    with _atomic(out) as tmp:
+    with atomic_path(out) as tmp:
         w = imageio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264",
                                pixelformat="yuv420p", quality=8, macro_block_size=1,
                                ffmpeg_log_level="error")
@@ -580,5 +562,5 @@ def _draw_path(img: np.ndarray, pix: np.ndarray, scale: int = 3) -> np.ndarray:
 def _write_png(out: Path, img: np.ndarray) -> None:
     from PIL import Image
 
-    with _atomic(out) as tmp:
+    with atomic_path(out) as tmp:
         Image.fromarray(img).save(tmp, format="PNG")
