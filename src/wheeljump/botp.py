@@ -68,6 +68,7 @@ import signal
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # before torch loads: GPSampler is faster so
@@ -111,11 +112,26 @@ class Settings:
     polish: bool = True  # the height polish (off: the plain sampler, for benchmarks)
 
     def check(self) -> Settings:
+        def integer(v: Any) -> bool:
+            return isinstance(v, int) and not isinstance(v, bool)
+
         profiles.check_name(self.profile)
-        if not isinstance(self.trials, int) or not 1 <= self.trials <= 100_000:
+        if not integer(self.trials) or not 1 <= self.trials <= 100_000:
             raise InputError(f"--trials must be an integer in [1, 100000], got {self.trials!r}")
-        if not isinstance(self.seed, int) or self.seed < 0:
+        if not integer(self.seed) or self.seed < 0:
             raise InputError(f"--seed must be a non-negative integer, got {self.seed!r}")
+        if not integer(self.patience) or self.patience < 0:
+            raise InputError(f"--patience must be >= 0 trials (0: never stop early), "
+                             f"got {self.patience!r}")
+        if not integer(self.n_startup_trials) or self.n_startup_trials < 0:
+            raise InputError(f"n_startup_trials must be an integer >= 0, "
+                             f"got {self.n_startup_trials!r}")
+        if not (isinstance(self.tolerance, float | int) and 0 < self.tolerance < 1):
+            raise InputError(f"tolerance must be a relative height error in (0, 1), "
+                             f"got {self.tolerance!r}")
+        if not (isinstance(self.energy_weight, float | int) and 0 <= self.energy_weight < math.inf):
+            raise InputError(f"energy_weight must be a finite number >= 0, "
+                             f"got {self.energy_weight!r}")
         return self
 
 
@@ -231,14 +247,40 @@ def study_name(spec: RobotSpec, height: float, profile: str) -> str:
     return f"wheeljump-{spec.hash()}-{profile}-h{height:.3f}"
 
 
-def open_storage(url: str):
-    """An Optuna RDB storage for ``url`` (any SQLAlchemy URL), with a worker heartbeat."""
-    import optuna
-    from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
+def _check_sqlite(url: str, create: bool) -> None:
+    """Refuse a SQLite URL that cannot hold a shared, lasting study (before creating a file)."""
+    from sqlalchemy.engine import make_url
 
+    try:
+        db = make_url(url).database
+    except Exception:  # noqa: BLE001 -- left to RDBStorage's own message
+        return
+    if not db or db == ":memory:" or db.startswith("file::memory:"):
+        raise InputError(f"--storage {url!r} is an in-memory SQLite database: it is lost on exit "
+                         f"and not shared with workers; use a file, sqlite:///FILE.db")
+    path = Path(db)
+    if not path.parent.is_dir():
+        raise InputError(f"cannot open storage {url!r}: directory {path.parent} does not exist "
+                         f"(valid: sqlite:///FILE.db in an existing directory)")
+    if not create and not path.exists():
+        raise InputError(f"storage file not found: {path} (studies are created by "
+                         f"`wheeljump optimize --storage {url}`)")
+
+
+def open_storage(url: str, create: bool = True):
+    """An Optuna RDB storage for ``url`` (any SQLAlchemy URL), with a worker heartbeat.
+
+    ``create`` False refuses a SQLite file that does not exist yet (rather than making
+    an empty one), for commands that only read a study.
+    """
     if "://" not in url:
         raise InputError(f"--storage must be a database URL such as sqlite:///studies.db or "
                          f"postgresql://user@host/db, got {url!r}")
+    if url.startswith("sqlite"):
+        _check_sqlite(url, create)
+    import optuna
+    from optuna.storages import RDBStorage, RetryHeartbeatStaleTrialCallback
+
     kwargs: dict[str, Any] = {}
     if url.startswith("sqlite"):
         kwargs["connect_args"] = {"timeout": 60}
@@ -332,7 +374,7 @@ def load_study_plan(spec: RobotSpec, storage_url: str, name: str) -> tuple[float
     """(desired height, best feasible params) of a stored study, for ``jump --study``."""
     import optuna
 
-    storage = open_storage(storage_url)
+    storage = open_storage(storage_url, create=False)
     try:
         study = optuna.load_study(study_name=name, storage=storage)
     except KeyError:
@@ -590,7 +632,8 @@ def prepare(spec: RobotSpec, height: float, settings: Settings, storage_url: str
     if not isinstance(workers, int) or not 1 <= workers <= 64:
         raise InputError(f"--workers must be an integer in [1, 64], got {workers!r}")
     name = name or study_name(spec, height, settings.profile)
-    create_or_load(spec, height, settings, open_storage(storage_url), name, resume)
+    create_or_load(spec, height, settings, open_storage(storage_url, create=not resume), name,
+                   resume)
     return name
 
 

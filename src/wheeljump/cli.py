@@ -94,8 +94,11 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
 def robot_export(mjcf_file: str, robot_file: str | None, toml_file: str | None) -> None:
     """Write the MJCF (open it with: python -m mujoco.viewer --mjcf FILE)."""
     from wheeljump import model
-    from wheeljump.files import write_text_atomic
+    from wheeljump.files import check_writable, write_text_atomic
 
+    check_writable(mjcf_file, "--mjcf")
+    if toml_file:
+        check_writable(toml_file, "--toml")
     spec = _spec(robot_file)
     write_text_atomic(mjcf_file, model.mjcf(spec))
     if toml_file:
@@ -139,6 +142,9 @@ def _jump_plan(spec, height, method, model, stiffness, plan_file, study=None, st
     from wheeljump import plans, wjbd
 
     wjbd.check_model(model)
+    if method != "botp" and (plan_file is not None or study is not None):
+        raise InputError(f"--plan and --study take an optimized plan for --method botp, "
+                         f"not --method {method}; add --method botp or drop them")
     cfg = None
     if method == "wjbd":
         plan = plans.wjbd_plan(spec, height, model, stiffness)
@@ -149,11 +155,15 @@ def _jump_plan(spec, height, method, model, stiffness, plan_file, study=None, st
             raise InputError("--method botp needs --plan PLAN.json or --study NAME "
                              "(from `wheeljump optimize`)")
         if plan_file is not None:
-            _, params = plans.load_plan(plan_file, spec)
+            planned, params = plans.load_plan(plan_file, spec)
         else:
             from wheeljump import botp
 
-            _, params = botp.load_study_plan(spec, storage or botp.DEFAULT_STORAGE, study)
+            planned, params = botp.load_study_plan(spec, storage or botp.DEFAULT_STORAGE, study)
+        if abs(planned - height) > 1e-9:
+            raise InputError(f"{'plan ' + plan_file if plan_file else 'study ' + repr(study)} "
+                             f"is for height {planned:g} m, not {height:g} m; pass "
+                             f"--height {planned:g} or optimize for {height:g} m")
         plan = plans.botp_plan(spec, params)
         cfg = plans.smooth_config()
     return plan, cfg
@@ -178,7 +188,10 @@ def jump(height, method, model, stiffness, plan_file, study, storage, robot_file
          as_json):
     """Jump to a wheel clearance with a baseline or an optimized plan."""
     from wheeljump import metrics, plans, sim
+    from wheeljump.files import check_writable
 
+    if save_trajectory:
+        check_writable(save_trajectory, "--save-trajectory")
     spec = _spec(robot_file)
     plans.check_height(spec, height)
     _positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
@@ -236,6 +249,10 @@ def render(height, method, model, stiffness, plan_file, robot_file, out, fps, sp
     if suffix not in RENDER_SUFFIXES:
         raise InputError(f"--out must end in {', '.join(RENDER_SUFFIXES)} (video or afterimage), "
                          f"got {out!r}")
+    from wheeljump.files import check_writable
+
+    check_writable(out, "--out")
+    _size(size, (0, 0))
     render_mod.gl_backend()  # no OpenGL backend (or a bad MUJOCO_GL) fails here, in one line
     from wheeljump import plans  # imports mujoco, which rejects a bad MUJOCO_GL with a traceback
 
@@ -265,12 +282,17 @@ def plot() -> None:
 @click.option("--out", required=True, type=click.Path(dir_okay=False), help="PNG to write.")
 def plot_trajectory(file: str, out: str) -> None:
     """Wheel and body height, knee torque and angle over time, phases shaded."""
-    from wheeljump import report
-    from wheeljump.trajectory import Trajectory
+    from wheeljump.files import check_writable
 
+    if Path(out).suffix.lower() != ".png":
+        raise InputError(f"--out must be a .png file, got {out!r}")
+    check_writable(out, "--out")
     p = Path(file)
     if not p.is_file():
         raise InputError(f"trajectory file not found: {p}")
+    from wheeljump import report
+    from wheeljump.trajectory import Trajectory
+
     try:
         tr = Trajectory.load(p)
     except Exception:
@@ -307,7 +329,10 @@ def optimize(height, trials, profile, robot_file, storage, study, seed, workers,
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from wheeljump import botp, plans, profiles
+    from wheeljump.files import check_writable
 
+    if out_file:
+        check_writable(out_file, "--out")
     spec = _spec(robot_file)
     plans.check_height(spec, height)
     profiles.check_name(profile)
@@ -352,19 +377,45 @@ def optimize(height, trials, profile, robot_file, storage, study, seed, workers,
         sys.exit(130)
 
 
+def _usage_line(e: click.ClickException) -> str:
+    """Click's message in one line, with the option's help and where to read more."""
+    msg = " ".join(e.format_message().split())
+    param = getattr(e, "param", None)
+    if param is not None and getattr(param, "help", None) and param.opts:
+        text = " ".join(param.help.split())
+        msg = f"{msg.rstrip('.')}; {param.opts[0]}: {text[0].lower()}{text[1:]}"
+    ctx = getattr(e, "ctx", None)
+    if ctx is not None:
+        path = ctx.command_path
+    else:  # click's parser raises some errors without a context: follow the words typed
+        cmd, words = cli, ["wheeljump"]
+        for word in sys.argv[1:]:
+            if not isinstance(cmd, click.Group) or word not in cmd.commands:
+                break
+            cmd = cmd.commands[word]
+            words.append(word)
+        path = " ".join(words)
+    return f"{msg.rstrip('.')} (see '{path} --help')"
+
+
+_NO_ARGS = getattr(click.exceptions, "NoArgsIsHelpError", ())  # click >= 8.2
+
+
 def main() -> None:
     """Entry point: every user error becomes one line on stderr and a non-zero exit."""
     try:
-        cli.main(standalone_mode=False)
+        cli.main(prog_name="wheeljump", standalone_mode=False)
     except InputError as e:
         click.echo(f"error: {e}", err=True)
         sys.exit(e.exit_code)
     except click.exceptions.Abort:
         click.echo("interrupted", err=True)
         sys.exit(130)
+    except _NO_ARGS as e:  # `wheeljump` or `wheeljump robot` alone: the help, as asked
+        click.echo(e.ctx.get_help())
+        sys.exit(0)
     except click.ClickException as e:
-        msg = e.format_message().replace("\n", " ")
-        click.echo(f"error: {msg}", err=True)
+        click.echo(f"error: {_usage_line(e)}", err=True)
         sys.exit(EXIT_INPUT)
     except KeyboardInterrupt:
         click.echo("interrupted", err=True)

@@ -13,6 +13,7 @@ from functools import lru_cache
 
 import mujoco
 
+from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
 SIDES = ("left", "right")  # left is +y
@@ -139,5 +140,13 @@ def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = Non
 @lru_cache(maxsize=32)
 def build(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = None,
           contact: tuple[str, str] = (CONTACT_SOLREF, CONTACT_SOLIMP)) -> mujoco.MjModel:
-    """Compiled model (cached per spec; MjModel is read-only in use)."""
-    return mujoco.MjModel.from_xml_string(mjcf(spec, leg_stiffness, contact))
+    """Compiled model (cached per spec; MjModel is read-only in use).
+
+    Raises:
+        InputError: MuJoCo refuses the model the spec describes (its reason, in one line).
+    """
+    try:
+        return mujoco.MjModel.from_xml_string(mjcf(spec, leg_stiffness, contact))
+    except ValueError as e:
+        reason = " ".join(str(e).replace("Error:", "").split())
+        raise InputError(f"the robot spec cannot be simulated; MuJoCo: {reason}") from None

@@ -38,7 +38,12 @@ def check_height(spec: RobotSpec, height: float, cfg: ControllerConfig = Control
     """Validate a desired wheel clearance (m) against the robot's reachable range."""
     top = reachable_max(spec, cfg)
     lo = 0.05
-    if not isinstance(height, int | float) or not math.isfinite(height) or not (
+    if top < lo:
+        raise InputError(
+            f"this robot cannot jump: the W-JBD model's highest wheel clearance at full knee "
+            f"torque is {top:.3f} m, below the least jump of {lo:.2f} m; raise [actuators] "
+            f"knee_torque_limit ({spec.actuators.knee_torque_limit:g} N·m) or lighten the robot")
+    if isinstance(height, bool) or not isinstance(height, int | float) or not math.isfinite(height) or not (
             lo <= height <= top):
         raise InputError(
             f"height must be a clearance in [{lo:.2f}, {top:.3f}] m for this robot "
@@ -109,10 +114,44 @@ class BotpParams:
     @classmethod
     def from_dict(cls, q: dict[str, Any]) -> BotpParams:
         """Inverse of :meth:`as_dict`; raises KeyError, TypeError or ValueError if malformed."""
+        if not isinstance(q.get("shape", {}), dict):
+            raise TypeError("shape must be a table of the profile's parameters")
         return cls(str(q["profile"]), float(q["takeoff_speed"]), float(q["squat_length"]),
                    float(q["tuck_length"]), float(q["landing_length"]),
                    {k: float(v) for k, v in q.get("shape", {}).items()},
                    float(q.get("tuck_time", ControllerConfig.tuck_time)))
+
+
+SHAPE_KEYS = {"sigmoid": ("steepness",), "spline": ("knot1", "knot2", "knot3", "knot4", "duration")}
+
+
+def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
+    """Refuse plan parameters the controller cannot fly (one-line :class:`InputError`)."""
+    profiles.check_name(p.profile)
+    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
+
+    def need(name: str, v: float, a: float, b: float, unit: str) -> None:
+        if not (isinstance(v, float) and math.isfinite(v) and a <= v <= b):
+            raise InputError(f"plan parameter {name} must be in [{a:.4g}, {b:.4g}] {unit}, "
+                             f"got {v!r}")
+
+    need("takeoff_speed", p.takeoff_speed, 0.01, 20.0, "m/s")
+    for name in ("squat_length", "tuck_length", "landing_length"):
+        need(name, getattr(p, name), lo, hi, "m (this robot's leg range)")
+    need("tuck_time", p.tuck_time, 0.0, 2.0, "s")
+    keys = SHAPE_KEYS[p.profile]
+    missing = [k for k in keys if k not in p.shape]
+    if missing:
+        raise InputError(f"plan shape of a {p.profile} profile needs {', '.join(keys)}; "
+                         f"missing {', '.join(missing)}")
+    for k, v in p.shape.items():
+        if k == "steepness":
+            need(k, v, 0.01, 1000.0, "(1/s, /10)")
+        elif k.startswith("knot"):
+            need(k, v, 0.0, 1.0, "(fraction of the torque limit)")
+        else:
+            need(k, v, 0.0, 2.0, "s")
+    return p
 
 
 def make_profile(spec: RobotSpec, p: BotpParams):
@@ -157,8 +196,11 @@ def load_plan(path: str | Path, spec: RobotSpec) -> tuple[float, BotpParams]:
         doc = json.loads(p.read_text())
     except FileNotFoundError:
         raise InputError(f"plan file not found: {p}") from None
+    except OSError as e:
+        raise InputError(f"cannot read plan file {p}: {e.strerror or e}") from None
     except (json.JSONDecodeError, UnicodeDecodeError):
-        raise InputError(f"plan file {p} is not valid JSON (truncated or not a plan)") from None
+        raise InputError(f"plan file {p} is not valid JSON (truncated or not a plan); write "
+                         f"one with `wheeljump optimize --out PLAN.json`") from None
     if not isinstance(doc, dict) or doc.get("kind") != "wheeljump-plan":
         raise InputError(f"{p} is not a wheeljump plan (expected kind 'wheeljump-plan')")
     if doc.get("robot_hash") != spec.hash():
@@ -168,7 +210,11 @@ def load_plan(path: str | Path, spec: RobotSpec) -> tuple[float, BotpParams]:
     try:
         params = BotpParams.from_dict(doc["params"])
         height = float(doc["desired_height"])
-    except (KeyError, TypeError, ValueError):
-        raise InputError(f"plan {p} is missing or has malformed fields") from None
-    profiles.check_name(params.profile)
+    except KeyError as e:
+        raise InputError(f"plan {p} is missing the field {e}; a plan has kind, robot_hash, "
+                         f"desired_height and params (profile, takeoff_speed, squat_length, "
+                         f"tuck_length, landing_length, tuck_time, shape)") from None
+    except (TypeError, ValueError, AttributeError) as e:
+        raise InputError(f"plan {p} has a malformed field: {e}") from None
+    check_params(spec, params)
     return height, params

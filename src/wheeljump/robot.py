@@ -209,6 +209,12 @@ def validate(spec: RobotSpec) -> None:
             f"[leg] min_length must be >= [wheel] radius ({wh.radius:g} m) so a tucked wheel "
             f"stays clear of the body, got {lg.min_length:g}"
         )
+    if lg.thigh_mass + lg.knee_motor_mass <= 0:
+        raise InputError("[leg] thigh_mass + knee_motor_mass must be > 0 kg: the thigh is a "
+                         "moving body and needs mass, got 0")
+    if lg.calf_mass + wh.axle_mass <= 0:
+        raise InputError("[leg] calf_mass + [wheel] axle_mass must be > 0 kg: the calf is a "
+                         "moving body and needs mass, got 0")
     if lg.hip_spacing <= wh.width:
         raise InputError(
             f"[leg] hip_spacing must be > [wheel] width ({wh.width:g} m), got {lg.hip_spacing:g}"
@@ -284,6 +290,9 @@ def load(path: str | Path) -> RobotSpec:
         raise InputError(f"robot file not found: {p}") from None
     except OSError as e:
         raise InputError(f"cannot read robot file {p}: {e.strerror}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"robot file {p} is not valid TOML: not UTF-8 text (a robot file "
+                         f"is TOML; see `wheeljump robot export --toml`)") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:

@@ -94,7 +94,9 @@ class Trajectory:
                 kw[k] = raw[k] if c == 1 else np.column_stack([raw[f"{k}_left"], raw[f"{k}_right"]])
             events = {}
         t = kw["time"]
-        dt = float(t[1] - t[0]) if len(t) > 1 else 0.001
+        if t.ndim != 1 or len(t) < 2 or any(kw[k].shape[:1] != t.shape for k in COLUMNS):
+            raise ValueError(f"{p} has no time series (at least two rows of every column)")
+        dt = float(t[1] - t[0])
         return cls(**kw, events=events, timestep=dt)
 
 
