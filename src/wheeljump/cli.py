@@ -133,8 +133,17 @@ def stand(height: float, duration: float, push: float, robot_file: str | None,
     tr = sim.stand(spec, height, duration, push, cfg)
     m = metrics.stand_metrics(tr, height, spec)
     _print(m.as_dict(), as_json, f"stand at {height} m")
+    if tr.diverged:
+        _diverged(tr)
     if m.fell:
         sys.exit(3)
+
+
+def _diverged(tr) -> None:
+    """A simulation fault ends the command with its reason and exit code 3."""
+    click.echo(f"error: the simulation diverged at t = {tr.time[-1]:.3f} s ({tr.diverged}); "
+               f"the robot spec or plan is outside what it can integrate", err=True)
+    sys.exit(3)
 
 
 # ---------------------------------------------------------------- jump
@@ -202,6 +211,8 @@ def jump(height, method, model, stiffness, plan_file, study, storage, robot_file
     if save_trajectory:
         tr.save(save_trajectory)
     _print(out, as_json, f"jump to {height} m ({method})")
+    if tr.diverged:
+        _diverged(tr)
 
 
 # ---------------------------------------------------------------- render

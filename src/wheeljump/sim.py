@@ -7,12 +7,17 @@ speed in the direction of motion (a motor driver's torque-speed envelope;
 braking torque stays available). Faults are caught within the step they
 happen: a non-finite or exploding state, or MuJoCo's bad-acceleration warning,
 ends the episode with ``Trajectory.diverged`` set to the reason.
+
+MuJoCo's own warning printer (stdout and a ``MUJOCO_LOG.TXT`` in the working
+directory) is replaced, unless the host set one, by :data:`MUJOCO_WARNINGS`: the
+warnings are read from ``MjData.warning`` and reported as the episode's fault.
 """
 
 from __future__ import annotations
 
 import math
 import operator
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -28,6 +33,10 @@ FALL_PITCH = 0.8  # rad: beyond this the robot has fallen
 MAX_SPEED = 500.0  # m/s or rad/s on any dof but the wheels: the simulation has diverged
 MAX_WHEEL_SPEED = 5000.0  # rad/s: a wheel off the ground may spin up freely, not this fast
 MAX_PENETRATION = 0.02  # m of wheel below the floor: runaway penetration
+
+MUJOCO_WARNINGS: deque[str] = deque(maxlen=20)  # MuJoCo's last warning texts, newest last
+if mujoco.get_mju_user_warning() is None:
+    mujoco.set_mju_user_warning(MUJOCO_WARNINGS.append)
 
 
 @dataclass(frozen=True)
@@ -237,8 +246,10 @@ def run(sim: Simulator, ctrl: Controller, duration: float,
         if on_step is not None:
             on_step(d)
         bottoms = sim.wheel_bottoms()
-        rec.add(st, ctrl.phase, cmd, bottoms)
         diverged = sim.fault(bottoms)
+        if diverged is not None and d.time <= st.t:  # MuJoCo reset the data (bad qacc):
+            break  # this state is not the robot's, keep it out of the trajectory
+        rec.add(st, ctrl.phase, cmd, bottoms)
         if diverged is not None:
             break
         if abs(st.pitch) > FALL_PITCH:
