@@ -147,10 +147,18 @@ def _diverged(tr) -> None:
 
 
 # ---------------------------------------------------------------- jump
-def _jump_plan(spec, height, method, model, stiffness, plan_file, study=None, storage=None):
+def _jump_plan(spec, height, method, model, stiffness, plan_file, study=None, storage=None,
+               library_file=None):
     from wheeljump import plans, wjbd
 
     wjbd.check_model(model)
+    if library_file is not None:
+        from wheeljump import library
+
+        if plan_file is not None or study is not None:
+            raise InputError("give one of --library, --plan, --study, not several")
+        lib = library.load(library_file, spec)
+        return plans.botp_plan(spec, lib.params_at(spec, height)), plans.smooth_config()
     if method != "botp" and (plan_file is not None or study is not None):
         raise InputError(f"--plan and --study take an optimized plan for --method botp, "
                          f"not --method {method}; add --method botp or drop them")
@@ -189,12 +197,14 @@ def _jump_plan(spec, height, method, model, stiffness, plan_file, study=None, st
 @click.option("--plan", "plan_file", type=str, default=None, help="Plan JSON for --method botp.")
 @click.option("--study", type=str, default=None, help="Stored study for --method botp (its best).")
 @click.option("--storage", type=str, default=None, help="Storage URL of --study.")
+@click.option("--library", "library_file", type=str, default=None,
+              help="Jump parameter library (any height in its range, no new search).")
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option("--save-trajectory", type=click.Path(dir_okay=False), default=None,
               help="Write the time series (.csv or .npz).")
 @click.option("--json", "as_json", is_flag=True)
-def jump(height, method, model, stiffness, plan_file, study, storage, robot_file, save_trajectory,
-         as_json):
+def jump(height, method, model, stiffness, plan_file, study, storage, library_file, robot_file,
+         save_trajectory, as_json):
     """Jump to a wheel clearance with a baseline or an optimized plan."""
     from wheeljump import metrics, plans, sim
     from wheeljump.files import check_writable
@@ -204,7 +214,10 @@ def jump(height, method, model, stiffness, plan_file, study, storage, robot_file
     spec = _spec(robot_file)
     plans.check_height(spec, height)
     _positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
-    plan, cfg = _jump_plan(spec, height, method, model, stiffness, plan_file, study, storage)
+    if library_file is not None:
+        method = "botp"
+    plan, cfg = _jump_plan(spec, height, method, model, stiffness, plan_file, study, storage,
+                           library_file)
     tr = sim.jump(spec, plan, cfg) if cfg else sim.jump(spec, plan)
     m = metrics.jump_metrics(tr, height)
     out = {"method": method, "model": model if method != "botp" else None, **m.as_dict()}
@@ -311,6 +324,111 @@ def plot_trajectory(file: str, out: str) -> None:
                          f"`jump --save-trajectory`)") from None
     report.plot_trajectory(tr, out)
     click.echo(f"wrote {out}")
+
+
+# ---------------------------------------------------------------- library
+@cli.group("library")
+def library_group() -> None:
+    """Jump parameter library: BOTP per height, any height in between."""
+
+
+@library_group.command("build")
+@click.option("--heights", type=str, default="0.15:0.50:0.05", show_default=True,
+              help="start:stop:step (m, stop included) or a comma list.")
+@click.option("--trials", type=int, default=100, show_default=True, help="Budget per height.")
+@click.option("--profile", type=str, default="sigmoid", show_default=True)
+@click.option("--workers", type=int, default=1, show_default=True,
+              help="Heights optimized in parallel (processes).")
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option("--storage", type=str, default=None,
+              help="Optuna storage URL (default: sqlite:///wheeljump-studies.db here).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--out", "out_file", required=True, type=click.Path(dir_okay=False),
+              help="Library JSON to write (rewritten after every finished height).")
+def library_build(heights, trials, profile, workers, robot_file, storage, seed, out_file):
+    """Run BOTP per height (resumable; the same command resumes) and store the library."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from wheeljump import botp, library, profiles
+
+    spec = _spec(robot_file)
+    grid = library.parse_heights(heights)
+    profiles.check_name(profile)
+    settings = botp.Settings(profile=profile, trials=trials, seed=seed).check()
+    storage = storage or botp.DEFAULT_STORAGE
+    bar = Progress(TextColumn("[bold]library"), BarColumn(), MofNCompleteColumn(),
+                   TextColumn("trials, {task.fields[heights]} heights done"), TimeElapsedColumn(),
+                   console=Console(stderr=True))
+    with bar:
+        task = bar.add_task("library", total=trials * len(grid), heights=f"0/{len(grid)}")
+
+        def show(p: library.BuildProgress) -> None:
+            bar.update(task, completed=p.trials_done, heights=f"{p.heights_done}/{p.heights}")
+
+        lib, interrupted = library.build(spec, grid, settings, storage, out_file, workers, show)
+    rows = [{"height": e.height, "height_error": e.metrics["height_error"],
+             "energy": e.metrics["energy"], "n_trials": e.n_trials} for e in lib.entries]
+    _table(rows, f"library {out_file} ({len(lib.entries)}/{len(grid)} heights)")
+    if interrupted:
+        click.echo(f"interrupted; {len(lib.entries)} heights saved in {out_file}; resume with "
+                   f"the same command", err=True)
+        sys.exit(130)
+
+
+@library_group.command("check")
+@click.argument("library_file", type=str)
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option("--json", "as_json", is_flag=True)
+def library_check(library_file, robot_file, as_json):
+    """Jump at the heights between the grid points with interpolated plans."""
+    from wheeljump import library
+
+    spec = _spec(robot_file)
+    lib = library.load(library_file, spec)
+    if len(lib.entries) < 2:
+        raise InputError(f"library {library_file} has {len(lib.entries)} height; checking "
+                         f"between grid points needs at least 2")
+    rows = library.check(spec, lib)
+    if as_json:
+        click.echo(json.dumps(rows, indent=2))
+    else:
+        _table(rows, f"between the grid heights of {library_file}")
+
+
+def _table(rows: list[dict], title: str) -> None:
+    table = Table(title=title)
+    for k in rows[0] if rows else ():
+        table.add_column(k, justify="right")
+    for r in rows:
+        table.add_row(*(f"{100 * v:+.3f} %" if k == "height_error" else
+                        f"{v:.4g}" if isinstance(v, float) else str(v) for k, v in r.items()))
+    console.print(table)
+
+
+# ---------------------------------------------------------------- reproduce
+@cli.command()
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="reproduction",
+              show_default=True, help="Folder for the report, figures, studies and library.")
+@click.option("--quick", is_flag=True, help="3 heights, 60 trials each (a few minutes).")
+@click.option("--workers", type=int, default=1, show_default=True,
+              help="Heights optimized in parallel (processes).")
+def reproduce(out_dir, quick, workers):
+    """Regenerate the paper's results (table, figures, report.md/.html); resumable."""
+    from wheeljump import reproduce as rep
+
+    if not isinstance(workers, int) or not 1 <= workers <= 64:
+        raise InputError(f"--workers must be an integer in [1, 64], got {workers}")
+    res = rep.reproduce(out_dir, quick, workers, lambda msg: click.echo(msg, err=True))
+    if res.get("interrupted"):
+        click.echo(f"interrupted; run the same command to resume (studies in {out_dir})",
+                   err=True)
+        sys.exit(130)
+    head = res["headline"]
+    click.echo(f"wrote {out_dir}/report.md and report.html in {res['wall_time_s'] / 60:.1f} min: "
+               f"height error reduction {100 * head['height_error_reduction']:.1f} % (paper "
+               f"82.3 %), energy reduction {100 * head['energy_reduction']:.1f} % (paper 26.9 %), "
+               f"mean trials to 0.5 % {head['mean_trials_to_tolerance']} (paper: about 40 to "
+               f"converge)")
 
 
 # ---------------------------------------------------------------- optimize
