@@ -55,8 +55,24 @@ objective more than ``MIN_IMPROVEMENT`` (relative) better than the answer's (the
 polish has caught up with the GP); and the least objective has improved by less
 than ``MIN_IMPROVEMENT`` over the last ``patience`` finished trials.
 
+**Robust BOTP** (``Settings.robust_samples = K > 0``, ``wheeljump optimize
+--robust``): every trial jumps the plan on the same K perturbed robots
+(:mod:`robustness`, scale ``Settings.perturb``, drawn once from ``Settings.seed``
+on the training stream: common random numbers, so the GP sees a deterministic
+function); the controller and the plan keep the nominal spec. The objective is the
+mean of ``J`` over the K robots, ``mean(e_k^2) + w mean(E_k) / (M g h)``: the
+squared bias of the height plus its variance over the robots, so a plan whose
+height moves less with the model error wins (the mean square rather than a high
+quantile: with K of 4-8 robots a quantile is one robot's error, the mean square
+uses all K and is smooth in the plan). A trial is feasible when every constraint
+holds on every robot (all K land). The stored ``metrics`` of a robust trial are
+the means over the K robots (``height_error`` the mean signed error, so the height
+polish and the tolerance act on the mean); the per-robot errors are kept beside
+them. The answer is replayed on the nominal robot and on the K robots.
+
 **Storage**: an Optuna storage URL (any SQLAlchemy URL; a SQLite file by
-default), study names from the robot spec's hash, the profile and the height.
+default), study names from the robot spec's hash, the profile and the height
+(robust studies add ``-robustK-pSCALE-sSEED``: their objective is another function).
 Trials of a killed worker are failed by Optuna's heartbeat and retried once.
 """
 
@@ -66,7 +82,7 @@ import math
 import os
 import signal
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -75,7 +91,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # before torch loads: GPSampler i
 
 import numpy as np
 
-from wheeljump import metrics, plans, profiles, robot, sim, wjbd
+from wheeljump import metrics, plans, profiles, robot, robustness, sim, wjbd
 from wheeljump.controller import LANDING, ControllerConfig
 from wheeljump.errors import InputError
 from wheeljump.model import KNEE_RANGE
@@ -95,6 +111,7 @@ DEFAULT_TRIALS = 100
 DEFAULT_STORAGE = "sqlite:///wheeljump-studies.db"
 CONSTRAINTS = ("torque_step", "landing", "knee_range")  # names of Evaluation.constraints
 HEARTBEAT_S = 2  # a worker's running trial is failed this long (x3) after it dies
+DEFAULT_ROBUST_SAMPLES = 6  # K, perturbed robots per trial of a robust study
 
 
 @dataclass(frozen=True)
@@ -110,6 +127,8 @@ class Settings:
     narrowed: bool = True  # W-JBD-relative take-off speed and warm start (else: raw, random)
     n_startup_trials: int = 4  # random trials after the warm start, before the GP
     polish: bool = True  # the height polish (off: the plain sampler, for benchmarks)
+    robust_samples: int = 0  # K > 0: robust BOTP over K perturbed robots per trial
+    perturb: float = robustness.DEFAULT_SCALE  # perturbation scale of those robots
 
     def check(self) -> Settings:
         def integer(v: Any) -> bool:
@@ -132,7 +151,19 @@ class Settings:
         if not (isinstance(self.energy_weight, float | int) and 0 <= self.energy_weight < math.inf):
             raise InputError(f"energy_weight must be a finite number >= 0, "
                              f"got {self.energy_weight!r}")
+        if not integer(self.robust_samples) or not 0 <= self.robust_samples <= 1000:
+            raise InputError(f"--robust-samples must be an integer in [1, 1000] (robots per "
+                             f"trial; 0 in Settings: a nominal study), got {self.robust_samples!r}")
+        robustness.check_scale(self.perturb)
         return self
+
+    def robots(self, spec: RobotSpec) -> list[tuple[RobotSpec, sim.Disturbance]]:
+        """The K perturbed robots of a robust study (none for a nominal one)."""
+        if self.robust_samples <= 0:
+            return []
+        pert = robustness.Perturbation().scaled(self.perturb)
+        return robustness.robots(spec, pert, self.robust_samples, self.seed,
+                                 robustness.TRAIN_STREAM)
 
 
 # ---------------------------------------------------------------- search space
@@ -207,6 +238,7 @@ class Evaluation:
     objective: float
     constraints: tuple[float, float, float]
     landing_pitch: float  # rad, max |pitch| after touchdown
+    samples: tuple[metrics.JumpMetrics, ...] = ()  # per robot, for a robust evaluation
 
     @property
     def feasible(self) -> bool:
@@ -222,10 +254,46 @@ def objective_value(m: metrics.JumpMetrics, spec: RobotSpec, height: float,
 
 
 def evaluate(spec: RobotSpec, height: float, p: plans.BotpParams,
-             energy_weight: float = ENERGY_WEIGHT) -> Evaluation:
-    """Simulate the jump of ``p`` and score it; never raises on a bad simulation."""
+             energy_weight: float = ENERGY_WEIGHT,
+             robots: Sequence[tuple[RobotSpec, sim.Disturbance]] = ()) -> Evaluation:
+    """Simulate the jump of ``p`` and score it; never raises on a bad simulation.
+
+    With ``robots`` (plant spec, disturbance) pairs, the robust evaluation: the plan
+    (made for ``spec``) on each robot; the objective is the mean, each constraint the
+    worst over the robots, the metrics the means (:func:`mean_metrics`).
+    """
+    if not robots:
+        return _evaluate_one(spec, height, p, energy_weight)
+    evs = [_evaluate_one(spec, height, p, energy_weight, plant, dist) for plant, dist in robots]
+    worst = tuple(max(ev.constraints[i] for ev in evs) for i in range(len(CONSTRAINTS)))
+    return Evaluation(p, mean_metrics([ev.metrics for ev in evs]),
+                      float(np.mean([ev.objective for ev in evs])), worst,
+                      max(ev.landing_pitch for ev in evs), tuple(ev.metrics for ev in evs))
+
+
+def mean_metrics(ms: Sequence[metrics.JumpMetrics]) -> metrics.JumpMetrics:
+    """One summary of several robots' jumps: means of the heights, errors, energies,
+    speeds and times; maxima of the torques, steps and forces; landed if all landed."""
+    def mean(key: str) -> float:
+        return float(np.mean([getattr(m, key) for m in ms]))
+
+    def most(key: str) -> float:
+        return float(max(getattr(m, key) for m in ms))
+
+    failure = next((m.failure for m in ms if m.failure), None)
+    return replace(ms[0], **{k: mean(k) for k in (
+        "wheel_clearance", "height_error", "energy", "pushoff_energy", "takeoff_speed",
+        "flight_time")}, **{k: most(k) for k in (
+            "peak_knee_torque", "max_torque_step", "landing_torque_step", "landing_peak_force")},
+        landed=all(m.landed for m in ms), fell=any(m.fell for m in ms), failure=failure)
+
+
+def _evaluate_one(spec: RobotSpec, height: float, p: plans.BotpParams, energy_weight: float,
+                  plant: RobotSpec | None = None,
+                  disturbance: sim.Disturbance = sim.Disturbance()) -> Evaluation:
     try:
-        tr = sim.jump(spec, plans.botp_plan(spec, p), plans.smooth_config())
+        tr = sim.jump(spec, plans.botp_plan(spec, p), plans.smooth_config(), plant=plant,
+                      disturbance=disturbance)
     except Exception as exc:  # noqa: BLE001 -- a broken simulation is a failed trial
         m = metrics.JumpMetrics(height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
                                 False, True, f"simulation error: {exc}")
@@ -243,8 +311,13 @@ def evaluate(spec: RobotSpec, height: float, p: plans.BotpParams,
 
 
 # ---------------------------------------------------------------- studies
-def study_name(spec: RobotSpec, height: float, profile: str) -> str:
-    return f"wheeljump-{spec.hash()}-{profile}-h{height:.3f}"
+def study_name(spec: RobotSpec, height: float, profile: str,
+               settings: Settings | None = None) -> str:
+    """The default study name; a robust study's says its K, scale and robot seed."""
+    name = f"wheeljump-{spec.hash()}-{profile}-h{height:.3f}"
+    if settings is not None and settings.robust_samples > 0:
+        name += f"-robust{settings.robust_samples}-p{settings.perturb:g}-s{settings.seed}"
+    return name
 
 
 def _check_sqlite(url: str, create: bool) -> None:
@@ -367,6 +440,15 @@ def create_or_load(spec: RobotSpec, height: float, settings: Settings, storage, 
                          f"robot ({spec.hash()})")
     elif abs(float(attrs.get("desired_height", height)) - height) > 1e-12:
         raise InputError(f"study {name!r} is for height {attrs['desired_height']} m, not {height}")
+    else:
+        stored = attrs.get("settings", {})
+        mine = (settings.robust_samples, settings.perturb, settings.seed)
+        theirs = (stored.get("robust_samples", 0), stored.get("perturb", settings.perturb),
+                  stored.get("seed", settings.seed))
+        if mine[0] != theirs[0] or (mine[0] > 0 and mine != theirs):
+            raise InputError(f"study {name!r} was made with robust_samples={theirs[0]}, "
+                             f"perturb={theirs[1]:g}, seed={theirs[2]} (its objective), not "
+                             f"robust_samples={mine[0]}, perturb={mine[1]:g}, seed={mine[2]}")
     return study
 
 
@@ -496,18 +578,22 @@ class _Objective:
     def __init__(self, spec: RobotSpec, height: float, settings: Settings) -> None:
         self.spec, self.height, self.settings = spec, height, settings
         self.space = search_space(spec, settings.profile, settings.narrowed)
+        self.robots = settings.robots(spec)  # the same K robots for every trial
         self.sim_seconds = 0.0
 
     def __call__(self, trial) -> float:
         x = {k: trial.suggest_float(k, lo, hi) for k, (lo, hi) in self.space.items()}
         t0 = time.perf_counter()
         p = to_params(self.spec, self.height, self.settings.profile, x)
-        ev = evaluate(self.spec, self.height, p, self.settings.energy_weight)
+        ev = evaluate(self.spec, self.height, p, self.settings.energy_weight, self.robots)
         self.sim_seconds += time.perf_counter() - t0
-        trial.set_user_attr("result", {
+        result = {
             "params": p.as_dict(), "metrics": ev.metrics.as_dict(),
             "constraints": dict(zip(CONSTRAINTS, ev.constraints, strict=True)),
-            "landing_pitch": ev.landing_pitch if math.isfinite(ev.landing_pitch) else None})
+            "landing_pitch": ev.landing_pitch if math.isfinite(ev.landing_pitch) else None}
+        if ev.samples:
+            result["robust"] = robust_summary(ev.samples)
+        trial.set_user_attr("result", result)
         trial.set_constraint("feasibility", max(ev.constraints))
         return ev.objective
 
@@ -595,6 +681,15 @@ class Result:
     simulation_time: float  # s spent in the model solve and simulation (this process)
     interrupted: bool
     history: list[dict[str, Any]] = field(default_factory=list)  # per finished trial
+    robust: dict[str, Any] | None = None  # robust study: the answer on its K robots
+
+
+def robust_summary(samples: Sequence[metrics.JumpMetrics]) -> dict[str, Any]:
+    """What a robust trial keeps of its K robots: signed errors, their mean and RMS."""
+    e = [m.height_error for m in samples]
+    return {"samples": len(e), "errors": e, "mean_error": float(np.mean(e)),
+            "rms_error": float(np.sqrt(np.mean(np.square(e)))),
+            "landed": sum(m.landed for m in samples)}
 
 
 def summarize(trials) -> tuple[int | None, int | None, list[dict[str, Any]]]:
@@ -631,7 +726,7 @@ def prepare(spec: RobotSpec, height: float, settings: Settings, storage_url: str
     plans.check_height(spec, height)
     if not isinstance(workers, int) or not 1 <= workers <= 64:
         raise InputError(f"--workers must be an integer in [1, 64], got {workers!r}")
-    name = name or study_name(spec, height, settings.profile)
+    name = name or study_name(spec, height, settings.profile, settings)
     create_or_load(spec, height, settings, open_storage(storage_url, create=not resume), name,
                    resume)
     return name
@@ -654,12 +749,15 @@ def run(spec: RobotSpec, height: float, settings: Settings, storage_url: str, na
     trials = study.get_trials(deepcopy=False)
     of_best, to_tol, history = summarize(trials)
     best = best_trial(trials)
-    params = m = None
+    params = m = robust = None
     if best is not None:
         params = plans.BotpParams.from_dict(_result(best)["params"])
         m = evaluate(spec, height, params, settings.energy_weight).metrics
+        if settings.robust_samples > 0:
+            robust = robust_summary(evaluate(spec, height, params, settings.energy_weight,
+                                             settings.robots(spec)).samples)
     return Result(name, storage_url, params, m, len(_finished(trials)), of_best, to_tol,
-                  time.perf_counter() - t0, sim_s, interrupted, history)
+                  time.perf_counter() - t0, sim_s, interrupted, history, robust)
 
 
 def _run_pool(spec, height, settings, storage_url, name, workers, storage, on_trial

@@ -431,6 +431,79 @@ def reproduce(out_dir, quick, workers):
                f"converge)")
 
 
+# ---------------------------------------------------------------- robustness
+@cli.command()
+@click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
+@click.option("--method", type=click.Choice(["wjbd", "velocity", "botp"]), default=None,
+              help="Plan to replay (default: botp with --plan/--library/--study, else wjbd).")
+@click.option("--plan", "plan_file", type=str, default=None, help="Plan JSON (BOTP).")
+@click.option("--library", "library_file", type=str, default=None, help="Jump parameter library.")
+@click.option("--study", type=str, default=None, help="Stored study (its best plan).")
+@click.option("--storage", type=str, default=None, help="Storage URL of --study.")
+@click.option("--perturb", type=float, default=0.2, show_default=True,
+              help="Perturbation scale (0.2: masses +-20 %, links +-2 %, ...; 0: nominal).")
+@click.option("--perturbations", "pert_file", type=str, default=None,
+              help="TOML of perturbation ranges (field = [low, high]) at scale 0.2.")
+@click.option("--samples", type=int, default=100, show_default=True, help="Perturbed robots.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the robots.")
+@click.option("--workers", type=int, default=None,
+              help="Processes for the episodes (default: every core).")
+@click.option("--open-loop", is_flag=True,
+              help="Cut the push at the nominal robot's cut time, not on the measured speed.")
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option("--json", "as_json", is_flag=True)
+def robustness(height, method, plan_file, library_file, study, storage, perturb, pert_file,
+               samples, seed, workers, open_loop, robot_file, as_json):
+    """Replay a plan on randomly perturbed robots: the spread of its height error."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from wheeljump import plans
+    from wheeljump import robustness as rb
+    from wheeljump.controller import ControllerConfig
+
+    spec = _spec(robot_file)
+    plans.check_height(spec, height)
+    pert = (rb.load(pert_file) if pert_file else rb.Perturbation()).scaled(perturb)
+    if workers is None:
+        workers = rb.default_workers()
+    if method is None:
+        method = "botp" if plan_file or study or library_file else "wjbd"
+    elif library_file is not None and method != "botp":
+        raise InputError(f"--library gives a BOTP plan, not --method {method}; drop one")
+    plan, cfg = _jump_plan(spec, height, method, "refined", plans.DEFAULT_STIFFNESS, plan_file,
+                           study, storage, library_file)
+    cfg = cfg or ControllerConfig()
+    bar = Progress(TextColumn(f"[bold]robustness {height:g} m {method}"), BarColumn(),
+                   MofNCompleteColumn(), TimeElapsedColumn(), console=Console(stderr=True),
+                   transient=as_json)
+    with bar:
+        task = bar.add_task("episodes", total=samples)
+        rep = rb.evaluate(spec, plan, cfg, height, pert, samples, seed, workers, open_loop,
+                          lambda n: bar.update(task, completed=n))
+    s = rep.summary
+    if as_json:
+        click.echo(json.dumps({"height": height, "method": method, "perturb": perturb,
+                               "perturbations": pert.as_dict(), "samples": samples, "seed": seed,
+                               "open_loop": open_loop, **rep.as_dict()}, indent=2))
+        return
+    pct = lambda v: f"{100 * v:.2f} %"  # noqa: E731
+    rows = {"nominal height_error": f"{100 * rep.nominal.height_error:+.3f} %",
+            "median |height_error|": pct(s.median_abs_error),
+            "p95 |height_error|": pct(s.p95_abs_error),
+            "worst |height_error|": pct(s.worst_abs_error),
+            "mean height_error (bias)": f"{100 * s.mean_error:+.2f} %",
+            "std height_error (spread)": pct(s.std_error),
+            "fall rate": f"{100 * s.fall_rate:.0f} % ({round(s.fall_rate * s.n)}/{s.n})",
+            "energy": f"{s.energy_mean:.1f} J +- {s.energy_std:.1f} J (landed)"}
+    if rep.open_loop_cut is not None:
+        rows["open-loop cut"] = f"{1000 * rep.open_loop_cut:.2f} ms after push start"
+    for reason, n in s.failures.items():
+        rows[f"did not land: {reason}"] = str(n)
+    loop = "open loop" if open_loop else "closed loop"
+    _print(rows, False, f"{method} plan for {height:g} m on {samples} robots at perturbation "
+                        f"{perturb:g} ({loop}, seed {seed})")
+
+
 # ---------------------------------------------------------------- optimize
 @cli.command()
 @click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
@@ -449,11 +522,18 @@ def reproduce(out_dir, quick, workers):
 @click.option("--resume", is_flag=True, help="Continue the stored study.")
 @click.option("--patience", type=int, default=None,
               help="Early stop after this many trials without improvement (0: never).")
+@click.option("--robust", is_flag=True,
+              help="Robust BOTP: each trial's objective is the mean over perturbed robots.")
+@click.option("--robust-samples", type=int, default=None,
+              help="Perturbed robots per trial with --robust (default 6; the same for every "
+                   "trial, from --seed).")
+@click.option("--perturb", type=float, default=None,
+              help="Perturbation scale of the --robust robots (default 0.2).")
 @click.option("--out", "out_file", type=click.Path(dir_okay=False), default=None,
               help="Write the best plan as JSON.")
 @click.option("--json", "as_json", is_flag=True)
 def optimize(height, trials, profile, robot_file, storage, study, seed, workers, resume, patience,
-             out_file, as_json):
+             robust, robust_samples, perturb, out_file, as_json):
     """BOTP: Bayesian optimization of the take-off plan for one height."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -470,6 +550,15 @@ def optimize(height, trials, profile, robot_file, storage, study, seed, workers,
         if patience < 0:
             raise InputError(f"--patience must be >= 0 trials, got {patience}")
         settings = botp.Settings(profile=profile, trials=trials, seed=seed, patience=patience)
+    if not robust and (robust_samples is not None or perturb is not None):
+        raise InputError("--robust-samples and --perturb set up a robust study; add --robust")
+    if robust:
+        k = botp.DEFAULT_ROBUST_SAMPLES if robust_samples is None else robust_samples
+        if k < 1:
+            raise InputError(f"--robust-samples must be an integer in [1, 1000], got {k}")
+        settings = botp.Settings(profile=profile, trials=trials, seed=seed,
+                                 patience=settings.patience, robust_samples=k,
+                                 perturb=settings.perturb if perturb is None else perturb)
     settings.check()
     storage = storage or botp.DEFAULT_STORAGE
     name = botp.prepare(spec, height, settings, storage, study, resume, workers)
@@ -487,18 +576,25 @@ def optimize(height, trials, profile, robot_file, storage, study, seed, workers,
         res = botp.run(spec, height, settings, storage, name, workers, show)
     resume_cmd = (f"wheeljump optimize --height {height:g} --trials {trials} --profile {profile} "
                   f"--storage {storage} --study {res.study} --resume"
-                  + (f" --robot {robot_file}" if robot_file else ""))
+                  + (f" --robot {robot_file}" if robot_file else "")
+                  + (f" --seed {seed} --robust --robust-samples {settings.robust_samples} "
+                     f"--perturb {settings.perturb:g}" if robust else ""))
     if res.params is None:
         click.echo(f"error: no feasible trial in {res.n_trials} finished trials; "
                    f"continue with: {resume_cmd}", err=True)
         sys.exit(130 if res.interrupted else 3)
     if out_file:
-        plans.save_plan(out_file, spec, height, res.params,
-                        {"study": res.study, "storage": storage, "metrics": res.metrics.as_dict()})
+        extra = {"study": res.study, "storage": storage, "metrics": res.metrics.as_dict()}
+        if res.robust is not None:
+            extra["robust"] = res.robust
+        plans.save_plan(out_file, spec, height, res.params, extra)
     out = {"method": "botp", **res.metrics.as_dict(), "params": res.params.as_dict(),
            "profile": profile, "n_trials": res.n_trials, "trial_of_best": res.trial_of_best,
            "trials_to_tolerance": res.trials_to_tolerance, "wall_time": res.wall_time,
            "study": res.study, "storage": storage}
+    if res.robust is not None:
+        out["robust"] = {k: v for k, v in res.robust.items() if k != "errors"} if not as_json \
+            else res.robust
     _print(out, as_json, f"BOTP jump to {height} m")
     if res.interrupted:
         click.echo(f"interrupted after {res.n_trials} finished trials; resume with: {resume_cmd}",

@@ -7,6 +7,12 @@ control step from the last step's acceleration (what a 1 kHz controller can
 do), so the delivered impulse, and the clearance, is continuous in the
 threshold rather than a 1 ms staircase.
 
+That cut is the closed loop of the take-off: a robot that is heavier, weaker or
+more damped than the model pushes a little longer and still leaves at the
+planned speed. :func:`open_loop` makes the open-loop variant for comparison: the
+same profile cut at a fixed time after push start (e.g. the nominal robot's
+:func:`cut_time`), whatever the body speed.
+
 Profiles:
 - ``spring``: the paper's W-JBD virtual spring ``F = K_s (L_0 - L)`` shared by
   both legs, ``tau = F/2 |dL/dq|``, clipped at the limit (a torque step at start).
@@ -20,6 +26,7 @@ Every profile stays within ``[0, limit]`` by construction.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 
@@ -43,11 +50,15 @@ def cut_fraction(vz: float, az: float, threshold: float, dt: float) -> float | N
 @dataclass
 class _Cut:
     """Speed-threshold cut, then a smooth (minimum-jerk) ramp to zero of ``release_time`` s,
-    lengthened so that its steepest slope stays within ``max_rate`` (N·m/s)."""
+    lengthened so that its steepest slope stays within ``max_rate`` (N·m/s).
+
+    With ``at_time`` set the cut ignores the speed and happens ``at_time`` s after push
+    start (open loop)."""
 
     threshold: float  # m/s
     release_time: float  # s; 0 = a step to zero (the baselines)
     max_rate: float = math.inf  # N·m/s
+    at_time: float | None = None  # s since push start: a time-based cut instead
     t_cut: float | None = None
     tau_cut: float = 0.0
     _duration: float = 0.0
@@ -74,7 +85,11 @@ class _Cut:
     def apply(self, push: float, t: float, vz: float, az: float, dt: float) -> float:
         """Torque for step ``[t, t+dt)`` given the un-cut push torque ``push``."""
         if self.t_cut is None:
-            f = cut_fraction(vz, az, self.threshold, dt)
+            if self.at_time is not None:
+                f = max(0.0, (self.at_time - t) / dt)
+                f = f if f < 1.0 else None
+            else:
+                f = cut_fraction(vz, az, self.threshold, dt)
             if f is None:
                 return push
             self._start(t + f * dt, push)
@@ -220,6 +235,26 @@ class Spline:
     def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
         push = pchip(self._xs, self._ys, t + 0.5 * dt)
         return self._cut.apply(push, t, vz, az, dt)
+
+
+def cut_time(profile) -> float | None:
+    """When ``profile``'s push was cut in its last push-off (s since push start), or None
+    (no cut yet, or a profile without one: the spring)."""
+    cut = getattr(profile, "_cut", None)
+    return None if cut is None else cut.t_cut
+
+
+def open_loop(profile, at_time: float):
+    """A copy of ``profile`` (velocity, sigmoid or spline) whose push is cut ``at_time`` s
+    after push start, whatever the measured body speed; the release ramp is unchanged."""
+    if getattr(profile, "_cut", None) is None:
+        raise InputError(f"a {getattr(profile, 'name', type(profile).__name__)} profile has no "
+                         f"take-off cut to make open loop; valid: velocity, sigmoid, spline")
+    if not (math.isfinite(at_time) and at_time >= 0.0):
+        raise InputError(f"an open-loop cut time must be a finite time >= 0 s, got {at_time!r}")
+    out = copy.deepcopy(profile)
+    out._cut.at_time = float(at_time)
+    return out
 
 
 PROFILES = ("sigmoid", "spline")  # the smooth, searchable families

@@ -8,6 +8,12 @@ braking torque stays available). Faults are caught within the step they
 happen: a non-finite or exploding state, or MuJoCo's bad-acceleration warning,
 ends the episode with ``Trajectory.diverged`` set to the reason.
 
+The simulated robot (the *plant*) may differ from the robot the controller was
+made for: :func:`jump` takes an optional ``plant`` spec (the MuJoCo model is
+built from it, the controller from the nominal ``spec``) and a
+:class:`Disturbance` (a motor delay and seeded sensor noise), for robustness
+studies (:mod:`robustness`). Without them an episode is exactly the nominal one.
+
 MuJoCo's own warning printer (stdout and a ``MUJOCO_LOG.TXT`` in the working
 directory) is replaced, unless the host set one, by :data:`MUJOCO_WARNINGS`: the
 warnings are read from ``MjData.warning`` and reported as the episode's fault.
@@ -49,11 +55,33 @@ class JumpTiming:
     settle_after_landed: float = 0.0  # s recorded after `landed`
 
 
+@dataclass(frozen=True)
+class Disturbance:
+    """What the plant adds between controller and physics (all zero: none).
+
+    Args:
+        motor_delay_steps: control steps (1 ms at 1 kHz) between a command and its
+            application (a FIFO; the first command fills it).
+        pitch_rate_noise: std (rad/s) of white Gaussian noise on the measured pitch rate.
+        base_vz_noise: std (m/s) of white Gaussian noise on the measured body vertical speed.
+        seed: seed of the noise generator (the same seed, the same noise).
+    """
+
+    motor_delay_steps: int = 0
+    pitch_rate_noise: float = 0.0
+    base_vz_noise: float = 0.0
+    seed: int = 0
+
+
 class Simulator:
     """One MuJoCo model and data for a spec, with named sensor access."""
 
-    def __init__(self, spec: RobotSpec) -> None:
+    def __init__(self, spec: RobotSpec, disturbance: Disturbance = Disturbance()) -> None:
         self.spec = spec
+        self.disturbance = disturbance
+        noisy = disturbance.pitch_rate_noise > 0.0 or disturbance.base_vz_noise > 0.0
+        self._noise = np.random.default_rng(disturbance.seed) if noisy else None
+        self.base_vz = 0.0  # m/s, the true body vertical speed at the last read (no noise)
         self.model = model.build(spec)
         self.data = mujoco.MjData(self.model)
         m, d = self.model, self.data
@@ -101,7 +129,11 @@ class Simulator:
         g = s["base_gyro"]
         st.pitch_rate = sd[g + 1]
         st.yaw_rate = sd[g + 2]
-        st.base_vz = sd[s["base_linvel"] + 2]
+        st.base_vz = self.base_vz = sd[s["base_linvel"] + 2]
+        if self._noise is not None:
+            dist, z = self.disturbance, self._noise.standard_normal(2).tolist()
+            st.pitch_rate += dist.pitch_rate_noise * z[0]
+            st.base_vz += dist.base_vz_noise * z[1]
         st.q_hip, st.dq_hip = self._hip_pos(sd), self._hip_vel(sd)
         st.q_knee, st.dq_knee = self._knee_pos(sd), self._knee_vel(sd)
         st.q_wheel, st.dq_wheel = self._wheel_pos(sd), self._wheel_vel(sd)
@@ -193,7 +225,7 @@ class _Recorder:
         wl, wr = sim._wheel_body
         b = sim._base
         self.rows.append((
-            sim.data.time, phase, xpos[b, 2], st.base_vz, xpos[b, 0], st.pitch, bottoms[0], bottoms[1],
+            sim.data.time, phase, xpos[b, 2], sim.base_vz, xpos[b, 0], st.pitch, bottoms[0], bottoms[1],
             xpos[wl, 0], xpos[wr, 0], st.q_hip[0], st.q_hip[1], st.q_knee[0], st.q_knee[1],
             st.dq_knee[0], st.dq_knee[1], cmd[1], cmd[4], f[1], f[4], f[0], f[3], f[2], f[5],
             st.wheel_force[0], st.wheel_force[1]))
@@ -232,12 +264,20 @@ def run(sim: Simulator, ctrl: Controller, duration: float,
         k_push = int(round(push_impulse[0] / dt))
         push_f = push_impulse[1] / (push_steps * dt)
     fell, diverged = False, None
+    delay = sim.disturbance.motor_delay_steps
+    fifo: deque[tuple[float, ...]] = deque()
     for k in range(n):
         st = sim.read()
         if hook is not None and hook(ctrl, st):
             break
         cmd = ctrl.step(st)
-        ctrl_in[:] = sim.motor(cmd)
+        if delay:  # the command applied now is the one of `delay` steps ago
+            if not fifo:
+                fifo.extend([cmd] * delay)
+            fifo.append(cmd)
+            ctrl_in[:] = sim.motor(fifo.popleft())
+        else:
+            ctrl_in[:] = sim.motor(cmd)
         if k_push <= k < k_push + push_steps:
             d.xfrc_applied[sim._base, 0] = push_f
         elif k == k_push + push_steps:
@@ -287,12 +327,18 @@ def stand(spec: RobotSpec, height: float, duration: float, push: float = 0.0,
 
 def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig = ControllerConfig(),
          timing: JumpTiming = JumpTiming(),
-         on_step: Callable[[mujoco.MjData], None] | None = None) -> Trajectory:
+         on_step: Callable[[mujoco.MjData], None] | None = None,
+         plant: RobotSpec | None = None,
+         disturbance: Disturbance = Disturbance()) -> Trajectory:
     """One whole jump: settle, squat to the take-off posture, push, fly, land, balance again.
 
-    ``on_step`` is called with the MjData after each physics step (e.g. to render).
+    Args:
+        spec: the robot the controller (and the plan) was made for.
+        on_step: called with the MjData after each physics step (e.g. to render).
+        plant: the robot simulated, if not ``spec`` (the controller does not know it).
+        disturbance: motor delay and sensor noise of the plant.
     """
-    sim = Simulator(spec)
+    sim = Simulator(plant if plant is not None else spec, disturbance)
     sim.reset(cfg.stance_length)
     ctrl = Controller(spec, cfg)
     t_squat = cfg.settle_time

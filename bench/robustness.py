@@ -1,0 +1,196 @@
+"""Robustness (issue 8): W-JBD, nominal BOTP and robust BOTP on perturbed robots.
+
+    python bench/robustness.py [--heights 0.2 0.3 0.4] [--trials 100] [--robust-samples 6]
+                               [--samples 100] [--perturb 0.2] [--workers 2] [--out bench/results]
+
+Per height: the W-JBD baseline, nominal BOTP (``botp.Settings(trials, seed=0)``) and robust
+BOTP (``robust_samples=K``, the same budget, its K training robots on
+``robustness.TRAIN_STREAM``), each replayed on the nominal robot and on the same
+``--samples`` perturbed robots (``robustness.robots(..., seed=0)``, the evaluation stream)
+at ``--perturb``: median, p95 and worst |height_error|, the bias and spread of the signed
+error, the fall rate (episodes that did not land) and the energy; the acceptance check
+(robust p95 <= nominal p95 / 2 at a nominal error <= 1 %).
+
+Closed vs open loop at 0.3 m: both BOTP plans with their push cut on the measured body
+speed (as shipped) and cut at the nominal robot's cut time (``robustness.open_loop_plan``),
+on the same robots.
+
+Why the spread is what it is: a least-squares fit of the signed height error of the nominal
+BOTP plan at 0.3 m on each perturbation draw (``sensitivity``: coefficient per unit of the
+draw and the standard deviation it contributes), the same for the robust plan, the open-loop
+twins and W-JBD, the falls
+per motor delay, and the body speed at the take-off cut against the speed at lift-off (the
+share of the take-off kinetic energy delivered after the cut, by the release ramp).
+
+Writes ``robustness.json`` to ``--out`` and prints the tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from wheeljump import botp, metrics, plans, profiles, robot, sim
+from wheeljump import robustness as rb
+from wheeljump.controller import ControllerConfig
+from wheeljump.files import write_json_atomic
+
+HEIGHTS = (0.2, 0.3, 0.4)  # m
+LOOP_HEIGHT = 0.3  # m, closed vs open loop and the sensitivity fit
+
+
+def draws(spec: robot.RobotSpec, plant: robot.RobotSpec, dist: sim.Disturbance) -> dict:
+    """The perturbation of one robot as numbers (relative changes, log factor, steps, stds)."""
+    n, q = spec, plant
+    rel = lambda a, b: a / b - 1.0  # noqa: E731
+    return {
+        "body_mass": rel(q.body.mass, n.body.mass),
+        "thigh_mass": rel(q.leg.thigh_mass, n.leg.thigh_mass),
+        "calf_mass": rel(q.leg.calf_mass, n.leg.calf_mass),
+        "knee_motor_mass": rel(q.leg.knee_motor_mass, n.leg.knee_motor_mass),
+        "wheel_mass": rel(q.wheel.mass, n.wheel.mass),
+        "axle_mass": rel(q.wheel.axle_mass, n.wheel.axle_mass),
+        "thigh_length": rel(q.leg.thigh_length, n.leg.thigh_length),
+        "calf_length": rel(q.leg.calf_length, n.leg.calf_length),
+        "log_knee_damping": math.log(q.actuators.knee_damping / n.actuators.knee_damping),
+        "joint_friction": q.actuators.joint_friction - n.actuators.joint_friction,
+        "torque_limit": rel(q.actuators.knee_torque_limit, n.actuators.knee_torque_limit),
+        "ground_friction": rel(q.ground.friction, n.ground.friction),
+        "motor_delay_steps": float(dist.motor_delay_steps),
+        "pitch_rate_noise": dist.pitch_rate_noise,
+        "base_vz_noise": dist.base_vz_noise,
+    }
+
+
+def sensitivity(spec, robot_list, report: rb.Report) -> dict:
+    """Least-squares fit of the signed height error on the draws (landed or not)."""
+    rows = [draws(spec, *r) for r in robot_list]
+    names = list(rows[0])
+    x = np.array([[r[k] for k in names] for r in rows])
+    e = np.array([m.height_error for m in report.episodes])
+    ok = np.isfinite(e)
+    a = np.c_[np.ones(ok.sum()), x[ok]]
+    coef, *_ = np.linalg.lstsq(a, e[ok], rcond=None)
+    resid = e[ok] - a @ coef
+    falls = {}
+    for steps in sorted({int(v) for v in x[:, names.index("motor_delay_steps")]}):
+        sel = x[:, names.index("motor_delay_steps")] == steps
+        falls[str(steps)] = {"robots": int(sel.sum()),
+                             "not_landed": int(sum(not m.landed for m, s in
+                                                   zip(report.episodes, sel, strict=True) if s))}
+    return {"r2": float(1 - resid.var() / e[ok].var()), "intercept": float(coef[0]),
+            "terms": {k: {"coef": float(c), "std_contribution": float(abs(c) * x[ok, i].std())}
+                      for i, (k, c) in enumerate(zip(names, coef[1:], strict=True))},
+            "falls_by_motor_delay_steps": falls}
+
+
+def cut_share(spec, plan, cfg, height: float) -> dict:
+    """Body speed at the take-off cut and at lift-off on the nominal robot."""
+    tr = sim.jump(spec, plan, cfg)
+    m = metrics.jump_metrics(tr, height)
+    t_cut = profiles.cut_time(plan.profile)
+    i = int(np.searchsorted(tr.time, tr.events["push_start"] + t_cut))
+    v_cut, v_lift = float(tr.body_vz[i]), m.takeoff_speed
+    return {"cut_time": t_cut, "release_end": plan.profile.release_end(),
+            "speed_at_cut": v_cut, "speed_at_liftoff": v_lift,
+            "kinetic_energy_after_cut": 1.0 - (v_cut / v_lift) ** 2}
+
+
+def row(name: str, rep: rb.Report, extra: dict | None = None) -> dict:
+    return {"plan": name, "nominal_height_error": rep.nominal.height_error,
+            "nominal_energy": rep.nominal.energy, **rep.summary.as_dict(),
+            "episode_errors": [m.height_error for m in rep.episodes],
+            "episode_landed": [m.landed for m in rep.episodes], **(extra or {})}
+
+
+def line(r: dict) -> str:
+    return (f"  {r['plan']:13s} nominal {100 * r['nominal_height_error']:+6.2f} %  "
+            f"median {100 * r['median_abs_error']:5.2f} %  p95 {100 * r['p95_abs_error']:5.2f} %  "
+            f"worst {100 * r['worst_abs_error']:5.2f} %  falls {100 * r['fall_rate']:3.0f} %  "
+            f"bias {100 * r['mean_error']:+5.2f} %  spread {100 * r['std_error']:5.2f} %  "
+            f"energy {r['energy_mean']:5.1f} J")
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--heights", type=float, nargs="+", default=list(HEIGHTS))
+    ap.add_argument("--trials", type=int, default=100)
+    ap.add_argument("--robust-samples", type=int, default=botp.DEFAULT_ROBUST_SAMPLES)
+    ap.add_argument("--samples", type=int, default=rb.DEFAULT_SAMPLES)
+    ap.add_argument("--perturb", type=float, default=rb.DEFAULT_SCALE)
+    ap.add_argument("--workers", type=int, default=rb.default_workers())
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args(argv)
+    t_all = time.perf_counter()
+    spec = robot.RobotSpec()
+    pert = rb.Perturbation().scaled(args.perturb)
+    robot_list = rb.robots(spec, pert, args.samples, 0)
+    smooth = plans.smooth_config()
+    heights, loop = [], {}
+    with tempfile.TemporaryDirectory() as tmp:
+        url = f"sqlite:///{Path(tmp) / 'robustness.db'}"
+        for h in args.heights:
+            print(f"{h:.2f} m", flush=True)
+            rows = []
+            rep = rb.evaluate(spec, plans.wjbd_plan(spec, h), ControllerConfig(), h, pert,
+                              args.samples, 0, args.workers)
+            rows.append(row("W-JBD", rep))
+            print(line(rows[-1]), flush=True)
+            if abs(h - LOOP_HEIGHT) < 1e-9:
+                loop["W-JBD sensitivity"] = sensitivity(spec, robot_list, rep)
+            found = {}
+            for name, k in (("BOTP", 0), ("robust BOTP", args.robust_samples)):
+                t0 = time.perf_counter()
+                res = botp.optimize(spec, h, botp.Settings(trials=args.trials, seed=0,
+                                                           robust_samples=k), url)
+                t_opt = time.perf_counter() - t0
+                plan = plans.botp_plan(spec, res.params)
+                rep = rb.evaluate(spec, plan, smooth, h, pert, args.samples, 0, args.workers)
+                found[name] = (res, rep)
+                rows.append(row(name, rep, {"params": res.params.as_dict(), "n_trials": res.n_trials,
+                                            "optimize_wall_time": t_opt, "robust_train": res.robust}))
+                print(line(rows[-1]) + f"  ({res.n_trials} trials, {t_opt:.0f} s)", flush=True)
+            nom, rob = rows[1], rows[2]
+            ratio = rob["p95_abs_error"] / nom["p95_abs_error"]
+            ok = ratio <= 0.5 and abs(rob["nominal_height_error"]) <= 0.01
+            print(f"  robust/nominal p95 {ratio:.2f} (<= 0.5 asked), robust nominal error "
+                  f"{100 * rob['nominal_height_error']:+.2f} % (<= 1 % asked): "
+                  f"{'met' if ok else 'not met'}", flush=True)
+            heights.append({"height": h, "rows": rows, "p95_ratio_robust_vs_nominal": ratio,
+                            "acceptance_met": ok})
+            if abs(h - LOOP_HEIGHT) < 1e-9:
+                print(f"closed vs open loop at {h:.2f} m", flush=True)
+                for name, (res, rep_closed) in found.items():
+                    plan = plans.botp_plan(spec, res.params)
+                    rep_open = rb.evaluate(spec, plan, smooth, h, pert, args.samples, 0,
+                                           args.workers, open_loop=True)
+                    pair = {"closed": row(f"{name} closed", rep_closed),
+                            "open": row(f"{name} open", rep_open, {"cut_time": rep_open.open_loop_cut}),
+                            "cut": cut_share(spec, plans.botp_plan(spec, res.params), smooth, h),
+                            "sensitivity": sensitivity(spec, robot_list, rep_closed),
+                            "sensitivity_open": sensitivity(spec, robot_list, rep_open)}
+                    loop[name] = pair
+                    print(line(pair["closed"]), flush=True)
+                    print(line(pair["open"]), flush=True)
+    words = sys.argv[1:] if argv is None else argv
+    out = {"command": " ".join(["python bench/robustness.py", *words]),
+           "machine": f"{platform.node()}, Python {platform.python_version()}",
+           "perturb": args.perturb, "perturbations": pert.as_dict(), "samples": args.samples,
+           "trials": args.trials, "robust_samples": args.robust_samples, "heights": heights,
+           "closed_vs_open_loop": {"height": LOOP_HEIGHT, **loop},
+           "wall_time": time.perf_counter() - t_all}
+    path = args.out / "robustness.json"
+    write_json_atomic(path, out)
+    print(f"wrote {path} in {out['wall_time'] / 60:.1f} min")
+    return out
+
+
+if __name__ == "__main__":
+    main()
