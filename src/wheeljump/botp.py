@@ -110,7 +110,8 @@ MIN_IMPROVEMENT = 0.01  # relative
 DEFAULT_TRIALS = 100
 DEFAULT_STORAGE = "sqlite:///wheeljump-studies.db"
 CONSTRAINTS = ("torque_step", "landing", "knee_range")  # names of Evaluation.constraints
-HEARTBEAT_S = 2  # a worker's running trial is failed this long (x3) after it dies
+HEARTBEAT_S = 5  # s between a worker's heartbeats; its running trial is failed and retried
+STALE_AFTER_S = 30  # s without a heartbeat (a loaded machine can delay one by seconds)
 DEFAULT_ROBUST_SAMPLES = 6  # K, perturbed robots per trial of a robust study
 
 
@@ -361,7 +362,7 @@ def open_storage(url: str, create: bool = True):
     try:
         _quiet(optuna)
         return RDBStorage(url, engine_kwargs=kwargs, heartbeat_interval=HEARTBEAT_S,
-                          grace_period=3 * HEARTBEAT_S,
+                          grace_period=STALE_AFTER_S,
                           heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(1))
     except Exception as exc:  # noqa: BLE001 -- SQLAlchemy's errors are many
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
@@ -638,20 +639,25 @@ def _run_worker(spec: RobotSpec, height: float, settings: Settings, storage_url:
     with _StopFlag() as flag:
         def callback(study, trial) -> None:
             trials = study.get_trials(deepcopy=False)
-            least = _least_objective(trials)
-            depth = trial.user_attrs.get("polish_depth", 0)
-            if settings.polish and trial.state == TrialState.COMPLETE and _feasible(trial) and (
-                    (least is not None and least.number == trial.number) or 0 < depth < MAX_POLISH):
-                x = polish_step(trial, settings.tolerance)
-                if x is not None:
-                    study.enqueue_trial(x, {"polish_depth": depth + 1,
-                                            "polish_from": _polish_origin(trial)},
-                                        skip_if_exists=True)
             if on_trial is not None:
                 on_trial(progress_of(trials, settings.trials))
             n_done = sum(t.state == TrialState.COMPLETE for t in trials)
             if flag.set or n_done >= settings.trials or should_stop(trials, settings):
                 study.stop()
+                return
+            # Polish only within the budget: a queued trial nobody runs would stay WAITING.
+            planned = sum(t.state in (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING)
+                          for t in trials)
+            least = _least_objective(trials)
+            depth = trial.user_attrs.get("polish_depth", 0)
+            if settings.polish and planned < settings.trials and trial.state == TrialState.COMPLETE \
+                    and _feasible(trial) and ((least is not None and least.number == trial.number)
+                                              or 0 < depth < MAX_POLISH):
+                x = polish_step(trial, settings.tolerance)
+                if x is not None:
+                    study.enqueue_trial(x, {"polish_depth": depth + 1,
+                                            "polish_from": _polish_origin(trial)},
+                                        skip_if_exists=True)
 
         trials = study.get_trials(deepcopy=False)
         left = settings.trials - sum(t.state == TrialState.COMPLETE for t in trials)
