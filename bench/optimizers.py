@@ -34,7 +34,8 @@ time minus the time inside ``to_params`` + ``evaluate``; for ``botp*`` it also h
 SQLite storage and the replay of the answer, as shipped).
 
 Writes ``optimizers.json`` (per run and per optimizer and height) and ``optimizers_trials.json``
-(every trial's objective, error, energy and feasibility) to ``--out``.
+(every trial's objective, signed relative height error, knee energy in J and feasibility 0/1,
+5 significant digits) to ``--out``.
 """
 
 from __future__ import annotations
@@ -304,7 +305,12 @@ def aggregate(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
+TRIAL_COLUMNS = ("objective", "height_error", "energy", "feasible")  # of optimizers_trials.json
+
+
 def _round(x: Any) -> Any:
+    if isinstance(x, bool):
+        return int(x)
     return float(f"{x:.5g}") if isinstance(x, float) and math.isfinite(x) else x
 
 
@@ -321,9 +327,10 @@ def _write(args, command: str, runs: list[dict[str, Any]], load0, total: float) 
     args.out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(args.out / "optimizers.json", out)
     write_text_atomic(args.out / "optimizers_trials.json", json.dumps(
-        [{"optimizer": r["optimizer"], "height": r["height"], "seed": r["seed"],
-          "records": [{k: _round(v) for k, v in x.items()} for x in r["records"]]}
-         for r in runs], separators=(",", ":")) + "\n")
+        {"columns": list(TRIAL_COLUMNS), "runs": [
+            {"optimizer": r["optimizer"], "height": r["height"], "seed": r["seed"],
+             "trials": [[_round(x[k]) for k in TRIAL_COLUMNS] for x in r["records"]]}
+            for r in runs]}, separators=(",", ":")) + "\n")
     return out
 
 
