@@ -31,8 +31,8 @@ QUICK = RESULTS / "quick"
 BENCHES: dict[str, tuple[str, list[str], list[str]]] = {
     "episodes": ("episode_time", [], ["--repeats", "5", "--growth", "50", "--parallel", "20"]),
     "optimizers": ("optimizers", [], ["--heights", "0.3", "--seeds", "1"]),
-    "accuracy": ("botp_acceptance", [], ["--seeds", "1"]),
-    "botp_time": ("botp_time", [], []),
+    "accuracy": ("botp_acceptance", [], ["--trials", "60", "--seeds", "1"]),
+    "botp_time": ("botp_time", [], ["--trials", "50"]),
 }
 
 

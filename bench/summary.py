@@ -129,8 +129,10 @@ def optimizers(d: dict[str, Any]) -> str:
                    f"{_num(m_ours, 'g')}; " + "; ".join(lines) + ".")
         out.append("\n" + _targets(d))
     raised = sum(r.get("alpha_raised", 0) for r in d["runs"])
+    load = d.get("load_average_start_end", [math.nan, math.nan])
     out.append(f"\nAdvisor's GP fit needed its jitter raised {raised} time(s) in this run "
-               "(near-duplicate points).")
+               f"(near-duplicate points). Whole run {d['total_s'] / 60:.1f} min; load average "
+               f"{load[0]:.1f} at its start, {load[1]:.1f} at its end.")
     return "\n".join(out)
 
 
@@ -200,7 +202,7 @@ SECTIONS: list[tuple[str, str, str, Callable[[dict[str, Any]], str], str]] = [
      "Spread is over seeds. A run counts as reaching a threshold at its first feasible trial "
      "within it; `>100` = never within the budget (censored: medians count it as infinite). "
      "The `(pooled)` rows take all heights and seeds of an optimizer together. "
-     "count it as infinite). Final error and energy are of the run's answer (the rule of "
+     "Final error and energy are of the run's answer (the rule of "
      "`botp.best_trial`: the feasible trial of least objective among those within 0.1 %, "
      "else among all feasible). Overhead = (wall - time inside `to_params` + `evaluate`) / "
      "trials; BOTP's also holds its SQLite storage and the replay of its answer, as shipped "
@@ -250,6 +252,21 @@ def _section(fn: Callable[[dict[str, Any]], str], d: dict[str, Any] | None, name
         return f"(stored JSON of an older layout: re-run `python -m bench --only {name}`)"
 
 
+def _same_as_full(results: Path, quick: Path) -> str:
+    """How many quick optimizer runs found exactly what the full run's same seed found."""
+    full, small = _load(results / "optimizers.json"), _load(quick / "optimizers.json")
+    if not full or not small:
+        return ""
+    keys = ("trials_to_0.5%", "trials_to_0.2%", "best_height_error", "best_energy_J")
+    index = {(r["optimizer"], r["height"], r["seed"]): r for r in full["runs"]}
+    pairs = [(r, index.get((r["optimizer"], r["height"], r["seed"]))) for r in small["runs"]]
+    pairs = [(a, b) for a, b in pairs if b is not None]
+    same = sum(all(a[k] == b[k] for k in keys) for a, b in pairs)
+    return (f"Of its {len(pairs)} optimizer runs, {same} found exactly what the full run found "
+            "with the same optimizer, height and seed (trials to 0.5 % and 0.2 %, answer's "
+            "error and energy): the searches are deterministic, only the times vary.")
+
+
 def render(results: Path, quick: Path) -> str:
     log = _load(results / "run.json") or {}
     qlog = _load(quick / "run.json") or {}
@@ -279,7 +296,8 @@ def render(results: Path, quick: Path) -> str:
         parts += ["", "## Quick run", "",
                   f"`{qlog.get('all', {}).get('command', 'python -m bench --quick')}`: smaller "
                   "versions of the same benchmarks (fewer repeats and seeds, one height for the "
-                  "optimizers), a smoke test of the whole suite; its numbers are noisier.", ""]
+                  "optimizers), a smoke test of the whole suite; its timings are noisier. "
+                  + _same_as_full(results, quick), ""]
         for name, file, title, fn, _ in SECTIONS:
             d = _load(quick / file)
             if d:
