@@ -400,6 +400,8 @@ def _quiet(optuna) -> None:
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+    # the second of two workers that took the same queued trial (see _run_worker)
+    warnings.filterwarnings("ignore", message="The constraint value is ignored")
 
 
 def _sampler(spec: RobotSpec, settings: Settings, seed: int):
@@ -661,9 +663,20 @@ def _run_worker(spec: RobotSpec, height: float, settings: Settings, storage_url:
 
         trials = study.get_trials(deepcopy=False)
         left = settings.trials - sum(t.state == TrialState.COMPLETE for t in trials)
-        if left > 0 and not should_stop(trials, settings):
-            study.optimize(objective, n_trials=None, callbacks=[callback], catch=(Exception,),
-                           gc_after_trial=False)
+        while left > 0 and not should_stop(trials, settings) and not flag.set:
+            try:
+                study.optimize(objective, n_trials=None, callbacks=[callback],
+                               catch=(Exception,), gc_after_trial=False)
+                break
+            except ValueError as exc:
+                # On SQLite, Optuna's WAITING -> RUNNING pop of a queued (polish) trial is not
+                # atomic (SELECT ... FOR UPDATE is a no-op there), so two workers can take the
+                # same one; the slower one's tell then fails. The trial is complete (the
+                # simulation is deterministic: the same values), so go on.
+                if "Cannot tell a COMPLETE trial" not in str(exc):
+                    raise
+                trials = study.get_trials(deepcopy=False)
+                left = settings.trials - sum(t.state == TrialState.COMPLETE for t in trials)
         return flag.set, objective.sim_seconds
 
 
