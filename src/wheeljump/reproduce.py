@@ -196,9 +196,10 @@ def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies)
             ax.plot([r.height for r in rs], [scale * getattr(r.m, key) for r in rs], "o-",
                     color=c, label=label)
         if key == "energy":
-            rs = [r for r in rows if r.method == "botp"]
-            ax.plot([r.height for r in rs], [r.m.pushoff_energy for r in rs], "s--", color="C3",
-                    alpha=0.6, label="BOTP push-off only")
+            for method, label, c in (("wjbd", "W-JBD", "C0"), ("botp", "BOTP", "C3")):
+                rs = [r for r in rows if r.method == method]
+                ax.plot([r.height for r in rs], [r.m.pushoff_energy for r in rs], "s--",
+                        color=c, alpha=0.6, label=f"{label} push-off only")
         else:
             ax.axhline(0, color="k", lw=0.6)
         ax.set(xlabel="desired clearance (m)", ylabel=ylabel)
@@ -235,7 +236,9 @@ def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies)
 
 # ---------------------------------------------------------------- reports
 def _pct(x: float | None) -> str:
-    return "-" if x is None or not math.isfinite(x) else f"{100 * x:.1f} %"
+    if x is None or not math.isfinite(x):
+        return "-"
+    return f"{100 * x:.1f} %" if abs(x) >= 0.01 else f"{100 * x:.3f} %"
 
 
 def _num(x: float | None) -> str:
