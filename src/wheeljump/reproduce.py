@@ -278,8 +278,8 @@ def _markdown(rows: list[Row], head: dict, figures: dict[str, str], quick: bool,
               "", "Energies are the knee motors' positive work from push-off start to "
               "touchdown. W-JBD keeps the original's flight law (stiff knee PD) and its torque "
               "step; BOTP plans are smooth (knee commands within 1.5 N·m/ms) and search the "
-              "flight tuck too, so part of its energy saving is the flight, not the push-off "
-              "(both are shown).", ""]
+              "flight tuck too: the push-off-only row shows how much of the saving is in the "
+              "push-off and how much in the flight.", ""]
     for name, caption in figures.items():
         lines += [f"## {caption}", "", f"![{caption}]({name})", ""]
     return "\n".join(lines)
