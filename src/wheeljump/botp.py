@@ -92,7 +92,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # before torch loads: GPSampler i
 import numpy as np
 
 from wheeljump import metrics, plans, profiles, robot, robustness, sim, wjbd
-from wheeljump.controller import LANDING, ControllerConfig
+from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 from wheeljump.model import KNEE_RANGE
 from wheeljump.robot import RobotSpec
@@ -301,11 +301,10 @@ def _evaluate_one(spec: RobotSpec, height: float, p: plans.BotpParams, energy_we
         return Evaluation(p, m, objective_value(m, spec, height, energy_weight), (1.0, 1.0, 1.0),
                           math.inf)
     m = metrics.jump_metrics(tr, height)
-    after = tr.phase == LANDING
-    landing_pitch = float(np.max(np.abs(tr.pitch[after]))) if after.any() else math.inf
+    landing_pitch = metrics.landing_pitch(tr)
     c_land = (landing_pitch - MAX_LANDING_PITCH) if m.landed else 1.0
-    knees = tr.knee_angle[tr.phase != LANDING]
-    c_knee = (KNEE_RANGE[0] + KNEE_MARGIN) - float(knees.min()) if knees.size else 0.0
+    knee = metrics.least_knee_angle(tr)
+    c_knee = (KNEE_RANGE[0] + KNEE_MARGIN) - knee if knee is not None else 0.0
     c_step = m.max_torque_step - MAX_TORQUE_STEP
     return Evaluation(p, m, objective_value(m, spec, height, energy_weight),
                       (c_step, min(c_land, 1.0), c_knee), landing_pitch)

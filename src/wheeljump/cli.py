@@ -147,6 +147,27 @@ def _diverged(tr) -> None:
 
 
 # ---------------------------------------------------------------- jump
+# The choices are plans.METHODS, wjbd.MODELS and plans.DEFAULT_STIFFNESS, written out here
+# so that parsing a command line does not import the simulation stack (0.3 s).
+_PLAN_OPTIONS = (
+    click.option("--method", type=click.Choice(["wjbd", "velocity", "botp"]), default="wjbd",
+                 show_default=True),
+    click.option("--model", type=click.Choice(["refined", "paper"]), default="refined",
+                 show_default=True, help="W-JBD model that plans the baselines."),
+    click.option("--stiffness", type=float, default=1036.34, show_default=True,
+                 help="Virtual spring K_s (N/m) for --method wjbd."),
+    click.option("--plan", "plan_file", type=str, default=None,
+                 help="Plan JSON for --method botp."),
+)
+
+
+def _plan_options(f):
+    """--method, --model, --stiffness, --plan: how a command picks its jump plan."""
+    for option in reversed(_PLAN_OPTIONS):
+        f = option(f)
+    return f
+
+
 def _jump_plan(spec, height, method, model, stiffness, plan_file, study=None, storage=None,
                library_file=None):
     from wheeljump import plans, wjbd
@@ -188,13 +209,7 @@ def _jump_plan(spec, height, method, model, stiffness, plan_file, study=None, st
 
 @cli.command()
 @click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
-@click.option("--method", type=click.Choice(["wjbd", "velocity", "botp"]), default="wjbd",
-              show_default=True)
-@click.option("--model", type=click.Choice(["refined", "paper"]), default="refined",
-              show_default=True, help="W-JBD model that plans the baselines.")
-@click.option("--stiffness", type=float, default=1036.34, show_default=True,
-              help="Virtual spring K_s (N/m) for --method wjbd.")
-@click.option("--plan", "plan_file", type=str, default=None, help="Plan JSON for --method botp.")
+@_plan_options
 @click.option("--study", type=str, default=None, help="Stored study for --method botp (its best).")
 @click.option("--storage", type=str, default=None, help="Storage URL of --study.")
 @click.option("--library", "library_file", type=str, default=None,
@@ -243,13 +258,7 @@ def _size(text: str | None, default: tuple[int, int]) -> tuple[int, int]:
 
 @cli.command()
 @click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
-@click.option("--method", type=click.Choice(["wjbd", "velocity", "botp"]), default="wjbd",
-              show_default=True)
-@click.option("--model", type=click.Choice(["refined", "paper"]), default="refined",
-              show_default=True, help="W-JBD model that plans the baselines.")
-@click.option("--stiffness", type=float, default=1036.34, show_default=True,
-              help="Virtual spring K_s (N/m) for --method wjbd.")
-@click.option("--plan", "plan_file", type=str, default=None, help="Plan JSON for --method botp.")
+@_plan_options
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option("--out", required=True, type=click.Path(dir_okay=False),
               help="Video (.mp4, .gif) or afterimage (.png) to write.")

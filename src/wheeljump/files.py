@@ -119,3 +119,16 @@ def check_writable(path: str | Path, option: str = "output") -> Path:
     if not os.access(parent, os.W_OK | os.X_OK):
         raise InputError(f"{option} {target}: directory {parent} is not writable")
     return target
+
+
+def read_text(path: str | Path, what: str) -> str:
+    """The text of a file the user named. A missing or unreadable file is one
+    :class:`InputError` naming ``what`` (e.g. ``"plan file"``); bytes that are not UTF-8
+    raise ``UnicodeDecodeError``, for the caller to name its format."""
+    p = Path(path)
+    try:
+        return p.read_text()
+    except FileNotFoundError:
+        raise InputError(f"{what} not found: {p}") from None
+    except OSError as e:
+        raise InputError(f"cannot read {what} {p}: {e.strerror or e}") from None

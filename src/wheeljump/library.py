@@ -38,7 +38,7 @@ from typing import Any
 from wheeljump import botp, metrics, plans, profiles, robot, sim, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
-from wheeljump.files import write_json_atomic
+from wheeljump.files import read_text, write_json_atomic
 from wheeljump.robot import RobotSpec
 
 KIND = "wheeljump-library"
@@ -143,10 +143,8 @@ def load(path: str | Path, spec: RobotSpec) -> Library:
     """Read a library; refuse one made for another robot, or a damaged file."""
     p = Path(path)
     try:
-        doc = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise InputError(f"library file not found: {p}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError, IsADirectoryError):
+        doc = json.loads(read_text(p, "library file"))
+    except (json.JSONDecodeError, UnicodeDecodeError):
         raise InputError(f"library file {p} is not valid JSON (truncated or not a library)") \
             from None
     if not isinstance(doc, dict) or doc.get("kind") != KIND:

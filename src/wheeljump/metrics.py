@@ -46,6 +46,18 @@ def _positive_work(tr: Trajectory, i0: int, i1: int) -> float:
     return float(np.sum(np.clip(power, 0.0, None)) * tr.timestep)
 
 
+def landing_pitch(tr: Trajectory) -> float:
+    """Largest |body pitch| (rad) from touchdown to the end (inf if there was no landing)."""
+    after = tr.phase == LANDING
+    return float(np.max(np.abs(tr.pitch[after]))) if after.any() else float("inf")
+
+
+def least_knee_angle(tr: Trajectory) -> float | None:
+    """Smallest knee angle (rad, 0 = straight) before touchdown (None if nothing recorded)."""
+    knees = tr.knee_angle[tr.phase != LANDING]
+    return float(knees.min()) if knees.size else None
+
+
 def wheel_clearance(tr: Trajectory) -> float:
     """Highest height (m) of the lower wheel's lowest point during flight (0 if no flight)."""
     flying = tr.phase == FLIGHT

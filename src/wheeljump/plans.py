@@ -23,7 +23,7 @@ from typing import Any
 from wheeljump import profiles, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
-from wheeljump.files import write_json_atomic
+from wheeljump.files import read_text, write_json_atomic
 from wheeljump.robot import RobotSpec
 
 METHODS = ("wjbd", "velocity", "botp")
@@ -193,11 +193,7 @@ def load_plan(path: str | Path, spec: RobotSpec) -> tuple[float, BotpParams]:
     """Read a plan file; refuse one made for another robot."""
     p = Path(path)
     try:
-        doc = json.loads(p.read_text())
-    except FileNotFoundError:
-        raise InputError(f"plan file not found: {p}") from None
-    except OSError as e:
-        raise InputError(f"cannot read plan file {p}: {e.strerror or e}") from None
+        doc = json.loads(read_text(p, "plan file"))
     except (json.JSONDecodeError, UnicodeDecodeError):
         raise InputError(f"plan file {p} is not valid JSON (truncated or not a plan); write "
                          f"one with `wheeljump optimize --out PLAN.json`") from None

@@ -34,6 +34,7 @@ from typing import Any
 import tomli_w
 
 from wheeljump.errors import InputError
+from wheeljump.files import read_text
 
 INF = math.inf
 
@@ -285,11 +286,7 @@ def load(path: str | Path) -> RobotSpec:
     """Read a robot spec from a TOML file (one-line :class:`InputError` on any problem)."""
     p = Path(path)
     try:
-        text = p.read_text()
-    except FileNotFoundError:
-        raise InputError(f"robot file not found: {p}") from None
-    except OSError as e:
-        raise InputError(f"cannot read robot file {p}: {e.strerror}") from None
+        text = read_text(p, "robot file")
     except UnicodeDecodeError:
         raise InputError(f"robot file {p} is not valid TOML: not UTF-8 text (a robot file "
                          f"is TOML; see `wheeljump robot export --toml`)") from None

@@ -46,6 +46,7 @@ import numpy as np
 from wheeljump import metrics, profiles, sim
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
+from wheeljump.files import read_text
 from wheeljump.robot import RobotSpec
 from wheeljump.sim import Disturbance
 
@@ -174,11 +175,7 @@ def load(path: str | Path) -> Perturbation:
     """Ranges from a TOML file (one-line :class:`InputError` on any problem)."""
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text())
-    except FileNotFoundError:
-        raise InputError(f"perturbations file not found: {p}") from None
-    except OSError as e:
-        raise InputError(f"cannot read perturbations file {p}: {e.strerror or e}") from None
+        data = tomllib.loads(read_text(p, "perturbations file"))
     except UnicodeDecodeError:
         raise InputError(f"perturbations file {p} is not valid TOML: not UTF-8 text") from None
     except tomllib.TOMLDecodeError as e:
