@@ -27,8 +27,7 @@ from functools import lru_cache
 import numpy as np
 
 from wheeljump import kinematics
-from wheeljump.model import POINT_RADIUS
-from wheeljump.robot import RobotSpec
+from wheeljump.robot import POINT_RADIUS, RobotSpec
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from wheeljump import kinematics
-from wheeljump.controller import FLIGHT, LANDING, PUSH
 from wheeljump.robot import RobotSpec
-from wheeljump.trajectory import Trajectory
+from wheeljump.trajectory import FLIGHT, LANDING, PUSH, Trajectory
 
 
 @dataclass(frozen=True)

@@ -14,12 +14,10 @@ from functools import lru_cache
 import mujoco
 
 from wheeljump.errors import InputError
-from wheeljump.robot import RobotSpec
+from wheeljump.robot import KNEE_RANGE, POINT_RADIUS, RobotSpec
 
 SIDES = ("left", "right")  # left is +y
 JOINTS = ("hip", "knee", "wheel")
-KNEE_RANGE = (0.02, 2.95)  # rad, mechanical stops: just short of straight .. fully folded
-POINT_RADIUS = 0.012  # m, radius of the spheres that carry lumped masses (inertia only)
 
 # Floor contact, a tyre-like compliance: time constant 15 ms, overdamped (1.5), and an
 # impedance that starts soft (0.5 at contact, 0.99 beyond 3 mm of penetration); rest

@@ -11,9 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from wheeljump.controller import PHASE_NAMES  # noqa: E402
 from wheeljump.files import write_bytes_atomic  # noqa: E402
-from wheeljump.trajectory import Trajectory  # noqa: E402
+from wheeljump.trajectory import PHASE_NAMES, Trajectory  # noqa: E402
 
 PHASE_COLOURS = ("#ffffff", "#fde0c5", "#d6eaf8", "#d5f5e3")
 

@@ -38,6 +38,10 @@ from wheeljump.files import read_text
 
 INF = math.inf
 
+# Fixed by the model built from every spec (not TOML fields):
+KNEE_RANGE = (0.02, 2.95)  # rad, mechanical stops: just short of straight .. fully folded
+POINT_RADIUS = 0.012  # m, radius of the spheres that carry lumped masses (inertia only)
+
 
 @dataclass(frozen=True)
 class Body:

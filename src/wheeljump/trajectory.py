@@ -10,6 +10,10 @@ import numpy as np
 
 from wheeljump.files import write_bytes_atomic, write_text_atomic
 
+# Jump phases: the values of the ``phase`` column, and their names
+STANCE, PUSH, FLIGHT, LANDING = 0, 1, 2, 3
+PHASE_NAMES = ("stance", "push", "flight", "landing")
+
 # Per-step columns: name -> (unit, number of columns)
 COLUMNS: dict[str, tuple[str, int]] = {
     "time": ("s", 1),
@@ -100,4 +104,4 @@ class Trajectory:
         return cls(**kw, events=events, timestep=dt)
 
 
-__all__ = ["COLUMNS", "Trajectory"]
+__all__ = ["COLUMNS", "FLIGHT", "LANDING", "PHASE_NAMES", "PUSH", "STANCE", "Trajectory"]
