@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import io
+import json
+import zipfile
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from wheeljump.errors import InputError
 from wheeljump.files import write_bytes_atomic, write_text_atomic
 
 # Jump phases: the values of the ``phase`` column, and their names
@@ -33,6 +38,9 @@ COLUMNS: dict[str, tuple[str, int]] = {
     "wheel_torque": ("N·m, applied", 2),
     "ground_force": ("N, normal contact force on each wheel", 2),
 }
+
+FORMAT_VERSION = 1  # of the metadata (events, timestep, flags) a saved trajectory carries
+_CSV_MARK = "# wheeljump trajectory"  # starts a CSV's first line, the metadata's JSON follows
 
 
 @dataclass
@@ -61,47 +69,130 @@ class Trajectory:
     diverged: str | None = None  # reason, if the simulation blew up
 
     def save(self, path: str | Path) -> None:
-        """Write NPZ (``.npz``) or CSV (anything else), atomically."""
+        """Write NPZ (``.npz``) or CSV (anything else), atomically.
+
+        Both keep everything: the time series, the events, the timestep and the
+        ``fell`` / ``diverged`` flags. NPZ holds the arrays exactly and the rest as
+        one JSON string under ``meta``. CSV starts with one comment line
+        ``# wheeljump trajectory {json}`` holding the rest, then a line of column
+        names (two-column series as ``name_left``, ``name_right``), then one row a
+        step with 9 significant digits.
+        """
         p = Path(path)
         if p.suffix == ".npz":
             buf = io.BytesIO()
-            np.savez_compressed(
-                buf, **{k: getattr(self, k) for k in COLUMNS},
-                **{f"event_{k}": v for k, v in self.events.items()})
+            np.savez_compressed(buf, **{k: getattr(self, k) for k in COLUMNS},
+                                meta=np.array(json.dumps(self._meta())))
             write_bytes_atomic(p, buf.getvalue())
             return
-        header, cols = [], []
+        cols = []
         for k, (_, c) in COLUMNS.items():
             a = getattr(self, k)
-            if c == 1:
-                header.append(k)
-                cols.append(a)
-            else:
-                header += [f"{k}_left", f"{k}_right"]
-                cols += [a[:, 0], a[:, 1]]
+            cols += [a] if c == 1 else [a[:, 0], a[:, 1]]
         data = np.column_stack(cols)
         buf = io.StringIO()
-        np.savetxt(buf, data, delimiter=",", header=",".join(header), comments="", fmt="%.9g")
+        buf.write(f"{_CSV_MARK} {json.dumps(self._meta())}\n")
+        np.savetxt(buf, data, delimiter=",", header=",".join(_csv_names()), comments="", fmt="%.9g")
         write_text_atomic(p, buf.getvalue())
+
+    def _meta(self) -> dict[str, Any]:
+        return {"format": FORMAT_VERSION, "timestep": float(self.timestep), "fell": bool(self.fell),
+                "diverged": self.diverged, "events": {k: float(v) for k, v in self.events.items()}}
 
     @classmethod
     def load(cls, path: str | Path) -> Trajectory:
+        """Read a file :meth:`save` wrote (NPZ if the name ends in ``.npz``, else CSV).
+
+        Files written before the metadata was stored (CSV without the comment line,
+        NPZ with ``event_*`` arrays and no ``meta``) load too: their timestep is the
+        first time step, the flags are false and a CSV's events are empty.
+
+        Raises:
+            InputError: the file is missing, unreadable or not a trajectory (the
+                message names the file and what is wrong).
+        """
         p = Path(path)
-        if p.suffix == ".npz":
-            with np.load(p) as z:
-                kw = {k: z[k] for k in COLUMNS}
-                events = {k[6:]: float(z[k]) for k in z.files if k.startswith("event_")}
-        else:
-            raw = np.genfromtxt(p, delimiter=",", names=True)
-            kw = {}
-            for k, (_, c) in COLUMNS.items():
-                kw[k] = raw[k] if c == 1 else np.column_stack([raw[f"{k}_left"], raw[f"{k}_right"]])
-            events = {}
+        try:
+            kw, meta = _load_npz(p) if p.suffix == ".npz" else _load_csv(p)
+        except FileNotFoundError:
+            raise InputError(f"trajectory file not found: {p}") from None
+        except OSError as e:
+            raise InputError(f"cannot read trajectory {p}: {e.strerror or e}") from None
+        except (ValueError, KeyError, zipfile.BadZipFile, UnicodeDecodeError) as e:
+            lines = [line.strip() for line in str(e).splitlines() if line.strip()] or [type(e).__name__]
+            reason = lines[1] if lines[0].startswith("Some errors") and len(lines) > 1 else lines[0]
+            raise InputError(f"{p} is not a wheeljump trajectory: {reason}") from None
         t = kw["time"]
         if t.ndim != 1 or len(t) < 2 or any(kw[k].shape[:1] != t.shape for k in COLUMNS):
-            raise ValueError(f"{p} has no time series (at least two rows of every column)")
-        dt = float(t[1] - t[0])
-        return cls(**kw, events=events, timestep=dt)
+            raise InputError(f"{p} is not a wheeljump trajectory: no time series (at least two "
+                             "rows of every column)")
+        if not np.all(np.isfinite(t)):
+            raise InputError(f"{p} is not a wheeljump trajectory: its time column is not all numbers")
+        bad = [k for k, (_, c) in COLUMNS.items() if kw[k].shape[1:] != (() if c == 1 else (c,))]
+        if bad:
+            raise InputError(f"{p} is not a wheeljump trajectory: wrong shape of {', '.join(bad)}")
+        kw["phase"] = kw["phase"].astype(int)
+        try:
+            events = {str(k): float(v) for k, v in meta.get("events", {}).items()}
+            timestep = float(meta["timestep"]) if "timestep" in meta else float(t[1] - t[0])
+            diverged = meta.get("diverged")
+            return cls(**kw, events=events, timestep=timestep, fell=bool(meta.get("fell", False)),
+                       diverged=None if diverged is None else str(diverged))
+        except (TypeError, ValueError, AttributeError) as e:
+            raise InputError(f"{p} is not a wheeljump trajectory: bad metadata ({e})") from None
+
+
+def _csv_names() -> list[str]:
+    names = []
+    for k, (_, c) in COLUMNS.items():
+        names += [k] if c == 1 else [f"{k}_left", f"{k}_right"]
+    return names
+
+
+def _missing(names: Iterable[str], have: Iterable[str]) -> None:
+    have = set(have)
+    gone = [n for n in names if n not in have]
+    if gone:
+        more = f" and {len(gone) - 3} more" if len(gone) > 4 else ""
+        raise ValueError(f"no column {', '.join(gone[:3] if more else gone)}{more}")
+
+
+def _load_npz(p: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    with open(p, "rb") as f, np.load(f) as z:
+        _missing(COLUMNS, z.files)
+        kw = {k: z[k] for k in COLUMNS}
+        if "meta" in z.files:
+            meta = json.loads(str(z["meta"]))
+        else:  # saved before the metadata was kept: events only
+            meta = {"events": {k[6:]: float(z[k]) for k in z.files if k.startswith("event_")}}
+    if not isinstance(meta, dict):
+        raise ValueError("its metadata is not a JSON object")
+    return kw, meta
+
+
+def _load_csv(p: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    text = p.read_text()
+    first, _, rest = text.partition("\n")
+    meta: dict[str, Any] = {}
+    skip = 0
+    if first.startswith("#"):
+        if not first.startswith(_CSV_MARK):
+            raise ValueError(f"first line {first[:40]!r} is not {_CSV_MARK!r} and its metadata")
+        try:
+            meta = json.loads(first[len(_CSV_MARK):])
+        except json.JSONDecodeError as e:
+            raise ValueError(f"the metadata on line 1 is not JSON ({e})") from None
+        if not isinstance(meta, dict):
+            raise ValueError("the metadata on line 1 is not a JSON object")
+        skip = 1
+    if not (rest if skip else text).strip():
+        raise ValueError("no column names and no rows")
+    raw = np.genfromtxt(io.StringIO(text), delimiter=",", names=True, skip_header=skip, comments=None)
+    _missing(_csv_names(), raw.dtype.names or ())
+    kw = {}
+    for k, (_, c) in COLUMNS.items():
+        kw[k] = raw[k] if c == 1 else np.column_stack([raw[f"{k}_left"], raw[f"{k}_right"]])
+    return kw, meta
 
 
 __all__ = ["COLUMNS", "FLIGHT", "LANDING", "PHASE_NAMES", "PUSH", "STANCE", "Trajectory"]
