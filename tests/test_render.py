@@ -4,6 +4,10 @@ No skip when OpenGL is missing: CI must render (``.ci/run`` installs Mesa's EGL
 and OSMesa), so a missing backend fails here.
 """
 
+import os
+import subprocess
+import sys
+
 import mujoco
 import numpy as np
 import pytest
@@ -27,8 +31,35 @@ def _not_blank(img: np.ndarray) -> None:
     assert ((b - r) > 40).sum() > 20  # the blue body is in the picture
 
 
-def test_a_headless_backend_renders():
-    assert render.gl_backend() in ("egl", "osmesa", "glfw")
+@pytest.mark.slow
+def test_with_mujoco_gl_unset_a_working_headless_backend_is_chosen_and_exported():
+    """A fresh process without MUJOCO_GL: EGL or OSMesa is chosen, MUJOCO_GL is set to it
+    (so a later ``import mujoco`` agrees) and a context of that backend works in the process."""
+    code = (
+        "import os\n"
+        "from wheeljump import render\n"
+        "b = render.gl_backend()\n"
+        "import importlib\n"
+        "c = importlib.import_module('mujoco.' + b).GLContext(16, 16)\n"
+        "c.make_current(); c.free()\n"
+        "print(b, os.environ['MUJOCO_GL'])\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
+    res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=300, check=False)
+    assert res.returncode == 0, res.stderr
+    chosen, exported = res.stdout.split()
+    assert chosen in ("egl", "osmesa") and exported == chosen
+
+
+def test_mujoco_gl_is_honoured_and_checked(monkeypatch):
+    choose = render.gl_backend.__wrapped__  # the uncached choice
+    monkeypatch.setenv("MUJOCO_GL", " OSMesa ")
+    assert choose() == "osmesa"
+    monkeypatch.setenv("MUJOCO_GL", "glx")
+    with pytest.raises(render.BackendError, match=r"MUJOCO_GL='glx' cannot render offscreen; use one "
+                       r"of egl, osmesa, glfw"):
+        choose()
 
 
 def test_afterimage_png(tmp_path, rec):

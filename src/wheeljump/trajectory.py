@@ -80,10 +80,10 @@ class Trajectory:
         """
         p = Path(path)
         if p.suffix == ".npz":
-            buf = io.BytesIO()
-            np.savez_compressed(buf, **{k: getattr(self, k) for k in COLUMNS},
+            binary = io.BytesIO()
+            np.savez_compressed(binary, **{k: getattr(self, k) for k in COLUMNS},
                                 meta=np.array(json.dumps(self._meta())))
-            write_bytes_atomic(p, buf.getvalue())
+            write_bytes_atomic(p, binary.getvalue())
             return
         cols = []
         for k, (_, c) in COLUMNS.items():
@@ -187,7 +187,7 @@ def _load_csv(p: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         skip = 1
     if not (rest if skip else text).strip():
         raise ValueError("no column names and no rows")
-    raw = np.genfromtxt(io.StringIO(text), delimiter=",", names=True, skip_header=skip, comments=None)
+    raw = np.genfromtxt(io.StringIO(text), delimiter=",", names=True, skip_header=skip)
     _missing(_csv_names(), raw.dtype.names or ())
     kw = {}
     for k, (_, c) in COLUMNS.items():
