@@ -1,4 +1,4 @@
-"""Squat from 0.40 to 0.20 m and back, one second each way (issue 2's acceptance).
+"""Squat from 0.40 to 0.20 m and back, one second each way: the stance controller's acceptance run.
 
     python bench/squat_cycle.py [--high 0.40] [--low 0.20] [--move-time 1.0]
 

@@ -10,8 +10,8 @@ from typing import Any
 
 from wheeljump.files import write_text_atomic
 
-TARGET_EPISODES_PER_S = 50.0  # issue 6: full jump episodes per second per core
-TARGET_LOOP_RATIO = 1.5  # issue 6: episode time / raw mj_step time
+TARGET_EPISODES_PER_S = 50.0  # target: full jump episodes per second per core
+TARGET_LOOP_RATIO = 1.5  # target: at most this episode time / raw mj_step time
 
 
 def _load(path: Path) -> dict[str, Any] | None:
@@ -137,7 +137,8 @@ def optimizers(d: dict[str, Any]) -> str:
 
 
 def _targets(d: dict[str, Any]) -> str:
-    """Issue 6's optimizer targets, judged per height and pooled, from the same run."""
+    """The optimizer targets (BOTP reaches 0.5 % in fewer median trials than every peer, and
+    in at most half Advisor's), judged per height and pooled, from the same run."""
     inf = math.inf
 
     def med(name: str, h: float | None) -> float:

@@ -18,9 +18,9 @@ torque). Two readings that are sound, and the tests below use both:
 The WIP assumes a rigid point contact, so these checks build the model with
 ``model.RIGID_CONTACT`` (5 ms); the jumps use a tyre-like compliant contact, with
 which the eigenvalue is about 15 % lower (the tyre adds a soft vertical mode).
-Tolerance 5 %. Measured with the 15 ms hard-onset contact of an earlier version:
-about 1.5 % on the eigenvalue, 2.5 % on the input gain, within 2 % on the welded
-rows; with the 5 ms one the eigenvalue agrees to 0.02 %.
+Tolerance 5 %. Measured: with a 15 ms hard-onset contact (solref 0.015 1, solimp
+0.9 0.95 0.001) about 1.5 % on the eigenvalue, 2.5 % on the input gain and within
+2 % on the welded rows; with the 5 ms rigid one the eigenvalue agrees to 0.02 %.
 """
 
 import math

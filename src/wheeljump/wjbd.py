@@ -163,7 +163,7 @@ def predict(spec: RobotSpec, profile, squat_length: float, tuck_length: float,
 
     The profile is reset and driven exactly as the controller drives it, at the
     control period ``spec.sim.timestep``; the leg dynamics are integrated with
-    RK4 in 4 sub-steps per control step.
+    RK4 in :data:`RK4_SUBSTEPS` sub-steps per control step.
     """
     ms = _masses(spec)
     g, dt = spec.gravity, spec.sim.timestep
