@@ -208,7 +208,7 @@ def _run_botp(spec, height: float, seed: int, trials: int, variant: str) -> dict
 def _run_optuna(spec, height: float, seed: int, trials: int, variant: str) -> dict[str, Any]:
     import optuna
 
-    botp._quiet(optuna)
+    botp.quiet_optuna(optuna)
     ev = Evaluator(spec, height)
     constrained = variant == "tpe"
     if variant == "tpe":

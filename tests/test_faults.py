@@ -153,7 +153,7 @@ _real_jump = sim.jump
 
 
 def test_evaluate_turns_a_divergence_into_an_infeasible_trial(monkeypatch):
-    monkeypatch.setattr(botp.sim, "jump", _diverging_jump)
+    monkeypatch.setattr(sim, "jump", _diverging_jump)
     ev = botp.evaluate(SPEC, HEIGHT, PARAMS)
     assert ev.metrics.failure == "non-finite state" and not ev.metrics.landed
     assert not ev.feasible and max(ev.constraints) > 0
@@ -166,14 +166,14 @@ def test_evaluate_turns_an_exception_into_an_infeasible_trial(monkeypatch, exc):
     def raising(*args, **kwargs):
         raise exc
 
-    monkeypatch.setattr(botp.sim, "jump", raising)
+    monkeypatch.setattr(sim, "jump", raising)
     ev = botp.evaluate(SPEC, HEIGHT, PARAMS)
     assert not ev.feasible and ev.metrics.failure == f"simulation error: {exc}"
     assert math.isfinite(ev.objective)
 
 
 def test_a_study_of_diverging_trials_finishes_without_an_answer(monkeypatch, tmp_path):
-    monkeypatch.setattr(botp.sim, "jump", _diverging_jump)
+    monkeypatch.setattr(sim, "jump", _diverging_jump)
     res = botp.optimize(SPEC, HEIGHT, botp.Settings(trials=3, patience=0),
                         f"sqlite:///{tmp_path / 's.db'}")
     assert res.n_trials == 3 and res.params is None and res.metrics is None

@@ -29,13 +29,12 @@ from __future__ import annotations
 
 import json
 import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from wheeljump import botp, metrics, plans, profiles, robot, sim, wjbd
+from wheeljump import botp, metrics, plans, pool, profiles, robot, sim, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 from wheeljump.files import read_text, write_json_atomic
@@ -216,21 +215,17 @@ def build(spec: RobotSpec, heights: list[float], settings: botp.Settings, storag
 
     Returns (library, interrupted).
     """
-    import multiprocessing as mp
-
     import optuna
 
     for h in heights:
         plans.check_height(spec, h)
     settings.check()
-    if not isinstance(workers, int) or not 1 <= workers <= 64:
-        raise InputError(f"--workers must be an integer in [1, 64], got {workers!r}")
+    pool.check_workers(workers)
     storage = botp.open_storage(storage_url)
-    existing = {s.study_name for s in optuna.get_all_study_summaries(storage)}
     names = {}
-    for h in heights:
+    for h in heights:  # a stored study is continued, by this or by another process
         name = botp.study_name(spec, h, settings.profile)
-        botp.create_or_load(spec, h, settings, storage, name, resume=name in existing)
+        botp.create_or_load(spec, h, settings, storage, name, resume=False, join=True)
         names[h] = name
     done: dict[float, Entry] = {}
     interrupted = False
@@ -248,11 +243,11 @@ def build(spec: RobotSpec, heights: list[float], settings: botp.Settings, storag
             return
         n = 0
         for name in names.values():
-            n += min(settings.trials, len(botp._finished(
+            n += min(settings.trials, len(botp.finished_trials(
                 optuna.load_study(study_name=name, storage=storage).get_trials(deepcopy=False))))
         on_progress(BuildProgress(len(done), len(heights), n, settings.trials * len(heights)))
 
-    with botp._StopFlag() as flag:
+    with pool.StopFlag() as flag:
         if workers == 1:
             for h in heights:
                 if flag.set:
@@ -262,18 +257,11 @@ def build(spec: RobotSpec, heights: list[float], settings: botp.Settings, storag
                                      on_trial=lambda _p: report()))
                 report()
         else:
-            ctx = mp.get_context("spawn")
-            with ctx.Pool(workers) as pool:
-                jobs = [pool.apply_async(_optimize_height, (robot.to_dict(spec), h, settings,
-                                                            storage_url, names[h]))
-                        for h in heights]
-                pending = list(jobs)
-                while pending:
-                    time.sleep(0.5)
-                    for j in [j for j in pending if j.ready()]:
-                        pending.remove(j)
-                        finished(*j.get())
-                    report()
+            jobs = [(robot.to_dict(spec), h, settings, storage_url, names[h]) for h in heights]
+            for h, res in pool.imap(_optimize_height, jobs, workers, ordered=False,
+                                    ignore_sigint=False, poll=report):
+                finished(h, res)
+                report()
         interrupted |= flag.set
     entries = tuple(sorted(done.values(), key=lambda e: e.height))
     lib = Library(spec.hash(), settings.profile, entries)

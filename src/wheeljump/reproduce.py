@@ -175,9 +175,9 @@ def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies)
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
     means, stds = [], []
     for h in hs:
-        ok = [t for t in botp._finished(studies[h]) if botp._feasible(t)]
+        ok = [t for t in botp.finished_trials(studies[h]) if botp.is_feasible(t)]
         top = sorted(ok, key=lambda t: t.value)[:10]
-        v = [botp._result(t)["metrics"]["takeoff_speed"] for t in top]
+        v = [botp.trial_result(t)["metrics"]["takeoff_speed"] for t in top]
         means.append(np.mean(v))
         stds.append(np.std(v))
     best_v = [next(r.m.takeoff_speed for r in rows if r.method == "botp" and r.height == h)

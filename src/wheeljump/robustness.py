@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from wheeljump import metrics, profiles, sim
+from wheeljump import metrics, pool, profiles, sim
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
 from wheeljump.files import read_text
@@ -261,9 +261,6 @@ _JOB: dict[str, Any] = {}  # a pool worker's episode context (set once by _init_
 
 
 def _init_worker(spec, plan, cfg, height) -> None:
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C
     _JOB.update(spec=spec, plan=plan, cfg=cfg, height=height)
 
 
@@ -285,8 +282,7 @@ def replay(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig, height: float
     ``workers`` > 1 runs the episodes in that many spawned processes; ``on_episode`` is
     called with the number of episodes done after each one.
     """
-    if not isinstance(workers, int) or isinstance(workers, bool) or not 1 <= workers <= 64:
-        raise InputError(f"--workers must be an integer in [1, 64], got {workers!r}")
+    pool.check_workers(workers)
     out: list[metrics.JumpMetrics] = []
     workers = min(workers, max(1, len(robot_list)))
     if workers == 1:
@@ -295,14 +291,12 @@ def replay(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig, height: float
             if on_episode is not None:
                 on_episode(len(out))
         return out
-    import multiprocessing as mp
-
-    ctx = mp.get_context("spawn")
-    with ctx.Pool(workers, initializer=_init_worker, initargs=(spec, plan, cfg, height)) as pool:
-        for m in pool.imap(_worker_episode, robot_list):
-            out.append(m)
-            if on_episode is not None:
-                on_episode(len(out))
+    # the workers ignore Ctrl-C: the parent's KeyboardInterrupt ends the pool
+    for m in pool.imap(_worker_episode, [(r,) for r in robot_list], workers,
+                       initializer=_init_worker, initargs=(spec, plan, cfg, height)):
+        out.append(m)
+        if on_episode is not None:
+            on_episode(len(out))
     return out
 
 

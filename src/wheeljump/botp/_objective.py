@@ -1,0 +1,175 @@
+"""One BOTP evaluation: simulate a plan, score it, check its constraints; the trial objective."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from wheeljump import metrics, plans, sim
+from wheeljump.robot import KNEE_RANGE, RobotSpec
+
+from ._settings import CONSTRAINTS, ENERGY_WEIGHT, KNEE_MARGIN, MAX_LANDING_PITCH, MAX_TORQUE_STEP, Settings
+from ._space import search_space, to_params
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One simulated trial: its metrics, objective value and constraint values."""
+
+    params: plans.BotpParams
+    metrics: metrics.JumpMetrics
+    objective: float
+    constraints: tuple[float, float, float]
+    landing_pitch: float  # rad, max |pitch| after touchdown
+    samples: tuple[metrics.JumpMetrics, ...] = ()  # per robot, for a robust evaluation
+
+    @property
+    def feasible(self) -> bool:
+        return all(c <= 0.0 for c in self.constraints)
+
+
+def objective_value(
+    m: metrics.JumpMetrics, spec: RobotSpec, height: float, energy_weight: float = ENERGY_WEIGHT
+) -> float:
+    """``e^2 + w E / (M g h)`` (see the package docstring)."""
+    e = m.height_error if math.isfinite(m.height_error) else -1.0
+    energy = m.energy if math.isfinite(m.energy) else 0.0
+    return e * e + energy_weight * energy / (spec.total_mass * spec.gravity * height)
+
+
+def evaluate(
+    spec: RobotSpec,
+    height: float,
+    p: plans.BotpParams,
+    energy_weight: float = ENERGY_WEIGHT,
+    robots: Sequence[tuple[RobotSpec, sim.Disturbance]] = (),
+) -> Evaluation:
+    """Simulate the jump of ``p`` and score it; never raises on a bad simulation.
+
+    With ``robots`` (plant spec, disturbance) pairs, the robust evaluation: the plan
+    (made for ``spec``) on each robot; the objective is the mean, each constraint the
+    worst over the robots, the metrics the means (:func:`mean_metrics`).
+    """
+    if not robots:
+        return _evaluate_one(spec, height, p, energy_weight)
+    evs = [_evaluate_one(spec, height, p, energy_weight, plant, dist) for plant, dist in robots]
+    worst = tuple(max(ev.constraints[i] for ev in evs) for i in range(len(CONSTRAINTS)))
+    return Evaluation(
+        p,
+        mean_metrics([ev.metrics for ev in evs]),
+        float(np.mean([ev.objective for ev in evs])),
+        worst,
+        max(ev.landing_pitch for ev in evs),
+        tuple(ev.metrics for ev in evs),
+    )
+
+
+def mean_metrics(ms: Sequence[metrics.JumpMetrics]) -> metrics.JumpMetrics:
+    """One summary of several robots' jumps: means of the heights, errors, energies,
+    speeds and times; maxima of the torques, steps and forces; landed if all landed."""
+
+    def mean(key: str) -> float:
+        return float(np.mean([getattr(m, key) for m in ms]))
+
+    def most(key: str) -> float:
+        return float(max(getattr(m, key) for m in ms))
+
+    failure = next((m.failure for m in ms if m.failure), None)
+    return replace(
+        ms[0],
+        **{
+            k: mean(k)
+            for k in (
+                "wheel_clearance",
+                "height_error",
+                "energy",
+                "pushoff_energy",
+                "takeoff_speed",
+                "flight_time",
+            )
+        },
+        **{
+            k: most(k)
+            for k in ("peak_knee_torque", "max_torque_step", "landing_torque_step", "landing_peak_force")
+        },
+        landed=all(m.landed for m in ms),
+        fell=any(m.fell for m in ms),
+        failure=failure,
+    )
+
+
+def robust_summary(samples: Sequence[metrics.JumpMetrics]) -> dict[str, Any]:
+    """What a robust trial keeps of its K robots: signed errors, their mean and RMS."""
+    e = [m.height_error for m in samples]
+    return {
+        "samples": len(e),
+        "errors": e,
+        "mean_error": float(np.mean(e)),
+        "rms_error": float(np.sqrt(np.mean(np.square(e)))),
+        "landed": sum(m.landed for m in samples),
+    }
+
+
+def _evaluate_one(
+    spec: RobotSpec,
+    height: float,
+    p: plans.BotpParams,
+    energy_weight: float,
+    plant: RobotSpec | None = None,
+    disturbance: sim.Disturbance = sim.Disturbance(),
+) -> Evaluation:
+    try:
+        tr = sim.jump(
+            spec, plans.botp_plan(spec, p), plans.smooth_config(), plant=plant, disturbance=disturbance
+        )
+    except Exception as exc:  # noqa: BLE001 -- a broken simulation is a failed trial
+        m = metrics.JumpMetrics(
+            height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, True, f"simulation error: {exc}"
+        )
+        return Evaluation(p, m, objective_value(m, spec, height, energy_weight), (1.0, 1.0, 1.0), math.inf)
+    m = metrics.jump_metrics(tr, height)
+    landing_pitch = metrics.landing_pitch(tr)
+    c_land = (landing_pitch - MAX_LANDING_PITCH) if m.landed else 1.0
+    knee = metrics.least_knee_angle(tr)
+    c_knee = (KNEE_RANGE[0] + KNEE_MARGIN) - knee if knee is not None else 0.0
+    c_step = m.max_torque_step - MAX_TORQUE_STEP
+    return Evaluation(
+        p,
+        m,
+        objective_value(m, spec, height, energy_weight),
+        (c_step, min(c_land, 1.0), c_knee),
+        landing_pitch,
+    )
+
+
+class Objective:
+    """The trial objective of one study: suggest, simulate, store the result in the trial."""
+
+    def __init__(self, spec: RobotSpec, height: float, settings: Settings) -> None:
+        self.spec, self.height, self.settings = spec, height, settings
+        self.space = search_space(spec, settings.profile, settings.narrowed)
+        self.robots = settings.robots(spec)  # the same K robots for every trial
+        self.sim_seconds = 0.0
+
+    def __call__(self, trial) -> float:
+        x = {k: trial.suggest_float(k, lo, hi) for k, (lo, hi) in self.space.items()}
+        t0 = time.perf_counter()
+        p = to_params(self.spec, self.height, self.settings.profile, x)
+        ev = evaluate(self.spec, self.height, p, self.settings.energy_weight, self.robots)
+        self.sim_seconds += time.perf_counter() - t0
+        result = {
+            "params": p.as_dict(),
+            "metrics": ev.metrics.as_dict(),
+            "constraints": dict(zip(CONSTRAINTS, ev.constraints, strict=True)),
+            "landing_pitch": ev.landing_pitch if math.isfinite(ev.landing_pitch) else None,
+        }
+        if ev.samples:
+            result["robust"] = robust_summary(ev.samples)
+        trial.set_user_attr("result", result)
+        trial.set_constraint("feasibility", max(ev.constraints))
+        return ev.objective

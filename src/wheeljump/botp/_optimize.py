@@ -1,0 +1,162 @@
+"""``optimize``: prepare a study, run its workers (in this process or a pool), replay the answer."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from wheeljump import metrics, plans, pool, robot
+from wheeljump.robot import RobotSpec
+
+from ._objective import evaluate, robust_summary
+from ._policy import Progress, best_trial, finished_trials, progress_of, summarize, trial_result
+from ._settings import DEFAULT_STORAGE, Settings
+from ._space import search_space
+from ._storage import create_or_load, open_storage, study_name
+from ._workers import run_worker, worker_main
+
+
+@dataclass
+class Result:
+    """The outcome of :func:`optimize` (the replayed best plan and how it was found)."""
+
+    study: str
+    storage: str
+    params: plans.BotpParams | None
+    metrics: metrics.JumpMetrics | None
+    n_trials: int  # finished trials in the study
+    trial_of_best: int | None  # 1-based position among the finished trials
+    trials_to_tolerance: int | None  # first finished trial with |e| <= TRIALS_TOLERANCE
+    wall_time: float  # s
+    simulation_time: float  # s spent in the model solve and simulation (this process)
+    interrupted: bool
+    history: list[dict[str, Any]] = field(default_factory=list)  # per finished trial
+    robust: dict[str, Any] | None = None  # robust study: the answer on its K robots
+
+
+def optimize(
+    spec: RobotSpec,
+    height: float,
+    settings: Settings = Settings(),
+    storage_url: str = DEFAULT_STORAGE,
+    name: str | None = None,
+    resume: bool = False,
+    workers: int = 1,
+    on_trial: Callable[[Progress], None] | None = None,
+    join: bool = False,
+) -> Result:
+    """Run (or resume) BOTP for ``height`` (m) and replay the best plan.
+
+    Args:
+        spec: the robot.
+        height: desired wheel clearance (m).
+        settings: what to search and how.
+        storage_url: an Optuna storage (SQLAlchemy URL).
+        name: the study (default: :func:`study_name`).
+        resume: continue the stored study ``name`` (it must exist).
+        workers: processes on the study, each with its own sampler seed ``seed + i``.
+        on_trial: called with the progress after each finished trial (polled from the
+            storage when several workers run).
+        join: create the study, or continue it if another process made it (the same
+            command on many machines).
+
+    Returns:
+        The replayed answer and the study's history. The first call in a process sets
+        ``OMP_NUM_THREADS=1`` unless it is set (PyTorch behind the GP sampler is faster so).
+    """
+    name = prepare(spec, height, settings, storage_url, name, resume, workers, join)
+    return run(spec, height, settings, storage_url, name, workers, on_trial)
+
+
+def prepare(
+    spec: RobotSpec,
+    height: float,
+    settings: Settings,
+    storage_url: str,
+    name: str | None,
+    resume: bool,
+    workers: int = 1,
+    join: bool = False,
+) -> str:
+    """Check the inputs and create (or, with ``resume`` or ``join``, find) the study; its name."""
+    settings.check()
+    plans.check_height(spec, height)
+    pool.check_workers(workers)
+    search_space(spec, settings.profile, settings.narrowed)  # an empty range: one-line error
+    name = name or study_name(spec, height, settings.profile, settings)
+    create_or_load(
+        spec,
+        height,
+        settings,
+        open_storage(storage_url, create=not (resume and not join)),
+        name,
+        resume,
+        join,
+    )
+    return name
+
+
+def run(
+    spec: RobotSpec,
+    height: float,
+    settings: Settings,
+    storage_url: str,
+    name: str,
+    workers: int = 1,
+    on_trial: Callable[[Progress], None] | None = None,
+) -> Result:
+    """Optimize the prepared study ``name`` (see :func:`optimize`)."""
+    pool.limit_threads()
+    import optuna
+
+    t0 = time.perf_counter()
+    storage = open_storage(storage_url)
+    if workers == 1:
+        interrupted, sim_s = run_worker(spec, height, settings, storage_url, name, settings.seed, on_trial)
+    else:
+        interrupted, sim_s = _run_pool(spec, height, settings, storage_url, name, workers, storage, on_trial)
+    study = optuna.load_study(study_name=name, storage=storage)
+    trials = study.get_trials(deepcopy=False)
+    of_best, to_tol, history = summarize(trials)
+    best = best_trial(trials)
+    params = m = robust = None
+    if best is not None:
+        params = plans.BotpParams.from_dict(trial_result(best)["params"])
+        m = evaluate(spec, height, params, settings.energy_weight).metrics
+        if settings.robust_samples > 0:
+            robust = robust_summary(
+                evaluate(spec, height, params, settings.energy_weight, settings.robots(spec)).samples
+            )
+    return Result(
+        name,
+        storage_url,
+        params,
+        m,
+        len(finished_trials(trials)),
+        of_best,
+        to_tol,
+        time.perf_counter() - t0,
+        sim_s,
+        interrupted,
+        history,
+        robust,
+    )
+
+
+def _run_pool(spec, height, settings, storage_url, name, workers, storage, on_trial) -> tuple[bool, float]:
+    """Several worker processes on one study; the parent shows progress and waits."""
+    import optuna
+
+    study = optuna.load_study(study_name=name, storage=storage)
+
+    def poll() -> None:
+        if on_trial is not None:
+            on_trial(progress_of(study.get_trials(deepcopy=False), settings.trials))
+
+    spec_dict = robot.to_dict(spec)
+    jobs = [(spec_dict, height, settings, storage_url, name, settings.seed + i) for i in range(workers)]
+    with pool.StopFlag() as flag:
+        outs = list(pool.imap(worker_main, jobs, workers, ordered=False, ignore_sigint=False, poll=poll))
+    return flag.set or any(o[0] for o in outs), sum(o[1] for o in outs)

@@ -1,0 +1,138 @@
+"""What BOTP reads from a study's trials: the answer, the height polish, progress, the early stop."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from ._settings import MIN_IMPROVEMENT, SPEED_BAND, TOLERANCE, TRIALS_TOLERANCE, Settings
+
+
+def trial_result(trial) -> dict[str, Any]:
+    """What the objective stored in a finished trial: params, metrics, constraints."""
+    return trial.user_attrs["result"]
+
+
+def is_feasible(trial) -> bool:
+    """Whether a finished trial met every constraint (False without a stored result)."""
+    r = trial.user_attrs.get("result")
+    return r is not None and all(c <= 0.0 for c in r["constraints"].values())
+
+
+def finished_trials(trials) -> list:
+    """The COMPLETE trials of ``trials``, by trial number."""
+    from optuna.trial import TrialState
+
+    return sorted((t for t in trials if t.state == TrialState.COMPLETE), key=lambda t: t.number)
+
+
+def least_objective(trials):
+    """The feasible finished trial of least objective (None if there is none)."""
+    ok = [t for t in finished_trials(trials) if is_feasible(t)]
+    return min(ok, key=lambda t: (t.value, t.number)) if ok else None
+
+
+def best_trial(trials, tolerance: float = TOLERANCE):
+    """The answer: the feasible finished trial of least objective among those within
+    ``tolerance`` of the height, else among all feasible ones (None if there is none)."""
+    ok = [t for t in finished_trials(trials) if is_feasible(t)]
+    close = [t for t in ok if abs(trial_result(t)["metrics"]["height_error"]) <= tolerance]
+    pool = close or ok
+    return min(pool, key=lambda t: (t.value, t.number)) if pool else None
+
+
+def polish_step(trial, tolerance: float) -> dict[str, float] | None:
+    """The height-polish trial for finished ``trial`` (see the package docstring), or None.
+
+    The first step is Newton's on the ballistic scaling ``h ~ v^2``; from a polished
+    trial, the secant through it and the trial it was polished from.
+    """
+    e = trial_result(trial)["metrics"]["height_error"]
+    if abs(e) <= tolerance / 2 or e <= -0.5:
+        return None
+    x = dict(trial.params)
+    key = "speed_ratio" if "speed_ratio" in x else "takeoff_speed"
+    v = x[key] + (1.0 if key == "speed_ratio" else 0.0)  # the take-off speed, up to a factor
+    new = v * (1.0 + e) ** -0.5
+    prev = trial.user_attrs.get("polish_from")  # (v, e) of the trial this one was polished from
+    if prev is not None and (e - prev[1]) * (v - prev[0]) > 0.0:  # a rising secant
+        new = v - e * (v - prev[0]) / (e - prev[1])
+        new = min(max(new, 0.9 * v), 1.1 * v)  # a step of at most 10 %
+    x[key] = new - (1.0 if key == "speed_ratio" else 0.0)
+    if key == "speed_ratio":
+        x[key] = min(max(x[key], -SPEED_BAND), SPEED_BAND)
+    return x
+
+
+def polish_origin(trial) -> list[float]:
+    """(v, e) of ``trial`` as :func:`polish_step` reads it from the next trial."""
+    x = trial.params
+    v = x["speed_ratio"] + 1.0 if "speed_ratio" in x else x["takeoff_speed"]
+    return [v, trial_result(trial)["metrics"]["height_error"]]
+
+
+@dataclass
+class Progress:
+    """What a progress bar shows after each finished trial."""
+
+    done: int
+    budget: int
+    best_error: float | None  # signed relative height error of the best trial
+    best_energy: float | None  # J
+
+
+def progress_of(trials, budget: int) -> Progress:
+    """Finished trials and the current answer's error and energy."""
+    done = finished_trials(trials)
+    best = best_trial(trials)
+    if best is None:
+        return Progress(len(done), budget, None, None)
+    m = trial_result(best)["metrics"]
+    return Progress(len(done), budget, m["height_error"], m["energy"])
+
+
+def should_stop(trials, settings: Settings) -> bool:
+    """The documented early stop (package docstring); False when ``patience`` is 0."""
+    if settings.patience <= 0:
+        return False
+    done = finished_trials(trials)
+    best = best_trial(trials, settings.tolerance)
+    if best is None or abs(trial_result(best)["metrics"]["height_error"]) > settings.tolerance:
+        return False
+    least = least_objective(trials)
+    if least.value < best.value * (1.0 - MIN_IMPROVEMENT):  # a better plan still off height
+        return False
+    best_j, since = math.inf, 0
+    for t in done:
+        if is_feasible(t) and t.value < best_j * (1.0 - MIN_IMPROVEMENT):
+            best_j, since = t.value, 0
+        else:
+            since += 1
+    return since >= settings.patience
+
+
+def summarize(trials) -> tuple[int | None, int | None, list[dict[str, Any]]]:
+    """(trial_of_best, trials_to_tolerance, history) over the finished trials, 1-based."""
+    done = finished_trials(trials)
+    best = best_trial(trials)
+    of_best = next((i + 1 for i, t in enumerate(done) if best and t.number == best.number), None)
+    to_tol = next(
+        (
+            i + 1
+            for i, t in enumerate(done)
+            if abs(trial_result(t)["metrics"]["height_error"]) <= TRIALS_TOLERANCE and is_feasible(t)
+        ),
+        None,
+    )
+    history = [
+        {
+            "trial": i + 1,
+            "objective": t.value,
+            **{k: trial_result(t)["metrics"][k] for k in ("height_error", "energy", "landed")},
+            "feasible": is_feasible(t),
+            "params": trial_result(t)["params"],
+        }
+        for i, t in enumerate(done)
+    ]
+    return of_best, to_tol, history

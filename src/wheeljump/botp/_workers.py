@@ -1,0 +1,217 @@
+"""The BOTP worker: claims trials of a shared study within its budget, runs them, polishes.
+
+Any number of workers (processes of one ``--workers`` pool, or of many machines) work
+on one study. A worker *claims* a trial under the study's lock
+(:func:`~wheeljump.botp._storage.storage_lock`): it asks Optuna for one only while the
+COMPLETE and RUNNING trials number fewer than the budget, so the study ends with
+exactly ``trials`` COMPLETE ones. A worker that finds the budget claimed waits for the
+others' trials: one of them may fail, and its claim is then free again. A RUNNING
+trial is dead when its worker stops beating (Optuna's heartbeat, ``STALE_AFTER_S``)
+or, on this machine, when its process is gone; it is failed and retried once. Polish
+trials are enqueued under the same lock, and not when a trial with the same
+parameters exists: no two COMPLETE trials share their parameters.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import sys
+import time
+from collections.abc import Callable
+
+from wheeljump import robot
+from wheeljump.errors import InputError
+from wheeljump.pool import StopFlag, limit_threads
+from wheeljump.robot import RobotSpec
+
+from ._objective import Objective
+from ._policy import (
+    Progress,
+    is_feasible,
+    least_objective,
+    polish_origin,
+    polish_step,
+    progress_of,
+    should_stop,
+)
+from ._settings import MAX_FAILED_IN_A_ROW, MAX_POLISH, Settings
+from ._space import warm_start
+from ._storage import open_storage, quiet_optuna, storage_lock
+
+CLAIM_POLL_S = 0.5  # s between looks at a study whose budget other workers hold
+WORKER_ATTR = "wheeljump:worker"  # trial system attribute: [host, pid] of its worker
+
+
+def sampler(spec: RobotSpec, settings: Settings, seed: int):
+    """GP-BO; the constraints are the trials' own (``Trial.set_constraint``).
+
+    Sets ``OMP_NUM_THREADS=1`` (unless set) before PyTorch is first imported.
+    """
+    limit_threads()
+    import optuna
+
+    quiet_optuna(optuna)
+    return optuna.samplers.GPSampler(
+        seed=seed,
+        deterministic_objective=True,
+        n_startup_trials=settings.n_startup_trials
+        + (len(warm_start(spec, settings.profile)) if settings.narrowed else 0),
+    )
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _fail_dead_local(study) -> None:
+    """Fail (and retry once) the RUNNING trials of workers on this host that are gone."""
+    from optuna.trial import TrialState
+
+    storage = study._storage
+    host = socket.gethostname()
+    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        who = t.system_attrs.get(WORKER_ATTR)
+        if not who or who[0] != host or who[1] == os.getpid() or _alive(int(who[1])):
+            continue
+        try:
+            if not storage.set_trial_state_values(t._trial_id, state=TrialState.FAIL):
+                continue
+        except Exception:  # noqa: BLE001 -- another worker finished or failed it first
+            continue
+        callback = storage.get_heartbeat_stale_trial_callback()
+        if callback is not None:
+            callback(study, storage.get_trial(t._trial_id))
+
+
+def _claim(study, url: str, name: str, budget: int):
+    """A new or queued trial of the budget, or None while the budget is claimed."""
+    from optuna.trial import TrialState
+
+    with storage_lock(url, f"study:{name}"):
+        _fail_dead_local(study)
+        trials = study.get_trials(deepcopy=False)
+        if sum(t.state in (TrialState.COMPLETE, TrialState.RUNNING) for t in trials) >= budget:
+            return None
+        trial = study.ask()
+        study._storage.set_trial_system_attr(
+            trial._trial_id, WORKER_ATTR, [socket.gethostname(), os.getpid()]
+        )
+        return trial
+
+
+def _polish(study, url: str, name: str, trial, settings: Settings) -> None:
+    """Enqueue the height polish of the finished ``trial`` (see the package docstring)."""
+    from optuna.trial import TrialState
+
+    depth = trial.user_attrs.get("polish_depth", 0)
+    with storage_lock(url, f"study:{name}"):
+        trials = study.get_trials(deepcopy=False)
+        # Polish only within the budget: a queued trial nobody runs would stay WAITING.
+        planned = sum(
+            t.state in (TrialState.COMPLETE, TrialState.RUNNING, TrialState.WAITING) for t in trials
+        )
+        least = least_objective(trials)
+        if (
+            planned >= settings.trials
+            or trial.state != TrialState.COMPLETE
+            or not is_feasible(trial)
+            or not ((least is not None and least.number == trial.number) or 0 < depth < MAX_POLISH)
+        ):
+            return
+        x = polish_step(trial, settings.tolerance)
+        if x is not None:
+            study.enqueue_trial(
+                x, {"polish_depth": depth + 1, "polish_from": polish_origin(trial)}, skip_if_exists=True
+            )
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0][:200] if text else ''}"
+
+
+def run_worker(
+    spec: RobotSpec,
+    height: float,
+    settings: Settings,
+    storage_url: str,
+    name: str,
+    seed: int,
+    on_trial: Callable[[Progress], None] | None = None,
+) -> tuple[bool, float]:
+    """Optimize in this process until the budget, the early stop or Ctrl-C.
+
+    Returns (interrupted, simulation seconds). Raises an InputError when
+    ``MAX_FAILED_IN_A_ROW`` trials in a row raised (a robot or setting the objective
+    cannot run), rather than failing trials without end.
+    """
+    import optuna
+    from optuna.storages import fail_stale_trials
+    from optuna.storages._heartbeat import get_heartbeat_thread
+    from optuna.trial import TrialState
+
+    storage = open_storage(storage_url)
+    study = optuna.load_study(study_name=name, storage=storage, sampler=sampler(spec, settings, seed))
+    objective = Objective(spec, height, settings)
+    failed = 0
+    with StopFlag() as flag:
+        while not flag.set:
+            trials = study.get_trials(deepcopy=False)
+            n_done = sum(t.state == TrialState.COMPLETE for t in trials)
+            if n_done >= settings.trials or should_stop(trials, settings):
+                break
+            fail_stale_trials(study)
+            trial = _claim(study, storage_url, name, settings.trials)
+            if trial is None:
+                time.sleep(CLAIM_POLL_S)
+                continue
+            error: Exception | None = None
+            with get_heartbeat_thread(trial._trial_id, study._storage):
+                try:
+                    value = objective(trial)
+                except Exception as exc:  # noqa: BLE001 -- counted, then a one-line error
+                    error = exc
+            try:
+                if error is None:
+                    frozen = study.tell(trial, value)
+                else:
+                    frozen = study.tell(trial, state=TrialState.FAIL)
+            except (RuntimeError, ValueError) as exc:
+                # Another worker failed this trial as stale (a heartbeat delayed beyond the
+                # grace period) and runs its retry: that copy counts, this one is dropped.
+                if "Cannot tell" not in str(exc):
+                    raise
+                continue
+            if error is not None:
+                failed += 1
+                print(f"trial {trial.number} failed: {_one_line(error)}", file=sys.stderr)
+                if failed >= MAX_FAILED_IN_A_ROW:
+                    raise InputError(
+                        f"study {name!r} stopped: {failed} trials in a row failed, "
+                        f"the last with {_one_line(error)}"
+                    )
+                continue
+            failed = 0
+            trials = study.get_trials(deepcopy=False)
+            if on_trial is not None:
+                on_trial(progress_of(trials, settings.trials))
+            n_done = sum(t.state == TrialState.COMPLETE for t in trials)
+            if flag.set or n_done >= settings.trials or should_stop(trials, settings):
+                break
+            if settings.polish:
+                _polish(study, storage_url, name, frozen, settings)
+        return flag.set, objective.sim_seconds
+
+
+def worker_main(
+    spec_dict: dict, height: float, settings: Settings, storage_url: str, name: str, seed: int
+) -> tuple[bool, float]:
+    """:func:`run_worker` in a pool process (the spec travels as a dict)."""
+    return run_worker(robot.from_dict(spec_dict), height, settings, storage_url, name, seed)
