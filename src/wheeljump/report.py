@@ -1,23 +1,27 @@
-"""Tables and figures (matplotlib, headless Agg backend)."""
+"""Tables and figures (matplotlib).
+
+Figures are built on :class:`matplotlib.figure.Figure` directly, not through
+pyplot, so importing or plotting selects no backend and opens no window: it works
+headless and leaves a caller's own matplotlib setup (a notebook's, a GUI's) alone.
+"""
 
 from __future__ import annotations
 
 import io
+import sys
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from wheeljump.files import write_bytes_atomic  # noqa: E402
-from wheeljump.trajectory import PHASE_NAMES, Trajectory  # noqa: E402
+from wheeljump.files import write_bytes_atomic
+from wheeljump.trajectory import PHASE_NAMES, Trajectory
 
 PHASE_COLOURS = ("#ffffff", "#fde0c5", "#d6eaf8", "#d5f5e3")
 
 
-def _shade_phases(ax, tr: Trajectory) -> None:
+def _shade_phases(ax: Axes, tr: Trajectory) -> None:
     ph = tr.phase
     if len(ph) == 0:
         return
@@ -33,7 +37,8 @@ def _shade_phases(ax, tr: Trajectory) -> None:
 
 def plot_trajectory(tr: Trajectory, out: str | Path) -> None:
     """Wheel and body height, knee torque and knee angle over time, jump phases shaded."""
-    fig, axes = plt.subplots(3, 1, figsize=(7, 7.5), sharex=True, constrained_layout=True)
+    fig = Figure(figsize=(7, 7.5), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True)
     ax = axes[0]
     _shade_phases(ax, tr)
     ax.plot(tr.time, tr.body_height, label="body CoM height")
@@ -54,11 +59,18 @@ def plot_trajectory(tr: Trajectory, out: str | Path) -> None:
     ax.set_ylabel("knee angle alpha (rad)")
     ax.set_xlabel("time (s)")
     ax.legend(fontsize=8, loc="lower right")
-    _save(fig, out)
+    save_figure(fig, out)
 
 
-def _save(fig, out: str | Path) -> None:
+def save_figure(fig: Figure, out: str | Path, dpi: int = 130) -> None:
+    """Write ``fig`` as a PNG to ``out`` atomically; a pyplot figure is closed after."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=130)
-    plt.close(fig)
+    fig.savefig(buf, format="png", dpi=dpi)
+    if "matplotlib.pyplot" in sys.modules:  # pyplot keeps its figures until closed
+        sys.modules["matplotlib.pyplot"].close(fig)
     write_bytes_atomic(out, buf.getvalue())
+
+
+_save = save_figure  # the name reproduce.py calls until it moves to save_figure
+
+__all__ = ["PHASE_COLOURS", "plot_trajectory", "save_figure"]
