@@ -18,11 +18,34 @@ import wheeljump
 
 HEAVY = ("mujoco", "optuna", "torch", "matplotlib")
 # Modules allowed to import the heavy ones (simulation, optimization, outputs, the CLI); globs
-IMPURE = ("model", "sim", "render", "report", "botp", "botp.*", "botp_*", "library", "robustness",
-          "reproduce", "cli", "__main__")
+IMPURE = (
+    "model",
+    "sim",
+    "render",
+    "report",
+    "botp",
+    "botp.*",
+    "botp_*",
+    "library",
+    "robustness",
+    "reproduce",
+    "cli",
+    "__main__",
+)
 # Must exist and be pure: the analytic models, the control layer and the plain data
-REQUIRED_PURE = ("robot", "kinematics", "balance", "wjbd", "profiles", "controller", "metrics",
-                 "trajectory", "plans", "errors", "files")
+REQUIRED_PURE = (
+    "robot",
+    "kinematics",
+    "balance",
+    "wjbd",
+    "profiles",
+    "controller",
+    "metrics",
+    "trajectory",
+    "plans",
+    "errors",
+    "files",
+)
 
 PACKAGE_DIR = Path(wheeljump.__file__).parent
 
@@ -53,8 +76,9 @@ def _imported_by(module: str) -> list[str]:
         f"importlib.import_module({module!r})\n"
         "print(json.dumps(sorted(sys.modules)))\n"
     )
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         check=False)
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
+    )
     assert res.returncode == 0, res.stderr
     loaded = json.loads(res.stdout.strip().splitlines()[-1])
     heavy = [m for m in loaded if m.split(".")[0] in HEAVY]

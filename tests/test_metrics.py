@@ -22,8 +22,9 @@ def _trajectory(**kw) -> Trajectory:
     t = np.arange(N) * DT
     z = {k: np.zeros((N, c)) if c == 2 else np.zeros(N) for k, (_, c) in COLUMNS.items()}
     z["time"] = t
-    z["phase"] = np.repeat([STANCE, PUSH, FLIGHT, LANDING],
-                           [I_PUSH, I_LIFT - I_PUSH, I_TOUCH - I_LIFT, N - I_TOUCH])
+    z["phase"] = np.repeat(
+        [STANCE, PUSH, FLIGHT, LANDING], [I_PUSH, I_LIFT - I_PUSH, I_TOUCH - I_LIFT, N - I_TOUCH]
+    )
     z["body_vz"][I_LIFT] = TAKEOFF_SPEED
     z["body_vz"][I_LIFT + 1] = TAKEOFF_SPEED + 1.0  # after lift-off: not the take-off speed
     # wheel bottoms: a parabola over the flight peaking at APEX; the right wheel 1 cm higher
@@ -36,8 +37,8 @@ def _trajectory(**kw) -> Trajectory:
     tq, sp = z["knee_torque"], z["knee_speed"]
     tq[:I_PUSH], sp[:I_PUSH] = 5.0, 1.0
     tq[I_PUSH:I_LIFT], sp[I_PUSH:I_LIFT] = PUSH_TORQUE, PUSH_SPEED
-    tq[I_LIFT:I_LIFT + 50], sp[I_LIFT:I_LIFT + 50] = FLIGHT_TORQUE, FLIGHT_SPEED
-    tq[I_LIFT + 50:I_TOUCH], sp[I_LIFT + 50:I_TOUCH] = -2.0, 3.0
+    tq[I_LIFT : I_LIFT + 50], sp[I_LIFT : I_LIFT + 50] = FLIGHT_TORQUE, FLIGHT_SPEED
+    tq[I_LIFT + 50 : I_TOUCH], sp[I_LIFT + 50 : I_TOUCH] = -2.0, 3.0
     tq[I_TOUCH:], sp[I_TOUCH:] = 30.0, 0.5
     tq[I_PUSH + 10, 1] = -25.0  # the largest |torque| of the jump, on the right knee ...
     sp[I_PUSH + 10, 1] = -4.0  # ... at the same 100 W
@@ -48,7 +49,7 @@ def _trajectory(**kw) -> Trajectory:
     cmd[I_PUSH:I_LIFT] = 20.0  # 15 into the push
     cmd[I_LIFT:I_TOUCH] = [-2.0, -3.0]  # 22 (left) and 23 (right) into the flight: the largest
     cmd[I_TOUCH:] = 30.0  # 32 (left), 33 (right) into the landing
-    cmd[I_TOUCH + 5:, 1] = 10.0  # then a 20 step on the right
+    cmd[I_TOUCH + 5 :, 1] = 10.0  # then a 20 step on the right
     # ground force: high in the stance (ignored), a peak after touchdown
     gf = z["ground_force"]
     gf[:I_LIFT] = 300.0
@@ -58,8 +59,7 @@ def _trajectory(**kw) -> Trajectory:
     z["knee_angle"][:] = 1.0
     z["knee_angle"][I_LIFT + 30] = [0.4, 0.6]
     z["knee_angle"][I_TOUCH + 3] = 0.1  # after touchdown: not the least knee angle
-    events = {"push_start": I_PUSH * DT, "liftoff": I_LIFT * DT, "touchdown": I_TOUCH * DT,
-              "landed": 0.65}
+    events = {"push_start": I_PUSH * DT, "liftoff": I_LIFT * DT, "touchdown": I_TOUCH * DT, "landed": 0.65}
     return Trajectory(**z, events=kw.pop("events", events), timestep=DT, **kw)
 
 
@@ -113,10 +113,13 @@ def test_no_touchdown():
     assert m.energy == pytest.approx(PUSHOFF_ENERGY + 0.2 + 2 * 30 * 0.5 * (N - I_TOUCH) * DT, rel=1e-9)
 
 
-@pytest.mark.parametrize(("flags", "failure"), [
-    ({"fell": True}, "fell"),
-    ({"fell": True, "diverged": "qacc is NaN"}, "qacc is NaN"),
-])
+@pytest.mark.parametrize(
+    ("flags", "failure"),
+    [
+        ({"fell": True}, "fell"),
+        ({"fell": True, "diverged": "qacc is NaN"}, "qacc is NaN"),
+    ],
+)
 def test_a_fall_or_divergence_is_the_failure(flags, failure):
     m = metrics.jump_metrics(_trajectory(**flags), 0.25)
     assert m.failure == failure and not m.landed and m.fell

@@ -29,8 +29,11 @@ def test_the_mjcf_compiles_from_its_text(built):
 
 def test_named_joints_actuators_and_sensors(built):
     spec, m = built
-    lim = {"hip": spec.actuators.hip_torque_limit, "knee": spec.actuators.knee_torque_limit,
-           "wheel": spec.actuators.wheel_torque_limit}
+    lim = {
+        "hip": spec.actuators.hip_torque_limit,
+        "knee": spec.actuators.knee_torque_limit,
+        "wheel": spec.actuators.wheel_torque_limit,
+    }
     assert m.joint("root").type == mujoco.mjtJoint.mjJNT_FREE
     for side in model.SIDES:
         for j in model.JOINTS:

@@ -84,8 +84,11 @@ def test_csv_without_the_metadata_line_still_loads(tmp_path):
 
 def test_npz_without_metadata_still_loads(tmp_path):
     tr = _trajectory()
-    np.savez_compressed(tmp_path / "old.npz", **{k: getattr(tr, k) for k in COLUMNS},
-                        **{f"event_{k}": v for k, v in tr.events.items()})
+    np.savez_compressed(
+        tmp_path / "old.npz",
+        **{k: getattr(tr, k) for k in COLUMNS},
+        **{f"event_{k}": v for k, v in tr.events.items()},
+    )
     back = Trajectory.load(tmp_path / "old.npz")
     assert back.events == tr.events and back.timestep == pytest.approx(DT)
     assert np.array_equal(back.ground_force, tr.ground_force)
@@ -105,8 +108,10 @@ def _bad_files(tmp_path):
         "bad-json.csv": ("# wheeljump trajectory {oops\n" + "\n".join(good[1:]), "not JSON"),
         "json-list.csv": ("# wheeljump trajectory [1, 2]\n" + "\n".join(good[1:]), "not a JSON object"),
         "foreign-comment.csv": ("# made by a spreadsheet\n" + "\n".join(good[1:]), "is not '# wheeljump"),
-        "bad-events.csv": ('# wheeljump trajectory {"events": {"liftoff": "soon"}}\n' + "\n".join(good[1:]),
-                           "bad metadata"),
+        "bad-events.csv": (
+            '# wheeljump trajectory {"events": {"liftoff": "soon"}}\n' + "\n".join(good[1:]),
+            "bad metadata",
+        ),
         "nan-time.csv": ("\n".join(good[:2] + ["x" + good[2]] + good[3:]), "time column"),
     }
     for name, (text, _) in files.items():
@@ -114,8 +119,12 @@ def _bad_files(tmp_path):
     (tmp_path / "fake.npz").write_bytes(b"PK\x03\x04 not really a zip")
     np.savez(tmp_path / "partial.npz", time=tr.time, phase=tr.phase)
     (tmp_path / "binary.csv").write_bytes(b"\xff\xfe\x00\x81garbage")
-    return {**{k: v for k, (_, v) in files.items()}, "fake.npz": "not a zip file",
-            "partial.npz": "no column body_height", "binary.csv": "utf-8"}
+    return {
+        **{k: v for k, (_, v) in files.items()},
+        "fake.npz": "not a zip file",
+        "partial.npz": "no column body_height",
+        "binary.csv": "utf-8",
+    }
 
 
 def test_a_malformed_file_is_one_clear_line(tmp_path):
