@@ -529,6 +529,9 @@ def robustness(height, method, plan_file, library_file, study, storage, perturb,
 @click.option("--workers", type=int, default=1, show_default=True,
               help="Worker processes sharing the study.")
 @click.option("--resume", is_flag=True, help="Continue the stored study.")
+@click.option("--join", is_flag=True,
+              help="Create the study, or continue it if another process made it: the same "
+                   "command on many machines shares one study (see the README).")
 @click.option("--patience", type=int, default=None,
               help="Early stop after this many trials without improvement (0: never).")
 @click.option("--robust", is_flag=True,
@@ -541,8 +544,8 @@ def robustness(height, method, plan_file, library_file, study, storage, perturb,
 @click.option("--out", "out_file", type=click.Path(dir_okay=False), default=None,
               help="Write the best plan as JSON.")
 @click.option("--json", "as_json", is_flag=True)
-def optimize(height, trials, profile, robot_file, storage, study, seed, workers, resume, patience,
-             robust, robust_samples, perturb, out_file, as_json):
+def optimize(height, trials, profile, robot_file, storage, study, seed, workers, resume, join,
+             patience, robust, robust_samples, perturb, out_file, as_json):
     """BOTP: Bayesian optimization of the take-off plan for one height."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -570,7 +573,7 @@ def optimize(height, trials, profile, robot_file, storage, study, seed, workers,
                                  perturb=settings.perturb if perturb is None else perturb)
     settings.check()
     storage = storage or botp.DEFAULT_STORAGE
-    name = botp.prepare(spec, height, settings, storage, study, resume, workers)
+    name = botp.prepare(spec, height, settings, storage, study, resume, workers, join)
     bar = Progress(TextColumn("[bold]BOTP {task.fields[h]} m"), BarColumn(), MofNCompleteColumn(),
                    TextColumn("best error {task.fields[err]}  energy {task.fields[energy]}"),
                    TimeElapsedColumn(), console=Console(stderr=True), transient=as_json)
