@@ -39,11 +39,16 @@ uses the CoM, which is ballistic, and the commanded leg length.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from wheeljump import kinematics
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
+
+if TYPE_CHECKING:
+    from wheeljump.profiles import PushProfile
 
 MODELS = ("refined", "paper")
 RK4_SUBSTEPS = 2  # per control step in the refined model's push-off (4: within 0.05 %)
@@ -151,7 +156,7 @@ def _knee_geometry(spec: RobotSpec, length: float) -> tuple[float, float, float,
     return c, dc, ddc, ds2
 
 
-def predict(spec: RobotSpec, profile, squat_length: float, tuck_length: float,
+def predict(spec: RobotSpec, profile: PushProfile, squat_length: float, tuck_length: float,
             tuck_time: float, extension_ratio: float = 0.9,
             holding_torque: float | None = None, max_push_time: float = 0.6,
             brake_time: float | None = None, reach_ratio: float = 0.97) -> JumpPrediction:
@@ -264,7 +269,7 @@ def predict(spec: RobotSpec, profile, squat_length: float, tuck_length: float,
     return JumpPrediction(best, rate + 0.0, length, work, t, tf, True)
 
 
-def _bisect(f, lo: float, hi: float, target: float, iters: int = 40) -> float:
+def _bisect(f: Callable[[float], float], lo: float, hi: float, target: float, iters: int = 40) -> float:
     flo = f(lo)
     for _ in range(iters):
         mid = 0.5 * (lo + hi)
@@ -285,9 +290,9 @@ def max_clearance(spec: RobotSpec, tuck_time: float = 0.08) -> float:
     return predict(spec, prof, lg.min_length, lg.min_length, tuck_time).clearance
 
 
-def solve_takeoff_speed(spec: RobotSpec, make_profile, clearance: float, squat_length: float,
-                        tuck_length: float, tuck_time: float, lo: float = 0.3,
-                        hi: float = 8.0) -> float:
+def solve_takeoff_speed(spec: RobotSpec, make_profile: Callable[[float], PushProfile],
+                        clearance: float, squat_length: float, tuck_length: float,
+                        tuck_time: float, lo: float = 0.3, hi: float = 8.0) -> float:
     """Speed threshold (m/s) for which the refined model's clearance is ``clearance`` (m).
 
     ``make_profile(threshold)`` builds the profile for a threshold.
@@ -332,10 +337,10 @@ def solve_spring_stiffness(spec: RobotSpec, clearance: float, squat_length: floa
     return _bisect(f, lo, hi, clearance)
 
 
-def takeoff_speed_for(spec: RobotSpec, make_profile, clearance: float, squat_length: float,
-                      tuck_length: float, tuck_time: float, lo: float = 0.3, hi: float = 8.0,
-                      xtol: float = 1e-4, brake_time: float | None = None,
-                      guess: float | None = None) -> float:
+def takeoff_speed_for(spec: RobotSpec, make_profile: Callable[[float], PushProfile],
+                      clearance: float, squat_length: float, tuck_length: float,
+                      tuck_time: float, lo: float = 0.3, hi: float = 8.0, xtol: float = 1e-4,
+                      brake_time: float | None = None, guess: float | None = None) -> float:
     """Like :func:`solve_takeoff_speed`, by Brent's method (about 8 model runs, not 40).
 
     Returns the threshold (m/s) whose refined-model clearance is ``clearance``; if no
