@@ -6,15 +6,19 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
+from pathlib import Path
 
 import optuna
 import pytest
 
-from wheeljump import botp, plans
+from wheeljump import botp, plans, robot
+from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
 HEIGHT = 0.3  # m
 CLI = [sys.executable, "-m", "wheeljump.cli"]
+ROBOTS = Path(__file__).resolve().parent / "data"  # real robots' specs
 
 
 def _complete(url: str, name: str) -> list:
@@ -52,6 +56,84 @@ def test_search_space_stays_within_the_spec():
     # the sigmoid's steepest rise stays within the slew limit of smooth plans
     top = botp.search_space(spec, "sigmoid")["steepness"][1]
     assert spec.actuators.knee_torque_limit * 10 * top / 4 <= plans.SMOOTH_TORQUE_RATE + 1e-9
+
+
+def test_the_default_robot_keeps_the_space_botp_was_tuned_on():
+    """Spec-derived bounds give exactly the numbers of the default robot's tuned space."""
+    spec = RobotSpec()
+    steep = min(20.0, 0.4 * plans.SMOOTH_TORQUE_RATE / spec.actuators.knee_torque_limit)
+    legs = {"squat_length": (0.13, 0.30), "tuck_length": (0.10, 0.30), "tuck_time": (0.06, 0.35)}
+    assert botp.search_space(spec, "sigmoid") == {
+        "speed_ratio": (-0.2, 0.2), "steepness": (2.0, steep), **legs}
+    assert list(botp.search_space(spec, "sigmoid")) == ["speed_ratio", "steepness", *legs]
+    assert botp.search_space(spec, "spline", narrowed=False) == {
+        "takeoff_speed": (1.0, 5.0), **{f"knot{i}": (0.2, 1.0) for i in range(1, 5)},
+        "duration": (0.04, 0.20), **legs}
+    assert botp.warm_start(spec, "sigmoid") == [
+        {"speed_ratio": 0.0, "steepness": 8.0, "squat_length": 0.20, "tuck_length": 0.20,
+         "tuck_time": 0.08},
+        {"speed_ratio": 0.0, "steepness": 8.0, "squat_length": 0.20, "tuck_length": 0.6 * 0.20,
+         "tuck_time": 0.20}]
+    assert botp.warm_start(spec, "spline")[0] == {
+        "speed_ratio": 0.0, "knot1": 0.6, "knot2": 0.9, "knot3": 1.0, "knot4": 1.0,
+        "duration": 0.08, "squat_length": 0.20, "tuck_length": 0.20, "tuck_time": 0.08}
+
+
+def _long_legs() -> RobotSpec:
+    """Legs twice the default's: the paper's fixed bounds (squat <= 0.30 m) were empty here."""
+    spec = RobotSpec()
+    spec = replace(spec, leg=replace(spec.leg, thigh_length=0.45, calf_length=0.45,
+                                     min_length=0.354))
+    robot.validate(spec)
+    return spec
+
+
+@pytest.mark.parametrize("robot_file", ["tita.toml", "upkie.toml", None])
+def test_the_search_space_follows_the_robot(robot_file):
+    """Other robots (real ones, long legs): every range valid, the warm start inside it."""
+    path = ROBOTS / robot_file if robot_file else None
+    if path is not None and not path.exists():
+        pytest.skip(f"{path} is not here")
+    spec = robot.load(path) if path else _long_legs()
+    for profile in ("sigmoid", "spline"):
+        for narrowed in (True, False):
+            space = botp.search_space(spec, profile, narrowed)
+            assert all(lo < hi for lo, hi in space.values()), space
+            assert spec.leg.min_length <= space["tuck_length"][0]
+            assert space["squat_length"][1] < spec.max_length
+        space = botp.search_space(spec, profile)
+        for x in botp.warm_start(spec, profile):
+            assert set(x) == set(space)
+            assert all(space[k][0] <= v <= space[k][1] for k, v in x.items()), (x, space)
+        height = 0.5 * plans.reachable_max(spec)
+        for x in botp.warm_start(spec, profile):  # plans the controller accepts
+            plans.check_params(spec, botp.to_params(spec, height, profile, x))
+    top = botp.search_space(spec, "sigmoid")["tuck_time"][0]
+    speed = spec.actuators.joint_speed_limit
+    if speed < float("inf"):  # the fastest tuck keeps the knee within its speed limit
+        from wheeljump import kinematics
+
+        lo, hi = botp.search_space(spec, "sigmoid")["tuck_length"]
+        travel = kinematics.knee_angle(spec, lo) - kinematics.knee_angle(spec, hi)
+        assert kinematics.MIN_JERK_PEAK * travel / top <= speed * 1.01
+
+
+def test_a_study_whose_trials_all_fail_stops_with_one_line(tmp_path, monkeypatch, capsys):
+    def broken(*args, **kwargs):
+        raise ValueError("low <= high must hold (low=0.384, high=0.3)")
+
+    monkeypatch.setattr("wheeljump.botp._objective.to_params", broken)
+    url = f"sqlite:///{tmp_path / 'fail.db'}"
+    with pytest.raises(InputError, match=r"10 trials in a row failed, the last with ValueError: "
+                                         r"low <= high") as exc:
+        botp.optimize(RobotSpec(), HEIGHT, botp.Settings(trials=100, patience=0), url)
+    assert "\n" not in str(exc.value)
+    trials = optuna.load_study(study_name=botp.study_name(RobotSpec(), HEIGHT, "sigmoid"),
+                               storage=url).get_trials()
+    assert len(trials) == botp.MAX_FAILED_IN_A_ROW
+    assert {t.state for t in trials} == {optuna.trial.TrialState.FAIL}
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == botp.MAX_FAILED_IN_A_ROW
 
 
 def test_polish_step_is_the_ballistic_newton_step():
@@ -158,7 +240,7 @@ def test_two_workers_share_one_study_without_losing_or_repeating_trials(tmp_path
     trials = study.get_trials()
     states = {t.state for t in trials}
     assert states == {optuna.trial.TrialState.COMPLETE}  # none lost, none left running
-    assert 10 <= len(trials) <= 11  # each worker stops at the budget; one may overshoot by one
+    assert len(trials) == 10  # workers claim trials: the budget holds exactly
     assert sorted(t.number for t in trials) == list(range(len(trials)))
     keys = [tuple(sorted(t.params.items())) for t in trials]
     assert len(set(keys)) == len(keys)  # no trial evaluated twice

@@ -4,7 +4,7 @@ Several processes (``--workers``, or the same command on many machines) may shar
 storage and one study. What must not interleave between them -- creating the tables of
 a fresh database, creating a study and enqueuing its warm start, claiming a trial of the
 budget -- runs under :func:`storage_lock`: a PostgreSQL advisory lock on a server, a
-file lock (``flock``) beside a SQLite file's name in the temporary directory. Other
+file lock (``flock``) named after a SQLite file, in the temporary directory. Other
 SQLAlchemy databases get no lock (the budget may then overshoot by a trial per worker).
 """
 
@@ -90,7 +90,9 @@ def storage_lock(url: str | None, key: str) -> Iterator[None]:
         yield
         return
     digest = hashlib.sha1(f"{path.resolve()}\0{key}".encode()).hexdigest()[:16]
-    lock = Path(tempfile.gettempdir()) / f"wheeljump-{digest}.lock"
+    folder = Path(tempfile.gettempdir()) / f"wheeljump-locks-{os.getuid()}"
+    folder.mkdir(mode=0o700, exist_ok=True)
+    lock = folder / f"{digest}.lock"
     fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o600)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX)
