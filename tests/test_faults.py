@@ -146,7 +146,7 @@ def _diverging_jump(spec, plan, cfg=None, *args, on_step=None, **kwargs):
         if steps == 850:  # in the push-off or the flight
             d.qvel[0] = math.nan
 
-    return _real_jump(spec, plan, cfg or plans.smooth_config(), *args, on_step=poison, **kwargs)
+    return _real_jump(spec, plan, cfg, *args, on_step=poison, **kwargs)
 
 
 _real_jump = sim.jump

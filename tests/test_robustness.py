@@ -29,7 +29,7 @@ def botp_plan():
 
 @pytest.fixture(scope="module")
 def nominal():
-    return sim.jump(SPEC, botp_plan(), plans.smooth_config())
+    return sim.jump(SPEC, botp_plan())
 
 
 def same(a, b) -> bool:
@@ -106,13 +106,13 @@ def test_plant_is_simulated_and_the_controller_keeps_the_nominal_spec(monkeypatc
     monkeypatch.setattr(sim, "Controller", Ctrl)
     plant, _ = rb.robots(SPEC, rb.Perturbation(), 1, seed=0)[0]
     heavy = replace(plant, body=replace(plant.body, mass=6.0))
-    tr = sim.jump(SPEC, botp_plan(), plans.smooth_config(), plant=heavy)
+    tr = sim.jump(SPEC, botp_plan(), plant=heavy)
     assert seen["controller"] is SPEC and seen["plant"] is heavy and heavy != SPEC
     assert metrics.jump_metrics(tr, H).wheel_clearance > 0.1  # it still jumps
 
 
 def test_no_delay_and_no_noise_reproduce_the_nominal_episode_exactly(nominal):
-    tr = sim.jump(SPEC, botp_plan(), plans.smooth_config(), plant=SPEC,
+    tr = sim.jump(SPEC, botp_plan(), plant=SPEC,
                   disturbance=sim.Disturbance(0, 0.0, 0.0, seed=5))
     assert same(tr, nominal)
     m = rb.episode(SPEC, botp_plan(), plans.smooth_config(), H,
@@ -121,18 +121,17 @@ def test_no_delay_and_no_noise_reproduce_the_nominal_episode_exactly(nominal):
 
 
 def test_motor_delay_and_noise_change_the_episode_and_are_seeded(nominal):
-    cfg = plans.smooth_config()
-    late = sim.jump(SPEC, botp_plan(), cfg, disturbance=sim.Disturbance(motor_delay_steps=1))
+    late = sim.jump(SPEC, botp_plan(), disturbance=sim.Disturbance(motor_delay_steps=1))
     # the torque applied at step k is the command of step k - 1 (before the first push step)
     i = int(np.searchsorted(late.time, 0.5))
     assert late.knee_torque[i, 0] == pytest.approx(late.knee_torque_cmd[i - 1, 0], abs=1e-9)
     assert not same(late, nominal)
     noisy = sim.Disturbance(0, 0.01, 0.002, seed=9)
-    a = sim.jump(SPEC, botp_plan(), cfg, disturbance=noisy)
-    b = sim.jump(SPEC, botp_plan(), cfg, disturbance=noisy)
+    a = sim.jump(SPEC, botp_plan(), disturbance=noisy)
+    b = sim.jump(SPEC, botp_plan(), disturbance=noisy)
     assert same(a, b) and not same(a, nominal)
     # the recorded body speed is the true one, not the noisy reading (steps of 0.07 m/s)
-    loud = sim.jump(SPEC, botp_plan(), cfg, disturbance=sim.Disturbance(0, 0.0, 0.05, seed=1))
+    loud = sim.jump(SPEC, botp_plan(), disturbance=sim.Disturbance(0, 0.0, 0.05, seed=1))
     assert np.abs(np.diff(loud.body_vz[:300])).max() < 0.01
 
 
@@ -141,7 +140,8 @@ def test_open_loop_cut_at_the_nominal_cut_time_reproduces_the_nominal_jump(nomin
     plan = botp_plan()
     open_plan, t_cut, m = rb.open_loop_plan(SPEC, plan, plans.smooth_config(), H)
     assert t_cut == profiles.cut_time(plan.profile) and 0.0 < t_cut < 0.2
-    tr = sim.jump(SPEC, open_plan, plans.smooth_config())
+    assert nominal.events["speed_cut"] == nominal.events["push_start"] + t_cut
+    tr = sim.jump(SPEC, open_plan)
     assert profiles.cut_time(open_plan.profile) == pytest.approx(t_cut, abs=1e-12)
     assert metrics.jump_metrics(tr, H).height_error == pytest.approx(m.height_error, abs=1e-9)
     with pytest.raises(InputError, match="no take-off cut"):

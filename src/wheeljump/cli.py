@@ -168,43 +168,23 @@ def _plan_options(f):
     return f
 
 
-def _jump_plan(spec, height, method, model, stiffness, plan_file, study=None, storage=None,
+# plans.resolve's arguments -> the options that give them
+_PLAN_FLAGS = {"method": "--method", "model": "--model", "stiffness": "--stiffness",
+               "plan_file": "--plan", "study": "--study", "storage": "--storage",
+               "library": "--library", "height": "--height"}
+
+
+def _jump_plan(spec, height, method, model, stiffness, plan_file=None, study=None, storage=None,
                library_file=None):
-    from wheeljump import plans, wjbd
+    """plans.resolve, its argument errors worded with this command's options."""
+    from wheeljump import plans
 
-    wjbd.check_model(model)
-    if library_file is not None:
-        from wheeljump import library
-
-        if plan_file is not None or study is not None:
-            raise InputError("give one of --library, --plan, --study, not several")
-        lib = library.load(library_file, spec)
-        return plans.botp_plan(spec, lib.params_at(spec, height)), plans.smooth_config()
-    if method != "botp" and (plan_file is not None or study is not None):
-        raise InputError(f"--plan and --study take an optimized plan for --method botp, "
-                         f"not --method {method}; add --method botp or drop them")
-    cfg = None
-    if method == "wjbd":
-        plan = plans.wjbd_plan(spec, height, model, stiffness)
-    elif method == "velocity":
-        plan = plans.velocity_plan(spec, height, model)
-    else:
-        if plan_file is None and study is None:
-            raise InputError("--method botp needs --plan PLAN.json or --study NAME "
-                             "(from `wheeljump optimize`)")
-        if plan_file is not None:
-            planned, params = plans.load_plan(plan_file, spec)
-        else:
-            from wheeljump import botp
-
-            planned, params = botp.load_study_plan(spec, storage or botp.DEFAULT_STORAGE, study)
-        if abs(planned - height) > 1e-9:
-            raise InputError(f"{'plan ' + plan_file if plan_file else 'study ' + repr(study)} "
-                             f"is for height {planned:g} m, not {height:g} m; pass "
-                             f"--height {planned:g} or optimize for {height:g} m")
-        plan = plans.botp_plan(spec, params)
-        cfg = plans.smooth_config()
-    return plan, cfg
+    try:
+        return plans.resolve(spec, height, method, model=model, stiffness=stiffness,
+                             plan_file=plan_file, study=study, storage=storage,
+                             library=library_file)
+    except plans.PlanChoiceError as e:
+        raise InputError(e.spelled(_PLAN_FLAGS)) from None
 
 
 @cli.command()
@@ -229,11 +209,11 @@ def jump(height, method, model, stiffness, plan_file, study, storage, library_fi
     spec = _spec(robot_file)
     plans.check_height(spec, height)
     _positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
-    if library_file is not None:
+    if library_file is not None:  # a library gives a BOTP plan, whatever --method says
         method = "botp"
-    plan, cfg = _jump_plan(spec, height, method, model, stiffness, plan_file, study, storage,
-                           library_file)
-    tr = sim.jump(spec, plan, cfg) if cfg else sim.jump(spec, plan)
+    plan = _jump_plan(spec, height, method, model, stiffness, plan_file, study, storage,
+                      library_file)
+    tr = sim.jump(spec, plan)
     m = metrics.jump_metrics(tr, height)
     out = {"method": method, "model": model if method != "botp" else None, **m.as_dict()}
     if save_trajectory:
@@ -292,15 +272,15 @@ def render(height, method, model, stiffness, plan_file, robot_file, out, fps, sp
     spec = _spec(robot_file)
     plans.check_height(spec, height)
     _positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
-    plan, cfg = _jump_plan(spec, height, method, model, stiffness, plan_file)
+    plan = _jump_plan(spec, height, method, model, stiffness, plan_file)
     t0 = time.perf_counter()
     if suffix == ".png":
         w, h = _size(size, (1600, 800))
-        render_mod.render_afterimage(spec, plan, cfg, out, width=w, height=h, n_poses=poses,
+        render_mod.render_afterimage(spec, plan, None, out, width=w, height=h, n_poses=poses,
                                      spread=spread)
     else:
         w, h = _size(size, (640, 480))
-        render_mod.render_video(spec, plan, cfg, out, fps=fps, width=w, height=h, speed=speed)
+        render_mod.render_video(spec, plan, None, out, fps=fps, width=w, height=h, speed=speed)
     click.echo(f"wrote {out} ({time.perf_counter() - t0:.1f} s, {render_mod.gl_backend()})")
 
 
@@ -468,20 +448,16 @@ def robustness(height, method, plan_file, library_file, study, storage, perturb,
 
     from wheeljump import plans
     from wheeljump import robustness as rb
-    from wheeljump.controller import ControllerConfig
 
     spec = _spec(robot_file)
     plans.check_height(spec, height)
     pert = (rb.load(pert_file) if pert_file else rb.Perturbation()).scaled(perturb)
     if workers is None:
         workers = rb.default_workers()
-    if method is None:
-        method = "botp" if plan_file or study or library_file else "wjbd"
-    elif library_file is not None and method != "botp":
-        raise InputError(f"--library gives a BOTP plan, not --method {method}; drop one")
-    plan, cfg = _jump_plan(spec, height, method, "refined", plans.DEFAULT_STIFFNESS, plan_file,
-                           study, storage, library_file)
-    cfg = cfg or ControllerConfig()
+    plan = _jump_plan(spec, height, method, "refined", plans.DEFAULT_STIFFNESS, plan_file,
+                      study, storage, library_file)
+    method = plans.pick_method(method, plan_file, study, library_file)
+    cfg = plan.config
     bar = Progress(TextColumn(f"[bold]robustness {height:g} m {method}"), BarColumn(),
                    MofNCompleteColumn(), TimeElapsedColumn(), console=Console(stderr=True),
                    transient=as_json)

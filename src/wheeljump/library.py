@@ -283,8 +283,7 @@ def calibrate(spec: RobotSpec, lib: Library) -> Library:
         v_model = model_speed(spec, h, p)
 
         def error(ratio: float, p=p, v_model=v_model, h=h) -> float:
-            tr = sim.jump(spec, plans.botp_plan(spec, replace(p, takeoff_speed=v_model * ratio)),
-                          plans.smooth_config())
+            tr = sim.jump(spec, plans.botp_plan(spec, replace(p, takeoff_speed=v_model * ratio)))
             return metrics.jump_metrics(tr, h).height_error
 
         r0 = lib.ratio_at(h, calibrated=False)
@@ -310,7 +309,7 @@ def midpoints(heights: list[float]) -> list[float]:
 def jump_at(spec: RobotSpec, lib: Library, height: float):
     """(plan parameters, trajectory, metrics) of the library's jump to ``height`` (m)."""
     p = lib.params_at(spec, height)
-    tr = sim.jump(spec, plans.botp_plan(spec, p), plans.smooth_config())
+    tr = sim.jump(spec, plans.botp_plan(spec, p))
     return p, tr, metrics.jump_metrics(tr, height)
 
 

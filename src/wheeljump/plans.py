@@ -9,14 +9,22 @@ Baselines (keep their torque steps on purpose):
 - ``velocity``: the torque limit until the body reaches the model's take-off speed.
 
 ``botp``: a smooth profile (:mod:`profiles`) with searched parameters, including
-the flight tuck depth and the squat depth; knee commands rate-limited.
+the flight tuck depth and the squat depth; the smooth flight law
+(:class:`laws.SmoothTuckFlight`), knee commands slew-limited.
+
+Each plan carries its controller config (``JumpPlan.config``), so
+``sim.jump(spec, plan)`` flies it as made. :func:`resolve` turns a method name
+or a stored plan (a plan file, a study's best trial, a library) into a plan;
+a wrong combination of its arguments raises :class:`PlanChoiceError`, whose
+message names the arguments (and can name them as a caller's options instead).
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +32,7 @@ from wheeljump import profiles, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
 from wheeljump.files import read_text, write_json_atomic
+from wheeljump.laws import SmoothTuckFlight
 from wheeljump.robot import RobotSpec
 
 METHODS = ("wjbd", "velocity", "botp")
@@ -76,7 +85,7 @@ def wjbd_plan(spec: RobotSpec, height: float, model: str = "refined",
                 spec, height, squat, rest_length, cfg.tuck_time))
     squat = max(squat, spec.leg.min_length)
     prof = profiles.Spring(stiffness, rest_length, spec.actuators.knee_torque_limit)
-    return JumpPlan(squat, squat, squat, prof)
+    return JumpPlan(squat, squat, squat, prof, config=cfg)
 
 
 def velocity_plan(spec: RobotSpec, height: float, model: str = "refined",
@@ -90,7 +99,8 @@ def velocity_plan(spec: RobotSpec, height: float, model: str = "refined",
         v = wjbd.solve_takeoff_speed(
             spec, lambda th: profiles.Velocity(th, lim), height, squat_length, squat_length,
             cfg.tuck_time)
-    return JumpPlan(squat_length, squat_length, squat_length, profiles.Velocity(v, lim))
+    return JumpPlan(squat_length, squat_length, squat_length, profiles.Velocity(v, lim),
+                    config=cfg)
 
 
 @dataclass(frozen=True)
@@ -154,7 +164,8 @@ def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
     return p
 
 
-def make_profile(spec: RobotSpec, p: BotpParams):
+def make_profile(spec: RobotSpec, p: BotpParams) -> profiles.PushProfile:
+    """The push profile of plan parameters ``p`` (release ramps within the slew limit)."""
     lim = spec.actuators.knee_torque_limit
     if p.profile == "sigmoid":
         return profiles.Sigmoid(p.shape["steepness"], p.takeoff_speed, lim,
@@ -167,15 +178,16 @@ def make_profile(spec: RobotSpec, p: BotpParams):
                      f"{', '.join(profiles.PROFILES)}")
 
 
-def botp_plan(spec: RobotSpec, p: BotpParams) -> JumpPlan:
+def botp_plan(spec: RobotSpec, p: BotpParams, cfg: ControllerConfig = ControllerConfig()
+              ) -> JumpPlan:
+    """The smooth plan of parameters ``p``: its profile, the smooth flight law and ``cfg``
+    with the knee commands slew-limited to :data:`SMOOTH_TORQUE_RATE`."""
     return JumpPlan(p.squat_length, p.tuck_length, p.landing_length, make_profile(spec, p),
-                    smooth=True, tuck_time=p.tuck_time)
+                    flight=SmoothTuckFlight(), tuck_time=p.tuck_time, config=smooth_config(cfg))
 
 
 def smooth_config(cfg: ControllerConfig = ControllerConfig()) -> ControllerConfig:
-    """The controller config for smooth (BOTP) plans: knee commands slew-limited."""
-    from dataclasses import replace
-
+    """``cfg`` with the knee commands slew-limited (the config :func:`botp_plan` gives)."""
     return replace(cfg, knee_torque_rate_limit=SMOOTH_TORQUE_RATE)
 
 
@@ -214,3 +226,108 @@ def load_plan(path: str | Path, spec: RobotSpec) -> tuple[float, BotpParams]:
         raise InputError(f"plan {p} has a malformed field: {e}") from None
     check_params(spec, params)
     return height, params
+
+
+# ---------------------------------------------------------------- resolving a choice
+Spelling = Callable[[str, "str | None"], str]
+
+
+def python_spelling(name: str, value: str | None = None) -> str:
+    """How :func:`resolve`'s messages name its arguments: ``name`` or ``name=value``."""
+    return name if value is None else f"{name}={value}"
+
+
+class PlanChoiceError(InputError):
+    """A wrong combination of :func:`resolve`'s arguments.
+
+    The message names the arguments (``plan_file``, ``method=botp``); a caller with
+    other names for them (a command line's options) spells it its own way with
+    :meth:`spelled`.
+    """
+
+    def __init__(self, build: Callable[[Spelling], str]) -> None:
+        self._build = build
+        super().__init__(build(python_spelling))
+
+    def spelled(self, names: Mapping[str, str]) -> str:
+        """The message with each argument named by ``names`` (argument -> option), as
+        ``--option value``."""
+        def spell(name: str, value: str | None = None) -> str:
+            flag = names.get(name, name)
+            return flag if value is None else f"{flag} {value}"
+
+        return self._build(spell)
+
+
+def pick_method(method: str | None = None, plan_file: str | Path | None = None,
+                study: str | None = None, library: str | Path | None = None) -> str:
+    """The method a choice stands for: ``method``, else botp for a stored plan, else wjbd."""
+    if method is not None:
+        return method
+    return "botp" if plan_file is not None or study is not None or library is not None \
+        else "wjbd"
+
+
+def resolve(spec: RobotSpec, height: float, method: str | None = None, *,
+            model: str = "refined", stiffness: float = DEFAULT_STIFFNESS,
+            plan_file: str | Path | None = None, study: str | None = None,
+            storage: str | None = None, library: str | Path | None = None) -> JumpPlan:
+    """The jump plan for clearance ``height`` (m) a choice of method or stored plan gives.
+
+    Args:
+        spec: the robot.
+        height: desired wheel clearance (m); a stored plan must be for this height.
+        method: ``wjbd``, ``velocity`` or ``botp``; None picks botp when a plan file, a
+            study or a library is given, else wjbd (see :func:`pick_method`).
+        model: the W-JBD model (``refined`` or ``paper``) that plans the baselines.
+        stiffness: the virtual spring K_s (N/m) of the wjbd method.
+        plan_file: a plan JSON (from ``wheeljump optimize --out``) for botp.
+        study: a stored study whose best trial is the botp plan.
+        storage: the storage URL of ``study`` (default: ``botp.DEFAULT_STORAGE``).
+        library: a jump parameter library: a botp plan for any height in its range.
+
+    Raises:
+        PlanChoiceError: a wrong combination of the arguments.
+        InputError: a bad height, model, file or study.
+    """
+    check_height(spec, height)
+    wjbd.check_model(model)
+    method = pick_method(method, plan_file, study, library)
+    if method not in METHODS:
+        raise InputError(f"unknown method {method!r}; valid methods: {', '.join(METHODS)}")
+    if library is not None:
+        if method != "botp":
+            raise PlanChoiceError(lambda a: f"{a('library', None)} gives a BOTP plan, not "
+                                            f"{a('method', method)}; drop one")
+        if plan_file is not None or study is not None:
+            raise PlanChoiceError(lambda a: f"give one of {a('library', None)}, "
+                                            f"{a('plan_file', None)}, {a('study', None)}, "
+                                            f"not several")
+        from wheeljump import library as library_mod  # MuJoCo and Optuna: only for a library
+
+        return botp_plan(spec, library_mod.load(library, spec).params_at(spec, height))
+    if method != "botp" and (plan_file is not None or study is not None):
+        raise PlanChoiceError(
+            lambda a: f"{a('plan_file', None)} and {a('study', None)} take an optimized plan for "
+                      f"{a('method', 'botp')}, not {a('method', method)}; add "
+                      f"{a('method', 'botp')} or drop them")
+    if method == "wjbd":
+        return wjbd_plan(spec, height, model, stiffness)
+    if method == "velocity":
+        return velocity_plan(spec, height, model)
+    if plan_file is None and study is None:
+        raise PlanChoiceError(lambda a: f"{a('method', 'botp')} needs {a('plan_file', 'PLAN.json')}"
+                                        f" or {a('study', 'NAME')} (from `wheeljump optimize`)")
+    if plan_file is not None:
+        planned, params = load_plan(plan_file, spec)
+        source = f"plan {plan_file}"
+    else:
+        from wheeljump import botp  # Optuna: only for a study
+
+        planned, params = botp.load_study_plan(spec, storage or botp.DEFAULT_STORAGE, str(study))
+        source = f"study {study!r}"
+    if abs(planned - height) > 1e-9:
+        raise PlanChoiceError(lambda a: f"{source} is for height {planned:g} m, not {height:g} m; "
+                                        f"pass {a('height', f'{planned:g}')} or optimize for "
+                                        f"{height:g} m")
+    return botp_plan(spec, params)

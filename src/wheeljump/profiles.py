@@ -21,7 +21,8 @@ Profiles:
   the limit with steepness ``a``, released by a smooth ramp after the cut.
 - ``spline``: a shape-preserving (PCHIP) curve through the holding torque and four
   torque knots at fractions of a push duration, released by the same ramp.
-Every profile stays within ``[0, limit]`` by construction.
+Every profile stays within ``[0, limit]`` by construction, and each follows
+the :class:`PushProfile` protocol the controller drives.
 """
 
 from __future__ import annotations
@@ -29,9 +30,34 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from wheeljump.errors import InputError
 from wheeljump.kinematics import MIN_JERK_PEAK, min_jerk
+
+
+class PushProfile(Protocol):
+    """A take-off knee torque profile, driven by the controller through one push-off."""
+
+    name: str
+
+    def reset(self, holding_torque: float) -> None:
+        """Start a push; ``holding_torque`` (N·m, >= 0) is the knee torque magnitude just before."""
+
+    def torque(self, t: float, vz: float, az: float, length: float, jac: float,
+               dt: float) -> float:
+        """Knee torque magnitude (N·m, >= 0, pushing) for the step ``[t, t + dt)``.
+
+        ``t`` is the time since push start (s), ``vz`` the body's vertical speed (m/s),
+        ``az`` its last-step vertical acceleration (m/s^2, for predicting the cut),
+        ``length`` the leg length (m) and ``jac`` = |dL/dq_knee| (m/rad).
+        """
+
+    def cut_time(self) -> float | None:
+        """When this push was cut (s since push start), or None (not yet, or no cut)."""
+
+    def release_end(self) -> float | None:
+        """When the torque reaches zero after the cut (s since push start), or None yet."""
 
 
 def cut_fraction(vz: float, az: float, threshold: float, dt: float) -> float | None:
@@ -85,6 +111,7 @@ class _Cut:
     def apply(self, push: float, t: float, vz: float, az: float, dt: float) -> float:
         """Torque for step ``[t, t+dt)`` given the un-cut push torque ``push``."""
         if self.t_cut is None:
+            f: float | None
             if self.at_time is not None:
                 f = max(0.0, (self.at_time - t) / dt)
                 f = f if f < 1.0 else None
@@ -110,6 +137,14 @@ class Spring:
     def reset(self, holding_torque: float) -> None:
         pass
 
+    def cut_time(self) -> float | None:
+        """None: the spring pushes until the leg reaches its rest length, without a cut."""
+        return None
+
+    def release_end(self) -> float | None:
+        """None: no release ramp."""
+        return None
+
     def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
         force = self.stiffness * max(0.0, self.rest_length - length)
         return min(self.limit, 0.5 * force * jac)
@@ -129,6 +164,14 @@ class Velocity:
 
     def reset(self, holding_torque: float) -> None:
         self._cut.reset()
+
+    def cut_time(self) -> float | None:
+        """When the push was cut (s since push start), or None yet."""
+        return self._cut.t_cut
+
+    def release_end(self) -> float | None:
+        """The cut time: the torque steps to zero there."""
+        return self._cut.end_time
 
     def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
         return self._cut.apply(self.limit, t, vz, az, dt)
@@ -157,6 +200,10 @@ class Sigmoid:
 
     def __post_init__(self) -> None:
         self._cut = _Cut(self.takeoff_speed, self.release_time, self.max_rate)
+
+    def cut_time(self) -> float | None:
+        """When the push was cut (s since push start), or None yet."""
+        return self._cut.t_cut
 
     def release_end(self) -> float | None:
         """Time (s since push start) the torque reaches zero after the cut, or None yet."""
@@ -228,6 +275,10 @@ class Spline:
         self._ys = [min(max(holding_torque, 0.0), self.limit)] + [
             self.limit * min(max(k, 0.0), 1.0) for k in self.knots]
 
+    def cut_time(self) -> float | None:
+        """When the push was cut (s since push start), or None yet."""
+        return self._cut.t_cut
+
     def release_end(self) -> float | None:
         """Time (s since push start) the torque reaches zero after the cut, or None yet."""
         return self._cut.end_time
@@ -237,14 +288,13 @@ class Spline:
         return self._cut.apply(push, t, vz, az, dt)
 
 
-def cut_time(profile) -> float | None:
+def cut_time(profile: PushProfile) -> float | None:
     """When ``profile``'s push was cut in its last push-off (s since push start), or None
     (no cut yet, or a profile without one: the spring)."""
-    cut = getattr(profile, "_cut", None)
-    return None if cut is None else cut.t_cut
+    return profile.cut_time()
 
 
-def open_loop(profile, at_time: float):
+def open_loop(profile: PushProfile, at_time: float) -> PushProfile:
     """A copy of ``profile`` (velocity, sigmoid or spline) whose push is cut ``at_time`` s
     after push start, whatever the measured body speed; the release ramp is unchanged."""
     if getattr(profile, "_cut", None) is None:
@@ -253,7 +303,8 @@ def open_loop(profile, at_time: float):
     if not (math.isfinite(at_time) and at_time >= 0.0):
         raise InputError(f"an open-loop cut time must be a finite time >= 0 s, got {at_time!r}")
     out = copy.deepcopy(profile)
-    out._cut.at_time = float(at_time)
+    cut: _Cut = getattr(out, "_cut")  # noqa: B009 -- every profile with a cut keeps it there
+    cut.at_time = float(at_time)
     return out
 
 

@@ -233,10 +233,9 @@ class Recording:
 def record(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | None = None) -> Recording:
     """Simulate one jump (:func:`sim.jump`) keeping the full state of every step."""
     from wheeljump import sim
-    from wheeljump.controller import ControllerConfig
 
     rows: list[np.ndarray] = []
-    tr = sim.jump(spec, plan, cfg or ControllerConfig(), on_step=lambda d: rows.append(d.qpos.copy()))
+    tr = sim.jump(spec, plan, cfg, on_step=lambda d: rows.append(d.qpos.copy()))
     return Recording(tr, np.array(rows).reshape(len(rows), -1))
 
 
@@ -347,7 +346,7 @@ def render_video(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | None,
     """Simulate one jump and write it as a video: ``.mp4`` (H.264) or ``.gif``.
 
     Args:
-        spec, plan, cfg: the jump, as for :func:`sim.jump` (``cfg`` None: the default).
+        spec, plan, cfg: the jump, as for :func:`sim.jump` (``cfg`` None: the plan's own).
         out_path: the file; its suffix picks the format.
         fps: frames per second of the file.
         width, height: frame size (px).
@@ -363,7 +362,7 @@ def render_video(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | None,
     """
     import mujoco
 
-    from wheeljump.controller import PHASE_NAMES
+    from wheeljump.trajectory import PHASE_NAMES
 
     out = _check_out(out_path, VIDEO_SUFFIXES)
     _check_size(width, height, even=out.suffix.lower() == ".mp4")
@@ -453,7 +452,7 @@ def render_afterimage(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | N
     ``first_alpha`` up to 1 for the last), later ones drawn over them.
 
     Args:
-        spec, plan, cfg: the jump, as for :func:`sim.jump` (``cfg`` None: the default).
+        spec, plan, cfg: the jump, as for :func:`sim.jump` (``cfg`` None: the plan's own).
         out_path: a ``.png`` file.
         width, height: image size (px).
         n_poses: how many instants (6 or more gives squat, push, flight and landing).
@@ -469,8 +468,6 @@ def render_afterimage(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | N
     """
     import mujoco
 
-    from wheeljump.controller import ControllerConfig
-
     out = _check_out(out_path, IMAGE_SUFFIXES)
     _check_size(width, height)
     if not isinstance(n_poses, int) or not 2 <= n_poses <= 40:
@@ -481,7 +478,7 @@ def render_afterimage(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | N
         raise InputError(f"spread must be in [0, 2] m, got {spread}")
     rec = recording or record(spec, plan, cfg)
     tr = rec.trajectory
-    times = afterimage_times(tr, cfg or ControllerConfig(), n_poses)
+    times = afterimage_times(tr, cfg or plan.config, n_poses)
     idx = np.minimum(np.searchsorted(tr.time, times), len(tr.time) - 1)
     m = render_model(spec, width, height)
     d = mujoco.MjData(m)

@@ -103,7 +103,7 @@ def reproduce(out_dir: str | Path, quick: bool = False, workers: int = 1,
         tr_w = sim.jump(spec, plans.wjbd_plan(spec, h))
         rows.append(Row(h, "wjbd", metrics.jump_metrics(tr_w, h)))
         entry = next(e for e in lib.entries if abs(e.height - h) < 1e-9)
-        tr_b = sim.jump(spec, plans.botp_plan(spec, entry.params), plans.smooth_config())
+        tr_b = sim.jump(spec, plans.botp_plan(spec, entry.params))
         of_best, to_tol, _ = botp.summarize(studies[h])
         rows.append(Row(h, "botp", metrics.jump_metrics(tr_b, h), entry.n_trials, of_best,
                         to_tol))
@@ -226,7 +226,7 @@ def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies)
     try:
         from wheeljump import render
 
-        render.render_afterimage(spec, plans.botp_plan(spec, entry.params), plans.smooth_config(),
+        render.render_afterimage(spec, plans.botp_plan(spec, entry.params), None,
                                  out / "fig_afterimage.png", width=1200, height=600)
         figs["fig_afterimage.png"] = f"Afterimage of the BOTP jump to {h0:.2f} m"
     except Exception as exc:  # noqa: BLE001 -- no OpenGL: the report says so, the rest stands

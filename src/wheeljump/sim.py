@@ -26,14 +26,16 @@ import operator
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from wheeljump import kinematics, model
-from wheeljump.controller import LANDING, STANCE, Controller, ControllerConfig, JumpPlan, State
+from wheeljump.controller import ACTUATORS, Controller, ControllerConfig, JumpPlan, State
 from wheeljump.robot import RobotSpec
-from wheeljump.trajectory import Trajectory
+from wheeljump.sequencer import JumpSequencer, JumpTiming
+from wheeljump.trajectory import COLUMNS, Trajectory
 
 FALL_PITCH = 0.8  # rad: beyond this the robot has fallen
 MAX_SPEED = 500.0  # m/s or rad/s on any dof but the wheels: the simulation has diverged
@@ -43,16 +45,6 @@ MAX_PENETRATION = 0.02  # m of wheel below the floor: runaway penetration
 MUJOCO_WARNINGS: deque[str] = deque(maxlen=20)  # MuJoCo's last warning texts, newest last
 if mujoco.get_mju_user_warning() is None:
     mujoco.set_mju_user_warning(MUJOCO_WARNINGS.append)
-
-
-@dataclass(frozen=True)
-class JumpTiming:
-    """How long a jump episode may run (s)."""
-
-    after_touchdown: float = 2.0  # s: `landed` must happen within this
-    max_flight: float = 1.5  # s: no touchdown by then ends the episode
-    balanced_for: float = 0.2  # s of calm before `landed`
-    settle_after_landed: float = 0.0  # s recorded after `landed`
 
 
 @dataclass(frozen=True)
@@ -97,8 +89,14 @@ class Simulator:
         self._wheel_body = [m.body(f"{side}_wheel").id for side in model.SIDES]
         self._base = m.body("base").id
         self._qvel_wheel = [int(m.jnt_dofadr[m.joint(f"{s}_wheel").id]) for s in model.SIDES]
+        names = tuple(m.actuator(i).name for i in range(m.nu))
+        if names != ACTUATORS:  # the controller's torques are written to ctrl in this order
+            raise ValueError(f"model actuators {names} are not the controller's {ACTUATORS}")
+        self.actuator = {name: i for i, name in enumerate(names)}  # name -> ctrl index
         self._act_joint_dof = [int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)]
         self._limits = [float(m.actuator_ctrlrange[i, 1]) for i in range(m.nu)]
+        # Actuators the torque-speed envelope derates: the hips and knees (not the wheels).
+        self._derated = [not name.endswith("_wheel") for name in names]
         self.state = State()
         self._badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
         # Views into the MjData buffers (they live as long as the data): read every step.
@@ -153,7 +151,7 @@ class Simulator:
         for i, tau in enumerate(torques):
             lim = self._limits[i]
             lo, hi = -lim, lim
-            if math.isfinite(limit_speed) and i % 3 != 2:  # hips and knees
+            if self._derated[i]:  # hips and knees
                 w = float(qvel[self._act_joint_dof[i]])
                 avail = lim * max(0.0, 1.0 - abs(w) / limit_speed)
                 if w > 0:
@@ -211,12 +209,24 @@ def _left_right(adr: dict[str, int], name: str) -> Callable[[list[float]], tuple
     return operator.itemgetter(adr[f"left_{name}"], adr[f"right_{name}"])
 
 
+# The recorder's row: trajectory.COLUMNS in order, each column's width in values
+_ROW_WIDTH = sum(width for _, width in COLUMNS.values())
+
+
 class _Recorder:
-    """Collects one row per control step in Python lists (cheaper than numpy setitem)."""
+    """Collects one row per control step in Python lists (cheaper than numpy setitem).
+
+    A row holds the values of :data:`trajectory.COLUMNS` in their order (pairs left,
+    right); actuators and bodies are looked up by name once.
+    """
 
     def __init__(self, sim: Simulator) -> None:
         self.sim = sim
-        self.rows: list[tuple] = []
+        self.rows: list[tuple[float, ...]] = []
+        act = sim.actuator
+        self._knee = (act["left_knee"], act["right_knee"])
+        self._hip = (act["left_hip"], act["right_hip"])
+        self._wheel = (act["left_wheel"], act["right_wheel"])
 
     def add(self, st: State, phase: int, cmd: tuple[float, ...],
             bottoms: tuple[float, float]) -> None:
@@ -224,22 +234,32 @@ class _Recorder:
         xpos, f = sim._xpos, sim.data.actuator_force.tolist()
         wl, wr = sim._wheel_body
         b = sim._base
+        (kl, kr), (hl, hr), (wlt, wrt) = self._knee, self._hip, self._wheel
         self.rows.append((
-            sim.data.time, phase, xpos[b, 2], sim.base_vz, xpos[b, 0], st.pitch, bottoms[0], bottoms[1],
-            xpos[wl, 0], xpos[wr, 0], st.q_hip[0], st.q_hip[1], st.q_knee[0], st.q_knee[1],
-            st.dq_knee[0], st.dq_knee[1], cmd[1], cmd[4], f[1], f[4], f[0], f[3], f[2], f[5],
-            st.wheel_force[0], st.wheel_force[1]))
+            sim.data.time,  # time
+            phase,  # phase
+            xpos[b, 2], sim.base_vz, xpos[b, 0],  # body_height, body_vz, body_x
+            st.pitch,  # pitch
+            bottoms[0], bottoms[1],  # wheel_bottom
+            xpos[wl, 0], xpos[wr, 0],  # axle_x
+            st.q_hip[0], st.q_hip[1],  # hip_angle
+            st.q_knee[0], st.q_knee[1],  # knee_angle
+            st.dq_knee[0], st.dq_knee[1],  # knee_speed
+            cmd[kl], cmd[kr],  # knee_torque_cmd
+            f[kl], f[kr],  # knee_torque
+            f[hl], f[hr],  # hip_torque
+            f[wlt], f[wrt],  # wheel_torque
+            st.wheel_force[0], st.wheel_force[1]))  # ground_force
 
     def trajectory(self, timestep: float) -> Trajectory:
-        a = np.array(self.rows, dtype=float).reshape(-1, 26)
-        pair = lambda i: a[:, i:i + 2].copy()  # noqa: E731
-        return Trajectory(
-            time=a[:, 0].copy(), phase=a[:, 1].astype(int), body_height=a[:, 2].copy(),
-            body_vz=a[:, 3].copy(), body_x=a[:, 4].copy(), pitch=a[:, 5].copy(),
-            wheel_bottom=pair(6), axle_x=pair(8), hip_angle=pair(10), knee_angle=pair(12),
-            knee_speed=pair(14), knee_torque_cmd=pair(16), knee_torque=pair(18),
-            hip_torque=pair(20), wheel_torque=pair(22), ground_force=pair(24),
-            timestep=timestep)
+        a = np.array(self.rows, dtype=float).reshape(-1, _ROW_WIDTH)
+        cols: dict[str, Any] = {}
+        i = 0
+        for name, (_, width) in COLUMNS.items():
+            cols[name] = a[:, i].copy() if width == 1 else a[:, i:i + width].copy()
+            i += width
+        cols["phase"] = cols["phase"].astype(int)
+        return Trajectory(**cols, timestep=timestep)
 
 
 def run(sim: Simulator, ctrl: Controller, duration: float,
@@ -325,7 +345,7 @@ def stand(spec: RobotSpec, height: float, duration: float, push: float = 0.0,
     return tr
 
 
-def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig = ControllerConfig(),
+def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | None = None,
          timing: JumpTiming = JumpTiming(),
          on_step: Callable[[mujoco.MjData], None] | None = None,
          plant: RobotSpec | None = None,
@@ -334,43 +354,17 @@ def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig = ControllerConf
 
     Args:
         spec: the robot the controller (and the plan) was made for.
+        plan: the jump (its profile, laws and controller config).
+        cfg: the controller config, if not the plan's own (``plan.config``).
+        timing: the sequencer's timing and thresholds (:mod:`sequencer`).
         on_step: called with the MjData after each physics step (e.g. to render).
         plant: the robot simulated, if not ``spec`` (the controller does not know it).
         disturbance: motor delay and sensor noise of the plant.
     """
+    cfg = plan.config if cfg is None else cfg
     sim = Simulator(plant if plant is not None else spec, disturbance)
     sim.reset(cfg.stance_length)
     ctrl = Controller(spec, cfg)
-    t_squat = cfg.settle_time
-    t_push = t_squat + cfg.squat_time + cfg.hold_time
-    squat_started = False
-    calm_since: list[float] = []
+    seq = JumpSequencer(plan, cfg, timing)
+    return run(sim, ctrl, seq.horizon, seq, on_step=on_step)
 
-    def hook(c: Controller, st: State) -> bool:
-        nonlocal squat_started
-        if not squat_started and st.t >= t_squat:
-            c.set_height(plan.squat_length, st.t)
-            squat_started = True
-        if c.phase == STANCE and st.t >= t_push - 1e-9 and "push_start" not in c.events:
-            c.start_push(plan, st)
-        if "liftoff" in c.events and "touchdown" not in c.events:
-            return st.t > c.events["liftoff"] + timing.max_flight
-        if c.phase == LANDING:
-            td = c.events["touchdown"]
-            if "landed" in c.events:
-                return st.t >= c.events["landed"] + timing.settle_after_landed
-            f = c.cfg.touchdown_force
-            calm = (abs(st.pitch) < 0.05 and abs(st.pitch_rate) < 0.3
-                    and st.wheel_force[0] > f and st.wheel_force[1] > f)
-            if calm:
-                if not calm_since:
-                    calm_since.append(st.t)
-                if st.t - calm_since[0] >= timing.balanced_for:
-                    c.events["landed"] = st.t
-            else:
-                calm_since.clear()
-            return st.t > td + timing.after_touchdown
-        return False
-
-    horizon = t_push + 0.5 + timing.max_flight + timing.after_touchdown
-    return run(sim, ctrl, horizon, hook, on_step=on_step)
