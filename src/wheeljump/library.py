@@ -187,8 +187,9 @@ def parse_heights(text: str) -> list[float]:
 
 # ---------------------------------------------------------------- building
 def _entry(spec: RobotSpec, height: float, res: botp.Result) -> Entry:
-    p = res.params
-    return Entry(height, p, p.takeoff_speed / model_speed(spec, height, p), res.metrics.as_dict(),
+    p, m = res.params, res.metrics
+    assert p is not None and m is not None, "only a study with an answer makes an entry"
+    return Entry(height, p, p.takeoff_speed / model_speed(spec, height, p), m.as_dict(),
                  res.study, res.n_trials)
 
 

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from wheeljump import metrics, plans, sim
+from wheeljump.metrics import JumpMetrics
 from wheeljump.robot import KNEE_RANGE, RobotSpec
 
 from ._settings import CONSTRAINTS, ENERGY_WEIGHT, KNEE_MARGIN, MAX_LANDING_PITCH, MAX_TORQUE_STEP, Settings
@@ -22,11 +23,11 @@ class Evaluation:
     """One simulated trial: its metrics, objective value and constraint values."""
 
     params: plans.BotpParams
-    metrics: metrics.JumpMetrics
+    metrics: JumpMetrics
     objective: float
     constraints: tuple[float, float, float]
     landing_pitch: float  # rad, max |pitch| after touchdown
-    samples: tuple[metrics.JumpMetrics, ...] = ()  # per robot, for a robust evaluation
+    samples: tuple[JumpMetrics, ...] = ()  # per robot, for a robust evaluation
 
     @property
     def feasible(self) -> bool:
@@ -58,7 +59,8 @@ def evaluate(
     if not robots:
         return _evaluate_one(spec, height, p, energy_weight)
     evs = [_evaluate_one(spec, height, p, energy_weight, plant, dist) for plant, dist in robots]
-    worst = tuple(max(ev.constraints[i] for ev in evs) for i in range(len(CONSTRAINTS)))
+    c_step, c_land, c_knee = (max(ev.constraints[i] for ev in evs) for i in range(3))
+    worst = (c_step, c_land, c_knee)  # the worst over the robots, per constraint
     return Evaluation(
         p,
         mean_metrics([ev.metrics for ev in evs]),
