@@ -1,0 +1,163 @@
+"""Jump plans without a simulation: the wjbd, velocity and botp plans, plan files, and
+plans.resolve with its argument errors (named for Python, or for a caller's options)."""
+
+import json
+import subprocess
+import sys
+from dataclasses import replace
+
+import pytest
+
+from wheeljump import laws, plans, profiles, robot, wjbd
+from wheeljump.controller import ControllerConfig
+from wheeljump.errors import InputError
+
+SPEC = robot.RobotSpec()
+PARAMS = plans.BotpParams("sigmoid", 1.8, 0.21, 0.19, 0.22, {"steepness": 9.0}, 0.1)
+CLI_NAMES = {
+    "method": "--method",
+    "plan_file": "--plan",
+    "study": "--study",
+    "library": "--library",
+    "height": "--height",
+}
+
+
+def test_wjbd_plan_squats_as_the_model_solves_and_keeps_the_posture_in_flight():
+    p = plans.wjbd_plan(SPEC, 0.3)
+    squat = wjbd.solve_spring_squat(
+        SPEC, 0.3, plans.DEFAULT_STIFFNESS, plans.DEFAULT_REST_LENGTH, ControllerConfig().tuck_time
+    )
+    assert p.squat_length == pytest.approx(squat, rel=1e-12)
+    assert SPEC.leg.min_length <= p.squat_length < plans.DEFAULT_REST_LENGTH
+    assert p.tuck_length == p.landing_length == p.squat_length
+    assert isinstance(p.profile, profiles.Spring)
+    assert p.profile.stiffness == plans.DEFAULT_STIFFNESS
+    assert p.profile.limit == SPEC.actuators.knee_torque_limit
+    paper = plans.wjbd_plan(SPEC, 0.3, "paper")
+    assert paper.squat_length != p.squat_length  # another model, another squat
+
+
+def test_wjbd_plan_stiffens_the_spring_where_the_deepest_squat_falls_short():
+    top = plans.reachable_max(SPEC)
+    p = plans.wjbd_plan(SPEC, top)
+    assert p.squat_length == SPEC.leg.min_length
+    assert p.profile.stiffness > plans.DEFAULT_STIFFNESS
+
+
+def test_velocity_plan_cuts_at_the_models_take_off_speed():
+    p = plans.velocity_plan(SPEC, 0.3)
+    assert isinstance(p.profile, profiles.Velocity) and p.squat_length == plans.DEFAULT_SQUAT
+    # higher jumps need a faster take-off
+    assert plans.velocity_plan(SPEC, 0.4).profile.takeoff_speed > p.profile.takeoff_speed > 1.0
+
+
+def test_botp_plan_carries_its_parameters_smooth_flight_and_slew_limited_config():
+    p = plans.botp_plan(SPEC, PARAMS)
+    assert (p.squat_length, p.tuck_length, p.landing_length, p.tuck_time) == (0.21, 0.19, 0.22, 0.1)
+    assert isinstance(p.profile, profiles.Sigmoid) and p.profile.steepness == 9.0
+    assert p.profile.takeoff_speed == 1.8 and p.profile.max_rate == plans.SMOOTH_TORQUE_RATE
+    assert isinstance(p.flight, laws.SmoothTuckFlight)
+    assert p.config == plans.smooth_config()
+    assert p.config.knee_torque_rate_limit == plans.SMOOTH_TORQUE_RATE
+    stiff = replace(ControllerConfig(), knee_kp=200.0)
+    assert plans.botp_plan(SPEC, PARAMS, stiff).config.knee_kp == 200.0  # the rest is kept
+    spline = replace(
+        PARAMS,
+        profile="spline",
+        shape={"knot1": 0.5, "knot2": 0.8, "knot3": 1.0, "knot4": 1.0, "duration": 0.1},
+    )
+    assert isinstance(plans.botp_plan(SPEC, spline).profile, profiles.Spline)
+
+
+def test_plan_file_round_trip(tmp_path):
+    f = tmp_path / "plan.json"
+    plans.save_plan(f, SPEC, 0.3, PARAMS, {"study": "s"})
+    doc = json.loads(f.read_text())
+    assert doc["kind"] == "wheeljump-plan" and doc["robot_hash"] == SPEC.hash() and doc["study"] == "s"
+    height, params = plans.load_plan(f, SPEC)
+    assert height == 0.3 and params == PARAMS
+    assert plans.BotpParams.from_dict(PARAMS.as_dict()) == PARAMS
+
+
+def test_check_params_refuses_what_the_controller_cannot_fly():
+    with pytest.raises(InputError, match="squat_length must be in"):
+        plans.check_params(SPEC, replace(PARAMS, squat_length=0.9))
+    with pytest.raises(InputError, match="needs steepness"):
+        plans.check_params(SPEC, replace(PARAMS, shape={}))
+    assert plans.check_params(SPEC, PARAMS) is PARAMS
+
+
+# ---------------------------------------------------------------- resolve
+def test_resolve_gives_the_plans_of_each_method(tmp_path):
+    assert plans.resolve(SPEC, 0.3) == plans.wjbd_plan(SPEC, 0.3)  # the default method
+    w = plans.resolve(SPEC, 0.3, "wjbd", model="paper", stiffness=1200.0)
+    assert w == plans.wjbd_plan(SPEC, 0.3, "paper", 1200.0)
+    assert plans.resolve(SPEC, 0.3, "velocity") == plans.velocity_plan(SPEC, 0.3)
+    f = tmp_path / "plan.json"
+    plans.save_plan(f, SPEC, 0.3, PARAMS)
+    for method in ("botp", None):  # a plan file picks botp
+        b = plans.resolve(SPEC, 0.3, method, plan_file=f)
+        assert b == plans.botp_plan(SPEC, PARAMS)
+    assert plans.pick_method(None, study="s") == "botp" and plans.pick_method() == "wjbd"
+
+
+@pytest.mark.parametrize(
+    "kwargs, python, cli",
+    [
+        (
+            {"method": "botp"},
+            "method=botp needs plan_file=PLAN.json or study=NAME",
+            "--method botp needs --plan PLAN.json or --study NAME",
+        ),
+        (
+            {"method": "wjbd", "plan_file": "p.json"},
+            "plan_file and study take an optimized plan for method=botp, not method=wjbd; add method=botp",
+            "--plan and --study take an optimized plan for --method botp, not --method wjbd; "
+            "add --method botp",
+        ),
+        (
+            {"library": "lib.json", "plan_file": "p.json"},
+            "give one of library, plan_file, study, not several",
+            "give one of --library, --plan, --study, not several",
+        ),
+        (
+            {"method": "velocity", "library": "lib.json"},
+            "library gives a BOTP plan, not method=velocity",
+            "--library gives a BOTP plan, not --method velocity",
+        ),
+    ],
+)
+def test_resolve_names_its_arguments_and_a_caller_can_name_its_options(kwargs, python, cli):
+    with pytest.raises(plans.PlanChoiceError) as e:
+        plans.resolve(SPEC, 0.3, **kwargs)
+    assert python in str(e.value)
+    assert cli in e.value.spelled(CLI_NAMES)
+    assert isinstance(e.value, InputError)
+
+
+def test_resolve_refuses_a_plan_for_another_height(tmp_path):
+    f = tmp_path / "plan.json"
+    plans.save_plan(f, SPEC, 0.4, PARAMS)
+    with pytest.raises(plans.PlanChoiceError, match="is for height 0.4 m, not 0.3 m; pass height=0.4") as e:
+        plans.resolve(SPEC, 0.3, plan_file=f)
+    assert "pass --height 0.4 or optimize for 0.3 m" in e.value.spelled(CLI_NAMES)
+
+
+def test_resolve_checks_the_height_and_the_model():
+    with pytest.raises(InputError, match="height must be a clearance"):
+        plans.resolve(SPEC, 2.0)
+    with pytest.raises(InputError, match="unknown model 'exact'"):
+        plans.resolve(SPEC, 0.3, model="exact")
+    with pytest.raises(InputError, match="unknown method 'spring'; valid methods: wjbd, velocity, botp"):
+        plans.resolve(SPEC, 0.3, "spring")
+
+
+def test_plans_and_a_baseline_resolve_stay_free_of_the_simulator_and_optimizer():
+    code = (
+        "import sys; from wheeljump import plans, robot; "
+        "plans.resolve(robot.RobotSpec(), 0.3, 'velocity'); "
+        "print(sorted(m for m in ('mujoco', 'optuna') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
