@@ -130,30 +130,40 @@ def test_two_processes_at_once_share_one_fresh_study_exactly(fresh_db):
 
 
 def test_a_killed_process_loses_at_most_its_trial_in_flight(fresh_db):
-    name = "kill-me"
-    proc = subprocess.Popen(
-        _optimize(fresh_db, name, 40, "--join"), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    """kill -9 of one of two processes: the other ends the budget, --resume extends it."""
+    name, budget = "kill-me", 10
+    victim, survivor = (
+        subprocess.Popen(
+            _optimize(fresh_db, name, budget, "--join"),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(2)
     )
     t0 = time.monotonic()
     while _n_complete(fresh_db, name) < 3:
-        assert time.monotonic() - t0 < 300 and proc.poll() is None, "no progress"
+        assert time.monotonic() - t0 < 300 and victim.poll() is None, "no progress"
         time.sleep(0.2)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait(timeout=30)
+    os.kill(victim.pid, signal.SIGKILL)
+    victim.communicate(timeout=30)
     before = {t.number: t.value for t in _complete(fresh_db, name)}
-    lost = [t for t in _trials(fresh_db, name) if t.state == optuna.trial.TrialState.RUNNING]
-    assert len(lost) <= 1  # at most the trial in flight
-    n = len(before)
+    out, err = survivor.communicate(timeout=600)
+    assert survivor.returncode == 0, err
+    assert json.loads(out)["n_trials"] == budget
+    trials = _trials(fresh_db, name)
+    states = [t.state for t in trials]
+    assert states.count(optuna.trial.TrialState.COMPLETE) == budget
+    assert states.count(optuna.trial.TrialState.FAIL) <= 1  # at most the trial in flight
+    assert optuna.trial.TrialState.RUNNING not in states  # the dead trial was failed, not left
     done = subprocess.run(
-        _optimize(fresh_db, name, n + 3, "--resume"), capture_output=True, text=True, timeout=300
+        _optimize(fresh_db, name, budget + 3, "--resume"), capture_output=True, text=True, timeout=300
     )
     assert done.returncode == 0, done.stderr
     after = _complete(fresh_db, name)
     assert {t.number: t.value for t in after if t.number in before} == before  # kept as they were
-    assert len(after) == n + 3 and json.loads(done.stdout)["n_trials"] == n + 3
+    assert len(after) == budget + 3 and json.loads(done.stdout)["n_trials"] == budget + 3
     _assert_unique_params(after)
-    states = {t.state for t in _trials(fresh_db, name)}
-    assert optuna.trial.TrialState.RUNNING not in states  # the dead trial was failed, not left
 
 
 def test_library_build_from_two_processes_makes_one_library(fresh_db, tmp_path):

@@ -235,8 +235,8 @@ def create_or_load(
         if name in existing and not (resume or join):
             n = existing[name].n_trials
             raise InputError(
-                f"study {name!r} already exists ({n} trials); pass --resume to "
-                f"continue it or --study NAME to start another"
+                f"study {name!r} already exists ({n} trials); pass --resume to continue "
+                f"it, --join to share it with other processes, or --study NAME to start another"
             )
         if name not in existing and resume and not join:
             known = ", ".join(sorted(existing)) or "none"
