@@ -1,4 +1,4 @@
-"""Simulation speed: full jump episodes per second, against raw ``mj_step`` (issue 6, item 1).
+"""Simulation speed: full jump episodes per second, against raw ``mj_step``.
 
     python bench/episode_time.py [--repeats 20] [--growth 200] [--parallel 100] [--out DIR]
 
@@ -42,14 +42,14 @@ HEIGHT = 0.3  # m, desired wheel clearance of the timed jumps
 WINDOW = 10  # episodes per window of the growth test
 
 
-def _botp_warm_start(spec: robot.RobotSpec, height: float) -> tuple[JumpPlan, ControllerConfig]:
+def _botp_warm_start(spec: robot.RobotSpec, height: float) -> JumpPlan:
     x = botp.warm_start(spec, "sigmoid")[0]
-    return plans.botp_plan(spec, botp.to_params(spec, height, "sigmoid", x)), plans.smooth_config()
+    return plans.botp_plan(spec, botp.to_params(spec, height, "sigmoid", x))
 
 
-PLANS: dict[str, Callable[[robot.RobotSpec, float], tuple[JumpPlan, ControllerConfig]]] = {
-    "wjbd": lambda spec, h: (plans.wjbd_plan(spec, h), ControllerConfig()),
-    "velocity": lambda spec, h: (plans.velocity_plan(spec, h), ControllerConfig()),
+PLANS: dict[str, Callable[[robot.RobotSpec, float], JumpPlan]] = {
+    "wjbd": plans.wjbd_plan,
+    "velocity": plans.velocity_plan,
     "botp_warm_start": _botp_warm_start,
 }
 
@@ -71,18 +71,17 @@ def replay_ms(spec: robot.RobotSpec, cfg: ControllerConfig, inputs: list[np.ndar
     return 1000 * statistics.median(walls), 1000 * statistics.median(cpus)
 
 
-def time_episode(spec: robot.RobotSpec, plan: JumpPlan, cfg: ControllerConfig,
-                 repeats: int) -> dict[str, float]:
+def time_episode(spec: robot.RobotSpec, plan: JumpPlan, repeats: int) -> dict[str, float]:
     inputs: list[np.ndarray] = []
-    sim.jump(spec, plan, cfg, on_step=lambda d: inputs.append(d.ctrl.copy()))  # warm-up; inputs
+    sim.jump(spec, plan, on_step=lambda d: inputs.append(d.ctrl.copy()))  # warm-up; inputs
     walls, cpus = [], []
     for _ in range(repeats):
         t0, c0 = time.perf_counter(), time.process_time()
-        tr = sim.jump(spec, plan, cfg)
+        tr = sim.jump(spec, plan)
         walls.append(time.perf_counter() - t0)
         cpus.append(time.process_time() - c0)
     wall_ms, cpu_ms = 1000 * statistics.median(walls), 1000 * statistics.median(cpus)
-    raw_ms, raw_cpu_ms = replay_ms(spec, cfg, inputs, repeats)
+    raw_ms, raw_cpu_ms = replay_ms(spec, plan.config, inputs, repeats)
     steps = len(tr.time)
     return {
         "steps": steps, "sim_time_s": steps * spec.sim.timestep,
@@ -107,13 +106,13 @@ def _rss_mb() -> float:
 
 def growth(spec: robot.RobotSpec, n: int) -> dict[str, object]:
     """Per-episode wall time over ``n`` W-JBD episodes in this process."""
-    plan, cfg = PLANS["wjbd"](spec, HEIGHT)
-    sim.jump(spec, plan, cfg)  # warm-up
+    plan = PLANS["wjbd"](spec, HEIGHT)
+    sim.jump(spec, plan)  # warm-up
     rss0 = _rss_mb()
     walls = []
     for _ in range(n):
         t0 = time.perf_counter()
-        sim.jump(spec, plan, cfg)
+        sim.jump(spec, plan)
         walls.append(1000 * (time.perf_counter() - t0))
     w = min(WINDOW, n)
     mid = (n - w) // 2
@@ -127,11 +126,11 @@ def growth(spec: robot.RobotSpec, n: int) -> dict[str, object]:
 def _worker(n: int) -> float:
     """Episodes per second of ``n`` W-JBD episodes in this (fresh) process, after a warm-up."""
     spec = robot.RobotSpec()
-    plan, cfg = PLANS["wjbd"](spec, HEIGHT)
-    sim.jump(spec, plan, cfg)
+    plan = PLANS["wjbd"](spec, HEIGHT)
+    sim.jump(spec, plan)
     t0 = time.perf_counter()
     for _ in range(n):
-        sim.jump(spec, plan, cfg)
+        sim.jump(spec, plan)
     return n / (time.perf_counter() - t0)
 
 
@@ -159,8 +158,7 @@ def main(argv: list[str] | None = None) -> dict:
     load0 = os.getloadavg()[0]
     episodes = {}
     for name, make in PLANS.items():
-        plan, cfg = make(spec, HEIGHT)
-        episodes[f"{name}_{HEIGHT}"] = time_episode(spec, plan, cfg, args.repeats)
+        episodes[f"{name}_{HEIGHT}"] = time_episode(spec, make(spec, HEIGHT), args.repeats)
     out = {"command": "python bench/episode_time.py "
                       + " ".join(sys.argv[1:] if argv is None else argv),
            "machine": platform.platform(), "python": platform.python_version(),

@@ -1,4 +1,4 @@
-"""Robustness (issue 8): W-JBD, nominal BOTP and robust BOTP on perturbed robots.
+"""Robustness: W-JBD, nominal BOTP and robust BOTP on perturbed robots.
 
     python bench/robustness.py [--heights 0.2 0.3 0.4] [--trials 100] [--robust-samples 6]
                                [--samples 100] [--perturb 0.2] [--workers 2] [--out bench/results]
@@ -39,7 +39,6 @@ import numpy as np
 
 from wheeljump import botp, metrics, plans, profiles, robot, sim
 from wheeljump import robustness as rb
-from wheeljump.controller import ControllerConfig
 from wheeljump.files import write_json_atomic
 
 HEIGHTS = (0.2, 0.3, 0.4)  # m
@@ -91,12 +90,12 @@ def sensitivity(spec, robot_list, report: rb.Report) -> dict:
             "falls_by_motor_delay_steps": falls}
 
 
-def cut_share(spec, plan, cfg, height: float) -> dict:
+def cut_share(spec, plan, height: float) -> dict:
     """Body speed at the take-off cut and at lift-off on the nominal robot."""
-    tr = sim.jump(spec, plan, cfg)
+    tr = sim.jump(spec, plan)
     m = metrics.jump_metrics(tr, height)
-    t_cut = profiles.cut_time(plan.profile)
-    i = int(np.searchsorted(tr.time, tr.events["push_start"] + t_cut))
+    t_cut = profiles.cut_time(plan.profile)  # s after push start
+    i = int(np.searchsorted(tr.time, tr.events["speed_cut"]))
     v_cut, v_lift = float(tr.body_vz[i]), m.takeoff_speed
     return {"cut_time": t_cut, "release_end": plan.profile.release_end(),
             "speed_at_cut": v_cut, "speed_at_liftoff": v_lift,
@@ -132,15 +131,15 @@ def main(argv: list[str] | None = None) -> dict:
     spec = robot.RobotSpec()
     pert = rb.Perturbation().scaled(args.perturb)
     robot_list = rb.robots(spec, pert, args.samples, 0)
-    smooth = plans.smooth_config()
     heights, loop = [], {}
     with tempfile.TemporaryDirectory() as tmp:
         url = f"sqlite:///{Path(tmp) / 'robustness.db'}"
         for h in args.heights:
             print(f"{h:.2f} m", flush=True)
             rows = []
-            rep = rb.evaluate(spec, plans.wjbd_plan(spec, h), ControllerConfig(), h, pert,
-                              args.samples, 0, args.workers)
+            wjbd_plan = plans.wjbd_plan(spec, h)
+            rep = rb.evaluate(spec, wjbd_plan, wjbd_plan.config, h, pert, args.samples, 0,
+                              args.workers)
             rows.append(row("W-JBD", rep))
             print(line(rows[-1]), flush=True)
             if abs(h - LOOP_HEIGHT) < 1e-9:
@@ -152,7 +151,7 @@ def main(argv: list[str] | None = None) -> dict:
                                                            robust_samples=k), url)
                 t_opt = time.perf_counter() - t0
                 plan = plans.botp_plan(spec, res.params)
-                rep = rb.evaluate(spec, plan, smooth, h, pert, args.samples, 0, args.workers)
+                rep = rb.evaluate(spec, plan, plan.config, h, pert, args.samples, 0, args.workers)
                 found[name] = (res, rep)
                 rows.append(row(name, rep, {"params": res.params.as_dict(), "n_trials": res.n_trials,
                                             "optimize_wall_time": t_opt, "robust_train": res.robust}))
@@ -169,11 +168,11 @@ def main(argv: list[str] | None = None) -> dict:
                 print(f"closed vs open loop at {h:.2f} m", flush=True)
                 for name, (res, rep_closed) in found.items():
                     plan = plans.botp_plan(spec, res.params)
-                    rep_open = rb.evaluate(spec, plan, smooth, h, pert, args.samples, 0,
+                    rep_open = rb.evaluate(spec, plan, plan.config, h, pert, args.samples, 0,
                                            args.workers, open_loop=True)
                     pair = {"closed": row(f"{name} closed", rep_closed),
                             "open": row(f"{name} open", rep_open, {"cut_time": rep_open.open_loop_cut}),
-                            "cut": cut_share(spec, plans.botp_plan(spec, res.params), smooth, h),
+                            "cut": cut_share(spec, plans.botp_plan(spec, res.params), h),
                             "sensitivity": sensitivity(spec, robot_list, rep_closed),
                             "sensitivity_open": sensitivity(spec, robot_list, rep_open)}
                     loop[name] = pair

@@ -146,6 +146,14 @@ class WheelBalance:
         return min(max(u / 2 - d, -lim), lim), min(max(u / 2 + d, -lim), lim)
 
 
+def _pack(limits: tuple[float, float], hips: list[float], knees: list[float],
+          wheels: tuple[float, float]) -> Torques:
+    """Actuator-ordered torques, hips and knees clamped to their ``limits`` (N·m)."""
+    hl, kl = limits
+    return (min(max(hips[0], -hl), hl), min(max(knees[0], -kl), kl), wheels[0],
+            min(max(hips[1], -hl), hl), min(max(knees[1], -kl), kl), wheels[1])
+
+
 def _no_landing(c: Controller, s: State) -> Torques:
     raise RuntimeError("a landing step before any push: start_push() sets the plan's landing law")
 
@@ -165,8 +173,7 @@ class Controller:
         upper = (spec.total_mass - 2 * lower) / 2  # kg above it, per leg
         self.leg_reduced_mass = upper * lower / (upper + lower)  # kg
         self.dt = spec.sim.timestep  # s, control period
-        self._hip_limit = spec.actuators.hip_torque_limit  # N·m
-        self._knee_limit = spec.actuators.knee_torque_limit  # N·m
+        self._limits = (spec.actuators.hip_torque_limit, spec.actuators.knee_torque_limit)  # N·m
         self.reach = cfg.extension_ratio * spec.max_length  # m, push-off ends here at the latest
         self.phase = STANCE
         self.height = HeightTrajectory(cfg.stance_length, cfg.stance_length, 0.0, 1.0)
@@ -236,7 +243,7 @@ class Controller:
         """Balance on the wheels with the legs on the posture at ``length`` (m)."""
         hips, knees = self.joint_pd(s, length, rate, kp, kd)
         self._prev_knee_cmd = knees
-        return self._pack(hips, knees, self.wheels.torques(s, length))
+        return _pack(self._limits, hips, knees, self.wheels.torques(s, length))
 
     # ---- the step -----------------------------------------------------------
     def step(self, s: State) -> Torques:
@@ -251,13 +258,6 @@ class Controller:
         if self.phase == FLIGHT:
             return self._flight(s)
         return self._landing_step(self, s)
-
-    def _pack(self, hips: list[float], knees: list[float], wheels: tuple[float, float]
-              ) -> Torques:
-        """Actuator-ordered torques, hips and knees clamped to their limits."""
-        hl, kl = self._hip_limit, self._knee_limit
-        return (min(max(hips[0], -hl), hl), min(max(knees[0], -kl), kl), wheels[0],
-                min(max(hips[1], -hl), hl), min(max(knees[1], -kl), kl), wheels[1])
 
     def _slew(self, knees: list[float]) -> list[float]:
         """Knee commands within the slew limit of the last ones (if the plan has one)."""
@@ -278,12 +278,8 @@ class Controller:
             if t_cut is not None:
                 self.events["speed_cut"] = self.push_start + t_cut
         # Hips hold the hip->axle line under the CoM for the measured knee angle.
-        hips = []
-        for qk, qh, dqh in zip(s.q_knee, s.q_hip, s.dq_hip, strict=True):
-            target = kinematics.hip_angle_for_leg_angle(
-                self.spec, qk, self.postures.leg_angle_at(kinematics.leg_length(self.spec, qk)),
-                0.0) - s.pitch
-            hips.append(self.cfg.hip_kp * (target - qh) - self.cfg.hip_kd * dqh)
+        hips = [self.cfg.hip_kp * (self.postures.upright_hip(qk) - s.pitch - qh)
+                - self.cfg.hip_kd * dqh for qk, qh, dqh in zip(s.q_knee, s.q_hip, s.dq_hip, strict=True)]
         knees = self._slew([-push, -push])
         self._prev_knee_cmd = knees
         if push == 0.0 and t > dt:
@@ -297,7 +293,7 @@ class Controller:
             return self._flight(s)
         # Wheels free in push-off: balance torques here would spin the wheels against the
         # ground while the calves swing, and the friction they need lifts the wheels early.
-        return self._pack(hips, knees, (0.0, 0.0))
+        return _pack(self._limits, hips, knees, (0.0, 0.0))
 
     def _flight(self, s: State) -> Torques:
         plan, force = self.jump_plan, self.cfg.touchdown_force
@@ -309,7 +305,7 @@ class Controller:
             self.phase = LANDING
             self.wheels.x_ref = self.wheels.axle_position(s)
             return plan.landing.touchdown(self, s, length)
-        return self._pack(hips, knees, (0.0, 0.0))
+        return _pack(self._limits, hips, knees, (0.0, 0.0))
 
 
 __all__ = ["ACTUATORS", "FLIGHT", "LANDING", "PHASE_NAMES", "PUSH", "STANCE", "CompliantLanding",

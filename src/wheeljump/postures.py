@@ -20,6 +20,7 @@ class PostureTable:
     """Squat-constraint postures tabulated over leg length (fast interpolation)."""
 
     def __init__(self, spec: RobotSpec, n: int = 241) -> None:
+        self.spec = spec
         lo, hi = 0.98 * spec.leg.min_length, 0.999 * spec.max_length
         self.lengths = [lo + (hi - lo) * i / (n - 1) for i in range(n)]
         post = [kinematics.inverse(spec, length) for length in self.lengths]
@@ -44,6 +45,13 @@ class PostureTable:
         i, s = self._segment(length)
         a = self.leg_angle
         return a[i - 1] + s * (a[i] - a[i - 1])
+
+    def upright_hip(self, q_knee: float) -> float:
+        """Hip angle (rad) that puts the hip->axle line at the balanced leg angle for knee
+        angle ``q_knee`` (rad), with the body upright."""
+        spec = self.spec
+        balanced = self.leg_angle_at(kinematics.leg_length(spec, q_knee))
+        return kinematics.hip_angle_for_leg_angle(spec, q_knee, balanced, 0.0)
 
     def at(self, length: float) -> tuple[float, float, float, float]:
         """(q_hip, q_knee, dq_hip/dL, dq_knee/dL) at ``length`` (clamped to the table)."""
