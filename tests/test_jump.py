@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from wheeljump import metrics, plans, robot, sim
-from wheeljump.controller import FLIGHT, LANDING, PUSH
+from wheeljump.trajectory import FLIGHT, LANDING, PUSH
 
 SPEC = robot.RobotSpec()
 
@@ -42,3 +42,21 @@ def test_wjbd_keeps_its_torque_step(jump_03):
 def test_energy_is_positive_work_of_the_knees(jump_03):
     _, m = jump_03
     assert 0 < m.pushoff_energy <= m.energy
+
+
+def test_recorded_torques_are_the_named_actuators_commands_and_forces():
+    """The recorder's columns come from the actuators by name: each row holds what was written
+    to (and applied by) the left and right knee, hip and wheel motors in that step."""
+    plan = plans.botp_plan(SPEC, plans.BotpParams("sigmoid", 1.8, 0.2, 0.2, 0.2, {"steepness": 8.0}))
+    ctrl, force = [], []
+    tr = sim.jump(SPEC, plan, on_step=lambda d: (ctrl.append(d.ctrl.copy()),
+                                                 force.append(d.actuator_force.copy())))
+    m = sim.Simulator(SPEC).model
+    act = {m.actuator(i).name: i for i in range(m.nu)}
+    ctrl, force = np.array(ctrl), np.array(force)
+    for column, joint, source in (("knee_torque_cmd", "knee", ctrl), ("knee_torque", "knee", force),
+                                  ("hip_torque", "hip", force), ("wheel_torque", "wheel", force)):
+        cols = [act[f"{side}_{joint}"] for side in ("left", "right")]
+        assert np.array_equal(getattr(tr, column), source[: len(tr.time), cols]), column
+    assert np.abs(tr.knee_torque_cmd).max() > 20.0  # a real push was recorded
+    assert tr.events["push_start"] < tr.events["speed_cut"] < tr.events["liftoff"]

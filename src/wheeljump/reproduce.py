@@ -145,7 +145,7 @@ def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies)
     tr_w, tr_b, entry = trajectories[h0]
 
     def save(fig, name: str, caption: str) -> None:
-        report._save(fig, out / name)
+        report.save_figure(fig, out / name)
         figs[name] = caption
 
     def aligned(tr):
