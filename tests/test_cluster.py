@@ -99,6 +99,26 @@ def _start_together(commands: list[list[str]]) -> list[subprocess.Popen]:
     ]
 
 
+def _open_at(url: str, at: float) -> str:
+    """Open the storage at wall-clock time ``at`` (in a pool worker): 'ok' or the error."""
+    time.sleep(max(0.0, at - time.time()))
+    try:
+        botp.open_storage(url)
+    except Exception as exc:  # noqa: BLE001 -- reported to the test
+        return str(exc)
+    return "ok"
+
+
+def test_processes_opening_a_fresh_database_at_once_create_its_tables_once(fresh_db):
+    """Without the schema lock, 4 processes at one instant fail about one time in three
+    with ``duplicate key value violates unique constraint`` (or ``relation already exists``)."""
+    from wheeljump import pool
+
+    at = time.time() + 3.0  # after the workers have started
+    assert list(pool.imap(_open_at, [(fresh_db, at)] * 4, 4)) == ["ok"] * 4
+    assert optuna.get_all_study_summaries(fresh_db) == []  # the tables are there and usable
+
+
 def _assert_unique_params(trials) -> None:
     keys = [tuple(sorted(t.params.items())) for t in trials]
     assert len(set(keys)) == len(keys), "two COMPLETE trials share their parameters"
