@@ -183,6 +183,7 @@ def test_a_short_study_reaches_two_percent_and_is_deterministic(tmp_path):
     assert [h["objective"] for h in a.history] == [h["objective"] for h in b.history]
 
 
+@pytest.mark.slow  # subprocesses
 def test_sigint_stops_after_the_trial_and_resume_loses_nothing(tmp_path):
     url = f"sqlite:///{tmp_path / 'studies.db'}"
     name = "interrupt-me"
@@ -208,6 +209,7 @@ def test_sigint_stops_after_the_trial_and_resume_loses_nothing(tmp_path):
     assert json.loads(done.stdout)["n_trials"] == n + 3
 
 
+@pytest.mark.slow  # subprocesses
 def test_a_killed_worker_loses_at_most_its_trial_in_flight(tmp_path):
     url = f"sqlite:///{tmp_path / 'studies.db'}"
     name = "kill-me"
@@ -228,6 +230,7 @@ def test_a_killed_worker_loses_at_most_its_trial_in_flight(tmp_path):
     assert len(after) == n + 4
 
 
+@pytest.mark.slow  # subprocesses
 def test_two_workers_share_one_study_without_losing_or_repeating_trials(tmp_path):
     url = f"sqlite:///{tmp_path / 'studies.db'}"
     name = "two-workers"
