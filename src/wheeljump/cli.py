@@ -567,7 +567,7 @@ def optimize(height, trials, profile, robot_file, storage, study, seed, workers,
                   + (f" --robot {robot_file}" if robot_file else "")
                   + (f" --seed {seed} --robust --robust-samples {settings.robust_samples} "
                      f"--perturb {settings.perturb:g}" if robust else ""))
-    if res.params is None:
+    if res.params is None or res.metrics is None:
         click.echo(f"error: no feasible trial in {res.n_trials} finished trials; "
                    f"continue with: {resume_cmd}", err=True)
         sys.exit(130 if res.interrupted else 3)
@@ -601,7 +601,8 @@ def _usage_line(e: click.ClickException) -> str:
     if ctx is not None:
         path = ctx.command_path
     else:  # click's parser raises some errors without a context: follow the words typed
-        cmd, words = cli, ["wheeljump"]
+        cmd: click.Command = cli
+        words = ["wheeljump"]
         for word in sys.argv[1:]:
             if not isinstance(cmd, click.Group) or word not in cmd.commands:
                 break

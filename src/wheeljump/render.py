@@ -274,7 +274,7 @@ def _side_camera(m: mujoco.MjModel, lo: np.ndarray, hi: np.ndarray, width: int, 
     return cam
 
 
-def _camera(m: mujoco.MjModel, d: mujoco.MjData, name: str | None, qpos: Sequence[np.ndarray],
+def _camera(m: mujoco.MjModel, d: mujoco.MjData, name: str | None, qpos: Sequence[np.ndarray] | np.ndarray,
             width: int, height: int) -> mujoco.MjvCamera:
     import mujoco
 
@@ -520,7 +520,11 @@ def _soften(mask: np.ndarray) -> np.ndarray:
     """A hard mask -> alpha in [0, 1] with one-pixel soft edges (3x3 box filter)."""
     a = np.pad(mask.astype(np.float32), 1, mode="edge")
     h, w = mask.shape
-    return sum(a[i:i + h, j:j + w] for i in range(3) for j in range(3)) / 9.0
+    total = np.zeros((h, w), dtype=np.float32)
+    for i in range(3):
+        for j in range(3):
+            total += a[i:i + h, j:j + w]
+    return total / 9.0
 
 
 def _wheel_path(m: mujoco.MjModel, d: mujoco.MjData, rec: Recording, times: np.ndarray,

@@ -72,7 +72,8 @@ def headline(rows: list[Row]) -> dict[str, float | None]:
         "energy_reduction": float(1 - np.mean([b[h].m.energy / w[h].m.energy for h in hs])),
         "pushoff_energy_reduction": float(1 - np.mean([b[h].m.pushoff_energy
                                                        / w[h].m.pushoff_energy for h in hs])),
-        "mean_trials_to_tolerance": float(np.mean(ttt)) if None not in ttt else None,
+        "mean_trials_to_tolerance": (float(np.mean([n for n in ttt if n is not None]))
+                                     if None not in ttt else None),
         "mean_trial_of_best": float(np.mean([b[h].trial_of_best for h in hs])),
         "mean_abs_height_error_wjbd": float(e_w), "mean_abs_height_error_botp": float(e_b),
     }
