@@ -1,6 +1,10 @@
 """Runs one episode in MuJoCo: the controller drives the model, a Trajectory is recorded.
 
 The control loop runs at the physics rate (one ``mj_step`` per control step).
+:func:`jump` flies a plan with the plan's own controller config and the
+:class:`~wheeljump.sequencer.JumpSequencer` (squat, push, landed, horizon).
+Actuators, sensors and bodies are addressed by their model names; each
+recorded row holds the columns of :data:`wheeljump.trajectory.COLUMNS`.
 The motor model lives here: commands are clamped to the torque limits and,
 when ``joint_speed_limit`` is finite, derated linearly to zero torque at that
 speed in the direction of motion (a motor driver's torque-speed envelope;
