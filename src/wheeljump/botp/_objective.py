@@ -126,9 +126,7 @@ def _evaluate_one(
     disturbance: sim.Disturbance = sim.Disturbance(),
 ) -> Evaluation:
     try:
-        tr = sim.jump(
-            spec, plans.botp_plan(spec, p), plans.smooth_config(), plant=plant, disturbance=disturbance
-        )
+        tr = sim.jump(spec, plans.botp_plan(spec, p), plant=plant, disturbance=disturbance)
     except Exception as exc:  # noqa: BLE001 -- a broken simulation is a failed trial
         m = metrics.JumpMetrics(
             height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, True, f"simulation error: {exc}"
