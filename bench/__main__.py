@@ -40,19 +40,37 @@ def machine() -> dict:
     """What the figures ran on: CPU, cores, memory, platform and library versions."""
     from importlib import metadata
 
-    cpu = next((line.split(":", 1)[1].strip() for line in _read("/proc/cpuinfo").splitlines()
-                if line.startswith("model name")), platform.processor() or platform.machine())
-    mem = next((int(line.split()[1]) / 2**20 for line in _read("/proc/meminfo").splitlines()
-                if line.startswith("MemTotal")), None)
+    cpu = next(
+        (
+            line.split(":", 1)[1].strip()
+            for line in _read("/proc/cpuinfo").splitlines()
+            if line.startswith("model name")
+        ),
+        platform.processor() or platform.machine(),
+    )
+    mem = next(
+        (
+            int(line.split()[1]) / 2**20
+            for line in _read("/proc/meminfo").splitlines()
+            if line.startswith("MemTotal")
+        ),
+        None,
+    )
     libs = {}
     for name in ("mujoco", "numpy", "optuna", "torch", "scikit-learn", "cmaes"):
         try:
             libs[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "memory_gib": mem, "node": platform.node(),
-            "platform": platform.platform(), "python": platform.python_version(),
-            "libraries": libs}
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "memory_gib": mem,
+        "node": platform.node(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "libraries": libs,
+    }
 
 
 def _read(path: str) -> str:
@@ -74,13 +92,19 @@ def run(names: list[str], quick: bool, argv: list[str]) -> dict:
         print(f"== {name}: bench/{module}.py {' '.join(args)}", flush=True)
         t0 = time.perf_counter()
         importlib.import_module(f"bench.{module}").main(args)
-        log[name] = {"command": command, "script": f"python bench/{module}.py "
-                     + " ".join(small if quick else full), "seconds": time.perf_counter() - t0,
-                     "finished": datetime.datetime.now().isoformat(timespec="seconds")}
+        log[name] = {
+            "command": command,
+            "script": f"python bench/{module}.py " + " ".join(small if quick else full),
+            "seconds": time.perf_counter() - t0,
+            "finished": datetime.datetime.now().isoformat(timespec="seconds"),
+        }
         write_json_atomic(log_path, log)
     if len(names) == len(BENCHES):
-        log["all"] = {"command": command, "seconds": time.perf_counter() - t_all,
-                      "finished": datetime.datetime.now().isoformat(timespec="seconds")}
+        log["all"] = {
+            "command": command,
+            "seconds": time.perf_counter() - t_all,
+            "finished": datetime.datetime.now().isoformat(timespec="seconds"),
+        }
     log["machine"] = machine()
     write_json_atomic(log_path, log)
     return log
@@ -90,8 +114,13 @@ def main(argv: list[str] | None = None) -> None:
     argv = sys.argv[1:] if argv is None else argv
     ap = argparse.ArgumentParser(prog="python -m bench", description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller runs (<= 10 min) into results/quick")
-    ap.add_argument("--only", nargs="+", choices=list(BENCHES), metavar="NAME",
-                    help=f"run only these ({', '.join(BENCHES)})")
+    ap.add_argument(
+        "--only",
+        nargs="+",
+        choices=list(BENCHES),
+        metavar="NAME",
+        help=f"run only these ({', '.join(BENCHES)})",
+    )
     ap.add_argument("--summary", action="store_true", help="only rewrite BENCHMARKS.md")
     args = ap.parse_args(argv)
     if not args.summary:

@@ -54,8 +54,9 @@ PLANS: dict[str, Callable[[robot.RobotSpec, float], JumpPlan]] = {
 }
 
 
-def replay_ms(spec: robot.RobotSpec, cfg: ControllerConfig, inputs: list[np.ndarray],
-              repeats: int) -> tuple[float, float]:
+def replay_ms(
+    spec: robot.RobotSpec, cfg: ControllerConfig, inputs: list[np.ndarray], repeats: int
+) -> tuple[float, float]:
     """Median (wall, CPU) time (ms) of ``mj_step`` alone over the recorded actuator inputs."""
     s = sim.Simulator(spec)
     walls, cpus = [], []
@@ -84,14 +85,21 @@ def time_episode(spec: robot.RobotSpec, plan: JumpPlan, repeats: int) -> dict[st
     raw_ms, raw_cpu_ms = replay_ms(spec, plan.config, inputs, repeats)
     steps = len(tr.time)
     return {
-        "steps": steps, "sim_time_s": steps * spec.sim.timestep,
-        "wall_ms_median": wall_ms, "wall_ms_min": 1000 * min(walls),
-        "episodes_per_s": 1000 / wall_ms, "control_steps_per_s": 1000 * steps / wall_ms,
-        "mj_step_replay_ms": raw_ms, "raw_steps_per_s": 1000 * len(inputs) / raw_ms,
-        "control_loop_ms": wall_ms - raw_ms, "loop_cost_ratio": wall_ms / raw_ms,
+        "steps": steps,
+        "sim_time_s": steps * spec.sim.timestep,
+        "wall_ms_median": wall_ms,
+        "wall_ms_min": 1000 * min(walls),
+        "episodes_per_s": 1000 / wall_ms,
+        "control_steps_per_s": 1000 * steps / wall_ms,
+        "mj_step_replay_ms": raw_ms,
+        "raw_steps_per_s": 1000 * len(inputs) / raw_ms,
+        "control_loop_ms": wall_ms - raw_ms,
+        "loop_cost_ratio": wall_ms / raw_ms,
         # CPU time of this process: less sensitive to other work on a shared machine
-        "cpu_ms_median": cpu_ms, "episodes_per_cpu_s": 1000 / cpu_ms,
-        "mj_step_replay_cpu_ms": raw_cpu_ms, "loop_cost_ratio_cpu": cpu_ms / raw_cpu_ms,
+        "cpu_ms_median": cpu_ms,
+        "episodes_per_cpu_s": 1000 / cpu_ms,
+        "mj_step_replay_cpu_ms": raw_cpu_ms,
+        "loop_cost_ratio_cpu": cpu_ms / raw_cpu_ms,
     }
 
 
@@ -116,11 +124,22 @@ def growth(spec: robot.RobotSpec, n: int) -> dict[str, object]:
         walls.append(1000 * (time.perf_counter() - t0))
     w = min(WINDOW, n)
     mid = (n - w) // 2
-    first, middle, last = (statistics.median(walls[:w]), statistics.median(walls[mid:mid + w]),
-                           statistics.median(walls[-w:]))
-    return {"episodes": n, "window": w, "first_ms": first, "middle_ms": middle, "last_ms": last,
-            "last_over_first": last / first, "rss_mb_start": rss0, "rss_mb_end": _rss_mb(),
-            "wall_ms": walls}
+    first, middle, last = (
+        statistics.median(walls[:w]),
+        statistics.median(walls[mid : mid + w]),
+        statistics.median(walls[-w:]),
+    )
+    return {
+        "episodes": n,
+        "window": w,
+        "first_ms": first,
+        "middle_ms": middle,
+        "last_ms": last,
+        "last_over_first": last / first,
+        "rss_mb_start": rss0,
+        "rss_mb_end": _rss_mb(),
+        "wall_ms": walls,
+    }
 
 
 def _worker(n: int) -> float:
@@ -142,9 +161,13 @@ def parallel(n: int) -> dict[str, float]:
         with ctx.Pool(workers) as pool:
             rates[workers] = pool.map(_worker, [n] * workers)
     one, two = sum(rates[1]), sum(rates[2])
-    return {"episodes_per_worker": n, "episodes_per_s_1_process": one,
-            "episodes_per_s_2_processes": two, "per_process_2": rates[2],
-            "speedup_2_over_1": two / one}
+    return {
+        "episodes_per_worker": n,
+        "episodes_per_s_1_process": one,
+        "episodes_per_s_2_processes": two,
+        "per_process_2": rates[2],
+        "speedup_2_over_1": two / one,
+    }
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -159,13 +182,18 @@ def main(argv: list[str] | None = None) -> dict:
     episodes = {}
     for name, make in PLANS.items():
         episodes[f"{name}_{HEIGHT}"] = time_episode(spec, make(spec, HEIGHT), args.repeats)
-    out = {"command": "python bench/episode_time.py "
-                      + " ".join(sys.argv[1:] if argv is None else argv),
-           "machine": platform.platform(), "python": platform.python_version(),
-           "mujoco": mujoco.__version__, "cores": os.cpu_count(), "repeats": args.repeats,
-           "episodes": episodes, "growth": growth(spec, args.growth),
-           "parallel": parallel(args.parallel),
-           "load_average_start_end": [load0, os.getloadavg()[0]]}
+    out = {
+        "command": "python bench/episode_time.py " + " ".join(sys.argv[1:] if argv is None else argv),
+        "machine": platform.platform(),
+        "python": platform.python_version(),
+        "mujoco": mujoco.__version__,
+        "cores": os.cpu_count(),
+        "repeats": args.repeats,
+        "episodes": episodes,
+        "growth": growth(spec, args.growth),
+        "parallel": parallel(args.parallel),
+        "load_average_start_end": [load0, os.getloadavg()[0]],
+    }
     write_json_atomic(args.out / "episode_time.json", out)
     shown = {**out, "growth": {k: v for k, v in out["growth"].items() if k != "wall_ms"}}
     print(json.dumps(shown, indent=2))

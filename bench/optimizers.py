@@ -95,16 +95,20 @@ class Evaluator:
 
     def __call__(self, x: dict[str, float]) -> botp.Evaluation:
         t0 = time.perf_counter()
-        ev = botp.evaluate(self.spec, self.height, botp.to_params(self.spec, self.height,
-                                                                   PROFILE, x))
+        ev = botp.evaluate(self.spec, self.height, botp.to_params(self.spec, self.height, PROFILE, x))
         self.eval_s += time.perf_counter() - t0
-        self.records.append({"objective": ev.objective, "height_error": ev.metrics.height_error,
-                             "energy": ev.metrics.energy, "feasible": ev.feasible})
+        self.records.append(
+            {
+                "objective": ev.objective,
+                "height_error": ev.metrics.height_error,
+                "energy": ev.metrics.energy,
+                "feasible": ev.feasible,
+            }
+        )
         return ev
 
 
-def answer(records: list[dict[str, Any]], tolerance: float = botp.TOLERANCE
-           ) -> dict[str, Any] | None:
+def answer(records: list[dict[str, Any]], tolerance: float = botp.TOLERANCE) -> dict[str, Any] | None:
     """The record ``botp.best_trial`` would answer with (None without a feasible trial)."""
     ok = [r for r in records if r["feasible"]]
     close = [r for r in ok if abs(r["height_error"]) <= tolerance]
@@ -114,15 +118,23 @@ def answer(records: list[dict[str, Any]], tolerance: float = botp.TOLERANCE
 
 def trials_to(records: list[dict[str, Any]], threshold: float) -> int | None:
     """1-based index of the first feasible trial with |height error| <= ``threshold``."""
-    return next((i + 1 for i, r in enumerate(records)
-                 if r["feasible"] and abs(r["height_error"]) <= threshold), None)
+    return next(
+        (i + 1 for i, r in enumerate(records) if r["feasible"] and abs(r["height_error"]) <= threshold), None
+    )
 
 
 # ---------------------------------------------------------------- Advisor, from its description
-def advisor_suggest(x: np.ndarray, y: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                    rng: np.random.Generator, kappa: float = ADVISOR_KAPPA,
-                    n_candidates: int = ADVISOR_CANDIDATES, restarts: int = ADVISOR_RESTARTS,
-                    random_state: int = 0) -> tuple[np.ndarray, int]:
+def advisor_suggest(
+    x: np.ndarray,
+    y: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    rng: np.random.Generator,
+    kappa: float = ADVISOR_KAPPA,
+    n_candidates: int = ADVISOR_CANDIDATES,
+    restarts: int = ADVISOR_RESTARTS,
+    random_state: int = 0,
+) -> tuple[np.ndarray, int]:
     """Advisor's next point after the random start: argmin of ``mean + kappa * std``.
 
     ``kappa`` > 0 is Advisor as it ran when minimising (pessimistic); ``kappa`` < 0 is a
@@ -146,8 +158,9 @@ def advisor_suggest(x: np.ndarray, y: np.ndarray, lower: np.ndarray, upper: np.n
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         while True:
-            gp = GaussianProcessRegressor(kernel=Matern(nu=2.5), alpha=alpha,
-                                          n_restarts_optimizer=restarts, random_state=random_state)
+            gp = GaussianProcessRegressor(
+                kernel=Matern(nu=2.5), alpha=alpha, n_restarts_optimizer=restarts, random_state=random_state
+            )
             try:
                 gp.fit(x, y)
                 break
@@ -158,15 +171,22 @@ def advisor_suggest(x: np.ndarray, y: np.ndarray, lower: np.ndarray, upper: np.n
     candidates = rng.uniform(lower, upper, size=(n_candidates, len(lower)))
     score = np.empty(n_candidates)
     for i in range(0, n_candidates, PREDICT_CHUNK):
-        mean, std = gp.predict(candidates[i:i + PREDICT_CHUNK], return_std=True)
-        score[i:i + PREDICT_CHUNK] = mean + kappa * std
+        mean, std = gp.predict(candidates[i : i + PREDICT_CHUNK], return_std=True)
+        score[i : i + PREDICT_CHUNK] = mean + kappa * std
     return np.clip(candidates[int(np.argmin(score))], lower, upper), raised
 
 
-def advisor_minimize(f: Callable[[np.ndarray], float], lower: np.ndarray, upper: np.ndarray,
-                     trials: int, seed: int, kappa: float = ADVISOR_KAPPA,
-                     n_random: int = ADVISOR_RANDOM, n_candidates: int = ADVISOR_CANDIDATES,
-                     restarts: int = ADVISOR_RESTARTS) -> tuple[np.ndarray, np.ndarray, int]:
+def advisor_minimize(
+    f: Callable[[np.ndarray], float],
+    lower: np.ndarray,
+    upper: np.ndarray,
+    trials: int,
+    seed: int,
+    kappa: float = ADVISOR_KAPPA,
+    n_random: int = ADVISOR_RANDOM,
+    n_candidates: int = ADVISOR_CANDIDATES,
+    restarts: int = ADVISOR_RESTARTS,
+) -> tuple[np.ndarray, np.ndarray, int]:
     """Advisor's loop: ``n_random`` uniform trials, then :func:`advisor_suggest` each trial.
 
     Returns (points (trials, d), values (trials,), times ``alpha`` was raised).
@@ -182,8 +202,17 @@ def advisor_minimize(f: Callable[[np.ndarray], float], lower: np.ndarray, upper:
             if i < n_random:
                 x = rng.uniform(lower, upper)
             else:
-                x, r = advisor_suggest(np.array(xs), np.array(ys), lower, upper, rng, kappa,
-                                       n_candidates, restarts, random_state=seed * 1000 + i)
+                x, r = advisor_suggest(
+                    np.array(xs),
+                    np.array(ys),
+                    lower,
+                    upper,
+                    rng,
+                    kappa,
+                    n_candidates,
+                    restarts,
+                    random_state=seed * 1000 + i,
+                )
                 raised += r
             xs.append(x)
             ys.append(float(f(x)))
@@ -198,10 +227,8 @@ def _run_botp(spec, height: float, seed: int, trials: int, variant: str) -> dict
         t0 = time.perf_counter()
         r = botp.optimize(spec, height, settings, f"sqlite:///{Path(tmp) / 'bench.db'}")
         wall = time.perf_counter() - t0
-    records = [{k: h[k] for k in ("objective", "height_error", "energy", "feasible")}
-               for h in r.history]
-    best = None if r.metrics is None else {"height_error": r.metrics.height_error,
-                                           "energy": r.metrics.energy}
+    records = [{k: h[k] for k in ("objective", "height_error", "energy", "feasible")} for h in r.history]
+    best = None if r.metrics is None else {"height_error": r.metrics.height_error, "energy": r.metrics.energy}
     return {"records": records, "wall_s": wall, "eval_s": r.simulation_time, "best": best}
 
 
@@ -239,33 +266,55 @@ def _run_advisor(spec, height: float, seed: int, trials: int, variant: str) -> d
     kappa = ADVISOR_KAPPA if variant == "advisor" else -ADVISOR_KAPPA
     t0 = time.perf_counter()
     _, _, raised = advisor_minimize(
-        lambda x: ev(dict(zip(names, map(float, x), strict=True))).objective, lower, upper,
-        trials, seed, kappa)
+        lambda x: ev(dict(zip(names, map(float, x), strict=True))).objective,
+        lower,
+        upper,
+        trials,
+        seed,
+        kappa,
+    )
     wall = time.perf_counter() - t0
-    return {"records": ev.records, "wall_s": wall, "eval_s": ev.eval_s,
-            "best": answer(ev.records), "alpha_raised": raised}
+    return {
+        "records": ev.records,
+        "wall_s": wall,
+        "eval_s": ev.eval_s,
+        "best": answer(ev.records),
+        "alpha_raised": raised,
+    }
 
 
-RUNNERS = {"botp": _run_botp, "botp-raw": _run_botp, "gp-raw": _run_botp,
-           "advisor": _run_advisor, "advisor-lcb": _run_advisor,
-           "tpe": _run_optuna, "cmaes": _run_optuna, "random": _run_optuna}
+RUNNERS = {
+    "botp": _run_botp,
+    "botp-raw": _run_botp,
+    "gp-raw": _run_botp,
+    "advisor": _run_advisor,
+    "advisor-lcb": _run_advisor,
+    "tpe": _run_optuna,
+    "cmaes": _run_optuna,
+    "random": _run_optuna,
+}
 
 
-def run_one(name: str, spec: robot.RobotSpec, height: float, seed: int, trials: int
-            ) -> dict[str, Any]:
+def run_one(name: str, spec: robot.RobotSpec, height: float, seed: int, trials: int) -> dict[str, Any]:
     """One run of optimizer ``name``: its per-trial records and summary."""
     out = RUNNERS[name](spec, height, seed, trials, name)
     recs = out["records"]
     best = out["best"]
-    return {"optimizer": name, "height": height, "seed": seed, "n_trials": len(recs),
-            "n_feasible": sum(r["feasible"] for r in recs),
-            **{f"trials_to_{100 * t:.1f}%": trials_to(recs, t) for t in THRESHOLDS},
-            "best_height_error": None if best is None else best["height_error"],
-            "best_energy_J": None if best is None else best["energy"],
-            "wall_s": out["wall_s"], "eval_s": out["eval_s"],
-            "overhead_ms_per_trial": 1000 * (out["wall_s"] - out["eval_s"]) / max(len(recs), 1),
-            **({"alpha_raised": out["alpha_raised"]} if "alpha_raised" in out else {}),
-            "records": recs}
+    return {
+        "optimizer": name,
+        "height": height,
+        "seed": seed,
+        "n_trials": len(recs),
+        "n_feasible": sum(r["feasible"] for r in recs),
+        **{f"trials_to_{100 * t:.1f}%": trials_to(recs, t) for t in THRESHOLDS},
+        "best_height_error": None if best is None else best["height_error"],
+        "best_energy_J": None if best is None else best["energy"],
+        "wall_s": out["wall_s"],
+        "eval_s": out["eval_s"],
+        "overhead_ms_per_trial": 1000 * (out["wall_s"] - out["eval_s"]) / max(len(recs), 1),
+        **({"alpha_raised": out["alpha_raised"]} if "alpha_raised" in out else {}),
+        "records": recs,
+    }
 
 
 # ---------------------------------------------------------------- aggregation
@@ -278,21 +327,28 @@ def _median(values: list[float | None]) -> float | None:
 def aggregate(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """One row per (optimizer, height) over seeds, and one per optimizer over all heights."""
     rows = []
-    keys = sorted({(r["optimizer"], r["height"]) for r in runs},
-                  key=lambda k: (list(OPTIMIZERS).index(k[0]), k[1]))
-    groups = [((name, h), [r for r in runs if (r["optimizer"], r["height"]) == (name, h)])
-              for name, h in keys]
-    groups += [((name, None), [r for r in runs if r["optimizer"] == name])
-               for name in OPTIMIZERS if any(r["optimizer"] == name for r in runs)]
+    keys = sorted(
+        {(r["optimizer"], r["height"]) for r in runs}, key=lambda k: (list(OPTIMIZERS).index(k[0]), k[1])
+    )
+    groups = [
+        ((name, h), [r for r in runs if (r["optimizer"], r["height"]) == (name, h)]) for name, h in keys
+    ]
+    groups += [
+        ((name, None), [r for r in runs if r["optimizer"] == name])
+        for name in OPTIMIZERS
+        if any(r["optimizer"] == name for r in runs)
+    ]
     for (name, h), rs in groups:
         row: dict[str, Any] = {"optimizer": name, "height": h, "seeds": len(rs)}
         for t in THRESHOLDS:
             v = [r[f"trials_to_{100 * t:.1f}%"] for r in rs]
             reached = [x for x in v if x is not None]
             row[f"trials_to_{100 * t:.1f}%"] = {
-                "median": _median(v), "min": min(reached) if reached else None,
+                "median": _median(v),
+                "min": min(reached) if reached else None,
                 "max": None if None in v else max(v),
-                "reached": len(reached)}
+                "reached": len(reached),
+            }
         errs = [abs(r["best_height_error"]) for r in rs if r["best_height_error"] is not None]
         energies = [r["best_energy_J"] for r in rs if r["best_energy_J"] is not None]
         row["abs_error_median"] = statistics.median(errs) if errs else None
@@ -316,21 +372,42 @@ def _round(x: Any) -> Any:
 
 def _write(args, command: str, runs: list[dict[str, Any]], load0, total: float) -> dict:
     """Write both JSON files for the runs so far (a killed run keeps what it finished)."""
-    out = {"command": command, "machine": f"{platform.node()} {platform.machine()}, Python "
-           f"{platform.python_version()}, {os.cpu_count()} cores",
-           "load_average_start_end": [load0[0], os.getloadavg()[0]],
-           "heights": args.heights, "seeds": args.seeds, "trials": args.trials,
-           "profile": PROFILE, "total_s": total, "complete": len(runs) == len(args.heights)
-           * len(args.optimizers) * args.seeds, "optimizers": OPTIMIZERS,
-           "rows": aggregate(runs),
-           "runs": [{k: v for k, v in r.items() if k != "records"} for r in runs]}
+    out = {
+        "command": command,
+        "machine": f"{platform.node()} {platform.machine()}, Python "
+        f"{platform.python_version()}, {os.cpu_count()} cores",
+        "load_average_start_end": [load0[0], os.getloadavg()[0]],
+        "heights": args.heights,
+        "seeds": args.seeds,
+        "trials": args.trials,
+        "profile": PROFILE,
+        "total_s": total,
+        "complete": len(runs) == len(args.heights) * len(args.optimizers) * args.seeds,
+        "optimizers": OPTIMIZERS,
+        "rows": aggregate(runs),
+        "runs": [{k: v for k, v in r.items() if k != "records"} for r in runs],
+    }
     args.out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(args.out / "optimizers.json", out)
-    write_text_atomic(args.out / "optimizers_trials.json", json.dumps(
-        {"columns": list(TRIAL_COLUMNS), "runs": [
-            {"optimizer": r["optimizer"], "height": r["height"], "seed": r["seed"],
-             "trials": [[_round(x[k]) for k in TRIAL_COLUMNS] for x in r["records"]]}
-            for r in runs]}, separators=(",", ":")) + "\n")
+    write_text_atomic(
+        args.out / "optimizers_trials.json",
+        json.dumps(
+            {
+                "columns": list(TRIAL_COLUMNS),
+                "runs": [
+                    {
+                        "optimizer": r["optimizer"],
+                        "height": r["height"],
+                        "seed": r["seed"],
+                        "trials": [[_round(x[k]) for k in TRIAL_COLUMNS] for x in r["records"]],
+                    }
+                    for r in runs
+                ],
+            },
+            separators=(",", ":"),
+        )
+        + "\n",
+    )
     return out
 
 
@@ -354,10 +431,12 @@ def main(argv: list[str] | None = None) -> dict:
                 runs.append(r)
                 ttt = [r[f"trials_to_{100 * t:.1f}%"] for t in THRESHOLDS]
                 err = r["best_height_error"]
-                print(f"{h:.2f} m {name:12s} seed {seed}: trials to 0.5 % {ttt[0]}, to 0.2 % "
-                      f"{ttt[1]}, answer {'-' if err is None else f'{100 * err:+.3f} %'}, "
-                      f"{r['wall_s']:.1f} s ({r['overhead_ms_per_trial']:.0f} ms/trial overhead)",
-                      flush=True)
+                print(
+                    f"{h:.2f} m {name:12s} seed {seed}: trials to 0.5 % {ttt[0]}, to 0.2 % "
+                    f"{ttt[1]}, answer {'-' if err is None else f'{100 * err:+.3f} %'}, "
+                    f"{r['wall_s']:.1f} s ({r['overhead_ms_per_trial']:.0f} ms/trial overhead)",
+                    flush=True,
+                )
                 out = _write(args, command, runs, load0, time.perf_counter() - t_start)
     print(f"{len(runs)} runs in {out['total_s']:.0f} s -> {args.out / 'optimizers.json'}")
     return out

@@ -81,13 +81,19 @@ def sensitivity(spec, robot_list, report: rb.Report) -> dict:
     falls = {}
     for steps in sorted({int(v) for v in x[:, names.index("motor_delay_steps")]}):
         sel = x[:, names.index("motor_delay_steps")] == steps
-        falls[str(steps)] = {"robots": int(sel.sum()),
-                             "not_landed": int(sum(not m.landed for m, s in
-                                                   zip(report.episodes, sel, strict=True) if s))}
-    return {"r2": float(1 - resid.var() / e[ok].var()), "intercept": float(coef[0]),
-            "terms": {k: {"coef": float(c), "std_contribution": float(abs(c) * x[ok, i].std())}
-                      for i, (k, c) in enumerate(zip(names, coef[1:], strict=True))},
-            "falls_by_motor_delay_steps": falls}
+        falls[str(steps)] = {
+            "robots": int(sel.sum()),
+            "not_landed": int(sum(not m.landed for m, s in zip(report.episodes, sel, strict=True) if s)),
+        }
+    return {
+        "r2": float(1 - resid.var() / e[ok].var()),
+        "intercept": float(coef[0]),
+        "terms": {
+            k: {"coef": float(c), "std_contribution": float(abs(c) * x[ok, i].std())}
+            for i, (k, c) in enumerate(zip(names, coef[1:], strict=True))
+        },
+        "falls_by_motor_delay_steps": falls,
+    }
 
 
 def cut_share(spec, plan, height: float) -> dict:
@@ -97,24 +103,35 @@ def cut_share(spec, plan, height: float) -> dict:
     t_cut = profiles.cut_time(plan.profile)  # s after push start
     i = int(np.searchsorted(tr.time, tr.events["speed_cut"]))
     v_cut, v_lift = float(tr.body_vz[i]), m.takeoff_speed
-    return {"cut_time": t_cut, "release_end": plan.profile.release_end(),
-            "speed_at_cut": v_cut, "speed_at_liftoff": v_lift,
-            "kinetic_energy_after_cut": 1.0 - (v_cut / v_lift) ** 2}
+    return {
+        "cut_time": t_cut,
+        "release_end": plan.profile.release_end(),
+        "speed_at_cut": v_cut,
+        "speed_at_liftoff": v_lift,
+        "kinetic_energy_after_cut": 1.0 - (v_cut / v_lift) ** 2,
+    }
 
 
 def row(name: str, rep: rb.Report, extra: dict | None = None) -> dict:
-    return {"plan": name, "nominal_height_error": rep.nominal.height_error,
-            "nominal_energy": rep.nominal.energy, **rep.summary.as_dict(),
-            "episode_errors": [m.height_error for m in rep.episodes],
-            "episode_landed": [m.landed for m in rep.episodes], **(extra or {})}
+    return {
+        "plan": name,
+        "nominal_height_error": rep.nominal.height_error,
+        "nominal_energy": rep.nominal.energy,
+        **rep.summary.as_dict(),
+        "episode_errors": [m.height_error for m in rep.episodes],
+        "episode_landed": [m.landed for m in rep.episodes],
+        **(extra or {}),
+    }
 
 
 def line(r: dict) -> str:
-    return (f"  {r['plan']:13s} nominal {100 * r['nominal_height_error']:+6.2f} %  "
-            f"median {100 * r['median_abs_error']:5.2f} %  p95 {100 * r['p95_abs_error']:5.2f} %  "
-            f"worst {100 * r['worst_abs_error']:5.2f} %  falls {100 * r['fall_rate']:3.0f} %  "
-            f"bias {100 * r['mean_error']:+5.2f} %  spread {100 * r['std_error']:5.2f} %  "
-            f"energy {r['energy_mean']:5.1f} J")
+    return (
+        f"  {r['plan']:13s} nominal {100 * r['nominal_height_error']:+6.2f} %  "
+        f"median {100 * r['median_abs_error']:5.2f} %  p95 {100 * r['p95_abs_error']:5.2f} %  "
+        f"worst {100 * r['worst_abs_error']:5.2f} %  falls {100 * r['fall_rate']:3.0f} %  "
+        f"bias {100 * r['mean_error']:+5.2f} %  spread {100 * r['std_error']:5.2f} %  "
+        f"energy {r['energy_mean']:5.1f} J"
+    )
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -138,8 +155,7 @@ def main(argv: list[str] | None = None) -> dict:
             print(f"{h:.2f} m", flush=True)
             rows = []
             wjbd_plan = plans.wjbd_plan(spec, h)
-            rep = rb.evaluate(spec, wjbd_plan, wjbd_plan.config, h, pert, args.samples, 0,
-                              args.workers)
+            rep = rb.evaluate(spec, wjbd_plan, wjbd_plan.config, h, pert, args.samples, 0, args.workers)
             rows.append(row("W-JBD", rep))
             print(line(rows[-1]), flush=True)
             if abs(h - LOOP_HEIGHT) < 1e-9:
@@ -147,44 +163,66 @@ def main(argv: list[str] | None = None) -> dict:
             found = {}
             for name, k in (("BOTP", 0), ("robust BOTP", args.robust_samples)):
                 t0 = time.perf_counter()
-                res = botp.optimize(spec, h, botp.Settings(trials=args.trials, seed=0,
-                                                           robust_samples=k), url)
+                res = botp.optimize(spec, h, botp.Settings(trials=args.trials, seed=0, robust_samples=k), url)
                 t_opt = time.perf_counter() - t0
                 plan = plans.botp_plan(spec, res.params)
                 rep = rb.evaluate(spec, plan, plan.config, h, pert, args.samples, 0, args.workers)
                 found[name] = (res, rep)
-                rows.append(row(name, rep, {"params": res.params.as_dict(), "n_trials": res.n_trials,
-                                            "optimize_wall_time": t_opt, "robust_train": res.robust}))
+                rows.append(
+                    row(
+                        name,
+                        rep,
+                        {
+                            "params": res.params.as_dict(),
+                            "n_trials": res.n_trials,
+                            "optimize_wall_time": t_opt,
+                            "robust_train": res.robust,
+                        },
+                    )
+                )
                 print(line(rows[-1]) + f"  ({res.n_trials} trials, {t_opt:.0f} s)", flush=True)
             nom, rob = rows[1], rows[2]
             ratio = rob["p95_abs_error"] / nom["p95_abs_error"]
             ok = ratio <= 0.5 and abs(rob["nominal_height_error"]) <= 0.01
-            print(f"  robust/nominal p95 {ratio:.2f} (<= 0.5 asked), robust nominal error "
-                  f"{100 * rob['nominal_height_error']:+.2f} % (<= 1 % asked): "
-                  f"{'met' if ok else 'not met'}", flush=True)
-            heights.append({"height": h, "rows": rows, "p95_ratio_robust_vs_nominal": ratio,
-                            "acceptance_met": ok})
+            print(
+                f"  robust/nominal p95 {ratio:.2f} (<= 0.5 asked), robust nominal error "
+                f"{100 * rob['nominal_height_error']:+.2f} % (<= 1 % asked): "
+                f"{'met' if ok else 'not met'}",
+                flush=True,
+            )
+            heights.append(
+                {"height": h, "rows": rows, "p95_ratio_robust_vs_nominal": ratio, "acceptance_met": ok}
+            )
             if abs(h - LOOP_HEIGHT) < 1e-9:
                 print(f"closed vs open loop at {h:.2f} m", flush=True)
                 for name, (res, rep_closed) in found.items():
                     plan = plans.botp_plan(spec, res.params)
-                    rep_open = rb.evaluate(spec, plan, plan.config, h, pert, args.samples, 0,
-                                           args.workers, open_loop=True)
-                    pair = {"closed": row(f"{name} closed", rep_closed),
-                            "open": row(f"{name} open", rep_open, {"cut_time": rep_open.open_loop_cut}),
-                            "cut": cut_share(spec, plans.botp_plan(spec, res.params), h),
-                            "sensitivity": sensitivity(spec, robot_list, rep_closed),
-                            "sensitivity_open": sensitivity(spec, robot_list, rep_open)}
+                    rep_open = rb.evaluate(
+                        spec, plan, plan.config, h, pert, args.samples, 0, args.workers, open_loop=True
+                    )
+                    pair = {
+                        "closed": row(f"{name} closed", rep_closed),
+                        "open": row(f"{name} open", rep_open, {"cut_time": rep_open.open_loop_cut}),
+                        "cut": cut_share(spec, plans.botp_plan(spec, res.params), h),
+                        "sensitivity": sensitivity(spec, robot_list, rep_closed),
+                        "sensitivity_open": sensitivity(spec, robot_list, rep_open),
+                    }
                     loop[name] = pair
                     print(line(pair["closed"]), flush=True)
                     print(line(pair["open"]), flush=True)
     words = sys.argv[1:] if argv is None else argv
-    out = {"command": " ".join(["python bench/robustness.py", *words]),
-           "machine": f"{platform.node()}, Python {platform.python_version()}",
-           "perturb": args.perturb, "perturbations": pert.as_dict(), "samples": args.samples,
-           "trials": args.trials, "robust_samples": args.robust_samples, "heights": heights,
-           "closed_vs_open_loop": {"height": LOOP_HEIGHT, **loop},
-           "wall_time": time.perf_counter() - t_all}
+    out = {
+        "command": " ".join(["python bench/robustness.py", *words]),
+        "machine": f"{platform.node()}, Python {platform.python_version()}",
+        "perturb": args.perturb,
+        "perturbations": pert.as_dict(),
+        "samples": args.samples,
+        "trials": args.trials,
+        "robust_samples": args.robust_samples,
+        "heights": heights,
+        "closed_vs_open_loop": {"height": LOOP_HEIGHT, **loop},
+        "wall_time": time.perf_counter() - t_all,
+    }
     path = args.out / "robustness.json"
     write_json_atomic(path, out)
     print(f"wrote {path} in {out['wall_time'] / 60:.1f} min")

@@ -39,9 +39,15 @@ def main() -> None:
         return False
 
     tr = sim.run(simulator, ctrl, t_up + a.move_time + 1.5, hook)
-    out = {"high": a.high, "low": a.low, "move_time_s": a.move_time, "fell": bool(tr.fell),
-           "diverged": tr.diverged, "max_pitch_rad": float(np.abs(tr.pitch).max()),
-           "drift_m": float(abs(tr.axle_x[-1].mean() - tr.axle_x[0].mean()))}
+    out = {
+        "high": a.high,
+        "low": a.low,
+        "move_time_s": a.move_time,
+        "fell": bool(tr.fell),
+        "diverged": tr.diverged,
+        "max_pitch_rad": float(np.abs(tr.pitch).max()),
+        "drift_m": float(abs(tr.axle_x[-1].mean() - tr.axle_x[0].mean())),
+    }
     write_json_atomic(Path(__file__).parent / "results" / "squat_cycle.json", out)
     print(json.dumps(out, indent=2))
 

@@ -38,8 +38,10 @@ def _table(head: list[str], rows: list[list[str]]) -> str:
 def _made_by(log: dict[str, Any], name: str, data: dict[str, Any] | None) -> str:
     entry = log.get(name)
     if entry:
-        return (f"Made by `{entry['command']}` (runs `{entry['script'].strip()}`) in "
-                f"{entry['seconds'] / 60:.1f} min, finished {entry['finished']}.")
+        return (
+            f"Made by `{entry['command']}` (runs `{entry['script'].strip()}`) in "
+            f"{entry['seconds'] / 60:.1f} min, finished {entry['finished']}."
+        )
     return f"Made by `{data.get('command', '?')}`." if data else ""
 
 
@@ -47,33 +49,64 @@ def _made_by(log: dict[str, Any], name: str, data: dict[str, Any] | None) -> str
 def episodes(d: dict[str, Any]) -> str:
     rows = []
     for name, e in d["episodes"].items():
-        rows.append([name.replace("_0.3", ""), str(e["steps"]), f"{e['wall_ms_median']:.1f}",
-                     f"{e['episodes_per_s']:.1f}", f"{e['control_steps_per_s']:,.0f}",
-                     f"{e['mj_step_replay_ms']:.1f}", f"{e['raw_steps_per_s']:,.0f}",
-                     f"{e['loop_cost_ratio']:.2f}", f"{e['cpu_ms_median']:.1f}",
-                     f"{e['episodes_per_cpu_s']:.1f}", f"{e['loop_cost_ratio_cpu']:.2f}"])
-    out = [_table(["plan (0.3 m)", "1 ms steps", "episode ms (wall, median)", "episodes/s",
-                   "control steps/s", "raw mj_step ms", "raw steps/s", "episode / raw",
-                   "episode ms (CPU)", "episodes per CPU s", "episode / raw (CPU)"], rows)]
+        rows.append(
+            [
+                name.replace("_0.3", ""),
+                str(e["steps"]),
+                f"{e['wall_ms_median']:.1f}",
+                f"{e['episodes_per_s']:.1f}",
+                f"{e['control_steps_per_s']:,.0f}",
+                f"{e['mj_step_replay_ms']:.1f}",
+                f"{e['raw_steps_per_s']:,.0f}",
+                f"{e['loop_cost_ratio']:.2f}",
+                f"{e['cpu_ms_median']:.1f}",
+                f"{e['episodes_per_cpu_s']:.1f}",
+                f"{e['loop_cost_ratio_cpu']:.2f}",
+            ]
+        )
+    out = [
+        _table(
+            [
+                "plan (0.3 m)",
+                "1 ms steps",
+                "episode ms (wall, median)",
+                "episodes/s",
+                "control steps/s",
+                "raw mj_step ms",
+                "raw steps/s",
+                "episode / raw",
+                "episode ms (CPU)",
+                "episodes per CPU s",
+                "episode / raw (CPU)",
+            ],
+            rows,
+        )
+    ]
     g, p = d["growth"], d["parallel"]
-    out.append(f"\nGrowth, {g['episodes']} W-JBD episodes in one process: median "
-               f"{g['first_ms']:.1f} ms per episode over the first {g['window']}, "
-               f"{g['middle_ms']:.1f} ms in the middle, {g['last_ms']:.1f} ms over the last "
-               f"{g['window']} (last / first {g['last_over_first']:.2f}); resident memory "
-               f"{_num(g['rss_mb_start'])} -> {_num(g['rss_mb_end'])} MB.")
-    out.append(f"\nProcesses, {p['episodes_per_worker']} W-JBD episodes each: 1 process "
-               f"{p['episodes_per_s_1_process']:.1f} episodes/s, 2 processes "
-               f"{p['episodes_per_s_2_processes']:.1f} episodes/s together "
-               f"(x{p['speedup_2_over_1']:.2f}).")
+    out.append(
+        f"\nGrowth, {g['episodes']} W-JBD episodes in one process: median "
+        f"{g['first_ms']:.1f} ms per episode over the first {g['window']}, "
+        f"{g['middle_ms']:.1f} ms in the middle, {g['last_ms']:.1f} ms over the last "
+        f"{g['window']} (last / first {g['last_over_first']:.2f}); resident memory "
+        f"{_num(g['rss_mb_start'])} -> {_num(g['rss_mb_end'])} MB."
+    )
+    out.append(
+        f"\nProcesses, {p['episodes_per_worker']} W-JBD episodes each: 1 process "
+        f"{p['episodes_per_s_1_process']:.1f} episodes/s, 2 processes "
+        f"{p['episodes_per_s_2_processes']:.1f} episodes/s together "
+        f"(x{p['speedup_2_over_1']:.2f})."
+    )
     best = max(e["episodes_per_cpu_s"] for e in d["episodes"].values())
     ratio = min(e["loop_cost_ratio_cpu"] for e in d["episodes"].values())
-    out.append(f"\nTargets: >= {TARGET_EPISODES_PER_S:.0f} episodes/s per core: "
-               f"{'met' if best >= TARGET_EPISODES_PER_S else 'missed'} (best {best:.1f} per "
-               f"CPU second); control-loop cost <= {TARGET_LOOP_RATIO}x raw stepping: "
-               f"{'met' if ratio <= TARGET_LOOP_RATIO else 'missed'} (best {ratio:.2f}x by CPU "
-               f"time). "
-               f"Load average {d['load_average_start_end'][0]:.1f} -> "
-               f"{d['load_average_start_end'][1]:.1f} during the run.")
+    out.append(
+        f"\nTargets: >= {TARGET_EPISODES_PER_S:.0f} episodes/s per core: "
+        f"{'met' if best >= TARGET_EPISODES_PER_S else 'missed'} (best {best:.1f} per "
+        f"CPU second); control-loop cost <= {TARGET_LOOP_RATIO}x raw stepping: "
+        f"{'met' if ratio <= TARGET_LOOP_RATIO else 'missed'} (best {ratio:.2f}x by CPU "
+        f"time). "
+        f"Load average {d['load_average_start_end'][0]:.1f} -> "
+        f"{d['load_average_start_end'][1]:.1f} during the run."
+    )
     return "\n".join(out)
 
 
@@ -99,20 +132,44 @@ def optimizers(d: dict[str, Any]) -> str:
         pooled = r["height"] is None
         label = f"{r['optimizer']} (pooled)" if pooled else names[r["optimizer"]]
         t5, t2 = r["trials_to_0.5%"], r["trials_to_0.2%"]
-        rows.append([label if label != last else "",
-                     "all" if pooled else f"{r['height']:.2f}",
-                     f"{_trials(t5, budget)} ({t5['reached']}/{r['seeds']})",
-                     f"{_trials(t2, budget)} ({t2['reached']}/{r['seeds']})",
-                     f"{_pct(r['abs_error_median'])} ({_pct(r['abs_error_max'])})",
-                     _num(r["energy_J_median"]), _num(r["wall_s_median"]),
-                     _num(r["overhead_ms_median"], ".0f"), f"{100 * r['feasible_fraction']:.0f}"])
+        rows.append(
+            [
+                label if label != last else "",
+                "all" if pooled else f"{r['height']:.2f}",
+                f"{_trials(t5, budget)} ({t5['reached']}/{r['seeds']})",
+                f"{_trials(t2, budget)} ({t2['reached']}/{r['seeds']})",
+                f"{_pct(r['abs_error_median'])} ({_pct(r['abs_error_max'])})",
+                _num(r["energy_J_median"]),
+                _num(r["wall_s_median"]),
+                _num(r["overhead_ms_median"], ".0f"),
+                f"{100 * r['feasible_fraction']:.0f}",
+            ]
+        )
         last = label
-    out = [] if d.get("complete", True) else [
-        f"**Partial**: {len(d['runs'])} of {len(d['heights']) * len(d['optimizers']) * d['seeds']} "
-        "runs so far.\n"]
-    out += [_table(["optimizer", "h (m)", "trials to 0.5 % median [min-max] (runs reaching)",
-                   "trials to 0.2 %", "final abs error % median (max)", "energy J (median)",
-                   "wall s (median)", "overhead ms/trial", "feasible trials %"], rows)]
+    out = (
+        []
+        if d.get("complete", True)
+        else [
+            f"**Partial**: {len(d['runs'])} of {len(d['heights']) * len(d['optimizers']) * d['seeds']} "
+            "runs so far.\n"
+        ]
+    )
+    out += [
+        _table(
+            [
+                "optimizer",
+                "h (m)",
+                "trials to 0.5 % median [min-max] (runs reaching)",
+                "trials to 0.2 %",
+                "final abs error % median (max)",
+                "energy J (median)",
+                "wall s (median)",
+                "overhead ms/trial",
+                "feasible trials %",
+            ],
+            rows,
+        )
+    ]
     pooled = {r["optimizer"]: r for r in d["rows"] if r["height"] is None}
     ours = pooled.get("botp")
     if ours is not None and len(pooled) > 1:
@@ -124,15 +181,19 @@ def optimizers(d: dict[str, Any]) -> str:
                 continue
             ratio = f">= {(budget + 1) / m_ours:.1f}x" if m is None else f"{m / m_ours:.1f}x"
             lines.append(f"{name} {f'>{budget}' if m is None else f'{m:g}'} ({ratio})")
-        out.append(f"\nMedian trials to 0.5 % over all {len(d['heights'])} heights x "
-                   f"{d['seeds']} seeds of each optimizer, and peer / botp from the same run: botp "
-                   f"{_num(m_ours, 'g')}; " + "; ".join(lines) + ".")
+        out.append(
+            f"\nMedian trials to 0.5 % over all {len(d['heights'])} heights x "
+            f"{d['seeds']} seeds of each optimizer, and peer / botp from the same run: botp "
+            f"{_num(m_ours, 'g')}; " + "; ".join(lines) + "."
+        )
         out.append("\n" + _targets(d))
     raised = sum(r.get("alpha_raised", 0) for r in d["runs"])
     load = d.get("load_average_start_end", [math.nan, math.nan])
-    out.append(f"\nAdvisor's GP fit needed its jitter raised {raised} time(s) in this run "
-               f"(near-duplicate points). Whole run {d['total_s'] / 60:.1f} min; load average "
-               f"{load[0]:.1f} at its start, {load[1]:.1f} at its end.")
+    out.append(
+        f"\nAdvisor's GP fit needed its jitter raised {raised} time(s) in this run "
+        f"(near-duplicate points). Whole run {d['total_s'] / 60:.1f} min; load average "
+        f"{load[0]:.1f} at its start, {load[1]:.1f} at its end."
+    )
     return "\n".join(out)
 
 
@@ -155,93 +216,150 @@ def _targets(d: dict[str, Any]) -> str:
         return ", ".join("pooled" if h is None else f"{h:.2f} m" for h in hs) or "nowhere"
 
     ok1, ok2 = len(fewer) == len(scopes), len(twice) == len(scopes)
-    return (f"Targets: BOTP reaches 0.5 % in fewer median trials than every peer: "
-            f"{'met' if ok1 else 'missed'} (holds at {where(fewer)}); at least 2x fewer than "
-            f"Advisor as it ran: {'met' if ok2 else 'missed'} (holds at {where(twice)}).")
+    return (
+        f"Targets: BOTP reaches 0.5 % in fewer median trials than every peer: "
+        f"{'met' if ok1 else 'missed'} (holds at {where(fewer)}); at least 2x fewer than "
+        f"Advisor as it ran: {'met' if ok2 else 'missed'} (holds at {where(twice)})."
+    )
 
 
 def accuracy(d: dict[str, Any]) -> str:
     rows = []
     for r in d["heights"]:
         b, w, v = r["botp"], r["wjbd"], r["velocity"]
-        rows.append([f"{r['height']:.2f}", f"{100 * w['height_error']:+.2f}",
-                     f"{w['energy']:.1f}", f"{w['max_torque_step']:.1f}",
-                     f"{100 * v['height_error']:+.2f}", f"{v['energy']:.1f}",
-                     f"{100 * b['height_error']:+.3f}", f"{b['energy']:.1f}",
-                     f"{b['max_torque_step']:.2f}", f"{r['energy_vs_wjbd']:.2f}",
-                     f"{r['n_trials']} (#{r['trial_of_best']})"])
-    out = [_table(["h (m)", "W-JBD error %", "W-JBD energy J", "W-JBD max step N·m/ms",
-                   "velocity error %", "velocity energy J", "BOTP error %", "BOTP energy J",
-                   "BOTP max step N·m/ms", "energy BOTP / W-JBD", "BOTP trials (best)"], rows)]
+        rows.append(
+            [
+                f"{r['height']:.2f}",
+                f"{100 * w['height_error']:+.2f}",
+                f"{w['energy']:.1f}",
+                f"{w['max_torque_step']:.1f}",
+                f"{100 * v['height_error']:+.2f}",
+                f"{v['energy']:.1f}",
+                f"{100 * b['height_error']:+.3f}",
+                f"{b['energy']:.1f}",
+                f"{b['max_torque_step']:.2f}",
+                f"{r['energy_vs_wjbd']:.2f}",
+                f"{r['n_trials']} (#{r['trial_of_best']})",
+            ]
+        )
+    out = [
+        _table(
+            [
+                "h (m)",
+                "W-JBD error %",
+                "W-JBD energy J",
+                "W-JBD max step N·m/ms",
+                "velocity error %",
+                "velocity energy J",
+                "BOTP error %",
+                "BOTP energy J",
+                "BOTP max step N·m/ms",
+                "energy BOTP / W-JBD",
+                "BOTP trials (best)",
+            ],
+            rows,
+        )
+    ]
     seeds = d.get("seeds_at_0.3", [])
     if seeds:
         ttt = ", ".join(str(s["trials_to_tolerance"]) for s in seeds)
-        out.append(f"\nBOTP trials to 0.5 % at 0.30 m, seeds 0-{len(seeds) - 1}: {ttt} "
-                   f"(median {d.get('median_trials_to_tolerance')}).")
+        out.append(
+            f"\nBOTP trials to 0.5 % at 0.30 m, seeds 0-{len(seeds) - 1}: {ttt} "
+            f"(median {d.get('median_trials_to_tolerance')})."
+        )
     return "\n".join(out)
 
 
 def botp_time(d: dict[str, Any]) -> str:
-    return _table(["trials", "wall s", "simulation s (ms/trial)", "optimizer s (ms/trial)",
-                   "best error %", "energy J"],
-                  [[str(d["trials"]), f"{d['wall_time_s']:.1f}",
-                    f"{d['simulation_s']:.1f} ({d['simulation_per_trial_ms']:.0f})",
-                    f"{d['optimizer_s']:.1f} ({d['optimizer_per_trial_ms']:.0f})",
-                    f"{100 * d['best_height_error']:+.3f}", f"{d['best_energy_J']:.1f}"]])
+    return _table(
+        ["trials", "wall s", "simulation s (ms/trial)", "optimizer s (ms/trial)", "best error %", "energy J"],
+        [
+            [
+                str(d["trials"]),
+                f"{d['wall_time_s']:.1f}",
+                f"{d['simulation_s']:.1f} ({d['simulation_per_trial_ms']:.0f})",
+                f"{d['optimizer_s']:.1f} ({d['optimizer_per_trial_ms']:.0f})",
+                f"{100 * d['best_height_error']:+.3f}",
+                f"{d['best_energy_J']:.1f}",
+            ]
+        ],
+    )
 
 
 SECTIONS: list[tuple[str, str, str, Callable[[dict[str, Any]], str], str]] = [
-    ("episodes", "episode_time.json", "Simulation speed",
-     episodes, "One full jump episode (stance, squat, push, flight, landing, recovery) of the "
-     "default robot, `sim.jump`, against bare `mj_step` replaying the episode's recorded "
-     "actuator inputs for the same simulated time (the ratio is the cost of the Python "
-     "control loop), in one process on one core."),
-    ("optimizers", "optimizers.json", "Optimizer efficiency",
-     optimizers, "Every optimizer minimises the identical objective "
-     "(`botp.evaluate(spec, h, params).objective`, feasibility `Evaluation.feasible`), "
-     "sigmoid profile, the same budget of trials (100 in the full run), the default robot. "
-     "Spread is over seeds. A run counts as reaching a threshold at its first feasible trial "
-     "within it; `>100` = never within the budget (censored: medians count it as infinite). "
-     "The `(pooled)` rows take all heights and seeds of an optimizer together. "
-     "Final error and energy are of the run's answer (the rule of "
-     "`botp.best_trial`: the feasible trial of least objective among those within 0.1 %, "
-     "else among all feasible). Overhead = (wall - time inside `to_params` + `evaluate`) / "
-     "trials; BOTP's also holds its SQLite storage and the replay of its answer, as shipped "
-     "(the peers use in-memory studies or none). Everything runs single-threaded "
-     "(`OMP_NUM_THREADS=1`, one BLAS thread).\n\n"
-     "The optimizers (details in bench/optimizers.py): **botp** = `botp.optimize` as shipped "
-     "(Optuna GPSampler with the constraints, take-off speed searched as `speed_ratio` around "
-     "the refined W-JBD model's, two model-derived warm-start trials, height polish), early "
-     "stop off; **botp-raw** = `Settings(narrowed=False)`: raw `takeoff_speed` in (1, 5) m/s, "
-     "4 random starts, no warm start, the polish still on; **gp-raw** = also `polish=False`: "
-     "GPSampler and the constraints alone; **advisor** = the paper's optimizer as it ran "
-     "(Advisor 0.1.6's BayesianOptimization, written from its description since Advisor does "
-     "not install: 25 uniform random trials, then a scikit-learn GP with a Matern 5/2 kernel "
-     "of unit amplitude, `alpha` 1e-10 (no noise term), no output normalisation, raw parameter "
-     "units, 25 restarts of the kernel fit, scored on 100,000 uniform random candidates; next "
-     "point = argmin of mean + 5 std, the sign bug that shuns uncertain regions); "
-     "**advisor-lcb** = the same with argmin of mean - 5 std; **tpe**, **cmaes**, **random** "
-     "= Optuna's TPESampler (given the constraints), CmaEsSampler and RandomSampler with "
-     "their defaults. All but botp search the full raw space "
-     "`botp.search_space(spec, 'sigmoid', narrowed=False)` with no warm start. Advisor knew "
-     "no constraints (the paper folded penalties into its objective): here an infeasible "
-     "trial just returns the shared objective to Advisor, CMA-ES and random search, and only "
-     "feasible trials count in the table for every optimizer."),
-    ("accuracy", "botp_acceptance.json", "Accuracy and energy: W-JBD against BOTP",
-     accuracy, "Per height: the W-JBD (virtual spring) and velocity baselines and BOTP "
-     "(`wheeljump optimize` defaults, seed 0, early stop on) replayed: height error, knee "
-     "energy (J, push start to touchdown), largest knee torque step."),
-    ("botp_time", "botp_time.json", "BOTP wall time",
-     botp_time, "One 100-trial BOTP run at 0.30 m, early stop off, into SQLite as "
-     "`wheeljump optimize` does: simulation (W-JBD speed solve + episode) against the rest."),
+    (
+        "episodes",
+        "episode_time.json",
+        "Simulation speed",
+        episodes,
+        "One full jump episode (stance, squat, push, flight, landing, recovery) of the "
+        "default robot, `sim.jump`, against bare `mj_step` replaying the episode's recorded "
+        "actuator inputs for the same simulated time (the ratio is the cost of the Python "
+        "control loop), in one process on one core.",
+    ),
+    (
+        "optimizers",
+        "optimizers.json",
+        "Optimizer efficiency",
+        optimizers,
+        "Every optimizer minimises the identical objective "
+        "(`botp.evaluate(spec, h, params).objective`, feasibility `Evaluation.feasible`), "
+        "sigmoid profile, the same budget of trials (100 in the full run), the default robot. "
+        "Spread is over seeds. A run counts as reaching a threshold at its first feasible trial "
+        "within it; `>100` = never within the budget (censored: medians count it as infinite). "
+        "The `(pooled)` rows take all heights and seeds of an optimizer together. "
+        "Final error and energy are of the run's answer (the rule of "
+        "`botp.best_trial`: the feasible trial of least objective among those within 0.1 %, "
+        "else among all feasible). Overhead = (wall - time inside `to_params` + `evaluate`) / "
+        "trials; BOTP's also holds its SQLite storage and the replay of its answer, as shipped "
+        "(the peers use in-memory studies or none). Everything runs single-threaded "
+        "(`OMP_NUM_THREADS=1`, one BLAS thread).\n\n"
+        "The optimizers (details in bench/optimizers.py): **botp** = `botp.optimize` as shipped "
+        "(Optuna GPSampler with the constraints, take-off speed searched as `speed_ratio` around "
+        "the refined W-JBD model's, two model-derived warm-start trials, height polish), early "
+        "stop off; **botp-raw** = `Settings(narrowed=False)`: raw `takeoff_speed` in (1, 5) m/s, "
+        "4 random starts, no warm start, the polish still on; **gp-raw** = also `polish=False`: "
+        "GPSampler and the constraints alone; **advisor** = the paper's optimizer as it ran "
+        "(Advisor 0.1.6's BayesianOptimization, written from its description since Advisor does "
+        "not install: 25 uniform random trials, then a scikit-learn GP with a Matern 5/2 kernel "
+        "of unit amplitude, `alpha` 1e-10 (no noise term), no output normalisation, raw parameter "
+        "units, 25 restarts of the kernel fit, scored on 100,000 uniform random candidates; next "
+        "point = argmin of mean + 5 std, the sign bug that shuns uncertain regions); "
+        "**advisor-lcb** = the same with argmin of mean - 5 std; **tpe**, **cmaes**, **random** "
+        "= Optuna's TPESampler (given the constraints), CmaEsSampler and RandomSampler with "
+        "their defaults. All but botp search the full raw space "
+        "`botp.search_space(spec, 'sigmoid', narrowed=False)` with no warm start. Advisor knew "
+        "no constraints (the paper folded penalties into its objective): here an infeasible "
+        "trial just returns the shared objective to Advisor, CMA-ES and random search, and only "
+        "feasible trials count in the table for every optimizer.",
+    ),
+    (
+        "accuracy",
+        "botp_acceptance.json",
+        "Accuracy and energy: W-JBD against BOTP",
+        accuracy,
+        "Per height: the W-JBD (virtual spring) and velocity baselines and BOTP "
+        "(`wheeljump optimize` defaults, seed 0, early stop on) replayed: height error, knee "
+        "energy (J, push start to touchdown), largest knee torque step.",
+    ),
+    (
+        "botp_time",
+        "botp_time.json",
+        "BOTP wall time",
+        botp_time,
+        "One 100-trial BOTP run at 0.30 m, early stop off, into SQLite as "
+        "`wheeljump optimize` does: simulation (W-JBD speed solve + episode) against the rest.",
+    ),
 ]
 
 
 def _machine(log: dict[str, Any]) -> str:
     m = log.get("machine", {})
     libs = ", ".join(f"{k} {v}" for k, v in m.get("libraries", {}).items())
-    return (f"{m.get('cpu', '?')}, {m.get('cores', '?')} cores, {_num(m.get('memory_gib'))} GiB "
-            f"({m.get('platform', '?')}); Python {m.get('python', '?')}; {libs}.")
+    return (
+        f"{m.get('cpu', '?')}, {m.get('cores', '?')} cores, {_num(m.get('memory_gib'))} GiB "
+        f"({m.get('platform', '?')}); Python {m.get('python', '?')}; {libs}."
+    )
 
 
 def _section(fn: Callable[[dict[str, Any]], str], d: dict[str, Any] | None, name: str) -> str:
@@ -263,47 +381,64 @@ def _same_as_full(results: Path, quick: Path) -> str:
     pairs = [(r, index.get((r["optimizer"], r["height"], r["seed"]))) for r in small["runs"]]
     pairs = [(a, b) for a, b in pairs if b is not None]
     same = sum(all(a[k] == b[k] for k in keys) for a, b in pairs)
-    return (f"Of its {len(pairs)} optimizer runs, {same} found exactly what the full run found "
-            "with the same optimizer, height and seed (trials to 0.5 % and 0.2 %, answer's "
-            "error and energy): the searches are deterministic, only the times vary.")
+    return (
+        f"Of its {len(pairs)} optimizer runs, {same} found exactly what the full run found "
+        "with the same optimizer, height and seed (trials to 0.5 % and 0.2 %, answer's "
+        "error and energy): the searches are deterministic, only the times vary."
+    )
 
 
 def render(results: Path, quick: Path) -> str:
     log = _load(results / "run.json") or {}
     qlog = _load(quick / "run.json") or {}
-    parts = ["# Benchmarks", "",
-             "Written by `python -m bench` from the JSON in `bench/results/` (full runs) and "
-             "`bench/results/quick/` (`python -m bench --quick`); do not edit by hand. "
-             "Re-run one part with `python -m bench --only NAME`; `--summary` only rewrites "
-             "this file.", ""]
+    parts = [
+        "# Benchmarks",
+        "",
+        "Written by `python -m bench` from the JSON in `bench/results/` (full runs) and "
+        "`bench/results/quick/` (`python -m bench --quick`); do not edit by hand. "
+        "Re-run one part with `python -m bench --only NAME`; `--summary` only rewrites "
+        "this file.",
+        "",
+    ]
     parts.append(f"**Machine** (full runs): {_machine(log)}")
     parts.append("")
-    parts.append("**Noise**: the machine's 2 cores are shared with other work (the load "
-                 "average is recorded in each JSON), so wall times, rates and overheads can be "
-                 "off by a factor of 2-3 between runs; ratios within one table come from the "
-                 "same run. Trial counts, errors and energies do not depend on the load "
-                 "(every run is seeded and deterministic).")
+    parts.append(
+        "**Noise**: the machine's 2 cores are shared with other work (the load "
+        "average is recorded in each JSON), so wall times, rates and overheads can be "
+        "off by a factor of 2-3 between runs; ratios within one table come from the "
+        "same run. Trial counts, errors and energies do not depend on the load "
+        "(every run is seeded and deterministic)."
+    )
     full = sum(log[n]["seconds"] for n, *_ in SECTIONS if n in log)
     parts.append("")
-    parts.append(f"**Run time**: the full run (`python -m bench`, each part's time as last run) "
-                 f"{full / 60:.0f} min; " + (f"the quick run (`{qlog['all']['command']}`) "
-                 f"{qlog['all']['seconds'] / 60:.1f} min." if "all" in qlog else
-                 "the quick run has not been recorded."))
+    parts.append(
+        f"**Run time**: the full run (`python -m bench`, each part's time as last run) "
+        f"{full / 60:.0f} min; "
+        + (
+            f"the quick run (`{qlog['all']['command']}`) {qlog['all']['seconds'] / 60:.1f} min."
+            if "all" in qlog
+            else "the quick run has not been recorded."
+        )
+    )
     for name, file, title, fn, intro in SECTIONS:
         d = _load(results / file)
         parts += ["", f"## {title}", "", intro, "", _made_by(log, name, d), ""]
         parts.append(_section(fn, d, name))
     if qlog:
-        parts += ["", "## Quick run", "",
-                  f"`{qlog.get('all', {}).get('command', 'python -m bench --quick')}`: smaller "
-                  "versions of the same benchmarks (fewer repeats and seeds, one height for the "
-                  "optimizers), a smoke test of the whole suite; its timings are noisier. "
-                  + _same_as_full(results, quick), ""]
+        parts += [
+            "",
+            "## Quick run",
+            "",
+            f"`{qlog.get('all', {}).get('command', 'python -m bench --quick')}`: smaller "
+            "versions of the same benchmarks (fewer repeats and seeds, one height for the "
+            "optimizers), a smoke test of the whole suite; its timings are noisier. "
+            + _same_as_full(results, quick),
+            "",
+        ]
         for name, file, title, fn, _ in SECTIONS:
             d = _load(quick / file)
             if d:
-                parts += [f"### {title} (quick)", "", _made_by(qlog, name, d), "",
-                          _section(fn, d, name), ""]
+                parts += [f"### {title} (quick)", "", _made_by(qlog, name, d), "", _section(fn, d, name), ""]
     return "\n".join(parts).rstrip() + "\n"
 
 

@@ -83,8 +83,13 @@ BOTP = "jump --height 0.3 --method botp"
 
 CASES = [
     # ---- heights and durations
-    c("jump-height-abc", "jump --height abc", "--height", "'abc' is not a valid float",
-      "desired wheel clearance"),
+    c(
+        "jump-height-abc",
+        "jump --height abc",
+        "--height",
+        "'abc' is not a valid float",
+        "desired wheel clearance",
+    ),
     c("jump-height-negative", "jump --height -1", "height", "[0.05, ", "got -1.0"),
     c("jump-height-zero", "jump --height 0", "height", "[0.05, ", "got 0.0"),
     c("jump-height-nan", "jump --height nan", "height", "[0.05, ", "got nan"),
@@ -93,12 +98,14 @@ CASES = [
     c("jump-height-missing", "jump", "missing option '--height'", "jump --help"),
     c("jump-stiffness-zero", "jump --height 0.3 --stiffness 0", "--stiffness", "(0, 1e+06]"),
     c("jump-stiffness-nan", "jump --height 0.3 --stiffness nan", "--stiffness", "finite"),
-    c("jump-method-mistyped", "jump --height 0.3 --method wjdb", "--method",
-      "'wjbd', 'velocity', 'botp'"),
-    c("jump-plan-without-botp", "jump --height 0.3 --plan {d}/plan-height.json",
-      "--plan", "--method botp"),
-    c("jump-save-under-a-file", "jump --height 0.3 --save-trajectory {d}/afile/tr.csv",
-      "--save-trajectory", "not a directory"),
+    c("jump-method-mistyped", "jump --height 0.3 --method wjdb", "--method", "'wjbd', 'velocity', 'botp'"),
+    c("jump-plan-without-botp", "jump --height 0.3 --plan {d}/plan-height.json", "--plan", "--method botp"),
+    c(
+        "jump-save-under-a-file",
+        "jump --height 0.3 --save-trajectory {d}/afile/tr.csv",
+        "--save-trajectory",
+        "not a directory",
+    ),
     c("stand-duration-zero", "stand --height 0.3 --duration 0", "--duration", "(1.6, 600]"),
     c("stand-duration-negative", "stand --height 0.3 --duration -1", "--duration", "(1.6, 600]"),
     c("stand-duration-nan", "stand --height 0.3 --duration nan", "--duration", "(1.6, 600]"),
@@ -111,127 +118,220 @@ CASES = [
     c("robot-is-a-directory", "robot show --robot {d}", "cannot read robot file", "directory"),
     c("robot-syntax-error", "robot show --robot {d}/syntax.toml", "not valid TOML", "line 1"),
     c("robot-not-text", "robot show --robot {d}/binary.toml", "not valid TOML", "UTF-8"),
-    c("robot-unknown-key", "robot show --robot {d}/unknown-key.toml", "unknown key [body] mas",
-      "valid keys: mass, size"),
-    c("robot-unknown-section", "robot show --robot {d}/unknown-section.toml",
-      "unknown section [wheels]", "valid sections: body, leg, wheel"),
-    c("robot-wrong-type", "robot show --robot {d}/wrong-type.toml", "[body] mass",
-      "must be a number", "'heavy'"),
-    c("robot-bool-mass", "robot show --robot {d}/bool-mass.toml", "[body] mass",
-      "must be a number", "True"),
+    c(
+        "robot-unknown-key",
+        "robot show --robot {d}/unknown-key.toml",
+        "unknown key [body] mas",
+        "valid keys: mass, size",
+    ),
+    c(
+        "robot-unknown-section",
+        "robot show --robot {d}/unknown-section.toml",
+        "unknown section [wheels]",
+        "valid sections: body, leg, wheel",
+    ),
+    c(
+        "robot-wrong-type",
+        "robot show --robot {d}/wrong-type.toml",
+        "[body] mass",
+        "must be a number",
+        "'heavy'",
+    ),
+    c("robot-bool-mass", "robot show --robot {d}/bool-mass.toml", "[body] mass", "must be a number", "True"),
     c("robot-zero-mass", "robot show --robot {d}/zero-mass.toml", "[body] mass", "> 0"),
     c("robot-negative-mass", "robot show --robot {d}/negative-mass.toml", "[wheel] mass", "> 0"),
     c("robot-nan-mass", "robot show --robot {d}/nan-mass.toml", "[body] mass", "NaN"),
-    c("robot-zero-length", "robot show --robot {d}/zero-length.toml", "[leg] thigh_length",
-      "> 0"),
-    c("robot-negative-length", "robot show --robot {d}/negative-length.toml",
-      "[leg] calf_length", "> 0"),
+    c("robot-zero-length", "robot show --robot {d}/zero-length.toml", "[leg] thigh_length", "> 0"),
+    c("robot-negative-length", "robot show --robot {d}/negative-length.toml", "[leg] calf_length", "> 0"),
     c("robot-bad-size", "robot show --robot {d}/bad-size.toml", "[body] size", "[x, y, z]"),
-    c("robot-leg-cannot-reach", "robot show --robot {d}/short-leg.toml",
-      "thigh_length + calf_length", "at least 0.05 m", "reach the ground"),
-    c("robot-leg-shorter-than-tuck", "robot show --robot {d}/tiny-leg.toml",
-      "[leg] min_length", "(0, 0.1)"),
-    c("robot-wheel-too-big", "robot show --robot {d}/big-wheel.toml", "[leg] min_length",
-      "[wheel] radius"),
-    c("robot-massless-thigh", "robot show --robot {d}/massless-thigh.toml",
-      "[leg] thigh_mass + knee_motor_mass", "> 0 kg"),
-    c("robot-mujoco-refuses", "jump --height 0.3 --robot {d}/tiny-body.toml",
-      "robot spec cannot be simulated", "mass and inertia", "'base'"),
-    c("robot-negative-gravity", "robot show --robot {d}/negative-gravity.toml",
-      "[robot] gravity", "> 0"),
-    c("robot-weak-knees-jump", "jump --height 0.3 --robot {d}/weak-knees.toml",
-      "cannot jump", "knee_torque_limit"),
+    c(
+        "robot-leg-cannot-reach",
+        "robot show --robot {d}/short-leg.toml",
+        "thigh_length + calf_length",
+        "at least 0.05 m",
+        "reach the ground",
+    ),
+    c("robot-leg-shorter-than-tuck", "robot show --robot {d}/tiny-leg.toml", "[leg] min_length", "(0, 0.1)"),
+    c("robot-wheel-too-big", "robot show --robot {d}/big-wheel.toml", "[leg] min_length", "[wheel] radius"),
+    c(
+        "robot-massless-thigh",
+        "robot show --robot {d}/massless-thigh.toml",
+        "[leg] thigh_mass + knee_motor_mass",
+        "> 0 kg",
+    ),
+    c(
+        "robot-mujoco-refuses",
+        "jump --height 0.3 --robot {d}/tiny-body.toml",
+        "robot spec cannot be simulated",
+        "mass and inertia",
+        "'base'",
+    ),
+    c("robot-negative-gravity", "robot show --robot {d}/negative-gravity.toml", "[robot] gravity", "> 0"),
+    c(
+        "robot-weak-knees-jump",
+        "jump --height 0.3 --robot {d}/weak-knees.toml",
+        "cannot jump",
+        "knee_torque_limit",
+    ),
     c("robot-bad-for-jump", "jump --height 0.3 --robot {d}/zero-mass.toml", "[body] mass"),
-    c("robot-bad-for-optimize", OPT + " --robot {d}/syntax.toml", "not valid TOML",
-      absent=OPT_ABSENT),
-    c("robot-export-under-a-file", "robot export --mjcf {d}/afile/robot.xml", "--mjcf",
-      "not a directory"),
+    c("robot-bad-for-optimize", OPT + " --robot {d}/syntax.toml", "not valid TOML", absent=OPT_ABSENT),
+    c("robot-export-under-a-file", "robot export --mjcf {d}/afile/robot.xml", "--mjcf", "not a directory"),
     # ---- profiles
-    c("profile-mistyped", OPT + " --profile sigmod", "unknown profile 'sigmod'",
-      "valid profiles: sigmoid, spline", absent=OPT_ABSENT),
-    c("profile-empty", OPT + " --profile=", "unknown profile ''", "sigmoid, spline",
-      absent=OPT_ABSENT),
+    c(
+        "profile-mistyped",
+        OPT + " --profile sigmod",
+        "unknown profile 'sigmod'",
+        "valid profiles: sigmoid, spline",
+        absent=OPT_ABSENT,
+    ),
+    c("profile-empty", OPT + " --profile=", "unknown profile ''", "sigmoid, spline", absent=OPT_ABSENT),
     # ---- plans
     c("plan-none", BOTP, "--method botp needs --plan", "--study"),
     c("plan-missing-file", BOTP + " --plan {d}/nope.json", "plan file not found"),
     c("plan-is-a-directory", BOTP + " --plan {d}", "cannot read plan file", "directory"),
-    c("plan-other-robot", BOTP + " --plan {d}/plan-other-robot.json", "made for robot",
-      "not this robot", "--robot"),
+    c(
+        "plan-other-robot",
+        BOTP + " --plan {d}/plan-other-robot.json",
+        "made for robot",
+        "not this robot",
+        "--robot",
+    ),
     c("plan-truncated", BOTP + " --plan {d}/plan-truncated.json", "not valid JSON"),
     c("plan-not-json", BOTP + " --plan {d}/plan-not-json.json", "not valid JSON"),
     c("plan-not-text", BOTP + " --plan {d}/binary.toml", "not valid JSON"),
-    c("plan-json-list", BOTP + " --plan {d}/plan-list.json", "not a wheeljump plan",
-      "'wheeljump-plan'"),
-    c("plan-missing-fields", BOTP + " --plan {d}/plan-missing-fields.json", "missing",
-      "params"),
+    c("plan-json-list", BOTP + " --plan {d}/plan-list.json", "not a wheeljump plan", "'wheeljump-plan'"),
+    c("plan-missing-fields", BOTP + " --plan {d}/plan-missing-fields.json", "missing", "params"),
     c("plan-shape-not-a-table", BOTP + " --plan {d}/plan-bad-shape.json", "shape", "a table"),
     c("plan-shape-missing-key", BOTP + " --plan {d}/plan-no-steepness.json", "steepness"),
     c("plan-nan-speed", BOTP + " --plan {d}/plan-nan-speed.json", "takeoff_speed", "got nan"),
-    c("plan-squat-out-of-range", BOTP + " --plan {d}/plan-long-squat.json", "squat_length",
-      "[0.1, 0.4356]"),
-    c("plan-unknown-profile", BOTP + " --plan {d}/plan-unknown-profile.json",
-      "unknown profile 'bezier'", "sigmoid, spline"),
-    c("plan-other-height", BOTP + " --plan {d}/plan-height.json", "for height 0.4 m",
-      "--height 0.4"),
+    c("plan-squat-out-of-range", BOTP + " --plan {d}/plan-long-squat.json", "squat_length", "[0.1, 0.4356]"),
+    c(
+        "plan-unknown-profile",
+        BOTP + " --plan {d}/plan-unknown-profile.json",
+        "unknown profile 'bezier'",
+        "sigmoid, spline",
+    ),
+    c("plan-other-height", BOTP + " --plan {d}/plan-height.json", "for height 0.4 m", "--height 0.4"),
     # ---- studies and storage
-    c("study-unknown", BOTP + " --study NOPE --storage sqlite:///{d}/studies.db",
-      "no study 'NOPE'", "studies: other"),
-    c("study-storage-missing", BOTP + " --study NOPE --storage sqlite:///{d}/missing.db",
-      "storage file not found", absent=("missing.db",)),
-    c("resume-unknown-study", OPT + " --resume --study NOPE", "storage file not found",
-      absent=OPT_ABSENT),
-    c("resume-unknown-study-existing-db", "optimize --height 0.3 --resume --study NOPE "
-      "--storage sqlite:///{d}/studies.db", "no study 'NOPE' to resume", "studies: other"),
-    c("storage-not-a-url", "optimize --height 0.3 --storage notaurl", "--storage",
-      "sqlite:///studies.db", absent=("notaurl",)),
-    c("storage-no-such-directory", "optimize --height 0.3 --storage "
-      "sqlite:////nonexistent_dir/x.db", "cannot open storage", "/nonexistent_dir"),
-    c("storage-in-memory", "optimize --height 0.3 --storage sqlite:///:memory:",
-      "in-memory", "sqlite:///FILE.db"),
-    c("storage-not-a-database", "optimize --height 0.3 --storage sqlite:///{d}/syntax.toml",
-      "cannot open storage", "not a database"),
-    c("storage-unknown-dialect", "optimize --height 0.3 --storage nosuchdb://host/db",
-      "cannot open storage", "SQLAlchemy URL"),
+    c(
+        "study-unknown",
+        BOTP + " --study NOPE --storage sqlite:///{d}/studies.db",
+        "no study 'NOPE'",
+        "studies: other",
+    ),
+    c(
+        "study-storage-missing",
+        BOTP + " --study NOPE --storage sqlite:///{d}/missing.db",
+        "storage file not found",
+        absent=("missing.db",),
+    ),
+    c("resume-unknown-study", OPT + " --resume --study NOPE", "storage file not found", absent=OPT_ABSENT),
+    c(
+        "resume-unknown-study-existing-db",
+        "optimize --height 0.3 --resume --study NOPE --storage sqlite:///{d}/studies.db",
+        "no study 'NOPE' to resume",
+        "studies: other",
+    ),
+    c(
+        "storage-not-a-url",
+        "optimize --height 0.3 --storage notaurl",
+        "--storage",
+        "sqlite:///studies.db",
+        absent=("notaurl",),
+    ),
+    c(
+        "storage-no-such-directory",
+        "optimize --height 0.3 --storage sqlite:////nonexistent_dir/x.db",
+        "cannot open storage",
+        "/nonexistent_dir",
+    ),
+    c(
+        "storage-in-memory",
+        "optimize --height 0.3 --storage sqlite:///:memory:",
+        "in-memory",
+        "sqlite:///FILE.db",
+    ),
+    c(
+        "storage-not-a-database",
+        "optimize --height 0.3 --storage sqlite:///{d}/syntax.toml",
+        "cannot open storage",
+        "not a database",
+    ),
+    c(
+        "storage-unknown-dialect",
+        "optimize --height 0.3 --storage nosuchdb://host/db",
+        "cannot open storage",
+        "SQLAlchemy URL",
+    ),
     # ---- optimize numbers
     c("trials-zero", OPT + " --trials 0", "--trials", "[1, 100000]", "got 0", absent=OPT_ABSENT),
     c("trials-negative", OPT + " --trials -5", "--trials", "[1, 100000]", absent=OPT_ABSENT),
-    c("trials-not-integer", OPT + " --trials 1.5", "--trials", "not a valid integer",
-      absent=OPT_ABSENT),
+    c("trials-not-integer", OPT + " --trials 1.5", "--trials", "not a valid integer", absent=OPT_ABSENT),
     c("workers-zero", OPT + " --workers 0", "--workers", "[1, 64]", absent=OPT_ABSENT),
     c("seed-negative", OPT + " --seed -1", "--seed", "non-negative", absent=OPT_ABSENT),
     c("patience-negative", OPT + " --patience -1", "--patience", ">= 0", absent=OPT_ABSENT),
     c("optimize-height-nan", OPT + " --height nan", "height", "[0.05, ", absent=OPT_ABSENT),
-    c("optimize-out-under-a-file", "optimize --height 0.3 --storage sqlite:///{d}/opt2.db "
-      "--out {d}/afile/plan.json", "--out", "not a directory", absent=("opt2.db",)),
+    c(
+        "optimize-out-under-a-file",
+        "optimize --height 0.3 --storage sqlite:///{d}/opt2.db --out {d}/afile/plan.json",
+        "--out",
+        "not a directory",
+        absent=("opt2.db",),
+    ),
     # ---- plot and render
-    c("plot-missing-file", "plot trajectory {d}/nope.csv --out {d}/fig.png",
-      "trajectory file not found", absent=("fig.png",)),
-    c("plot-not-a-trajectory", "plot trajectory {d}/syntax.toml --out {d}/fig.png",
-      "not a wheeljump trajectory", "--save-trajectory", absent=("fig.png",)),
-    c("plot-not-a-trajectory-csv", "plot trajectory {d}/other.csv --out {d}/fig.png",
-      "not a wheeljump trajectory", absent=("fig.png",)),
-    c("plot-not-an-npz", "plot trajectory {d}/fake.npz --out {d}/fig.png",
-      "not a wheeljump trajectory", absent=("fig.png",)),
-    c("plot-empty-trajectory", "plot trajectory {d}/header-only.csv --out {d}/fig.png",
-      "not a wheeljump trajectory", absent=("fig.png",)),
-    c("plot-out-not-png", "plot trajectory {d}/nope.csv --out {d}/fig.svg", "--out", ".png",
-      absent=("fig.svg",)),
-    c("render-avi", "render --height 0.3 --out {d}/x.avi", "--out", ".mp4, .gif, .png",
-      absent=("x.avi",)),
-    c("render-bad-size", "render --height 0.3 --out {d}/x.png --size 640by480", "--size",
-      "WIDTHxHEIGHT", absent=("x.png",)),
-    c("render-out-under-a-file", "render --height 0.3 --out {d}/afile/x.png", "--out",
-      "not a directory"),
+    c(
+        "plot-missing-file",
+        "plot trajectory {d}/nope.csv --out {d}/fig.png",
+        "trajectory file not found",
+        absent=("fig.png",),
+    ),
+    c(
+        "plot-not-a-trajectory",
+        "plot trajectory {d}/syntax.toml --out {d}/fig.png",
+        "not a wheeljump trajectory",
+        "--save-trajectory",
+        absent=("fig.png",),
+    ),
+    c(
+        "plot-not-a-trajectory-csv",
+        "plot trajectory {d}/other.csv --out {d}/fig.png",
+        "not a wheeljump trajectory",
+        absent=("fig.png",),
+    ),
+    c(
+        "plot-not-an-npz",
+        "plot trajectory {d}/fake.npz --out {d}/fig.png",
+        "not a wheeljump trajectory",
+        absent=("fig.png",),
+    ),
+    c(
+        "plot-empty-trajectory",
+        "plot trajectory {d}/header-only.csv --out {d}/fig.png",
+        "not a wheeljump trajectory",
+        absent=("fig.png",),
+    ),
+    c(
+        "plot-out-not-png",
+        "plot trajectory {d}/nope.csv --out {d}/fig.svg",
+        "--out",
+        ".png",
+        absent=("fig.svg",),
+    ),
+    c("render-avi", "render --height 0.3 --out {d}/x.avi", "--out", ".mp4, .gif, .png", absent=("x.avi",)),
+    c(
+        "render-bad-size",
+        "render --height 0.3 --out {d}/x.png --size 640by480",
+        "--size",
+        "WIDTHxHEIGHT",
+        absent=("x.png",),
+    ),
+    c("render-out-under-a-file", "render --height 0.3 --out {d}/afile/x.png", "--out", "not a directory"),
     # ---- click's own usage errors
-    c("command-mistyped", "jup --height 0.3", "no such command 'jup'", "jump",
-      "wheeljump --help"),
+    c("command-mistyped", "jup --height 0.3", "no such command 'jup'", "jump", "wheeljump --help"),
     c("option-mistyped", "jump --heigth 0.3", "no such option '--heigth'", "--height"),
-    c("extra-argument", "jump --height 0.3 0.4", "unexpected extra argument (0.4)",
-      "jump --help"),
-    c("option-without-value", "jump --height", "'--height' requires an argument",
-      "jump --help"),
-    c("subcommand-mistyped", "plot trajectroy x.csv", "no such command 'trajectroy'",
-      "'trajectory'"),
+    c("extra-argument", "jump --height 0.3 0.4", "unexpected extra argument (0.4)", "jump --help"),
+    c("option-without-value", "jump --height", "'--height' requires an argument", "jump --help"),
+    c("subcommand-mistyped", "plot trajectroy x.csv", "no such command 'trajectroy'", "'trajectory'"),
 ]
 
 
@@ -265,8 +365,11 @@ def _write_fixtures(d: Path) -> None:
     (d / "fake.npz").write_bytes(b"PK\x03\x04 not really a zip")
     from wheeljump.trajectory import COLUMNS
 
-    header = [k if n == 1 else f"{k}_{s}" for k, (_, n) in COLUMNS.items()
-              for s in (("left", "right") if n == 2 else ("",))]
+    header = [
+        k if n == 1 else f"{k}_{s}"
+        for k, (_, n) in COLUMNS.items()
+        for s in (("left", "right") if n == 2 else ("",))
+    ]
     (d / "header-only.csv").write_text(",".join(header) + "\n")
 
     params = plans.BotpParams("sigmoid", 2.0, 0.2, 0.2, 0.2, {"steepness": 8.0}, 0.08)
@@ -285,8 +388,7 @@ def _write_fixtures(d: Path) -> None:
         q["params"].update(changes)
         (d / name).write_text(json.dumps(q))
 
-    (d / "plan-missing-fields.json").write_text(json.dumps(
-        {k: v for k, v in doc.items() if k != "params"}))
+    (d / "plan-missing-fields.json").write_text(json.dumps({k: v for k, v in doc.items() if k != "params"}))
     variant("plan-bad-shape.json", shape=5)
     variant("plan-no-steepness.json", shape={})
     variant("plan-nan-speed.json", takeoff_speed=float("nan"))
@@ -304,8 +406,7 @@ def _run(case: Case, d: Path, guard: Path) -> tuple[subprocess.CompletedProcess,
     t0 = time.perf_counter()
     path = os.pathsep.join(p for p in (str(guard), os.environ.get("PYTHONPATH")) if p)
     env = {**os.environ, "COLUMNS": "200", "PYTHONPATH": path}
-    res = subprocess.run(CLI + args, cwd=d, env=env, capture_output=True, text=True,
-                         timeout=300)
+    res = subprocess.run(CLI + args, cwd=d, env=env, capture_output=True, text=True, timeout=300)
     return res, time.perf_counter() - t0
 
 
@@ -321,16 +422,23 @@ def results(request, fixture_dir, tmp_path_factory):
     """The selected cases, started at once; {case id: Future of (CompletedProcess, s)}."""
     guard = tmp_path_factory.mktemp("guard")
     (guard / "sitecustomize.py").write_text(GUARD)
-    selected = {item.callspec.params["case"].id for item in request.session.items
-                if hasattr(item, "callspec") and "case" in item.callspec.params}
+    selected = {
+        item.callspec.params["case"].id
+        for item in request.session.items
+        if hasattr(item, "callspec") and "case" in item.callspec.params
+    }
     before = set(os.listdir(fixture_dir))
     with ThreadPoolExecutor(max_workers=2 * (os.cpu_count() or 2)) as pool:
-        futures: dict[str, Future] = {k.id: pool.submit(_run, k, fixture_dir, guard)
-                                      for k in CASES if k.id in selected}
+        futures: dict[str, Future] = {
+            k.id: pool.submit(_run, k, fixture_dir, guard) for k in CASES if k.id in selected
+        }
         yield futures
     # SQLite's own -wal/-shm beside a database the fixture made are not the commands' output
-    stray = {n for n in set(os.listdir(fixture_dir)) - before
-             if not (n.endswith(("-wal", "-shm")) and n[:-4] in before)}
+    stray = {
+        n
+        for n in set(os.listdir(fixture_dir)) - before
+        if not (n.endswith(("-wal", "-shm")) and n[:-4] in before)
+    }
     assert not stray, f"bad commands left files behind: {sorted(stray)}"
 
 
@@ -373,31 +481,37 @@ def test_check_height_refuses(height):
         plans.check_height(SPEC, height)
 
 
-@pytest.mark.parametrize(("data", "match"), [
-    ({"body": {"mass": -1.0}}, r"\[body\] mass must be > 0"),
-    ({"body": {"mass": "5"}}, r"\[body\] mass must be a number"),
-    ({"leg": {"thigh_length": 0.0}}, r"\[leg\] thigh_length must be > 0"),
-    ({"leg": {"calf_lenght": 0.2}}, r"unknown key \[leg\] calf_lenght; valid keys: thigh_length"),
-    ({"legs": {}}, r"unknown section \[legs\]; valid sections"),
-    ({"leg": {"thigh_length": 0.06, "calf_length": 0.06}}, r"reach the ground"),
-    ({"body": {"size": [0.1, 0.1, "z"]}}, r"\[body\] size must be a number"),
-    ({"body": {"size": [0.1, 0.1, 0.0]}}, r"\[body\] size must be > 0"),
-    ([1, 2], r"robot spec must be a table"),
-])
+@pytest.mark.parametrize(
+    ("data", "match"),
+    [
+        ({"body": {"mass": -1.0}}, r"\[body\] mass must be > 0"),
+        ({"body": {"mass": "5"}}, r"\[body\] mass must be a number"),
+        ({"leg": {"thigh_length": 0.0}}, r"\[leg\] thigh_length must be > 0"),
+        ({"leg": {"calf_lenght": 0.2}}, r"unknown key \[leg\] calf_lenght; valid keys: thigh_length"),
+        ({"legs": {}}, r"unknown section \[legs\]; valid sections"),
+        ({"leg": {"thigh_length": 0.06, "calf_length": 0.06}}, r"reach the ground"),
+        ({"body": {"size": [0.1, 0.1, "z"]}}, r"\[body\] size must be a number"),
+        ({"body": {"size": [0.1, 0.1, 0.0]}}, r"\[body\] size must be > 0"),
+        ([1, 2], r"robot spec must be a table"),
+    ],
+)
 def test_robot_from_dict_refuses(data, match):
     with pytest.raises(InputError, match=match):
         robot.from_dict(data)
 
 
-@pytest.mark.parametrize(("settings", "match"), [
-    (botp.Settings(trials=0), r"--trials must be an integer in \[1, 100000\], got 0"),
-    (botp.Settings(trials=True), r"--trials must be an integer"),
-    (botp.Settings(seed=-1), r"--seed must be a non-negative integer"),
-    (botp.Settings(profile="sigmod"), r"unknown profile 'sigmod'; valid profiles: sigmoid"),
-    (botp.Settings(patience=-2), r"--patience must be >= 0"),
-    (botp.Settings(tolerance=float("nan")), r"tolerance must be"),
-    (botp.Settings(energy_weight=-1.0), r"energy_weight must be"),
-])
+@pytest.mark.parametrize(
+    ("settings", "match"),
+    [
+        (botp.Settings(trials=0), r"--trials must be an integer in \[1, 100000\], got 0"),
+        (botp.Settings(trials=True), r"--trials must be an integer"),
+        (botp.Settings(seed=-1), r"--seed must be a non-negative integer"),
+        (botp.Settings(profile="sigmod"), r"unknown profile 'sigmod'; valid profiles: sigmoid"),
+        (botp.Settings(patience=-2), r"--patience must be >= 0"),
+        (botp.Settings(tolerance=float("nan")), r"tolerance must be"),
+        (botp.Settings(energy_weight=-1.0), r"energy_weight must be"),
+    ],
+)
 def test_botp_settings_refuse(settings, match):
     with pytest.raises(InputError, match=match):
         settings.check()
@@ -415,6 +529,5 @@ def test_profile_and_plan_api_refuse(tmp_path):
         botp.load_study_plan(SPEC, f"sqlite:///{tmp_path / 'none.db'}", "x")
     assert not (tmp_path / "none.db").exists()
     with pytest.raises(InputError, match="--workers must be an integer in"):
-        botp.prepare(SPEC, 0.3, botp.Settings(), f"sqlite:///{tmp_path / 'w.db'}", None, False,
-                     workers=0)
+        botp.prepare(SPEC, 0.3, botp.Settings(), f"sqlite:///{tmp_path / 'w.db'}", None, False, workers=0)
     assert not (tmp_path / "w.db").exists()

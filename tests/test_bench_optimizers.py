@@ -16,8 +16,12 @@ def quadratic(x: np.ndarray) -> float:
 
 @pytest.mark.parametrize("kappa", [5.0, -5.0])
 def test_advisor_improves_on_its_random_start_and_is_seeded(kappa):
-    run = [advisor_minimize(quadratic, LOWER, UPPER, trials=14, seed=3, kappa=kappa, n_random=6,
-                            n_candidates=2000, restarts=2) for _ in range(2)]
+    run = [
+        advisor_minimize(
+            quadratic, LOWER, UPPER, trials=14, seed=3, kappa=kappa, n_random=6, n_candidates=2000, restarts=2
+        )
+        for _ in range(2)
+    ]
     xs, ys, _ = run[0]
     assert xs.shape == (14, 2) and np.all((xs >= LOWER) & (xs <= UPPER))
     assert ys.min() < ys[:6].min()
@@ -37,10 +41,12 @@ def test_the_sign_bug_shuns_uncertainty_and_the_lcb_seeks_it():
 
 
 def test_answer_and_trials_to_follow_botp_rules():
-    recs = [{"objective": 0.01, "height_error": 0.004, "feasible": True},
-            {"objective": 0.001, "height_error": 0.02, "feasible": False},
-            {"objective": 0.02, "height_error": 0.0005, "feasible": True},
-            {"objective": 0.005, "height_error": 0.003, "feasible": True}]
+    recs = [
+        {"objective": 0.01, "height_error": 0.004, "feasible": True},
+        {"objective": 0.001, "height_error": 0.02, "feasible": False},
+        {"objective": 0.02, "height_error": 0.0005, "feasible": True},
+        {"objective": 0.005, "height_error": 0.003, "feasible": True},
+    ]
     assert trials_to(recs, 0.005) == 1 and trials_to(recs, 0.001) == 3
     assert trials_to(recs, 0.0001) is None
     assert answer(recs) is recs[2]  # the only feasible one within 0.1 % beats lower objectives

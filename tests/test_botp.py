@@ -23,8 +23,7 @@ ROBOTS = Path(__file__).resolve().parent / "data"  # real robots' specs
 
 def _complete(url: str, name: str) -> list:
     study = optuna.load_study(study_name=name, storage=url)
-    return [t for t in study.get_trials(deepcopy=False)
-            if t.state == optuna.trial.TrialState.COMPLETE]
+    return [t for t in study.get_trials(deepcopy=False) if t.state == optuna.trial.TrialState.COMPLETE]
 
 
 def _wait_for(predicate, timeout: float = 120.0) -> None:
@@ -64,26 +63,44 @@ def test_the_default_robot_keeps_the_space_botp_was_tuned_on():
     steep = min(20.0, 0.4 * plans.SMOOTH_TORQUE_RATE / spec.actuators.knee_torque_limit)
     legs = {"squat_length": (0.13, 0.30), "tuck_length": (0.10, 0.30), "tuck_time": (0.06, 0.35)}
     assert botp.search_space(spec, "sigmoid") == {
-        "speed_ratio": (-0.2, 0.2), "steepness": (2.0, steep), **legs}
+        "speed_ratio": (-0.2, 0.2),
+        "steepness": (2.0, steep),
+        **legs,
+    }
     assert list(botp.search_space(spec, "sigmoid")) == ["speed_ratio", "steepness", *legs]
     assert botp.search_space(spec, "spline", narrowed=False) == {
-        "takeoff_speed": (1.0, 5.0), **{f"knot{i}": (0.2, 1.0) for i in range(1, 5)},
-        "duration": (0.04, 0.20), **legs}
+        "takeoff_speed": (1.0, 5.0),
+        **{f"knot{i}": (0.2, 1.0) for i in range(1, 5)},
+        "duration": (0.04, 0.20),
+        **legs,
+    }
     assert botp.warm_start(spec, "sigmoid") == [
-        {"speed_ratio": 0.0, "steepness": 8.0, "squat_length": 0.20, "tuck_length": 0.20,
-         "tuck_time": 0.08},
-        {"speed_ratio": 0.0, "steepness": 8.0, "squat_length": 0.20, "tuck_length": 0.6 * 0.20,
-         "tuck_time": 0.20}]
+        {"speed_ratio": 0.0, "steepness": 8.0, "squat_length": 0.20, "tuck_length": 0.20, "tuck_time": 0.08},
+        {
+            "speed_ratio": 0.0,
+            "steepness": 8.0,
+            "squat_length": 0.20,
+            "tuck_length": 0.6 * 0.20,
+            "tuck_time": 0.20,
+        },
+    ]
     assert botp.warm_start(spec, "spline")[0] == {
-        "speed_ratio": 0.0, "knot1": 0.6, "knot2": 0.9, "knot3": 1.0, "knot4": 1.0,
-        "duration": 0.08, "squat_length": 0.20, "tuck_length": 0.20, "tuck_time": 0.08}
+        "speed_ratio": 0.0,
+        "knot1": 0.6,
+        "knot2": 0.9,
+        "knot3": 1.0,
+        "knot4": 1.0,
+        "duration": 0.08,
+        "squat_length": 0.20,
+        "tuck_length": 0.20,
+        "tuck_time": 0.08,
+    }
 
 
 def _long_legs() -> RobotSpec:
     """Legs twice the default's: the paper's fixed bounds (squat <= 0.30 m) were empty here."""
     spec = RobotSpec()
-    spec = replace(spec, leg=replace(spec.leg, thigh_length=0.45, calf_length=0.45,
-                                     min_length=0.354))
+    spec = replace(spec, leg=replace(spec.leg, thigh_length=0.45, calf_length=0.45, min_length=0.354))
     robot.validate(spec)
     return spec
 
@@ -124,12 +141,16 @@ def test_a_study_whose_trials_all_fail_stops_with_one_line(tmp_path, monkeypatch
 
     monkeypatch.setattr("wheeljump.botp._objective.to_params", broken)
     url = f"sqlite:///{tmp_path / 'fail.db'}"
-    with pytest.raises(InputError, match=r"10 trials in a row failed, the last with ValueError: "
-                                         r"low <= high") as exc:
+    with pytest.raises(
+        InputError,
+        match=r"10 trials in a row failed, the last with ValueError: "
+        r"low <= high",
+    ) as exc:
         botp.optimize(RobotSpec(), HEIGHT, botp.Settings(trials=100, patience=0), url)
     assert "\n" not in str(exc.value)
-    trials = optuna.load_study(study_name=botp.study_name(RobotSpec(), HEIGHT, "sigmoid"),
-                               storage=url).get_trials()
+    trials = optuna.load_study(
+        study_name=botp.study_name(RobotSpec(), HEIGHT, "sigmoid"), storage=url
+    ).get_trials()
     assert len(trials) == botp.MAX_FAILED_IN_A_ROW
     assert {t.state for t in trials} == {optuna.trial.TrialState.FAIL}
     err = capsys.readouterr().err
@@ -142,7 +163,7 @@ def test_polish_step_is_the_ballistic_newton_step():
         user_attrs = {"result": {"metrics": {"height_error": 0.0404}}}  # 4.04 % too high
 
     x = botp.polish_step(T, botp.TOLERANCE)
-    assert (1 + x["speed_ratio"]) == pytest.approx(1.02 / 1.0404 ** 0.5, rel=1e-12)
+    assert (1 + x["speed_ratio"]) == pytest.approx(1.02 / 1.0404**0.5, rel=1e-12)
     assert x["steepness"] == 8.0
     T.user_attrs = {"result": {"metrics": {"height_error": 0.0001}}}
     assert botp.polish_step(T, botp.TOLERANCE) is None  # already within tolerance / 2
@@ -157,8 +178,10 @@ def test_the_model_warm_start_lands_near_the_height():
     assert abs(ev.metrics.height_error) < 0.10
     assert ev.metrics.max_torque_step <= botp.MAX_TORQUE_STEP
     assert ev.objective == pytest.approx(
-        ev.metrics.height_error ** 2 + botp.ENERGY_WEIGHT * ev.metrics.energy
-        / (spec.total_mass * spec.gravity * HEIGHT), rel=1e-12)
+        ev.metrics.height_error**2
+        + botp.ENERGY_WEIGHT * ev.metrics.energy / (spec.total_mass * spec.gravity * HEIGHT),
+        rel=1e-12,
+    )
 
 
 def test_a_broken_simulation_is_a_failed_trial_not_a_crash():
@@ -187,10 +210,21 @@ def test_a_short_study_reaches_two_percent_and_is_deterministic(tmp_path):
 def test_sigint_stops_after_the_trial_and_resume_loses_nothing(tmp_path):
     url = f"sqlite:///{tmp_path / 'studies.db'}"
     name = "interrupt-me"
-    args = CLI + ["optimize", "--height", str(HEIGHT), "--storage", url, "--study", name,
-                  "--patience", "0", "--json"]
-    proc = subprocess.Popen(args + ["--trials", "40"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    args = CLI + [
+        "optimize",
+        "--height",
+        str(HEIGHT),
+        "--storage",
+        url,
+        "--study",
+        name,
+        "--patience",
+        "0",
+        "--json",
+    ]
+    proc = subprocess.Popen(
+        args + ["--trials", "40"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     _wait_for(lambda: _n_complete(url, name) >= 3)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
@@ -200,8 +234,9 @@ def test_sigint_stops_after_the_trial_and_resume_loses_nothing(tmp_path):
     study = optuna.load_study(study_name=name, storage=url)
     assert all(t.state != optuna.trial.TrialState.RUNNING for t in study.get_trials())
     n = len(before)
-    done = subprocess.run(args + ["--trials", str(n + 3), "--resume"], capture_output=True,
-                          text=True, timeout=300)
+    done = subprocess.run(
+        args + ["--trials", str(n + 3), "--resume"], capture_output=True, text=True, timeout=300
+    )
     assert done.returncode == 0, done.stderr
     after = {t.number: t.value for t in _complete(url, name)}
     assert {k: after[k] for k in before} == before  # every finished trial kept as it was
@@ -213,17 +248,27 @@ def test_sigint_stops_after_the_trial_and_resume_loses_nothing(tmp_path):
 def test_a_killed_worker_loses_at_most_its_trial_in_flight(tmp_path):
     url = f"sqlite:///{tmp_path / 'studies.db'}"
     name = "kill-me"
-    args = CLI + ["optimize", "--height", str(HEIGHT), "--storage", url, "--study", name,
-                  "--patience", "0", "--json"]
-    proc = subprocess.Popen(args + ["--trials", "40"], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    args = CLI + [
+        "optimize",
+        "--height",
+        str(HEIGHT),
+        "--storage",
+        url,
+        "--study",
+        name,
+        "--patience",
+        "0",
+        "--json",
+    ]
+    proc = subprocess.Popen(args + ["--trials", "40"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     _wait_for(lambda: _n_complete(url, name) >= 4)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait(timeout=30)
     before = {t.number: t.value for t in _complete(url, name)}
     n = len(before)
-    done = subprocess.run(args + ["--trials", str(n + 4), "--resume"], capture_output=True,
-                          text=True, timeout=300)
+    done = subprocess.run(
+        args + ["--trials", str(n + 4), "--resume"], capture_output=True, text=True, timeout=300
+    )
     assert done.returncode == 0, done.stderr
     after = {t.number: t.value for t in _complete(url, name)}
     assert {k: after[k] for k in before} == before
@@ -234,10 +279,28 @@ def test_a_killed_worker_loses_at_most_its_trial_in_flight(tmp_path):
 def test_two_workers_share_one_study_without_losing_or_repeating_trials(tmp_path):
     url = f"sqlite:///{tmp_path / 'studies.db'}"
     name = "two-workers"
-    done = subprocess.run(CLI + ["optimize", "--height", str(HEIGHT), "--storage", url,
-                                 "--study", name, "--trials", "10", "--patience", "0",
-                                 "--workers", "2", "--json"],
-                          capture_output=True, text=True, timeout=600)
+    done = subprocess.run(
+        CLI
+        + [
+            "optimize",
+            "--height",
+            str(HEIGHT),
+            "--storage",
+            url,
+            "--study",
+            name,
+            "--trials",
+            "10",
+            "--patience",
+            "0",
+            "--workers",
+            "2",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode == 0, done.stderr
     study = optuna.load_study(study_name=name, storage=url)
     trials = study.get_trials()

@@ -22,8 +22,10 @@ from wheeljump import botp
 URL = os.environ.get("WHEELJUMP_TEST_POSTGRES")
 # CI sets WHEELJUMP_REQUIRE_POSTGRES=1: there a missing server fails the tests, never skips them.
 if not URL and os.environ.get("WHEELJUMP_REQUIRE_POSTGRES") == "1":
-    raise RuntimeError("WHEELJUMP_REQUIRE_POSTGRES=1 but WHEELJUMP_TEST_POSTGRES is not set: "
-                       "the PostgreSQL server of .ci/run did not start (see its log above)")
+    raise RuntimeError(
+        "WHEELJUMP_REQUIRE_POSTGRES=1 but WHEELJUMP_TEST_POSTGRES is not set: "
+        "the PostgreSQL server of .ci/run did not start (see its log above)"
+    )
 CLI = [sys.executable, "-m", "wheeljump.cli"]
 HEIGHT = 0.3  # m
 

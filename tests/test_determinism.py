@@ -22,8 +22,9 @@ VOLATILE = ("wall_time", "storage")  # the clock and the file name: all else mus
 
 def _start(args: list[str], cwd: Path, hash_seed: int) -> subprocess.Popen:
     env = {**os.environ, "PYTHONHASHSEED": str(hash_seed)}
-    return subprocess.Popen(CLI + args, cwd=cwd, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        CLI + args, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
 
 
 def _finish(procs: list[subprocess.Popen]) -> list[str]:
@@ -37,20 +38,51 @@ def _finish(procs: list[subprocess.Popen]) -> list[str]:
 
 def _twice(args: list[str], cwd: Path, tag: str = "") -> list[str]:
     """``args`` run twice at once (``{i}`` in an argument becomes the run's index)."""
-    return _finish([_start([a.replace("{i}", f"{tag}{i}") for a in args], cwd, 1 + 17 * i)
-                    for i in range(2)])
+    return _finish([_start([a.replace("{i}", f"{tag}{i}") for a in args], cwd, 1 + 17 * i) for i in range(2)])
 
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     d = tmp_path_factory.mktemp("determinism")
     # 8 trials: the 2 model warm starts, 4 random ones, then 2 from the GP (or the polish)
-    opt = _twice(["optimize", "--height", HEIGHT, "--trials", "8", "--patience", "0",
-                  "--storage", "sqlite:///s{i}.db", "--out", "plan{i}.json", "--json"], d)
-    wjbd = _twice(["jump", "--height", HEIGHT, "--method", "wjbd", "--json",
-                   "--save-trajectory", "tr{i}.csv"], d, "wjbd")
-    botp = _twice(["jump", "--height", HEIGHT, "--method", "botp", "--plan", "plan0.json",
-                   "--json", "--save-trajectory", "tr{i}.npz"], d, "botp")
+    opt = _twice(
+        [
+            "optimize",
+            "--height",
+            HEIGHT,
+            "--trials",
+            "8",
+            "--patience",
+            "0",
+            "--storage",
+            "sqlite:///s{i}.db",
+            "--out",
+            "plan{i}.json",
+            "--json",
+        ],
+        d,
+    )
+    wjbd = _twice(
+        ["jump", "--height", HEIGHT, "--method", "wjbd", "--json", "--save-trajectory", "tr{i}.csv"],
+        d,
+        "wjbd",
+    )
+    botp = _twice(
+        [
+            "jump",
+            "--height",
+            HEIGHT,
+            "--method",
+            "botp",
+            "--plan",
+            "plan0.json",
+            "--json",
+            "--save-trajectory",
+            "tr{i}.npz",
+        ],
+        d,
+        "botp",
+    )
     return d, opt, wjbd, botp
 
 

@@ -160,8 +160,9 @@ def test_evaluate_turns_a_divergence_into_an_infeasible_trial(monkeypatch):
     assert math.isfinite(ev.objective) and ev.objective > 0
 
 
-@pytest.mark.parametrize("exc", [RuntimeError("boom"), FloatingPointError("overflow"),
-                                 ValueError("mjData is not finite")])
+@pytest.mark.parametrize(
+    "exc", [RuntimeError("boom"), FloatingPointError("overflow"), ValueError("mjData is not finite")]
+)
 def test_evaluate_turns_an_exception_into_an_infeasible_trial(monkeypatch, exc):
     def raising(*args, **kwargs):
         raise exc
@@ -174,8 +175,7 @@ def test_evaluate_turns_an_exception_into_an_infeasible_trial(monkeypatch, exc):
 
 def test_a_study_of_diverging_trials_finishes_without_an_answer(monkeypatch, tmp_path):
     monkeypatch.setattr(sim, "jump", _diverging_jump)
-    res = botp.optimize(SPEC, HEIGHT, botp.Settings(trials=3, patience=0),
-                        f"sqlite:///{tmp_path / 's.db'}")
+    res = botp.optimize(SPEC, HEIGHT, botp.Settings(trials=3, patience=0), f"sqlite:///{tmp_path / 's.db'}")
     assert res.n_trials == 3 and res.params is None and res.metrics is None
     assert [h["feasible"] for h in res.history] == [False] * 3
 
@@ -183,9 +183,23 @@ def test_a_study_of_diverging_trials_finishes_without_an_answer(monkeypatch, tmp
 # ---------------------------------------------------------------- the CLI
 def test_the_cli_reports_a_diverged_jump_in_one_line_and_exit_3(tmp_path):
     (tmp_path / "feather.toml").write_text("[body]\nmass = 0.001\n")
-    res = subprocess.run([sys.executable, "-m", "wheeljump.cli", "jump", "--height", "0.2",
-                          "--robot", "feather.toml", "--json"], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "wheeljump.cli",
+            "jump",
+            "--height",
+            "0.2",
+            "--robot",
+            "feather.toml",
+            "--json",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert res.returncode == 3, res.stderr
     lines = res.stderr.splitlines()
     assert len(lines) == 1 and "Traceback" not in res.stderr

@@ -71,8 +71,9 @@ def _writers(tmp_path):
 
     spec = RobotSpec()
     n = 5
-    tr = Trajectory(**{k: np.zeros((n, 2)) if c == 2 else np.linspace(0, 0.004, n)
-                       for k, (_, c) in COLUMNS.items()})
+    tr = Trajectory(
+        **{k: np.zeros((n, 2)) if c == 2 else np.linspace(0, 0.004, n) for k, (_, c) in COLUMNS.items()}
+    )
     tr.phase = np.zeros(n, dtype=int)
     params = plans.BotpParams("sigmoid", 2.0, 0.2, 0.2, 0.2, {"steepness": 8.0})
     return {
@@ -91,8 +92,9 @@ def test_every_writer_is_atomic(tmp_path, monkeypatch):
         write(p)  # the first version
         first = p.read_bytes()
         assert first
-        monkeypatch.setattr(files.os, "replace", lambda *a: (_ for _ in ()).throw(
-            OSError(errno.EIO, os.strerror(errno.EIO))))
+        monkeypatch.setattr(
+            files.os, "replace", lambda *a: (_ for _ in ()).throw(OSError(errno.EIO, os.strerror(errno.EIO)))
+        )
         with pytest.raises(InputError, match="cannot write"):
             write(p)
         monkeypatch.undo()
@@ -126,8 +128,7 @@ while True:
 @pytest.mark.parametrize("delay", [0.05, 0.13, 0.31])
 def test_a_kill_at_any_moment_leaves_the_old_or_the_new_file(tmp_path, delay):
     p = tmp_path / "library.json"
-    proc = subprocess.Popen([sys.executable, "-c", CHILD, str(p)], stdout=subprocess.PIPE,
-                            text=True)
+    proc = subprocess.Popen([sys.executable, "-c", CHILD, str(p)], stdout=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().strip() == "ready"
         time.sleep(delay)

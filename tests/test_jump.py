@@ -29,7 +29,7 @@ def test_phases_follow_in_order_and_detection_matches_contact(jump_03):
     td = firsts[2]
     assert tr.ground_force[td].max() > 5.0  # touchdown detected on a loaded wheel
     assert tr.ground_force[td - 1].max() <= 5.0
-    assert tr.wheel_bottom[td - 5:td + 1].min() < 0.002  # wheel at the floor, m
+    assert tr.wheel_bottom[td - 5 : td + 1].min() < 0.002  # wheel at the floor, m
     fl = np.flatnonzero(ph == FLIGHT)
     assert tr.wheel_bottom[fl].min(axis=1).max() > 0.2  # really airborne
 
@@ -49,13 +49,18 @@ def test_recorded_torques_are_the_named_actuators_commands_and_forces():
     to (and applied by) the left and right knee, hip and wheel motors in that step."""
     plan = plans.botp_plan(SPEC, plans.BotpParams("sigmoid", 1.8, 0.2, 0.2, 0.2, {"steepness": 8.0}))
     ctrl, force = [], []
-    tr = sim.jump(SPEC, plan, on_step=lambda d: (ctrl.append(d.ctrl.copy()),
-                                                 force.append(d.actuator_force.copy())))
+    tr = sim.jump(
+        SPEC, plan, on_step=lambda d: (ctrl.append(d.ctrl.copy()), force.append(d.actuator_force.copy()))
+    )
     m = sim.Simulator(SPEC).model
     act = {m.actuator(i).name: i for i in range(m.nu)}
     ctrl, force = np.array(ctrl), np.array(force)
-    for column, joint, source in (("knee_torque_cmd", "knee", ctrl), ("knee_torque", "knee", force),
-                                  ("hip_torque", "hip", force), ("wheel_torque", "wheel", force)):
+    for column, joint, source in (
+        ("knee_torque_cmd", "knee", ctrl),
+        ("knee_torque", "knee", force),
+        ("hip_torque", "hip", force),
+        ("wheel_torque", "wheel", force),
+    ):
         cols = [act[f"{side}_{joint}"] for side in ("left", "right")]
         assert np.array_equal(getattr(tr, column), source[: len(tr.time), cols]), column
     assert np.abs(tr.knee_torque_cmd).max() > 20.0  # a real push was recorded

@@ -15,14 +15,21 @@ def _entry(h: float, squat: float, tuck: float, steep: float, ratio: float) -> l
 
 
 def _lib(spec: RobotSpec) -> library.Library:
-    return library.Library(spec.hash(), "sigmoid", (
-        _entry(0.2, 0.20, 0.18, 8.0, 0.94), _entry(0.3, 0.18, 0.14, 10.0, 0.95),
-        _entry(0.4, 0.16, 0.12, 14.0, 0.97)))
+    return library.Library(
+        spec.hash(),
+        "sigmoid",
+        (
+            _entry(0.2, 0.20, 0.18, 8.0, 0.94),
+            _entry(0.3, 0.18, 0.14, 10.0, 0.95),
+            _entry(0.4, 0.16, 0.12, 14.0, 0.97),
+        ),
+    )
 
 
 def test_heights_grammar():
     assert library.parse_heights("0.15:0.50:0.05") == pytest.approx(
-        [0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5])
+        [0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5]
+    )
     assert library.parse_heights("0.3,0.2") == [0.2, 0.3]
     for bad in ("0.5:0.2:0.1", "a:b:c", "0.2:0.3:0", "", "0.2:0.3"):
         with pytest.raises(InputError):
@@ -61,8 +68,7 @@ def test_a_small_real_build_and_check(tmp_path):
     spec = RobotSpec()
     out = tmp_path / "lib.json"
     url = f"sqlite:///{tmp_path / 'studies.db'}"
-    lib, interrupted = library.build(spec, [0.25, 0.35], botp.Settings(trials=6, patience=0),
-                                     url, out)
+    lib, interrupted = library.build(spec, [0.25, 0.35], botp.Settings(trials=6, patience=0), url, out)
     assert not interrupted and lib.heights == [0.25, 0.35]
     assert library.load(out, spec) == lib
     for e in lib.entries:
@@ -81,11 +87,11 @@ def test_headline_ratios_are_the_papers_definitions():
     from wheeljump.metrics import JumpMetrics
 
     def m(e, energy):
-        return JumpMetrics(0.3, 0.3 * (1 + e), e, energy, energy / 2, 30.0, 1.0, 1.0, 2.0, 0.4,
-                           500.0, True, False)
+        return JumpMetrics(
+            0.3, 0.3 * (1 + e), e, energy, energy / 2, 30.0, 1.0, 1.0, 2.0, 0.4, 500.0, True, False
+        )
 
-    rows = [reproduce.Row(0.3, "wjbd", m(0.04, 80.0)), reproduce.Row(0.3, "botp", m(0.001, 40.0),
-                                                                      50, 20, 10)]
+    rows = [reproduce.Row(0.3, "wjbd", m(0.04, 80.0)), reproduce.Row(0.3, "botp", m(0.001, 40.0), 50, 20, 10)]
     head = reproduce.headline(rows)
     assert head["height_error_reduction"] == pytest.approx(1 - 0.001 / 0.04)
     assert head["energy_reduction"] == pytest.approx(0.5)

@@ -29,8 +29,9 @@ def test_readme_python_example_runs(tmp_path: Path) -> None:
     pngs = re.findall(r"[\"']([\w./-]+\.png)[\"']", code)
     assert pngs, "the example should write a PNG"
     env = {**os.environ, "MPLBACKEND": "Agg"}
-    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
-                          capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     for png in pngs:
         data = (tmp_path / png).read_bytes()

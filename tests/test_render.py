@@ -45,8 +45,9 @@ def test_with_mujoco_gl_unset_a_working_headless_backend_is_chosen_and_exported(
         "print(b, os.environ['MUJOCO_GL'])\n"
     )
     env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
-    res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
-                         timeout=300, check=False)
+    res = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300, check=False
+    )
     assert res.returncode == 0, res.stderr
     chosen, exported = res.stdout.split()
     assert chosen in ("egl", "osmesa") and exported == chosen
@@ -57,19 +58,23 @@ def test_mujoco_gl_is_honoured_and_checked(monkeypatch):
     monkeypatch.setenv("MUJOCO_GL", " OSMesa ")
     assert choose() == "osmesa"
     monkeypatch.setenv("MUJOCO_GL", "glx")
-    with pytest.raises(render.BackendError, match=r"MUJOCO_GL='glx' cannot render offscreen; use one "
-                       r"of egl, osmesa, glfw"):
+    with pytest.raises(
+        render.BackendError,
+        match=r"MUJOCO_GL='glx' cannot render offscreen; use one "
+        r"of egl, osmesa, glfw",
+    ):
         choose()
 
 
 def test_afterimage_png(tmp_path, rec):
-    out = render.render_afterimage(SPEC, PLAN, None, tmp_path / "a.png", width=160, height=120,
-                                   n_poses=6, recording=rec)
+    out = render.render_afterimage(
+        SPEC, PLAN, None, tmp_path / "a.png", width=160, height=120, n_poses=6, recording=rec
+    )
     im = Image.open(out)
     assert im.format == "PNG" and im.size == (160, 120)
     img = np.asarray(im.convert("RGB"))
     _not_blank(img)
-    path = (img[..., 0].astype(int) - img[..., 2] > 100)  # the orange wheel-bottom path
+    path = img[..., 0].astype(int) - img[..., 2] > 100  # the orange wheel-bottom path
     assert path.sum() > 20
 
 
@@ -84,8 +89,9 @@ def test_afterimage_times_cover_squat_flight_and_landing(rec):
 
 
 def test_gif_and_mp4(tmp_path, rec):
-    gif = render.render_video(SPEC, PLAN, None, tmp_path / "j.gif", fps=10, width=96, height=64,
-                              speed=2.0, recording=rec)
+    gif = render.render_video(
+        SPEC, PLAN, None, tmp_path / "j.gif", fps=10, width=96, height=64, speed=2.0, recording=rec
+    )
     im = Image.open(gif)
     assert im.format == "GIF" and im.size == (96, 64)
     n = getattr(im, "n_frames", 1)
@@ -93,8 +99,18 @@ def test_gif_and_mp4(tmp_path, rec):
     assert abs(n - (duration / 2.0 * 10 + 1)) <= 1  # frames = playback time x fps
     im.seek(n // 2)
     _not_blank(np.asarray(im.convert("RGB")))
-    mp4 = render.render_video(SPEC, PLAN, None, tmp_path / "j.mp4", fps=10, width=96, height=64,
-                              speed=4.0, caption=False, recording=rec)
+    mp4 = render.render_video(
+        SPEC,
+        PLAN,
+        None,
+        tmp_path / "j.mp4",
+        fps=10,
+        width=96,
+        height=64,
+        speed=4.0,
+        caption=False,
+        recording=rec,
+    )
     assert mp4.stat().st_size > 1000
     assert mp4.read_bytes()[4:8] == b"ftyp"  # an MP4 container
 

@@ -18,9 +18,15 @@ from wheeljump.errors import InputError
 SPEC = robot.RobotSpec()
 H = 0.3
 # The nominal BOTP plan for 0.3 m (bench/results/botp_acceptance.json).
-PARAMS = plans.BotpParams("sigmoid", 1.6783867046838168, 0.20823588504973106, 0.1705165900271653,
-                          0.20823588504973106, {"steepness": 11.62005295364807},
-                          0.20404448645244427)
+PARAMS = plans.BotpParams(
+    "sigmoid",
+    1.6783867046838168,
+    0.20823588504973106,
+    0.1705165900271653,
+    0.20823588504973106,
+    {"steepness": 11.62005295364807},
+    0.20404448645244427,
+)
 
 
 def botp_plan():
@@ -33,8 +39,10 @@ def nominal():
 
 
 def same(a, b) -> bool:
-    return all(np.array_equal(getattr(a, k), getattr(b, k))
-               for k in ("time", "body_height", "body_vz", "knee_torque", "hip_torque", "pitch"))
+    return all(
+        np.array_equal(getattr(a, k), getattr(b, k))
+        for k in ("time", "body_height", "body_vz", "knee_torque", "hip_torque", "pitch")
+    )
 
 
 # ---------------------------------------------------------------- sampling
@@ -52,6 +60,7 @@ def test_samples_stay_within_the_ranges():
     pert = rb.Perturbation()
     n = SPEC
     for plant, dist in rb.robots(SPEC, pert, 40, seed=0):
+
         def within(value, nominal, lo_hi):
             lo, hi = lo_hi
             return nominal * (1 + lo) - 1e-12 <= value <= nominal * (1 + hi) + 1e-12
@@ -66,10 +75,10 @@ def test_samples_stay_within_the_ranges():
         f = plant.actuators.knee_damping / n.actuators.knee_damping
         assert pert.knee_damping[0] - 1e-12 <= f <= pert.knee_damping[1] + 1e-12
         assert 0.0 <= plant.actuators.joint_friction <= pert.joint_friction[1]
-        assert within(plant.actuators.knee_torque_limit, n.actuators.knee_torque_limit,
-                      pert.torque_limit)
+        assert within(plant.actuators.knee_torque_limit, n.actuators.knee_torque_limit, pert.torque_limit)
         assert plant.actuators.hip_torque_limit / n.actuators.hip_torque_limit == pytest.approx(
-            plant.actuators.knee_torque_limit / n.actuators.knee_torque_limit)
+            plant.actuators.knee_torque_limit / n.actuators.knee_torque_limit
+        )
         assert within(plant.ground.friction, n.ground.friction, pert.ground_friction)
         assert dist.motor_delay_steps in (0, 1, 2)
         assert 0.0 <= dist.pitch_rate_noise <= pert.pitch_rate_noise[1]
@@ -112,11 +121,15 @@ def test_plant_is_simulated_and_the_controller_keeps_the_nominal_spec(monkeypatc
 
 
 def test_no_delay_and_no_noise_reproduce_the_nominal_episode_exactly(nominal):
-    tr = sim.jump(SPEC, botp_plan(), plant=SPEC,
-                  disturbance=sim.Disturbance(0, 0.0, 0.0, seed=5))
+    tr = sim.jump(SPEC, botp_plan(), plant=SPEC, disturbance=sim.Disturbance(0, 0.0, 0.0, seed=5))
     assert same(tr, nominal)
-    m = rb.episode(SPEC, botp_plan(), plans.smooth_config(), H,
-                   *rb.robots(SPEC, rb.Perturbation().scaled(0.0), 1, seed=2)[0])
+    m = rb.episode(
+        SPEC,
+        botp_plan(),
+        plans.smooth_config(),
+        H,
+        *rb.robots(SPEC, rb.Perturbation().scaled(0.0), 1, seed=2)[0],
+    )
     assert m == metrics.jump_metrics(nominal, H)
 
 
@@ -150,8 +163,9 @@ def test_open_loop_cut_at_the_nominal_cut_time_reproduces_the_nominal_jump(nomin
 
 # ---------------------------------------------------------------- the distribution
 def jm(e, landed=True, energy=10.0, failure=None):
-    return metrics.JumpMetrics(H, H * (1 + e), e, energy, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                               landed, not landed, failure)
+    return metrics.JumpMetrics(
+        H, H * (1 + e), e, energy, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, landed, not landed, failure
+    )
 
 
 def test_summary_math():
@@ -187,16 +201,19 @@ def test_replay_in_a_process_pool_matches_in_process():
 
 
 # ---------------------------------------------------------------- TOML ranges
-@pytest.mark.parametrize("text, message", [
-    ("knee_damping = [2.0, 0.5]", r"knee_damping \(factor\) must have low <= high"),
-    ("body_mass = [-1.5, 0.2]", r"body_mass \(relative\) must lie within \[-0.9, 10\]"),
-    ("wheel_mass = [0, 0.1]", r"unknown perturbation 'wheel_mass'; valid: body_mass, leg_mass"),
-    ("motor_delay = 'long'", r"motor_delay \(absolute, s\) must be \[low, high\] or one number"),
-    ("motor_delay = [0, 0.001, 0.002]", r"must be \[low, high\]"),
-    ("base_vz_noise = [-0.1, 0.0]", r"base_vz_noise \(absolute, m/s\) must lie within"),
-    ("link_length = [nan, 0.01]", r"must be finite"),
-    ("knee_damping = [0.5, 2.0", r"is not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("knee_damping = [2.0, 0.5]", r"knee_damping \(factor\) must have low <= high"),
+        ("body_mass = [-1.5, 0.2]", r"body_mass \(relative\) must lie within \[-0.9, 10\]"),
+        ("wheel_mass = [0, 0.1]", r"unknown perturbation 'wheel_mass'; valid: body_mass, leg_mass"),
+        ("motor_delay = 'long'", r"motor_delay \(absolute, s\) must be \[low, high\] or one number"),
+        ("motor_delay = [0, 0.001, 0.002]", r"must be \[low, high\]"),
+        ("base_vz_noise = [-0.1, 0.0]", r"base_vz_noise \(absolute, m/s\) must lie within"),
+        ("link_length = [nan, 0.01]", r"must be finite"),
+        ("knee_damping = [0.5, 2.0", r"is not valid TOML"),
+    ],
+)
 def test_bad_toml_ranges_are_one_line_input_errors(tmp_path, text, message):
     f = tmp_path / "pert.toml"
     f.write_text(text + "\n")
@@ -244,8 +261,7 @@ def test_robust_settings_evaluation_and_study_name():
 # ---------------------------------------------------------------- CLI
 def test_cli_robustness_json_and_bad_input(tmp_path):
     runner = CliRunner()
-    res = runner.invoke(cli, ["robustness", "--height", "0.3", "--samples", "2", "--workers", "1",
-                              "--json"])
+    res = runner.invoke(cli, ["robustness", "--height", "0.3", "--samples", "2", "--workers", "1", "--json"])
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
     assert doc["method"] == "wjbd" and len(doc["episodes"]) == 2
@@ -262,9 +278,23 @@ def test_cli_robustness_json_and_bad_input(tmp_path):
 
 def test_cli_optimize_robust_names_its_study_and_reports_the_robots(tmp_path):
     url = f"sqlite:///{tmp_path / 's.db'}"
-    res = CliRunner().invoke(cli, ["optimize", "--height", "0.3", "--trials", "2", "--robust",
-                                   "--robust-samples", "1", "--storage", url, "--json"])
+    res = CliRunner().invoke(
+        cli,
+        [
+            "optimize",
+            "--height",
+            "0.3",
+            "--trials",
+            "2",
+            "--robust",
+            "--robust-samples",
+            "1",
+            "--storage",
+            url,
+            "--json",
+        ],
+    )
     assert res.exit_code == 0, res.output
-    doc = json.loads(res.stdout[res.stdout.index("{"):])
+    doc = json.loads(res.stdout[res.stdout.index("{") :])
     assert doc["study"].endswith("-robust1-p0.2-s0")
     assert doc["robust"]["samples"] == 1 and len(doc["robust"]["errors"]) == 1

@@ -54,8 +54,7 @@ def pendulum_params(spec: RobotSpec, length: float) -> PendulumParams:
     parts = [
         (b.mass, -ax, -az + b.size[2] / 2, b.mass * (b.size[0] ** 2 + b.size[2] ** 2) / 12),
         (2 * lg.thigh_mass, -ax, -az, 2 * lg.thigh_mass * sphere),
-        (2 * lg.knee_motor_mass, pts.knee[0] - ax, pts.knee[1] - az,
-         2 * lg.knee_motor_mass * sphere),
+        (2 * lg.knee_motor_mass, pts.knee[0] - ax, pts.knee[1] - az, 2 * lg.knee_motor_mass * sphere),
         (2 * (lg.calf_mass + wh.axle_mass), 0.0, 0.0, 2 * (lg.calf_mass + wh.axle_mass) * sphere),
     ]
     m_p = sum(p[0] for p in parts)
@@ -156,8 +155,12 @@ class GainSchedule:
         i = bisect.bisect_right(ls, length)
         s = (length - ls[i - 1]) / (ls[i] - ls[i - 1])
         k0, k1 = self.table[i - 1], self.table[i]
-        return (k0[0] + s * (k1[0] - k0[0]), k0[1] + s * (k1[1] - k0[1]),
-                k0[2] + s * (k1[2] - k0[2]), k0[3] + s * (k1[3] - k0[3]))
+        return (
+            k0[0] + s * (k1[0] - k0[0]),
+            k0[1] + s * (k1[1] - k0[1]),
+            k0[2] + s * (k1[2] - k0[2]),
+            k0[3] + s * (k1[3] - k0[3]),
+        )
 
 
 @lru_cache(maxsize=32)

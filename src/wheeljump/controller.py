@@ -146,12 +146,19 @@ class WheelBalance:
         return min(max(u / 2 - d, -lim), lim), min(max(u / 2 + d, -lim), lim)
 
 
-def _pack(limits: tuple[float, float], hips: list[float], knees: list[float],
-          wheels: tuple[float, float]) -> Torques:
+def _pack(
+    limits: tuple[float, float], hips: list[float], knees: list[float], wheels: tuple[float, float]
+) -> Torques:
     """Actuator-ordered torques, hips and knees clamped to their ``limits`` (N·m)."""
     hl, kl = limits
-    return (min(max(hips[0], -hl), hl), min(max(knees[0], -kl), kl), wheels[0],
-            min(max(hips[1], -hl), hl), min(max(knees[1], -kl), kl), wheels[1])
+    return (
+        min(max(hips[0], -hl), hl),
+        min(max(knees[0], -kl), kl),
+        wheels[0],
+        min(max(hips[1], -hl), hl),
+        min(max(knees[1], -kl), kl),
+        wheels[1],
+    )
 
 
 def _no_landing(c: Controller, s: State) -> Torques:
@@ -167,8 +174,7 @@ class Controller:
         self.wheels = WheelBalance(spec, cfg)
         lg, wh = spec.leg, spec.wheel
         # Weight each leg carries above its axle (N): everything but wheel, axle mass and calf.
-        self._leg_load = (spec.total_mass - 2 * (wh.mass + wh.axle_mass + lg.calf_mass)) \
-            * spec.gravity / 2
+        self._leg_load = (spec.total_mass - 2 * (wh.mass + wh.axle_mass + lg.calf_mass)) * spec.gravity / 2
         lower = lg.calf_mass + wh.mass + wh.axle_mass  # kg below the knee, per leg
         upper = (spec.total_mass - 2 * lower) / 2  # kg above it, per leg
         self.leg_reduced_mass = upper * lower / (upper + lower)  # kg
@@ -226,17 +232,22 @@ class Controller:
         """Knee torque that carries the robot's weight statically (N·m, negative)."""
         return self._leg_load * kinematics.dlength_dknee(self.spec, q_knee)
 
-    def joint_pd(self, s: State, length: float, rate: float, kp: float, kd: float
-                 ) -> tuple[list[float], list[float]]:
+    def joint_pd(
+        self, s: State, length: float, rate: float, kp: float, kd: float
+    ) -> tuple[list[float], list[float]]:
         """Hip and knee torques tracking the squat posture at ``length`` (m) moving at ``rate``
         (m/s): PD with knee gains ``kp``, ``kd`` plus the knees' gravity feed-forward."""
         qh, qk, dh, dk = self.postures.at(length)
         ff = self.gravity_knee_torque(qk)
         hip_kp, hip_kd = self.cfg.hip_kp, self.cfg.hip_kd
-        hips = [hip_kp * (qh - s.q_hip[0]) + hip_kd * (dh * rate - s.dq_hip[0]),
-                hip_kp * (qh - s.q_hip[1]) + hip_kd * (dh * rate - s.dq_hip[1])]
-        knees = [ff + kp * (qk - s.q_knee[0]) + kd * (dk * rate - s.dq_knee[0]),
-                 ff + kp * (qk - s.q_knee[1]) + kd * (dk * rate - s.dq_knee[1])]
+        hips = [
+            hip_kp * (qh - s.q_hip[0]) + hip_kd * (dh * rate - s.dq_hip[0]),
+            hip_kp * (qh - s.q_hip[1]) + hip_kd * (dh * rate - s.dq_hip[1]),
+        ]
+        knees = [
+            ff + kp * (qk - s.q_knee[0]) + kd * (dk * rate - s.dq_knee[0]),
+            ff + kp * (qk - s.q_knee[1]) + kd * (dk * rate - s.dq_knee[1]),
+        ]
         return hips, knees
 
     def stance(self, s: State, length: float, rate: float, kp: float, kd: float) -> Torques:
@@ -264,8 +275,10 @@ class Controller:
         step, prev = self._slew_step, self._prev_knee_cmd
         if step is None:
             return knees
-        return [min(max(knees[0], prev[0] - step), prev[0] + step),
-                min(max(knees[1], prev[1] - step), prev[1] + step)]
+        return [
+            min(max(knees[0], prev[0] - step), prev[0] + step),
+            min(max(knees[1], prev[1] - step), prev[1] + step),
+        ]
 
     def _push(self, s: State, az: float) -> Torques:
         plan, dt = self.jump_plan, self.dt
@@ -278,8 +291,10 @@ class Controller:
             if t_cut is not None:
                 self.events["speed_cut"] = self.push_start + t_cut
         # Hips hold the hip->axle line under the CoM for the measured knee angle.
-        hips = [self.cfg.hip_kp * (self.postures.upright_hip(qk) - s.pitch - qh)
-                - self.cfg.hip_kd * dqh for qk, qh, dqh in zip(s.q_knee, s.q_hip, s.dq_hip, strict=True)]
+        hips = [
+            self.cfg.hip_kp * (self.postures.upright_hip(qk) - s.pitch - qh) - self.cfg.hip_kd * dqh
+            for qk, qh, dqh in zip(s.q_knee, s.q_hip, s.dq_hip, strict=True)
+        ]
         knees = self._slew([-push, -push])
         self._prev_knee_cmd = knees
         if push == 0.0 and t > dt:
@@ -308,7 +323,25 @@ class Controller:
         return _pack(self._limits, hips, knees, (0.0, 0.0))
 
 
-__all__ = ["ACTUATORS", "FLIGHT", "LANDING", "PHASE_NAMES", "PUSH", "STANCE", "CompliantLanding",
-           "Controller", "ControllerConfig", "FlightLaw", "HeightTrajectory", "JumpPlan",
-           "LandingLaw", "PostureTable", "PushProfile", "SmoothTuckFlight", "State",
-           "StiffTuckFlight", "WheelBalance", "posture_table"]
+__all__ = [
+    "ACTUATORS",
+    "FLIGHT",
+    "LANDING",
+    "PHASE_NAMES",
+    "PUSH",
+    "STANCE",
+    "CompliantLanding",
+    "Controller",
+    "ControllerConfig",
+    "FlightLaw",
+    "HeightTrajectory",
+    "JumpPlan",
+    "LandingLaw",
+    "PostureTable",
+    "PushProfile",
+    "SmoothTuckFlight",
+    "State",
+    "StiffTuckFlight",
+    "WheelBalance",
+    "posture_table",
+]

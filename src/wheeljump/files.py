@@ -42,8 +42,9 @@ def _fsync_dir(directory: Path) -> None:
 
 
 def _cannot_write(target: Path, e: OSError) -> InputError:
-    return InputError(f"cannot write {target}: {e.strerror or e} (check the directory exists, "
-                      f"is writable and has space)")
+    return InputError(
+        f"cannot write {target}: {e.strerror or e} (check the directory exists, is writable and has space)"
+    )
 
 
 @contextmanager
@@ -59,8 +60,9 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     target = Path(path)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}",
-                                        dir=target.parent)
+        fd, tmp_name = tempfile.mkstemp(
+            prefix=f".{target.name}.", suffix=f".tmp{target.suffix}", dir=target.parent
+        )
         os.close(fd)
     except OSError as e:
         raise _cannot_write(target, e) from None
@@ -114,8 +116,10 @@ def check_writable(path: str | Path, option: str = "output") -> Path:
     while not parent.exists() and parent != parent.parent:
         parent = parent.parent
     if not parent.is_dir():
-        raise InputError(f"{option} {target}: {parent} is not a directory; give a path in "
-                         f"an existing or creatable directory")
+        raise InputError(
+            f"{option} {target}: {parent} is not a directory; give a path in "
+            f"an existing or creatable directory"
+        )
     if not os.access(parent, os.W_OK | os.X_OK):
         raise InputError(f"{option} {target}: directory {parent} is not writable")
     return target

@@ -62,9 +62,7 @@ def forward(spec: RobotSpec, q_hip: float, q_knee: float, pitch: float = 0.0) ->
     return LegPoints(knee, axle)
 
 
-def hip_angle_for_leg_angle(
-    spec: RobotSpec, q_knee: float, leg_angle: float, pitch: float = 0.0
-) -> float:
+def hip_angle_for_leg_angle(spec: RobotSpec, q_knee: float, leg_angle: float, pitch: float = 0.0) -> float:
     """Hip angle that points the hip->axle line at ``leg_angle`` (rad from down, about +y)."""
     return leg_angle - leg_offset_angle(spec, q_knee) - pitch
 
@@ -76,8 +74,9 @@ def com_lever(spec: RobotSpec, q_knee: float, leg_angle: float) -> float:
     m_knee = spec.leg.knee_motor_mass
     m_total = spec.total_mass / 2  # per side
     # Per side: body/2 and thigh at the hip (x = 0), knee motor at the knee, the rest at the axle.
-    com_x = (m_knee * pts.knee[0] + (m_total - 0.5 * spec.body.mass - spec.leg.thigh_mass
-                                     - m_knee) * pts.axle[0]) / m_total
+    com_x = (
+        m_knee * pts.knee[0] + (m_total - 0.5 * spec.body.mass - spec.leg.thigh_mass - m_knee) * pts.axle[0]
+    ) / m_total
     return com_x - pts.axle[0]
 
 

@@ -56,9 +56,14 @@ class Entry:
     n_trials: int
 
     def as_dict(self) -> dict[str, Any]:
-        return {"height": self.height, "params": self.params.as_dict(),
-                "speed_ratio": self.speed_ratio, "metrics": self.metrics, "study": self.study,
-                "n_trials": self.n_trials}
+        return {
+            "height": self.height,
+            "params": self.params.as_dict(),
+            "speed_ratio": self.speed_ratio,
+            "metrics": self.metrics,
+            "study": self.study,
+            "n_trials": self.n_trials,
+        }
 
 
 @dataclass(frozen=True)
@@ -78,10 +83,15 @@ class Library:
 
     def check_height(self, height: float) -> float:
         lo, hi = self.range
-        if not isinstance(height, int | float) or not math.isfinite(height) or not (
-                lo - 1e-9 <= height <= hi + 1e-9):
-            raise InputError(f"height must be within the library's range [{lo:g}, {hi:g}] m, "
-                             f"got {height!r}; build the library over a wider range")
+        if (
+            not isinstance(height, int | float)
+            or not math.isfinite(height)
+            or not (lo - 1e-9 <= height <= hi + 1e-9)
+        ):
+            raise InputError(
+                f"height must be within the library's range [{lo:g}, {hi:g}] m, "
+                f"got {height!r}; build the library over a wider range"
+            )
         return float(height)
 
     def params_at(self, spec: RobotSpec, height: float) -> plans.BotpParams:
@@ -99,12 +109,14 @@ class Library:
     def posture_at(self, height: float) -> plans.BotpParams:
         """The interpolated plan without its take-off speed (set to 1 m/s)."""
         base = self.entries[0].params
-        x = {k: self._pchip([getattr(e.params, k) for e in self.entries], height)
-             for k in ("squat_length", "tuck_length", "tuck_time")}
-        shape = {k: self._pchip([e.params.shape[k] for e in self.entries], height)
-                 for k in base.shape}
-        return plans.BotpParams(self.profile, 1.0, x["squat_length"], x["tuck_length"],
-                                x["squat_length"], shape, x["tuck_time"])
+        x = {
+            k: self._pchip([getattr(e.params, k) for e in self.entries], height)
+            for k in ("squat_length", "tuck_length", "tuck_time")
+        }
+        shape = {k: self._pchip([e.params.shape[k] for e in self.entries], height) for k in base.shape}
+        return plans.BotpParams(
+            self.profile, 1.0, x["squat_length"], x["tuck_length"], x["squat_length"], shape, x["tuck_time"]
+        )
 
     def ratio_at(self, height: float, calibrated: bool = True) -> float:
         """The take-off speed ratio to the W-JBD model's, through the grid (and midpoint
@@ -121,17 +133,28 @@ class Library:
         return float(PchipInterpolator(xs or self.heights, values)(height))
 
     def as_dict(self) -> dict[str, Any]:
-        return {"kind": KIND, "version": VERSION, "robot_hash": self.robot_hash,
-                "profile": self.profile, "entries": [e.as_dict() for e in self.entries],
-                "calibration": [list(c) for c in self.calibration]}
+        return {
+            "kind": KIND,
+            "version": VERSION,
+            "robot_hash": self.robot_hash,
+            "profile": self.profile,
+            "entries": [e.as_dict() for e in self.entries],
+            "calibration": [list(c) for c in self.calibration],
+        }
 
 
 def model_speed(spec: RobotSpec, height: float, p: plans.BotpParams) -> float:
     """The refined W-JBD take-off speed threshold (m/s) of ``p``'s posture for ``height``."""
     return wjbd.takeoff_speed_for(
-        spec, lambda v: plans.make_profile(spec, replace(p, takeoff_speed=v)), height,
-        p.squat_length, p.tuck_length, p.tuck_time, xtol=1e-4,
-        brake_time=ControllerConfig.brake_time)
+        spec,
+        lambda v: plans.make_profile(spec, replace(p, takeoff_speed=v)),
+        height,
+        p.squat_length,
+        p.tuck_length,
+        p.tuck_time,
+        xtol=1e-4,
+        brake_time=ControllerConfig.brake_time,
+    )
 
 
 def save(path: str | Path, lib: Library) -> None:
@@ -144,21 +167,33 @@ def load(path: str | Path, spec: RobotSpec) -> Library:
     try:
         doc = json.loads(read_text(p, "library file"))
     except (json.JSONDecodeError, UnicodeDecodeError):
-        raise InputError(f"library file {p} is not valid JSON (truncated or not a library)") \
-            from None
+        raise InputError(f"library file {p} is not valid JSON (truncated or not a library)") from None
     if not isinstance(doc, dict) or doc.get("kind") != KIND:
         raise InputError(f"{p} is not a wheeljump library (expected kind {KIND!r})")
     if doc.get("robot_hash") != spec.hash():
-        raise InputError(f"library {p} was made for robot {doc.get('robot_hash')}, not this robot "
-                         f"({spec.hash()}); build one for this robot or pass its --robot file")
+        raise InputError(
+            f"library {p} was made for robot {doc.get('robot_hash')}, not this robot "
+            f"({spec.hash()}); build one for this robot or pass its --robot file"
+        )
     try:
-        entries = tuple(sorted((Entry(float(e["height"]), plans.BotpParams.from_dict(e["params"]),
-                                      float(e["speed_ratio"]), dict(e["metrics"]), str(e["study"]),
-                                      int(e["n_trials"])) for e in doc["entries"]),
-                               key=lambda e: e.height))
+        entries = tuple(
+            sorted(
+                (
+                    Entry(
+                        float(e["height"]),
+                        plans.BotpParams.from_dict(e["params"]),
+                        float(e["speed_ratio"]),
+                        dict(e["metrics"]),
+                        str(e["study"]),
+                        int(e["n_trials"]),
+                    )
+                    for e in doc["entries"]
+                ),
+                key=lambda e: e.height,
+            )
+        )
         cal = tuple((float(h), float(r)) for h, r in doc.get("calibration", []))
-        lib = Library(str(doc["robot_hash"]), profiles.check_name(str(doc["profile"])), entries,
-                      cal)
+        lib = Library(str(doc["robot_hash"]), profiles.check_name(str(doc["profile"])), entries, cal)
     except (KeyError, TypeError, ValueError):
         raise InputError(f"library {p} is missing or has malformed fields") from None
     if not entries:
@@ -178,8 +213,10 @@ def parse_heights(text: str) -> list[float]:
         else:
             heights = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        raise InputError(f"--heights must be start:stop:step (e.g. 0.15:0.50:0.05) or a comma "
-                         f"list (e.g. 0.2,0.3,0.4) of clearances in m, got {text!r}") from None
+        raise InputError(
+            f"--heights must be start:stop:step (e.g. 0.15:0.50:0.05) or a comma "
+            f"list (e.g. 0.2,0.3,0.4) of clearances in m, got {text!r}"
+        ) from None
     if not heights or len(heights) > 200:
         raise InputError(f"--heights must give 1 to 200 heights, got {len(heights)}")
     return sorted(set(heights))
@@ -189,12 +226,14 @@ def parse_heights(text: str) -> list[float]:
 def _entry(spec: RobotSpec, height: float, res: botp.Result) -> Entry:
     p, m = res.params, res.metrics
     assert p is not None and m is not None, "only a study with an answer makes an entry"
-    return Entry(height, p, p.takeoff_speed / model_speed(spec, height, p), m.as_dict(),
-                 res.study, res.n_trials)
+    return Entry(
+        height, p, p.takeoff_speed / model_speed(spec, height, p), m.as_dict(), res.study, res.n_trials
+    )
 
 
-def _optimize_height(spec_dict: dict, height: float, settings: botp.Settings, storage_url: str,
-                     name: str) -> tuple[float, botp.Result]:
+def _optimize_height(
+    spec_dict: dict, height: float, settings: botp.Settings, storage_url: str, name: str
+) -> tuple[float, botp.Result]:
     spec = robot.from_dict(spec_dict)
     res = botp.run(spec, height, settings, storage_url, name)
     return height, res
@@ -208,9 +247,15 @@ class BuildProgress:
     trials: int
 
 
-def build(spec: RobotSpec, heights: list[float], settings: botp.Settings, storage_url: str,
-          out: str | Path, workers: int = 1,
-          on_progress: Callable[[BuildProgress], None] | None = None) -> tuple[Library, bool]:
+def build(
+    spec: RobotSpec,
+    heights: list[float],
+    settings: botp.Settings,
+    storage_url: str,
+    out: str | Path,
+    workers: int = 1,
+    on_progress: Callable[[BuildProgress], None] | None = None,
+) -> tuple[Library, bool]:
     """BOTP per height (resuming stored studies), heights in parallel over ``workers``
     processes; the library file is rewritten after every finished height.
 
@@ -236,16 +281,24 @@ def build(spec: RobotSpec, heights: list[float], settings: botp.Settings, storag
         interrupted |= res.interrupted
         if res.params is not None and not res.interrupted:
             done[height] = _entry(spec, height, res)
-            save(out, Library(spec.hash(), settings.profile,
-                              tuple(sorted(done.values(), key=lambda e: e.height))))
+            save(
+                out,
+                Library(spec.hash(), settings.profile, tuple(sorted(done.values(), key=lambda e: e.height))),
+            )
 
     def report() -> None:
         if on_progress is None:
             return
         n = 0
         for name in names.values():
-            n += min(settings.trials, len(botp.finished_trials(
-                optuna.load_study(study_name=name, storage=storage).get_trials(deepcopy=False))))
+            n += min(
+                settings.trials,
+                len(
+                    botp.finished_trials(
+                        optuna.load_study(study_name=name, storage=storage).get_trials(deepcopy=False)
+                    )
+                ),
+            )
         on_progress(BuildProgress(len(done), len(heights), n, settings.trials * len(heights)))
 
     with pool.StopFlag() as flag:
@@ -254,13 +307,13 @@ def build(spec: RobotSpec, heights: list[float], settings: botp.Settings, storag
                 if flag.set:
                     interrupted = True
                     break
-                finished(h, botp.run(spec, h, settings, storage_url, names[h],
-                                     on_trial=lambda _p: report()))
+                finished(h, botp.run(spec, h, settings, storage_url, names[h], on_trial=lambda _p: report()))
                 report()
         else:
             jobs = [(robot.to_dict(spec), h, settings, storage_url, names[h]) for h in heights]
-            for h, res in pool.imap(_optimize_height, jobs, workers, ordered=False,
-                                    ignore_sigint=False, poll=report):
+            for h, res in pool.imap(
+                _optimize_height, jobs, workers, ordered=False, ignore_sigint=False, poll=report
+            ):
                 finished(h, res)
                 report()
         interrupted |= flag.set
@@ -327,7 +380,14 @@ def check(spec: RobotSpec, lib: Library, heights: list[float] | None = None) -> 
     rows = []
     for h in heights if heights is not None else quarter_points(lib.heights):
         p, _, m = jump_at(spec, lib, h)
-        rows.append({"height": h, "height_error": m.height_error, "energy": m.energy,
-                     "max_torque_step": m.max_torque_step, "landed": m.landed,
-                     "takeoff_speed": p.takeoff_speed})
+        rows.append(
+            {
+                "height": h,
+                "height_error": m.height_error,
+                "energy": m.energy,
+                "max_torque_step": m.max_torque_step,
+                "landed": m.landed,
+                "takeoff_speed": p.takeoff_speed,
+            }
+        )
     return rows

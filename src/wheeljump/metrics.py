@@ -83,8 +83,8 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
     ms = tr.timestep * 1000.0
     cmd = tr.knee_torque_cmd
     rate = np.abs(np.diff(cmd, axis=0)) / ms if n > 1 else np.zeros((0, 2))
-    jump_steps = rate[max(i_push - 1, 0):max(i_push, i_touch - 1)]  # incl. the step into push
-    land_steps = rate[max(i_touch - 1, 0):]
+    jump_steps = rate[max(i_push - 1, 0) : max(i_push, i_touch - 1)]  # incl. the step into push
+    land_steps = rate[max(i_touch - 1, 0) :]
     jump_span = (idx >= i_push) & (idx < i_touch)
     failure = tr.diverged
     if failure is None and tr.fell:
@@ -99,14 +99,12 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
         height_error=height_error(clearance, desired_height),
         energy=_positive_work(tr, i_push, i_touch),
         pushoff_energy=_positive_work(tr, i_push, i_lift),
-        peak_knee_torque=float(np.max(np.abs(tr.knee_torque[jump_span]))) if jump_span.any()
-        else 0.0,
+        peak_knee_torque=float(np.max(np.abs(tr.knee_torque[jump_span]))) if jump_span.any() else 0.0,
         max_torque_step=float(np.max(jump_steps)) if jump_steps.size else 0.0,
         landing_torque_step=float(np.max(land_steps)) if land_steps.size else 0.0,
         takeoff_speed=float(tr.body_vz[i_lift]) if i_lift < n else 0.0,
         flight_time=float((i_touch - i_lift) * tr.timestep) if i_touch < n else 0.0,
-        landing_peak_force=float(np.max(np.sum(tr.ground_force[i_touch:], axis=1)))
-        if i_touch < n else 0.0,
+        landing_peak_force=float(np.max(np.sum(tr.ground_force[i_touch:], axis=1))) if i_touch < n else 0.0,
         landed="landed" in tr.events and not tr.fell and tr.diverged is None,
         fell=bool(tr.fell),
         failure=failure,

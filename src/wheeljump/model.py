@@ -38,8 +38,11 @@ def _f(x: float) -> str:
 RIGID_CONTACT = ("0.005 1", "0.9 0.95 0.001")  # (solref, solimp) near a rigid point contact
 
 
-def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = None,
-         contact: tuple[str, str] = (CONTACT_SOLREF, CONTACT_SOLIMP)) -> str:
+def mjcf(
+    spec: RobotSpec,
+    leg_stiffness: tuple[float, float, float] | None = None,
+    contact: tuple[str, str] = (CONTACT_SOLREF, CONTACT_SOLIMP),
+) -> str:
     """The MJCF text of the robot.
 
     Args:
@@ -136,8 +139,11 @@ def mjcf(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = Non
 
 
 @lru_cache(maxsize=32)
-def build(spec: RobotSpec, leg_stiffness: tuple[float, float, float] | None = None,
-          contact: tuple[str, str] = (CONTACT_SOLREF, CONTACT_SOLIMP)) -> mujoco.MjModel:
+def build(
+    spec: RobotSpec,
+    leg_stiffness: tuple[float, float, float] | None = None,
+    contact: tuple[str, str] = (CONTACT_SOLREF, CONTACT_SOLIMP),
+) -> mujoco.MjModel:
     """Compiled model (cached per spec; MjModel is read-only in use).
 
     Raises:

@@ -42,8 +42,7 @@ DEFAULT_SQUAT = 0.20  # m, take-off posture of the velocity baseline and BOTP's 
 SMOOTH_TORQUE_RATE = 1500.0  # N·m/s: BOTP knee command slew limit (1.5 N·m per ms)
 
 
-def check_height(spec: RobotSpec, height: float, cfg: ControllerConfig = ControllerConfig()
-                 ) -> float:
+def check_height(spec: RobotSpec, height: float, cfg: ControllerConfig = ControllerConfig()) -> float:
     """Validate a desired wheel clearance (m) against the robot's reachable range."""
     top = reachable_max(spec, cfg)
     lo = 0.05
@@ -51,12 +50,18 @@ def check_height(spec: RobotSpec, height: float, cfg: ControllerConfig = Control
         raise InputError(
             f"this robot cannot jump: the W-JBD model's highest wheel clearance at full knee "
             f"torque is {top:.3f} m, below the least jump of {lo:.2f} m; raise [actuators] "
-            f"knee_torque_limit ({spec.actuators.knee_torque_limit:g} N·m) or lighten the robot")
-    if isinstance(height, bool) or not isinstance(height, int | float) or not math.isfinite(height) or not (
-            lo <= height <= top):
+            f"knee_torque_limit ({spec.actuators.knee_torque_limit:g} N·m) or lighten the robot"
+        )
+    if (
+        isinstance(height, bool)
+        or not isinstance(height, int | float)
+        or not math.isfinite(height)
+        or not (lo <= height <= top)
+    ):
         raise InputError(
             f"height must be a clearance in [{lo:.2f}, {top:.3f}] m for this robot "
-            f"(its reachable range), got {height!r}")
+            f"(its reachable range), got {height!r}"
+        )
     return float(height)
 
 
@@ -71,9 +76,14 @@ def reachable_max(spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -
     return _REACH[key]
 
 
-def wjbd_plan(spec: RobotSpec, height: float, model: str = "refined",
-              stiffness: float = DEFAULT_STIFFNESS, rest_length: float = DEFAULT_REST_LENGTH,
-              cfg: ControllerConfig = ControllerConfig()) -> JumpPlan:
+def wjbd_plan(
+    spec: RobotSpec,
+    height: float,
+    model: str = "refined",
+    stiffness: float = DEFAULT_STIFFNESS,
+    rest_length: float = DEFAULT_REST_LENGTH,
+    cfg: ControllerConfig = ControllerConfig(),
+) -> JumpPlan:
     """The W-JBD virtual-spring baseline for desired clearance ``height`` (m)."""
     if model == "paper":
         squat = rest_length - wjbd.paper_squat_depth(spec, height, stiffness, rest_length)
@@ -81,26 +91,30 @@ def wjbd_plan(spec: RobotSpec, height: float, model: str = "refined",
         squat = wjbd.solve_spring_squat(spec, height, stiffness, rest_length, cfg.tuck_time)
         if squat <= spec.leg.min_length + 1e-3:  # the spring cannot reach it: stiffen it
             squat = spec.leg.min_length
-            stiffness = max(stiffness, wjbd.solve_spring_stiffness(
-                spec, height, squat, rest_length, cfg.tuck_time))
+            stiffness = max(
+                stiffness, wjbd.solve_spring_stiffness(spec, height, squat, rest_length, cfg.tuck_time)
+            )
     squat = max(squat, spec.leg.min_length)
     prof = profiles.Spring(stiffness, rest_length, spec.actuators.knee_torque_limit)
     return JumpPlan(squat, squat, squat, prof, config=cfg)
 
 
-def velocity_plan(spec: RobotSpec, height: float, model: str = "refined",
-                  squat_length: float = DEFAULT_SQUAT,
-                  cfg: ControllerConfig = ControllerConfig()) -> JumpPlan:
+def velocity_plan(
+    spec: RobotSpec,
+    height: float,
+    model: str = "refined",
+    squat_length: float = DEFAULT_SQUAT,
+    cfg: ControllerConfig = ControllerConfig(),
+) -> JumpPlan:
     """The original code's fallback: torque limit until the model's take-off speed."""
     lim = spec.actuators.knee_torque_limit
     if model == "paper":
         v = wjbd.paper_takeoff_speed(spec, height, DEFAULT_REST_LENGTH, squat_length)
     else:
         v = wjbd.solve_takeoff_speed(
-            spec, lambda th: profiles.Velocity(th, lim), height, squat_length, squat_length,
-            cfg.tuck_time)
-    return JumpPlan(squat_length, squat_length, squat_length, profiles.Velocity(v, lim),
-                    config=cfg)
+            spec, lambda th: profiles.Velocity(th, lim), height, squat_length, squat_length, cfg.tuck_time
+        )
+    return JumpPlan(squat_length, squat_length, squat_length, profiles.Velocity(v, lim), config=cfg)
 
 
 @dataclass(frozen=True)
@@ -116,20 +130,30 @@ class BotpParams:
     tuck_time: float = ControllerConfig.tuck_time  # s, lift-off -> tuck length
 
     def as_dict(self) -> dict[str, Any]:
-        return {"profile": self.profile, "takeoff_speed": self.takeoff_speed,
-                "squat_length": self.squat_length, "tuck_length": self.tuck_length,
-                "landing_length": self.landing_length, "tuck_time": self.tuck_time,
-                "shape": dict(self.shape)}
+        return {
+            "profile": self.profile,
+            "takeoff_speed": self.takeoff_speed,
+            "squat_length": self.squat_length,
+            "tuck_length": self.tuck_length,
+            "landing_length": self.landing_length,
+            "tuck_time": self.tuck_time,
+            "shape": dict(self.shape),
+        }
 
     @classmethod
     def from_dict(cls, q: dict[str, Any]) -> BotpParams:
         """Inverse of :meth:`as_dict`; raises KeyError, TypeError or ValueError if malformed."""
         if not isinstance(q.get("shape", {}), dict):
             raise TypeError("shape must be a table of the profile's parameters")
-        return cls(str(q["profile"]), float(q["takeoff_speed"]), float(q["squat_length"]),
-                   float(q["tuck_length"]), float(q["landing_length"]),
-                   {k: float(v) for k, v in q.get("shape", {}).items()},
-                   float(q.get("tuck_time", ControllerConfig.tuck_time)))
+        return cls(
+            str(q["profile"]),
+            float(q["takeoff_speed"]),
+            float(q["squat_length"]),
+            float(q["tuck_length"]),
+            float(q["landing_length"]),
+            {k: float(v) for k, v in q.get("shape", {}).items()},
+            float(q.get("tuck_time", ControllerConfig.tuck_time)),
+        )
 
 
 SHAPE_KEYS = {"sigmoid": ("steepness",), "spline": ("knot1", "knot2", "knot3", "knot4", "duration")}
@@ -142,8 +166,7 @@ def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
 
     def need(name: str, v: float, a: float, b: float, unit: str) -> None:
         if not (isinstance(v, float) and math.isfinite(v) and a <= v <= b):
-            raise InputError(f"plan parameter {name} must be in [{a:.4g}, {b:.4g}] {unit}, "
-                             f"got {v!r}")
+            raise InputError(f"plan parameter {name} must be in [{a:.4g}, {b:.4g}] {unit}, got {v!r}")
 
     need("takeoff_speed", p.takeoff_speed, 0.01, 20.0, "m/s")
     for name in ("squat_length", "tuck_length", "landing_length"):
@@ -152,8 +175,9 @@ def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
     keys = SHAPE_KEYS[p.profile]
     missing = [k for k in keys if k not in p.shape]
     if missing:
-        raise InputError(f"plan shape of a {p.profile} profile needs {', '.join(keys)}; "
-                         f"missing {', '.join(missing)}")
+        raise InputError(
+            f"plan shape of a {p.profile} profile needs {', '.join(keys)}; missing {', '.join(missing)}"
+        )
     for k, v in p.shape.items():
         if k == "steepness":
             need(k, v, 0.01, 1000.0, "(1/s, /10)")
@@ -168,22 +192,34 @@ def make_profile(spec: RobotSpec, p: BotpParams) -> profiles.PushProfile:
     """The push profile of plan parameters ``p`` (release ramps within the slew limit)."""
     lim = spec.actuators.knee_torque_limit
     if p.profile == "sigmoid":
-        return profiles.Sigmoid(p.shape["steepness"], p.takeoff_speed, lim,
-                                p.shape.get("release_time", 0.02), SMOOTH_TORQUE_RATE)
+        return profiles.Sigmoid(
+            p.shape["steepness"], p.takeoff_speed, lim, p.shape.get("release_time", 0.02), SMOOTH_TORQUE_RATE
+        )
     if p.profile == "spline":
         knots = tuple(p.shape[f"knot{i}"] for i in range(1, 5))
-        return profiles.Spline(knots, p.shape["duration"], p.takeoff_speed, lim,
-                               p.shape.get("release_time", 0.02), SMOOTH_TORQUE_RATE)
-    raise InputError(f"unknown profile {p.profile!r}; valid profiles: "
-                     f"{', '.join(profiles.PROFILES)}")
+        return profiles.Spline(
+            knots,
+            p.shape["duration"],
+            p.takeoff_speed,
+            lim,
+            p.shape.get("release_time", 0.02),
+            SMOOTH_TORQUE_RATE,
+        )
+    raise InputError(f"unknown profile {p.profile!r}; valid profiles: {', '.join(profiles.PROFILES)}")
 
 
-def botp_plan(spec: RobotSpec, p: BotpParams, cfg: ControllerConfig = ControllerConfig()
-              ) -> JumpPlan:
+def botp_plan(spec: RobotSpec, p: BotpParams, cfg: ControllerConfig = ControllerConfig()) -> JumpPlan:
     """The smooth plan of parameters ``p``: its profile, the smooth flight law and ``cfg``
     with the knee commands slew-limited to :data:`SMOOTH_TORQUE_RATE`."""
-    return JumpPlan(p.squat_length, p.tuck_length, p.landing_length, make_profile(spec, p),
-                    flight=SmoothTuckFlight(), tuck_time=p.tuck_time, config=smooth_config(cfg))
+    return JumpPlan(
+        p.squat_length,
+        p.tuck_length,
+        p.landing_length,
+        make_profile(spec, p),
+        flight=SmoothTuckFlight(),
+        tuck_time=p.tuck_time,
+        config=smooth_config(cfg),
+    )
 
 
 def smooth_config(cfg: ControllerConfig = ControllerConfig()) -> ControllerConfig:
@@ -192,10 +228,16 @@ def smooth_config(cfg: ControllerConfig = ControllerConfig()) -> ControllerConfi
 
 
 # ---------------------------------------------------------------- plan files
-def save_plan(path: str | Path, spec: RobotSpec, height: float, p: BotpParams,
-              extra: dict[str, Any] | None = None) -> None:
-    doc = {"kind": "wheeljump-plan", "version": 1, "robot_hash": spec.hash(),
-           "desired_height": height, "params": p.as_dict()}
+def save_plan(
+    path: str | Path, spec: RobotSpec, height: float, p: BotpParams, extra: dict[str, Any] | None = None
+) -> None:
+    doc = {
+        "kind": "wheeljump-plan",
+        "version": 1,
+        "robot_hash": spec.hash(),
+        "desired_height": height,
+        "params": p.as_dict(),
+    }
     if extra:
         doc.update(extra)
     write_json_atomic(path, doc)
@@ -207,21 +249,26 @@ def load_plan(path: str | Path, spec: RobotSpec) -> tuple[float, BotpParams]:
     try:
         doc = json.loads(read_text(p, "plan file"))
     except (json.JSONDecodeError, UnicodeDecodeError):
-        raise InputError(f"plan file {p} is not valid JSON (truncated or not a plan); write "
-                         f"one with `wheeljump optimize --out PLAN.json`") from None
+        raise InputError(
+            f"plan file {p} is not valid JSON (truncated or not a plan); write "
+            f"one with `wheeljump optimize --out PLAN.json`"
+        ) from None
     if not isinstance(doc, dict) or doc.get("kind") != "wheeljump-plan":
         raise InputError(f"{p} is not a wheeljump plan (expected kind 'wheeljump-plan')")
     if doc.get("robot_hash") != spec.hash():
         raise InputError(
             f"plan {p} was made for robot {doc.get('robot_hash')}, not this robot "
-            f"({spec.hash()}); optimize again for this robot or pass its --robot file")
+            f"({spec.hash()}); optimize again for this robot or pass its --robot file"
+        )
     try:
         params = BotpParams.from_dict(doc["params"])
         height = float(doc["desired_height"])
     except KeyError as e:
-        raise InputError(f"plan {p} is missing the field {e}; a plan has kind, robot_hash, "
-                         f"desired_height and params (profile, takeoff_speed, squat_length, "
-                         f"tuck_length, landing_length, tuck_time, shape)") from None
+        raise InputError(
+            f"plan {p} is missing the field {e}; a plan has kind, robot_hash, "
+            f"desired_height and params (profile, takeoff_speed, squat_length, "
+            f"tuck_length, landing_length, tuck_time, shape)"
+        ) from None
     except (TypeError, ValueError, AttributeError) as e:
         raise InputError(f"plan {p} has a malformed field: {e}") from None
     check_params(spec, params)
@@ -252,6 +299,7 @@ class PlanChoiceError(InputError):
     def spelled(self, names: Mapping[str, str]) -> str:
         """The message with each argument named by ``names`` (argument -> option), as
         ``--option value``."""
+
         def spell(name: str, value: str | None = None) -> str:
             flag = names.get(name, name)
             return flag if value is None else f"{flag} {value}"
@@ -259,19 +307,30 @@ class PlanChoiceError(InputError):
         return self._build(spell)
 
 
-def pick_method(method: str | None = None, plan_file: str | Path | None = None,
-                study: str | None = None, library: str | Path | None = None) -> str:
+def pick_method(
+    method: str | None = None,
+    plan_file: str | Path | None = None,
+    study: str | None = None,
+    library: str | Path | None = None,
+) -> str:
     """The method a choice stands for: ``method``, else botp for a stored plan, else wjbd."""
     if method is not None:
         return method
-    return "botp" if plan_file is not None or study is not None or library is not None \
-        else "wjbd"
+    return "botp" if plan_file is not None or study is not None or library is not None else "wjbd"
 
 
-def resolve(spec: RobotSpec, height: float, method: str | None = None, *,
-            model: str = "refined", stiffness: float = DEFAULT_STIFFNESS,
-            plan_file: str | Path | None = None, study: str | None = None,
-            storage: str | None = None, library: str | Path | None = None) -> JumpPlan:
+def resolve(
+    spec: RobotSpec,
+    height: float,
+    method: str | None = None,
+    *,
+    model: str = "refined",
+    stiffness: float = DEFAULT_STIFFNESS,
+    plan_file: str | Path | None = None,
+    study: str | None = None,
+    storage: str | None = None,
+    library: str | Path | None = None,
+) -> JumpPlan:
     """The jump plan for clearance ``height`` (m) a choice of method or stored plan gives.
 
     Args:
@@ -297,27 +356,39 @@ def resolve(spec: RobotSpec, height: float, method: str | None = None, *,
         raise InputError(f"unknown method {method!r}; valid methods: {', '.join(METHODS)}")
     if library is not None:
         if method != "botp":
-            raise PlanChoiceError(lambda a: f"{a('library', None)} gives a BOTP plan, not "
-                                            f"{a('method', method)}; drop one")
+            raise PlanChoiceError(
+                lambda a: f"{a('library', None)} gives a BOTP plan, not {a('method', method)}; drop one"
+            )
         if plan_file is not None or study is not None:
-            raise PlanChoiceError(lambda a: f"give one of {a('library', None)}, "
-                                            f"{a('plan_file', None)}, {a('study', None)}, "
-                                            f"not several")
+            raise PlanChoiceError(
+                lambda a: (
+                    f"give one of {a('library', None)}, "
+                    f"{a('plan_file', None)}, {a('study', None)}, "
+                    f"not several"
+                )
+            )
         from wheeljump import library as library_mod  # MuJoCo and Optuna: only for a library
 
         return botp_plan(spec, library_mod.load(library, spec).params_at(spec, height))
     if method != "botp" and (plan_file is not None or study is not None):
         raise PlanChoiceError(
-            lambda a: f"{a('plan_file', None)} and {a('study', None)} take an optimized plan for "
-                      f"{a('method', 'botp')}, not {a('method', method)}; add "
-                      f"{a('method', 'botp')} or drop them")
+            lambda a: (
+                f"{a('plan_file', None)} and {a('study', None)} take an optimized plan for "
+                f"{a('method', 'botp')}, not {a('method', method)}; add "
+                f"{a('method', 'botp')} or drop them"
+            )
+        )
     if method == "wjbd":
         return wjbd_plan(spec, height, model, stiffness)
     if method == "velocity":
         return velocity_plan(spec, height, model)
     if plan_file is None and study is None:
-        raise PlanChoiceError(lambda a: f"{a('method', 'botp')} needs {a('plan_file', 'PLAN.json')}"
-                                        f" or {a('study', 'NAME')} (from `wheeljump optimize`)")
+        raise PlanChoiceError(
+            lambda a: (
+                f"{a('method', 'botp')} needs {a('plan_file', 'PLAN.json')}"
+                f" or {a('study', 'NAME')} (from `wheeljump optimize`)"
+            )
+        )
     if plan_file is not None:
         planned, params = load_plan(plan_file, spec)
         source = f"plan {plan_file}"
@@ -327,7 +398,11 @@ def resolve(spec: RobotSpec, height: float, method: str | None = None, *,
         planned, params = botp.load_study_plan(spec, storage or botp.DEFAULT_STORAGE, str(study))
         source = f"study {study!r}"
     if abs(planned - height) > 1e-9:
-        raise PlanChoiceError(lambda a: f"{source} is for height {planned:g} m, not {height:g} m; "
-                                        f"pass {a('height', f'{planned:g}')} or optimize for "
-                                        f"{height:g} m")
+        raise PlanChoiceError(
+            lambda a: (
+                f"{source} is for height {planned:g} m, not {height:g} m; "
+                f"pass {a('height', f'{planned:g}')} or optimize for "
+                f"{height:g} m"
+            )
+        )
     return botp_plan(spec, params)

@@ -44,8 +44,7 @@ class PushProfile(Protocol):
     def reset(self, holding_torque: float) -> None:
         """Start a push; ``holding_torque`` (N·m, >= 0) is the knee torque magnitude just before."""
 
-    def torque(self, t: float, vz: float, az: float, length: float, jac: float,
-               dt: float) -> float:
+    def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
         """Knee torque magnitude (N·m, >= 0, pushing) for the step ``[t, t + dt)``.
 
         ``t`` is the time since push start (s), ``vz`` the body's vertical speed (m/s),
@@ -105,8 +104,7 @@ class _Cut:
     def _start(self, t_cut: float, tau_cut: float) -> None:
         self.t_cut, self.tau_cut = t_cut, tau_cut
         # A minimum-jerk ramp's steepest slope is 1.875 * height / duration.
-        self._duration = self.release_time and max(self.release_time,
-                                                   MIN_JERK_PEAK * tau_cut / self.max_rate)
+        self._duration = self.release_time and max(self.release_time, MIN_JERK_PEAK * tau_cut / self.max_rate)
 
     def apply(self, push: float, t: float, vz: float, az: float, dt: float) -> float:
         """Torque for step ``[t, t+dt)`` given the un-cut push torque ``push``."""
@@ -273,7 +271,8 @@ class Spline:
         n = len(self.knots)
         self._xs = [self.duration * i / n for i in range(n + 1)]
         self._ys = [min(max(holding_torque, 0.0), self.limit)] + [
-            self.limit * min(max(k, 0.0), 1.0) for k in self.knots]
+            self.limit * min(max(k, 0.0), 1.0) for k in self.knots
+        ]
 
     def cut_time(self) -> float | None:
         """When the push was cut (s since push start), or None yet."""
@@ -298,8 +297,10 @@ def open_loop(profile: PushProfile, at_time: float) -> PushProfile:
     """A copy of ``profile`` (velocity, sigmoid or spline) whose push is cut ``at_time`` s
     after push start, whatever the measured body speed; the release ramp is unchanged."""
     if getattr(profile, "_cut", None) is None:
-        raise InputError(f"a {getattr(profile, 'name', type(profile).__name__)} profile has no "
-                         f"take-off cut to make open loop; valid: velocity, sigmoid, spline")
+        raise InputError(
+            f"a {getattr(profile, 'name', type(profile).__name__)} profile has no "
+            f"take-off cut to make open loop; valid: velocity, sigmoid, spline"
+        )
     if not (math.isfinite(at_time) and at_time >= 0.0):
         raise InputError(f"an open-loop cut time must be a finite time >= 0 s, got {at_time!r}")
     out = copy.deepcopy(profile)

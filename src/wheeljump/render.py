@@ -66,12 +66,12 @@ def _probe(backend: str) -> bool:
     A child, because PyOpenGL binds its platform once per process: a failed EGL
     attempt here would leave no way to fall back to OSMesa.
     """
-    code = (f"from mujoco.{backend} import GLContext as C\n"
-            "c = C(16, 16)\nc.make_current()\nc.free()\n")
+    code = f"from mujoco.{backend} import GLContext as C\nc = C(16, 16)\nc.make_current()\nc.free()\n"
     env = {**os.environ, "MUJOCO_GL": backend, "PYOPENGL_PLATFORM": backend}
     try:
-        res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                             timeout=120, check=False)
+        res = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, timeout=120, check=False
+        )
     except (OSError, subprocess.TimeoutExpired):
         return False
     return res.returncode == 0
@@ -92,16 +92,20 @@ def gl_backend() -> str:
     name = os.environ.get("MUJOCO_GL", "").strip().lower()
     if name:
         if name not in GL_BACKENDS:
-            raise BackendError(f"MUJOCO_GL={name!r} cannot render offscreen; use one of "
-                               f"{', '.join(GL_BACKENDS)} or leave it unset")
+            raise BackendError(
+                f"MUJOCO_GL={name!r} cannot render offscreen; use one of "
+                f"{', '.join(GL_BACKENDS)} or leave it unset"
+            )
         return name
     libs = {"egl": "EGL", "osmesa": "OSMesa"}
     for backend in ("egl", "osmesa"):
         if ctypes.util.find_library(libs[backend]) and _probe(backend):
             os.environ["MUJOCO_GL"] = backend
             return backend
-    raise BackendError("no headless OpenGL for rendering: install libegl1 and libgl1-mesa-dri "
-                       "(EGL) or libosmesa6 (OSMesa), e.g. with apt-get")
+    raise BackendError(
+        "no headless OpenGL for rendering: install libegl1 and libgl1-mesa-dri "
+        "(EGL) or libosmesa6 (OSMesa), e.g. with apt-get"
+    )
 
 
 class _Offscreen:
@@ -119,8 +123,10 @@ class _Offscreen:
             self._gl = ctx_cls(width, height)
             self._gl.make_current()
         except Exception as e:  # a broken driver: say which backend, in one line
-            raise BackendError(f"cannot start the {backend} OpenGL backend "
-                               f"({type(e).__name__}: {e}); try MUJOCO_GL=osmesa or egl") from None
+            raise BackendError(
+                f"cannot start the {backend} OpenGL backend "
+                f"({type(e).__name__}: {e}); try MUJOCO_GL=osmesa or egl"
+            ) from None
         self.model = model
         self._mjr = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100.value)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._mjr)
@@ -147,8 +153,9 @@ class _Offscreen:
     def update(self, data: mujoco.MjData, camera: mujoco.MjvCamera) -> None:
         import mujoco
 
-        mujoco.mjv_updateScene(self.model, data, self.option, None, camera,
-                               mujoco.mjtCatBit.mjCAT_ALL.value, self.scene)
+        mujoco.mjv_updateScene(
+            self.model, data, self.option, None, camera, mujoco.mjtCatBit.mjCAT_ALL.value, self.scene
+        )
 
     def _read(self) -> np.ndarray:
         import mujoco
@@ -195,9 +202,15 @@ def render_model(spec: RobotSpec, width: int, height: int) -> mujoco.MjModel:
     s = mujoco.MjSpec.from_string(model.mjcf(spec))
     s.visual.global_.offwidth = max(int(s.visual.global_.offwidth), width)
     s.visual.global_.offheight = max(int(s.visual.global_.offheight), height)
-    s.add_texture(name="render_sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
-                  builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, rgb1=list(SKY_TOP),
-                  rgb2=list(SKY_HORIZON), width=256, height=256)
+    s.add_texture(
+        name="render_sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        rgb1=list(SKY_TOP),
+        rgb2=list(SKY_HORIZON),
+        width=256,
+        height=256,
+    )
     grid = s.texture("grid")
     grid.rgb1, grid.rgb2 = list(FLOOR_CHECKS[0]), list(FLOOR_CHECKS[1])
     floor = s.geom("floor")
@@ -239,8 +252,11 @@ def record(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | None = None)
     return Recording(tr, np.array(rows).reshape(len(rows), -1))
 
 
-def _robot_bounds(m: mujoco.MjModel, d: mujoco.MjData, qpos: Iterator[np.ndarray],
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def _robot_bounds(
+    m: mujoco.MjModel,
+    d: mujoco.MjData,
+    qpos: Iterator[np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) corners (m) of the box holding every visible robot geom over ``qpos``."""
     import mujoco
 
@@ -257,8 +273,14 @@ def _robot_bounds(m: mujoco.MjModel, d: mujoco.MjData, qpos: Iterator[np.ndarray
     return lo, hi
 
 
-def _side_camera(m: mujoco.MjModel, lo: np.ndarray, hi: np.ndarray, width: int, height: int,
-                 elevation_deg: float = CAMERA_ELEVATION) -> mujoco.MjvCamera:
+def _side_camera(
+    m: mujoco.MjModel,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    width: int,
+    height: int,
+    elevation_deg: float = CAMERA_ELEVATION,
+) -> mujoco.MjvCamera:
     """A fixed free camera on the -y side looking at +y, framing the box ``lo``..``hi`` (m)."""
     import mujoco
 
@@ -274,8 +296,14 @@ def _side_camera(m: mujoco.MjModel, lo: np.ndarray, hi: np.ndarray, width: int, 
     return cam
 
 
-def _camera(m: mujoco.MjModel, d: mujoco.MjData, name: str | None, qpos: Sequence[np.ndarray] | np.ndarray,
-            width: int, height: int) -> mujoco.MjvCamera:
+def _camera(
+    m: mujoco.MjModel,
+    d: mujoco.MjData,
+    name: str | None,
+    qpos: Sequence[np.ndarray] | np.ndarray,
+    width: int,
+    height: int,
+) -> mujoco.MjvCamera:
     import mujoco
 
     if name is None:
@@ -285,8 +313,10 @@ def _camera(m: mujoco.MjModel, d: mujoco.MjData, name: str | None, qpos: Sequenc
     cam_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA.value, name)
     if cam_id < 0:
         names = [m.camera(i).name for i in range(m.ncam)]
-        raise InputError(f"no camera {name!r} in the model; cameras: {', '.join(names) or 'none'} "
-                         f"(or none for the framed side view)")
+        raise InputError(
+            f"no camera {name!r} in the model; cameras: {', '.join(names) or 'none'} "
+            f"(or none for the framed side view)"
+        )
     cam = mujoco.MjvCamera()
     cam.type, cam.fixedcamid = mujoco.mjtCamera.mjCAMERA_FIXED.value, cam_id
     return cam
@@ -339,10 +369,19 @@ def _caption(img: np.ndarray, text: str) -> np.ndarray:
     return np.asarray(im)
 
 
-def render_video(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | None,
-                 out_path: str | Path, fps: int = 30, width: int = 640, height: int = 480,
-                 speed: float = 1.0, camera: str | None = None, caption: bool = True,
-                 recording: Recording | None = None) -> Path:
+def render_video(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    cfg: ControllerConfig | None,
+    out_path: str | Path,
+    fps: int = 30,
+    width: int = 640,
+    height: int = 480,
+    speed: float = 1.0,
+    camera: str | None = None,
+    caption: bool = True,
+    recording: Recording | None = None,
+) -> Path:
     """Simulate one jump and write it as a video: ``.mp4`` (H.264) or ``.gif``.
 
     Args:
@@ -396,22 +435,38 @@ def _write_video(out: Path, frames: list[np.ndarray], fps: int) -> None:
     if out.suffix.lower() == ".gif":
         from PIL import Image
 
-        ims = [Image.fromarray(f).quantize(colors=128, method=Image.Quantize.MEDIANCUT)
-               for f in frames]
+        ims = [Image.fromarray(f).quantize(colors=128, method=Image.Quantize.MEDIANCUT) for f in frames]
         with atomic_path(out) as tmp:
-            ims[0].save(tmp, format="GIF", save_all=True, append_images=ims[1:],
-                        duration=round(1000 / fps), loop=0, optimize=False)
+            ims[0].save(
+                tmp,
+                format="GIF",
+                save_all=True,
+                append_images=ims[1:],
+                duration=round(1000 / fps),
+                loop=0,
+                optimize=False,
+            )
         return
     try:
         import imageio.v2 as imageio
         import imageio_ffmpeg  # noqa: F401  (the ffmpeg binary imageio's writer needs)
     except ImportError:
-        raise InputError("mp4 needs the packages imageio and imageio-ffmpeg "
-                         "(pip install imageio imageio-ffmpeg); .gif needs neither") from None
+        raise InputError(
+            "mp4 needs the packages imageio and imageio-ffmpeg "
+            "(pip install imageio imageio-ffmpeg); .gif needs neither"
+        ) from None
     with atomic_path(out) as tmp:
-        w = imageio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                               pixelformat="yuv420p", quality=8, macro_block_size=1,
-                               ffmpeg_log_level="error")
+        w = imageio.get_writer(
+            tmp,
+            format="FFMPEG",
+            mode="I",
+            fps=fps,
+            codec="libx264",
+            pixelformat="yuv420p",
+            quality=8,
+            macro_block_size=1,
+            ffmpeg_log_level="error",
+        )
         try:
             for f in frames:
                 w.append_data(f)
@@ -441,10 +496,19 @@ def afterimage_times(tr: Trajectory, cfg: ControllerConfig | None = None, n: int
     return np.array([t_squat, t_push, (t_push + t_lo) / 2, *flight, t_low, t_end])
 
 
-def render_afterimage(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | None,
-                      out_path: str | Path, width: int = 1600, height: int = 800,
-                      n_poses: int = 12, spread: float | None = None, path: bool = True,
-                      first_alpha: float = 0.3, recording: Recording | None = None) -> Path:
+def render_afterimage(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    cfg: ControllerConfig | None,
+    out_path: str | Path,
+    width: int = 1600,
+    height: int = 800,
+    n_poses: int = 12,
+    spread: float | None = None,
+    path: bool = True,
+    first_alpha: float = 0.3,
+    recording: Recording | None = None,
+) -> Path:
     """Simulate one jump and write a stroboscopic afterimage (png).
 
     The robot at ``n_poses`` instants (:func:`afterimage_times`) in one side view
@@ -523,12 +587,20 @@ def _soften(mask: np.ndarray) -> np.ndarray:
     total = np.zeros((h, w), dtype=np.float32)
     for i in range(3):
         for j in range(3):
-            total += a[i:i + h, j:j + w]
+            total += a[i : i + h, j : j + w]
     return total / 9.0
 
 
-def _wheel_path(m: mujoco.MjModel, d: mujoco.MjData, rec: Recording, times: np.ndarray,
-                offsets: np.ndarray, scene: mujoco.MjvScene, width: int, height: int) -> np.ndarray:
+def _wheel_path(
+    m: mujoco.MjModel,
+    d: mujoco.MjData,
+    rec: Recording,
+    times: np.ndarray,
+    offsets: np.ndarray,
+    scene: mujoco.MjvScene,
+    width: int,
+    height: int,
+) -> np.ndarray:
     """Pixels (n, 2) of the near (right, -y) wheel's lowest point, first to last pose.
 
     Reads the trajectory's ``axle_x`` and ``wheel_bottom``; the depth ``y`` is the
@@ -541,8 +613,14 @@ def _wheel_path(m: mujoco.MjModel, d: mujoco.MjData, rec: Recording, times: np.n
     keep = (tr.time >= times[0]) & (tr.time <= times[-1])
     t = tr.time[keep]
     y = float(d.xpos[m.body("right_wheel").id, 1])
-    pts = np.stack([tr.axle_x[keep, near] + np.interp(t, times, offsets),
-                    np.full(len(t), y), tr.wheel_bottom[keep, near]], axis=1)
+    pts = np.stack(
+        [
+            tr.axle_x[keep, near] + np.interp(t, times, offsets),
+            np.full(len(t), y),
+            tr.wheel_bottom[keep, near],
+        ],
+        axis=1,
+    )
     return _project(scene, pts, width, height)
 
 

@@ -31,8 +31,7 @@ def _shade_phases(ax: Axes, tr: Trajectory) -> None:
     for a, b in zip(starts, ends, strict=True):
         p = int(ph[a])
         if p:
-            ax.axvspan(tr.time[a], tr.time[b], color=PHASE_COLOURS[p], lw=0,
-                       label=PHASE_NAMES[p])
+            ax.axvspan(tr.time[a], tr.time[b], color=PHASE_COLOURS[p], lw=0, label=PHASE_NAMES[p])
 
 
 def plot_trajectory(tr: Trajectory, out: str | Path) -> None:

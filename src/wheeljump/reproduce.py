@@ -35,8 +35,12 @@ from wheeljump import botp, library, metrics, plans, robot, sim
 from wheeljump.files import write_json_atomic, write_text_atomic
 from wheeljump.robot import RobotSpec
 
-PAPER = {"height_error_reduction": 0.823, "energy_reduction": 0.269, "trials_to_converge": 40,
-         "botp_height_error": 0.002}
+PAPER = {
+    "height_error_reduction": 0.823,
+    "energy_reduction": 0.269,
+    "trials_to_converge": 40,
+    "botp_height_error": 0.002,
+}
 FULL_HEIGHTS = (0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50)  # m
 QUICK_HEIGHTS = (0.20, 0.30, 0.40)  # m
 FULL_TRIALS, QUICK_TRIALS = 100, 60
@@ -53,9 +57,14 @@ class Row:
     trials_to_tolerance: int | None = None
 
     def as_dict(self) -> dict[str, Any]:
-        return {"height": self.height, "method": self.method, **self.m.as_dict(),
-                "trials": self.trials, "trial_of_best": self.trial_of_best,
-                "trials_to_tolerance": self.trials_to_tolerance}
+        return {
+            "height": self.height,
+            "method": self.method,
+            **self.m.as_dict(),
+            "trials": self.trials,
+            "trial_of_best": self.trial_of_best,
+            "trials_to_tolerance": self.trials_to_tolerance,
+        }
 
 
 def headline(rows: list[Row]) -> dict[str, float | None]:
@@ -70,17 +79,24 @@ def headline(rows: list[Row]) -> dict[str, float | None]:
     return {
         "height_error_reduction": float(1 - e_b / e_w) if e_w > 0 else None,
         "energy_reduction": float(1 - np.mean([b[h].m.energy / w[h].m.energy for h in hs])),
-        "pushoff_energy_reduction": float(1 - np.mean([b[h].m.pushoff_energy
-                                                       / w[h].m.pushoff_energy for h in hs])),
-        "mean_trials_to_tolerance": (float(np.mean([n for n in ttt if n is not None]))
-                                     if None not in ttt else None),
+        "pushoff_energy_reduction": float(
+            1 - np.mean([b[h].m.pushoff_energy / w[h].m.pushoff_energy for h in hs])
+        ),
+        "mean_trials_to_tolerance": (
+            float(np.mean([n for n in ttt if n is not None])) if None not in ttt else None
+        ),
         "mean_trial_of_best": float(np.mean([b[h].trial_of_best for h in hs])),
-        "mean_abs_height_error_wjbd": float(e_w), "mean_abs_height_error_botp": float(e_b),
+        "mean_abs_height_error_wjbd": float(e_w),
+        "mean_abs_height_error_botp": float(e_b),
     }
 
 
-def reproduce(out_dir: str | Path, quick: bool = False, workers: int = 1,
-              on_progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+def reproduce(
+    out_dir: str | Path,
+    quick: bool = False,
+    workers: int = 1,
+    on_progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
     """Run everything and write the report (see the module docstring)."""
     t0 = time.perf_counter()
     out = Path(out_dir)
@@ -92,8 +108,7 @@ def reproduce(out_dir: str | Path, quick: bool = False, workers: int = 1,
     storage = f"sqlite:///{(out / 'studies.db').resolve()}"
     settings = botp.Settings(trials=trials)
     say(f"BOTP library over {heights} m, {trials} trials each")
-    lib, interrupted = library.build(spec, heights, settings, storage, out / "library.json",
-                                     workers)
+    lib, interrupted = library.build(spec, heights, settings, storage, out / "library.json", workers)
     if interrupted:
         return {"interrupted": True, "out": str(out)}
     rows: list[Row] = []
@@ -106,16 +121,22 @@ def reproduce(out_dir: str | Path, quick: bool = False, workers: int = 1,
         entry = next(e for e in lib.entries if abs(e.height - h) < 1e-9)
         tr_b = sim.jump(spec, plans.botp_plan(spec, entry.params))
         of_best, to_tol, _ = botp.summarize(studies[h])
-        rows.append(Row(h, "botp", metrics.jump_metrics(tr_b, h), entry.n_trials, of_best,
-                        to_tol))
+        rows.append(Row(h, "botp", metrics.jump_metrics(tr_b, h), entry.n_trials, of_best, to_tol))
         trajectories[h] = (tr_w, tr_b, entry)
     head = headline(rows)
     say("figures")
     figures = _figures(spec, out, rows, trajectories, studies)
     wall = time.perf_counter() - t0
-    result = {"quick": quick, "heights": heights, "trials": trials, "wall_time_s": wall,
-              "rows": [r.as_dict() for r in rows], "headline": head, "paper": PAPER,
-              "figures": figures}
+    result = {
+        "quick": quick,
+        "heights": heights,
+        "trials": trials,
+        "wall_time_s": wall,
+        "rows": [r.as_dict() for r in rows],
+        "headline": head,
+        "paper": PAPER,
+        "figures": figures,
+    }
     write_json_atomic(out / "results.json", result)
     md = _markdown(rows, head, figures, quick, trials, wall)
     write_text_atomic(out / "report.md", md)
@@ -127,8 +148,9 @@ def _studies(storage_url: str, lib: library.Library) -> dict[float, list]:
     import optuna
 
     storage = botp.open_storage(storage_url)
-    return {e.height: optuna.load_study(study_name=e.study, storage=storage).get_trials()
-            for e in lib.entries}
+    return {
+        e.height: optuna.load_study(study_name=e.study, storage=storage).get_trials() for e in lib.entries
+    }
 
 
 # ---------------------------------------------------------------- figures
@@ -181,36 +203,44 @@ def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies)
         v = [botp.trial_result(t)["metrics"]["takeoff_speed"] for t in top]
         means.append(np.mean(v))
         stds.append(np.std(v))
-    best_v = [next(r.m.takeoff_speed for r in rows if r.method == "botp" and r.height == h)
-              for h in hs]
+    best_v = [next(r.m.takeoff_speed for r in rows if r.method == "botp" and r.height == h) for h in hs]
     ax.errorbar(hs, means, yerr=stds, fmt="o", capsize=3, label="top-10 trials, mean ± std")
     ax.plot(hs, best_v, "C3x-", label="best plan")
     ax.set(xlabel="desired clearance (m)", ylabel="body take-off speed (m/s)")
     ax.legend(fontsize=8)
     save(fig, "fig_takeoff_speed.png", "Optimal take-off speed against height")
     # 4, 5. height error and energy against height
-    for key, ylabel, name, scale in (("height_error", "height error (%)", "fig_error.png", 100),
-                                     ("energy", "knee energy (J)", "fig_energy.png", 1)):
+    for key, ylabel, name, scale in (
+        ("height_error", "height error (%)", "fig_error.png", 100),
+        ("energy", "knee energy (J)", "fig_energy.png", 1),
+    ):
         fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
         for method, label, c in (("wjbd", "W-JBD", "C0"), ("botp", "BOTP", "C3")):
             rs = [r for r in rows if r.method == method]
-            ax.plot([r.height for r in rs], [scale * getattr(r.m, key) for r in rs], "o-",
-                    color=c, label=label)
+            ax.plot(
+                [r.height for r in rs], [scale * getattr(r.m, key) for r in rs], "o-", color=c, label=label
+            )
         if key == "energy":
             for method, label, c in (("wjbd", "W-JBD", "C0"), ("botp", "BOTP", "C3")):
                 rs = [r for r in rows if r.method == method]
-                ax.plot([r.height for r in rs], [r.m.pushoff_energy for r in rs], "s--",
-                        color=c, alpha=0.6, label=f"{label} push-off only")
+                ax.plot(
+                    [r.height for r in rs],
+                    [r.m.pushoff_energy for r in rs],
+                    "s--",
+                    color=c,
+                    alpha=0.6,
+                    label=f"{label} push-off only",
+                )
         else:
             ax.axhline(0, color="k", lw=0.6)
         ax.set(xlabel="desired clearance (m)", ylabel=ylabel)
         ax.legend(fontsize=8)
         save(fig, name, f"{ylabel.split(' (')[0].capitalize()} against height")
     # 6, 7. knee torque and knee angle through stance and push-off
-    for name, ylabel, series in (("fig_knee_torque.png", "knee torque (N·m)",
-                                  lambda tr: tr.knee_torque[:, 0]),
-                                 ("fig_knee_angle.png", "knee angle alpha (rad)",
-                                  lambda tr: np.pi - tr.knee_angle[:, 0])):
+    for name, ylabel, series in (
+        ("fig_knee_torque.png", "knee torque (N·m)", lambda tr: tr.knee_torque[:, 0]),
+        ("fig_knee_angle.png", "knee angle alpha (rad)", lambda tr: np.pi - tr.knee_angle[:, 0]),
+    ):
         fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
         for tr, label, c in ((tr_w, "W-JBD", "C0"), (tr_b, "BOTP", "C3")):
             t = aligned(tr)
@@ -218,17 +248,21 @@ def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies)
             lift = tr.events["liftoff"] - tr.events["push_start"]
             ax.axvspan(0, lift, color=c, alpha=0.08)
             ax.axvline(lift, color=c, lw=0.6, ls=":")
-        ax.set(xlabel="time from push-off start (s); shaded: take-off phase", ylabel=ylabel,
-               xlim=(-0.6, 0.6))
+        ax.set(xlabel="time from push-off start (s); shaded: take-off phase", ylabel=ylabel, xlim=(-0.6, 0.6))
         ax.legend(fontsize=8)
-        save(fig, name, f"{ylabel.split(' (')[0].capitalize()} through stance and push-off at "
-                        f"{h0:.2f} m")
+        save(fig, name, f"{ylabel.split(' (')[0].capitalize()} through stance and push-off at {h0:.2f} m")
     # 8. afterimage
     try:
         from wheeljump import render
 
-        render.render_afterimage(spec, plans.botp_plan(spec, entry.params), None,
-                                 out / "fig_afterimage.png", width=1200, height=600)
+        render.render_afterimage(
+            spec,
+            plans.botp_plan(spec, entry.params),
+            None,
+            out / "fig_afterimage.png",
+            width=1200,
+            height=600,
+        )
         figs["fig_afterimage.png"] = f"Afterimage of the BOTP jump to {h0:.2f} m"
     except Exception as exc:  # noqa: BLE001 -- no OpenGL: the report says so, the rest stands
         figs["fig_afterimage.png"] = f"(not rendered: {exc})"
@@ -246,15 +280,20 @@ def _num(x: float | None) -> str:
     return "-" if x is None else f"{x:.1f}"
 
 
-def _markdown(rows: list[Row], head: dict, figures: dict[str, str], quick: bool, trials: int,
-              wall: float) -> str:
-    lines = ["# wheeljump: the paper's results on our simulator", "",
-             f"{'Quick' if quick else 'Full'} run ({trials} trials per height), "
-             f"{wall / 60:.1f} min, default robot. Command: "
-             f"`wheeljump reproduce{' --quick' if quick else ''}`.", "",
-             "| height (m) | method | achieved (m) | error | energy (J) | push-off (J) | "
-             "peak torque (N·m) | max step (N·m/ms) | landed | trials | best at | to 0.5 % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+def _markdown(
+    rows: list[Row], head: dict, figures: dict[str, str], quick: bool, trials: int, wall: float
+) -> str:
+    lines = [
+        "# wheeljump: the paper's results on our simulator",
+        "",
+        f"{'Quick' if quick else 'Full'} run ({trials} trials per height), "
+        f"{wall / 60:.1f} min, default robot. Command: "
+        f"`wheeljump reproduce{' --quick' if quick else ''}`.",
+        "",
+        "| height (m) | method | achieved (m) | error | energy (J) | push-off (J) | "
+        "peak torque (N·m) | max step (N·m/ms) | landed | trials | best at | to 0.5 % |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
         m = r.m
         lines.append(
@@ -262,25 +301,31 @@ def _markdown(rows: list[Row], head: dict, figures: dict[str, str], quick: bool,
             f"{m.wheel_clearance:.4f} | {100 * m.height_error:+.3f} % | {m.energy:.1f} | "
             f"{m.pushoff_energy:.1f} | {m.peak_knee_torque:.1f} | {m.max_torque_step:.2f} | "
             f"{m.landed} | {r.trials or '-'} | {r.trial_of_best or '-'} | "
-            f"{r.trials_to_tolerance or '-'} |")
-    lines += ["", "| headline | ours | paper |", "|---|---|---|",
-              f"| height error reduction (W-JBD -> BOTP) | "
-              f"{_pct(head.get('height_error_reduction'))} | "
-              f"{_pct(PAPER['height_error_reduction'])} |",
-              f"| energy reduction (push-off and flight) | {_pct(head.get('energy_reduction'))} | "
-              f"{_pct(PAPER['energy_reduction'])} |",
-              f"| energy reduction (push-off only) | "
-              f"{_pct(head.get('pushoff_energy_reduction'))} | - |",
-              f"| mean BOTP height error | {_pct(head.get('mean_abs_height_error_botp'))} | "
-              f"{_pct(PAPER['botp_height_error'])} |",
-              f"| trials to converge (mean first trial within 0.5 %) | "
-              f"{_num(head.get('mean_trials_to_tolerance'))} | about {PAPER['trials_to_converge']} |",
-              f"| trial that found the answer (mean) | {_num(head.get('mean_trial_of_best'))} | - |",
-              "", "Energies are the knee motors' positive work from push-off start to "
-              "touchdown. W-JBD keeps the original's flight law (stiff knee PD) and its torque "
-              "step; BOTP plans are smooth (knee commands within 1.5 N·m/ms) and search the "
-              "flight tuck too: the push-off-only row shows how much of the saving is in the "
-              "push-off and how much in the flight.", ""]
+            f"{r.trials_to_tolerance or '-'} |"
+        )
+    lines += [
+        "",
+        "| headline | ours | paper |",
+        "|---|---|---|",
+        f"| height error reduction (W-JBD -> BOTP) | "
+        f"{_pct(head.get('height_error_reduction'))} | "
+        f"{_pct(PAPER['height_error_reduction'])} |",
+        f"| energy reduction (push-off and flight) | {_pct(head.get('energy_reduction'))} | "
+        f"{_pct(PAPER['energy_reduction'])} |",
+        f"| energy reduction (push-off only) | {_pct(head.get('pushoff_energy_reduction'))} | - |",
+        f"| mean BOTP height error | {_pct(head.get('mean_abs_height_error_botp'))} | "
+        f"{_pct(PAPER['botp_height_error'])} |",
+        f"| trials to converge (mean first trial within 0.5 %) | "
+        f"{_num(head.get('mean_trials_to_tolerance'))} | about {PAPER['trials_to_converge']} |",
+        f"| trial that found the answer (mean) | {_num(head.get('mean_trial_of_best'))} | - |",
+        "",
+        "Energies are the knee motors' positive work from push-off start to "
+        "touchdown. W-JBD keeps the original's flight law (stiff knee PD) and its torque "
+        "step; BOTP plans are smooth (knee commands within 1.5 N·m/ms) and search the "
+        "flight tuck too: the push-off-only row shows how much of the saving is in the "
+        "push-off and how much in the flight.",
+        "",
+    ]
     for name, caption in figures.items():
         lines += [f"## {caption}", "", f"![{caption}]({name})", ""]
     return "\n".join(lines)
@@ -309,18 +354,23 @@ def _html(md: str, out: Path, figures: dict[str, str]) -> str:
         elif line.startswith("## "):
             body.append(f"<h2>{html.escape(line[3:])}</h2>")
         elif line.startswith("!["):
-            name = line[line.index("(") + 1:-1]
+            name = line[line.index("(") + 1 : -1]
             f = out / name
             if f.is_file():
                 data = base64.b64encode(f.read_bytes()).decode()
-                body.append(f'<img alt="{html.escape(figures.get(name, name))}" '
-                            f'src="data:image/png;base64,{data}">')
+                body.append(
+                    f'<img alt="{html.escape(figures.get(name, name))}" src="data:image/png;base64,{data}">'
+                )
         elif line:
             body.append(f"<p>{html.escape(line).replace('`', '')}</p>")
     if in_table:
         body.append("</table>")
-    style = ("body{font-family:sans-serif;max-width:1000px;margin:2em auto}"
-             "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #ccc;"
-             "padding:3px 6px;text-align:right}img{max-width:100%}")
-    return (f"<!doctype html><html><head><meta charset='utf-8'><title>wheeljump reproduction"
-            f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n")
+    style = (
+        "body{font-family:sans-serif;max-width:1000px;margin:2em auto}"
+        "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #ccc;"
+        "padding:3px 6px;text-align:right}img{max-width:100%}"
+    )
+    return (
+        f"<!doctype html><html><head><meta charset='utf-8'><title>wheeljump reproduction"
+        f"</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n"
+    )

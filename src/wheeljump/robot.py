@@ -215,11 +215,15 @@ def validate(spec: RobotSpec) -> None:
             f"stays clear of the body, got {lg.min_length:g}"
         )
     if lg.thigh_mass + lg.knee_motor_mass <= 0:
-        raise InputError("[leg] thigh_mass + knee_motor_mass must be > 0 kg: the thigh is a "
-                         "moving body and needs mass, got 0")
+        raise InputError(
+            "[leg] thigh_mass + knee_motor_mass must be > 0 kg: the thigh is a "
+            "moving body and needs mass, got 0"
+        )
     if lg.calf_mass + wh.axle_mass <= 0:
-        raise InputError("[leg] calf_mass + [wheel] axle_mass must be > 0 kg: the calf is a "
-                         "moving body and needs mass, got 0")
+        raise InputError(
+            "[leg] calf_mass + [wheel] axle_mass must be > 0 kg: the calf is a "
+            "moving body and needs mass, got 0"
+        )
     if lg.hip_spacing <= wh.width:
         raise InputError(
             f"[leg] hip_spacing must be > [wheel] width ({wh.width:g} m), got {lg.hip_spacing:g}"
@@ -261,18 +265,14 @@ def from_dict(data: dict[str, Any]) -> RobotSpec:
             gravity = content.get("gravity", gravity)
             continue
         if section not in _SECTIONS:
-            raise InputError(
-                f"unknown section [{section}]; valid sections: {', '.join(_SECTIONS)}, robot"
-            )
+            raise InputError(f"unknown section [{section}]; valid sections: {', '.join(_SECTIONS)}, robot")
         if not isinstance(content, dict):
             raise InputError(f"[{section}] must be a table")
         cls = _SECTIONS[section]
         valid = [f.name for f in fields(cls)]
         for key in content:
             if key not in valid:
-                raise InputError(
-                    f"unknown key [{section}] {key}; valid keys: {', '.join(valid)}"
-                )
+                raise InputError(f"unknown key [{section}] {key}; valid keys: {', '.join(valid)}")
         kwargs = dict(content)
         for key, value in kwargs.items():
             if key == "size":
@@ -292,8 +292,10 @@ def load(path: str | Path) -> RobotSpec:
     try:
         text = read_text(p, "robot file")
     except UnicodeDecodeError:
-        raise InputError(f"robot file {p} is not valid TOML: not UTF-8 text (a robot file "
-                         f"is TOML; see `wheeljump robot export --toml`)") from None
+        raise InputError(
+            f"robot file {p} is not valid TOML: not UTF-8 text (a robot file "
+            f"is TOML; see `wheeljump robot export --toml`)"
+        ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:

@@ -135,8 +135,11 @@ KINDS: dict[str, tuple[str, str, float, float]] = {
 def _check_range(name: str, value: Any) -> tuple[float, float]:
     kind, unit, vlo, vhi = KINDS[name]
     what = f"perturbation {name} ({kind}{', ' + unit if unit else ''})"
-    if not (isinstance(value, tuple | list) and len(value) == 2
-            and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)):
+    if not (
+        isinstance(value, tuple | list)
+        and len(value) == 2
+        and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+    ):
         raise InputError(f"{what} must be [low, high] or one number, got {value!r}")
     lo, hi = float(value[0]), float(value[1])
     if not (math.isfinite(lo) and math.isfinite(hi)):
@@ -149,10 +152,12 @@ def _check_range(name: str, value: Any) -> tuple[float, float]:
 
 
 def check_scale(scale: Any) -> float:
-    if isinstance(scale, bool) or not isinstance(scale, int | float) or not (
-            math.isfinite(scale) and 0.0 <= scale <= 1.0):
-        raise InputError(f"--perturb must be a scale in [0, 1] (0.2: the default ranges), "
-                         f"got {scale!r}")
+    if (
+        isinstance(scale, bool)
+        or not isinstance(scale, int | float)
+        or not (math.isfinite(scale) and 0.0 <= scale <= 1.0)
+    ):
+        raise InputError(f"--perturb must be a scale in [0, 1] (0.2: the default ranges), got {scale!r}")
     return float(scale)
 
 
@@ -194,8 +199,7 @@ def _draw(rng: np.random.Generator, name: str, r: tuple[float, float]) -> float:
     return float(rng.uniform(lo, hi))
 
 
-def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator
-           ) -> tuple[RobotSpec, Disturbance]:
+def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator) -> tuple[RobotSpec, Disturbance]:
     """One perturbed robot: (the plant's spec, its motor delay and sensor noise).
 
     The draws happen in a fixed order, so the same generator state gives the same robot.
@@ -203,24 +207,36 @@ def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator
     Raises:
         InputError: the ranges make an invalid robot (e.g. links too short to squat).
     """
+
     def rel(name: str) -> float:
         return 1.0 + _draw(rng, name, getattr(pert, name))
 
     b, lg, wh, a, g = spec.body, spec.leg, spec.wheel, spec.actuators, spec.ground
     body = replace(b, mass=b.mass * rel("body_mass"))
-    thigh_mass, calf_mass, motor_mass = (m * rel("leg_mass")
-                                         for m in (lg.thigh_mass, lg.calf_mass, lg.knee_motor_mass))
+    thigh_mass, calf_mass, motor_mass = (
+        m * rel("leg_mass") for m in (lg.thigh_mass, lg.calf_mass, lg.knee_motor_mass)
+    )
     wheel_mass, axle_mass = wh.mass * rel("leg_mass"), wh.axle_mass * rel("leg_mass")
     thigh, calf = lg.thigh_length * rel("link_length"), lg.calf_length * rel("link_length")
-    leg = replace(lg, thigh_mass=thigh_mass, calf_mass=calf_mass, knee_motor_mass=motor_mass,
-                  thigh_length=thigh, calf_length=calf)
+    leg = replace(
+        lg,
+        thigh_mass=thigh_mass,
+        calf_mass=calf_mass,
+        knee_motor_mass=motor_mass,
+        thigh_length=thigh,
+        calf_length=calf,
+    )
     wheel = replace(wh, mass=wheel_mass, axle_mass=axle_mass)
     damping = a.knee_damping * _draw(rng, "knee_damping", pert.knee_damping)
     friction = a.joint_friction + _draw(rng, "joint_friction", pert.joint_friction)
     torque = rel("torque_limit")
-    actuators = replace(a, knee_damping=damping, joint_friction=friction,
-                        hip_torque_limit=a.hip_torque_limit * torque,
-                        knee_torque_limit=a.knee_torque_limit * torque)
+    actuators = replace(
+        a,
+        knee_damping=damping,
+        joint_friction=friction,
+        hip_torque_limit=a.hip_torque_limit * torque,
+        knee_torque_limit=a.knee_torque_limit * torque,
+    )
     ground = replace(g, friction=g.friction * rel("ground_friction"))
     delay = int(round(_draw(rng, "motor_delay", pert.motor_delay) / spec.sim.timestep))
     pitch_noise = _draw(rng, "pitch_rate_noise", pert.pitch_rate_noise)
@@ -233,8 +249,9 @@ def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator
     return plant, Disturbance(delay, pitch_noise, vz_noise, seed)
 
 
-def robots(spec: RobotSpec, pert: Perturbation, n: int, seed: int, stream: int = EVAL_STREAM
-           ) -> list[tuple[RobotSpec, Disturbance]]:
+def robots(
+    spec: RobotSpec, pert: Perturbation, n: int, seed: int, stream: int = EVAL_STREAM
+) -> list[tuple[RobotSpec, Disturbance]]:
     """Perturbed robots ``0 .. n-1`` of ``seed`` (robot ``i`` from ``default_rng((stream,
     seed, i))``: independent of ``n``)."""
     return [sample(spec, pert, np.random.default_rng((stream, seed, i))) for i in range(n)]
@@ -243,12 +260,17 @@ def robots(spec: RobotSpec, pert: Perturbation, n: int, seed: int, stream: int =
 # ---------------------------------------------------------------- episodes
 def failed_metrics(height: float, reason: str) -> metrics.JumpMetrics:
     """The metrics of an episode that could not be simulated (a missed jump)."""
-    return metrics.JumpMetrics(height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                               False, True, reason)
+    return metrics.JumpMetrics(height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, True, reason)
 
 
-def episode(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig, height: float,
-            plant: RobotSpec, disturbance: Disturbance) -> metrics.JumpMetrics:
+def episode(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    cfg: ControllerConfig,
+    height: float,
+    plant: RobotSpec,
+    disturbance: Disturbance,
+) -> metrics.JumpMetrics:
     """The nominal plan and controller on one perturbed robot; never raises on a bad run."""
     try:
         tr = sim.jump(spec, plan, cfg, plant=plant, disturbance=disturbance)
@@ -274,9 +296,15 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def replay(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig, height: float,
-           robot_list: Sequence[tuple[RobotSpec, Disturbance]], workers: int = 1,
-           on_episode: Callable[[int], None] | None = None) -> list[metrics.JumpMetrics]:
+def replay(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    cfg: ControllerConfig,
+    height: float,
+    robot_list: Sequence[tuple[RobotSpec, Disturbance]],
+    workers: int = 1,
+    on_episode: Callable[[int], None] | None = None,
+) -> list[metrics.JumpMetrics]:
     """Jump ``plan`` (made for ``spec``) on each robot of ``robot_list``; the metrics in order.
 
     ``workers`` > 1 runs the episodes in that many spawned processes; ``on_episode`` is
@@ -292,8 +320,13 @@ def replay(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig, height: float
                 on_episode(len(out))
         return out
     # the workers ignore Ctrl-C: the parent's KeyboardInterrupt ends the pool
-    for m in pool.imap(_worker_episode, [(r,) for r in robot_list], workers,
-                       initializer=_init_worker, initargs=(spec, plan, cfg, height)):
+    for m in pool.imap(
+        _worker_episode,
+        [(r,) for r in robot_list],
+        workers,
+        initializer=_init_worker,
+        initargs=(spec, plan, cfg, height),
+    ):
         out.append(m)
         if on_episode is not None:
             on_episode(len(out))
@@ -347,12 +380,17 @@ def summarize(ms: Sequence[metrics.JumpMetrics]) -> Summary:
             failures[reason] = failures.get(reason, 0) + 1
     nan = math.nan
     return Summary(
-        n=len(ms), median_abs_error=float(np.median(a)), p95_abs_error=float(np.percentile(a, 95)),
-        worst_abs_error=float(a.max()), mean_error=float(e.mean()) if e.size else nan,
+        n=len(ms),
+        median_abs_error=float(np.median(a)),
+        p95_abs_error=float(np.percentile(a, 95)),
+        worst_abs_error=float(a.max()),
+        mean_error=float(e.mean()) if e.size else nan,
         std_error=float(e.std()) if e.size else nan,
         fall_rate=sum(not m.landed for m in ms) / len(ms),
         energy_mean=float(energy.mean()) if energy.size else nan,
-        energy_std=float(energy.std()) if energy.size else nan, failures=failures)
+        energy_std=float(energy.std()) if energy.size else nan,
+        failures=failures,
+    )
 
 
 # ---------------------------------------------------------------- one robustness run
@@ -367,14 +405,20 @@ class Report:
     open_loop_cut: float | None  # s after push start, for an open-loop run (else None)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"nominal": self.nominal.as_dict(), "summary": self.summary.as_dict(),
-                "open_loop_cut": self.open_loop_cut,
-                "episodes": [{"height_error": m.height_error, "landed": m.landed,
-                              "energy": m.energy, "failure": m.failure} for m in self.episodes]}
+        return {
+            "nominal": self.nominal.as_dict(),
+            "summary": self.summary.as_dict(),
+            "open_loop_cut": self.open_loop_cut,
+            "episodes": [
+                {"height_error": m.height_error, "landed": m.landed, "energy": m.energy, "failure": m.failure}
+                for m in self.episodes
+            ],
+        }
 
 
-def open_loop_plan(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig, height: float
-                   ) -> tuple[JumpPlan, float, metrics.JumpMetrics]:
+def open_loop_plan(
+    spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig, height: float
+) -> tuple[JumpPlan, float, metrics.JumpMetrics]:
     """The open-loop twin of ``plan``: its push cut at the nominal robot's cut time.
 
     Returns (the open-loop plan, that cut time in s after push start, the nominal metrics).
@@ -382,17 +426,30 @@ def open_loop_plan(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig, heigh
     tr = sim.jump(spec, plan, cfg)
     t_cut = profiles.cut_time(plan.profile)
     if t_cut is None:
-        raise InputError(f"the {getattr(plan.profile, 'name', 'plan')} push of this plan has no "
-                         f"take-off cut on the nominal robot, so no open-loop twin; use a "
-                         f"BOTP (sigmoid or spline) or velocity plan")
-    return replace(plan, profile=profiles.open_loop(plan.profile, t_cut)), t_cut, \
-        metrics.jump_metrics(tr, height)
+        raise InputError(
+            f"the {getattr(plan.profile, 'name', 'plan')} push of this plan has no "
+            f"take-off cut on the nominal robot, so no open-loop twin; use a "
+            f"BOTP (sigmoid or spline) or velocity plan"
+        )
+    return (
+        replace(plan, profile=profiles.open_loop(plan.profile, t_cut)),
+        t_cut,
+        metrics.jump_metrics(tr, height),
+    )
 
 
-def evaluate(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig, height: float,
-             pert: Perturbation, samples: int = DEFAULT_SAMPLES, seed: int = 0,
-             workers: int = 1, open_loop: bool = False,
-             on_episode: Callable[[int], None] | None = None) -> Report:
+def evaluate(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    cfg: ControllerConfig,
+    height: float,
+    pert: Perturbation,
+    samples: int = DEFAULT_SAMPLES,
+    seed: int = 0,
+    workers: int = 1,
+    open_loop: bool = False,
+    on_episode: Callable[[int], None] | None = None,
+) -> Report:
     """Jump ``plan`` on the nominal robot and on ``samples`` perturbed ones (seed ``seed``,
     :data:`EVAL_STREAM`); with ``open_loop``, the plan's push is cut at the nominal robot's
     cut time instead of on the measured body speed."""

@@ -124,7 +124,7 @@ class Simulator:
         """The controller's view of the robot now."""
         s, st = self._s, self.state
         sd = self._sensordata.tolist()  # plain floats: cheaper than numpy scalars
-        w, x, y, z = sd[s["base_quat"]: s["base_quat"] + 4]
+        w, x, y, z = sd[s["base_quat"] : s["base_quat"] + 4]
         st.t = self.data.time
         st.pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
         st.yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
@@ -172,8 +172,7 @@ class Simulator:
         out = []
         for b in self._wheel_body:
             az = xmat.item(b, 7)  # z component of the wheel axis (its local y)
-            out.append(xpos.item(b, 2) - r * math.sqrt(max(0.0, 1.0 - az * az))
-                       - hw * abs(az))
+            out.append(xpos.item(b, 2) - r * math.sqrt(max(0.0, 1.0 - az * az)) - hw * abs(az))
         return out[0], out[1]
 
     def fault(self, wheel_bottoms: tuple[float, float]) -> str | None:
@@ -183,8 +182,11 @@ class Simulator:
         # Plain-Python check of the usual, healthy case (a sum is finite only if every
         # term is); anything else gets the full check with its reason.
         qvel = self._qvel.tolist()
-        if not (math.isfinite(sum(qvel)) and max(map(abs, qvel)) <= MAX_SPEED
-                and math.isfinite(sum(self._qpos.tolist()))):
+        if not (
+            math.isfinite(sum(qvel))
+            and max(map(abs, qvel)) <= MAX_SPEED
+            and math.isfinite(sum(self._qpos.tolist()))
+        ):
             reason = self._state_fault()
             if reason is not None:
                 return reason
@@ -232,44 +234,62 @@ class _Recorder:
         self._hip = (act["left_hip"], act["right_hip"])
         self._wheel = (act["left_wheel"], act["right_wheel"])
 
-    def add(self, st: State, phase: int, cmd: tuple[float, ...],
-            bottoms: tuple[float, float]) -> None:
+    def add(self, st: State, phase: int, cmd: tuple[float, ...], bottoms: tuple[float, float]) -> None:
         sim = self.sim
         xpos, f = sim._xpos, sim.data.actuator_force.tolist()
         wl, wr = sim._wheel_body
         b = sim._base
         (kl, kr), (hl, hr), (wlt, wrt) = self._knee, self._hip, self._wheel
-        self.rows.append((
-            sim.data.time,  # time
-            phase,  # phase
-            xpos[b, 2], sim.base_vz, xpos[b, 0],  # body_height, body_vz, body_x
-            st.pitch,  # pitch
-            bottoms[0], bottoms[1],  # wheel_bottom
-            xpos[wl, 0], xpos[wr, 0],  # axle_x
-            st.q_hip[0], st.q_hip[1],  # hip_angle
-            st.q_knee[0], st.q_knee[1],  # knee_angle
-            st.dq_knee[0], st.dq_knee[1],  # knee_speed
-            cmd[kl], cmd[kr],  # knee_torque_cmd
-            f[kl], f[kr],  # knee_torque
-            f[hl], f[hr],  # hip_torque
-            f[wlt], f[wrt],  # wheel_torque
-            st.wheel_force[0], st.wheel_force[1]))  # ground_force
+        self.rows.append(
+            (
+                sim.data.time,  # time
+                phase,  # phase
+                xpos[b, 2],
+                sim.base_vz,
+                xpos[b, 0],  # body_height, body_vz, body_x
+                st.pitch,  # pitch
+                bottoms[0],
+                bottoms[1],  # wheel_bottom
+                xpos[wl, 0],
+                xpos[wr, 0],  # axle_x
+                st.q_hip[0],
+                st.q_hip[1],  # hip_angle
+                st.q_knee[0],
+                st.q_knee[1],  # knee_angle
+                st.dq_knee[0],
+                st.dq_knee[1],  # knee_speed
+                cmd[kl],
+                cmd[kr],  # knee_torque_cmd
+                f[kl],
+                f[kr],  # knee_torque
+                f[hl],
+                f[hr],  # hip_torque
+                f[wlt],
+                f[wrt],  # wheel_torque
+                st.wheel_force[0],
+                st.wheel_force[1],
+            )
+        )  # ground_force
 
     def trajectory(self, timestep: float) -> Trajectory:
         a = np.array(self.rows, dtype=float).reshape(-1, _ROW_WIDTH)
         cols: dict[str, Any] = {}
         i = 0
         for name, (_, width) in COLUMNS.items():
-            cols[name] = a[:, i].copy() if width == 1 else a[:, i:i + width].copy()
+            cols[name] = a[:, i].copy() if width == 1 else a[:, i : i + width].copy()
             i += width
         cols["phase"] = cols["phase"].astype(int)
         return Trajectory(**cols, timestep=timestep)
 
 
-def run(sim: Simulator, ctrl: Controller, duration: float,
-        hook: Callable[[Controller, State], bool] | None = None,
-        push_impulse: tuple[float, float] | None = None,
-        on_step: Callable[[mujoco.MjData], None] | None = None) -> Trajectory:
+def run(
+    sim: Simulator,
+    ctrl: Controller,
+    duration: float,
+    hook: Callable[[Controller, State], bool] | None = None,
+    push_impulse: tuple[float, float] | None = None,
+    on_step: Callable[[mujoco.MjData], None] | None = None,
+) -> Trajectory:
     """Run the loop for up to ``duration`` s of simulated time.
 
     Args:
@@ -283,7 +303,7 @@ def run(sim: Simulator, ctrl: Controller, duration: float,
     n = int(round(duration / dt)) + 1
     rec = _Recorder(sim)
     push_steps = max(1, int(round(0.01 / dt)))
-    k_push, push_f = -10**9, 0.0
+    k_push, push_f = -(10**9), 0.0
     if push_impulse is not None:
         k_push = int(round(push_impulse[0] / dt))
         push_f = push_impulse[1] / (push_steps * dt)
@@ -325,8 +345,13 @@ def run(sim: Simulator, ctrl: Controller, duration: float,
     return tr
 
 
-def stand(spec: RobotSpec, height: float, duration: float, push: float = 0.0,
-          cfg: ControllerConfig = ControllerConfig()) -> Trajectory:
+def stand(
+    spec: RobotSpec,
+    height: float,
+    duration: float,
+    push: float = 0.0,
+    cfg: ControllerConfig = ControllerConfig(),
+) -> Trajectory:
     """Balance at the stance length, squat smoothly to leg length ``height`` (m) and hold.
 
     ``push`` (N·s) is a horizontal impulse on the body at mid-time.
@@ -349,11 +374,15 @@ def stand(spec: RobotSpec, height: float, duration: float, push: float = 0.0,
     return tr
 
 
-def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | None = None,
-         timing: JumpTiming = JumpTiming(),
-         on_step: Callable[[mujoco.MjData], None] | None = None,
-         plant: RobotSpec | None = None,
-         disturbance: Disturbance = Disturbance()) -> Trajectory:
+def jump(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    cfg: ControllerConfig | None = None,
+    timing: JumpTiming = JumpTiming(),
+    on_step: Callable[[mujoco.MjData], None] | None = None,
+    plant: RobotSpec | None = None,
+    disturbance: Disturbance = Disturbance(),
+) -> Trajectory:
     """One whole jump: settle, squat to the take-off posture, push, fly, land, balance again.
 
     Args:
@@ -371,4 +400,3 @@ def jump(spec: RobotSpec, plan: JumpPlan, cfg: ControllerConfig | None = None,
     ctrl = Controller(spec, cfg)
     seq = JumpSequencer(plan, cfg, timing)
     return run(sim, ctrl, seq.horizon, seq, on_step=on_step)
-

@@ -81,8 +81,9 @@ class Trajectory:
         p = Path(path)
         if p.suffix == ".npz":
             binary = io.BytesIO()
-            np.savez_compressed(binary, **{k: getattr(self, k) for k in COLUMNS},
-                                meta=np.array(json.dumps(self._meta())))
+            np.savez_compressed(
+                binary, **{k: getattr(self, k) for k in COLUMNS}, meta=np.array(json.dumps(self._meta()))
+            )
             write_bytes_atomic(p, binary.getvalue())
             return
         cols = []
@@ -96,8 +97,13 @@ class Trajectory:
         write_text_atomic(p, buf.getvalue())
 
     def _meta(self) -> dict[str, Any]:
-        return {"format": FORMAT_VERSION, "timestep": float(self.timestep), "fell": bool(self.fell),
-                "diverged": self.diverged, "events": {k: float(v) for k, v in self.events.items()}}
+        return {
+            "format": FORMAT_VERSION,
+            "timestep": float(self.timestep),
+            "fell": bool(self.fell),
+            "diverged": self.diverged,
+            "events": {k: float(v) for k, v in self.events.items()},
+        }
 
     @classmethod
     def load(cls, path: str | Path) -> Trajectory:
@@ -124,8 +130,9 @@ class Trajectory:
             raise InputError(f"{p} is not a wheeljump trajectory: {reason}") from None
         t = kw["time"]
         if t.ndim != 1 or len(t) < 2 or any(kw[k].shape[:1] != t.shape for k in COLUMNS):
-            raise InputError(f"{p} is not a wheeljump trajectory: no time series (at least two "
-                             "rows of every column)")
+            raise InputError(
+                f"{p} is not a wheeljump trajectory: no time series (at least two rows of every column)"
+            )
         if not np.all(np.isfinite(t)):
             raise InputError(f"{p} is not a wheeljump trajectory: its time column is not all numbers")
         bad = [k for k, (_, c) in COLUMNS.items() if kw[k].shape[1:] != (() if c == 1 else (c,))]
@@ -136,8 +143,13 @@ class Trajectory:
             events = {str(k): float(v) for k, v in meta.get("events", {}).items()}
             timestep = float(meta["timestep"]) if "timestep" in meta else float(t[1] - t[0])
             diverged = meta.get("diverged")
-            return cls(**kw, events=events, timestep=timestep, fell=bool(meta.get("fell", False)),
-                       diverged=None if diverged is None else str(diverged))
+            return cls(
+                **kw,
+                events=events,
+                timestep=timestep,
+                fell=bool(meta.get("fell", False)),
+                diverged=None if diverged is None else str(diverged),
+            )
         except (TypeError, ValueError, AttributeError) as e:
             raise InputError(f"{p} is not a wheeljump trajectory: bad metadata ({e})") from None
 
@@ -179,7 +191,7 @@ def _load_csv(p: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         if not first.startswith(_CSV_MARK):
             raise ValueError(f"first line {first[:40]!r} is not {_CSV_MARK!r} and its metadata")
         try:
-            meta = json.loads(first[len(_CSV_MARK):])
+            meta = json.loads(first[len(_CSV_MARK) :])
         except json.JSONDecodeError as e:
             raise ValueError(f"the metadata on line 1 is not JSON ({e})") from None
         if not isinstance(meta, dict):

@@ -66,8 +66,9 @@ def crouch_gain(spec: RobotSpec, liftoff_length: float, tuck_length: float) -> f
     return spec.lifted_mass / spec.total_mass * (liftoff_length - tuck_length)
 
 
-def paper_takeoff_speed(spec: RobotSpec, clearance: float, liftoff_length: float,
-                        tuck_length: float) -> float:
+def paper_takeoff_speed(
+    spec: RobotSpec, clearance: float, liftoff_length: float, tuck_length: float
+) -> float:
     """Body take-off speed (m/s) for wheel clearance ``clearance`` (m), paper's model."""
     rest = clearance - crouch_gain(spec, liftoff_length, tuck_length)
     if rest <= 0:
@@ -75,15 +76,17 @@ def paper_takeoff_speed(spec: RobotSpec, clearance: float, liftoff_length: float
     return spec.total_mass / spec.lifted_mass * math.sqrt(2 * spec.gravity * rest)
 
 
-def paper_clearance(spec: RobotSpec, takeoff_speed: float, liftoff_length: float,
-                    tuck_length: float) -> float:
+def paper_clearance(
+    spec: RobotSpec, takeoff_speed: float, liftoff_length: float, tuck_length: float
+) -> float:
     """Inverse of :func:`paper_takeoff_speed`: clearance (m) for a body take-off speed."""
     v_com = spec.lifted_mass / spec.total_mass * takeoff_speed
     return v_com**2 / (2 * spec.gravity) + crouch_gain(spec, liftoff_length, tuck_length)
 
 
-def paper_squat_depth(spec: RobotSpec, clearance: float, stiffness: float, rest_length: float,
-                      tuck_length: float | None = None) -> float:
+def paper_squat_depth(
+    spec: RobotSpec, clearance: float, stiffness: float, rest_length: float, tuck_length: float | None = None
+) -> float:
     """Spring compression dL (m) for clearance (m): the paper's final W-JBD equation.
 
     ``K dL^2 - 2 m_b g dL = 2 g h M^2/m_b - 4 g l eta M`` with ``2 l eta = L_0 - L_tuck``;
@@ -156,10 +159,18 @@ def _knee_geometry(spec: RobotSpec, length: float) -> tuple[float, float, float,
     return c, dc, ddc, ds2
 
 
-def predict(spec: RobotSpec, profile: PushProfile, squat_length: float, tuck_length: float,
-            tuck_time: float, extension_ratio: float = 0.9,
-            holding_torque: float | None = None, max_push_time: float = 0.6,
-            brake_time: float | None = None, reach_ratio: float = 0.97) -> JumpPrediction:
+def predict(
+    spec: RobotSpec,
+    profile: PushProfile,
+    squat_length: float,
+    tuck_length: float,
+    tuck_time: float,
+    extension_ratio: float = 0.9,
+    holding_torque: float | None = None,
+    max_push_time: float = 0.6,
+    brake_time: float | None = None,
+    reach_ratio: float = 0.97,
+) -> JumpPrediction:
     """Integrate push-off and flight for ``profile`` (see :mod:`profiles`) from the squat.
 
     The flight tuck is the baselines' quintic from the lift-off length and rate, or, with
@@ -248,16 +259,22 @@ def predict(spec: RobotSpec, profile: PushProfile, squat_length: float, tuck_len
     z_com0 = spec.wheel.radius + offset0
     best, t_f, step = 0.0, 0.0, 0.0005
     l_start = length
-    tuck = (kinematics.Tuck(length, rate, tuck_length, tuck_time, reach_ratio * spec.max_length,
-                            brake_time) if brake_time is not None else None)
+    tuck = (
+        kinematics.Tuck(length, rate, tuck_length, tuck_time, reach_ratio * spec.max_length, brake_time)
+        if brake_time is not None
+        else None
+    )
     t_tucked = tuck.end_time if tuck is not None else tuck_time  # s after lift-off
     cc = _knee_geometry(spec, tuck_length)[0]
     tucked_offset = (ms.hip * tuck_length + ms.knee * cc) / ms.total  # axle below the CoM
     while t_f < t_tucked or v_com - g * t_f > 0.0:  # until tucked and past the CoM apex
         t_f += step
         z_com = z_com0 + v_com * t_f - 0.5 * g * t_f * t_f
-        leg = (tuck.at(t_f)[0] if tuck is not None
-               else kinematics.quintic(l_start, rate, tuck_length, tuck_time, t_f)[0])
+        leg = (
+            tuck.at(t_f)[0]
+            if tuck is not None
+            else kinematics.quintic(l_start, rate, tuck_length, tuck_time, t_f)[0]
+        )
         cc = _knee_geometry(spec, leg)[0]
         z_axle = z_com - (ms.hip * leg + ms.knee * cc) / ms.total
         best = max(best, z_axle - spec.wheel.radius)
@@ -290,21 +307,30 @@ def max_clearance(spec: RobotSpec, tuck_time: float = 0.08) -> float:
     return predict(spec, prof, lg.min_length, lg.min_length, tuck_time).clearance
 
 
-def solve_takeoff_speed(spec: RobotSpec, make_profile: Callable[[float], PushProfile],
-                        clearance: float, squat_length: float, tuck_length: float,
-                        tuck_time: float, lo: float = 0.3, hi: float = 8.0) -> float:
+def solve_takeoff_speed(
+    spec: RobotSpec,
+    make_profile: Callable[[float], PushProfile],
+    clearance: float,
+    squat_length: float,
+    tuck_length: float,
+    tuck_time: float,
+    lo: float = 0.3,
+    hi: float = 8.0,
+) -> float:
     """Speed threshold (m/s) for which the refined model's clearance is ``clearance`` (m).
 
     ``make_profile(threshold)`` builds the profile for a threshold.
     """
+
     def f(v: float) -> float:
         return predict(spec, make_profile(v), squat_length, tuck_length, tuck_time).clearance
 
     return _bisect(f, lo, hi, clearance)
 
 
-def solve_spring_squat(spec: RobotSpec, clearance: float, stiffness: float, rest_length: float,
-                       tuck_time: float) -> float:
+def solve_spring_squat(
+    spec: RobotSpec, clearance: float, stiffness: float, rest_length: float, tuck_time: float
+) -> float:
     """Squat length (m) for which the spring push reaches ``clearance`` (refined model);
     the flight crouch returns to the squat length, as the original."""
     from wheeljump.profiles import Spring
@@ -320,9 +346,15 @@ def solve_spring_squat(spec: RobotSpec, clearance: float, stiffness: float, rest
     return _bisect(f, hi, lo, clearance)
 
 
-def solve_spring_stiffness(spec: RobotSpec, clearance: float, squat_length: float,
-                           rest_length: float, tuck_time: float, lo: float = 100.0,
-                           hi: float = 20000.0) -> float:
+def solve_spring_stiffness(
+    spec: RobotSpec,
+    clearance: float,
+    squat_length: float,
+    rest_length: float,
+    tuck_time: float,
+    lo: float = 100.0,
+    hi: float = 20000.0,
+) -> float:
     """Stiffness K_s (N/m) for which the spring push from ``squat_length`` reaches
     ``clearance`` (refined model): for heights the default spring cannot reach even from
     the deepest squat."""
@@ -337,10 +369,19 @@ def solve_spring_stiffness(spec: RobotSpec, clearance: float, squat_length: floa
     return _bisect(f, lo, hi, clearance)
 
 
-def takeoff_speed_for(spec: RobotSpec, make_profile: Callable[[float], PushProfile],
-                      clearance: float, squat_length: float, tuck_length: float,
-                      tuck_time: float, lo: float = 0.3, hi: float = 8.0, xtol: float = 1e-4,
-                      brake_time: float | None = None, guess: float | None = None) -> float:
+def takeoff_speed_for(
+    spec: RobotSpec,
+    make_profile: Callable[[float], PushProfile],
+    clearance: float,
+    squat_length: float,
+    tuck_length: float,
+    tuck_time: float,
+    lo: float = 0.3,
+    hi: float = 8.0,
+    xtol: float = 1e-4,
+    brake_time: float | None = None,
+    guess: float | None = None,
+) -> float:
     """Like :func:`solve_takeoff_speed`, by Brent's method (about 8 model runs, not 40).
 
     Returns the threshold (m/s) whose refined-model clearance is ``clearance``; if no
@@ -350,8 +391,12 @@ def takeoff_speed_for(spec: RobotSpec, make_profile: Callable[[float], PushProfi
     from scipy.optimize import brentq
 
     def f(v: float) -> float:
-        return predict(spec, make_profile(v), squat_length, tuck_length, tuck_time,
-                       brake_time=brake_time).clearance - clearance
+        return (
+            predict(
+                spec, make_profile(v), squat_length, tuck_length, tuck_time, brake_time=brake_time
+            ).clearance
+            - clearance
+        )
 
     if guess is not None and lo < 0.8 * guess and 1.25 * guess < hi:
         g_lo, g_hi = 0.8 * guess, 1.25 * guess
