@@ -22,6 +22,7 @@ IMPURE = (
     "model",
     "sim",
     "render",
+    "render.*",
     "report",
     "botp",
     "botp.*",
@@ -30,6 +31,7 @@ IMPURE = (
     "robustness",
     "reproduce",
     "cli",
+    "cli.*",
     "__main__",
 )
 # Must exist and be pure: the analytic models, the control layer and the plain data

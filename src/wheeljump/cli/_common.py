@@ -1,0 +1,113 @@
+"""What the commands share: the console, reading the robot, checking a number, printing a
+result, and the options and plan resolution of a command that jumps."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import click
+from rich.console import Console
+from rich.table import Table
+
+from wheeljump import robot as robot_mod
+from wheeljump.errors import InputError
+
+console = Console()
+
+
+def robot_spec(path: str | None) -> robot_mod.RobotSpec:
+    return robot_mod.resolve(path)
+
+
+def positive(name: str, value: float, lo: float = 0.0, hi: float = math.inf, unit: str = "") -> float:
+    if not math.isfinite(value) or not (lo < value <= hi):
+        rng = f"({lo:g}, {hi:g}]" if math.isfinite(hi) else f"> {lo:g}"
+        raise InputError(f"{name} must be a finite number in {rng} {unit}, got {value}".strip())
+    return value
+
+
+def print_result(data: dict, as_json: bool, title: str) -> None:
+    if as_json:
+        click.echo(json.dumps(data, indent=2, sort_keys=False))
+        return
+    table = Table(title=title, show_header=True)
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    for k, v in data.items():
+        if isinstance(v, float):
+            v = f"{v:.6g}"
+        elif isinstance(v, dict):
+            flat = {
+                **{a: b for a, b in v.items() if not isinstance(b, dict)},
+                **{a: b for d in v.values() if isinstance(d, dict) for a, b in d.items()},
+            }
+            v = ", ".join(f"{a}={b:.4g}" if isinstance(b, float) else f"{a}={b}" for a, b in flat.items())
+        table.add_row(k, str(v))
+    console.print(table)
+
+
+# The choices are plans.METHODS, wjbd.MODELS and plans.DEFAULT_STIFFNESS, written out here
+# so that parsing a command line does not import the simulation stack (0.3 s).
+_PLAN_OPTIONS = (
+    click.option(
+        "--method", type=click.Choice(["wjbd", "velocity", "botp"]), default="wjbd", show_default=True
+    ),
+    click.option(
+        "--model",
+        type=click.Choice(["refined", "paper"]),
+        default="refined",
+        show_default=True,
+        help="W-JBD model that plans the baselines.",
+    ),
+    click.option(
+        "--stiffness",
+        type=float,
+        default=1036.34,
+        show_default=True,
+        help="Virtual spring K_s (N/m) for --method wjbd.",
+    ),
+    click.option("--plan", "plan_file", type=str, default=None, help="Plan JSON for --method botp."),
+)
+
+
+def plan_options(f):
+    """--method, --model, --stiffness, --plan: how a command picks its jump plan."""
+    for option in reversed(_PLAN_OPTIONS):
+        f = option(f)
+    return f
+
+
+# plans.resolve's arguments -> the options that give them
+_PLAN_FLAGS = {
+    "method": "--method",
+    "model": "--model",
+    "stiffness": "--stiffness",
+    "plan_file": "--plan",
+    "study": "--study",
+    "storage": "--storage",
+    "library": "--library",
+    "height": "--height",
+}
+
+
+def jump_plan(
+    spec, height, method, model, stiffness, plan_file=None, study=None, storage=None, library_file=None
+):
+    """plans.resolve, its argument errors worded with this command's options."""
+    from wheeljump import plans
+
+    try:
+        return plans.resolve(
+            spec,
+            height,
+            method,
+            model=model,
+            stiffness=stiffness,
+            plan_file=plan_file,
+            study=study,
+            storage=storage,
+            library=library_file,
+        )
+    except plans.PlanChoiceError as e:
+        raise InputError(e.spelled(_PLAN_FLAGS)) from None

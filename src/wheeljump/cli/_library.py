@@ -1,0 +1,127 @@
+"""``wheeljump library``: build a jump parameter library (BOTP per height) and check it
+between its grid heights."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import click
+from rich.console import Console
+from rich.table import Table
+
+from wheeljump.cli._common import console, robot_spec
+from wheeljump.errors import InputError
+
+
+@click.group("library")
+def library_group() -> None:
+    """Jump parameter library: BOTP per height, any height in between."""
+
+
+@library_group.command("build")
+@click.option(
+    "--heights",
+    type=str,
+    default="0.15:0.50:0.05",
+    show_default=True,
+    help="start:stop:step (m, stop included) or a comma list.",
+)
+@click.option("--trials", type=int, default=100, show_default=True, help="Budget per height.")
+@click.option("--profile", type=str, default="sigmoid", show_default=True)
+@click.option(
+    "--workers", type=int, default=1, show_default=True, help="Heights optimized in parallel (processes)."
+)
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option(
+    "--storage",
+    type=str,
+    default=None,
+    help="Optuna storage URL (default: sqlite:///wheeljump-studies.db here).",
+)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option(
+    "--out",
+    "out_file",
+    required=True,
+    type=click.Path(dir_okay=False),
+    help="Library JSON to write (rewritten after every finished height).",
+)
+def library_build(heights, trials, profile, workers, robot_file, storage, seed, out_file):
+    """Run BOTP per height (resumable; the same command resumes) and store the library."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from wheeljump import botp, library, profiles
+
+    spec = robot_spec(robot_file)
+    grid = library.parse_heights(heights)
+    profiles.check_name(profile)
+    settings = botp.Settings(profile=profile, trials=trials, seed=seed).check()
+    storage = storage or botp.DEFAULT_STORAGE
+    bar = Progress(
+        TextColumn("[bold]library"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("trials, {task.fields[heights]} heights done"),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+    )
+    with bar:
+        task = bar.add_task("library", total=trials * len(grid), heights=f"0/{len(grid)}")
+
+        def show(p: library.BuildProgress) -> None:
+            bar.update(task, completed=p.trials_done, heights=f"{p.heights_done}/{p.heights}")
+
+        lib, interrupted = library.build(spec, grid, settings, storage, out_file, workers, show)
+    rows = [
+        {
+            "height": e.height,
+            "height_error": e.metrics["height_error"],
+            "energy": e.metrics["energy"],
+            "n_trials": e.n_trials,
+        }
+        for e in lib.entries
+    ]
+    _table(rows, f"library {out_file} ({len(lib.entries)}/{len(grid)} heights)")
+    if interrupted:
+        click.echo(
+            f"interrupted; {len(lib.entries)} heights saved in {out_file}; resume with the same command",
+            err=True,
+        )
+        sys.exit(130)
+
+
+@library_group.command("check")
+@click.argument("library_file", type=str)
+@click.option("--robot", "robot_file", type=str, default=None)
+@click.option("--json", "as_json", is_flag=True)
+def library_check(library_file, robot_file, as_json):
+    """Jump at the heights between the grid points with interpolated plans."""
+    from wheeljump import library
+
+    spec = robot_spec(robot_file)
+    lib = library.load(library_file, spec)
+    if len(lib.entries) < 2:
+        raise InputError(
+            f"library {library_file} has {len(lib.entries)} height; checking "
+            f"between grid points needs at least 2"
+        )
+    rows = library.check(spec, lib)
+    if as_json:
+        click.echo(json.dumps(rows, indent=2))
+    else:
+        _table(rows, f"between the grid heights of {library_file}")
+
+
+def _table(rows: list[dict], title: str) -> None:
+    table = Table(title=title)
+    for k in rows[0] if rows else ():
+        table.add_column(k, justify="right")
+    for r in rows:
+        table.add_row(
+            *(
+                f"{100 * v:+.3f} %" if k == "height_error" else f"{v:.4g}" if isinstance(v, float) else str(v)
+                for k, v in r.items()
+            )
+        )
+    console.print(table)
