@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> dict:
             print(f"{h:.2f} m", flush=True)
             rows = []
             wjbd_plan = plans.wjbd_plan(spec, h)
-            rep = rb.evaluate(spec, wjbd_plan, wjbd_plan.config, h, pert, args.samples, 0, args.workers)
+            rep = rb.evaluate(spec, wjbd_plan, h, pert, args.samples, 0, args.workers)
             rows.append(row("W-JBD", rep))
             print(line(rows[-1]), flush=True)
             if abs(h - LOOP_HEIGHT) < 1e-9:
@@ -166,7 +166,7 @@ def main(argv: list[str] | None = None) -> dict:
                 res = botp.optimize(spec, h, botp.Settings(trials=args.trials, seed=0, robust_samples=k), url)
                 t_opt = time.perf_counter() - t0
                 plan = plans.botp_plan(spec, res.params)
-                rep = rb.evaluate(spec, plan, plan.config, h, pert, args.samples, 0, args.workers)
+                rep = rb.evaluate(spec, plan, h, pert, args.samples, 0, args.workers)
                 found[name] = (res, rep)
                 rows.append(
                     row(
@@ -197,9 +197,7 @@ def main(argv: list[str] | None = None) -> dict:
                 print(f"closed vs open loop at {h:.2f} m", flush=True)
                 for name, (res, rep_closed) in found.items():
                     plan = plans.botp_plan(spec, res.params)
-                    rep_open = rb.evaluate(
-                        spec, plan, plan.config, h, pert, args.samples, 0, args.workers, open_loop=True
-                    )
+                    rep_open = rb.evaluate(spec, plan, h, pert, args.samples, 0, args.workers, open_loop=True)
                     pair = {
                         "closed": row(f"{name} closed", rep_closed),
                         "open": row(f"{name} open", rep_open, {"cut_time": rep_open.open_loop_cut}),

@@ -24,6 +24,7 @@ IMPURE = (
     "render",
     "render.*",
     "report",
+    "perturbations",
     "botp",
     "botp.*",
     "botp_*",

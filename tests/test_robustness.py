@@ -126,7 +126,6 @@ def test_no_delay_and_no_noise_reproduce_the_nominal_episode_exactly(nominal):
     m = rb.episode(
         SPEC,
         botp_plan(),
-        plans.smooth_config(),
         H,
         *rb.robots(SPEC, rb.Perturbation().scaled(0.0), 1, seed=2)[0],
     )
@@ -151,14 +150,14 @@ def test_motor_delay_and_noise_change_the_episode_and_are_seeded(nominal):
 # ---------------------------------------------------------------- open loop
 def test_open_loop_cut_at_the_nominal_cut_time_reproduces_the_nominal_jump(nominal):
     plan = botp_plan()
-    open_plan, t_cut, m = rb.open_loop_plan(SPEC, plan, plans.smooth_config(), H)
+    open_plan, t_cut, m = rb.open_loop_plan(SPEC, plan, H)
     assert t_cut == profiles.cut_time(plan.profile) and 0.0 < t_cut < 0.2
     assert nominal.events["speed_cut"] == nominal.events["push_start"] + t_cut
     tr = sim.jump(SPEC, open_plan)
     assert profiles.cut_time(open_plan.profile) == pytest.approx(t_cut, abs=1e-12)
     assert metrics.jump_metrics(tr, H).height_error == pytest.approx(m.height_error, abs=1e-9)
     with pytest.raises(InputError, match="no take-off cut"):
-        rb.open_loop_plan(SPEC, plans.wjbd_plan(SPEC, H), sim.ControllerConfig(), H)
+        rb.open_loop_plan(SPEC, plans.wjbd_plan(SPEC, H), H)
 
 
 # ---------------------------------------------------------------- the distribution
@@ -193,10 +192,10 @@ def test_summary_math():
 
 def test_replay_in_a_process_pool_matches_in_process():
     robots = rb.robots(SPEC, rb.Perturbation(), 2, seed=0)
-    plan, cfg = plans.wjbd_plan(SPEC, H), sim.ControllerConfig()
+    plan = plans.wjbd_plan(SPEC, H)
     done = []
-    pool = rb.replay(SPEC, plan, cfg, H, robots, workers=2, on_episode=done.append)
-    assert pool == rb.replay(SPEC, plan, cfg, H, robots, workers=1)
+    pool = rb.replay(SPEC, plan, H, robots, workers=2, on_episode=done.append)
+    assert pool == rb.replay(SPEC, plan, H, robots, workers=1)
     assert done == [1, 2]
 
 

@@ -114,7 +114,6 @@ def robustness(
         spec, height, method, "refined", plans.DEFAULT_STIFFNESS, plan_file, study, storage, library_file
     )
     method = plans.pick_method(method, plan_file, study, library_file)
-    cfg = plan.config
     bar = Progress(
         TextColumn(f"[bold]robustness {height:g} m {method}"),
         BarColumn(),
@@ -128,7 +127,6 @@ def robustness(
         rep = rb.evaluate(
             spec,
             plan,
-            cfg,
             height,
             pert,
             samples,
