@@ -1,4 +1,4 @@
-"""Optimizer efficiency: BOTP against its peers on the identical objective (issue 6, item 2).
+"""Optimizer efficiency: BOTP against its peers on the identical objective.
 
     python -m bench --only optimizers [--quick]
     python bench/optimizers.py [--heights 0.2 0.3 0.4] [--seeds 5] [--trials 100]

@@ -60,7 +60,7 @@ class Perturbation:
             independently, uniform (-0.02, 0.02).
         knee_damping: factor on the knee's viscous damping, log-uniform (0.5, 2).
         joint_friction: dry friction (N·m) *added* on hips and knees, uniform (0, 0.2):
-            the issue's x[0.5, 2] cannot scale the default robot's zero friction; this is
+            a factor x[0.5, 2] cannot scale the default robot's zero friction; this is
             a 0.1 N·m reference x[0, 2] that scales to none at SCALE 0.
         torque_limit: relative change of the hip and knee torque limits, uniform (-0.1, 0).
         ground_friction: relative change of the wheel/floor friction, uniform (-0.3, 0.3).
