@@ -20,6 +20,7 @@ HEAVY = ("mujoco", "optuna", "torch", "matplotlib")
 # Modules allowed to import the heavy ones (simulation, optimization, outputs, the CLI); globs
 IMPURE = (
     "model",
+    "importer",
     "sim",
     "render",
     "render.*",

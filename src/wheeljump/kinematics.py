@@ -80,6 +80,22 @@ def com_lever(spec: RobotSpec, q_knee: float, leg_angle: float) -> float:
     return com_x - pts.axle[0]
 
 
+def com_height(spec: RobotSpec, length: float) -> float:
+    """Height (m) of the whole robot's CoM above the axles at leg length ``length`` (m), in
+    the squat-constraint posture (:func:`inverse`: body upright, CoM over the axle)."""
+    post = inverse(spec, length)
+    pts = forward(spec, post.q_hip, post.q_knee)
+    lg = spec.leg
+    # Per side: body/2 at its CoM, the thigh at the hip, the knee motor at the knee, the rest at the axle.
+    body_z = -spec.hip_height_above_body_com
+    moment = (
+        0.5 * spec.body.mass * body_z
+        + lg.knee_motor_mass * pts.knee[1]
+        + (0.5 * spec.total_mass - 0.5 * spec.body.mass - lg.thigh_mass - lg.knee_motor_mass) * pts.axle[1]
+    )
+    return moment / (0.5 * spec.total_mass) - pts.axle[1]
+
+
 def balanced_leg_angle(spec: RobotSpec, q_knee: float) -> float:
     """Leg angle (rad) that puts the CoM right above the axle with the body upright.
 

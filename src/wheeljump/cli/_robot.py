@@ -30,6 +30,7 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
         "max_length": spec.max_length,
         "hash": spec.hash(),
         "max_clearance_model": wjbd.max_clearance(spec),
+        **derived_quantities(spec),
     }
     if as_json:
         click.echo(json.dumps(data, indent=2, default=str))
@@ -38,6 +39,61 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
         console.print("[bold]default robot[/bold] (the paper's 7.8 kg robot)")
     for section, content in data.items():
         print_result(content, False, f"[{section}]")
+
+
+def derived_quantities(spec: robot_mod.RobotSpec) -> dict[str, float]:
+    """Stance length (m), the CoM height above the axles there (m) and the reachable
+    clearance range (m): what a user checks an imported robot by."""
+    from wheeljump import kinematics, plans
+    from wheeljump.controller import ControllerConfig
+
+    cfg = ControllerConfig()
+    stance = min(cfg.stance_length, spec.max_length - 1e-3)
+    return {
+        "stance_length": stance,
+        "com_height_at_stance": kinematics.com_height(spec, stance),
+        "reachable_clearance_min": 0.05,
+        "reachable_clearance_max": plans.reachable_max(spec, cfg),
+    }
+
+
+@robot.command("import")
+@click.argument("model_file", type=str)
+@click.option(
+    "--out", "out_file", required=True, type=click.Path(dir_okay=False), help="Write the robot TOML here."
+)
+@click.option(
+    "--map",
+    "maps",
+    multiple=True,
+    metavar="ROLE_SIDE=JOINT",
+    help="Name a leg joint: hip_left, knee_left, wheel_left, hip_right, knee_right, wheel_right "
+    "(repeatable).",
+)
+def robot_import(model_file: str, out_file: str, maps: tuple[str, ...]) -> None:
+    """Lump a URDF or MJCF (MODEL_FILE) into a robot TOML; print what was lumped, locked and dropped."""
+    from wheeljump import importer, kinematics
+    from wheeljump.errors import InputError
+    from wheeljump.files import check_writable, write_text_atomic
+
+    mapping: dict[str, str] = {}
+    for item in maps:
+        key, sep, name = item.partition("=")
+        if not sep or not key or not name:
+            raise InputError(f"--map {item!r}: expected ROLE_SIDE=JOINT, e.g. hip_left=left_hip_pitch")
+        mapping[key.strip()] = name.strip()
+    check_writable(out_file, "--out")
+    imp = importer.import_model(model_file, mapping)
+    write_text_atomic(out_file, importer.toml_text(imp, model_file))
+    for note in imp.notes:
+        click.echo(note)
+    spec = imp.spec
+    click.echo(
+        f"total mass {spec.total_mass:.4f} kg (source {imp.source_mass:.4f} kg); CoM "
+        f"{kinematics.com_height(spec, spec.max_length):.4f} m above the axles with straight legs "
+        f"(source {imp.source_com_height:.4f} m)"
+    )
+    click.echo(f"wrote {out_file}")
 
 
 @robot.command("export")
