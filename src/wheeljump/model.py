@@ -9,12 +9,13 @@ torque-speed derating of ``joint_speed_limit`` is applied by :mod:`sim`.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import mujoco
 
 from wheeljump.errors import InputError
-from wheeljump.robot import KNEE_RANGE, POINT_RADIUS, RobotSpec
+from wheeljump.robot import KNEE_RANGE, POINT_RADIUS, Leg, RobotSpec
 
 SIDES = ("left", "right")  # left is +y
 JOINTS = ("hip", "knee", "wheel")
@@ -38,6 +39,47 @@ def _f(x: float) -> str:
 RIGID_CONTACT = ("0.005 1", "0.9 0.95 0.001")  # (solref, solimp) near a rigid point contact
 
 
+def _mass_geom(name: str, mass: float, inertia: float | None, z: float) -> str:
+    """A non-colliding geom of ``mass`` (kg) at ``(0, 0, z)`` whose pitch inertia about its
+    centre is ``inertia`` (kg m^2): a point sphere when None, else a box along z (or a
+    sphere, when the inertia is below the thinnest box's) sized to carry it."""
+    pos = "" if z == 0 else f' pos="0 0 {_f(z)}"'
+    r = POINT_RADIUS
+    if inertia is None or mass <= 0:
+        shape = f'type="sphere" size="{r}"'
+    elif 3 * inertia / mass > 2 * r * r:  # box half-sizes r, r, h: Iyy = m (r^2 + h^2) / 3
+        shape = f'type="box" size="{r} {r} {_f(math.sqrt(3 * inertia / mass - r * r))}"'
+    else:  # a sphere: I = 2/5 m radius^2
+        shape = f'type="sphere" size="{_f(math.sqrt(2.5 * inertia / mass))}"'
+    return f'<geom name="{name}" {shape}{pos} mass="{_f(mass)}" class="point"/>'
+
+
+def _joint_extra(armature: float, rng: tuple[float, float] | None = None) -> str:
+    """Attributes of the richer contract on a joint (empty when they are left out)."""
+    out = ""
+    if rng is not None:
+        out += f' range="{_f(rng[0])} {_f(rng[1])}"'
+    if armature > 0:
+        out += f' armature="{_f(armature)}"'
+    return out
+
+
+def _calf_geom(side: str, lg: Leg) -> str:
+    z = -(lg.calf_length if lg.calf_com is None else lg.calf_com)
+    return "\n          " + _mass_geom(f"{side}_calf_mass", lg.calf_mass, lg.calf_inertia, z)
+
+
+def _wheel_mass_geom(side: str, spec: RobotSpec) -> str:
+    """The wheel's mass and spin inertia on a non-colliding cylinder (I = m r^2 / 2)."""
+    wh = spec.wheel
+    assert wh.inertia is not None
+    r = math.sqrt(2 * wh.inertia / wh.mass)
+    return (
+        f'\n            <geom name="{side}_wheel_mass" type="cylinder" size="{_f(r)} {_f(wh.width / 2)}" '
+        f'zaxis="0 1 0" mass="{_f(wh.mass)}" class="point"/>'
+    )
+
+
 def mjcf(
     spec: RobotSpec,
     leg_stiffness: tuple[float, float, float] | None = None,
@@ -58,6 +100,20 @@ def mjcf(
     sx, sy, sz = (s / 2 for s in b.size)
     z0 = lg.thigh_length + lg.calf_length + wh.radius + sz  # base height with straight legs
     fr = act.joint_friction
+    # The richer contract (each left out: the lumped model as before, same MJCF text).
+    mirror = -1.0 if lg.knee_direction == "backward" else 1.0  # backward knees: the mirror image
+    com_x, com_z = (0.0, sz) if b.com_offset is None else (mirror * b.com_offset[0], b.com_offset[1])
+    z0 += com_z - sz
+    hip_pos_x = "0" if b.com_offset is None else _f(-com_x)
+    hip_range = None
+    if lg.hip_range is not None:
+        hip_range = lg.hip_range if mirror > 0 else (-lg.hip_range[1], -lg.hip_range[0])
+    knee_range = KNEE_RANGE if lg.knee_range is None else lg.knee_range
+    hip_extra = _joint_extra(act.hip_armature, hip_range)
+    knee_extra = _joint_extra(act.knee_armature)
+    wheel_extra = _joint_extra(act.wheel_armature)
+    rich_thigh = lg.thigh_com is not None or lg.thigh_inertia is not None
+    rich_calf = lg.calf_com is not None or lg.calf_inertia is not None
     spring_hip = spring_knee = ""
     if leg_stiffness is not None:
         k, qh, qk = leg_stiffness
@@ -67,18 +123,18 @@ def mjcf(
     for side in SIDES:
         y = lg.hip_spacing / 2 * (1 if side == "left" else -1)
         legs.append(f"""
-      <body name="{side}_thigh" pos="0 {_f(y)} {_f(-sz)}">
-        <joint name="{side}_hip" damping="{_f(act.hip_damping)}" frictionloss="{_f(fr)}"{spring_hip}/>
-        <geom name="{side}_hip_mass" type="sphere" size="{POINT_RADIUS}" mass="{_f(lg.thigh_mass)}" class="point"/>
+      <body name="{side}_thigh" pos="{hip_pos_x} {_f(y)} {_f(-com_z)}">
+        <joint name="{side}_hip" damping="{_f(act.hip_damping)}" frictionloss="{_f(fr)}"{spring_hip}{hip_extra}/>
+        {_mass_geom(f"{side}_hip_mass", lg.thigh_mass, lg.thigh_inertia, -(lg.thigh_com or 0.0)) if rich_thigh else f'<geom name="{side}_hip_mass" type="sphere" size="{POINT_RADIUS}" mass="{_f(lg.thigh_mass)}" class="point"/>'}
         <geom name="{side}_knee_motor" type="sphere" size="{POINT_RADIUS}" pos="0 0 {_f(-lg.thigh_length)}" mass="{_f(lg.knee_motor_mass)}" class="point"/>
         <geom name="{side}_thigh_link" type="capsule" fromto="0 0 0 0 0 {_f(-lg.thigh_length)}" size="0.008" mass="0" class="visual"/>
         <body name="{side}_calf" pos="0 0 {_f(-lg.thigh_length)}">
-          <joint name="{side}_knee" range="{_f(KNEE_RANGE[0])} {_f(KNEE_RANGE[1])}" damping="{_f(act.knee_damping)}" frictionloss="{_f(fr)}"{spring_knee}/>
+          <joint name="{side}_knee" range="{_f(knee_range[0])} {_f(knee_range[1])}" damping="{_f(act.knee_damping)}" frictionloss="{_f(fr)}"{spring_knee}{knee_extra}/>
           <geom name="{side}_calf_link" type="capsule" fromto="0 0 0 0 0 {_f(-lg.calf_length)}" size="0.008" mass="0" class="visual"/>
-          <geom name="{side}_axle_mass" type="sphere" size="{POINT_RADIUS}" pos="0 0 {_f(-lg.calf_length)}" mass="{_f(lg.calf_mass + wh.axle_mass)}" class="point"/>
+          <geom name="{side}_axle_mass" type="sphere" size="{POINT_RADIUS}" pos="0 0 {_f(-lg.calf_length)}" mass="{_f(wh.axle_mass if rich_calf else lg.calf_mass + wh.axle_mass)}" class="point"/>{_calf_geom(side, lg) if rich_calf else ""}
           <body name="{side}_wheel" pos="0 0 {_f(-lg.calf_length)}">
-            <joint name="{side}_wheel" damping="{_f(act.wheel_damping)}"/>
-            <geom name="{side}_wheel" type="cylinder" size="{_f(wh.radius)} {_f(wh.width / 2)}" zaxis="0 1 0" mass="{_f(wh.mass)}" class="collide" rgba="0.15 0.15 0.15 1"/>
+            <joint name="{side}_wheel" damping="{_f(act.wheel_damping)}"{wheel_extra}/>
+            <geom name="{side}_wheel" type="cylinder" size="{_f(wh.radius)} {_f(wh.width / 2)}" zaxis="0 1 0" mass="{_f(wh.mass if wh.inertia is None else 0.0)}" class="collide" rgba="0.15 0.15 0.15 1"/>{_wheel_mass_geom(side, spec) if wh.inertia is not None else ""}
             <site name="{side}_wheel_touch" type="cylinder" size="{_f(wh.radius * 1.02)} {_f(wh.width / 2 * 1.1)}" zaxis="0 1 0" rgba="0 0 0 0"/>
           </body>
         </body>

@@ -18,6 +18,17 @@ TOML layout (a contract; keys left out take the default robot's values)::
                 hip_damping, knee_damping, wheel_damping, joint_friction
     [ground]    friction
     [sim]       timestep
+
+Optional keys of the richer contract (left out: the model above, unchanged; written
+only when set)::
+
+    [body]      com_offset = [x, z]          body CoM from the hip axis, m
+    [leg]       thigh_com, calf_com           link CoM along the link, m (from hip, knee)
+                thigh_inertia, calf_inertia   pitch inertia about that CoM, kg m^2
+                hip_range, knee_range         stops, rad ([low, high]; knee: of bend)
+                knee_direction                "forward" or "backward"
+    [wheel]     inertia                       spin inertia, kg m^2
+    [actuators] hip_armature, knee_armature, wheel_armature   rotor inertia, kg m^2
 """
 
 from __future__ import annotations
@@ -49,6 +60,9 @@ class Body:
 
     mass: float = 5.0  # kg
     size: tuple[float, float, float] = (0.15, 0.10, 0.23)  # m, [x (forward), y (lateral), z]
+    # m, [x, z] of the body's CoM relative to the hip axis (midway between the hips); None:
+    # [0, size z / 2] (the hips at the bottom face, under the CoM)
+    com_offset: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -62,6 +76,18 @@ class Leg:
     knee_motor_mass: float = 0.1  # kg, at the knee
     hip_spacing: float = 0.25  # m, lateral distance between the two hips
     min_length: float = 0.10  # m, shortest collision-free hip-to-axle distance
+    # Optional (None: as above). Link CoMs (m, from the proximal joint along the link) and
+    # pitch inertias about them (kg m^2): thigh_mass at thigh_com, calf_mass at calf_com.
+    thigh_com: float | None = None  # m from the hip; None: 0 (at the hip)
+    thigh_inertia: float | None = None  # kg m^2 about its CoM; None: a point mass
+    calf_com: float | None = None  # m from the knee; None: calf_length (at the axle)
+    calf_inertia: float | None = None  # kg m^2 about its CoM; None: a point mass
+    hip_range: tuple[float, float] | None = None  # rad, hip stops about +y; None: no stops
+    knee_range: tuple[float, float] | None = None  # rad of bend (> 0 bent); None: KNEE_RANGE
+    # "forward" or "backward": the way the knees bend. The sagittal dynamics are mirror-equal,
+    # so a backward-knee robot is modelled as its mirror image (knees forward, body CoM offset
+    # and hip range mirrored in x); its "forward" is then the world's -x.
+    knee_direction: str = "forward"
 
 
 @dataclass(frozen=True)
@@ -72,6 +98,7 @@ class Wheel:
     width: float = 0.03  # m
     mass: float = 1.0  # kg, the rotating disc
     axle_mass: float = 0.1  # kg, non-rotating mass at the axle (the original's force sensor)
+    inertia: float | None = None  # kg m^2 about the axle; None: a uniform disc (mass radius^2 / 2)
 
 
 @dataclass(frozen=True)
@@ -86,6 +113,10 @@ class Actuators:
     knee_damping: float = 0.1  # N·m·s/rad
     wheel_damping: float = 0.0  # N·m·s/rad
     joint_friction: float = 0.0  # N·m, dry (Coulomb) friction on hips and knees
+    # Rotor inertia reflected at the joint (MuJoCo armature), kg m^2
+    hip_armature: float = 0.0
+    knee_armature: float = 0.0
+    wheel_armature: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -132,7 +163,10 @@ class RobotSpec:
 
     @property
     def hip_height_above_body_com(self) -> float:
-        """Hips sit at the body's bottom face: this is minus half the body height (m)."""
+        """Hips sit at the body's bottom face: this is minus half the body height (m), or
+        minus the z of ``[body] com_offset`` when given."""
+        if self.body.com_offset is not None:
+            return -self.body.com_offset[1]
         return -0.5 * self.body.size[2]
 
     def hash(self) -> str:
@@ -166,6 +200,61 @@ _NONNEGATIVE = {
 }
 
 
+# Fields of the richer contract: optional, written only when they differ from their default,
+# so a spec without them has the same dict, hash and model as before they existed.
+_OPTIONAL: dict[str, set[str]] = {
+    "body": {"com_offset"},
+    "leg": {
+        "thigh_com",
+        "thigh_inertia",
+        "calf_com",
+        "calf_inertia",
+        "hip_range",
+        "knee_range",
+        "knee_direction",
+    },
+    "wheel": {"inertia"},
+    "actuators": {"hip_armature", "knee_armature", "wheel_armature"},
+}
+_PAIRS = {"com_offset", "hip_range", "knee_range"}  # [a, b] lists in TOML
+_NONNEGATIVE |= {
+    "hip_armature",
+    "knee_armature",
+    "wheel_armature",
+    "thigh_com",
+    "thigh_inertia",
+    "calf_com",
+    "calf_inertia",
+    "inertia",
+}
+KNEE_DIRECTIONS = ("forward", "backward")
+
+
+def _check_optional(section: str, key: str, value: Any) -> Any:
+    """Validate one field of the richer contract (None: left out); returns it as stored."""
+    name = f"[{section}] {key}"
+    if value is None:
+        return None
+    if key == "knee_direction":
+        if value not in KNEE_DIRECTIONS:
+            raise InputError(f"{name} must be one of {', '.join(KNEE_DIRECTIONS)}, got {value!r}")
+        return value
+    if key in _PAIRS:
+        if not isinstance(value, tuple | list) or len(value) != 2:
+            raise InputError(f"{name} must be [a, b], got {value!r}")
+        pair = []
+        for v in value:
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise InputError(f"{name} must be two finite numbers, got {value!r}")
+            pair.append(float(v))
+        if key != "com_offset" and not pair[0] < pair[1]:
+            raise InputError(f"{name} must be [low, high] with low < high (rad), got {value!r}")
+        if key == "knee_range" and not (0 <= pair[0] and pair[1] <= math.pi):
+            raise InputError(f"{name} must lie within [0, pi] rad of bend, got {value!r}")
+        return tuple(pair)
+    return _check_number(section, key, value)
+
+
 def _check_number(section: str, key: str, value: Any) -> float:
     name = f"[{section}] {key}"
     if isinstance(value, bool) or not isinstance(value, int | float):
@@ -193,7 +282,9 @@ def validate(spec: RobotSpec) -> None:
         part = getattr(spec, section)
         for f in fields(part):
             value = getattr(part, f.name)
-            if f.name == "size":
+            if f.name in _OPTIONAL.get(section, ()):
+                _check_optional(section, f.name, value)
+            elif f.name == "size":
                 if not isinstance(value, tuple | list) or len(value) != 3:
                     raise InputError(f"[body] size must be [x, y, z] in m, got {value!r}")
                 for v in value:
@@ -228,6 +319,7 @@ def validate(spec: RobotSpec) -> None:
         raise InputError(
             f"[leg] hip_spacing must be > [wheel] width ({wh.width:g} m), got {lg.hip_spacing:g}"
         )
+    _validate_rich(spec)
     if spec.sim.timestep > 0.005:
         raise InputError(f"[sim] timestep must be in (0, 0.005] s, got {spec.sim.timestep:g}")
     if spec.ground.friction > 10:
@@ -240,11 +332,41 @@ def validate(spec: RobotSpec) -> None:
         )
 
 
+def _validate_rich(spec: RobotSpec) -> None:
+    """Cross-field checks of the richer contract's fields."""
+    lg = spec.leg
+    if lg.thigh_com is not None and lg.thigh_com > lg.thigh_length:
+        raise InputError(
+            f"[leg] thigh_com must be in [0, thigh_length = {lg.thigh_length:g}] m, got {lg.thigh_com:g}"
+        )
+    if lg.calf_com is not None and lg.calf_com > lg.calf_length:
+        raise InputError(
+            f"[leg] calf_com must be in [0, calf_length = {lg.calf_length:g}] m, got {lg.calf_com:g}"
+        )
+    if spec.body.com_offset is not None and spec.body.com_offset[1] <= 0:
+        raise InputError(
+            "[body] com_offset z must be > 0 m (the body's CoM above the hip axis), "
+            f"got {spec.body.com_offset[1]:g}"
+        )
+
+
+def _rich_defaults(section: str) -> dict[str, Any]:
+    cls = _SECTIONS[section]
+    return {f.name: f.default for f in fields(cls) if f.name in _OPTIONAL.get(section, ())}
+
+
 def to_dict(spec: RobotSpec) -> dict[str, Any]:
-    """Plain nested dict (TOML/JSON-ready; an infinite speed limit is written as ``inf``)."""
+    """Plain nested dict (TOML/JSON-ready; an infinite speed limit is written as ``inf``).
+
+    The richer contract's fields are left out while at their default."""
     out: dict[str, Any] = {}
     for section in _SECTIONS:
         d = dataclasses.asdict(getattr(spec, section))
+        for key, default in _rich_defaults(section).items():
+            if d[key] == default:
+                del d[key]
+            elif key in _PAIRS:
+                d[key] = list(d[key])
         if "size" in d:
             d["size"] = list(d["size"])
         out[section] = d
@@ -275,7 +397,9 @@ def from_dict(data: dict[str, Any]) -> RobotSpec:
                 raise InputError(f"unknown key [{section}] {key}; valid keys: {', '.join(valid)}")
         kwargs = dict(content)
         for key, value in kwargs.items():
-            if key == "size":
+            if key in _OPTIONAL.get(section, ()):
+                kwargs[key] = _check_optional(section, key, value)
+            elif key == "size":
                 if not isinstance(value, list) or len(value) != 3:
                     raise InputError(f"[body] size must be [x, y, z] in m, got {value!r}")
                 kwargs[key] = tuple(value)

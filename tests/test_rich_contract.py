@@ -1,0 +1,200 @@
+"""The richer robot contract: optional fields, each left out -> today's model unchanged (same
+dict, same MJCF text), each given -> the model's masses, inertias, ranges follow it."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from wheeljump import model, robot
+from wheeljump.errors import InputError
+from wheeljump.robot import KNEE_RANGE, POINT_RADIUS
+
+DATA = Path(__file__).parent / "data"
+# sha256 of the MJCF text (model name aside: it carries the spec's hash) before the richer
+# contract existed, for the default robot and the two real ones.
+GOLDEN = {
+    "default": "38ccbd729cb8435f9f8ff97b088a5b3ce2160096ff2095ceddd06005291f29f2",
+    "upkie": "2e6929569d1de47c1a86a5ac0cfe5822461dd50747843623884a0b99aa5afc24",
+    "tita": "2cde941946396b86eebb33834356076bcd5aa0e16a9af82c6414a070a43bbb29",
+}
+RICH_KEYS = {
+    "body": {"com_offset"},
+    "leg": {
+        "thigh_com",
+        "thigh_inertia",
+        "calf_com",
+        "calf_inertia",
+        "hip_range",
+        "knee_range",
+        "knee_direction",
+    },
+    "wheel": {"inertia"},
+    "actuators": {"hip_armature", "knee_armature", "wheel_armature"},
+}
+
+
+def _spec(name: str) -> robot.RobotSpec:
+    return robot.RobotSpec() if name == "default" else robot.load(DATA / f"{name}.toml")
+
+
+def _text_hash(spec: robot.RobotSpec) -> str:
+    text = re.sub(r'model="wheeljump_[0-9a-f]+"', 'model="wheeljump"', model.mjcf(spec))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+@pytest.mark.parametrize("name", sorted(GOLDEN))
+def test_without_the_new_fields_the_mjcf_is_unchanged(name: str) -> None:
+    spec = _spec(name)
+    assert _text_hash(spec) == GOLDEN[name]
+    d = robot.to_dict(spec)
+    for section, keys in RICH_KEYS.items():
+        assert not keys & set(d[section])  # left out: the spec hash does not change either
+
+
+def _rich(**parts: dict) -> robot.RobotSpec:
+    base = robot.RobotSpec()
+    kw = {section: replace(getattr(base, section), **fields) for section, fields in parts.items()}
+    return replace(base, **kw)
+
+
+def _model(spec: robot.RobotSpec) -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(model.mjcf(spec))
+
+
+def _bid(m: mujoco.MjModel, name: str) -> int:
+    return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+
+
+def _jid(m: mujoco.MjModel, name: str) -> int:
+    return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+
+
+def _pitch_inertia_about_origin(m: mujoco.MjModel, b: int) -> float:
+    """Iyy of body ``b`` about its frame's y axis (through the joint), kg m^2."""
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    r = d.xipos[b] - d.xpos[b]
+    rot = d.ximat[b].reshape(3, 3)
+    inertia = rot @ np.diag(m.body_inertia[b]) @ rot.T
+    return float(inertia[1, 1] + m.body_mass[b] * (r[0] ** 2 + r[2] ** 2))
+
+
+def test_body_com_offset_moves_the_hips() -> None:
+    spec = _rich(body={"com_offset": (0.03, 0.05)})
+    m, m0 = _model(spec), _model(robot.RobotSpec())
+    for side, sign in (("left", 1), ("right", -1)):
+        pos = m.body_pos[_bid(m, f"{side}_thigh")]
+        assert pos == pytest.approx([-0.03, sign * spec.leg.hip_spacing / 2, -0.05])
+    assert m.body_mass.sum() == pytest.approx(m0.body_mass.sum())
+    assert spec.hip_height_above_body_com == -0.05
+    # straight legs, wheels on the floor: the base starts at the hips' height plus the offset
+    assert m.body_pos[_bid(m, "base")][2] == pytest.approx(spec.max_length + spec.wheel.radius + 0.05)
+
+
+@pytest.mark.parametrize("inertia", [None, 2e-4, 1e-6])
+def test_thigh_com_and_inertia(inertia: float | None) -> None:
+    c = 0.08
+    spec = _rich(leg={"thigh_com": c, "thigh_inertia": inertia})
+    m = _model(spec)
+    lg = spec.leg
+    b = _bid(m, "left_thigh")
+    assert m.body_mass[b] == pytest.approx(lg.thigh_mass + lg.knee_motor_mass)
+    z = (lg.thigh_mass * -c + lg.knee_motor_mass * -lg.thigh_length) / (lg.thigh_mass + lg.knee_motor_mass)
+    assert m.body_ipos[b][2] == pytest.approx(z)
+    sphere = 0.4 * POINT_RADIUS**2
+    own = sphere * lg.thigh_mass if inertia is None else inertia
+    want = lg.thigh_mass * c**2 + own + lg.knee_motor_mass * (lg.thigh_length**2 + sphere)
+    assert _pitch_inertia_about_origin(m, b) == pytest.approx(want, rel=1e-6)
+
+
+def test_calf_com_and_inertia() -> None:
+    c, inertia = 0.1, 3e-4
+    spec = _rich(leg={"calf_com": c, "calf_inertia": inertia})
+    m = _model(spec)
+    lg, wh = spec.leg, spec.wheel
+    b = _bid(m, "left_calf")
+    assert m.body_mass[b] == pytest.approx(lg.calf_mass + wh.axle_mass)
+    sphere = 0.4 * POINT_RADIUS**2
+    want = lg.calf_mass * c**2 + inertia + wh.axle_mass * (lg.calf_length**2 + sphere)
+    assert _pitch_inertia_about_origin(m, b) == pytest.approx(want, rel=1e-6)
+
+
+def test_wheel_inertia() -> None:
+    spec = _rich(wheel={"inertia": 0.002})
+    m = _model(spec)
+    b = _bid(m, "left_wheel")
+    assert m.body_mass[b] == pytest.approx(spec.wheel.mass)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    rot = d.ximat[b].reshape(3, 3)
+    assert (rot @ np.diag(m.body_inertia[b]) @ rot.T)[1, 1] == pytest.approx(0.002)
+    m0 = _model(robot.RobotSpec())
+    disc = 0.5 * spec.wheel.mass * spec.wheel.radius**2
+    assert sorted(m0.body_inertia[_bid(m0, "left_wheel")])[-1] == pytest.approx(disc)
+
+
+def test_hip_and_knee_ranges_and_armature() -> None:
+    spec = _rich(
+        leg={"hip_range": (-1.2, 0.9), "knee_range": (0.7, 2.6)},
+        actuators={"hip_armature": 0.005, "knee_armature": 0.006, "wheel_armature": 0.001},
+    )
+    m, m0 = _model(spec), _model(robot.RobotSpec())
+    for side in ("left", "right"):
+        hip, knee, wheel = (_jid(m, f"{side}_{j}") for j in ("hip", "knee", "wheel"))
+        assert m.jnt_limited[hip] and tuple(m.jnt_range[hip]) == pytest.approx((-1.2, 0.9))
+        assert tuple(m.jnt_range[knee]) == pytest.approx((0.7, 2.6))
+        assert [m.dof_armature[m.jnt_dofadr[j]] for j in (hip, knee, wheel)] == pytest.approx(
+            [0.005, 0.006, 0.001]
+        )
+        assert not m0.jnt_limited[_jid(m0, f"{side}_hip")]
+        assert tuple(m0.jnt_range[_jid(m0, f"{side}_knee")]) == pytest.approx(KNEE_RANGE)
+    assert not m0.dof_armature.any()
+
+
+def test_backward_knees_are_the_mirror_image() -> None:
+    back = _rich(
+        body={"com_offset": (0.02, 0.06)}, leg={"knee_direction": "backward", "hip_range": (-0.5, 1.5)}
+    )
+    mirror = _rich(body={"com_offset": (-0.02, 0.06)}, leg={"hip_range": (-1.5, 0.5)})
+    strip = re.compile(r'model="wheeljump_[0-9a-f]+"')
+    assert strip.sub("", model.mjcf(back)) == strip.sub("", model.mjcf(mirror))
+
+
+def test_rich_fields_round_trip_through_toml(tmp_path: Path) -> None:
+    spec = _rich(
+        body={"com_offset": (-0.01, 0.04)},
+        leg={"thigh_com": 0.05, "calf_inertia": 1e-4, "knee_range": (0.1, 2.5), "knee_direction": "backward"},
+        wheel={"inertia": 0.0012},
+        actuators={"knee_armature": 0.01},
+    )
+    p = tmp_path / "rich.toml"
+    p.write_text(robot.dumps(spec))
+    again = robot.load(p)
+    assert again == spec and again.hash() == spec.hash() != robot.RobotSpec().hash()
+    assert "com_offset = [" in p.read_text() and "thigh_inertia" not in p.read_text()
+
+
+@pytest.mark.parametrize(
+    ("section", "key", "value", "message"),
+    [
+        ("leg", "knee_direction", "sideways", "forward, backward"),
+        ("leg", "knee_range", [2.0, 1.0], "low < high"),
+        ("leg", "knee_range", [-0.1, 1.0], "[0, pi]"),
+        ("leg", "hip_range", [0.0], "[a, b]"),
+        ("leg", "thigh_com", 0.5, "thigh_length"),
+        ("leg", "calf_inertia", -1.0, ">= 0"),
+        ("body", "com_offset", [0.0, -0.1], "> 0 m"),
+        ("wheel", "inertia", math.nan, "number"),
+    ],
+)
+def test_bad_rich_fields_are_one_line_errors(section: str, key: str, value: object, message: str) -> None:
+    with pytest.raises(InputError, match=re.escape(message)):
+        robot.from_dict({section: {key: value}})
