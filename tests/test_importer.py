@@ -4,6 +4,7 @@ tests/data/upkie.toml; bad input fails in one line."""
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -79,7 +80,7 @@ def test_upkie_import_keeps_com_height_and_leg_inertia(upkie: importer.Imported)
 def test_upkie_import_says_what_it_did(upkie: importer.Imported) -> None:
     text = "\n".join(upkie.notes)
     assert "dropped the URDF's <visual> geoms" in text
-    assert "not in the contract" in text  # the body CoM's forward offset
+    assert "com_offset" in text  # the body CoM's forward offset
     assert "min_length" in text
 
 
@@ -164,3 +165,96 @@ def test_com_height_of_the_default_robot_by_hand() -> None:
     )
     assert kinematics.com_height(spec, length) == pytest.approx(moment / spec.total_mass, abs=1e-4)
     assert kinematics.com_height(spec, 0.3) < kinematics.com_height(spec, length)
+
+
+def test_rich_import_adds_the_stops_and_the_wheel_inertia(upkie: importer.Imported) -> None:
+    lg, wh = upkie.spec.leg, upkie.spec.wheel
+    assert lg.hip_range == (-1.26, 1.26)
+    assert lg.knee_range == (robot.KNEE_RANGE[0], 2.51)  # the URDF's knee stop, not past straight
+    assert lg.knee_direction == "forward"
+    assert wh.inertia == pytest.approx(0.0001746, rel=1e-3)  # the disc would say 0.000231
+    assert upkie.spec.body.com_offset is None and lg.thigh_com is None  # full only
+    basic = importer.import_model(UPKIE_URDF, contract="basic").spec
+    assert basic.leg.hip_range is None and basic.wheel.inertia is None
+    assert (basic.leg.thigh_mass, basic.body.size) == (lg.thigh_mass, upkie.spec.body.size)
+
+
+def test_full_import_keeps_the_leg_inertia_in_the_model() -> None:
+    import mujoco
+    import numpy as np
+
+    from wheeljump import model
+
+    imp = importer.import_model(UPKIE_URDF, contract="full")
+    spec = imp.spec
+    assert spec.total_mass == pytest.approx(imp.source_mass, rel=1e-4)
+    assert spec.body.com_offset == pytest.approx((-0.01145, 0.04523), abs=1e-4)
+    m = model.build(spec)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    hip = d.xanchor[m.joint("left_hip").id]
+    bodies = [m.body("left_thigh").id, m.body("left_calf").id]
+    inertia = 0.0
+    for b in bodies:
+        rot = d.ximat[b].reshape(3, 3)
+        r = d.xipos[b] - hip
+        inertia += (rot @ np.diag(m.body_inertia[b]) @ rot.T)[1, 1]
+        inertia += m.body_mass[b] * (r[0] ** 2 + r[2] ** 2)
+    assert inertia == pytest.approx(imp.legs["left"].inertia_about_hip, rel=0.02)
+    assert spec.leg.thigh_mass + spec.leg.knee_motor_mass + spec.leg.calf_mass + spec.wheel.axle_mass == (
+        pytest.approx(0.1003 + 0.6934 + 0.0224 + 0.2717, rel=1e-3)
+    )
+
+
+SYNTHETIC = DATA / "synthetic" / "roll_biped.xml"
+
+
+def test_mjcf_with_a_hip_roll_backward_knees_and_a_missing_mesh() -> None:
+    from wheeljump import model
+
+    imp = importer.import_model(SYNTHETIC)
+    text = "\n".join(imp.notes)
+    assert "locked left_hip_roll" in text and "locked right_hip_roll" in text
+    assert "dropped 1 mesh geoms" in text and "floating-base joint root" in text
+    spec = imp.spec
+    assert spec.body.mass == pytest.approx(16.0)  # base + both roll links (locked)
+    assert spec.total_mass == pytest.approx(26.2)
+    assert spec.leg.knee_direction == "backward"
+    assert spec.leg.knee_range == pytest.approx((0.698, 2.67))
+    assert spec.leg.hip_range == pytest.approx((-1.9, 3.4))
+    assert (spec.leg.thigh_length, spec.leg.calf_length, spec.leg.hip_spacing) == pytest.approx(
+        (0.2, 0.2, 0.56)
+    )
+    act = spec.actuators
+    assert (act.hip_torque_limit, act.knee_torque_limit, act.wheel_torque_limit) == (60.0, 60.0, 20.0)
+    assert (act.hip_armature, act.knee_armature, act.wheel_armature) == (0.01, 0.01, 0.01)
+    assert (act.knee_damping, act.joint_friction, act.joint_speed_limit) == (0.1, 0.2, math.inf)
+    assert spec.wheel.inertia == pytest.approx(0.0069)
+    model.build(spec)  # compiles
+
+
+def test_cli_import_with_a_map(tmp_path: Path) -> None:
+    out = tmp_path / "robot.toml"
+    maps = [
+        "--map=hip_left=left_hip_pitch",
+        "--map=knee_left=left_knee",
+        "--map=hip_right=right_hip_pitch",
+        "--map",
+        "wheel_right=right_wheel",
+    ]
+    r = subprocess.run(
+        [*CLI, "robot", "import", str(SYNTHETIC), "--out", str(out), *maps],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "locked left_hip_roll" in r.stdout and "wrote" in r.stdout
+    assert robot.load(out) == importer.import_model(SYNTHETIC).spec
+    bad = subprocess.run(
+        [*CLI, "robot", "import", str(SYNTHETIC), "--out", str(out), "--map", "knee_left"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "ROLE_SIDE=JOINT" in bad.stderr

@@ -198,3 +198,27 @@ def test_rich_fields_round_trip_through_toml(tmp_path: Path) -> None:
 def test_bad_rich_fields_are_one_line_errors(section: str, key: str, value: object, message: str) -> None:
     with pytest.raises(InputError, match=re.escape(message)):
         robot.from_dict({section: {key: value}})
+
+
+def test_the_controller_models_follow_the_rich_fields() -> None:
+    """Pure layers (kinematics, balance) and the simulator's reset see the CoM offset, the link
+    CoMs and the wheel inertia: the posture puts the model's CoM over the axles, wheels on the floor."""
+    from wheeljump import balance, kinematics, sim
+
+    spec = _rich(
+        body={"com_offset": (0.01, 0.08)},
+        leg={"thigh_com": 0.06, "thigh_inertia": 3e-4, "calf_com": 0.1, "calf_mass": 0.3},
+        wheel={"inertia": 0.0015},
+        actuators={"wheel_armature": 0.0005},
+    )
+    s = sim.Simulator(spec)
+    s.reset(0.3)
+    m, d = s.model, s.data
+    wheel = d.xpos[m.body("left_wheel").id]
+    assert wheel[2] == pytest.approx(spec.wheel.radius, abs=1e-9)  # on the floor
+    assert d.subtree_com[0][0] - wheel[0] == pytest.approx(0.0, abs=1e-9)  # CoM over the axles
+    assert kinematics.com_height(spec, 0.3) == pytest.approx(d.subtree_com[0][2] - wheel[2], abs=1e-9)
+    p = balance.pendulum_params(spec, 0.3)
+    assert p.wheel_inertia == pytest.approx(2 * (0.0015 + 0.0005))
+    base = balance.pendulum_params(robot.RobotSpec(), 0.3)
+    assert base.wheel_inertia == pytest.approx(2 * 0.5 * 1.0 * 0.05**2)

@@ -43,6 +43,34 @@ class PendulumParams:
     gravity: float  # m/s^2
 
 
+def _has_rich_masses(spec: RobotSpec) -> bool:
+    lg = spec.leg
+    rich = (lg.thigh_com, lg.thigh_inertia, lg.calf_com, lg.calf_inertia, spec.body.com_offset)
+    return any(v is not None for v in rich)
+
+
+def _rich_parts(spec: RobotSpec, pts: kinematics.LegPoints) -> list[tuple[float, float, float, float]]:
+    """The pendulum's parts (mass, x, z from the axle, own pitch inertia; both sides) when the
+    spec gives the body's CoM offset or the links' CoMs and inertias (as the model builds them)."""
+    lg, wh, b = spec.leg, spec.wheel, spec.body
+    ax, az = pts.axle
+    sphere = 0.4 * POINT_RADIUS**2
+    bx, bz = kinematics.body_com_offset(spec)
+    t = 0.0 if lg.thigh_com is None else lg.thigh_com / lg.thigh_length
+    c = 1.0 if lg.calf_com is None else lg.calf_com / lg.calf_length
+    calf_x = pts.knee[0] + c * (ax - pts.knee[0])
+    calf_z = pts.knee[1] + c * (az - pts.knee[1])
+    j_thigh = lg.thigh_mass * sphere if lg.thigh_inertia is None else lg.thigh_inertia
+    j_calf = lg.calf_mass * sphere if lg.calf_inertia is None else lg.calf_inertia
+    return [
+        (b.mass, bx - ax, bz - az, b.mass * (b.size[0] ** 2 + b.size[2] ** 2) / 12),
+        (2 * lg.thigh_mass, t * pts.knee[0] - ax, t * pts.knee[1] - az, 2 * j_thigh),
+        (2 * lg.knee_motor_mass, pts.knee[0] - ax, pts.knee[1] - az, 2 * lg.knee_motor_mass * sphere),
+        (2 * lg.calf_mass, calf_x - ax, calf_z - az, 2 * j_calf),
+        (2 * wh.axle_mass, 0.0, 0.0, 2 * wh.axle_mass * sphere),
+    ]
+
+
 def pendulum_params(spec: RobotSpec, length: float) -> PendulumParams:
     """Lumped WIP parameters of ``spec`` standing at leg length ``length`` (m)."""
     post = kinematics.inverse(spec, length)
@@ -57,14 +85,20 @@ def pendulum_params(spec: RobotSpec, length: float) -> PendulumParams:
         (2 * lg.knee_motor_mass, pts.knee[0] - ax, pts.knee[1] - az, 2 * lg.knee_motor_mass * sphere),
         (2 * (lg.calf_mass + wh.axle_mass), 0.0, 0.0, 2 * (lg.calf_mass + wh.axle_mass) * sphere),
     ]
+    if _has_rich_masses(spec):
+        parts = _rich_parts(spec, pts)
     m_p = sum(p[0] for p in parts)
     cx = sum(p[0] * p[1] for p in parts) / m_p
     cz = sum(p[0] * p[2] for p in parts) / m_p
     i_p = sum(p[3] + p[0] * ((p[1] - cx) ** 2 + (p[2] - cz) ** 2) for p in parts)
     m_w = 2 * wh.mass
+    i_w = m_w * wh.radius**2 / 2
+    if wh.inertia is not None or spec.actuators.wheel_armature > 0:  # the richer contract
+        spin = wh.mass * wh.radius**2 / 2 if wh.inertia is None else wh.inertia
+        i_w = 2 * (spin + spec.actuators.wheel_armature)
     return PendulumParams(
         wheel_mass=m_w,
-        wheel_inertia=m_w * wh.radius**2 / 2,
+        wheel_inertia=i_w,
         pendulum_mass=m_p,
         com_height=math.hypot(cx, cz),
         pendulum_inertia=i_p,

@@ -39,13 +39,14 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from wheeljump import robot as robot_mod
 from wheeljump.errors import InputError
-from wheeljump.robot import RobotSpec
+from wheeljump.robot import KNEE_RANGE, RobotSpec
 
 SIDES = ("left", "right")
 ROLES = ("hip", "knee", "wheel")
@@ -72,6 +73,14 @@ class LegImport:
     wheel_y: float  # m, lateral position of the wheel centre
     inertia_about_hip: float  # kg m^2, the thigh+calf links (no wheel) about the hip axis, straight leg
     lumped_inertia_about_hip: float  # kg m^2, the same for the lumped point masses
+    hip_zero: float = 0.0  # rad, the thigh's angle from straight down in the source's zero pose
+    knee_zero: float = 0.0  # rad, the knee's bend in the source's zero pose
+    # With links kept (``links=True``): (mass kg, CoM m along the link, pitch inertia about
+    # the CoM kg m^2) of the thigh and calf links, and the parts at the knee and axle (kg).
+    thigh_link: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    calf_link: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    knee_parts: float = 0.0
+    axle_parts: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -342,6 +351,24 @@ def _leg(m: mujoco.MjModel, d: mujoco.MjData, roles: dict[str, int]) -> tuple[Le
         s = min(max(s, 0.0), 1.0)
         m_knee += (1 - s) * m.body_mass[b]
         m_calf += s * m.body_mass[b]
+    # Links kept whole: parts at the knee or the axle are lumped there, the rest is the link.
+    link_t = {b for b in thigh if _fraction(d.xipos[b], p_hip, p_knee) < AXLE_FRACTION}
+    link_c = {b for b in calf if 1 - AXLE_FRACTION < _fraction(d.xipos[b], p_knee, p_axle) < AXLE_FRACTION}
+    at_axle = {b for b in calf if _fraction(d.xipos[b], p_knee, p_axle) >= AXLE_FRACTION}
+    knee_parts = float(sum(m.body_mass[b] for b in (thigh - link_t) | (calf - link_c - at_axle)))
+
+    def link(bodies: set[int], a: np.ndarray, b: np.ndarray, length: float) -> tuple[float, float, float]:
+        mass = float(sum(m.body_mass[k] for k in bodies))
+        if mass <= 0:
+            return 0.0, 0.0, 0.0
+        c = sum(m.body_mass[k] * _fraction(d.xipos[k], a, b) for k in bodies) / mass * length
+        c = min(max(float(c), 0.0), length)
+        return mass, c, max(_pitch_inertia(m, d, bodies, a) - mass * c * c, 0.0)
+
+    thigh_link = link(link_t, p_hip, p_knee, l1)
+    calf_link = link(link_c, p_knee, p_axle, l2)
+    v1, v2 = _xz(p_knee - p_hip), _xz(p_axle - p_knee)
+    phi1, phi2 = math.atan2(-v1[0], -v1[1]), math.atan2(-v2[0], -v2[1])
     m_wheel, _, i_wheel = _group(m, d, wheel_bodies)
     axis = d.xaxis[wheel]
     spin = float(axis @ i_wheel @ axis)
@@ -364,19 +391,26 @@ def _leg(m: mujoco.MjModel, d: mujoco.MjData, roles: dict[str, int]) -> tuple[Le
             float(centre[1]),
             real,
             lumped,
+            phi1,
+            phi2 - phi1,
+            thigh_link,
+            calf_link,
+            knee_parts,
+            float(sum(m.body_mass[b] for b in at_axle)),
         ),
         leg_bodies,
     )
 
 
-def _range(m: mujoco.MjModel, d: mujoco.MjData, j: int) -> tuple[float, float] | None:
-    """The joint's range in the contract's convention (angle about +y), or None if unlimited."""
+def _range(m: mujoco.MjModel, d: mujoco.MjData, j: int, zero: float = 0.0) -> tuple[float, float] | None:
+    """The joint's range in the contract's convention (angle about +y, from the straight leg;
+    ``zero`` is the contract's angle at the source's zero), or None if unlimited."""
     if not m.jnt_limited[j]:
         return None
     lo, hi = (float(x) for x in m.jnt_range[j])
     if float(d.xaxis[j][1]) < 0:
         lo, hi = -hi, -lo
-    return lo, hi
+    return lo + zero, hi + zero
 
 
 def _min_length(
@@ -424,12 +458,68 @@ def _r(x: float, digits: int = 5) -> float:
     return round(x, digits - 1 - int(math.floor(math.log10(abs(x)))))
 
 
-def import_model(path: str | Path, mapping: dict[str, str] | None = None) -> Imported:
+CONTRACTS = ("basic", "rich", "full")
+
+
+def _rich_fields(
+    imp_legs: dict[str, LegImport],
+    body_com_x: float,
+    size_z: float,
+    knee_rng: tuple[float, float] | None,
+    hip_rng: tuple[float, float] | None,
+    backward: bool,
+    armature: dict[str, float],
+    full: bool,
+) -> dict[str, dict[str, Any]]:
+    """The richer contract's fields the source has, by section."""
+
+    def avg(attr: str) -> float:
+        return float(np.mean([getattr(leg, attr) for leg in imp_legs.values()]))
+
+    out: dict[str, dict[str, Any]] = {"body": {}, "leg": {}, "wheel": {}, "actuators": {}}
+    if full and abs(body_com_x) >= 1e-4:
+        out["body"]["com_offset"] = [_r(body_com_x), _r(size_z / 2)]
+    if backward:
+        out["leg"]["knee_direction"] = "backward"
+    if knee_rng is not None:
+        bend = (-knee_rng[1], -knee_rng[0]) if backward else knee_rng
+        rng = (max(bend[0], KNEE_RANGE[0]), min(bend[1], KNEE_RANGE[1]))
+        if rng[0] < rng[1] and rng != KNEE_RANGE:
+            out["leg"]["knee_range"] = [_r(rng[0]), _r(rng[1])]
+    if hip_rng is not None:
+        out["leg"]["hip_range"] = [_r(hip_rng[0]), _r(hip_rng[1])]
+    if full:
+        for part in ("thigh", "calf"):
+            mass, com, inertia = (
+                float(np.mean([getattr(leg, f"{part}_link")[i] for leg in imp_legs.values()]))
+                for i in range(3)
+            )
+            out["leg"][f"{part}_mass"] = _r(mass)
+            out["leg"][f"{part}_com"] = _r(com)
+            out["leg"][f"{part}_inertia"] = _r(inertia)
+        out["leg"]["knee_motor_mass"] = _r(avg("knee_parts"))
+        out["wheel"]["axle_mass"] = _r(avg("axle_parts"))
+    out["wheel"]["inertia"] = _r(avg("wheel_spin_inertia"))
+    for role, value in armature.items():
+        if value > 0:
+            out["actuators"][f"{role}_armature"] = _r(value)
+    return {k: v for k, v in out.items() if v}
+
+
+def import_model(path: str | Path, mapping: dict[str, str] | None = None, contract: str = "rich") -> Imported:
     """Read a URDF or MJCF file and lump it into a :class:`RobotSpec`.
 
     Args:
         path: a ``.urdf`` or MuJoCo ``.xml`` file.
         mapping: joint names by role, keys in :data:`MAP_KEYS` (``hip_left``, ...).
+        contract: ``"basic"``: today's contract only (point masses, uniform disc wheel, no
+            stops); ``"rich"``: also the optional fields the source has that keep the
+            lumped masses (hip/knee ranges, knee direction, wheel inertia, armature);
+            ``"full"``: as rich, and the body CoM's forward offset from the hips, and the
+            thigh and calf kept as links (mass, CoM, inertia) with the knee and axle parts
+            lumped there: the leg's inertia about the hip is kept too. (Measured: the
+            controller does not yet balance every offset; Upkie's full import falls in
+            ``stand``, its rich import stands.)
 
     Returns:
         The spec and an account of the lumping (:class:`Imported`).
@@ -493,7 +583,7 @@ def import_model(path: str | Path, mapping: dict[str, str] | None = None) -> Imp
     size_x, size_y = side_len(float(ib[1, 1])), side_len(float(ib[0, 0]))
     notes.append(
         f"body {mb:.4f} kg: {len(body_bodies)} links; CoM {height:.4f} m above the hip axis and "
-        f"{float(cb[0]) - hip_x:+.4f} m ahead of it (ahead: not in the contract); box "
+        f"{float(cb[0]) - hip_x:+.4f} m ahead of it ([body] com_offset, with --contract full); box "
         f"{size_x:.4f} x {size_y:.4f} x {size_z:.4f} m keeps its pitch and roll inertia "
         f"({ib[1, 1]:.5g}, {ib[0, 0]:.5g} kg m^2)"
     )
@@ -528,8 +618,9 @@ def import_model(path: str | Path, mapping: dict[str, str] | None = None) -> Imp
 
     # Limits, from the left leg (the contract's legs are equal).
     jl = {r: found["left"][r] for r in ROLES}
-    knee_rng = _range(m, d, jl["knee"])
-    hip_rng = _range(m, d, jl["hip"])
+    knee_rng = _range(m, d, jl["knee"], avg("knee_zero"))
+    hip_rng = _range(m, d, jl["hip"], avg("hip_zero"))
+    backward = knee_rng is not None and knee_rng[1] <= 1e-9 and knee_rng[0] < -1e-9
     l1, l2 = avg("thigh_length"), avg("calf_length")
     min_len = _min_length(l1, l2, knee_rng, hip_rng)
     floor = max(abs(l1 - l2) * 1.02 + 1e-4, avg("wheel_radius"))
@@ -560,9 +651,9 @@ def import_model(path: str | Path, mapping: dict[str, str] | None = None) -> Imp
         return float(np.mean([getattr(m, attr)[m.jnt_dofadr[found[s][role]]] for s in SIDES]))
 
     arm = {r: dof("dof_armature", r) for r in ROLES}
-    if any(v > 0 for v in arm.values()):
+    if any(v > 0 for v in arm.values()) and contract == "basic":
         notes.append(
-            "rotor inertia (armature) not in the contract: "
+            "dropped the rotor inertia (armature; not in the basic contract): "
             + ", ".join(f"{r} {v:g}" for r, v in arm.items())
             + " kg m^2"
         )
@@ -578,36 +669,60 @@ def import_model(path: str | Path, mapping: dict[str, str] | None = None) -> Imp
             + f": min_length {min_len:.4f} m"
         )
 
-    spec = robot_mod.from_dict(
-        {
-            "body": {"mass": _r(mb), "size": [_r(size_x), _r(size_y), _r(size_z)]},
-            "leg": {
-                "thigh_length": _r(l1),
-                "calf_length": _r(l2),
-                "thigh_mass": _r(avg("thigh_mass")),
-                "calf_mass": _r(avg("calf_mass")),
-                "knee_motor_mass": _r(avg("knee_motor_mass")),
-                "hip_spacing": _r(abs(lf.wheel_y - rt.wheel_y)),
-                "min_length": _r(min_len),
-            },
-            "wheel": {
-                "radius": _r(avg("wheel_radius")),
-                "width": _r(avg("wheel_width")),
-                "mass": _r(avg("wheel_mass")),
-                "axle_mass": _r(avg("axle_mass")),
-            },
-            "actuators": {
-                "hip_torque_limit": _r(efforts["hip"]),
-                "knee_torque_limit": _r(efforts["knee"]),
-                "wheel_torque_limit": _r(efforts["wheel"]),
-                "joint_speed_limit": _r(speed),
-                "hip_damping": _r(dof("dof_damping", "hip")),
-                "knee_damping": _r(dof("dof_damping", "knee")),
-                "wheel_damping": _r(dof("dof_damping", "wheel")),
-                "joint_friction": _r(friction),
-            },
-        }
-    )
+    if contract not in CONTRACTS:
+        raise InputError(f"contract must be one of {', '.join(CONTRACTS)}, got {contract!r}")
+    data: dict[str, dict[str, Any]] = {
+        "body": {"mass": _r(mb), "size": [_r(size_x), _r(size_y), _r(size_z)]},
+        "leg": {
+            "thigh_length": _r(l1),
+            "calf_length": _r(l2),
+            "thigh_mass": _r(avg("thigh_mass")),
+            "calf_mass": _r(avg("calf_mass")),
+            "knee_motor_mass": _r(avg("knee_motor_mass")),
+            "hip_spacing": _r(abs(lf.wheel_y - rt.wheel_y)),
+            "min_length": _r(min_len),
+        },
+        "wheel": {
+            "radius": _r(avg("wheel_radius")),
+            "width": _r(avg("wheel_width")),
+            "mass": _r(avg("wheel_mass")),
+            "axle_mass": _r(avg("axle_mass")),
+        },
+        "actuators": {
+            "hip_torque_limit": _r(efforts["hip"]),
+            "knee_torque_limit": _r(efforts["knee"]),
+            "wheel_torque_limit": _r(efforts["wheel"]),
+            "joint_speed_limit": _r(speed),
+            "hip_damping": _r(dof("dof_damping", "hip")),
+            "knee_damping": _r(dof("dof_damping", "knee")),
+            "wheel_damping": _r(dof("dof_damping", "wheel")),
+            "joint_friction": _r(friction),
+        },
+    }
+    if contract != "basic":
+        rich = _rich_fields(
+            imp_legs=legs,
+            body_com_x=float(cb[0]) - hip_x,
+            size_z=size_z,
+            knee_rng=knee_rng,
+            hip_rng=hip_rng,
+            backward=backward,
+            armature=arm,
+            full=contract == "full",
+        )
+        for section, values in rich.items():
+            data[section].update(values)
+        notes.append(
+            "optional fields filled: "
+            + ", ".join(f"[{sec}] {k}" for sec, vals in rich.items() for k in vals)
+            + (
+                ""
+                if contract == "full"
+                else f" (--contract full also writes the body CoM's offset, {float(cb[0]) - hip_x:+.4f} m "
+                "ahead of the hips, and the thigh and calf as links)"
+            )
+        )
+    spec = robot_mod.from_dict(data)
     # Whole robot, straight legs: mass and CoM height above the axles.
     mass_all, com_all, _ = _group(m, d, robot_bodies)
     axle_z = 0.5 * float(d.xanchor[found["left"]["wheel"]][2] + d.xanchor[found["right"]["wheel"]][2])

@@ -77,7 +77,37 @@ def com_lever(spec: RobotSpec, q_knee: float, leg_angle: float) -> float:
     com_x = (
         m_knee * pts.knee[0] + (m_total - 0.5 * spec.body.mass - spec.leg.thigh_mass - m_knee) * pts.axle[0]
     ) / m_total
+    extra = rich_com_x(spec, pts)
+    if extra is not None:
+        com_x += extra / m_total
     return com_x - pts.axle[0]
+
+
+def body_com_offset(spec: RobotSpec) -> tuple[float, float]:
+    """(x, z) of the body's CoM from the hip axis (m) in the model's frame: ``[body]
+    com_offset``, mirrored in x for backward knees (the model is the mirror image), or
+    ``(0, size z / 2)`` when left out."""
+    b = spec.body
+    if b.com_offset is None:
+        return 0.0, 0.5 * b.size[2]
+    mirror = -1.0 if spec.leg.knee_direction == "backward" else 1.0
+    return mirror * b.com_offset[0], b.com_offset[1]
+
+
+def rich_com_x(spec: RobotSpec, pts: LegPoints) -> float | None:
+    """Per side, the first moment in x (kg m, about the hip) the richer contract's fields add
+    to the lumped one (body CoM ahead of the hips, thigh and calf CoMs along their links);
+    None when the spec has none of them."""
+    b, lg = spec.body, spec.leg
+    if b.com_offset is None and lg.thigh_com is None and lg.calf_com is None:
+        return None
+    extra = 0.5 * b.mass * body_com_offset(spec)[0]
+    if lg.thigh_com is not None:
+        extra += lg.thigh_mass * pts.knee[0] * lg.thigh_com / lg.thigh_length
+    if lg.calf_com is not None:
+        s = lg.calf_com / lg.calf_length
+        extra += lg.calf_mass * (pts.knee[0] + s * (pts.axle[0] - pts.knee[0]) - pts.axle[0])
+    return extra
 
 
 def com_height(spec: RobotSpec, length: float) -> float:
@@ -86,12 +116,19 @@ def com_height(spec: RobotSpec, length: float) -> float:
     post = inverse(spec, length)
     pts = forward(spec, post.q_hip, post.q_knee)
     lg = spec.leg
-    # Per side: body/2 at its CoM, the thigh at the hip, the knee motor at the knee, the rest at the axle.
+    # Per side: body/2 at its CoM, the thigh at the hip, the knee motor at the knee, the rest at
+    # the axle; the thigh and calf masses at their CoM along the link when the spec gives it.
     body_z = -spec.hip_height_above_body_com
+    thigh_z = 0.0 if lg.thigh_com is None else pts.knee[1] * lg.thigh_com / lg.thigh_length
+    calf_s = 1.0 if lg.calf_com is None else lg.calf_com / lg.calf_length
+    calf_z = pts.knee[1] + calf_s * (pts.axle[1] - pts.knee[1])
+    rest = 0.5 * spec.total_mass - 0.5 * spec.body.mass - lg.thigh_mass - lg.knee_motor_mass - lg.calf_mass
     moment = (
         0.5 * spec.body.mass * body_z
+        + lg.thigh_mass * thigh_z
         + lg.knee_motor_mass * pts.knee[1]
-        + (0.5 * spec.total_mass - 0.5 * spec.body.mass - lg.thigh_mass - lg.knee_motor_mass) * pts.axle[1]
+        + lg.calf_mass * calf_z
+        + rest * pts.axle[1]
     )
     return moment / (0.5 * spec.total_mass) - pts.axle[1]
 

@@ -113,7 +113,7 @@ class Simulator:
         mujoco.mj_resetData(m, d)
         post = kinematics.inverse(spec, length)
         pts = kinematics.forward(spec, post.q_hip, post.q_knee)
-        d.qpos[2] = spec.wheel.radius - pts.axle[1] + spec.body.size[2] / 2
+        d.qpos[2] = spec.wheel.radius - pts.axle[1] - spec.hip_height_above_body_com
         d.qpos[0] = -pts.axle[0]  # axle at x = 0
         for side in model.SIDES:
             d.qpos[m.jnt_qposadr[m.joint(f"{side}_hip").id]] = post.q_hip

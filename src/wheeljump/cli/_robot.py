@@ -70,7 +70,16 @@ def derived_quantities(spec: robot_mod.RobotSpec) -> dict[str, float]:
     help="Name a leg joint: hip_left, knee_left, wheel_left, hip_right, knee_right, wheel_right "
     "(repeatable).",
 )
-def robot_import(model_file: str, out_file: str, maps: tuple[str, ...]) -> None:
+@click.option(
+    "--contract",
+    type=click.Choice(["basic", "rich", "full"]),
+    default="rich",
+    show_default=True,
+    help="basic: point masses only; rich: also the source's joint stops, knee direction, wheel inertia "
+    "and armature; full: also the body CoM's forward offset and the thigh and calf as links (keeps "
+    "each leg's inertia about the hip).",
+)
+def robot_import(model_file: str, out_file: str, maps: tuple[str, ...], contract: str) -> None:
     """Lump a URDF or MJCF (MODEL_FILE) into a robot TOML; print what was lumped, locked and dropped."""
     from wheeljump import importer, kinematics
     from wheeljump.errors import InputError
@@ -83,7 +92,7 @@ def robot_import(model_file: str, out_file: str, maps: tuple[str, ...]) -> None:
             raise InputError(f"--map {item!r}: expected ROLE_SIDE=JOINT, e.g. hip_left=left_hip_pitch")
         mapping[key.strip()] = name.strip()
     check_writable(out_file, "--out")
-    imp = importer.import_model(model_file, mapping)
+    imp = importer.import_model(model_file, mapping, contract)
     write_text_atomic(out_file, importer.toml_text(imp, model_file))
     for note in imp.notes:
         click.echo(note)
