@@ -216,6 +216,7 @@ def test_the_controller_models_follow_the_rich_fields() -> None:
     m, d = s.model, s.data
     wheel = d.xpos[m.body("left_wheel").id]
     assert wheel[2] == pytest.approx(spec.wheel.radius, abs=1e-9)  # on the floor
+    assert wheel[0] == pytest.approx(0.0, abs=1e-12)  # axles at x = 0
     assert d.subtree_com[0][0] - wheel[0] == pytest.approx(0.0, abs=1e-9)  # CoM over the axles
     assert kinematics.com_height(spec, 0.3) == pytest.approx(d.subtree_com[0][2] - wheel[2], abs=1e-9)
     p = balance.pendulum_params(spec, 0.3)

@@ -115,6 +115,8 @@ class Simulator:
         pts = kinematics.forward(spec, post.q_hip, post.q_knee)
         d.qpos[2] = spec.wheel.radius - pts.axle[1] - spec.hip_height_above_body_com
         d.qpos[0] = -pts.axle[0]  # axle at x = 0
+        if spec.body.com_offset is not None:  # the base frame is the body's CoM, ahead of the hips
+            d.qpos[0] += kinematics.body_com_offset(spec)[0]
         for side in model.SIDES:
             d.qpos[m.jnt_qposadr[m.joint(f"{side}_hip").id]] = post.q_hip
             d.qpos[m.jnt_qposadr[m.joint(f"{side}_knee").id]] = post.q_knee
