@@ -258,3 +258,17 @@ def test_cli_import_with_a_map(tmp_path: Path) -> None:
         timeout=60,
     )
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "ROLE_SIDE=JOINT" in bad.stderr
+
+
+def test_wheels_without_the_name_are_the_last_hinges_turning_a_cylinder(tmp_path: Path) -> None:
+    text = SYNTHETIC.read_text()
+    for side in ("left", "right"):
+        text = text.replace(f'name="{side}_wheel"', f'name="{side}_leg_4"').replace(
+            f'joint="{side}_wheel"', f'joint="{side}_leg_4"'
+        )
+    src = tmp_path / "unnamed.xml"
+    src.write_text(text)
+    imp = importer.import_model(src)
+    assert imp.legs["left"].joints["wheel"] == "left_leg_4"
+    assert any("last hinges of their chains" in n for n in imp.notes)
+    assert imp.spec == importer.import_model(SYNTHETIC).spec

@@ -225,6 +225,21 @@ def _ancestor_hinges(m: mujoco.MjModel, j: int) -> list[int]:
     return out
 
 
+def _leaf_wheels(m: mujoco.MjModel) -> list[int]:
+    """Hinges with no joint below them whose links carry a cylinder geom."""
+    out = []
+    for j in _hinges(m):
+        below = _subtree(m, int(m.jnt_bodyid[j]))
+        if any(int(m.jnt_bodyid[k]) in below for k in range(m.njnt) if k != j):
+            continue
+        if any(
+            int(m.geom_bodyid[g]) in below and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER
+            for g in range(m.ngeom)
+        ):
+            out.append(j)
+    return out
+
+
 def _find_joints(
     m: mujoco.MjModel, d: mujoco.MjData, mapping: dict[str, str]
 ) -> tuple[dict[str, dict[str, int]], list[str]]:
@@ -236,6 +251,14 @@ def _find_joints(
     wheels = [given[f"wheel_{s}"] for s in SIDES if f"wheel_{s}" in given]
     if len(wheels) < 2:
         named = [j for j in _hinges(m) if "wheel" in m.joint(j).name.lower() and j not in wheels]
+        if len(wheels) + len(named) != 2:  # no names to go by: the last hinges, turning a cylinder
+            leaves = [j for j in _leaf_wheels(m) if j not in wheels]
+            if len(wheels) + len(leaves) == 2:
+                named = leaves
+                notes.append(
+                    "wheel joints (no hinge named *wheel*): the last hinges of their chains, each "
+                    "turning a cylinder: " + ", ".join(m.joint(j).name for j in leaves)
+                )
         wheels += named
     if len(wheels) != 2:
         names = ", ".join(m.joint(i).name for i in _hinges(m)) or "none"
