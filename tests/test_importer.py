@@ -272,3 +272,22 @@ def test_wheels_without_the_name_are_the_last_hinges_turning_a_cylinder(tmp_path
     assert imp.legs["left"].joints["wheel"] == "left_leg_4"
     assert any("last hinges of their chains" in n for n in imp.notes)
     assert imp.spec == importer.import_model(SYNTHETIC).spec
+
+
+def test_mesh_wheels_take_their_radius_from_the_command_line(tmp_path: Path) -> None:
+    text = SYNTHETIC.read_text().replace(
+        '<geom type="cylinder" size="0.0925 0.017" zaxis="0 1 0" mass="0"/>',
+        '<geom type="mesh" mesh="shell"/>',
+    )
+    src = tmp_path / "mesh_wheels.xml"
+    src.write_text(text)
+    out = tmp_path / "robot.toml"
+    r = subprocess.run(
+        [*CLI, "robot", "import", str(src), "--out", str(out)], capture_output=True, text=True, timeout=60
+    )
+    assert r.returncode == 2 and "--wheel-radius" in r.stderr and r.stderr.count("\n") == 1
+    imp = importer.import_model(src, wheel=(0.0925, 0.034))
+    ref = importer.import_model(SYNTHETIC).spec
+    assert (imp.spec.wheel.radius, imp.spec.wheel.width) == (0.0925, 0.034)
+    assert imp.spec.leg.hip_spacing == pytest.approx(ref.leg.hip_spacing)
+    assert imp.spec.total_mass == pytest.approx(ref.total_mass)

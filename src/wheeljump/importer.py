@@ -309,7 +309,9 @@ def _find_joints(
 # --- the lumping ---------------------------------------------------------------------
 
 
-def _cylinder(m: mujoco.MjModel, d: mujoco.MjData, bodies: set[int]) -> tuple[float, float, np.ndarray]:
+def _cylinder(
+    m: mujoco.MjModel, d: mujoco.MjData, bodies: set[int], wheel: tuple[float, float] | None = None
+) -> tuple[float, float, np.ndarray]:
     """(radius, width, centre) of the largest cylinder (or sphere) among ``bodies``' geoms."""
     best: tuple[float, float, np.ndarray] | None = None
     for g in range(m.ngeom):
@@ -324,10 +326,16 @@ def _cylinder(m: mujoco.MjModel, d: mujoco.MjData, bodies: set[int]) -> tuple[fl
             continue
         if best is None or cand[0] > best[0]:
             best = cand
+    if wheel is not None:  # given: the radius and width; the centre from the geoms or the links
+        if best is not None:
+            return wheel[0], wheel[1], best[2]
+        mass = sum(m.body_mass[b] for b in bodies)
+        centre = sum(m.body_mass[b] * d.xipos[b] for b in bodies) / mass if mass > 0 else d.xpos[min(bodies)]
+        return wheel[0], wheel[1], np.asarray(centre)
     if best is None:
         raise InputError(
             "no wheel cylinder found: the wheel links have no cylinder (or sphere) geom "
-            "to read the radius from"
+            "to read the radius from (a mesh wheel?); give it with --wheel-radius R --wheel-width W"
         )
     return best
 
@@ -337,7 +345,9 @@ def _fraction(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     return float(np.dot(_xz(point - a), seg) / np.dot(seg, seg))
 
 
-def _leg(m: mujoco.MjModel, d: mujoco.MjData, roles: dict[str, int]) -> tuple[LegImport, set[int]]:
+def _leg(
+    m: mujoco.MjModel, d: mujoco.MjData, roles: dict[str, int], wheel_size: tuple[float, float] | None = None
+) -> tuple[LegImport, set[int]]:
     hip, knee, wheel = (roles[r] for r in ROLES)
     b_hip, b_knee, b_wheel = (int(m.jnt_bodyid[j]) for j in (hip, knee, wheel))
     leg_bodies = _subtree(m, b_hip)
@@ -349,7 +359,7 @@ def _leg(m: mujoco.MjModel, d: mujoco.MjData, roles: dict[str, int]) -> tuple[Le
             "serial hip -> knee -> wheel chain"
         )
     p_hip, p_knee = d.xanchor[hip].copy(), d.xanchor[knee].copy()
-    radius, width, centre = _cylinder(m, d, wheel_bodies)
+    radius, width, centre = _cylinder(m, d, wheel_bodies, wheel_size)
     p_axle = d.xanchor[wheel].copy()
     p_axle[1] = centre[1]  # the wheel joint's anchor may sit anywhere on its axis
     l1 = float(np.linalg.norm(_xz(p_knee - p_hip)))
@@ -529,7 +539,12 @@ def _rich_fields(
     return {k: v for k, v in out.items() if v}
 
 
-def import_model(path: str | Path, mapping: dict[str, str] | None = None, contract: str = "rich") -> Imported:
+def import_model(
+    path: str | Path,
+    mapping: dict[str, str] | None = None,
+    contract: str = "rich",
+    wheel: tuple[float, float] | None = None,
+) -> Imported:
     """Read a URDF or MJCF file and lump it into a :class:`RobotSpec`.
 
     Args:
@@ -543,6 +558,8 @@ def import_model(path: str | Path, mapping: dict[str, str] | None = None, contra
             lumped there: the leg's inertia about the hip is kept too. (Measured: the
             controller does not yet balance every offset; Upkie's full import falls in
             ``stand``, its rich import stands.)
+        wheel: ``(radius, width)`` (m) of the wheels, for sources whose wheels are meshes;
+            None: read from the largest cylinder (or sphere) turning with the wheel joint.
 
     Returns:
         The spec and an account of the lumping (:class:`Imported`).
@@ -560,7 +577,7 @@ def import_model(path: str | Path, mapping: dict[str, str] | None = None, contra
     legs: dict[str, LegImport] = {}
     leg_bodies: set[int] = set()
     for side in SIDES:
-        leg, bodies = _leg(m, d, found[side])
+        leg, bodies = _leg(m, d, found[side], wheel)
         legs[side] = leg
         leg_bodies |= bodies
     # The robot: the subtree of the world's child that holds both legs.

@@ -7,7 +7,7 @@ import json
 import click
 
 from wheeljump import robot as robot_mod
-from wheeljump.cli._common import console, print_result, robot_spec
+from wheeljump.cli._common import console, positive, print_result, robot_spec
 
 
 @click.group()
@@ -79,7 +79,16 @@ def derived_quantities(spec: robot_mod.RobotSpec) -> dict[str, float]:
     "and armature; full: also the body CoM's forward offset and the thigh and calf as links (keeps "
     "each leg's inertia about the hip).",
 )
-def robot_import(model_file: str, out_file: str, maps: tuple[str, ...], contract: str) -> None:
+@click.option("--wheel-radius", type=float, default=None, help="Wheel radius (m), for mesh wheels.")
+@click.option("--wheel-width", type=float, default=None, help="Wheel width (m), with --wheel-radius.")
+def robot_import(
+    model_file: str,
+    out_file: str,
+    maps: tuple[str, ...],
+    contract: str,
+    wheel_radius: float | None,
+    wheel_width: float | None,
+) -> None:
     """Lump a URDF or MJCF (MODEL_FILE) into a robot TOML; print what was lumped, locked and dropped."""
     from wheeljump import importer, kinematics
     from wheeljump.errors import InputError
@@ -91,8 +100,16 @@ def robot_import(model_file: str, out_file: str, maps: tuple[str, ...], contract
         if not sep or not key or not name:
             raise InputError(f"--map {item!r}: expected ROLE_SIDE=JOINT, e.g. hip_left=left_hip_pitch")
         mapping[key.strip()] = name.strip()
+    wheel = None
+    if wheel_radius is not None or wheel_width is not None:
+        if wheel_radius is None or wheel_width is None:
+            raise InputError("--wheel-radius and --wheel-width go together (both in m)")
+        wheel = (
+            positive("--wheel-radius", wheel_radius, unit="m"),
+            positive("--wheel-width", wheel_width, unit="m"),
+        )
     check_writable(out_file, "--out")
-    imp = importer.import_model(model_file, mapping, contract)
+    imp = importer.import_model(model_file, mapping, contract, wheel)
     write_text_atomic(out_file, importer.toml_text(imp, model_file))
     for note in imp.notes:
         click.echo(note)
