@@ -15,7 +15,8 @@ TOML layout (a contract; keys left out take the default robot's values)::
                 hip_spacing, min_length
     [wheel]     radius, width, mass, axle_mass
     [actuators] hip_torque_limit, knee_torque_limit, wheel_torque_limit, joint_speed_limit,
-                hip_damping, knee_damping, wheel_damping, joint_friction
+                hip_damping, knee_damping, wheel_damping, joint_friction,
+                motor_delay, torque_time_constant
     [ground]    friction
     [sim]       timestep
 """
@@ -76,7 +77,13 @@ class Wheel:
 
 @dataclass(frozen=True)
 class Actuators:
-    """Six torque-driven joints; limits are the motor drivers' (N·m, rad/s)."""
+    """Six joints, each with its servo drive; limits are the drives' (N·m, rad/s).
+
+    A drive receives a command (position, velocity, feed-forward torque, kp, kd) from
+    the controller ``motor_delay`` s after it was sent (the bus and the host loop),
+    runs the PD loop itself on the joint's current state, and produces the torque with
+    a first-order lag of ``torque_time_constant`` s. Both are 0 on the paper's robot.
+    """
 
     hip_torque_limit: float = 35.0  # N·m
     knee_torque_limit: float = 35.0  # N·m
@@ -86,6 +93,8 @@ class Actuators:
     knee_damping: float = 0.1  # N·m·s/rad
     wheel_damping: float = 0.0  # N·m·s/rad
     joint_friction: float = 0.0  # N·m, dry (Coulomb) friction on hips and knees
+    motor_delay: float = 0.0  # s, controller command -> drive (rounded to whole physics steps)
+    torque_time_constant: float = 0.0  # s, first-order lag of the produced torque
 
 
 @dataclass(frozen=True)
@@ -131,13 +140,23 @@ class RobotSpec:
         return self.leg.thigh_length + self.leg.calf_length
 
     @property
+    def delay_steps(self) -> int:
+        """The drives' command delay in whole physics steps: round(motor_delay / timestep)."""
+        return int(round(self.actuators.motor_delay / self.sim.timestep))
+
+    @property
     def hip_height_above_body_com(self) -> float:
         """Hips sit at the body's bottom face: this is minus half the body height (m)."""
         return -0.5 * self.body.size[2]
 
     def hash(self) -> str:
         """A short stable hash of every field: studies, plans and libraries carry it."""
-        text = json.dumps(to_dict(self), sort_keys=True)
+        d = to_dict(self)
+        act = d["actuators"]
+        for key, default in _HASH_OPTIONAL.items():
+            if act[key] == default:
+                del act[key]
+        text = json.dumps(d, sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
@@ -163,7 +182,12 @@ _NONNEGATIVE = {
     "calf_mass",
     "knee_motor_mass",
     "axle_mass",
+    "motor_delay",
+    "torque_time_constant",
 }
+# Drive fields a spec's hash leaves out at their default (0): older plans and studies keep loading
+_HASH_OPTIONAL = {"motor_delay": 0.0, "torque_time_constant": 0.0}
+MAX_DRIVE_TIME = 0.1  # s, motor_delay and torque_time_constant must be below this
 
 
 def _check_number(section: str, key: str, value: Any) -> float:
@@ -179,7 +203,10 @@ def _check_number(section: str, key: str, value: Any) -> float:
         return v
     if math.isinf(v):
         raise InputError(f"{name} must be finite, got {v}")
-    if key in _NONNEGATIVE:
+    if key in _HASH_OPTIONAL:
+        if not 0.0 <= v < MAX_DRIVE_TIME:
+            raise InputError(f"{name} must be in [0, {MAX_DRIVE_TIME:g}) s, got {v:g}")
+    elif key in _NONNEGATIVE:
         if v < 0:
             raise InputError(f"{name} must be >= 0, got {v}")
     elif not v > 0:
