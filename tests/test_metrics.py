@@ -143,3 +143,51 @@ def test_stand_metrics():
     assert s.max_pitch == 0.2 and s.steady_pitch == 0.2  # this 0.7 s run is all "last second"
     assert s.drift == pytest.approx(0.03, rel=1e-12) and not s.fell
     assert metrics.stand_metrics(_trajectory(events={"squat_end": 0.1}, fell=True), target, spec).fell
+
+
+def test_a_clean_jump_has_no_recontact():
+    c = metrics.contacts(_trajectory())
+    assert (c.liftoff, c.recontacts, c.recontact_peak_force) == (I_LIFT, 0, 0.0)
+    assert c.landing == I_TOUCH  # the first contact after the apex
+    m = metrics.jump_metrics(_trajectory(), 0.25)
+    assert m.recontacts == 0 and m.recontact_peak_force == 0.0
+
+
+def test_recontacts_after_lift_off_are_counted():
+    """Two strikes after lift-off (the second on one wheel only), a chattering one (one spell
+    each) and a contact before lift-off that must not count; the landing ends the count."""
+    tr = _trajectory()
+    gf, body = tr.ground_force, tr.body_height
+    body[:] = 0.4
+    body[APEX] = 0.8  # the body's apex
+    gf[I_LIFT + 5 : I_LIFT + 9] = [120.0, 80.0]  # 200 N
+    gf[I_LIFT + 15 : I_LIFT + 17, 1] = 350.0  # the peak, right wheel only
+    gf[I_LIFT + 17, 1] = 0.5  # below CONTACT_FORCE: not touching
+    gf[I_TOUCH - 30] = 0.9  # below CONTACT_FORCE: not a contact
+    c = metrics.contacts(tr)
+    assert c.liftoff == I_LIFT and c.apex == APEX and c.landing == I_TOUCH
+    assert c.recontacts == 2 and c.recontact_peak_force == 350.0
+    gf[I_LIFT + 25 : I_LIFT + 30 : 2] = 10.0  # chatter: three one-sample spells
+    m = metrics.jump_metrics(tr, 0.25)
+    assert m.recontacts == 5 and m.recontact_peak_force == 350.0
+    assert m.as_dict()["recontacts"] == 5
+
+
+def test_the_landing_is_the_first_contact_after_the_apex():
+    """A wheel that touches after the apex but before the controller's touchdown is the
+    landing contact, not a re-contact; and a contact before the apex still counts."""
+    tr = _trajectory()
+    tr.body_height[:] = 0.4
+    tr.body_height[APEX] = 0.8
+    tr.ground_force[APEX + 20 :] = 30.0
+    tr.ground_force[APEX - 50] = 60.0
+    c = metrics.contacts(tr)
+    assert c.landing == APEX + 20 and c.recontacts == 1 and c.recontact_peak_force == 120.0
+
+
+def test_no_push_or_no_lift_off_has_no_recontacts():
+    tr = _trajectory()
+    tr.ground_force[I_PUSH:] = 50.0  # never leaves the ground
+    assert metrics.contacts(tr) == metrics.Contacts(None, None, None, 0, 0.0)
+    tr.phase[:] = 0
+    assert metrics.jump_metrics(tr, 0.25).recontacts == 0

@@ -4,6 +4,14 @@ Sign convention for energy: a knee motor's mechanical power is ``tau * q_knee'``
 (applied torque times joint speed); it is positive when the motor does work on
 the robot. ``energy`` integrates only the positive part (no regeneration is
 credited), for both knees, from push-off start to touchdown.
+
+Ground contacts are read from the ``ground_force`` columns: a wheel touches the
+ground while its normal force exceeds :data:`CONTACT_FORCE`. The *lift-off* is
+the first sample after push start with neither wheel touching, the *apex* the
+highest body sample from there until the controller's touchdown (or the end),
+and the *landing contact* the first sample after the apex with a wheel touching.
+A *re-contact* is a spell of samples with a wheel touching between the lift-off
+and the landing contact: the wheels struck the ground again after leaving it.
 """
 
 from __future__ import annotations
@@ -33,6 +41,8 @@ class JumpMetrics:
     landed: bool
     fell: bool
     failure: str | None = None
+    recontacts: int = 0  # ground contacts between the first lift-off and the landing contact
+    recontact_peak_force: float = 0.0  # N, peak normal force (both wheels) of those contacts
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -65,6 +75,43 @@ def wheel_clearance(tr: Trajectory) -> float:
     return float(np.max(np.min(tr.wheel_bottom[flying], axis=1)))
 
 
+CONTACT_FORCE = 1.0  # N: a wheel whose normal force exceeds this touches the ground
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """The take-off and landing contacts of a jump, as sample indices (see the module doc)."""
+
+    liftoff: int | None  # first sample with both wheels off the ground after push start
+    apex: int | None  # highest body sample after the lift-off
+    landing: int | None  # first sample touching the ground after the apex
+    recontacts: int  # spells of ground contact between liftoff and landing
+    recontact_peak_force: float  # N, peak summed normal force of those spells
+
+
+def contacts(tr: Trajectory, contact_force: float = CONTACT_FORCE) -> Contacts:
+    """The lift-off, apex, landing contact and the re-contacts between (see the module doc)."""
+    n = len(tr.time)
+    pushing = np.flatnonzero(tr.phase == PUSH)
+    if not len(pushing):
+        return Contacts(None, None, None, 0, 0.0)
+    touching = np.max(tr.ground_force, axis=1) > contact_force
+    off = np.flatnonzero(~touching[pushing[0] :])
+    if not len(off):
+        return Contacts(None, None, None, 0, 0.0)
+    i_lift = int(pushing[0] + off[0])
+    landing = np.flatnonzero(tr.phase[i_lift:] == LANDING)
+    i_end = i_lift + int(landing[0]) if len(landing) else n
+    i_apex = i_lift + int(np.argmax(tr.body_height[i_lift : max(i_end, i_lift + 1)]))
+    after = np.flatnonzero(touching[i_apex:])
+    i_land = i_apex + int(after[0]) if len(after) else None
+    span = touching[i_lift : i_land if i_land is not None else n]
+    starts = np.flatnonzero(span[1:] & ~span[:-1]) + 1  # rising edges (span[0] is off)
+    force = np.sum(tr.ground_force[i_lift : i_lift + len(span)], axis=1)
+    peak = float(np.max(force[span])) if span.any() else 0.0
+    return Contacts(i_lift, i_apex, i_land, len(starts), peak)
+
+
 def height_error(achieved: float, desired: float) -> float:
     return (achieved - desired) / desired
 
@@ -86,6 +133,7 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
     jump_steps = rate[max(i_push - 1, 0) : max(i_push, i_touch - 1)]  # incl. the step into push
     land_steps = rate[max(i_touch - 1, 0) :]
     jump_span = (idx >= i_push) & (idx < i_touch)
+    cont = contacts(tr)
     failure = tr.diverged
     if failure is None and tr.fell:
         failure = "fell"
@@ -108,6 +156,8 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
         landed="landed" in tr.events and not tr.fell and tr.diverged is None,
         fell=bool(tr.fell),
         failure=failure,
+        recontacts=cont.recontacts,
+        recontact_peak_force=cont.recontact_peak_force,
     )
 
 

@@ -73,7 +73,7 @@ def evaluate(
 
 def mean_metrics(ms: Sequence[metrics.JumpMetrics]) -> metrics.JumpMetrics:
     """One summary of several robots' jumps: means of the heights, errors, energies,
-    speeds and times; maxima of the torques, steps and forces; landed if all landed."""
+    speeds and times; maxima of the torques, steps, forces and re-contacts; landed if all landed."""
 
     def mean(key: str) -> float:
         return float(np.mean([getattr(m, key) for m in ms]))
@@ -82,23 +82,19 @@ def mean_metrics(ms: Sequence[metrics.JumpMetrics]) -> metrics.JumpMetrics:
         return float(max(getattr(m, key) for m in ms))
 
     failure = next((m.failure for m in ms if m.failure), None)
+    means = ("wheel_clearance", "height_error", "energy", "pushoff_energy", "takeoff_speed", "flight_time")
+    maxima = (
+        "peak_knee_torque",
+        "max_torque_step",
+        "landing_torque_step",
+        "landing_peak_force",
+        "recontact_peak_force",
+    )
+    fields: dict[str, Any] = {k: mean(k) for k in means} | {k: most(k) for k in maxima}
     return replace(
         ms[0],
-        **{
-            k: mean(k)
-            for k in (
-                "wheel_clearance",
-                "height_error",
-                "energy",
-                "pushoff_energy",
-                "takeoff_speed",
-                "flight_time",
-            )
-        },
-        **{
-            k: most(k)
-            for k in ("peak_knee_torque", "max_torque_step", "landing_torque_step", "landing_peak_force")
-        },
+        **fields,
+        recontacts=max(m.recontacts for m in ms),
         landed=all(m.landed for m in ms),
         fell=any(m.fell for m in ms),
         failure=failure,
