@@ -1,5 +1,6 @@
-"""The phase machine on a mock plant (scripted sensor snapshots, no MuJoCo): stance torques,
-the laws a plan picks, the knee slew limit, the phase transitions and their events."""
+"""The phase machine on a mock plant (scripted sensor snapshots, no MuJoCo) through the
+drives' model (:mod:`drive`, no delay): stance torques, the laws a plan picks, the knee
+slew limit, the phase transitions and their events."""
 
 import copy
 import math
@@ -9,6 +10,7 @@ import pytest
 
 from wheeljump import kinematics, laws, plans, profiles, robot
 from wheeljump.controller import Controller, ControllerConfig, JumpPlan, State
+from wheeljump.drive import Drives
 from wheeljump.trajectory import FLIGHT, LANDING, PUSH, STANCE
 
 SPEC = robot.RobotSpec()
@@ -52,12 +54,31 @@ class MockPlant:
         return State(t=t, base_vz=self.vz(t), q_hip=(qh, qh), q_knee=(qk, qk), wheel_force=(f, f))
 
 
-def drive(ctrl: Controller, plant: MockPlant, t0: float, t1: float):
-    """Step ``ctrl`` on ``plant`` from ``t0`` to ``t1`` (s); [(t, phase, torques)]."""
+def drives() -> Drives:
+    """The six drives of SPEC (no delay, no lag)."""
+    a = SPEC.actuators
+    return Drives(
+        DT, [a.hip_torque_limit, a.knee_torque_limit, a.wheel_torque_limit] * 2, [True, True, False] * 2
+    )
+
+
+def torques(ctrl: Controller, st: State, drv: Drives | None = None) -> list[float]:
+    """The drives' torques (N·m) for ``ctrl``'s commands at ``st`` (``drv``: the drives,
+    whose slew limit remembers the last step; None: fresh ones)."""
+    drv = drives() if drv is None else drv
+    q = [st.q_hip[0], st.q_knee[0], st.q_wheel[0], st.q_hip[1], st.q_knee[1], st.q_wheel[1]]
+    dq = [st.dq_hip[0], st.dq_knee[0], st.dq_wheel[0], st.dq_hip[1], st.dq_knee[1], st.dq_wheel[1]]
+    return drv.step(ctrl.step(st), q, dq)
+
+
+def drive(ctrl: Controller, plant: MockPlant, t0: float, t1: float, drv: Drives | None = None):
+    """Step ``ctrl`` on ``plant`` from ``t0`` to ``t1`` (s) through the drives ``drv`` (None:
+    new ones); [(t, phase, torques)]."""
+    drv = drives() if drv is None else drv
     out = []
     for k in range(int(round((t1 - t0) / DT))):
         t = t0 + k * DT
-        out.append((t, ctrl.phase, ctrl.step(plant.state(t))))
+        out.append((t, ctrl.phase, torques(ctrl, plant.state(t), drv)))
     return out
 
 
@@ -80,7 +101,7 @@ def test_plans_pick_their_laws_and_carry_their_config():
 def test_standing_still_on_the_posture_carries_the_weight_with_the_knees_only():
     ctrl = Controller(SPEC)
     plant = MockPlant(ControllerConfig().stance_length)
-    tau = ctrl.step(plant.state(0.0))
+    tau = torques(ctrl, plant.state(0.0))
     qk = plant.post.q_knee
     weight_torque = ctrl.gravity_knee_torque(qk)  # N·m, negative: pushes the ground away
     # half the weight above the axles over the leg's lever |dL/dq|, on each knee
@@ -95,12 +116,12 @@ def test_standing_still_on_the_posture_carries_the_weight_with_the_knees_only():
 
 def test_a_forward_pitch_drives_both_wheels_the_same_way_and_a_backward_one_the_other():
     post = kinematics.inverse(SPEC, 0.3)
-    torques = []
+    out = []
     for pitch in (0.05, -0.05):
         ctrl = Controller(SPEC)
         st = State(pitch=pitch, q_hip=(post.q_hip,) * 2, q_knee=(post.q_knee,) * 2)
-        torques.append(ctrl.step(st))
-    fwd, back = torques
+        out.append(torques(ctrl, st))
+    fwd, back = out
     assert fwd[2] == fwd[5] != 0.0 and back[2] == pytest.approx(-fwd[2], rel=1e-9)
     assert abs(fwd[2]) <= SPEC.actuators.wheel_torque_limit
 
@@ -108,7 +129,7 @@ def test_a_forward_pitch_drives_both_wheels_the_same_way_and_a_backward_one_the_
 def test_knee_torques_are_clamped_to_the_limit():
     ctrl = Controller(SPEC)
     plant = MockPlant(0.3, knee_offset=-0.5)  # far off the posture: the PD asks for more
-    tau = ctrl.step(plant.state(0.0))
+    tau = torques(ctrl, plant.state(0.0))
     assert abs(tau[1]) == SPEC.actuators.knee_torque_limit
 
 
@@ -120,10 +141,11 @@ def test_smooth_plans_slew_limit_the_knee_command_and_baselines_step(smooth):
     plan = JumpPlan(0.2, 0.2, 0.2, Step(lim), flight=flight, config=plans.smooth_config())
     ctrl = Controller(SPEC, plan.config)
     plant = MockPlant(ControllerConfig().stance_length)  # on the stance reference
-    ctrl.step(plant.state(0.0))
-    before = knee(ctrl.step(plant.state(DT)))  # stance: about the weight
+    drv = drives()
+    torques(ctrl, plant.state(0.0), drv)
+    before = knee(torques(ctrl, plant.state(DT), drv))  # stance: about the weight
     ctrl.start_push(plan, plant.state(2 * DT))
-    cmds = [knee(tau) for _, _, tau in drive(ctrl, plant, 2 * DT, 60 * DT)]
+    cmds = [knee(tau) for _, _, tau in drive(ctrl, plant, 2 * DT, 60 * DT, drv)]
     assert ctrl.phase == PUSH
     if not smooth:
         assert cmds[0] == -lim  # a torque step, as the baseline's spring gives
@@ -156,9 +178,10 @@ def push_then_fly(plan: JumpPlan, v_cut: float, az: float = 20.0):
         return 80.0 if t_lo is None or t > t_lo + 2 * az * (t_lo - t_push) / G else 0.0
 
     plant = MockPlant(plan.squat_length, vz, force)
-    drive(ctrl, plant, 0.0, t_push)
+    drv = drives()
+    drive(ctrl, plant, 0.0, t_push, drv)
     ctrl.start_push(plan, plant.state(t_push))
-    box["steps"] = drive(ctrl, plant, t_push, t_push + 1.5)
+    box["steps"] = drive(ctrl, plant, t_push, t_push + 1.5, drv)
     return ctrl, box["steps"]
 
 
@@ -217,7 +240,7 @@ def test_landing_law_is_compliant_for_the_hold_time_then_stiff():
         length, _ = ctrl.height.at(t)
         a = MockPlant(length).state(t)
         b = MockPlant(length, knee_offset=1e-4).state(t)
-        return -(knee(c1.step(b)) - knee(c0.step(a))) / 1e-4
+        return -(knee(torques(c1, b)) - knee(torques(c0, a))) / 1e-4
 
     assert knee_stiffness(t_td + 0.5 * cfg.landing_hold_time) == pytest.approx(cfg.landing_knee_kp, rel=1e-6)
     assert knee_stiffness(t_td + cfg.landing_hold_time + 0.05) == pytest.approx(cfg.knee_kp, rel=1e-6)
@@ -234,7 +257,7 @@ def test_flight_knees_carry_no_weight():
         ctrl.phase = FLIGHT
         plan.flight.start(ctrl, plant.state(0.0), plan.squat_length, 0.0, 0.0)
         tuck = MockPlant(plan.tuck_length, vz=lambda t: 1.0, force=lambda t: 0.0)
-        tau = ctrl.step(tuck.state(0.3))  # long after the tuck ended, still rising
+        tau = torques(ctrl, tuck.state(0.3))  # long after the tuck ended, still rising
         assert abs(knee(tau)) < 0.05 and ctrl.phase == FLIGHT
 
 

@@ -40,6 +40,7 @@ REQUIRED_PURE = (
     "wjbd",
     "profiles",
     "controller",
+    "drive",
     "metrics",
     "trajectory",
     "plans",

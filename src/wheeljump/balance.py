@@ -12,6 +12,14 @@ linearised about ``theta = 0``::
     [m_p + m_w + I_w/r^2    m_p ell         ] [x'']   [      0       ]   [1/r]
     [m_p ell                I_p + m_p ell^2 ] [th''] = [m_p g ell th ] + [-1 ] u
 
+With a drive delay of ``d`` physics steps and a torque lag (:mod:`drive`), the
+balance is designed on the exact discrete model of what the drives do: the
+pendulum discretised over one step (zero-order hold) with the state augmented
+by the lagged torque ``tau_{k-1}`` and the ``d`` pending commands
+``u_{k-d} .. u_{k-1}``, and a discrete LQR of the same weights (scaled by the
+step); :func:`delay_gains`. Without delay and lag the gains are the continuous
+LQR's (:func:`gains`), as before.
+
 (The paper's printed pendulum equation has theta^2 where theta'^2 belongs;
 this derivation is independent of it and checked against MuJoCo's numerical
 linearisation of the full model in ``tests/test_balance.py``.)
@@ -161,6 +169,98 @@ class GainSchedule:
             k0[2] + s * (k1[2] - k0[2]),
             k0[3] + s * (k1[3] - k0[3]),
         )
+
+
+def discretise(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Zero-order-hold discretisation of ``x' = a x + b u`` over ``dt`` s."""
+    from scipy.linalg import expm
+
+    n, m = a.shape[0], b.shape[1]
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = a * dt, b * dt
+    e = expm(block)
+    return e[:n, :n], e[:n, n:]
+
+
+def delay_model(
+    a: np.ndarray, b: np.ndarray, dt: float, delay_steps: int, alpha: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Discrete (A, B) of the plant behind the drives, state ``[x (4), tau_{k-1} (if a lag),
+    u_{k-d} .. u_{k-1}]``, input the command ``u_k`` (N·m).
+
+    The drive applies ``tau_k = tau_{k-1} + alpha (c_k - tau_{k-1})`` over step ``k``,
+    ``c_k = u_{k-d}`` the command of ``d`` steps ago; ``alpha`` = 1 means no lag.
+    """
+    ad, bd = discretise(a, b, dt)
+    lag, d = alpha != 1.0, delay_steps
+    n = 4 + int(lag) + d
+    tau_z, tau_u = np.zeros(n), 0.0  # tau_k = tau_z . z_k + tau_u u_k
+    if lag:
+        tau_z[4] = 1.0 - alpha
+    if d:
+        tau_z[4 + int(lag)] += alpha
+    else:
+        tau_u = alpha
+    aa, ba = np.zeros((n, n)), np.zeros((n, 1))
+    aa[:4, :4] = ad
+    aa[:4, :] += bd @ tau_z[None, :]
+    ba[:4, 0] = bd[:, 0] * tau_u
+    if lag:
+        aa[4, :], ba[4, 0] = tau_z, tau_u
+    first = 4 + int(lag)
+    for j in range(d - 1):
+        aa[first + j, first + j + 1] = 1.0
+    if d:
+        ba[first + d - 1, 0] = 1.0
+    return aa, ba
+
+
+def delay_gains(
+    spec: RobotSpec, length: float, delay_steps: int, alpha: float, cfg: BalanceConfig = BalanceConfig()
+) -> np.ndarray:
+    """Discrete LQR gain (1 x n) on :func:`delay_model`'s state, ``u_k = -K z_k``."""
+    from scipy.linalg import solve_discrete_are
+
+    dt = spec.sim.timestep
+    a, b = linearise(pendulum_params(spec, length))
+    aa, ba = delay_model(a, b, dt, delay_steps, alpha)
+    n = aa.shape[0]
+    q = np.zeros((n, n))
+    q[:4, :4] = np.diag(cfg.q_weights) * dt
+    r = np.array([[cfg.r_weight * dt]])
+    p = solve_discrete_are(aa, ba, q, r)
+    return np.linalg.solve(r + ba.T @ p @ ba, ba.T @ p @ aa)
+
+
+@dataclass(frozen=True)
+class DelayGainSchedule:
+    """Delay-aware gains tabulated over leg length, linearly interpolated."""
+
+    lengths: tuple[float, ...]
+    table: tuple[tuple[float, ...], ...]
+
+    def at(self, length: float) -> tuple[float, ...]:
+        ls = self.lengths
+        if length <= ls[0]:
+            return self.table[0]
+        if length >= ls[-1]:
+            return self.table[-1]
+        i = bisect.bisect_right(ls, length)
+        s = (length - ls[i - 1]) / (ls[i] - ls[i - 1])
+        return tuple(a + s * (b - a) for a, b in zip(self.table[i - 1], self.table[i], strict=True))
+
+
+@lru_cache(maxsize=32)
+def delay_schedule(
+    spec: RobotSpec, delay_steps: int, alpha: float, cfg: BalanceConfig = BalanceConfig(), n: int = 12
+) -> DelayGainSchedule:
+    """:func:`delay_gains` at ``n`` leg lengths from the tuck length to 99 % of the reach."""
+    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
+    lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
+    table = tuple(
+        tuple(float(v) for v in delay_gains(spec, length, delay_steps, alpha, cfg)[0]) for length in lengths
+    )
+    return DelayGainSchedule(lengths, table)
 
 
 @lru_cache(maxsize=32)

@@ -1,4 +1,4 @@
-"""The jump phase machine: a state snapshot in, six joint torques out. No MuJoCo here.
+"""The jump phase machine: a state snapshot in, six drive commands out. No MuJoCo here.
 
 Phases (:data:`wheeljump.trajectory.PHASE_NAMES`): STANCE (balance on the
 wheels, leg height tracked along smooth minimum-jerk trajectories; the squat to
@@ -15,16 +15,33 @@ upright. This keeps the push vertical, so the 1-D W-JBD model applies and the
 landing posture is repeatable, at the cost of a small hip torque (a few N·m).
 In flight the legs keep the same posture relative to the body.
 
+Commands: each step gives one :class:`~wheeljump.drive.DriveCommand` per joint
+(ordered like :data:`ACTUATORS`): position, velocity, feed-forward torque, kp
+and kd for the hips and knees (the joint drives run the PD loop on the joint's
+current state, :mod:`drive`), a pure torque for the wheels. The knee commands
+of push-off and flight carry the plan's slew limit, which the drives apply.
+
+Known drive delay (the spec's ``motor_delay`` and ``torque_time_constant``): a
+command sent at ``t`` acts from ``t + command_delay``. Every phase is designed
+for it: the leg references (squat, tuck, landing) are sent ``command_delay``
+ahead; the balance is the delay-aware LQR of :mod:`balance` on the pending
+wheel commands; the take-off cut reads the body speed predicted ``cut_lead``
+ahead from the measured acceleration. Without delay and lag every one of these
+is exactly the controller of a direct-torque robot.
+
 Sign conventions (see :mod:`kinematics`): pushing the ground away takes a
-negative knee torque. Torque tuples are ordered like :data:`ACTUATORS`.
+negative knee torque.
 """
 
 from __future__ import annotations
 
+import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from wheeljump import balance, kinematics
+from wheeljump.drive import DriveCommand, lag_factor, torque_command
 from wheeljump.laws import CompliantLanding, FlightLaw, LandingLaw, SmoothTuckFlight, StiffTuckFlight
 from wheeljump.postures import HeightTrajectory, PostureTable, posture_table
 from wheeljump.profiles import PushProfile
@@ -34,7 +51,8 @@ from wheeljump.trajectory import FLIGHT, LANDING, PHASE_NAMES, PUSH, STANCE
 # The order of the six torques of a control step: the model's actuator names
 ACTUATORS = ("left_hip", "left_knee", "left_wheel", "right_hip", "right_knee", "right_wheel")
 
-Torques = tuple[float, float, float, float, float, float]
+# A control step's commands, ordered like ACTUATORS
+Commands = tuple[DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand]
 
 
 @dataclass(slots=True)
@@ -106,10 +124,26 @@ class JumpPlan:
 
 
 class WheelBalance:
-    """The wheels' balance and yaw loops around a moving odometry reference."""
+    """The wheels' balance and yaw loops around a moving odometry reference.
+
+    With a drive delay or lag in the spec the balance is the discrete LQR on the
+    delay-augmented model (:func:`balance.delay_gains`): its state holds the estimated
+    lagged torque and the summed wheel commands still in the drives' queue, which
+    :meth:`sent` records every control step (the controller calls it with what it sent).
+    """
 
     def __init__(self, spec: RobotSpec, cfg: ControllerConfig) -> None:
         self.gains = balance.schedule(spec, cfg.balance)
+        self.delay_steps = spec.delay_steps
+        self._alpha = lag_factor(spec.sim.timestep, spec.actuators.torque_time_constant)
+        self.delay_aware = self.delay_steps > 0 or self._alpha != 1.0
+        self.delay_gains = (
+            balance.delay_schedule(spec, self.delay_steps, self._alpha, cfg.balance)
+            if self.delay_aware
+            else None
+        )
+        self.pending: deque[float] = deque([0.0] * self.delay_steps)  # N·m, u_{k-d} .. u_{k-1}
+        self.torque_estimate = 0.0  # N·m, the drives' summed wheel torque of the last step
         self.yaw_kp, self.yaw_kd = balance.yaw_gains(spec, cfg.balance)
         self.x_ref: float | None = None  # m, odometry; set at the first step
         self.speed_ref = 0.0  # m/s, forward speed command
@@ -134,34 +168,44 @@ class WheelBalance:
 
     def torques(self, s: State, length: float) -> tuple[float, float]:
         """(left, right) wheel torques (N·m) at leg length ``length`` (m)."""
-        k = self.gains.at(length)
         if self.x_ref is None:
             self.x_ref = self.axle_position(s)
         self.x_ref += self.speed_ref * self._dt
         x = self.axle_position(s) - self.x_ref
         v = self.axle_speed(s) - self.speed_ref
-        u = -(k[0] * x + k[1] * s.pitch + k[2] * v + k[3] * s.pitch_rate)
+        if self.delay_gains is None:
+            k = self.gains.at(length)
+            u = -(k[0] * x + k[1] * s.pitch + k[2] * v + k[3] * s.pitch_rate)
+        else:
+            kz = self.delay_gains.at(length)
+            u = -(kz[0] * x + kz[1] * s.pitch + kz[2] * v + kz[3] * s.pitch_rate)
+            extra = [self.torque_estimate] if self._alpha != 1.0 else []
+            for kj, zj in zip(kz[4:], extra + list(self.pending), strict=True):
+                u -= kj * zj
         d = -(self.yaw_kp * (s.yaw - self.yaw_ref) + self.yaw_kd * s.yaw_rate)
         lim = self._limit
         return min(max(u / 2 - d, -lim), lim), min(max(u / 2 + d, -lim), lim)
 
-
-def _pack(
-    limits: tuple[float, float], hips: list[float], knees: list[float], wheels: tuple[float, float]
-) -> Torques:
-    """Actuator-ordered torques, hips and knees clamped to their ``limits`` (N·m)."""
-    hl, kl = limits
-    return (
-        min(max(hips[0], -hl), hl),
-        min(max(knees[0], -kl), kl),
-        wheels[0],
-        min(max(hips[1], -hl), hl),
-        min(max(knees[1], -kl), kl),
-        wheels[1],
-    )
+    def sent(self, total: float) -> None:
+        """Record the summed wheel torque command (N·m) sent this step (delay-aware mode)."""
+        pending = self.pending
+        if pending:
+            executed = pending.popleft()
+            pending.append(total)
+        else:
+            executed = total
+        self.torque_estimate += self._alpha * (executed - self.torque_estimate)
 
 
-def _no_landing(c: Controller, s: State) -> Torques:
+def _pack(hips: list[DriveCommand], knees: list[DriveCommand], wheels: tuple[float, float]) -> Commands:
+    """Actuator-ordered commands; the wheels get pure torques (N·m)."""
+    return (hips[0], knees[0], torque_command(wheels[0]), hips[1], knees[1], torque_command(wheels[1]))
+
+
+_FREE_WHEELS = (0.0, 0.0)
+
+
+def _no_landing(c: Controller, s: State) -> Commands:
     raise RuntimeError("a landing step before any push: start_push() sets the plan's landing law")
 
 
@@ -179,7 +223,10 @@ class Controller:
         upper = (spec.total_mass - 2 * lower) / 2  # kg above it, per leg
         self.leg_reduced_mass = upper * lower / (upper + lower)  # kg
         self.dt = spec.sim.timestep  # s, control period
-        self._limits = (spec.actuators.hip_torque_limit, spec.actuators.knee_torque_limit)  # N·m
+        # A command acts from command_delay s after it is sent; a torque cut's effect lasts
+        # cut_lead s more (the delay and the lag's time constant).
+        self.command_delay = spec.delay_steps * self.dt  # s
+        self.cut_lead = self.command_delay + spec.actuators.torque_time_constant  # s
         self.reach = cfg.extension_ratio * spec.max_length  # m, push-off ends here at the latest
         self.phase = STANCE
         self.height = HeightTrajectory(cfg.stance_length, cfg.stance_length, 0.0, 1.0)
@@ -187,10 +234,9 @@ class Controller:
         self.events: dict[str, float] = {}  # s: push_start, speed_cut, liftoff, apex, ...
         self.push_start = 0.0  # s
         self._prev_vz = 0.0  # m/s, body vertical speed of the last step
-        self._prev_knee_cmd = [0.0, 0.0]  # N·m, last knee commands (the slew limit's base)
         self._released = False  # the push torque reached zero
-        self._slew_step: float | None = None  # N·m per step, the plan's knee slew limit
-        self._landing_step: Callable[[Controller, State], Torques] = _no_landing  # the plan's
+        self._knee_rate = math.inf  # N·m/s, the knee slew limit of push and flight commands
+        self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
 
     # ---- commands -----------------------------------------------------------
     def set_height(self, length: float, t: float, duration: float | None = None) -> None:
@@ -206,7 +252,7 @@ class Controller:
         self.push_start = state.t
         self._released = False
         lim = self.cfg.knee_torque_rate_limit
-        self._slew_step = lim * self.dt if lim is not None and plan.flight.slew_limited else None
+        self._knee_rate = lim if lim is not None and plan.flight.slew_limited else math.inf
         q_knee = 0.5 * (state.q_knee[0] + state.q_knee[1])
         plan.profile.reset(-self.gravity_knee_torque(q_knee))
         self.events["push_start"] = state.t
@@ -232,37 +278,41 @@ class Controller:
         """Knee torque that carries the robot's weight statically (N·m, negative)."""
         return self._leg_load * kinematics.dlength_dknee(self.spec, q_knee)
 
-    def joint_pd(
-        self, s: State, length: float, rate: float, kp: float, kd: float
-    ) -> tuple[list[float], list[float]]:
-        """Hip and knee torques tracking the squat posture at ``length`` (m) moving at ``rate``
-        (m/s): PD with knee gains ``kp``, ``kd`` plus the knees' gravity feed-forward."""
+    def joint_commands(
+        self, length: float, rate: float, kp: float, kd: float, knee_offset: float = 0.0
+    ) -> tuple[list[DriveCommand], list[DriveCommand]]:
+        """Hip and knee drive commands tracking the squat posture at ``length`` (m) moving at
+        ``rate`` (m/s): knee gains ``kp``, ``kd``, the config's hip gains, the knees' gravity
+        feed-forward, and ``knee_offset`` (N·m) added to it (the drive's ``torque_offset``)."""
         qh, qk, dh, dk = self.postures.at(length)
         ff = self.gravity_knee_torque(qk)
-        hip_kp, hip_kd = self.cfg.hip_kp, self.cfg.hip_kd
-        hips = [
-            hip_kp * (qh - s.q_hip[0]) + hip_kd * (dh * rate - s.dq_hip[0]),
-            hip_kp * (qh - s.q_hip[1]) + hip_kd * (dh * rate - s.dq_hip[1]),
-        ]
-        knees = [
-            ff + kp * (qk - s.q_knee[0]) + kd * (dk * rate - s.dq_knee[0]),
-            ff + kp * (qk - s.q_knee[1]) + kd * (dk * rate - s.dq_knee[1]),
-        ]
-        return hips, knees
+        hip = DriveCommand(qh, dh * rate, 0.0, self.cfg.hip_kp, self.cfg.hip_kd)
+        knee = DriveCommand(qk, dk * rate, ff, kp, kd, math.inf, knee_offset)
+        return [hip, hip], [knee, knee]
 
-    def stance(self, s: State, length: float, rate: float, kp: float, kd: float) -> Torques:
+    def reference(self, t: float) -> float:
+        """The time (s) a reference should be read at for a command sent at ``t``: when the
+        command will act (``t + command_delay``)."""
+        return t + self.command_delay
+
+    def stance(self, s: State, length: float, rate: float, kp: float, kd: float) -> Commands:
         """Balance on the wheels with the legs on the posture at ``length`` (m)."""
-        hips, knees = self.joint_pd(s, length, rate, kp, kd)
-        self._prev_knee_cmd = knees
-        return _pack(self._limits, hips, knees, self.wheels.torques(s, length))
+        hips, knees = self.joint_commands(length, rate, kp, kd)
+        return _pack(hips, knees, self.wheels.torques(s, length))
 
     # ---- the step -----------------------------------------------------------
-    def step(self, s: State) -> Torques:
-        """Six torques (N·m) for this control step, ordered like :data:`ACTUATORS`."""
+    def step(self, s: State) -> Commands:
+        """Six drive commands for this control step, ordered like :data:`ACTUATORS`."""
+        cmds = self._step(s)
+        if self.wheels.delay_aware:
+            self.wheels.sent(cmds[2].torque + cmds[5].torque)
+        return cmds
+
+    def _step(self, s: State) -> Commands:
         az = (s.base_vz - self._prev_vz) / self.dt
         self._prev_vz = s.base_vz
         if self.phase == STANCE:
-            length, rate = self.height.at(s.t)
+            length, rate = self.height.at(self.reference(s.t))
             return self.stance(s, length, rate, self.cfg.knee_kp, self.cfg.knee_kd)
         if self.phase == PUSH:
             return self._push(s, az)
@@ -270,33 +320,33 @@ class Controller:
             return self._flight(s)
         return self._landing_step(self, s)
 
-    def _slew(self, knees: list[float]) -> list[float]:
-        """Knee commands within the slew limit of the last ones (if the plan has one)."""
-        step, prev = self._slew_step, self._prev_knee_cmd
-        if step is None:
+    def _slew(self, knees: list[DriveCommand]) -> list[DriveCommand]:
+        """Knee commands carrying the plan's slew limit (push and flight; the drives apply it)."""
+        rate = self._knee_rate
+        if rate == math.inf:
             return knees
-        return [
-            min(max(knees[0], prev[0] - step), prev[0] + step),
-            min(max(knees[1], prev[1] - step), prev[1] + step),
-        ]
+        return [k._replace(torque_rate_limit=rate) for k in knees]
 
-    def _push(self, s: State, az: float) -> Torques:
+    def _push(self, s: State, az: float) -> Commands:
         plan, dt = self.jump_plan, self.dt
         t = s.t - self.push_start
         length = self.leg_length(s)
         jac = -kinematics.dlength_dknee(self.spec, 0.5 * (s.q_knee[0] + s.q_knee[1]))
-        push = plan.profile.torque(t, s.base_vz, az, length, jac, dt)
+        # The cut acts cut_lead s late: cut on the speed predicted that far ahead.
+        vz = s.base_vz + az * self.cut_lead if self.cut_lead else s.base_vz
+        push = plan.profile.torque(t, vz, az, length, jac, dt)
         if "speed_cut" not in self.events:
             t_cut = plan.profile.cut_time()
             if t_cut is not None:
                 self.events["speed_cut"] = self.push_start + t_cut
         # Hips hold the hip->axle line under the CoM for the measured knee angle.
+        hip_kp, hip_kd = self.cfg.hip_kp, self.cfg.hip_kd
         hips = [
-            self.cfg.hip_kp * (self.postures.upright_hip(qk) - s.pitch - qh) - self.cfg.hip_kd * dqh
-            for qk, qh, dqh in zip(s.q_knee, s.q_hip, s.dq_hip, strict=True)
+            DriveCommand(self.postures.upright_hip(qk) - s.pitch, 0.0, 0.0, hip_kp, hip_kd)
+            for qk in s.q_knee
         ]
-        knees = self._slew([-push, -push])
-        self._prev_knee_cmd = knees
+        knee = torque_command(-push)
+        knees = self._slew([knee, knee])
         if push == 0.0 and t > dt:
             self._released = True
         rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * -jac  # m/s, leg extension rate
@@ -308,23 +358,24 @@ class Controller:
             return self._flight(s)
         # Wheels free in push-off: balance torques here would spin the wheels against the
         # ground while the calves swing, and the friction they need lifts the wheels early.
-        return _pack(self._limits, hips, knees, (0.0, 0.0))
+        return _pack(hips, knees, _FREE_WHEELS)
 
-    def _flight(self, s: State) -> Torques:
+    def _flight(self, s: State) -> Commands:
         plan, force = self.jump_plan, self.cfg.touchdown_force
         hips, knees, length = plan.flight.step(self, s)
         knees = self._slew(knees)
-        self._prev_knee_cmd = knees
         if plan.flight.apex_seen and (s.wheel_force[0] > force or s.wheel_force[1] > force):
             self.events["touchdown"] = s.t
             self.phase = LANDING
             self.wheels.x_ref = self.wheels.axle_position(s)
             return plan.landing.touchdown(self, s, length)
-        return _pack(self._limits, hips, knees, (0.0, 0.0))
+        return _pack(hips, knees, _FREE_WHEELS)
 
 
 __all__ = [
     "ACTUATORS",
+    "Commands",
+    "DriveCommand",
     "FLIGHT",
     "LANDING",
     "PHASE_NAMES",

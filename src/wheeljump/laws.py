@@ -35,12 +35,14 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
 from wheeljump import kinematics
+from wheeljump.drive import DriveCommand
 from wheeljump.postures import HeightTrajectory
 
 if TYPE_CHECKING:
     from wheeljump.controller import Controller, State
 
-Torques = tuple[float, float, float, float, float, float]
+# A control step's six drive commands (ordered like controller.ACTUATORS)
+Commands = tuple[DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand]
 
 
 class FlightLaw(Protocol):
@@ -61,18 +63,19 @@ class FlightLaw(Protocol):
     def start(self, c: Controller, s: State, length: float, rate: float, t0: float) -> None:
         """Begin the flight at lift-off time ``t0`` (s, at or before ``s.t``)."""
 
-    def step(self, c: Controller, s: State) -> tuple[list[float], list[float], float]:
-        """(hip torques, knee torques before the slew limit, reference leg length m)."""
+    def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
+        """(hip commands, knee commands, reference leg length m); references are read at
+        ``c.reference(s.t)``, when the commands will act."""
 
 
 class LandingLaw(Protocol):
     """How the robot takes the touchdown and gets back to its stance."""
 
-    def touchdown(self, c: Controller, s: State, length: float) -> Torques:
-        """Torques of the touchdown step; ``length`` (m) is the leg reference at touchdown."""
+    def touchdown(self, c: Controller, s: State, length: float) -> Commands:
+        """Commands of the touchdown step; ``length`` (m) is the leg reference at touchdown."""
 
-    def step(self, c: Controller, s: State) -> Torques:
-        """Torques of a step after touchdown."""
+    def step(self, c: Controller, s: State) -> Commands:
+        """Commands of a step after touchdown."""
 
 
 @dataclass
@@ -95,20 +98,21 @@ class StiffTuckFlight:
         self._ref = HeightTrajectory(length, plan.tuck_length, s.t, c.tuck_time, max(rate, 0.0))
         self.apex_seen = False
 
-    def step(self, c: Controller, s: State) -> tuple[list[float], list[float], float]:
+    def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
         plan, cfg, ref = c.jump_plan, c.cfg, self._ref
         assert ref is not None, "start() sets the reference"
         in_flight = s.t - c.events["liftoff"]
+        t_ref = c.reference(s.t)
         if not self.apex_seen and s.base_vz <= 0.0 and in_flight >= c.tuck_time:
             self.apex_seen = True
             c.events["apex"] = s.t
-            tuck_now, _ = ref.at(s.t)
-            ref = self._ref = HeightTrajectory(tuck_now, plan.landing_length, s.t, cfg.extend_time)
-        length, rate = ref.at(s.t)
-        hips, knees = c.joint_pd(s, length, rate, cfg.knee_kp, cfg.knee_kd)
-        # No weight on the legs in flight: drop the gravity feed-forward.
+            tuck_now, _ = ref.at(t_ref)
+            ref = self._ref = HeightTrajectory(tuck_now, plan.landing_length, t_ref, cfg.extend_time)
+        length, rate = ref.at(t_ref)
+        # No weight on the legs in flight: take the gravity feed-forward off again.
         ff = c.gravity_knee_torque(c.postures.at(length)[1])
-        return hips, [k - ff for k in knees], length
+        hips, knees = c.joint_commands(length, rate, cfg.knee_kp, cfg.knee_kd, knee_offset=-ff)
+        return hips, knees, length
 
 
 @dataclass
@@ -146,24 +150,26 @@ class SmoothTuckFlight:
             t0,
         )
 
-    def step(self, c: Controller, s: State) -> tuple[list[float], list[float], float]:
+    def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
         plan, cfg, tuck = c.jump_plan, c.cfg, self._tuck
         assert tuck is not None, "start() sets the tuck"
+        t_ref = c.reference(s.t)
         if not self.apex_seen and s.base_vz <= 0.0 and s.t >= tuck.end_time:
             self.apex_seen = True
             c.events["apex"] = s.t
-            self._extend = HeightTrajectory(plan.tuck_length, plan.landing_length, s.t, cfg.extend_time)
+            self._extend = HeightTrajectory(plan.tuck_length, plan.landing_length, t_ref, cfg.extend_time)
         if self._extend is None:
-            length, rate, acc = tuck.at(s.t)
+            length, rate, acc = tuck.at(t_ref)
         else:
-            length, rate = self._extend.at(s.t)
-            acc = self._extend.accel(s.t)
-        hips, knees = c.joint_pd(s, length, rate, cfg.smooth_flight_knee_kp, cfg.smooth_flight_knee_kd)
+            length, rate = self._extend.at(t_ref)
+            acc = self._extend.accel(t_ref)
         qk = c.postures.at(length)[1]
-        # No weight on the legs in flight (drop the gravity feed-forward); the inertial one
-        # makes the leg follow the reference without stiff gains.
+        # No weight on the legs in flight (take the gravity feed-forward off again); the
+        # inertial one makes the leg follow the reference without stiff gains.
         ff = c.leg_reduced_mass * acc * kinematics.dlength_dknee(c.spec, qk) - c.gravity_knee_torque(qk)
-        return hips, [knees[0] + ff, knees[1] + ff], length
+        kp, kd = cfg.smooth_flight_knee_kp, cfg.smooth_flight_knee_kd
+        hips, knees = c.joint_commands(length, rate, kp, kd, knee_offset=ff)
+        return hips, knees, length
 
 
 @dataclass
@@ -171,15 +177,16 @@ class CompliantLanding:
     """Compliant knees (``landing_knee_kp/kd``) for ``landing_hold_time``, then a smooth rise
     to the stance length with the stance gains."""
 
-    def touchdown(self, c: Controller, s: State, length: float) -> Torques:
+    def touchdown(self, c: Controller, s: State, length: float) -> Commands:
         cfg = c.cfg
         c.height = HeightTrajectory(length, length, s.t, 1.0)
         c.set_height(cfg.stance_length, s.t + cfg.landing_hold_time)
         return c.stance(s, length, 0.0, cfg.landing_knee_kp, cfg.landing_knee_kd)
 
-    def step(self, c: Controller, s: State) -> Torques:
+    def step(self, c: Controller, s: State) -> Commands:
         cfg = c.cfg
-        length, rate = c.height.at(s.t)
-        if s.t < c.events["touchdown"] + cfg.landing_hold_time:
+        t_ref = c.reference(s.t)  # the commands act then: references and gain switch
+        length, rate = c.height.at(t_ref)
+        if t_ref < c.events["touchdown"] + cfg.landing_hold_time:
             return c.stance(s, length, rate, cfg.landing_knee_kp, cfg.landing_knee_kd)
         return c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd)

@@ -5,18 +5,24 @@ The control loop runs at the physics rate (one ``mj_step`` per control step).
 :class:`~wheeljump.sequencer.JumpSequencer` (squat, push, landed, horizon).
 Actuators, sensors and bodies are addressed by their model names; each
 recorded row holds the columns of :data:`wheeljump.trajectory.COLUMNS`.
-The motor model lives here: commands are clamped to the torque limits and,
-when ``joint_speed_limit`` is finite, derated linearly to zero torque at that
-speed in the direction of motion (a motor driver's torque-speed envelope;
-braking torque stays available). Faults are caught within the step they
+The drives run here, at the physics rate: the controller's drive commands
+(:class:`~wheeljump.drive.DriveCommand`) go to the plant's
+:class:`~wheeljump.drive.Drives`, which apply the plant spec's ``motor_delay``
+(whole physics steps) and run each joint's PD loop on the joint's current state,
+then the knee slew limit, the torque limits, the torque-speed derating (when
+``joint_speed_limit`` is finite: linearly to zero torque at that speed in the
+direction of motion; braking torque stays available) and the
+``torque_time_constant`` lag. The recorded ``knee_torque_cmd`` is the drives'
+demanded torque (after the slew limit, within the torque limit). Faults are caught within the step they
 happen: a non-finite or exploding state, or MuJoCo's bad-acceleration warning,
 ends the episode with ``Trajectory.diverged`` set to the reason.
 
 The simulated robot (the *plant*) may differ from the robot the controller was
-made for: :func:`jump` takes an optional ``plant`` spec (the MuJoCo model is
-built from it, the controller from the nominal ``spec``) and a
-:class:`Disturbance` (a motor delay and seeded sensor noise), for robustness
-studies (:mod:`robustness`). Without them an episode is exactly the nominal one.
+made for: :func:`jump` takes an optional ``plant`` spec (the MuJoCo model and
+the drives are built from it, with its delay and lag; the controller from the
+nominal ``spec``) and a :class:`Disturbance` (seeded sensor noise, and extra
+command delay steps), for robustness studies (:mod:`robustness`). Without them an
+episode is exactly the nominal one.
 
 MuJoCo's own warning printer (stdout and a ``MUJOCO_LOG.TXT`` in the working
 directory) is replaced, unless the host set one, by :data:`MUJOCO_WARNINGS`: the
@@ -28,7 +34,7 @@ from __future__ import annotations
 import math
 import operator
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,6 +43,7 @@ import numpy as np
 
 from wheeljump import kinematics, model
 from wheeljump.controller import ACTUATORS, Controller, ControllerConfig, JumpPlan, State
+from wheeljump.drive import DriveCommand, Drives
 from wheeljump.robot import RobotSpec
 from wheeljump.sequencer import JumpSequencer, JumpTiming
 from wheeljump.trajectory import COLUMNS, Trajectory
@@ -56,8 +63,9 @@ class Disturbance:
     """What the plant adds between controller and physics (all zero: none).
 
     Args:
-        motor_delay_steps: control steps (1 ms at 1 kHz) between a command and its
-            application (a FIFO; the first command fills it).
+        motor_delay_steps: command delay steps (1 ms at 1 kHz) the plant's drives add to
+            their spec's ``motor_delay`` (a FIFO; the first command fills it). Prefer the
+            plant spec's ``[actuators] motor_delay``, which this adds to.
         pitch_rate_noise: std (rad/s) of white Gaussian noise on the measured pitch rate.
         base_vz_noise: std (m/s) of white Gaussian noise on the measured body vertical speed.
         seed: seed of the noise generator (the same seed, the same noise).
@@ -98,9 +106,21 @@ class Simulator:
             raise ValueError(f"model actuators {names} are not the controller's {ACTUATORS}")
         self.actuator = {name: i for i, name in enumerate(names)}  # name -> ctrl index
         self._act_joint_dof = [int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)]
+        # The joint sensors of each actuator's joint (actuator "left_knee": "left_knee_pos", ...)
+        self._act_pos_sensor = [self._s[f"{name}_pos"] for name in names]
+        self._act_vel_sensor = [self._s[f"{name}_vel"] for name in names]
         self._limits = [float(m.actuator_ctrlrange[i, 1]) for i in range(m.nu)]
         # Actuators the torque-speed envelope derates: the hips and knees (not the wheels).
         self._derated = [not name.endswith("_wheel") for name in names]
+        act = spec.actuators
+        self.drives = Drives(
+            m.opt.timestep,
+            self._limits,
+            self._derated,
+            act.joint_speed_limit,
+            spec.delay_steps + disturbance.motor_delay_steps,
+            act.torque_time_constant,
+        )
         self.state = State()
         self._badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
         # Views into the MjData buffers (they live as long as the data): read every step.
@@ -142,28 +162,17 @@ class Simulator:
         st.wheel_force = self._wheel_force(sd)
         return st
 
-    def motor(self, torques: tuple[float, ...]) -> tuple[float, ...] | list[float]:
-        """Commanded torques -> applied torques (limits and torque-speed derating).
-
-        The torque limits are the actuators' ctrlrange, which MuJoCo clamps itself.
-        """
-        limit_speed = self.spec.actuators.joint_speed_limit
-        if not math.isfinite(limit_speed):
-            return torques
-        out = []
-        qvel = self.data.qvel
-        for i, tau in enumerate(torques):
-            lim = self._limits[i]
-            lo, hi = -lim, lim
-            if self._derated[i]:  # hips and knees
-                w = float(qvel[self._act_joint_dof[i]])
-                avail = lim * max(0.0, 1.0 - abs(w) / limit_speed)
-                if w > 0:
-                    hi = avail
-                elif w < 0:
-                    lo = -avail
-            out.append(min(max(tau, lo), hi))
-        return out
+    def drive(self, commands: Sequence[DriveCommand]) -> list[float]:
+        """The drives' torques (N·m, actuator order) for this physics step, from the commands
+        sent now and the joints' latest measured state (their encoders: the joint sensors,
+        as the controller reads them); the torque-speed envelope sees the joint speeds now."""
+        sd = self._sensordata.tolist()
+        q = [sd[i] for i in self._act_pos_sensor]
+        dq = [sd[i] for i in self._act_vel_sensor]
+        if self.drives.speed_limit == math.inf:
+            return self.drives.step(commands, q, dq)
+        qvel = self._qvel.tolist()
+        return self.drives.step(commands, q, dq, [qvel[i] for i in self._act_joint_dof])
 
     def wheel_bottoms(self) -> tuple[float, float]:
         """Height (m) of each wheel's lowest point: the cylinder's rim or edge, whichever is lower."""
@@ -234,7 +243,7 @@ class _Recorder:
         self._hip = (act["left_hip"], act["right_hip"])
         self._wheel = (act["left_wheel"], act["right_wheel"])
 
-    def add(self, st: State, phase: int, cmd: tuple[float, ...], bottoms: tuple[float, float]) -> None:
+    def add(self, st: State, phase: int, cmd: Sequence[float], bottoms: tuple[float, float]) -> None:
         sim = self.sim
         xpos, f = sim._xpos, sim.data.actuator_force.tolist()
         wl, wr = sim._wheel_body
@@ -308,20 +317,12 @@ def run(
         k_push = int(round(push_impulse[0] / dt))
         push_f = push_impulse[1] / (push_steps * dt)
     fell, diverged = False, None
-    delay = sim.disturbance.motor_delay_steps
-    fifo: deque[tuple[float, ...]] = deque()
+    demand = sim.drives.commanded  # the drives' demanded torques of the step (recorded)
     for k in range(n):
         st = sim.read()
         if hook is not None and hook(ctrl, st):
             break
-        cmd = ctrl.step(st)
-        if delay:  # the command applied now is the one of `delay` steps ago
-            if not fifo:
-                fifo.extend([cmd] * delay)
-            fifo.append(cmd)
-            ctrl_in[:] = sim.motor(fifo.popleft())
-        else:
-            ctrl_in[:] = sim.motor(cmd)
+        ctrl_in[:] = sim.drive(ctrl.step(st))
         if k_push <= k < k_push + push_steps:
             d.xfrc_applied[sim._base, 0] = push_f
         elif k == k_push + push_steps:
@@ -333,7 +334,7 @@ def run(
         diverged = sim.fault(bottoms)
         if diverged is not None and d.time <= st.t:  # MuJoCo reset the data (bad qacc):
             break  # this state is not the robot's, keep it out of the trajectory
-        rec.add(st, ctrl.phase, cmd, bottoms)
+        rec.add(st, ctrl.phase, demand, bottoms)
         if diverged is not None:
             break
         if abs(st.pitch) > FALL_PITCH:

@@ -1,0 +1,142 @@
+"""Joint drives like the real ones: a command in, a torque out, at the physics rate. No MuJoCo.
+
+Real servo drives (moteus, Unitree, T-motor) run the joint PD loop themselves at
+kHz rates; the host sends each a :class:`DriveCommand` (position, velocity,
+feed-forward torque, kp, kd) that arrives after the bus and host delay. A
+:class:`Drives` is the six drives of one robot (ordered like the controller's
+actuators); each physics step it
+
+1. takes the command sent ``delay`` steps ago (a FIFO; the first command fills it),
+2. computes ``torque + kp (position - q) + kd (velocity - dq)`` from the joint's
+   *current* position ``q`` and speed ``dq`` (the drive's own fast loop),
+3. limits its change to ``torque_rate_limit`` N·m/s from the last step's demand
+   (the smooth plans' knee slew limit; ``inf``: none),
+4. clamps it to the torque limit and derates it linearly to zero at the joint
+   speed limit in the direction of motion (the torque-speed envelope; hips and knees),
+5. passes it through a first-order lag of ``torque_time_constant`` s (the current
+   loop), discretised exactly for a torque held over each step:
+   ``tau += (1 - exp(-dt / T)) (demand - tau)``, settled on the first step's torque
+   (the drives were on before the episode).
+
+With no delay and no lag a drive is exactly the PD law and the clamps the
+controller used to apply itself (same floating-point operations).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Sequence
+from typing import NamedTuple
+
+
+class DriveCommand(NamedTuple):
+    """One joint drive's command: ``torque + kp (position - q) + kd (velocity - dq)`` (N·m).
+
+    The wheels take a pure torque (``kp = kd = 0``). ``torque_offset`` is a second
+    feed-forward, added after the PD terms: ``(torque + kp (...) + kd (...)) + torque_offset``.
+    The flight laws put the gravity feed-forward in ``torque`` and their change of it in
+    ``torque_offset``, which keeps the floating-point order of the direct-torque controller
+    (a zero-delay jump is bit-identical to it); a real host may send their sum.
+    """
+
+    position: float = 0.0  # rad
+    velocity: float = 0.0  # rad/s
+    torque: float = 0.0  # N·m, feed-forward
+    kp: float = 0.0  # N·m/rad
+    kd: float = 0.0  # N·m·s/rad
+    torque_rate_limit: float = math.inf  # N·m/s, slew limit of the demanded torque
+    torque_offset: float = 0.0  # N·m, added after the PD terms (see below)
+
+
+def torque_command(torque: float) -> DriveCommand:
+    """A pure torque command (N·m)."""
+    return DriveCommand(0.0, 0.0, torque)
+
+
+def lag_factor(timestep: float, time_constant: float) -> float:
+    """The first-order lag's per-step factor ``1 - exp(-dt / T)`` (1: no lag)."""
+    return 1.0 - math.exp(-timestep / time_constant) if time_constant > 0.0 else 1.0
+
+
+class Drives:
+    """The drives of ``len(limits)`` joints.
+
+    Args:
+        timestep: the physics step (s), the drives' loop period.
+        limits: torque limit of each joint (N·m).
+        derated: whether each joint's torque is derated with speed.
+        speed_limit: joint speed (rad/s) where a derated torque reaches zero (``inf``: none).
+        delay_steps: command delay in physics steps (>= 0).
+        time_constant: the produced torque's first-order lag (s, 0: none).
+    """
+
+    def __init__(
+        self,
+        timestep: float,
+        limits: Sequence[float],
+        derated: Sequence[bool],
+        speed_limit: float = math.inf,
+        delay_steps: int = 0,
+        time_constant: float = 0.0,
+    ) -> None:
+        if delay_steps < 0:
+            raise ValueError(f"delay_steps must be >= 0, got {delay_steps}")
+        self.dt = timestep
+        self.limits = list(limits)
+        self.derated = list(derated)
+        self.speed_limit = speed_limit
+        self.delay_steps = delay_steps
+        self.time_constant = time_constant
+        self._alpha = lag_factor(timestep, time_constant)
+        self._fifo: deque[Sequence[DriveCommand]] = deque()
+        n = len(self.limits)
+        self.demand = [0.0] * n  # N·m, the last step's demanded torques (after the slew limit)
+        self.commanded = [0.0] * n  # N·m, the same within the torque limits (recorded)
+        self.torque = [0.0] * n  # N·m, the produced torques (after limits and lag)
+        self._settled = False  # the lag starts settled on the first command's torque
+
+    def step(
+        self,
+        commands: Sequence[DriveCommand],
+        q: Sequence[float],
+        dq: Sequence[float],
+        speed: Sequence[float] | None = None,
+    ) -> list[float]:
+        """Torques (N·m) to apply over this step, given the commands sent now, the joints'
+        measured positions ``q`` (rad) and speeds ``dq`` (rad/s, the PD loop's), and the
+        speeds the torque-speed envelope sees (rad/s; None: ``dq``)."""
+        if self.delay_steps:
+            fifo = self._fifo
+            if not fifo:
+                fifo.extend([commands] * self.delay_steps)
+            fifo.append(commands)
+            commands = fifo.popleft()
+        demand, commanded, out = self.demand, self.commanded, self.torque
+        speed_limit, dt, alpha = self.speed_limit, self.dt, self._alpha
+        for i, c in enumerate(commands):
+            tau = c.torque
+            if c.kp or c.kd:
+                tau = tau + c.kp * (c.position - q[i]) + c.kd * (c.velocity - dq[i])
+            if c.torque_offset:
+                tau = tau + c.torque_offset
+            if c.torque_rate_limit != math.inf:
+                step, prev = c.torque_rate_limit * dt, demand[i]
+                tau = min(max(tau, prev - step), prev + step)
+            demand[i] = tau
+            lim = self.limits[i]
+            lo, hi = -lim, lim
+            commanded[i] = min(max(tau, lo), hi)
+            if self.derated[i] and speed_limit != math.inf:
+                w = dq[i] if speed is None else speed[i]
+                avail = lim * max(0.0, 1.0 - abs(w) / speed_limit)
+                if w > 0:
+                    hi = avail
+                elif w < 0:
+                    lo = -avail
+            tau = min(max(tau, lo), hi)
+            if alpha != 1.0 and self._settled:
+                tau = out[i] + alpha * (tau - out[i])
+            out[i] = tau
+        self._settled = True
+        return out.copy()
