@@ -10,15 +10,25 @@ Flight laws decide when the push-off ends (:meth:`FlightLaw.liftoff`), set up
 the flight's leg reference (:meth:`FlightLaw.start`) and give the hip and knee
 torques of each flight step (:meth:`FlightLaw.step`):
 
+A clean take-off: once both wheels have left the ground they must not touch it
+again before the landing (``metrics.JumpMetrics.recontacts``). So both laws end
+the push as soon as both wheels' measured forces fall below ``liftoff_force``
+(:func:`airborne`; a push still extending the leg then would drive the wheels
+back into the ground), and both start the flight's hip reference from the
+hips' measured angle and speed (:class:`HipBlend`): the push holds the legs
+vertical in the world, the flight posture is relative to the body, and a step of
+the body's pitch into the hip reference would saturate the hips and swing the
+wheels down.
+
 - :class:`StiffTuckFlight`, for the baselines (the W-JBD spring, the velocity
-  cut): flight starts when the leg is nearly straight (or stops extending);
-  stiff knee PD on a quintic tuck from the measured extension rate, then the
-  extension to the landing length from the apex (torque steps on purpose).
+  cut): flight starts when the wheels leave the ground, or the leg is nearly
+  straight (or stops extending); stiff knee PD on a quintic tuck from the
+  measured extension rate, then the extension to the landing length from the
+  apex (torque steps on purpose).
 - :class:`SmoothTuckFlight`, for BOTP plans: flight starts when the profile's
   release ramp ends (a time interpolated within the control step, so the jump
-  is a continuous function of the plan; wheel-contact sensing proved chaotic:
-  the wheels bounce on and off the ground for a few ms around lift-off). The
-  leg follows a :class:`kinematics.Tuck` (brake the extension within the reach,
+  is a continuous function of the plan), or when the wheels leave before it
+  ends. The leg follows a :class:`kinematics.Tuck` (brake the extension within the reach,
   which also lifts the wheels if they are still down, then a minimum-jerk
   tuck), tracked by an inertial feed-forward (the reduced mass of the wheel,
   axle and calf against the rest, times the reference acceleration) plus a
@@ -43,6 +53,64 @@ if TYPE_CHECKING:
 
 # A control step's six drive commands (ordered like controller.ACTUATORS)
 Commands = tuple[DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand]
+
+
+@dataclass(frozen=True)
+class HipBlend:
+    """The flight's hip reference offset: from the hips' measured angle and speed at lift-off
+    (relative to the squat posture's) to zero, by a quintic over ``duration`` s from ``t0`` s.
+
+    The push holds the hip->axle line vertical in the world, the flight's posture is
+    relative to the body: without the blend, the body's pitch (and pitch rate) at lift-off
+    would be a step of the hip reference, a saturated hip torque that swings the wheels
+    back down into the ground.
+    """
+
+    offsets: tuple[float, float]  # rad, measured - posture hip angle at t0 (left, right)
+    rates: tuple[float, float]  # rad/s, measured - posture hip speed at t0
+    t0: float  # s
+    duration: float  # s
+
+    def at(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:
+        """((left, right) offsets rad, (left, right) offset rates rad/s) at ``t`` s."""
+        if self.duration <= 0.0:
+            return (0.0, 0.0), (0.0, 0.0)
+        u = t - self.t0
+        (o0, r0), (o1, r1) = (
+            kinematics.quintic(o, r, 0.0, self.duration, u)
+            for o, r in zip(self.offsets, self.rates, strict=True)
+        )
+        return (o0, o1), (r0, r1)
+
+
+NO_BLEND = HipBlend((0.0, 0.0), (0.0, 0.0), 0.0, 0.0)
+
+
+def hip_blend(c: Controller, s: State, length: float, rate: float, t0: float, duration: float) -> HipBlend:
+    """The :class:`HipBlend` from the measured hips at leg length ``length`` (m) extending at
+    ``rate`` (m/s)."""
+    qh, _, dh, _ = c.postures.at(length)
+    return HipBlend(
+        (s.q_hip[0] - qh, s.q_hip[1] - qh), (s.dq_hip[0] - dh * rate, s.dq_hip[1] - dh * rate), t0, duration
+    )
+
+
+def blended_hips(c: Controller, length: float, rate: float, blend: HipBlend, t: float) -> list[DriveCommand]:
+    """Hip commands on the posture at ``length`` (m, moving at ``rate`` m/s) plus ``blend``
+    at ``t`` (s); the config's hip gains."""
+    qh, _, dh, _ = c.postures.at(length)
+    (o0, o1), (r0, r1) = blend.at(t)
+    kp, kd = c.cfg.hip_kp, c.cfg.hip_kd
+    return [
+        DriveCommand(qh + o0, dh * rate + r0, 0.0, kp, kd),
+        DriveCommand(qh + o1, dh * rate + r1, 0.0, kp, kd),
+    ]
+
+
+def airborne(c: Controller, s: State) -> bool:
+    """Both wheels' measured normal forces below the config's ``liftoff_force``."""
+    f = c.cfg.liftoff_force
+    return s.wheel_force[0] < f and s.wheel_force[1] < f
 
 
 class FlightLaw(Protocol):
@@ -85,17 +153,19 @@ class StiffTuckFlight:
     slew_limited: ClassVar[bool] = False
     apex_seen: bool = field(default=False, init=False)
     _ref: HeightTrajectory | None = field(default=None, init=False, repr=False)
+    _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
 
     def liftoff(
         self, c: Controller, s: State, t: float, length: float, rate: float, released: bool
     ) -> float | None:
-        if length >= c.reach or (released and rate <= 0.0):
+        if length >= c.reach or (released and rate <= 0.0) or airborne(c, s):
             return s.t
         return None
 
     def start(self, c: Controller, s: State, length: float, rate: float, t0: float) -> None:
         plan = c.jump_plan
         self._ref = HeightTrajectory(length, plan.tuck_length, s.t, c.tuck_time, max(rate, 0.0))
+        self._hips = hip_blend(c, s, length, rate, s.t, c.tuck_time)
         self.apex_seen = False
 
     def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
@@ -111,8 +181,8 @@ class StiffTuckFlight:
         length, rate = ref.at(t_ref)
         # No weight on the legs in flight: take the gravity feed-forward off again.
         ff = c.gravity_knee_torque(c.postures.at(length)[1])
-        hips, knees = c.joint_commands(length, rate, cfg.knee_kp, cfg.knee_kd, knee_offset=-ff)
-        return hips, knees, length
+        _, knees = c.joint_commands(length, rate, cfg.knee_kp, cfg.knee_kd, knee_offset=-ff)
+        return blended_hips(c, length, rate, self._hips, t_ref), knees, length
 
 
 @dataclass
@@ -123,6 +193,7 @@ class SmoothTuckFlight:
     apex_seen: bool = field(default=False, init=False)
     _tuck: kinematics.Tuck | None = field(default=None, init=False, repr=False)
     _extend: HeightTrajectory | None = field(default=None, init=False, repr=False)
+    _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
 
     def liftoff(
         self, c: Controller, s: State, t: float, length: float, rate: float, released: bool
@@ -130,6 +201,8 @@ class SmoothTuckFlight:
         end = c.jump_plan.profile.release_end()
         if end is not None and t + c.dt >= end:  # the release ramp ends within this step
             return c.push_start + end
+        if end is not None and airborne(c, s):  # the wheels left before the ramp ended
+            return s.t
         if length >= c.reach or (released and rate <= 0.0):  # pushed to the reach first
             return s.t
         return None
@@ -149,6 +222,7 @@ class SmoothTuckFlight:
             cfg.brake_time,
             t0,
         )
+        self._hips = hip_blend(c, s, length, rate, s.t, c.tuck_time)
 
     def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
         plan, cfg, tuck = c.jump_plan, c.cfg, self._tuck
@@ -168,8 +242,8 @@ class SmoothTuckFlight:
         # inertial one makes the leg follow the reference without stiff gains.
         ff = c.leg_reduced_mass * acc * kinematics.dlength_dknee(c.spec, qk) - c.gravity_knee_torque(qk)
         kp, kd = cfg.smooth_flight_knee_kp, cfg.smooth_flight_knee_kd
-        hips, knees = c.joint_commands(length, rate, kp, kd, knee_offset=ff)
-        return hips, knees, length
+        _, knees = c.joint_commands(length, rate, kp, kd, knee_offset=ff)
+        return blended_hips(c, length, rate, self._hips, t_ref), knees, length
 
 
 @dataclass

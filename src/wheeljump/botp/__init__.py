@@ -30,8 +30,10 @@ a 0.5 % height error near the optimum.
 **Constraints** (feasible when ``<= 0``): the knee command's largest step
 (``max_torque_step - MAX_TORQUE_STEP``), the landing (``max |pitch| after
 touchdown - MAX_LANDING_PITCH``, 1 if the robot did not land) and the knee range
-(the leg must not slam into its straight stop). Optuna's GP models their
-maximum as one constraint (one GP, not three: a quarter less suggest time); each
+(the leg must not slam into its straight stop) and a clean take-off (no wheel
+touches the ground between the first lift-off and the landing: ``recontacts`` = 0,
+:func:`recontact_constraint`). Optuna's GP models their
+maximum as one constraint (one GP, not four: less suggest time); each
 is kept in the trial. Torque limits and the torque step hold by construction
 (profiles, slew limiter, motor clamp); the check stays as a guard. A simulation that diverges,
 falls or raises is a trial with ``J`` of a missed jump and violated constraints,
@@ -90,7 +92,14 @@ this package imports neither Optuna nor PyTorch; :func:`optimize` does, and sets
 ``OMP_NUM_THREADS=1`` first unless it is set.
 """
 
-from ._objective import Evaluation, evaluate, mean_metrics, objective_value, robust_summary
+from ._objective import (
+    Evaluation,
+    evaluate,
+    mean_metrics,
+    objective_value,
+    recontact_constraint,
+    robust_summary,
+)
 from ._optimize import Result, optimize, prepare, run
 from ._policy import (
     Progress,
@@ -117,6 +126,7 @@ from ._settings import (
     MAX_TORQUE_STEP,
     MIN_IMPROVEMENT,
     PATIENCE,
+    RECONTACT_FORCE_SCALE,
     SPEED_BAND,
     STALE_AFTER_S,
     TOLERANCE,
@@ -140,6 +150,7 @@ __all__ = [
     "MAX_TORQUE_STEP",
     "MIN_IMPROVEMENT",
     "PATIENCE",
+    "RECONTACT_FORCE_SCALE",
     "SPEED_BAND",
     "SPEED_XTOL",
     "STALE_AFTER_S",
@@ -164,6 +175,7 @@ __all__ = [
     "prepare",
     "progress_of",
     "quiet_optuna",
+    "recontact_constraint",
     "robust_summary",
     "run",
     "search_space",

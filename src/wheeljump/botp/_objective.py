@@ -14,7 +14,15 @@ from wheeljump import metrics, plans, sim
 from wheeljump.metrics import JumpMetrics
 from wheeljump.robot import KNEE_RANGE, RobotSpec
 
-from ._settings import CONSTRAINTS, ENERGY_WEIGHT, KNEE_MARGIN, MAX_LANDING_PITCH, MAX_TORQUE_STEP, Settings
+from ._settings import (
+    CONSTRAINTS,
+    ENERGY_WEIGHT,
+    KNEE_MARGIN,
+    MAX_LANDING_PITCH,
+    MAX_TORQUE_STEP,
+    RECONTACT_FORCE_SCALE,
+    Settings,
+)
 from ._space import search_space, to_params
 
 
@@ -25,7 +33,7 @@ class Evaluation:
     params: plans.BotpParams
     metrics: JumpMetrics
     objective: float
-    constraints: tuple[float, float, float]
+    constraints: tuple[float, float, float, float]  # named by CONSTRAINTS
     landing_pitch: float  # rad, max |pitch| after touchdown
     samples: tuple[JumpMetrics, ...] = ()  # per robot, for a robust evaluation
 
@@ -59,8 +67,8 @@ def evaluate(
     if not robots:
         return _evaluate_one(spec, height, p, energy_weight)
     evs = [_evaluate_one(spec, height, p, energy_weight, plant, dist) for plant, dist in robots]
-    c_step, c_land, c_knee = (max(ev.constraints[i] for ev in evs) for i in range(3))
-    worst = (c_step, c_land, c_knee)  # the worst over the robots, per constraint
+    c_step, c_land, c_knee, c_contact = (max(ev.constraints[i] for ev in evs) for i in range(4))
+    worst = (c_step, c_land, c_knee, c_contact)  # the worst over the robots, per constraint
     return Evaluation(
         p,
         mean_metrics([ev.metrics for ev in evs]),
@@ -127,20 +135,31 @@ def _evaluate_one(
         m = metrics.JumpMetrics(
             height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, True, f"simulation error: {exc}"
         )
-        return Evaluation(p, m, objective_value(m, spec, height, energy_weight), (1.0, 1.0, 1.0), math.inf)
+        return Evaluation(
+            p, m, objective_value(m, spec, height, energy_weight), (1.0, 1.0, 1.0, 1.0), math.inf
+        )
     m = metrics.jump_metrics(tr, height)
     landing_pitch = metrics.landing_pitch(tr)
     c_land = (landing_pitch - MAX_LANDING_PITCH) if m.landed else 1.0
     knee = metrics.least_knee_angle(tr)
     c_knee = (KNEE_RANGE[0] + KNEE_MARGIN) - knee if knee is not None else 0.0
     c_step = m.max_torque_step - MAX_TORQUE_STEP
+    c_contact = recontact_constraint(m)
     return Evaluation(
         p,
         m,
         objective_value(m, spec, height, energy_weight),
-        (c_step, min(c_land, 1.0), c_knee),
+        (c_step, min(c_land, 1.0), c_knee, c_contact),
         landing_pitch,
     )
+
+
+def recontact_constraint(m: JumpMetrics) -> float:
+    """A clean take-off: -0.1 without a re-contact, else 0.1 + the re-contact's peak force in
+    units of ``RECONTACT_FORCE_SCALE`` (a harder strike is more infeasible)."""
+    if m.recontacts == 0:
+        return -0.1
+    return 0.1 + m.recontact_peak_force / RECONTACT_FORCE_SCALE
 
 
 class Objective:
