@@ -111,6 +111,10 @@ class BalanceConfig:
     poles: tuple[float, float, float, float] = (-3.0, -4.0, -12.0, -14.0)  # 1/s, for "place"
     yaw_frequency: float = 6.0  # rad/s, yaw hold natural frequency
     yaw_damping_ratio: float = 1.0
+    # With a drive delay or lag in the spec: "augmented" (the discrete LQR on the
+    # delay-augmented model), "predictor" (the continuous LQR on the state the linear model
+    # predicts for when the command acts) or "none" (ignore the delay; for comparison).
+    delay_compensation: str = "augmented"
 
 
 def gains(spec: RobotSpec, length: float, cfg: BalanceConfig = BalanceConfig()) -> np.ndarray:
@@ -261,6 +265,46 @@ def delay_schedule(
         tuple(float(v) for v in delay_gains(spec, length, delay_steps, alpha, cfg)[0]) for length in lengths
     )
     return DelayGainSchedule(lengths, table)
+
+
+@dataclass(frozen=True)
+class ModelSchedule:
+    """The one-step discrete model (A 4x4, B 4x1, row-major, flattened) tabulated over leg
+    length, linearly interpolated: the predictor's."""
+
+    lengths: tuple[float, ...]
+    table: tuple[tuple[float, ...], ...]  # 16 entries of A, then 4 of B
+
+    def at(self, length: float) -> tuple[float, ...]:
+        return DelayGainSchedule(self.lengths, self.table).at(length)
+
+
+@lru_cache(maxsize=32)
+def model_schedule(spec: RobotSpec, n: int = 12) -> ModelSchedule:
+    """:func:`discretise`'d pendulum at ``n`` leg lengths (the predictor's model)."""
+    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
+    lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
+    rows = []
+    for length in lengths:
+        ad, bd = discretise(*linearise(pendulum_params(spec, length)), spec.sim.timestep)
+        rows.append(tuple(float(v) for v in (*ad.ravel(), *bd.ravel())))
+    return ModelSchedule(lengths, tuple(rows))
+
+
+def predict(
+    model: tuple[float, ...], x: list[float], torque: float, pending: list[float], alpha: float
+) -> list[float]:
+    """The state ``[x, theta, x', theta']`` after the ``pending`` commands (N·m, oldest first)
+    have acted, from the state ``x`` now and the drives' last torque ``torque`` (N·m);
+    ``model`` is one :class:`ModelSchedule` row, ``alpha`` the lag factor (1: none)."""
+    a, b = model[:16], model[16:]
+    for c in pending:
+        torque += alpha * (c - torque)
+        x = [
+            a[4 * i] * x[0] + a[4 * i + 1] * x[1] + a[4 * i + 2] * x[2] + a[4 * i + 3] * x[3] + b[i] * torque
+            for i in range(4)
+        ]
+    return x
 
 
 @lru_cache(maxsize=32)

@@ -136,12 +136,16 @@ class WheelBalance:
         self.gains = balance.schedule(spec, cfg.balance)
         self.delay_steps = spec.delay_steps
         self._alpha = lag_factor(spec.sim.timestep, spec.actuators.torque_time_constant)
-        self.delay_aware = self.delay_steps > 0 or self._alpha != 1.0
+        method = cfg.balance.delay_compensation
+        if method not in ("augmented", "predictor", "none"):
+            raise ValueError(f"delay_compensation must be augmented, predictor or none, got {method!r}")
+        self.delay_aware = (self.delay_steps > 0 or self._alpha != 1.0) and method != "none"
         self.delay_gains = (
             balance.delay_schedule(spec, self.delay_steps, self._alpha, cfg.balance)
-            if self.delay_aware
+            if self.delay_aware and method == "augmented"
             else None
         )
+        self.model = balance.model_schedule(spec) if self.delay_aware and method == "predictor" else None
         self.pending: deque[float] = deque([0.0] * self.delay_steps)  # N·m, u_{k-d} .. u_{k-1}
         self.torque_estimate = 0.0  # N·m, the drives' summed wheel torque of the last step
         self.yaw_kp, self.yaw_kd = balance.yaw_gains(spec, cfg.balance)
@@ -173,7 +177,17 @@ class WheelBalance:
         self.x_ref += self.speed_ref * self._dt
         x = self.axle_position(s) - self.x_ref
         v = self.axle_speed(s) - self.speed_ref
-        if self.delay_gains is None:
+        if self.model is not None:  # the state when this command acts, from the linear model
+            z = balance.predict(
+                self.model.at(length),
+                [x, s.pitch, v, s.pitch_rate],
+                self.torque_estimate,
+                list(self.pending),
+                self._alpha,
+            )
+            k = self.gains.at(length)
+            u = -(k[0] * z[0] + k[1] * z[1] + k[2] * z[2] + k[3] * z[3])
+        elif self.delay_gains is None:
             k = self.gains.at(length)
             u = -(k[0] * x + k[1] * s.pitch + k[2] * v + k[3] * s.pitch_rate)
         else:
@@ -330,20 +344,32 @@ class Controller:
     def _push(self, s: State, az: float) -> Commands:
         plan, dt = self.jump_plan, self.dt
         t = s.t - self.push_start
-        length = self.leg_length(s)
-        jac = -kinematics.dlength_dknee(self.spec, 0.5 * (s.q_knee[0] + s.q_knee[1]))
-        # The cut acts cut_lead s late: cut on the speed predicted that far ahead.
-        vz = s.base_vz + az * self.cut_lead if self.cut_lead else s.base_vz
+        q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
+        lead = self.cut_lead
+        if lead:  # the push acts lead s late: the profile and the lift-off read the state then
+            q_knee += 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * lead
+            vz = s.base_vz + az * lead
+        else:
+            vz = s.base_vz
+        length = kinematics.leg_length(self.spec, q_knee)
+        jac = -kinematics.dlength_dknee(self.spec, q_knee)
         push = plan.profile.torque(t, vz, az, length, jac, dt)
         if "speed_cut" not in self.events:
             t_cut = plan.profile.cut_time()
             if t_cut is not None:
                 self.events["speed_cut"] = self.push_start + t_cut
-        # Hips hold the hip->axle line under the CoM for the measured knee angle.
+        # Hips hold the hip->axle line under the CoM for the measured knee angle (predicted
+        # to when the command acts).
         hip_kp, hip_kd = self.cfg.hip_kp, self.cfg.hip_kd
+        delay = self.command_delay
+        if delay:
+            pitch = s.pitch + s.pitch_rate * delay
+            knee_angles = [qk + dqk * delay for qk, dqk in zip(s.q_knee, s.dq_knee, strict=True)]
+        else:
+            pitch, knee_angles = s.pitch, list(s.q_knee)
         hips = [
-            DriveCommand(self.postures.upright_hip(qk) - s.pitch, 0.0, 0.0, hip_kp, hip_kd)
-            for qk in s.q_knee
+            DriveCommand(self.postures.upright_hip(qk) - pitch, 0.0, 0.0, hip_kp, hip_kd)
+            for qk in knee_angles
         ]
         knee = torque_command(-push)
         knees = self._slew([knee, knee])
@@ -354,7 +380,8 @@ class Controller:
         if t0 is not None:
             self.events["liftoff"] = t0
             self.phase = FLIGHT
-            plan.flight.start(self, s, length, rate, t0)
+            # The flight reference starts from the measured state (read at reference(t)).
+            plan.flight.start(self, s, self.leg_length(s) if lead else length, rate, t0)
             return self._flight(s)
         # Wheels free in push-off: balance torques here would spin the wheels against the
         # ground while the calves swing, and the friction they need lifts the wheels early.
