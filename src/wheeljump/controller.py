@@ -249,6 +249,9 @@ class Controller:
         self.push_start = 0.0  # s
         self._prev_vz = 0.0  # m/s, body vertical speed of the last step
         self._released = False  # the push torque reached zero
+        # N·m, the push torques sent in the last delay + 1 steps, oldest first (the last one
+        # applied, then those still queued in the drives)
+        self._push_sent: deque[float] = deque(maxlen=spec.delay_steps + 1)
         self._knee_rate = math.inf  # N·m/s, the knee slew limit of push and flight commands
         self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
 
@@ -269,6 +272,7 @@ class Controller:
         self._knee_rate = lim if lim is not None and plan.flight.slew_limited else math.inf
         q_knee = 0.5 * (state.q_knee[0] + state.q_knee[1])
         plan.profile.reset(-self.gravity_knee_torque(q_knee))
+        self._push_sent.extend([-self.gravity_knee_torque(q_knee)] * (self.spec.delay_steps + 1))
         self.events["push_start"] = state.t
 
     # ---- helpers of the laws ------------------------------------------------
@@ -341,6 +345,17 @@ class Controller:
             return knees
         return [k._replace(torque_rate_limit=rate) for k in knees]
 
+    def _queued_speed_gain(self, q_knee: float) -> float:
+        """Body speed (m/s) the push torques queued in the drives add beyond the measured
+        acceleration: their excess over the last applied one, two knees on the lifted mass."""
+        sent = self._push_sent
+        if len(sent) < 2:
+            return 0.0
+        last = sent[0]
+        excess = sum(sent) - len(sent) * last  # N·m, summed over the queued steps
+        jac = -kinematics.dlength_dknee(self.spec, q_knee)  # m/rad
+        return 2.0 * excess / (jac * self.spec.lifted_mass) * self.dt
+
     def _push(self, s: State, az: float) -> Commands:
         plan, dt = self.jump_plan, self.dt
         t = s.t - self.push_start
@@ -348,7 +363,7 @@ class Controller:
         lead = self.cut_lead
         if lead:  # the push acts lead s late: the profile and the lift-off read the state then
             q_knee += 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * lead
-            vz = s.base_vz + az * lead
+            vz = s.base_vz + az * lead + self._queued_speed_gain(q_knee)
         else:
             vz = s.base_vz
         length = kinematics.leg_length(self.spec, q_knee)
@@ -373,6 +388,7 @@ class Controller:
         ]
         knee = torque_command(-push)
         knees = self._slew([knee, knee])
+        self._push_sent.append(push)
         if push == 0.0 and t > dt:
             self._released = True
         rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * -jac  # m/s, leg extension rate
