@@ -62,7 +62,7 @@ def draws(spec: robot.RobotSpec, plant: robot.RobotSpec, dist: sim.Disturbance) 
         "joint_friction": q.actuators.joint_friction - n.actuators.joint_friction,
         "torque_limit": rel(q.actuators.knee_torque_limit, n.actuators.knee_torque_limit),
         "ground_friction": rel(q.ground.friction, n.ground.friction),
-        "motor_delay_steps": float(dist.motor_delay_steps),
+        "motor_delay_steps": float(plant.delay_steps + dist.motor_delay_steps),
         "pitch_rate_noise": dist.pitch_rate_noise,
         "base_vz_noise": dist.base_vz_noise,
     }

@@ -80,7 +80,8 @@ def test_samples_stay_within_the_ranges():
             plant.actuators.knee_torque_limit / n.actuators.knee_torque_limit
         )
         assert within(plant.ground.friction, n.ground.friction, pert.ground_friction)
-        assert dist.motor_delay_steps in (0, 1, 2)
+        assert plant.delay_steps in (0, 1, 2) and dist.motor_delay_steps == 0  # the plant's drives
+        assert plant.actuators.torque_time_constant == 0.0
         assert 0.0 <= dist.pitch_rate_noise <= pert.pitch_rate_noise[1]
         assert 0.0 <= dist.base_vz_noise <= pert.base_vz_noise[1]
         assert plant.body.size == n.body.size and plant.sim == n.sim  # untouched
@@ -135,9 +136,9 @@ def test_no_delay_and_no_noise_reproduce_the_nominal_episode_exactly(nominal):
 
 def test_motor_delay_and_noise_change_the_episode_and_are_seeded(nominal):
     late = sim.jump(SPEC, botp_plan(), disturbance=sim.Disturbance(motor_delay_steps=1))
-    # the torque applied at step k is the command of step k - 1 (before the first push step)
-    i = int(np.searchsorted(late.time, 0.5))
-    assert late.knee_torque[i, 0] == pytest.approx(late.knee_torque_cmd[i - 1, 0], abs=1e-9)
+    # the disturbance's delay steps add to the plant's drives' own (the controller knows neither)
+    plant = replace(SPEC, actuators=replace(SPEC.actuators, motor_delay=SPEC.sim.timestep))
+    assert same(late, sim.jump(SPEC, botp_plan(), plant=plant))
     assert not same(late, nominal)
     noisy = sim.Disturbance(0, 0.01, 0.002, seed=9)
     a = sim.jump(SPEC, botp_plan(), disturbance=noisy)
@@ -207,7 +208,7 @@ def test_replay_in_a_process_pool_matches_in_process():
         ("knee_damping = [2.0, 0.5]", r"knee_damping \(factor\) must have low <= high"),
         ("body_mass = [-1.5, 0.2]", r"body_mass \(relative\) must lie within \[-0.9, 10\]"),
         ("wheel_mass = [0, 0.1]", r"unknown perturbation 'wheel_mass'; valid: body_mass, leg_mass"),
-        ("motor_delay = 'long'", r"motor_delay \(absolute, s\) must be \[low, high\] or one number"),
+        ("motor_delay = 'long'", r"motor_delay \(added, s\) must be \[low, high\] or one number"),
         ("motor_delay = [0, 0.001, 0.002]", r"must be \[low, high\]"),
         ("base_vz_noise = [-0.1, 0.0]", r"base_vz_noise \(absolute, m/s\) must lie within"),
         ("link_length = [nan, 0.01]", r"must be finite"),

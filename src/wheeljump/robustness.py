@@ -74,12 +74,17 @@ class Perturbation:
             a 0.1 N·m reference x[0, 2] that scales to none at SCALE 0.
         torque_limit: relative change of the hip and knee torque limits, uniform (-0.1, 0).
         ground_friction: relative change of the wheel/floor friction, uniform (-0.3, 0.3).
-        motor_delay: command-to-torque delay (s), uniform (0, 0.002), rounded to whole
-            control steps (0, 1 or 2 at 1 kHz).
+        motor_delay: command delay (s) *added* to the spec's ``motor_delay`` in the plant's
+            drives (clipped at 0; the controller keeps the spec's value), uniform (0, 0.002),
+            rounded to whole physics steps (0, 1 or 2 at 1 kHz); around a nominal 2 ms,
+            e.g. (-0.001, 0.001).
         pitch_rate_noise: std (rad/s) of white noise on the measured pitch rate, uniform
             (0, 0.02) per robot.
         base_vz_noise: std (m/s) of white noise on the measured body vertical speed (what
             the take-off cut reads), uniform (0, 0.005) per robot.
+        torque_time_constant: torque lag (s) *added* to the spec's ``torque_time_constant``
+            in the plant's drives (clipped at 0), uniform (0, 0): none by default (drawn
+            last, so the other draws of a seed do not depend on it).
     """
 
     body_mass: tuple[float, float] = (-0.20, 0.20)
@@ -92,6 +97,7 @@ class Perturbation:
     motor_delay: tuple[float, float] = (0.0, 0.002)
     pitch_rate_noise: tuple[float, float] = (0.0, 0.02)
     base_vz_noise: tuple[float, float] = (0.0, 0.005)
+    torque_time_constant: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -126,9 +132,10 @@ KINDS: dict[str, tuple[str, str, float, float]] = {
     "joint_friction": ("added", "N·m", 0.0, 10.0),
     "torque_limit": ("relative", "", -0.9, 1.0),
     "ground_friction": ("relative", "", -0.9, 5.0),
-    "motor_delay": ("absolute", "s", 0.0, 0.05),
+    "motor_delay": ("added", "s", -0.05, 0.05),
     "pitch_rate_noise": ("absolute", "rad/s", 0.0, 10.0),
     "base_vz_noise": ("absolute", "m/s", 0.0, 1.0),
+    "torque_time_constant": ("added", "s", -0.05, 0.05),
 }
 
 
@@ -200,7 +207,7 @@ def _draw(rng: np.random.Generator, name: str, r: tuple[float, float]) -> float:
 
 
 def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator) -> tuple[RobotSpec, Disturbance]:
-    """One perturbed robot: (the plant's spec, its motor delay and sensor noise).
+    """One perturbed robot: (the plant's spec, with its drives' delay and lag; its sensor noise).
 
     The draws happen in a fixed order, so the same generator state gives the same robot.
 
@@ -238,15 +245,17 @@ def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator) -> tup
         knee_torque_limit=a.knee_torque_limit * torque,
     )
     ground = replace(g, friction=g.friction * rel("ground_friction"))
-    delay = int(round(_draw(rng, "motor_delay", pert.motor_delay) / spec.sim.timestep))
+    delay = max(0.0, a.motor_delay + _draw(rng, "motor_delay", pert.motor_delay))
     pitch_noise = _draw(rng, "pitch_rate_noise", pert.pitch_rate_noise)
     vz_noise = _draw(rng, "base_vz_noise", pert.base_vz_noise)
     seed = int(rng.integers(2**31))
+    lag = max(0.0, a.torque_time_constant + _draw(rng, "torque_time_constant", pert.torque_time_constant))
+    actuators = replace(actuators, motor_delay=delay, torque_time_constant=lag)
     try:
         plant = replace(spec, body=body, leg=leg, wheel=wheel, actuators=actuators, ground=ground)
     except InputError as e:
         raise InputError(f"the perturbation ranges make an invalid robot: {e}") from None
-    return plant, Disturbance(delay, pitch_noise, vz_noise, seed)
+    return plant, Disturbance(0, pitch_noise, vz_noise, seed)
 
 
 def robots(
