@@ -39,6 +39,14 @@ def test_missing_keys_take_defaults(tmp_path):
         ("[leg]\nmin_length = 0.5\n", "[leg] min_length must be in"),
         ("[leg]\nthigh_length = 0.05\ncalf_length = 0.05\n", "[leg] min_length"),
         ("[body\n", "not valid TOML"),
+        ("[actuators]\nmotor_delay = -0.001\n", "[actuators] motor_delay must be in [0, 0.1) s"),
+        ("[actuators]\nmotor_delay = 0.1\n", "[actuators] motor_delay must be in [0, 0.1) s"),
+        ("[actuators]\nmotor_delay = 'slow'\n", "[actuators] motor_delay must be a number"),
+        (
+            "[actuators]\ntorque_time_constant = -1\n",
+            "[actuators] torque_time_constant must be in [0, 0.1) s",
+        ),
+        ("[actuators]\ntorque_time_constant = inf\n", "[actuators] torque_time_constant must be finite"),
     ],
 )
 def test_invalid_specs_name_the_key(tmp_path, text, fragment):
@@ -48,3 +56,23 @@ def test_invalid_specs_name_the_key(tmp_path, text, fragment):
         robot.load(p)
     assert fragment in str(e.value)
     assert "\n" not in str(e.value)
+
+
+def test_drive_delay_and_lag_default_to_zero_and_load_from_toml(tmp_path):
+    a = robot.RobotSpec().actuators
+    assert a.motor_delay == 0.0 and a.torque_time_constant == 0.0 and robot.RobotSpec().delay_steps == 0
+    p = tmp_path / "r.toml"
+    p.write_text("[actuators]\nmotor_delay = 0.0052\ntorque_time_constant = 0.004\n")
+    s = robot.load(p)
+    assert s.actuators.motor_delay == 0.0052 and s.actuators.torque_time_constant == 0.004
+    assert s.delay_steps == 5  # whole physics steps of 1 ms
+    assert robot.load(p) == s and s.hash() != robot.RobotSpec().hash()
+    p.write_text(robot.dumps(s))
+    assert robot.load(p) == s
+
+
+def test_the_hash_of_a_robot_without_delay_is_unchanged():
+    """Plans, studies and libraries carry the hash: the new drive fields at 0 leave it alone."""
+    assert robot.RobotSpec().hash() == "9b98cb845f4f"
+    exported = robot.to_dict(robot.RobotSpec())["actuators"]
+    assert exported["motor_delay"] == 0.0 and exported["torque_time_constant"] == 0.0

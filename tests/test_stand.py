@@ -62,3 +62,27 @@ def test_squat_from_040_to_020_and_back_within_a_second_each_way():
     tr = sim.run(simulator, ctrl, 3.5, hook)
     assert not tr.fell and tr.diverged is None
     assert np.abs(tr.pitch).max() < 0.05  # rad
+
+
+def _delayed(motor_delay, torque_time_constant=0.0):
+    base = robot.RobotSpec()
+    act = dataclasses.replace(
+        base.actuators, motor_delay=motor_delay, torque_time_constant=torque_time_constant
+    )
+    return dataclasses.replace(base, actuators=act)
+
+
+def test_stands_and_recovers_a_push_with_a_5_ms_drive_delay():
+    """The drives run the leg PD loops; the balance is designed on the delayed model."""
+    spec = _delayed(0.005)
+    m = _stand(spec, 0.3, 4.0, push=1.0)
+    assert not m.fell and m.steady_pitch < 0.02 and m.height_rms_error < 0.002
+
+
+def test_the_delay_aware_balance_holds_a_delay_that_fells_the_plain_lqr():
+    spec = _delayed(0.030)
+    aware = _stand(spec, 0.3, 4.0, push=1.0)
+    assert not aware.fell and aware.steady_pitch < 0.02
+    plain = ControllerConfig(balance=dataclasses.replace(CFG.balance, delay_compensation="none"))
+    tr = sim.stand(spec, 0.3, 3.0, 1.0, plain)
+    assert metrics.stand_metrics(tr, 0.3, spec).fell
