@@ -19,6 +19,7 @@ def test_wjbd_jump_lands_within_the_error_bound(jump_03):
     _, m = jump_03
     assert m.landed and not m.fell
     assert abs(m.height_error) <= 0.05
+    assert m.recontacts == 0  # a clean take-off: the wheels leave once, land once
 
 
 def test_phases_follow_in_order_and_detection_matches_contact(jump_03):

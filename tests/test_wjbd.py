@@ -47,3 +47,17 @@ def test_refined_model_monotone_and_invertible():
 
 def test_max_clearance_is_finite_and_above_half_a_metre():
     assert 0.5 < wjbd.max_clearance(SPEC) < 1.5
+
+
+def test_a_compliant_floor_releases_a_spring_push_early():
+    """With the floor's release time the wheels leave before the spring's tail: shorter
+    lift-off length, less clearance; a torque step (the velocity cut) hardly changes."""
+    lim = SPEC.actuators.knee_torque_limit
+    spring = profiles.Spring(1036.34, 0.4, lim)
+    rigid = wjbd.predict(SPEC, spring, 0.25, 0.25, 0.08)
+    soft = wjbd.predict(SPEC, spring, 0.25, 0.25, 0.08, release_time=wjbd.SPRING_RELEASE_TIME)
+    assert soft.lifted_off and soft.liftoff_length < rigid.liftoff_length - 0.01
+    assert soft.clearance < rigid.clearance
+    step = wjbd.predict(SPEC, profiles.Velocity(2.5, lim), 0.2, 0.2, 0.08)
+    step_soft = wjbd.predict(SPEC, profiles.Velocity(2.5, lim), 0.2, 0.2, 0.08, release_time=0.021)
+    assert step_soft.clearance == pytest.approx(step.clearance, rel=0.03)

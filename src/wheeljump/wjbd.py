@@ -31,6 +31,9 @@ model leaves out (each found in a MuJoCo prototype to cost 12-25 % of height):
    flight, so a short flight that cannot finish the crouch is accounted for.
 6. The same torque profile object as the controller, including the predicted
    in-step cut, and the motors' torque-speed derating.
+7. *A compliant floor*: with ``release_time`` the wheels leave when
+   ``N <= release_time * (-N')`` (the floor lets go of a wheel whose load falls
+   fast, :data:`SPRING_RELEASE_TIME`), not at N = 0: a spring push loses its tail.
 
 Stance dynamics use the leg length ``L`` as coordinate (axle fixed); flight
 uses the CoM, which is ballistic, and the commanded leg length.
@@ -52,6 +55,14 @@ if TYPE_CHECKING:
 
 MODELS = ("refined", "paper")
 RK4_SUBSTEPS = 2  # per control step in the refined model's push-off (4: within 0.05 %)
+# s: the compliant floor lets go of a wheel whose load falls fast. With the simulation's
+# floor contact (model.CONTACT_SOLREF / SOLIMP), a spring push's wheels leave the ground
+# when the rigid-floor ground force N is about this time times its rate of fall, -N',
+# well before N = 0 (measured: the lift-off lengths of W-JBD jumps at 0.2-0.5 m match
+# for 0.022-0.025 s; 0.021 s puts their clearances within 1.2 % of the asked, against
+# 5-7 % short with N = 0 once the wheels no longer strike the ground again). A torque
+# step (the velocity cut) releases at once anyway; the spring solves use it.
+SPRING_RELEASE_TIME = 0.021
 
 
 def check_model(name: str) -> str:
@@ -170,12 +181,16 @@ def predict(
     max_push_time: float = 0.6,
     brake_time: float | None = None,
     reach_ratio: float = 0.97,
+    release_time: float = 0.0,
 ) -> JumpPrediction:
     """Integrate push-off and flight for ``profile`` (see :mod:`profiles`) from the squat.
 
     The flight tuck is the baselines' quintic from the lift-off length and rate, or, with
     ``brake_time`` (s), the smooth plans' :class:`kinematics.Tuck` (brake within
     ``reach_ratio`` of the leg's reach, then tuck).
+
+    With ``release_time`` (s) > 0 the wheels leave once the ground force ``N`` is at most
+    ``release_time`` times its fall over the last control step (per s).
 
     The profile is reset and driven exactly as the controller drives it, at the
     control period ``spec.sim.timestep``; the leg dynamics are integrated with
@@ -208,6 +223,7 @@ def predict(
 
     length, rate, t, work = squat_length, 0.0, 0.0, 0.0
     vz_prev, lifted, released = 0.0, False, False
+    ground_last: float | None = None  # N, the ground force at the end of the last step
     l_max = extension_ratio * spec.max_length
     while t < max_push_time:
         q = kinematics.knee_angle(spec, length)
@@ -245,6 +261,14 @@ def predict(
         if lifted_now:
             lifted = True
             break
+        if (
+            release_time > 0.0
+            and ground_last is not None
+            and ground <= release_time * (ground_last - ground) / dt
+        ):
+            lifted = True  # the compliant floor lets go of the wheels
+            break
+        ground_last = ground
         if rate < 0.0 and t > 0.05:  # the push could not lift the robot
             break
     if not lifted:
@@ -331,15 +355,15 @@ def solve_takeoff_speed(
 def solve_spring_squat(
     spec: RobotSpec, clearance: float, stiffness: float, rest_length: float, tuck_time: float
 ) -> float:
-    """Squat length (m) for which the spring push reaches ``clearance`` (refined model);
-    the flight crouch returns to the squat length, as the original."""
+    """Squat length (m) for which the spring push reaches ``clearance`` (refined model, the
+    compliant floor's release); the flight crouch returns to the squat length, as the original."""
     from wheeljump.profiles import Spring
 
     lim = spec.actuators.knee_torque_limit
 
     def f(squat: float) -> float:
         prof = Spring(stiffness, rest_length, lim)
-        return predict(spec, prof, squat, squat, tuck_time).clearance
+        return predict(spec, prof, squat, squat, tuck_time, release_time=SPRING_RELEASE_TIME).clearance
 
     lo = spec.leg.min_length
     hi = min(rest_length, spec.max_length) - 1e-3
@@ -364,7 +388,9 @@ def solve_spring_stiffness(
 
     def f(k: float) -> float:
         prof = Spring(k, rest_length, lim)
-        return predict(spec, prof, squat_length, squat_length, tuck_time).clearance
+        return predict(
+            spec, prof, squat_length, squat_length, tuck_time, release_time=SPRING_RELEASE_TIME
+        ).clearance
 
     return _bisect(f, lo, hi, clearance)
 
