@@ -158,3 +158,37 @@ def test_lqr_closed_loop_is_stable_over_the_schedule():
         assert np.all(np.linalg.eigvals(a - b @ k).real < 0)
         kp = balance.gains(spec, length, balance.BalanceConfig(method="place"))
         assert np.all(np.linalg.eigvals(a - b @ kp).real < 0)
+
+
+# ---------------------------------------------------------------- known drive delay
+@pytest.mark.parametrize("d", [0, 1, 3, 10])
+@pytest.mark.parametrize("lag", [0.0, 0.004])
+def test_delay_aware_gains_stabilise_the_delayed_model(d, lag):
+    """The discrete LQR on the delay-augmented model: closed loop inside the unit circle."""
+    from wheeljump.drive import lag_factor
+
+    spec = RobotSpec()
+    dt = spec.sim.timestep
+    a, b = balance.linearise(balance.pendulum_params(spec, 0.3))
+    alpha = lag_factor(dt, lag)
+    aa, ba = balance.delay_model(a, b, dt, d, alpha)
+    assert aa.shape == (4 + (lag > 0) + d,) * 2
+    k = balance.delay_gains(spec, 0.3, d, alpha)
+    assert np.abs(np.linalg.eigvals(aa - ba @ k)).max() < 1.0
+    if d == 0 and lag == 0.0:  # no delay, no lag: the plain zero-order-hold model
+        ad, bd = balance.discretise(a, b, dt)
+        assert np.array_equal(aa, ad) and np.array_equal(ba, bd)
+
+
+def test_the_delayed_model_applies_a_command_exactly_d_steps_later():
+    spec = RobotSpec()
+    dt, d = spec.sim.timestep, 3
+    a, b = balance.linearise(balance.pendulum_params(spec, 0.3))
+    aa, ba = balance.delay_model(a, b, dt, d, 1.0)
+    ad, bd = balance.discretise(a, b, dt)
+    z = np.zeros((4 + d, 1))
+    for k in range(d + 2):
+        z = aa @ z + ba * (1.0 if k == 0 else 0.0)  # one unit command at step 0
+        if k < d:
+            assert np.all(z[:4] == 0.0)  # still queued
+    assert np.allclose(z[:4], ad @ bd, rtol=1e-12, atol=0)  # acted over step d, then one free step
