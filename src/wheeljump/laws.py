@@ -8,7 +8,8 @@ was seen) and resets it when its phase starts, as a push profile does.
 
 Flight laws decide when the push-off ends (:meth:`FlightLaw.liftoff`), set up
 the flight's leg reference (:meth:`FlightLaw.start`) and give the hip and knee
-torques of each flight step (:meth:`FlightLaw.step`):
+drive commands of each flight step (:meth:`FlightLaw.step`; references read at
+``c.reference(s.t)``, when the commands act after the drives' delay):
 
 A clean take-off: once both wheels have left the ground they must not touch it
 again before the landing (``metrics.JumpMetrics.recontacts``). So both laws end
