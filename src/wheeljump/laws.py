@@ -26,15 +26,17 @@ wheels down.
   straight (or stops extending); stiff knee PD on a quintic tuck from the
   measured extension rate, then the extension to the landing length from the
   apex (torque steps on purpose).
-- :class:`SmoothTuckFlight`, for BOTP plans: flight starts when the profile's
-  release ramp ends (a time interpolated within the control step, so the jump
-  is a continuous function of the plan), or when the wheels leave before it
-  ends. The leg follows a :class:`kinematics.Tuck` (brake the extension within the reach,
-  which also lifts the wheels if they are still down, then a minimum-jerk
-  tuck), tracked by an inertial feed-forward (the reduced mass of the wheel,
-  axle and calf against the rest, times the reference acceleration) plus a
-  soft PD. Its knee commands, from push start to touchdown, are slew-limited
-  to the config's ``knee_torque_rate_limit``.
+- :class:`SmoothTuckFlight`, for BOTP plans: flight starts at the first step
+  after the profile's release ramp ends, its references (leg length, hips) taken
+  from the measured state extrapolated back to the ramp's end, a time
+  interpolated within the control step, so the jump is a continuous function of
+  the plan; or when the wheels leave before the ramp ends. The leg follows a
+  :class:`kinematics.Tuck` (brake the extension within the reach, which also
+  lifts the wheels if they are still down, then a minimum-jerk tuck), tracked
+  by an inertial feed-forward (the reduced mass of the wheel, axle and calf
+  against the rest, times the reference acceleration) plus a soft PD. Its knee
+  commands, from push start to touchdown, are slew-limited to the config's
+  ``knee_torque_rate_limit``.
 
 The landing law :class:`CompliantLanding` takes over at touchdown: compliant
 knees for ``landing_hold_time``, then back up to the stance length.
@@ -89,11 +91,11 @@ NO_BLEND = HipBlend((0.0, 0.0), (0.0, 0.0), 0.0, 0.0)
 
 def hip_blend(c: Controller, s: State, length: float, rate: float, t0: float, duration: float) -> HipBlend:
     """The :class:`HipBlend` from the measured hips at leg length ``length`` (m) extending at
-    ``rate`` (m/s)."""
+    ``rate`` (m/s), extrapolated back to the lift-off time ``t0`` (s, at or before ``s.t``)."""
     qh, _, dh, _ = c.postures.at(length)
-    return HipBlend(
-        (s.q_hip[0] - qh, s.q_hip[1] - qh), (s.dq_hip[0] - dh * rate, s.dq_hip[1] - dh * rate), t0, duration
-    )
+    back = s.t - t0
+    r0, r1 = s.dq_hip[0] - dh * rate, s.dq_hip[1] - dh * rate
+    return HipBlend((s.q_hip[0] - qh - r0 * back, s.q_hip[1] - qh - r1 * back), (r0, r1), t0, duration)
 
 
 def blended_hips(c: Controller, length: float, rate: float, blend: HipBlend, t: float) -> list[DriveCommand]:
@@ -200,7 +202,7 @@ class SmoothTuckFlight:
         self, c: Controller, s: State, t: float, length: float, rate: float, released: bool
     ) -> float | None:
         end = c.jump_plan.profile.release_end()
-        if end is not None and t + c.dt >= end:  # the release ramp ends within this step
+        if end is not None and t >= end:  # the release ramp ended within the last step
             return c.push_start + end
         if end is not None and airborne(c, s):  # the wheels left before the ramp ended
             return s.t
@@ -223,7 +225,7 @@ class SmoothTuckFlight:
             cfg.brake_time,
             t0,
         )
-        self._hips = hip_blend(c, s, length, rate, s.t, c.tuck_time)
+        self._hips = hip_blend(c, s, length, rate, t0, c.tuck_time)
 
     def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
         plan, cfg, tuck = c.jump_plan, c.cfg, self._tuck

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -106,8 +107,20 @@ class _Cut:
         # A minimum-jerk ramp's steepest slope is 1.875 * height / duration.
         self._duration = self.release_time and max(self.release_time, MIN_JERK_PEAK * tau_cut / self.max_rate)
 
-    def apply(self, push: float, t: float, vz: float, az: float, dt: float) -> float:
-        """Torque for step ``[t, t+dt)`` given the un-cut push torque ``push``."""
+    def apply(
+        self,
+        push: float,
+        t: float,
+        vz: float,
+        az: float,
+        dt: float,
+        curve: Callable[[float], float] | None = None,
+    ) -> float:
+        """Torque for step ``[t, t+dt)`` given the un-cut push torque ``push`` (its value at
+        the step's middle); ``curve(t)`` (N·m) is the un-cut torque at any time, so the
+        release starts from the torque at the very cut time (else from ``push``): the ramp,
+        and the jump, then move continuously with the cut instead of by the curve's rise over
+        a step when the cut crosses a step boundary."""
         if self.t_cut is None:
             f: float | None
             if self.at_time is not None:
@@ -117,7 +130,7 @@ class _Cut:
                 f = cut_fraction(vz, az, self.threshold, dt)
             if f is None:
                 return push
-            self._start(t + f * dt, push)
+            self._start(t + f * dt, push if curve is None else curve(t + f * dt))
             after = self.tau_cut * self.ramp(0.5 * (1.0 - f) * dt)
             return f * push + (1.0 - f) * after
         return self.tau_cut * self.ramp(t + 0.5 * dt - self.t_cut)
@@ -216,10 +229,13 @@ class Sigmoid:
         h = min(max(holding_torque, 1e-3 * self.limit), 0.999 * self.limit)
         self._t_shift = -math.log(self.limit / h - 1.0) / (10.0 * self.steepness)
 
+    def curve(self, t: float) -> float:
+        """The un-cut torque (N·m) at ``t`` s since push start."""
+        x = -10.0 * self.steepness * (t + self._t_shift)
+        return self.limit / (1.0 + math.exp(min(x, 700.0)))
+
     def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
-        x = -10.0 * self.steepness * (t + 0.5 * dt + self._t_shift)
-        push = self.limit / (1.0 + math.exp(min(x, 700.0)))
-        return self._cut.apply(push, t, vz, az, dt)
+        return self._cut.apply(self.curve(t + 0.5 * dt), t, vz, az, dt, self.curve)
 
 
 def pchip(xs: list[float], ys: list[float], x: float) -> float:
@@ -282,9 +298,12 @@ class Spline:
         """Time (s since push start) the torque reaches zero after the cut, or None yet."""
         return self._cut.end_time
 
+    def curve(self, t: float) -> float:
+        """The un-cut torque (N·m) at ``t`` s since push start."""
+        return pchip(self._xs, self._ys, t)
+
     def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
-        push = pchip(self._xs, self._ys, t + 0.5 * dt)
-        return self._cut.apply(push, t, vz, az, dt)
+        return self._cut.apply(self.curve(t + 0.5 * dt), t, vz, az, dt, self.curve)
 
 
 def cut_time(profile: PushProfile) -> float | None:
