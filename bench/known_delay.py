@@ -57,7 +57,8 @@ def cli(*args: str) -> tuple[dict | None, int, float]:
 
 
 def command(*args: str) -> str:
-    return "wheeljump " + " ".join(args)
+    """The command line as a user types it (the temporary robot file shown as ROBOT.toml)."""
+    return "wheeljump " + " ".join("ROBOT.toml" if a.endswith(".toml") else a for a in args)
 
 
 def run_case(delay_ms: float, lag_ms: float, trials: int, tmp: Path) -> dict:
@@ -86,12 +87,13 @@ def run_case(delay_ms: float, lag_ms: float, trials: int, tmp: Path) -> dict:
     plan = tmp / f"{name}_plan.json"
     url = f"sqlite:///{tmp / (name + '.db')}"
     args = ("optimize", "--height", f"{BOTP_HEIGHT:g}", "--trials", str(trials), "--robot", r)
-    _, code, wall = cli(*args, "--storage", url, "--out", str(plan))
+    out, code, wall = cli(*args, "--storage", url, "--out", str(plan), "--json")
     row["optimize"] = {
         "command": command(*args, "--storage", "sqlite:///TMP.db", "--out", "PLAN"),
         "exit": code,
+        "wall_time": wall,
+        "result": out,
     }
-    row["optimize"]["wall_time"] = wall
     args = (
         "jump",
         "--height",
@@ -113,7 +115,7 @@ def run_case(delay_ms: float, lag_ms: float, trials: int, tmp: Path) -> dict:
 def table(rows: list[dict]) -> str:
     lines = [
         "| delay ms | lag ms | stand: fell, steady pitch rad | W-JBD 0.2 / 0.3 / 0.4 m: error %, landed "
-        "| BOTP 0.3 m: error %, landed, recontacts |",
+        "| BOTP 0.3 m: error %, landed, recontacts, trials (best at) |",
         "| --- | --- | --- | --- | --- |",
     ]
     for r in rows:
@@ -126,7 +128,11 @@ def table(rows: list[dict]) -> str:
                 f"{100 * m.get('height_error', float('nan')):+.2f} {'L' if m.get('landed') else 'NOT LANDED'}"
             )
         b = r["botp"]["metrics"] or {}
-        botp = f"{100 * b.get('height_error', float('nan')):+.3f}, {b.get('landed')}, {b.get('recontacts')}"
+        o = r["optimize"]["result"] or {}
+        botp = (
+            f"{100 * b.get('height_error', float('nan')):+.3f}, {b.get('landed')}, {b.get('recontacts')}, "
+            f"{o.get('n_trials')} ({o.get('trial_of_best')})"
+        )
         lines.append(
             f"| {1000 * r['motor_delay']:g} | {1000 * r['torque_time_constant']:g} | {stand} | "
             f"{' / '.join(jumps)} | {botp} |"
