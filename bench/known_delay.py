@@ -15,8 +15,10 @@ user would:
   (accepted: |height error| <= 0.1 % and landed).
 
 The controller is designed for the spec's delay and lag (:mod:`wheeljump.controller`);
-the plant's drives have the same values. Writes bench/results/known_delay.json and
-prints the table.
+the plant's drives have the same values. For comparison, ``unaware`` holds the same
+W-JBD jumps with a controller made for the robot without delay (the drives still run
+the PD loops; only the plant has the delay and lag: ``sim.jump(default, plan,
+plant=delayed)``). Writes bench/results/known_delay.json and prints the tables.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from wheeljump import robot
+from wheeljump import metrics, plans, robot, sim
 from wheeljump.files import write_json_atomic
 
 HEIGHTS = (0.2, 0.3, 0.4)  # m, W-JBD jumps
@@ -83,6 +85,13 @@ def run_case(delay_ms: float, lag_ms: float, trials: int, tmp: Path) -> dict:
         args = ("jump", "--height", f"{h:g}", "--method", "wjbd", "--robot", r, "--json")
         out, code, _ = cli(*args)
         row["wjbd"][f"{h:g}"] = {"command": command(*args), "exit": code, "metrics": out}
+    nominal = robot.RobotSpec()
+    row["unaware"] = {
+        f"{h:g}": metrics.jump_metrics(
+            sim.jump(nominal, plans.wjbd_plan(nominal, h), plant=spec), h
+        ).as_dict()
+        for h in HEIGHTS
+    }
     row["wjbd_ok"] = all(v["metrics"] and v["metrics"]["landed"] for v in row["wjbd"].values())
     plan = tmp / f"{name}_plan.json"
     url = f"sqlite:///{tmp / (name + '.db')}"
@@ -115,8 +124,9 @@ def run_case(delay_ms: float, lag_ms: float, trials: int, tmp: Path) -> dict:
 def table(rows: list[dict]) -> str:
     lines = [
         "| delay ms | lag ms | stand: fell, steady pitch rad | W-JBD 0.2 / 0.3 / 0.4 m: error %, landed "
-        "| BOTP 0.3 m: error %, landed, recontacts, trials (best at) |",
-        "| --- | --- | --- | --- | --- |",
+        "| BOTP 0.3 m: error %, landed, recontacts, trials (best at) "
+        "| W-JBD, controller unaware of the delay |",
+        "| --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
         st = r["stand"]["metrics"] or {}
@@ -133,9 +143,13 @@ def table(rows: list[dict]) -> str:
             f"{100 * b.get('height_error', float('nan')):+.3f}, {b.get('landed')}, {b.get('recontacts')}, "
             f"{o.get('n_trials')} ({o.get('trial_of_best')})"
         )
+        unaware = " / ".join(
+            f"{100 * m['height_error']:+.2f} {'L' if m['landed'] else 'NOT LANDED'}"
+            for m in r["unaware"].values()
+        )
         lines.append(
             f"| {1000 * r['motor_delay']:g} | {1000 * r['torque_time_constant']:g} | {stand} | "
-            f"{' / '.join(jumps)} | {botp} |"
+            f"{' / '.join(jumps)} | {botp} | {unaware} |"
         )
     return "\n".join(lines)
 
