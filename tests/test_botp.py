@@ -311,3 +311,21 @@ def test_two_workers_share_one_study_without_losing_or_repeating_trials(tmp_path
     keys = [tuple(sorted(t.params.items())) for t in trials]
     assert len(set(keys)) == len(keys)  # no trial evaluated twice
     assert json.loads(done.stdout)["n_trials"] == len(trials)
+
+
+def test_an_off_height_trial_of_low_energy_is_worth_a_polish():
+    from types import SimpleNamespace
+
+    from wheeljump.botp import _policy
+
+    def trial(e, energy_term):
+        return SimpleNamespace(
+            value=e * e + energy_term, user_attrs={"result": {"metrics": {"height_error": e}}}
+        )
+
+    least = trial(0.0001, 0.0011)  # on the height
+    assert _policy.promising(trial(0.018, 0.00082), least)  # 1.8 % high, 25 % less energy
+    assert not _policy.promising(trial(0.018, 0.00112), least)  # no saving on the height
+    assert not _policy.promising(trial(-0.04, 0.00105), least)  # low: its energy scales up
+    assert not _policy.promising(trial(0.15, 0.0005), least)  # too far off the height
+    assert not _policy.promising(trial(0.01, 0.0005), None)

@@ -10,7 +10,8 @@ import numpy as np
 from wheeljump import metrics, plans, robot, sim
 from wheeljump.sequencer import JumpTiming
 
-# BOTP's optimum at 0.3 m (sigmoid; docs/reproduction/library.json's grid entry)
+# A BOTP plan for 0.3 m (sigmoid; the library's optimum before the clean take-off; it clears
+# 0.3 m within 0.2 % now)
 PLAN = plans.BotpParams(
     profile="sigmoid",
     takeoff_speed=1.3629283690045388,  # m/s, at the cut

@@ -42,6 +42,27 @@ def best_trial(trials, tolerance: float = TOLERANCE):
     return min(pool, key=lambda t: (t.value, t.number)) if pool else None
 
 
+PROMISING_ERROR = 0.1  # |height error| within which an off-height trial may be polished
+
+
+def on_height_objective(trial) -> float:
+    """The objective ``trial`` would have on the height: its energy term (objective minus
+    the squared error) scaled to the height (energy roughly proportional to it)."""
+    e = trial_result(trial)["metrics"]["height_error"]
+    return (trial.value - e * e) / (1.0 + e)
+
+
+def promising(trial, least) -> bool:
+    """Whether the off-height ``trial`` is worth a height polish though it is not the least
+    objective: within :data:`PROMISING_ERROR` of the height, and on the height it would
+    beat the least objective ``least`` (a trial) by ``MIN_IMPROVEMENT``. The GP finds
+    low-energy plans a few per cent off the height that the squared error hides."""
+    e = trial_result(trial)["metrics"]["height_error"]
+    if least is None or abs(e) > PROMISING_ERROR:
+        return False
+    return on_height_objective(trial) < least.value * (1.0 - MIN_IMPROVEMENT)
+
+
 def polish_step(trial, tolerance: float) -> dict[str, float] | None:
     """The height-polish trial for finished ``trial`` (see the package docstring), or None.
 

@@ -33,6 +33,7 @@ from ._policy import (
     polish_origin,
     polish_step,
     progress_of,
+    promising,
     should_stop,
 )
 from ._settings import MAX_FAILED_IN_A_ROW, MAX_POLISH, Settings
@@ -122,7 +123,11 @@ def _polish(study, url: str, name: str, trial, settings: Settings) -> None:
             planned >= settings.trials
             or trial.state != TrialState.COMPLETE
             or not is_feasible(trial)
-            or not ((least is not None and least.number == trial.number) or 0 < depth < MAX_POLISH)
+            or not (
+                (least is not None and least.number == trial.number)
+                or 0 < depth < MAX_POLISH
+                or (depth == 0 and promising(trial, least))
+            )
         ):
             return
         x = polish_step(trial, settings.tolerance)
