@@ -40,7 +40,9 @@ falls or raises is a trial with ``J`` of a missed jump and violated constraints,
 never a crash.
 
 **Height polish**: whenever a trial becomes the feasible one of least objective
-while its ``|e| > tolerance / 2``, the next trial is enqueued at the same
+while its ``|e| > tolerance / 2`` (or is feasible, within ``PROMISING_ERROR`` of the
+height and, its energy scaled to the height, would beat the least objective by
+``MIN_IMPROVEMENT``: :func:`_policy.promising`), the next trial is enqueued at the same
 parameters with the take-off speed scaled by ``(1 + e)^(-1/2)`` -- one Newton
 step of the ballistic scaling ``h ~ v^2`` -- and from the polished trial the secant through
 the two, up to ``MAX_POLISH`` steps. The GP finds the low-energy region; the polish puts it
