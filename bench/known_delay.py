@@ -18,7 +18,11 @@ The controller is designed for the spec's delay and lag (:mod:`wheeljump.control
 the plant's drives have the same values. For comparison, ``unaware`` holds the same
 W-JBD jumps with a controller made for the robot without delay (the drives still run
 the PD loops; only the plant has the delay and lag: ``sim.jump(default, plan,
-plant=delayed)``). Writes bench/results/known_delay.json and prints the tables.
+plant=delayed)``). ``balance_methods`` compares the delay-aware balance designs
+(:class:`wheeljump.balance.BalanceConfig` ``delay_compensation``: the discrete LQR on
+the delay-augmented model, the LQR on the model-predicted state, and none) standing
+at 0.3 m with a 1 and a 3 N·s push, over longer delays and lags. Writes
+bench/results/known_delay.json and prints the tables.
 """
 
 from __future__ import annotations
@@ -33,7 +37,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from wheeljump import metrics, plans, robot, sim
+from wheeljump import balance, metrics, plans, robot, sim
+from wheeljump.controller import ControllerConfig
 from wheeljump.files import write_json_atomic
 
 HEIGHTS = (0.2, 0.3, 0.4)  # m, W-JBD jumps
@@ -41,6 +46,53 @@ BOTP_HEIGHT = 0.3  # m
 STEADY_PITCH = 0.02  # rad, accepted steady pitch of the stand
 BOTP_TOLERANCE = 0.001  # accepted |height error| of BOTP (0.1 %)
 DEFAULT_CASES = "0:0,2:0,5:0,10:0,0:4,2:4"  # motor_delay ms : torque_time_constant ms
+# (motor_delay ms, torque_time_constant ms) of the balance comparison
+BALANCE_CASES = ((5, 0), (10, 0), (20, 0), (30, 0), (50, 0), (0, 4), (10, 10), (20, 20))
+BALANCE_METHODS = ("augmented", "predictor", "none")
+PUSHES = (1.0, 3.0)  # N·s
+
+
+def delayed(delay_ms: float, lag_ms: float) -> robot.RobotSpec:
+    """The default robot with a command delay and a torque lag (ms) in its spec."""
+    base = robot.RobotSpec()
+    return replace(
+        base,
+        actuators=replace(base.actuators, motor_delay=delay_ms / 1000, torque_time_constant=lag_ms / 1000),
+    )
+
+
+def balance_methods() -> list[dict]:
+    """Stands (0.3 m, 5 s, a push at mid-time) of each delay-compensation design."""
+    rows = []
+    for delay_ms, lag_ms in BALANCE_CASES:
+        spec = delayed(delay_ms, lag_ms)
+        row: dict = {"motor_delay": delay_ms / 1000, "torque_time_constant": lag_ms / 1000}
+        for method in BALANCE_METHODS:
+            cfg = ControllerConfig(balance=balance.BalanceConfig(delay_compensation=method))
+            row[method] = {
+                f"{push:g}": metrics.stand_metrics(sim.stand(spec, 0.3, 5.0, push, cfg), 0.3, spec).as_dict()
+                for push in PUSHES
+            }
+        rows.append(row)
+    return rows
+
+
+def balance_table(rows: list[dict]) -> str:
+    head = " | ".join(f"{m}: push {' / '.join(f'{p:g}' for p in PUSHES)} N·s" for m in BALANCE_METHODS)
+    lines = [f"| delay ms | lag ms | {head} |", "|" + " --- |" * (2 + len(BALANCE_METHODS))]
+    for r in rows:
+        cells = []
+        for m in BALANCE_METHODS:
+            cells.append(
+                " / ".join(
+                    "FELL" if v["fell"] else f"{v['max_pitch']:.3f} ({v['steady_pitch']:.4f})"
+                    for v in r[m].values()
+                )
+            )
+        lines.append(
+            f"| {1000 * r['motor_delay']:g} | {1000 * r['torque_time_constant']:g} | {' | '.join(cells)} |"
+        )
+    return "\n".join(lines)
 
 
 def cli(*args: str) -> tuple[dict | None, int, float]:
@@ -64,9 +116,7 @@ def command(*args: str) -> str:
 
 
 def run_case(delay_ms: float, lag_ms: float, trials: int, tmp: Path) -> dict:
-    base = robot.RobotSpec()
-    act = replace(base.actuators, motor_delay=delay_ms / 1000, torque_time_constant=lag_ms / 1000)
-    spec = replace(base, actuators=act)
+    spec = delayed(delay_ms, lag_ms)
     name = f"d{delay_ms:g}ms_T{lag_ms:g}ms"
     rfile = tmp / f"{name}.toml"
     rfile.write_text(robot.dumps(spec))
@@ -169,6 +219,7 @@ def main(argv: list[str] | None = None) -> dict:
             print(
                 f"case {delay_ms:g} ms / {lag_ms:g} ms done in {time.perf_counter() - t0:.0f} s", flush=True
             )
+    methods = balance_methods()
     doc = {
         "what": "known drive delay: stand, W-JBD and BOTP on the default robot with motor_delay / "
         "torque_time_constant in its spec (issue 13)",
@@ -180,11 +231,15 @@ def main(argv: list[str] | None = None) -> dict:
         },
         "machine": {"python": platform.python_version(), "platform": platform.platform()},
         "cases": rows,
+        "balance_methods": methods,
+        "balance_methods_cells": "max pitch rad (steady pitch rad) per push, or FELL",
         "all_accepted": all(r["stand_ok"] and r["wjbd_ok"] and r["botp_ok"] for r in rows),
     }
     args.out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(args.out / "known_delay.json", doc)
     print(table(rows))
+    print()
+    print(balance_table(methods))
     return doc
 
 
