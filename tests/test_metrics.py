@@ -191,3 +191,12 @@ def test_no_push_or_no_lift_off_has_no_recontacts():
     assert metrics.contacts(tr) == metrics.Contacts(None, None, None, 0, 0.0)
     tr.phase[:] = 0
     assert metrics.jump_metrics(tr, 0.25).recontacts == 0
+
+
+def test_the_push_left_at_lift_off():
+    tr = _trajectory()
+    tr.knee_torque_cmd[I_LIFT] = [-3.0, -1.0]  # still pushing (negative) as the wheels leave
+    assert metrics.liftoff_push_torque(tr) == 2.0
+    assert metrics.jump_metrics(tr, 0.25).liftoff_push_torque == 2.0
+    tr.knee_torque_cmd[I_LIFT] = [1.0, 1.0]  # already retracting
+    assert metrics.liftoff_push_torque(tr) == 0.0

@@ -43,6 +43,7 @@ class JumpMetrics:
     failure: str | None = None
     recontacts: int = 0  # ground contacts between the first lift-off and the landing contact
     recontact_peak_force: float = 0.0  # N, peak normal force (both wheels) of those contacts
+    liftoff_push_torque: float = 0.0  # N·m, knee push still commanded as the wheels first leave
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -112,6 +113,17 @@ def contacts(tr: Trajectory, contact_force: float = CONTACT_FORCE) -> Contacts:
     return Contacts(i_lift, i_apex, i_land, len(starts), peak)
 
 
+def liftoff_push_torque(tr: Trajectory, cont: Contacts | None = None) -> float:
+    """The knee push (N·m, >= 0: the mean of both knees' extending command) still commanded
+    at the first lift-off sample (0 without a lift-off). A push that has not ended when the
+    wheels leave makes the take-off impulse depend on the simulation step the floor lets go
+    in (a step in the clearance between neighbouring plans)."""
+    cont = contacts(tr) if cont is None else cont
+    if cont.liftoff is None:
+        return 0.0
+    return float(max(0.0, -np.mean(tr.knee_torque_cmd[cont.liftoff])))
+
+
 def height_error(achieved: float, desired: float) -> float:
     return (achieved - desired) / desired
 
@@ -158,6 +170,7 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
         failure=failure,
         recontacts=cont.recontacts,
         recontact_peak_force=cont.recontact_peak_force,
+        liftoff_push_torque=liftoff_push_torque(tr, cont),
     )
 
 

@@ -97,6 +97,7 @@ def mean_metrics(ms: Sequence[metrics.JumpMetrics]) -> metrics.JumpMetrics:
         "landing_torque_step",
         "landing_peak_force",
         "recontact_peak_force",
+        "liftoff_push_torque",
     )
     fields: dict[str, Any] = {k: mean(k) for k in means} | {k: most(k) for k in maxima}
     return replace(
