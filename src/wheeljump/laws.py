@@ -206,7 +206,7 @@ class SmoothTuckFlight:
             return c.push_start + end
         if end is not None and airborne(c, s):  # the wheels left before the ramp ended
             return s.t
-        if length >= c.reach or (released and rate <= 0.0):  # pushed to the reach first
+        if length >= c.reach or (released and rate <= 0.0 and end is None):  # the reach first
             return s.t
         return None
 
