@@ -44,6 +44,7 @@ REQUIRED_PURE = (
     "wjbd",
     "profiles",
     "controller",
+    "drive",
     "metrics",
     "trajectory",
     "plans",

@@ -8,22 +8,35 @@ was seen) and resets it when its phase starts, as a push profile does.
 
 Flight laws decide when the push-off ends (:meth:`FlightLaw.liftoff`), set up
 the flight's leg reference (:meth:`FlightLaw.start`) and give the hip and knee
-torques of each flight step (:meth:`FlightLaw.step`):
+drive commands of each flight step (:meth:`FlightLaw.step`; references read at
+``c.reference(s.t)``, when the commands act after the drives' delay):
+
+A clean take-off: once both wheels have left the ground they must not touch it
+again before the landing (``metrics.JumpMetrics.recontacts``). So both laws end
+the push as soon as both wheels' measured forces fall below ``liftoff_force``
+(:func:`airborne`; a push still extending the leg then would drive the wheels
+back into the ground), and both start the flight's hip reference from the
+hips' measured angle and speed (:class:`HipBlend`): the push holds the legs
+vertical in the world, the flight posture is relative to the body, and a step of
+the body's pitch into the hip reference would saturate the hips and swing the
+wheels down.
 
 - :class:`StiffTuckFlight`, for the baselines (the W-JBD spring, the velocity
-  cut): flight starts when the leg is nearly straight (or stops extending);
-  stiff knee PD on a quintic tuck from the measured extension rate, then the
-  extension to the landing length from the apex (torque steps on purpose).
-- :class:`SmoothTuckFlight`, for BOTP plans: flight starts when the profile's
-  release ramp ends (a time interpolated within the control step, so the jump
-  is a continuous function of the plan; wheel-contact sensing proved chaotic:
-  the wheels bounce on and off the ground for a few ms around lift-off). The
-  leg follows a :class:`kinematics.Tuck` (brake the extension within the reach,
-  which also lifts the wheels if they are still down, then a minimum-jerk
-  tuck), tracked by an inertial feed-forward (the reduced mass of the wheel,
-  axle and calf against the rest, times the reference acceleration) plus a
-  soft PD. Its knee commands, from push start to touchdown, are slew-limited
-  to the config's ``knee_torque_rate_limit``.
+  cut): flight starts when the wheels leave the ground, or the leg is nearly
+  straight (or stops extending); stiff knee PD on a quintic tuck from the
+  measured extension rate, then the extension to the landing length from the
+  apex (torque steps on purpose).
+- :class:`SmoothTuckFlight`, for BOTP plans: flight starts at the first step
+  after the profile's release ramp ends, its references (leg length, hips) taken
+  from the measured state extrapolated back to the ramp's end, a time
+  interpolated within the control step, so the jump is a continuous function of
+  the plan; or when the wheels leave before the ramp ends. The leg follows a
+  :class:`kinematics.Tuck` (brake the extension within the reach, which also
+  lifts the wheels if they are still down, then a minimum-jerk tuck), tracked
+  by an inertial feed-forward (the reduced mass of the wheel, axle and calf
+  against the rest, times the reference acceleration) plus a soft PD. Its knee
+  commands, from push start to touchdown, are slew-limited to the config's
+  ``knee_torque_rate_limit``.
 
 The landing law :class:`CompliantLanding` takes over at touchdown: compliant
 knees for ``landing_hold_time``, then back up to the stance length.
@@ -35,12 +48,72 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
 from wheeljump import kinematics
+from wheeljump.drive import DriveCommand
 from wheeljump.postures import HeightTrajectory
 
 if TYPE_CHECKING:
     from wheeljump.controller import Controller, State
 
-Torques = tuple[float, float, float, float, float, float]
+# A control step's six drive commands (ordered like controller.ACTUATORS)
+Commands = tuple[DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand]
+
+
+@dataclass(frozen=True)
+class HipBlend:
+    """The flight's hip reference offset: from the hips' measured angle and speed at lift-off
+    (relative to the squat posture's) to zero, by a quintic over ``duration`` s from ``t0`` s.
+
+    The push holds the hip->axle line vertical in the world, the flight's posture is
+    relative to the body: without the blend, the body's pitch (and pitch rate) at lift-off
+    would be a step of the hip reference, a saturated hip torque that swings the wheels
+    back down into the ground.
+    """
+
+    offsets: tuple[float, float]  # rad, measured - posture hip angle at t0 (left, right)
+    rates: tuple[float, float]  # rad/s, measured - posture hip speed at t0
+    t0: float  # s
+    duration: float  # s
+
+    def at(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:
+        """((left, right) offsets rad, (left, right) offset rates rad/s) at ``t`` s."""
+        if self.duration <= 0.0:
+            return (0.0, 0.0), (0.0, 0.0)
+        u = t - self.t0
+        (o0, r0), (o1, r1) = (
+            kinematics.quintic(o, r, 0.0, self.duration, u)
+            for o, r in zip(self.offsets, self.rates, strict=True)
+        )
+        return (o0, o1), (r0, r1)
+
+
+NO_BLEND = HipBlend((0.0, 0.0), (0.0, 0.0), 0.0, 0.0)
+
+
+def hip_blend(c: Controller, s: State, length: float, rate: float, t0: float, duration: float) -> HipBlend:
+    """The :class:`HipBlend` from the measured hips at leg length ``length`` (m) extending at
+    ``rate`` (m/s), extrapolated back to the lift-off time ``t0`` (s, at or before ``s.t``)."""
+    qh, _, dh, _ = c.postures.at(length)
+    back = s.t - t0
+    r0, r1 = s.dq_hip[0] - dh * rate, s.dq_hip[1] - dh * rate
+    return HipBlend((s.q_hip[0] - qh - r0 * back, s.q_hip[1] - qh - r1 * back), (r0, r1), t0, duration)
+
+
+def blended_hips(c: Controller, length: float, rate: float, blend: HipBlend, t: float) -> list[DriveCommand]:
+    """Hip commands on the posture at ``length`` (m, moving at ``rate`` m/s) plus ``blend``
+    at ``t`` (s); the config's hip gains."""
+    qh, _, dh, _ = c.postures.at(length)
+    (o0, o1), (r0, r1) = blend.at(t)
+    kp, kd = c.cfg.hip_kp, c.cfg.hip_kd
+    return [
+        DriveCommand(qh + o0, dh * rate + r0, 0.0, kp, kd),
+        DriveCommand(qh + o1, dh * rate + r1, 0.0, kp, kd),
+    ]
+
+
+def airborne(c: Controller, s: State) -> bool:
+    """Both wheels' measured normal forces below the config's ``liftoff_force``."""
+    f = c.cfg.liftoff_force
+    return s.wheel_force[0] < f and s.wheel_force[1] < f
 
 
 class FlightLaw(Protocol):
@@ -61,18 +134,19 @@ class FlightLaw(Protocol):
     def start(self, c: Controller, s: State, length: float, rate: float, t0: float) -> None:
         """Begin the flight at lift-off time ``t0`` (s, at or before ``s.t``)."""
 
-    def step(self, c: Controller, s: State) -> tuple[list[float], list[float], float]:
-        """(hip torques, knee torques before the slew limit, reference leg length m)."""
+    def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
+        """(hip commands, knee commands, reference leg length m); references are read at
+        ``c.reference(s.t)``, when the commands will act."""
 
 
 class LandingLaw(Protocol):
     """How the robot takes the touchdown and gets back to its stance."""
 
-    def touchdown(self, c: Controller, s: State, length: float) -> Torques:
-        """Torques of the touchdown step; ``length`` (m) is the leg reference at touchdown."""
+    def touchdown(self, c: Controller, s: State, length: float) -> Commands:
+        """Commands of the touchdown step; ``length`` (m) is the leg reference at touchdown."""
 
-    def step(self, c: Controller, s: State) -> Torques:
-        """Torques of a step after touchdown."""
+    def step(self, c: Controller, s: State) -> Commands:
+        """Commands of a step after touchdown."""
 
 
 @dataclass
@@ -82,33 +156,36 @@ class StiffTuckFlight:
     slew_limited: ClassVar[bool] = False
     apex_seen: bool = field(default=False, init=False)
     _ref: HeightTrajectory | None = field(default=None, init=False, repr=False)
+    _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
 
     def liftoff(
         self, c: Controller, s: State, t: float, length: float, rate: float, released: bool
     ) -> float | None:
-        if length >= c.reach or (released and rate <= 0.0):
+        if length >= c.reach or (released and rate <= 0.0) or airborne(c, s):
             return s.t
         return None
 
     def start(self, c: Controller, s: State, length: float, rate: float, t0: float) -> None:
         plan = c.jump_plan
         self._ref = HeightTrajectory(length, plan.tuck_length, s.t, c.tuck_time, max(rate, 0.0))
+        self._hips = hip_blend(c, s, length, rate, s.t, c.tuck_time)
         self.apex_seen = False
 
-    def step(self, c: Controller, s: State) -> tuple[list[float], list[float], float]:
+    def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
         plan, cfg, ref = c.jump_plan, c.cfg, self._ref
         assert ref is not None, "start() sets the reference"
         in_flight = s.t - c.events["liftoff"]
+        t_ref = c.reference(s.t)
         if not self.apex_seen and s.base_vz <= 0.0 and in_flight >= c.tuck_time:
             self.apex_seen = True
             c.events["apex"] = s.t
-            tuck_now, _ = ref.at(s.t)
-            ref = self._ref = HeightTrajectory(tuck_now, plan.landing_length, s.t, cfg.extend_time)
-        length, rate = ref.at(s.t)
-        hips, knees = c.joint_pd(s, length, rate, cfg.knee_kp, cfg.knee_kd)
-        # No weight on the legs in flight: drop the gravity feed-forward.
+            tuck_now, _ = ref.at(t_ref)
+            ref = self._ref = HeightTrajectory(tuck_now, plan.landing_length, t_ref, cfg.extend_time)
+        length, rate = ref.at(t_ref)
+        # No weight on the legs in flight: take the gravity feed-forward off again.
         ff = c.gravity_knee_torque(c.postures.at(length)[1])
-        return hips, [k - ff for k in knees], length
+        _, knees = c.joint_commands(length, rate, cfg.knee_kp, cfg.knee_kd, knee_offset=-ff)
+        return blended_hips(c, length, rate, self._hips, t_ref), knees, length
 
 
 @dataclass
@@ -119,14 +196,17 @@ class SmoothTuckFlight:
     apex_seen: bool = field(default=False, init=False)
     _tuck: kinematics.Tuck | None = field(default=None, init=False, repr=False)
     _extend: HeightTrajectory | None = field(default=None, init=False, repr=False)
+    _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
 
     def liftoff(
         self, c: Controller, s: State, t: float, length: float, rate: float, released: bool
     ) -> float | None:
         end = c.jump_plan.profile.release_end()
-        if end is not None and t + c.dt >= end:  # the release ramp ends within this step
+        if end is not None and t >= end:  # the release ramp ended within the last step
             return c.push_start + end
-        if length >= c.reach or (released and rate <= 0.0):  # pushed to the reach first
+        if end is not None and airborne(c, s):  # the wheels left before the ramp ended
+            return s.t
+        if length >= c.reach or (released and rate <= 0.0 and end is None):  # the reach first
             return s.t
         return None
 
@@ -145,25 +225,28 @@ class SmoothTuckFlight:
             cfg.brake_time,
             t0,
         )
+        self._hips = hip_blend(c, s, length, rate, t0, c.tuck_time)
 
-    def step(self, c: Controller, s: State) -> tuple[list[float], list[float], float]:
+    def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
         plan, cfg, tuck = c.jump_plan, c.cfg, self._tuck
         assert tuck is not None, "start() sets the tuck"
+        t_ref = c.reference(s.t)
         if not self.apex_seen and s.base_vz <= 0.0 and s.t >= tuck.end_time:
             self.apex_seen = True
             c.events["apex"] = s.t
-            self._extend = HeightTrajectory(plan.tuck_length, plan.landing_length, s.t, cfg.extend_time)
+            self._extend = HeightTrajectory(plan.tuck_length, plan.landing_length, t_ref, cfg.extend_time)
         if self._extend is None:
-            length, rate, acc = tuck.at(s.t)
+            length, rate, acc = tuck.at(t_ref)
         else:
-            length, rate = self._extend.at(s.t)
-            acc = self._extend.accel(s.t)
-        hips, knees = c.joint_pd(s, length, rate, cfg.smooth_flight_knee_kp, cfg.smooth_flight_knee_kd)
+            length, rate = self._extend.at(t_ref)
+            acc = self._extend.accel(t_ref)
         qk = c.postures.at(length)[1]
-        # No weight on the legs in flight (drop the gravity feed-forward); the inertial one
-        # makes the leg follow the reference without stiff gains.
+        # No weight on the legs in flight (take the gravity feed-forward off again); the
+        # inertial one makes the leg follow the reference without stiff gains.
         ff = c.leg_reduced_mass * acc * kinematics.dlength_dknee(c.spec, qk) - c.gravity_knee_torque(qk)
-        return hips, [knees[0] + ff, knees[1] + ff], length
+        kp, kd = cfg.smooth_flight_knee_kp, cfg.smooth_flight_knee_kd
+        _, knees = c.joint_commands(length, rate, kp, kd, knee_offset=ff)
+        return blended_hips(c, length, rate, self._hips, t_ref), knees, length
 
 
 @dataclass
@@ -171,15 +254,16 @@ class CompliantLanding:
     """Compliant knees (``landing_knee_kp/kd``) for ``landing_hold_time``, then a smooth rise
     to the stance length with the stance gains."""
 
-    def touchdown(self, c: Controller, s: State, length: float) -> Torques:
+    def touchdown(self, c: Controller, s: State, length: float) -> Commands:
         cfg = c.cfg
         c.height = HeightTrajectory(length, length, s.t, 1.0)
         c.set_height(cfg.stance_length, s.t + cfg.landing_hold_time)
         return c.stance(s, length, 0.0, cfg.landing_knee_kp, cfg.landing_knee_kd)
 
-    def step(self, c: Controller, s: State) -> Torques:
+    def step(self, c: Controller, s: State) -> Commands:
         cfg = c.cfg
-        length, rate = c.height.at(s.t)
-        if s.t < c.events["touchdown"] + cfg.landing_hold_time:
+        t_ref = c.reference(s.t)  # the commands act then: references and gain switch
+        length, rate = c.height.at(t_ref)
+        if t_ref < c.events["touchdown"] + cfg.landing_hold_time:
             return c.stance(s, length, rate, cfg.landing_knee_kp, cfg.landing_knee_kd)
         return c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd)

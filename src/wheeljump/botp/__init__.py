@@ -30,15 +30,19 @@ a 0.5 % height error near the optimum.
 **Constraints** (feasible when ``<= 0``): the knee command's largest step
 (``max_torque_step - MAX_TORQUE_STEP``), the landing (``max |pitch| after
 touchdown - MAX_LANDING_PITCH``, 1 if the robot did not land) and the knee range
-(the leg must not slam into its straight stop). Optuna's GP models their
-maximum as one constraint (one GP, not three: a quarter less suggest time); each
+(the leg must not slam into its straight stop) and a clean take-off (no wheel
+touches the ground between the first lift-off and the landing: ``recontacts`` = 0,
+:func:`recontact_constraint`). Optuna's GP models their
+maximum as one constraint (one GP, not four: less suggest time); each
 is kept in the trial. Torque limits and the torque step hold by construction
 (profiles, slew limiter, motor clamp); the check stays as a guard. A simulation that diverges,
 falls or raises is a trial with ``J`` of a missed jump and violated constraints,
 never a crash.
 
 **Height polish**: whenever a trial becomes the feasible one of least objective
-while its ``|e| > tolerance / 2``, the next trial is enqueued at the same
+while its ``|e| > tolerance / 2`` (or is feasible, within ``PROMISING_ERROR`` of the
+height and, its energy scaled to the height, would beat the least objective by
+``MIN_IMPROVEMENT``: :func:`_policy.promising`), the next trial is enqueued at the same
 parameters with the take-off speed scaled by ``(1 + e)^(-1/2)`` -- one Newton
 step of the ballistic scaling ``h ~ v^2`` -- and from the polished trial the secant through
 the two, up to ``MAX_POLISH`` steps. The GP finds the low-energy region; the polish puts it
@@ -90,7 +94,14 @@ this package imports neither Optuna nor PyTorch; :func:`optimize` does, and sets
 ``OMP_NUM_THREADS=1`` first unless it is set.
 """
 
-from ._objective import Evaluation, evaluate, mean_metrics, objective_value, robust_summary
+from ._objective import (
+    Evaluation,
+    evaluate,
+    mean_metrics,
+    objective_value,
+    recontact_constraint,
+    robust_summary,
+)
 from ._optimize import Result, optimize, prepare, run
 from ._policy import (
     Progress,
@@ -117,6 +128,7 @@ from ._settings import (
     MAX_TORQUE_STEP,
     MIN_IMPROVEMENT,
     PATIENCE,
+    RECONTACT_FORCE_SCALE,
     SPEED_BAND,
     STALE_AFTER_S,
     TOLERANCE,
@@ -140,6 +152,7 @@ __all__ = [
     "MAX_TORQUE_STEP",
     "MIN_IMPROVEMENT",
     "PATIENCE",
+    "RECONTACT_FORCE_SCALE",
     "SPEED_BAND",
     "SPEED_XTOL",
     "STALE_AFTER_S",
@@ -164,6 +177,7 @@ __all__ = [
     "prepare",
     "progress_of",
     "quiet_optuna",
+    "recontact_constraint",
     "robust_summary",
     "run",
     "search_space",
