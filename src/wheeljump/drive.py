@@ -49,9 +49,13 @@ class DriveCommand(NamedTuple):
     torque_offset: float = 0.0  # N·m, added after the PD terms (see below)
 
 
+_new_tuple = tuple.__new__  # builds a DriveCommand from its seven fields, all given
+
+
 def torque_command(torque: float) -> DriveCommand:
     """A pure torque command (N·m)."""
-    return DriveCommand(0.0, 0.0, torque)
+    # The fields directly: cheaper than the constructor's defaults (two calls a control step)
+    return _new_tuple(DriveCommand, (0.0, 0.0, torque, 0.0, 0.0, math.inf, 0.0))
 
 
 def lag_factor(timestep: float, time_constant: float) -> float:
@@ -95,6 +99,14 @@ class Drives:
         self.commanded = [0.0] * n  # N·m, the same within the torque limits (recorded)
         self.torque = [0.0] * n  # N·m, the produced torques (after limits and lag)
         self._settled = False  # the lag starts settled on the first command's torque
+        # Per joint, fixed for the episode: (torque limit, derated with speed?). A joint is
+        # derated only where the speed limit is finite (the usual case: no joint is).
+        self._joints = [
+            (lim, der and speed_limit != math.inf) for lim, der in zip(self.limits, self.derated, strict=True)
+        ]
+        # The usual drives: no derated joint and no lag (a delay is only the FIFO). Their
+        # step is the PD law, the slew limit and the torque limit alone (:meth:`_plain_step`).
+        self._plain = self._alpha == 1.0 and not any(der for _, der in self._joints)
 
     def step(
         self,
@@ -112,31 +124,70 @@ class Drives:
                 fifo.extend([commands] * self.delay_steps)
             fifo.append(commands)
             commands = fifo.popleft()
+        if self._plain:
+            self._plain_step(commands, q, dq)
+            return self.torque.copy()
         demand, commanded, out = self.demand, self.commanded, self.torque
-        speed_limit, dt, alpha = self.speed_limit, self.dt, self._alpha
-        for i, c in enumerate(commands):
-            tau = c.torque
-            if c.kp or c.kd:
-                tau = tau + c.kp * (c.position - q[i]) + c.kd * (c.velocity - dq[i])
-            if c.torque_offset:
-                tau = tau + c.torque_offset
-            if c.torque_rate_limit != math.inf:
-                step, prev = c.torque_rate_limit * dt, demand[i]
-                tau = min(max(tau, prev - step), prev + step)
+        speed_limit, dt = self.speed_limit, self.dt
+        alpha = self._alpha if self._settled else 1.0  # the lag's first step: settled on it
+        # Each clamp ``min(max(tau, lo), hi)`` is written as two comparisons: the same
+        # result (NaN and signed zeros included), without two calls per joint and step.
+        for i, ((position, velocity, tau, kp, kd, rate, offset), (lim, derated)) in enumerate(
+            zip(commands, self._joints, strict=True)
+        ):
+            if kp or kd:
+                tau = tau + kp * (position - q[i]) + kd * (velocity - dq[i])
+            if offset:
+                tau = tau + offset
+            if rate != math.inf:  # the slew limit around the last step's demand
+                step, prev = rate * dt, demand[i]
+                if tau < prev - step:
+                    tau = prev - step
+                if tau > prev + step:
+                    tau = prev + step
             demand[i] = tau
-            lim = self.limits[i]
             lo, hi = -lim, lim
-            commanded[i] = min(max(tau, lo), hi)
-            if self.derated[i] and speed_limit != math.inf:
+            if tau < lo:
+                tau = lo
+            if tau > hi:
+                tau = hi
+            commanded[i] = tau
+            if derated:  # the torque-speed envelope, in the direction of motion (within the
+                # torque limit: clamping to it first changes nothing)
                 w = dq[i] if speed is None else speed[i]
                 avail = lim * max(0.0, 1.0 - abs(w) / speed_limit)
                 if w > 0:
                     hi = avail
                 elif w < 0:
                     lo = -avail
-            tau = min(max(tau, lo), hi)
-            if alpha != 1.0 and self._settled:
+                if tau < lo:
+                    tau = lo
+                if tau > hi:
+                    tau = hi
+            if alpha != 1.0:
                 tau = out[i] + alpha * (tau - out[i])
             out[i] = tau
         self._settled = True
         return out.copy()
+
+    def _plain_step(self, commands: Sequence[DriveCommand], q: Sequence[float], dq: Sequence[float]) -> None:
+        """:meth:`step`'s loop without the envelope and the lag (the same operations)."""
+        demand, commanded, out, limits, dt = self.demand, self.commanded, self.torque, self.limits, self.dt
+        for i, (position, velocity, tau, kp, kd, rate, offset) in enumerate(commands):
+            if kp or kd:
+                tau = tau + kp * (position - q[i]) + kd * (velocity - dq[i])
+            if offset:
+                tau = tau + offset
+            if rate != math.inf:
+                step, prev = rate * dt, demand[i]
+                if tau < prev - step:
+                    tau = prev - step
+                if tau > prev + step:
+                    tau = prev + step
+            demand[i] = tau
+            lim = limits[i]
+            if tau < -lim:
+                tau = -lim
+            if tau > lim:
+                tau = lim
+            commanded[i] = out[i] = tau
