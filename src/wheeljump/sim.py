@@ -107,8 +107,10 @@ class Simulator:
         self.actuator = {name: i for i, name in enumerate(names)}  # name -> ctrl index
         self._act_joint_dof = [int(m.jnt_dofadr[m.actuator_trnid[i, 0]]) for i in range(m.nu)]
         # The joint sensors of each actuator's joint (actuator "left_knee": "left_knee_pos", ...)
-        self._act_pos_sensor = [self._s[f"{name}_pos"] for name in names]
-        self._act_vel_sensor = [self._s[f"{name}_vel"] for name in names]
+        # as readers of a sensordata list: -> (q of each actuator's joint), (dq of each)
+        self._act_pos = operator.itemgetter(*(self._s[f"{name}_pos"] for name in names))
+        self._act_vel = operator.itemgetter(*(self._s[f"{name}_vel"] for name in names))
+        self._act_dof = operator.itemgetter(*self._act_joint_dof)  # qvel list -> joint speeds
         self._limits = [float(m.actuator_ctrlrange[i, 1]) for i in range(m.nu)]
         # Actuators the torque-speed envelope derates: the hips and knees (not the wheels).
         self._derated = [not name.endswith("_wheel") for name in names]
@@ -169,12 +171,10 @@ class Simulator:
         sent now and the joints' latest measured state (their encoders: the joint sensors,
         as the controller reads them); the torque-speed envelope sees the joint speeds now."""
         sd = self._sensordata.tolist()
-        q = [sd[i] for i in self._act_pos_sensor]
-        dq = [sd[i] for i in self._act_vel_sensor]
+        q, dq = self._act_pos(sd), self._act_vel(sd)
         if self.drives.speed_limit == math.inf:
             return self.drives.step(commands, q, dq)
-        qvel = self._qvel.tolist()
-        return self.drives.step(commands, q, dq, [qvel[i] for i in self._act_joint_dof])
+        return self.drives.step(commands, q, dq, self._act_dof(self._qvel.tolist()))
 
     def wheel_bottoms(self) -> tuple[float, float]:
         """Height (m) of each wheel's lowest point: the cylinder's rim or edge, whichever is lower."""
