@@ -41,7 +41,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from wheeljump import balance, kinematics
-from wheeljump.drive import DriveCommand, lag_factor, torque_command
+from wheeljump.drive import DriveCommand, lag_factor, new_command, torque_command
 from wheeljump.laws import CompliantLanding, FlightLaw, LandingLaw, SmoothTuckFlight, StiffTuckFlight
 from wheeljump.postures import HeightTrajectory, PostureTable, posture_table
 from wheeljump.profiles import PushProfile
@@ -213,7 +213,9 @@ class WheelBalance:
 
 def _pack(hips: list[DriveCommand], knees: list[DriveCommand], wheels: tuple[float, float]) -> Commands:
     """Actuator-ordered commands; the wheels get pure torques (N·m)."""
-    return (hips[0], knees[0], torque_command(wheels[0]), hips[1], knees[1], torque_command(wheels[1]))
+    left = new_command((0.0, 0.0, wheels[0], 0.0, 0.0, math.inf, 0.0))  # torque_command, inlined
+    right = new_command((0.0, 0.0, wheels[1], 0.0, 0.0, math.inf, 0.0))
+    return (hips[0], knees[0], left, hips[1], knees[1], right)
 
 
 _FREE_WHEELS = (0.0, 0.0)
@@ -304,8 +306,8 @@ class Controller:
         feed-forward, and ``knee_offset`` (N·m) added to it (the drive's ``torque_offset``)."""
         qh, qk, dh, dk = self.postures.at(length)
         ff = self.gravity_knee_torque(qk)
-        hip = DriveCommand(qh, dh * rate, 0.0, self.cfg.hip_kp, self.cfg.hip_kd)
-        knee = DriveCommand(qk, dk * rate, ff, kp, kd, math.inf, knee_offset)
+        hip = new_command((qh, dh * rate, 0.0, self.cfg.hip_kp, self.cfg.hip_kd, math.inf, 0.0))
+        knee = new_command((qk, dk * rate, ff, kp, kd, math.inf, knee_offset))
         return [hip, hip], [knee, knee]
 
     def reference(self, t: float) -> float:
@@ -383,7 +385,7 @@ class Controller:
         else:
             pitch, knee_angles = s.pitch, list(s.q_knee)
         hips = [
-            DriveCommand(self.postures.upright_hip(qk) - pitch, 0.0, 0.0, hip_kp, hip_kd)
+            new_command((self.postures.upright_hip(qk) - pitch, 0.0, 0.0, hip_kp, hip_kd, math.inf, 0.0))
             for qk in knee_angles
         ]
         knee = torque_command(-push)

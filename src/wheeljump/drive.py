@@ -24,10 +24,11 @@ controller used to apply itself (same floating-point operations).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
-from collections.abc import Sequence
-from typing import NamedTuple
+from collections.abc import Callable, Sequence
+from typing import NamedTuple, cast
 
 
 class DriveCommand(NamedTuple):
@@ -49,13 +50,19 @@ class DriveCommand(NamedTuple):
     torque_offset: float = 0.0  # N·m, added after the PD terms (see below)
 
 
-_new_tuple = tuple.__new__  # builds a DriveCommand from its seven fields, all given
+# All seven fields of a command, in order
+CommandFields = tuple[float, float, float, float, float, float, float]
+
+#: ``new_command((position, velocity, torque, kp, kd, torque_rate_limit, torque_offset))``:
+#: the :class:`DriveCommand` of all seven fields, in order. The same command as the
+#: constructor's, built in C (the constructor is a Python call); the control loop
+#: builds six commands a step with it.
+new_command = cast(Callable[[CommandFields], DriveCommand], functools.partial(tuple.__new__, DriveCommand))
 
 
 def torque_command(torque: float) -> DriveCommand:
     """A pure torque command (N·m)."""
-    # The fields directly: cheaper than the constructor's defaults (two calls a control step)
-    return _new_tuple(DriveCommand, (0.0, 0.0, torque, 0.0, 0.0, math.inf, 0.0))
+    return new_command((0.0, 0.0, torque, 0.0, 0.0, math.inf, 0.0))
 
 
 def lag_factor(timestep: float, time_constant: float) -> float:

@@ -44,11 +44,12 @@ knees for ``landing_hold_time``, then back up to the stance length.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
 from wheeljump import kinematics
-from wheeljump.drive import DriveCommand
+from wheeljump.drive import DriveCommand, new_command
 from wheeljump.postures import HeightTrajectory
 
 if TYPE_CHECKING:
@@ -79,10 +80,8 @@ class HipBlend:
         if self.duration <= 0.0:
             return (0.0, 0.0), (0.0, 0.0)
         u = t - self.t0
-        (o0, r0), (o1, r1) = (
-            kinematics.quintic(o, r, 0.0, self.duration, u)
-            for o, r in zip(self.offsets, self.rates, strict=True)
-        )
+        o0, r0 = kinematics.quintic(self.offsets[0], self.rates[0], 0.0, self.duration, u)
+        o1, r1 = kinematics.quintic(self.offsets[1], self.rates[1], 0.0, self.duration, u)
         return (o0, o1), (r0, r1)
 
 
@@ -105,8 +104,8 @@ def blended_hips(c: Controller, length: float, rate: float, blend: HipBlend, t: 
     (o0, o1), (r0, r1) = blend.at(t)
     kp, kd = c.cfg.hip_kp, c.cfg.hip_kd
     return [
-        DriveCommand(qh + o0, dh * rate + r0, 0.0, kp, kd),
-        DriveCommand(qh + o1, dh * rate + r1, 0.0, kp, kd),
+        new_command((qh + o0, dh * rate + r0, 0.0, kp, kd, math.inf, 0.0)),
+        new_command((qh + o1, dh * rate + r1, 0.0, kp, kd, math.inf, 0.0)),
     ]
 
 
