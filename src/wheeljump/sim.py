@@ -128,6 +128,13 @@ class Simulator:
         # Views into the MjData buffers (they live as long as the data): read every step.
         self._sensordata, self._qpos, self._qvel = d.sensordata, d.qpos, d.qvel
         self._xpos, self._xmat = d.xpos, d.xmat
+        self._actuator_force = d.actuator_force
+        # Sensor addresses of read(): body orientation, pitch and yaw rate, vertical speed
+        self._quat = self._s["base_quat"]
+        self._gyro_pitch, self._gyro_yaw = self._s["base_gyro"] + 1, self._s["base_gyro"] + 2
+        self._vz = self._s["base_linvel"] + 2
+        # Wheel geometry of wheel_bottoms() (m): radius and half width
+        self._wheel_radius, self._wheel_half_width = spec.wheel.radius, spec.wheel.width / 2
 
     def reset(self, length: float) -> None:
         """Stand still at leg length ``length`` (m), wheels on the floor, body upright."""
@@ -146,16 +153,15 @@ class Simulator:
 
     def read(self) -> State:
         """The controller's view of the robot now."""
-        s, st = self._s, self.state
+        st = self.state
         sd = self._sensordata.tolist()  # plain floats: cheaper than numpy scalars
-        w, x, y, z = sd[s["base_quat"] : s["base_quat"] + 4]
+        w, x, y, z = sd[self._quat : self._quat + 4]
         st.t = self.data.time
         st.pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
         st.yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-        g = s["base_gyro"]
-        st.pitch_rate = sd[g + 1]
-        st.yaw_rate = sd[g + 2]
-        st.base_vz = self.base_vz = sd[s["base_linvel"] + 2]
+        st.pitch_rate = sd[self._gyro_pitch]
+        st.yaw_rate = sd[self._gyro_yaw]
+        st.base_vz = self.base_vz = sd[self._vz]
         if self._noise is not None:
             dist, z = self.disturbance, self._noise.standard_normal(2).tolist()
             st.pitch_rate += dist.pitch_rate_noise * z[0]
@@ -179,7 +185,7 @@ class Simulator:
     def wheel_bottoms(self) -> tuple[float, float]:
         """Height (m) of each wheel's lowest point: the cylinder's rim or edge, whichever is lower."""
         xpos, xmat = self._xpos, self._xmat
-        r, hw = self.spec.wheel.radius, self.spec.wheel.width / 2
+        r, hw = self._wheel_radius, self._wheel_half_width
         out = []
         for b in self._wheel_body:
             az = xmat.item(b, 7)  # z component of the wheel axis (its local y)
@@ -191,11 +197,13 @@ class Simulator:
         if self._badqacc.number > 0:
             return "bad acceleration (MuJoCo warning)"
         # Plain-Python check of the usual, healthy case (a sum is finite only if every
-        # term is); anything else gets the full check with its reason.
+        # term is; then max |v| <= MAX_SPEED is max and min within it); anything else gets
+        # the full check with its reason.
         qvel = self._qvel.tolist()
         if not (
             math.isfinite(sum(qvel))
-            and max(map(abs, qvel)) <= MAX_SPEED
+            and max(qvel) <= MAX_SPEED
+            and min(qvel) >= -MAX_SPEED
             and math.isfinite(sum(self._qpos.tolist()))
         ):
             reason = self._state_fault()
@@ -247,7 +255,7 @@ class _Recorder:
 
     def add(self, st: State, phase: int, cmd: Sequence[float], bottoms: tuple[float, float]) -> None:
         sim = self.sim
-        xpos, f = sim._xpos, sim.data.actuator_force.tolist()
+        xpos, f = sim._xpos, sim._actuator_force.tolist()
         wl, wr = sim._wheel_body
         b = sim._base
         (kl, kr), (hl, hr), (wlt, wrt) = self._knee, self._hip, self._wheel
