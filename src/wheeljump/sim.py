@@ -328,23 +328,26 @@ def run(
         push_f = push_impulse[1] / (push_steps * dt)
     fell, diverged = False, None
     demand = sim.drives.commanded  # the drives' demanded torques of the step (recorded)
+    # The methods called every step, looked up once
+    read, control, drive, mj_step = sim.read, ctrl.step, sim.drive, mujoco.mj_step
+    wheel_bottoms, fault, record = sim.wheel_bottoms, sim.fault, rec.add
     for k in range(n):
-        st = sim.read()
+        st = read()
         if hook is not None and hook(ctrl, st):
             break
-        ctrl_in[:] = sim.drive(ctrl.step(st))
+        ctrl_in[:] = drive(control(st))
         if k_push <= k < k_push + push_steps:
             d.xfrc_applied[sim._base, 0] = push_f
         elif k == k_push + push_steps:
             d.xfrc_applied[sim._base, 0] = 0.0
-        mujoco.mj_step(m, d)
+        mj_step(m, d)
         if on_step is not None:
             on_step(d)
-        bottoms = sim.wheel_bottoms()
-        diverged = sim.fault(bottoms)
+        bottoms = wheel_bottoms()
+        diverged = fault(bottoms)
         if diverged is not None and d.time <= st.t:  # MuJoCo reset the data (bad qacc):
             break  # this state is not the robot's, keep it out of the trajectory
-        rec.add(st, ctrl.phase, demand, bottoms)
+        record(st, ctrl.phase, demand, bottoms)
         if diverged is not None:
             break
         if abs(st.pitch) > FALL_PITCH:
