@@ -112,7 +112,7 @@ class Drives:
             (lim, der and speed_limit != math.inf) for lim, der in zip(self.limits, self.derated, strict=True)
         ]
         # The usual drives: no derated joint and no lag (a delay is only the FIFO). Their
-        # step is the PD law, the slew limit and the torque limit alone (:meth:`_plain_step`).
+        # step is the PD law, the slew limit and the torque limit alone.
         self._plain = self._alpha == 1.0 and not any(der for _, der in self._joints)
 
     def step(
@@ -131,14 +131,32 @@ class Drives:
                 fifo.extend([commands] * self.delay_steps)
             fifo.append(commands)
             commands = fifo.popleft()
-        if self._plain:
-            self._plain_step(commands, q, dq)
-            return self.torque.copy()
-        demand, commanded, out = self.demand, self.commanded, self.torque
-        speed_limit, dt = self.speed_limit, self.dt
-        alpha = self._alpha if self._settled else 1.0  # the lag's first step: settled on it
+        demand, commanded, out, dt = self.demand, self.commanded, self.torque, self.dt
         # Each clamp ``min(max(tau, lo), hi)`` is written as two comparisons: the same
         # result (NaN and signed zeros included), without two calls per joint and step.
+        if self._plain:  # the loop below without the envelope and the lag (the same operations)
+            limits = self.limits
+            for i, (position, velocity, tau, kp, kd, rate, offset) in enumerate(commands):
+                if kp or kd:
+                    tau = tau + kp * (position - q[i]) + kd * (velocity - dq[i])
+                if offset:
+                    tau = tau + offset
+                if rate != math.inf:
+                    step, prev = rate * dt, demand[i]
+                    if tau < prev - step:
+                        tau = prev - step
+                    if tau > prev + step:
+                        tau = prev + step
+                demand[i] = tau
+                lim = limits[i]
+                if tau < -lim:
+                    tau = -lim
+                if tau > lim:
+                    tau = lim
+                commanded[i] = out[i] = tau
+            return out.copy()
+        speed_limit = self.speed_limit
+        alpha = self._alpha if self._settled else 1.0  # the lag's first step: settled on it
         for i, ((position, velocity, tau, kp, kd, rate, offset), (lim, derated)) in enumerate(
             zip(commands, self._joints, strict=True)
         ):
@@ -176,25 +194,3 @@ class Drives:
             out[i] = tau
         self._settled = True
         return out.copy()
-
-    def _plain_step(self, commands: Sequence[DriveCommand], q: Sequence[float], dq: Sequence[float]) -> None:
-        """:meth:`step`'s loop without the envelope and the lag (the same operations)."""
-        demand, commanded, out, limits, dt = self.demand, self.commanded, self.torque, self.limits, self.dt
-        for i, (position, velocity, tau, kp, kd, rate, offset) in enumerate(commands):
-            if kp or kd:
-                tau = tau + kp * (position - q[i]) + kd * (velocity - dq[i])
-            if offset:
-                tau = tau + offset
-            if rate != math.inf:
-                step, prev = rate * dt, demand[i]
-                if tau < prev - step:
-                    tau = prev - step
-                if tau > prev + step:
-                    tau = prev + step
-            demand[i] = tau
-            lim = limits[i]
-            if tau < -lim:
-                tau = -lim
-            if tau > lim:
-                tau = lim
-            commanded[i] = out[i] = tau

@@ -123,6 +123,7 @@ class Simulator:
             spec.delay_steps + disturbance.motor_delay_steps,
             act.torque_time_constant,
         )
+        self._no_envelope = act.joint_speed_limit == math.inf  # drive() needs no joint speeds
         self.state = State()
         self._badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
         # Views into the MjData buffers (they live as long as the data): read every step.
@@ -178,7 +179,7 @@ class Simulator:
         as the controller reads them); the torque-speed envelope sees the joint speeds now."""
         sd = self._sensordata.tolist()
         q, dq = self._act_pos(sd), self._act_vel(sd)
-        if self.drives.speed_limit == math.inf:
+        if self._no_envelope:
             return self.drives.step(commands, q, dq)
         return self.drives.step(commands, q, dq, self._act_dof(self._qvel.tolist()))
 
