@@ -9,6 +9,7 @@ constraint of :mod:`kinematics`), for fast interpolation every control step;
 from __future__ import annotations
 
 import bisect
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -33,6 +34,9 @@ class PostureTable:
         self._dl = [0.0] + [ls[i] - ls[i - 1] for i in range(1, n)]
         self._dh = [0.0] + [(self.q_hip[i] - self.q_hip[i - 1]) / self._dl[i] for i in range(1, n)]
         self._dk = [0.0] + [(self.q_knee[i] - self.q_knee[i - 1]) / self._dl[i] for i in range(1, n)]
+        # (length, at(length)) of the last at() call: a flight step asks for the same length
+        # up to three times (a pure function, so the same answer)
+        self._last_at: tuple[float, tuple[float, float, float, float]] = (math.nan, (0.0, 0.0, 0.0, 0.0))
 
     def _segment(self, length: float) -> tuple[int, float]:
         """(index i of the segment's upper end, fraction in it), clamped."""
@@ -55,9 +59,14 @@ class PostureTable:
 
     def at(self, length: float) -> tuple[float, float, float, float]:
         """(q_hip, q_knee, dq_hip/dL, dq_knee/dL) at ``length`` (clamped to the table)."""
+        last_length, last = self._last_at
+        if length == last_length:
+            return last
         i, s = self._segment(length)
         dh, dk, dl = self._dh[i], self._dk[i], self._dl[i]
-        return self.q_hip[i - 1] + s * dh * dl, self.q_knee[i - 1] + s * dk * dl, dh, dk
+        posture = self.q_hip[i - 1] + s * dh * dl, self.q_knee[i - 1] + s * dk * dl, dh, dk
+        self._last_at = (length, posture)
+        return posture
 
 
 @lru_cache(maxsize=32)
