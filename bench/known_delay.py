@@ -1,4 +1,4 @@
-"""Known drive delay (issue 13): the default robot with a command delay and a torque lag in its spec.
+"""Known drive delay: the default robot with a command delay and a torque lag in its spec.
 
     python bench/known_delay.py [--trials 100] [--cases 0:0,2:0,5:0,10:0,0:4,2:4]
 
@@ -222,7 +222,7 @@ def main(argv: list[str] | None = None) -> dict:
     methods = balance_methods()
     doc = {
         "what": "known drive delay: stand, W-JBD and BOTP on the default robot with motor_delay / "
-        "torque_time_constant in its spec (issue 13)",
+        "torque_time_constant in its spec",
         "trials": args.trials,
         "accepted": {
             "stand": f"not fallen, steady pitch <= {STEADY_PITCH} rad",
