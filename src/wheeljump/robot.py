@@ -47,6 +47,14 @@ import tomli_w
 
 from wheeljump.errors import InputError
 from wheeljump.files import read_text
+from wheeljump.spec_checks import (
+    HASH_OPTIONAL,
+    OPTIONAL,
+    PAIRS,
+    check_number,
+    check_optional,
+    validate,
+)
 
 INF = math.inf
 
@@ -187,7 +195,7 @@ class RobotSpec:
         """A short stable hash of every field: studies, plans and libraries carry it."""
         d = to_dict(self)
         act = d["actuators"]
-        for key, default in _HASH_OPTIONAL.items():
+        for key, default in HASH_OPTIONAL.items():
             if act[key] == default:
                 del act[key]
         text = json.dumps(d, sort_keys=True)
@@ -206,180 +214,10 @@ _SECTIONS: dict[str, type] = {
     "sim": Sim,
 }
 
-# (key, lower bound, lower inclusive, upper bound); everything positive unless listed here
-_NONNEGATIVE = {
-    "hip_damping",
-    "knee_damping",
-    "wheel_damping",
-    "joint_friction",
-    "thigh_mass",
-    "calf_mass",
-    "knee_motor_mass",
-    "axle_mass",
-    "motor_delay",
-    "torque_time_constant",
-}
-# Drive fields a spec's hash leaves out at their default (0): older plans and studies keep loading
-_HASH_OPTIONAL = {"motor_delay": 0.0, "torque_time_constant": 0.0}
-MAX_DRIVE_TIME = 0.1  # s, motor_delay and torque_time_constant must be below this
-
-
-# Fields of the richer contract: optional, written only when they differ from their default,
-# so a spec without them has the same dict, hash and model as before they existed.
-_OPTIONAL: dict[str, set[str]] = {
-    "body": {"com_offset"},
-    "leg": {
-        "thigh_com",
-        "thigh_inertia",
-        "calf_com",
-        "calf_inertia",
-        "hip_range",
-        "knee_range",
-        "knee_direction",
-    },
-    "wheel": {"inertia"},
-    "actuators": {"hip_armature", "knee_armature", "wheel_armature"},
-}
-_PAIRS = {"com_offset", "hip_range", "knee_range"}  # [a, b] lists in TOML
-_NONNEGATIVE |= {
-    "hip_armature",
-    "knee_armature",
-    "wheel_armature",
-    "thigh_com",
-    "thigh_inertia",
-    "calf_com",
-    "calf_inertia",
-    "inertia",
-}
-KNEE_DIRECTIONS = ("forward", "backward")
-
-
-def _check_optional(section: str, key: str, value: Any) -> Any:
-    """Validate one field of the richer contract (None: left out); returns it as stored."""
-    name = f"[{section}] {key}"
-    if value is None:
-        return None
-    if key == "knee_direction":
-        if value not in KNEE_DIRECTIONS:
-            raise InputError(f"{name} must be one of {', '.join(KNEE_DIRECTIONS)}, got {value!r}")
-        return value
-    if key in _PAIRS:
-        if not isinstance(value, tuple | list) or len(value) != 2:
-            raise InputError(f"{name} must be [a, b], got {value!r}")
-        pair = []
-        for v in value:
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise InputError(f"{name} must be two finite numbers, got {value!r}")
-            pair.append(float(v))
-        if key != "com_offset" and not pair[0] < pair[1]:
-            raise InputError(f"{name} must be [low, high] with low < high (rad), got {value!r}")
-        if key == "knee_range" and not (0 <= pair[0] and pair[1] <= math.pi):
-            raise InputError(f"{name} must lie within [0, pi] rad of bend, got {value!r}")
-        return tuple(pair)
-    return _check_number(section, key, value)
-
-
-def _check_number(section: str, key: str, value: Any) -> float:
-    name = f"[{section}] {key}"
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(f"{name} must be a number, got {value!r}")
-    v = float(value)
-    if math.isnan(v):
-        raise InputError(f"{name} must be a number, got NaN")
-    if key == "joint_speed_limit":
-        if not v > 0:
-            raise InputError(f"{name} must be > 0 rad/s (or inf for no limit), got {v}")
-        return v
-    if math.isinf(v):
-        raise InputError(f"{name} must be finite, got {v}")
-    if key in _HASH_OPTIONAL:
-        if not 0.0 <= v < MAX_DRIVE_TIME:
-            raise InputError(f"{name} must be in [0, {MAX_DRIVE_TIME:g}) s, got {v:g}")
-    elif key in _NONNEGATIVE:
-        if v < 0:
-            raise InputError(f"{name} must be >= 0, got {v}")
-    elif not v > 0:
-        raise InputError(f"{name} must be > 0, got {v}")
-    return v
-
-
-def validate(spec: RobotSpec) -> None:
-    """Raise :class:`InputError` naming the key and its valid range if the spec is invalid."""
-    for section in _SECTIONS:
-        part = getattr(spec, section)
-        for f in fields(part):
-            value = getattr(part, f.name)
-            if f.name in _OPTIONAL.get(section, ()):
-                _check_optional(section, f.name, value)
-            elif f.name == "size":
-                if not isinstance(value, tuple | list) or len(value) != 3:
-                    raise InputError(f"[body] size must be [x, y, z] in m, got {value!r}")
-                for v in value:
-                    _check_number(section, "size", v)
-            else:
-                _check_number(section, f.name, value)
-    _check_number("robot", "gravity", spec.gravity)
-    lg, wh = spec.leg, spec.wheel
-    reach = lg.thigh_length + lg.calf_length
-    shortest = abs(lg.thigh_length - lg.calf_length)
-    if lg.min_length <= shortest or lg.min_length >= reach:
-        raise InputError(
-            f"[leg] min_length must be in ({shortest:g}, {reach:g}) m (the leg's reach), "
-            f"got {lg.min_length:g}"
-        )
-    if lg.min_length < wh.radius:
-        raise InputError(
-            f"[leg] min_length must be >= [wheel] radius ({wh.radius:g} m) so a tucked wheel "
-            f"stays clear of the body, got {lg.min_length:g}"
-        )
-    if lg.thigh_mass + lg.knee_motor_mass <= 0:
-        raise InputError(
-            "[leg] thigh_mass + knee_motor_mass must be > 0 kg: the thigh is a "
-            "moving body and needs mass, got 0"
-        )
-    if lg.calf_mass + wh.axle_mass <= 0:
-        raise InputError(
-            "[leg] calf_mass + [wheel] axle_mass must be > 0 kg: the calf is a "
-            "moving body and needs mass, got 0"
-        )
-    if lg.hip_spacing <= wh.width:
-        raise InputError(
-            f"[leg] hip_spacing must be > [wheel] width ({wh.width:g} m), got {lg.hip_spacing:g}"
-        )
-    _validate_rich(spec)
-    if spec.sim.timestep > 0.005:
-        raise InputError(f"[sim] timestep must be in (0, 0.005] s, got {spec.sim.timestep:g}")
-    if spec.ground.friction > 10:
-        raise InputError(f"[ground] friction must be in (0, 10], got {spec.ground.friction:g}")
-    # The leg must reach the ground with a usable stance range above its tuck length.
-    if reach - lg.min_length < 0.05:
-        raise InputError(
-            f"[leg] thigh_length + calf_length ({reach:g} m) must exceed min_length "
-            f"({lg.min_length:g} m) by at least 0.05 m for the leg to reach the ground and squat"
-        )
-
-
-def _validate_rich(spec: RobotSpec) -> None:
-    """Cross-field checks of the richer contract's fields."""
-    lg = spec.leg
-    if lg.thigh_com is not None and lg.thigh_com > lg.thigh_length:
-        raise InputError(
-            f"[leg] thigh_com must be in [0, thigh_length = {lg.thigh_length:g}] m, got {lg.thigh_com:g}"
-        )
-    if lg.calf_com is not None and lg.calf_com > lg.calf_length:
-        raise InputError(
-            f"[leg] calf_com must be in [0, calf_length = {lg.calf_length:g}] m, got {lg.calf_com:g}"
-        )
-    if spec.body.com_offset is not None and spec.body.com_offset[1] <= 0:
-        raise InputError(
-            "[body] com_offset z must be > 0 m (the body's CoM above the hip axis), "
-            f"got {spec.body.com_offset[1]:g}"
-        )
-
 
 def _rich_defaults(section: str) -> dict[str, Any]:
     cls = _SECTIONS[section]
-    return {f.name: f.default for f in fields(cls) if f.name in _OPTIONAL.get(section, ())}
+    return {f.name: f.default for f in fields(cls) if f.name in OPTIONAL.get(section, ())}
 
 
 def to_dict(spec: RobotSpec) -> dict[str, Any]:
@@ -392,7 +230,7 @@ def to_dict(spec: RobotSpec) -> dict[str, Any]:
         for key, default in _rich_defaults(section).items():
             if d[key] == default:
                 del d[key]
-            elif key in _PAIRS:
+            elif key in PAIRS:
                 d[key] = list(d[key])
         if "size" in d:
             d["size"] = list(d["size"])
@@ -424,16 +262,16 @@ def from_dict(data: dict[str, Any]) -> RobotSpec:
                 raise InputError(f"unknown key [{section}] {key}; valid keys: {', '.join(valid)}")
         kwargs = dict(content)
         for key, value in kwargs.items():
-            if key in _OPTIONAL.get(section, ()):
-                kwargs[key] = _check_optional(section, key, value)
+            if key in OPTIONAL.get(section, ()):
+                kwargs[key] = check_optional(section, key, value)
             elif key == "size":
                 if not isinstance(value, list) or len(value) != 3:
                     raise InputError(f"[body] size must be [x, y, z] in m, got {value!r}")
                 kwargs[key] = tuple(value)
             else:
-                _check_number(section, key, value)
+                check_number(section, key, value)
         parts[section] = cls(**kwargs)
-    _check_number("robot", "gravity", gravity)
+    check_number("robot", "gravity", gravity)
     return RobotSpec(**parts, gravity=float(gravity))
 
 
