@@ -21,6 +21,7 @@ HEAVY = ("mujoco", "optuna", "torch", "matplotlib")
 IMPURE = (
     "model",
     "importer",
+    "importer.*",
     "sim",
     "render",
     "render.*",
