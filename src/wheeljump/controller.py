@@ -221,6 +221,94 @@ def _pack(hips: list[DriveCommand], knees: list[DriveCommand], wheels: tuple[flo
 _FREE_WHEELS = (0.0, 0.0)
 
 
+class LegLoad:
+    """What each leg carries: the weight above its axle and the knee's reduced mass."""
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        lg, wh = spec.leg, spec.wheel
+        # Weight each leg carries above its axle (N): everything but wheel, axle mass and calf.
+        self.weight = (spec.total_mass - 2 * (wh.mass + wh.axle_mass + lg.calf_mass)) * spec.gravity / 2
+        lower = lg.calf_mass + wh.mass + wh.axle_mass  # kg below the knee, per leg
+        upper = (spec.total_mass - 2 * lower) / 2  # kg above it, per leg
+        self.reduced_mass = upper * lower / (upper + lower)  # kg
+
+    def gravity_knee_torque(self, q_knee: float) -> float:
+        """Knee torque that carries the robot's weight statically (N·m, negative)."""
+        return self.weight * kinematics.dlength_dknee(self.spec, q_knee)
+
+
+class CommandTiming:
+    """The drives' known delay: what a command sent now meets when it acts.
+
+    A command acts from ``command_delay`` s after it is sent; a torque cut's effect lasts
+    ``cut_lead`` s more (the delay and the lag's time constant). The push-off reads the
+    state predicted to then, including the push torques still queued in the drives.
+    """
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        self.dt = spec.sim.timestep  # s, control period
+        self.command_delay = spec.delay_steps * self.dt  # s
+        self.cut_lead = self.command_delay + spec.actuators.torque_time_constant  # s
+        # N·m, the push torques sent in the last delay + 1 steps, oldest first (the last one
+        # applied, then those still queued in the drives)
+        self.push_sent: deque[float] = deque(maxlen=spec.delay_steps + 1)
+        self._prev_vz = 0.0  # m/s, body vertical speed of the last step
+
+    def vertical_acceleration(self, s: State) -> float:
+        """Body vertical acceleration (m/s², from the last step's speed); call once a step."""
+        az = (s.base_vz - self._prev_vz) / self.dt
+        self._prev_vz = s.base_vz
+        return az
+
+    def reference(self, t: float) -> float:
+        """The time (s) a reference should be read at for a command sent at ``t``: when the
+        command will act (``t + command_delay``)."""
+        return t + self.command_delay
+
+    def start_push(self, torque: float) -> None:
+        """A push starts from ``torque`` (N·m, the push torque already applied and queued)."""
+        self.push_sent.extend([torque] * (self.spec.delay_steps + 1))
+
+    def queued_speed_gain(self, q_knee: float) -> float:
+        """Body speed (m/s) the push torques queued in the drives add beyond the measured
+        acceleration: their excess over the last applied one, two knees on the lifted mass."""
+        sent = self.push_sent
+        if len(sent) < 2:
+            return 0.0
+        last = sent[0]
+        excess = sum(sent) - len(sent) * last  # N·m, summed over the queued steps
+        jac = -kinematics.dlength_dknee(self.spec, q_knee)  # m/rad
+        return 2.0 * excess / (jac * self.spec.lifted_mass) * self.dt
+
+    def push_state(self, s: State, az: float) -> tuple[float, float]:
+        """(mean knee angle rad, body vertical speed m/s) when a push command acts,
+        ``cut_lead`` s ahead (the measured ones without delay or lag)."""
+        q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
+        lead = self.cut_lead
+        if not lead:
+            return q_knee, s.base_vz
+        q_knee += 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * lead
+        return q_knee, s.base_vz + az * lead + self.queued_speed_gain(q_knee)
+
+    def hip_state(self, s: State) -> tuple[float, list[float]]:
+        """(pitch rad, knee angles rad) predicted to when a command sent now acts."""
+        delay = self.command_delay
+        if not delay:
+            return s.pitch, list(s.q_knee)
+        knees = [qk + dqk * delay for qk, dqk in zip(s.q_knee, s.dq_knee, strict=True)]
+        return s.pitch + s.pitch_rate * delay, knees
+
+
+def _slew(knees: list[DriveCommand], rate: float) -> list[DriveCommand]:
+    """Knee commands carrying the plan's slew limit ``rate`` (N·m/s; push and flight: the
+    drives apply it)."""
+    if rate == math.inf:
+        return knees
+    return [k._replace(torque_rate_limit=rate) for k in knees]
+
+
 def _no_landing(c: Controller, s: State) -> Commands:
     raise RuntimeError("a landing step before any push: start_push() sets the plan's landing law")
 
@@ -232,28 +320,20 @@ class Controller:
         self.spec, self.cfg = spec, cfg
         self.postures = posture_table(spec)
         self.wheels = WheelBalance(spec, cfg)
-        lg, wh = spec.leg, spec.wheel
-        # Weight each leg carries above its axle (N): everything but wheel, axle mass and calf.
-        self._leg_load = (spec.total_mass - 2 * (wh.mass + wh.axle_mass + lg.calf_mass)) * spec.gravity / 2
-        lower = lg.calf_mass + wh.mass + wh.axle_mass  # kg below the knee, per leg
-        upper = (spec.total_mass - 2 * lower) / 2  # kg above it, per leg
-        self.leg_reduced_mass = upper * lower / (upper + lower)  # kg
+        self.load = LegLoad(spec)
+        self.leg_reduced_mass = self.load.reduced_mass  # kg
+        self.gravity_knee_torque = self.load.gravity_knee_torque  # knee angle -> N·m
         self.dt = spec.sim.timestep  # s, control period
-        # A command acts from command_delay s after it is sent; a torque cut's effect lasts
-        # cut_lead s more (the delay and the lag's time constant).
-        self.command_delay = spec.delay_steps * self.dt  # s
-        self.cut_lead = self.command_delay + spec.actuators.torque_time_constant  # s
+        self.timing = CommandTiming(spec)
+        self.command_delay, self.cut_lead = self.timing.command_delay, self.timing.cut_lead  # s
+        self.reference = self.timing.reference  # send time -> reference time (s)
         self.reach = cfg.extension_ratio * spec.max_length  # m, push-off ends here at the latest
         self.phase = STANCE
         self.height = HeightTrajectory(cfg.stance_length, cfg.stance_length, 0.0, 1.0)
         self.plan: JumpPlan | None = None  # set at push start
         self.events: dict[str, float] = {}  # s: push_start, speed_cut, liftoff, apex, ...
         self.push_start = 0.0  # s
-        self._prev_vz = 0.0  # m/s, body vertical speed of the last step
         self._released = False  # the push torque reached zero
-        # N·m, the push torques sent in the last delay + 1 steps, oldest first (the last one
-        # applied, then those still queued in the drives)
-        self._push_sent: deque[float] = deque(maxlen=spec.delay_steps + 1)
         self._knee_rate = math.inf  # N·m/s, the knee slew limit of push and flight commands
         self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
 
@@ -274,7 +354,7 @@ class Controller:
         self._knee_rate = lim if lim is not None and plan.flight.slew_limited else math.inf
         q_knee = 0.5 * (state.q_knee[0] + state.q_knee[1])
         plan.profile.reset(-self.gravity_knee_torque(q_knee))
-        self._push_sent.extend([-self.gravity_knee_torque(q_knee)] * (self.spec.delay_steps + 1))
+        self.timing.start_push(-self.gravity_knee_torque(q_knee))
         self.events["push_start"] = state.t
 
     # ---- helpers of the laws ------------------------------------------------
@@ -294,10 +374,6 @@ class Controller:
         """Mean leg length (m) from the measured knee angles."""
         return kinematics.leg_length(self.spec, 0.5 * (s.q_knee[0] + s.q_knee[1]))
 
-    def gravity_knee_torque(self, q_knee: float) -> float:
-        """Knee torque that carries the robot's weight statically (N·m, negative)."""
-        return self._leg_load * kinematics.dlength_dknee(self.spec, q_knee)
-
     def joint_commands(
         self, length: float, rate: float, kp: float, kd: float, knee_offset: float = 0.0
     ) -> tuple[list[DriveCommand], list[DriveCommand]]:
@@ -309,11 +385,6 @@ class Controller:
         hip = new_command((qh, dh * rate, 0.0, self.cfg.hip_kp, self.cfg.hip_kd, math.inf, 0.0))
         knee = new_command((qk, dk * rate, ff, kp, kd, math.inf, knee_offset))
         return [hip, hip], [knee, knee]
-
-    def reference(self, t: float) -> float:
-        """The time (s) a reference should be read at for a command sent at ``t``: when the
-        command will act (``t + command_delay``)."""
-        return t + self.command_delay
 
     def stance(self, s: State, length: float, rate: float, kp: float, kd: float) -> Commands:
         """Balance on the wheels with the legs on the posture at ``length`` (m)."""
@@ -329,8 +400,7 @@ class Controller:
         return cmds
 
     def _step(self, s: State) -> Commands:
-        az = (s.base_vz - self._prev_vz) / self.dt
-        self._prev_vz = s.base_vz
+        az = self.timing.vertical_acceleration(s)
         if self.phase == STANCE:
             length, rate = self.height.at(self.reference(s.t))
             return self.stance(s, length, rate, self.cfg.knee_kp, self.cfg.knee_kd)
@@ -340,34 +410,11 @@ class Controller:
             return self._flight(s)
         return self._landing_step(self, s)
 
-    def _slew(self, knees: list[DriveCommand]) -> list[DriveCommand]:
-        """Knee commands carrying the plan's slew limit (push and flight; the drives apply it)."""
-        rate = self._knee_rate
-        if rate == math.inf:
-            return knees
-        return [k._replace(torque_rate_limit=rate) for k in knees]
-
-    def _queued_speed_gain(self, q_knee: float) -> float:
-        """Body speed (m/s) the push torques queued in the drives add beyond the measured
-        acceleration: their excess over the last applied one, two knees on the lifted mass."""
-        sent = self._push_sent
-        if len(sent) < 2:
-            return 0.0
-        last = sent[0]
-        excess = sum(sent) - len(sent) * last  # N·m, summed over the queued steps
-        jac = -kinematics.dlength_dknee(self.spec, q_knee)  # m/rad
-        return 2.0 * excess / (jac * self.spec.lifted_mass) * self.dt
-
     def _push(self, s: State, az: float) -> Commands:
         plan, dt = self.jump_plan, self.dt
         t = s.t - self.push_start
-        q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
-        lead = self.cut_lead
-        if lead:  # the push acts lead s late: the profile and the lift-off read the state then
-            q_knee += 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * lead
-            vz = s.base_vz + az * lead + self._queued_speed_gain(q_knee)
-        else:
-            vz = s.base_vz
+        # The push acts cut_lead s late: the profile and the lift-off read the state then.
+        q_knee, vz = self.timing.push_state(s, az)
         length = kinematics.leg_length(self.spec, q_knee)
         jac = -kinematics.dlength_dknee(self.spec, q_knee)
         push = plan.profile.torque(t, vz, az, length, jac, dt)
@@ -378,19 +425,14 @@ class Controller:
         # Hips hold the hip->axle line under the CoM for the measured knee angle (predicted
         # to when the command acts).
         hip_kp, hip_kd = self.cfg.hip_kp, self.cfg.hip_kd
-        delay = self.command_delay
-        if delay:
-            pitch = s.pitch + s.pitch_rate * delay
-            knee_angles = [qk + dqk * delay for qk, dqk in zip(s.q_knee, s.dq_knee, strict=True)]
-        else:
-            pitch, knee_angles = s.pitch, list(s.q_knee)
+        pitch, knee_angles = self.timing.hip_state(s)
         hips = [
             new_command((self.postures.upright_hip(qk) - pitch, 0.0, 0.0, hip_kp, hip_kd, math.inf, 0.0))
             for qk in knee_angles
         ]
         knee = torque_command(-push)
-        knees = self._slew([knee, knee])
-        self._push_sent.append(push)
+        knees = _slew([knee, knee], self._knee_rate)
+        self.timing.push_sent.append(push)
         if push == 0.0 and t > dt:
             self._released = True
         rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * -jac  # m/s, leg extension rate
@@ -399,7 +441,7 @@ class Controller:
             self.events["liftoff"] = t0
             self.phase = FLIGHT
             # The flight reference starts from the measured state (read at reference(t)).
-            plan.flight.start(self, s, self.leg_length(s) if lead else length, rate, t0)
+            plan.flight.start(self, s, self.leg_length(s) if self.cut_lead else length, rate, t0)
             return self._flight(s)
         # Wheels free in push-off: balance torques here would spin the wheels against the
         # ground while the calves swing, and the friction they need lifts the wheels early.
@@ -408,7 +450,7 @@ class Controller:
     def _flight(self, s: State) -> Commands:
         plan, force = self.jump_plan, self.cfg.touchdown_force
         hips, knees, length = plan.flight.step(self, s)
-        knees = self._slew(knees)
+        knees = _slew(knees, self._knee_rate)
         if plan.flight.apex_seen and (s.wheel_force[0] > force or s.wheel_force[1] > force):
             self.events["touchdown"] = s.t
             self.phase = LANDING
@@ -426,6 +468,7 @@ __all__ = [
     "PHASE_NAMES",
     "PUSH",
     "STANCE",
+    "CommandTiming",
     "CompliantLanding",
     "Controller",
     "ControllerConfig",
@@ -433,6 +476,7 @@ __all__ = [
     "HeightTrajectory",
     "JumpPlan",
     "LandingLaw",
+    "LegLoad",
     "PostureTable",
     "PushProfile",
     "SmoothTuckFlight",

@@ -77,6 +77,51 @@ class Disturbance:
     seed: int = 0
 
 
+class FaultCheck:
+    """The checks after every physics step that the simulation can still be trusted."""
+
+    def __init__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        self._badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+        self._qpos, self._qvel = d.qpos, d.qvel  # views into the data's buffers
+        self._qvel_wheel = [int(m.jnt_dofadr[m.joint(f"{s}_wheel").id]) for s in model.SIDES]
+
+    def check(self, wheel_bottoms: tuple[float, float]) -> str | None:
+        """Why the simulation can no longer be trusted, or None (checked every step)."""
+        if self._badqacc.number > 0:
+            return "bad acceleration (MuJoCo warning)"
+        # Plain-Python check of the usual, healthy case (a sum is finite only if every
+        # term is; then max |v| <= MAX_SPEED is max and min within it); anything else gets
+        # the full check with its reason.
+        qvel = self._qvel.tolist()
+        if not (
+            math.isfinite(sum(qvel))
+            and max(qvel) <= MAX_SPEED
+            and min(qvel) >= -MAX_SPEED
+            and math.isfinite(sum(self._qpos.tolist()))
+        ):
+            reason = self._state_fault()
+            if reason is not None:
+                return reason
+        if min(wheel_bottoms) < -MAX_PENETRATION:
+            return "runaway wheel penetration"
+        return None
+
+    def _state_fault(self) -> str | None:
+        """A non-finite state or a speed beyond the limits, or None."""
+        speeds = np.abs(self._qvel)
+        vmax = float(speeds.max())
+        if not math.isfinite(vmax) or not math.isfinite(float(self._qpos.sum())):
+            return "non-finite state"
+        if vmax > MAX_SPEED:
+            wheels = float(speeds[self._qvel_wheel].max())
+            body = float(np.delete(speeds, self._qvel_wheel).max())
+            if body > MAX_SPEED:
+                return f"exploding velocity ({body:.3g} > {MAX_SPEED:g})"
+            if wheels > MAX_WHEEL_SPEED:
+                return f"exploding wheel speed ({wheels:.3g} > {MAX_WHEEL_SPEED:g} rad/s)"
+        return None
+
+
 class Simulator:
     """One MuJoCo model and data for a spec, with named sensor access."""
 
@@ -100,7 +145,6 @@ class Simulator:
         self._wheel_force = _left_right(self._s, "wheel_force")
         self._wheel_body = [m.body(f"{side}_wheel").id for side in model.SIDES]
         self._base = m.body("base").id
-        self._qvel_wheel = [int(m.jnt_dofadr[m.joint(f"{s}_wheel").id]) for s in model.SIDES]
         names = tuple(m.actuator(i).name for i in range(m.nu))
         if names != ACTUATORS:  # the controller's torques are written to ctrl in this order
             raise ValueError(f"model actuators {names} are not the controller's {ACTUATORS}")
@@ -125,7 +169,8 @@ class Simulator:
         )
         self._no_envelope = act.joint_speed_limit == math.inf  # drive() needs no joint speeds
         self.state = State()
-        self._badqacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
+        self.faults = FaultCheck(m, d)
+        self.fault = self.faults.check  # wheel bottoms -> why the episode must end, or None
         # Views into the MjData buffers (they live as long as the data): read every step.
         self._sensordata, self._qpos, self._qvel = d.sensordata, d.qpos, d.qvel
         self._xpos, self._xmat = d.xpos, d.xmat
@@ -192,42 +237,6 @@ class Simulator:
             az = xmat.item(b, 7)  # z component of the wheel axis (its local y)
             out.append(xpos.item(b, 2) - r * math.sqrt(max(0.0, 1.0 - az * az)) - hw * abs(az))
         return out[0], out[1]
-
-    def fault(self, wheel_bottoms: tuple[float, float]) -> str | None:
-        """Why the simulation can no longer be trusted, or None (checked every step)."""
-        if self._badqacc.number > 0:
-            return "bad acceleration (MuJoCo warning)"
-        # Plain-Python check of the usual, healthy case (a sum is finite only if every
-        # term is; then max |v| <= MAX_SPEED is max and min within it); anything else gets
-        # the full check with its reason.
-        qvel = self._qvel.tolist()
-        if not (
-            math.isfinite(sum(qvel))
-            and max(qvel) <= MAX_SPEED
-            and min(qvel) >= -MAX_SPEED
-            and math.isfinite(sum(self._qpos.tolist()))
-        ):
-            reason = self._state_fault()
-            if reason is not None:
-                return reason
-        if min(wheel_bottoms) < -MAX_PENETRATION:
-            return "runaway wheel penetration"
-        return None
-
-    def _state_fault(self) -> str | None:
-        """A non-finite state or a speed beyond the limits, or None."""
-        speeds = np.abs(self._qvel)
-        vmax = float(speeds.max())
-        if not math.isfinite(vmax) or not math.isfinite(float(self._qpos.sum())):
-            return "non-finite state"
-        if vmax > MAX_SPEED:
-            wheels = float(speeds[self._qvel_wheel].max())
-            body = float(np.delete(speeds, self._qvel_wheel).max())
-            if body > MAX_SPEED:
-                return f"exploding velocity ({body:.3g} > {MAX_SPEED:g})"
-            if wheels > MAX_WHEEL_SPEED:
-                return f"exploding wheel speed ({wheels:.3g} > {MAX_WHEEL_SPEED:g} rad/s)"
-        return None
 
 
 def _left_right(adr: dict[str, int], name: str) -> Callable[[list[float]], tuple[float, float]]:
