@@ -124,6 +124,11 @@ def liftoff_push_torque(tr: Trajectory, cont: Contacts | None = None) -> float:
     return float(max(0.0, -np.mean(tr.knee_torque_cmd[cont.liftoff])))
 
 
+def failed_metrics(height: float, reason: str) -> JumpMetrics:
+    """The metrics of an episode that could not be simulated (a missed jump, not landed)."""
+    return JumpMetrics(height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, True, reason)
+
+
 def height_error(achieved: float, desired: float) -> float:
     return (achieved - desired) / desired
 

@@ -15,7 +15,8 @@ from functools import lru_cache
 import mujoco
 
 from wheeljump.errors import InputError
-from wheeljump.robot import KNEE_RANGE, POINT_RADIUS, Leg, RobotSpec
+from wheeljump.robot import KNEE_RANGE as KNEE_RANGE  # re-exported: the old home of the name
+from wheeljump.robot import POINT_RADIUS, Leg, RobotSpec
 
 SIDES = ("left", "right")  # left is +y
 JOINTS = ("hip", "knee", "wheel")
@@ -108,7 +109,7 @@ def mjcf(
     hip_range = None
     if lg.hip_range is not None:
         hip_range = lg.hip_range if mirror > 0 else (-lg.hip_range[1], -lg.hip_range[0])
-    knee_range = KNEE_RANGE if lg.knee_range is None else lg.knee_range
+    knee_range = lg.knee_stops
     hip_extra = _joint_extra(act.hip_armature, hip_range)
     knee_extra = _joint_extra(act.knee_armature)
     wheel_extra = _joint_extra(act.wheel_armature)

@@ -70,6 +70,4 @@ def save_figure(fig: Figure, out: str | Path, dpi: int = 130) -> None:
     write_bytes_atomic(out, buf.getvalue())
 
 
-_save = save_figure  # the name reproduce.py calls until it moves to save_figure
-
 __all__ = ["PHASE_COLOURS", "plot_trajectory", "save_figure"]

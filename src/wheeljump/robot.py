@@ -98,6 +98,11 @@ class Leg:
     # and hip range mirrored in x); its "forward" is then the world's -x.
     knee_direction: str = "forward"
 
+    @property
+    def knee_stops(self) -> tuple[float, float]:
+        """The knee's mechanical stops (rad of bend): ``knee_range``, else :data:`KNEE_RANGE`."""
+        return KNEE_RANGE if self.knee_range is None else self.knee_range
+
 
 @dataclass(frozen=True)
 class Wheel:

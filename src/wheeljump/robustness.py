@@ -21,6 +21,7 @@ import numpy as np
 from wheeljump import metrics, pool, profiles, sim
 from wheeljump.controller import JumpPlan
 from wheeljump.errors import InputError
+from wheeljump.metrics import failed_metrics
 from wheeljump.perturbations import (
     DEFAULT_SCALE,
     EVAL_STREAM,
@@ -42,11 +43,6 @@ MISSED_ERROR = 1.0  # |height_error| counted for an episode with no finite error
 
 
 # ---------------------------------------------------------------- episodes
-def failed_metrics(height: float, reason: str) -> metrics.JumpMetrics:
-    """The metrics of an episode that could not be simulated (a missed jump)."""
-    return metrics.JumpMetrics(height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, True, reason)
-
-
 def episode(
     spec: RobotSpec,
     plan: JumpPlan,

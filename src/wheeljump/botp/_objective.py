@@ -12,7 +12,7 @@ import numpy as np
 
 from wheeljump import metrics, plans, sim
 from wheeljump.metrics import JumpMetrics
-from wheeljump.robot import KNEE_RANGE, RobotSpec
+from wheeljump.robot import RobotSpec
 
 from ._settings import (
     CONSTRAINTS,
@@ -33,7 +33,7 @@ class Evaluation:
     params: plans.BotpParams
     metrics: JumpMetrics
     objective: float
-    constraints: tuple[float, float, float, float]  # named by CONSTRAINTS
+    constraints: tuple[float, ...]  # named by CONSTRAINTS
     landing_pitch: float  # rad, max |pitch| after touchdown
     samples: tuple[JumpMetrics, ...] = ()  # per robot, for a robust evaluation
 
@@ -133,17 +133,14 @@ def _evaluate_one(
     try:
         tr = sim.jump(spec, plans.botp_plan(spec, p), plant=plant, disturbance=disturbance)
     except Exception as exc:  # noqa: BLE001 -- a broken simulation is a failed trial
-        m = metrics.JumpMetrics(
-            height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, True, f"simulation error: {exc}"
-        )
-        return Evaluation(
-            p, m, objective_value(m, spec, height, energy_weight), (1.0, 1.0, 1.0, 1.0), math.inf
-        )
+        m = metrics.failed_metrics(height, f"simulation error: {exc}")
+        failed = (1.0,) * len(CONSTRAINTS)  # every constraint violated
+        return Evaluation(p, m, objective_value(m, spec, height, energy_weight), failed, math.inf)
     m = metrics.jump_metrics(tr, height)
     landing_pitch = metrics.landing_pitch(tr)
     c_land = (landing_pitch - MAX_LANDING_PITCH) if m.landed else 1.0
     knee = metrics.least_knee_angle(tr)
-    c_knee = (KNEE_RANGE[0] + KNEE_MARGIN) - knee if knee is not None else 0.0
+    c_knee = (spec.leg.knee_stops[0] + KNEE_MARGIN) - knee if knee is not None else 0.0
     c_step = m.max_torque_step - MAX_TORQUE_STEP
     c_contact = recontact_constraint(m)
     return Evaluation(
