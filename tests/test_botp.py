@@ -13,6 +13,8 @@ import optuna
 import pytest
 
 from wheeljump import botp, plans, robot
+from wheeljump.botp._storage import storage_lock
+from wheeljump.botp._workers import SLOTS_ATTR, _claim, _take_slot
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
@@ -311,6 +313,30 @@ def test_two_workers_share_one_study_without_losing_or_repeating_trials(tmp_path
     keys = [tuple(sorted(t.params.items())) for t in trials]
     assert len(set(keys)) == len(keys)  # no trial evaluated twice
     assert json.loads(done.stdout)["n_trials"] == len(trials)
+    assert (
+        study._storage.get_study_system_attrs(study._study_id)[SLOTS_ATTR] == 2
+    )  # two workers, two sampler seeds
+
+
+def test_a_trial_orphaned_while_being_claimed_is_failed_and_retried(tmp_path):
+    """A worker killed inside the sampler's fit leaves a RUNNING trial with no heartbeat."""
+    url = f"sqlite:///{tmp_path / 'orphan.db'}"
+    study = optuna.create_study(study_name="o", storage=botp.open_storage(url))
+    orphan = study.ask({"x": optuna.distributions.FloatDistribution(0.0, 1.0)})  # its worker died
+    claimed = _claim(study, url, "o", budget=5)
+    assert study.get_trials()[orphan.number].state == optuna.trial.TrialState.FAIL
+    assert claimed is not None and claimed.params == orphan.params  # the retry is claimed
+    with storage_lock(None, "o") as locked:  # no lock, no way to tell an orphan
+        assert locked is False
+
+
+def test_workers_that_join_a_study_take_distinct_slots(tmp_path):
+    """Separate commands on one study seed their samplers apart (seed + slot)."""
+    url = f"sqlite:///{tmp_path / 'slots.db'}"
+    study = optuna.create_study(study_name="s", storage=url)
+    assert [_take_slot(study, url, "s") for _ in range(3)] == [0, 1, 2]
+    again = optuna.load_study(study_name="s", storage=url)
+    assert _take_slot(again, url, "s") == 3
 
 
 def test_an_off_height_trial_of_low_energy_is_worth_a_polish():

@@ -56,7 +56,8 @@ def optimize(
         storage_url: an Optuna storage (SQLAlchemy URL).
         name: the study (default: :func:`study_name`).
         resume: continue the stored study ``name`` (it must exist).
-        workers: processes on the study, each with its own sampler seed ``seed + i``.
+        workers: processes on the study, each with its own sampler seed (``seed`` plus
+            its slot in the study).
         on_trial: called with the progress after each finished trial (polled from the
             storage when several workers run).
         join: create the study, or continue it if another process made it (the same
@@ -114,7 +115,7 @@ def run(
     t0 = time.perf_counter()
     storage = open_storage(storage_url)
     if workers == 1:
-        interrupted, sim_s = run_worker(spec, height, settings, storage_url, name, settings.seed, on_trial)
+        interrupted, sim_s = run_worker(spec, height, settings, storage_url, name, on_trial)
     else:
         interrupted, sim_s = _run_pool(spec, height, settings, storage_url, name, workers, storage, on_trial)
     study = optuna.load_study(study_name=name, storage=storage)
@@ -156,7 +157,7 @@ def _run_pool(spec, height, settings, storage_url, name, workers, storage, on_tr
             on_trial(progress_of(study.get_trials(deepcopy=False), settings.trials))
 
     spec_dict = robot.to_dict(spec)
-    jobs = [(spec_dict, height, settings, storage_url, name, settings.seed + i) for i in range(workers)]
+    jobs = [(spec_dict, height, settings, storage_url, name)] * workers
     with pool.StopFlag() as flag:
         outs = list(pool.imap(worker_main, jobs, workers, ordered=False, ignore_sigint=False, poll=poll))
     return flag.set or any(o[0] for o in outs), sum(o[1] for o in outs)

@@ -65,10 +65,15 @@ def _pg_engine(url: str):
 
 
 @contextlib.contextmanager
-def storage_lock(url: str | None, key: str) -> Iterator[None]:
-    """Hold the inter-process lock ``key`` of storage ``url`` (see the module docstring)."""
+def storage_lock(url: str | None, key: str) -> Iterator[bool]:
+    """Hold the inter-process lock ``key`` of storage ``url`` (see the module docstring).
+
+    Yields whether a lock is really held (False for a storage without one). A lock is
+    let go when its holder's process dies (the server ends its session; the kernel
+    closes its file).
+    """
     if not url:
-        yield
+        yield False
         return
     if url.startswith("postgresql"):
         from sqlalchemy import text
@@ -77,7 +82,7 @@ def storage_lock(url: str | None, key: str) -> Iterator[None]:
         with _pg_engine(url).connect() as conn:
             conn.execute(text("SELECT pg_advisory_lock(:k)"), {"k": k})
             try:
-                yield
+                yield True
             finally:
                 conn.execute(text("SELECT pg_advisory_unlock(:k)"), {"k": k})
         return
@@ -87,7 +92,7 @@ def storage_lock(url: str | None, key: str) -> Iterator[None]:
     except ImportError:  # not POSIX
         path = None
     if path is None:
-        yield
+        yield False
         return
     digest = hashlib.sha1(f"{path.resolve()}\0{key}".encode()).hexdigest()[:16]
     folder = Path(tempfile.gettempdir()) / f"wheeljump-locks-{os.getuid()}"
@@ -96,7 +101,7 @@ def storage_lock(url: str | None, key: str) -> Iterator[None]:
     fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o600)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
+        yield True
     finally:
         os.close(fd)  # releases the flock
 

@@ -9,7 +9,11 @@ others' trials: one of them may fail, and its claim is then free again. A RUNNIN
 trial is dead when its worker stops beating (Optuna's heartbeat, ``STALE_AFTER_S``)
 or, on this machine, when its process is gone; it is failed and retried once. Polish
 trials are enqueued under the same lock, and not when a trial with the same
-parameters exists: no two COMPLETE trials share their parameters.
+parameters exists: no two COMPLETE trials share their parameters. Each worker that
+joins a study takes the next *slot* (a counter in the study, under the same lock) and
+seeds its sampler with ``settings.seed + slot``: the first worker of a study samples as
+a single process does, and no two workers -- of one pool or of separate commands --
+draw the same random trials.
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ from ._storage import open_storage, quiet_optuna, storage_lock
 
 CLAIM_POLL_S = 0.5  # s between looks at a study whose budget other workers hold
 WORKER_ATTR = "wheeljump:worker"  # trial system attribute: [host, pid] of its worker
+SLOTS_ATTR = "wheeljump:worker_slots"  # study system attribute: workers that joined so far
 
 
 def sampler(spec: RobotSpec, settings: Settings, seed: int):
@@ -71,15 +76,24 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _fail_dead_local(study) -> None:
-    """Fail (and retry once) the RUNNING trials of workers on this host that are gone."""
+def _fail_dead(study, locked: bool) -> None:
+    """Fail (and retry once) the RUNNING trials whose workers are gone.
+
+    Called while holding the study's lock. A trial becomes RUNNING only inside
+    :func:`_claim`, which names its worker before it lets the lock go; so, under a real
+    lock (``locked``), a RUNNING trial that names no worker is an orphan: its worker died
+    while claiming it (in the sampler's fit), before any heartbeat. Other trials are
+    failed when their worker is on this host and its process is gone.
+    """
     from optuna.trial import TrialState
 
     storage = study._storage
     host = socket.gethostname()
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
         who = t.system_attrs.get(WORKER_ATTR)
-        if not who or who[0] != host or who[1] == os.getpid() or _alive(int(who[1])):
+        if who and (who[0] != host or who[1] == os.getpid() or _alive(int(who[1]))):
+            continue
+        if not who and not locked:
             continue
         try:
             if not storage.set_trial_state_values(t._trial_id, state=TrialState.FAIL):
@@ -91,12 +105,21 @@ def _fail_dead_local(study) -> None:
             callback(study, storage.get_trial(t._trial_id))
 
 
+def _take_slot(study, url: str, name: str) -> int:
+    """This worker's slot in the study: 0 for the first worker to join, then 1, 2, ..."""
+    with storage_lock(url, f"study:{name}"):
+        storage = study._storage
+        slot = int(storage.get_study_system_attrs(study._study_id).get(SLOTS_ATTR, 0))
+        storage.set_study_system_attr(study._study_id, SLOTS_ATTR, slot + 1)
+    return slot
+
+
 def _claim(study, url: str, name: str, budget: int):
     """A new or queued trial of the budget, or None while the budget is claimed."""
     from optuna.trial import TrialState
 
-    with storage_lock(url, f"study:{name}"):
-        _fail_dead_local(study)
+    with storage_lock(url, f"study:{name}") as locked:
+        _fail_dead(study, locked)
         trials = study.get_trials(deepcopy=False)
         if sum(t.state in (TrialState.COMPLETE, TrialState.RUNNING) for t in trials) >= budget:
             return None
@@ -148,10 +171,11 @@ def run_worker(
     settings: Settings,
     storage_url: str,
     name: str,
-    seed: int,
     on_trial: Callable[[Progress], None] | None = None,
 ) -> tuple[bool, float]:
     """Optimize in this process until the budget, the early stop or Ctrl-C.
+
+    The sampler's seed is ``settings.seed`` plus this worker's slot in the study.
 
     Returns (interrupted, simulation seconds). Raises an InputError when
     ``MAX_FAILED_IN_A_ROW`` trials in a row raised (a robot or setting the objective
@@ -163,7 +187,8 @@ def run_worker(
     from optuna.trial import TrialState
 
     storage = open_storage(storage_url)
-    study = optuna.load_study(study_name=name, storage=storage, sampler=sampler(spec, settings, seed))
+    study = optuna.load_study(study_name=name, storage=storage)
+    study.sampler = sampler(spec, settings, settings.seed + _take_slot(study, storage_url, name))
     objective = Objective(spec, height, settings)
     failed = 0
     with StopFlag() as flag:
@@ -216,7 +241,7 @@ def run_worker(
 
 
 def worker_main(
-    spec_dict: dict, height: float, settings: Settings, storage_url: str, name: str, seed: int
+    spec_dict: dict, height: float, settings: Settings, storage_url: str, name: str
 ) -> tuple[bool, float]:
     """:func:`run_worker` in a pool process (the spec travels as a dict)."""
-    return run_worker(robot.from_dict(spec_dict), height, settings, storage_url, name, seed)
+    return run_worker(robot.from_dict(spec_dict), height, settings, storage_url, name)
