@@ -1,7 +1,15 @@
 """Robustness: W-JBD, nominal BOTP and robust BOTP on perturbed robots.
 
     python bench/robustness.py [--heights 0.2 0.3 0.4] [--trials 100] [--robust-samples 6]
-                               [--samples 100] [--perturb 0.2] [--workers 2] [--out bench/results]
+                               [--samples 500] [--perturb 0.2] [--nominal-delays 0.002 0]
+                               [--delay-spread 0.001] [--max-lag 0.004] [--workers 2]
+                               [--out bench/results]
+
+Real drives: for each nominal delay (the spec's ``motor_delay``, which the controller is
+designed for), each plant's command delay is drawn uniformly within ``--delay-spread`` of it
+(rounded to whole physics steps, clipped at 0) and its torque lag uniformly in
+``[0, --max-lag]`` (the controller assumes none), on top of today's model errors at
+``--perturb``. The landing success rate counts episodes that landed upright.
 
 Per height: the W-JBD baseline, nominal BOTP (``botp.Settings(trials, seed=0)``) and robust
 BOTP (``robust_samples=K``, the same budget, its K training robots on
@@ -33,6 +41,7 @@ import platform
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +52,11 @@ from wheeljump.files import write_json_atomic
 
 HEIGHTS = (0.2, 0.3, 0.4)  # m
 LOOP_HEIGHT = 0.3  # m, closed vs open loop and the sensitivity fit
+NOMINAL_DELAYS = (0.002, 0.0)  # s, the spec's motor_delay (what the controller is designed for)
+DELAY_SPREAD = 0.001  # s, the plant's delay is drawn within this of the nominal one
+MAX_LAG = 0.004  # s, the plant's torque lag is drawn in [0, MAX_LAG]
+SAMPLES = 500  # perturbed robots per height and plan
+MAX_P95, MAX_MEDIAN, MIN_LANDED, MAX_ROBUST_RATIO = 0.03, 0.01, 0.99, 0.7  # acceptance
 
 
 def draws(spec: robot.RobotSpec, plant: robot.RobotSpec, dist: sim.Disturbance) -> dict:
@@ -128,10 +142,80 @@ def line(r: dict) -> str:
     return (
         f"  {r['plan']:13s} nominal {100 * r['nominal_height_error']:+6.2f} %  "
         f"median {100 * r['median_abs_error']:5.2f} %  p95 {100 * r['p95_abs_error']:5.2f} %  "
-        f"worst {100 * r['worst_abs_error']:5.2f} %  falls {100 * r['fall_rate']:3.0f} %  "
+        f"worst {100 * r['worst_abs_error']:5.2f} %  landed {100 * (1 - r['fall_rate']):5.1f} %  "
         f"bias {100 * r['mean_error']:+5.2f} %  spread {100 * r['std_error']:5.2f} %  "
         f"energy {r['energy_mean']:5.1f} J"
     )
+
+
+def acceptance(nom: dict, rob: dict) -> dict:
+    """The issue's acceptance at one height: BOTP's spread and landings, robust vs nominal."""
+    ratio = rob["p95_abs_error"] / nom["p95_abs_error"]
+    checks = {
+        "botp_p95_ok": nom["p95_abs_error"] <= MAX_P95,
+        "botp_median_ok": nom["median_abs_error"] <= MAX_MEDIAN,
+        "botp_landed_ok": 1.0 - nom["fall_rate"] >= MIN_LANDED,
+        "robust_ratio_ok": ratio <= MAX_ROBUST_RATIO,
+    }
+    return {"p95_ratio_robust_vs_nominal": ratio, **checks, "acceptance_met": all(checks.values())}
+
+
+def at_nominal_delay(spec: robot.RobotSpec, pert: rb.Perturbation, args, url: str) -> dict:
+    """Every height and plan for one nominal delay (the spec's ``motor_delay``)."""
+    robot_list = rb.robots(spec, pert, args.samples, 0)
+    heights, loop = [], {}
+    for h in args.heights:
+        print(f"{h:.2f} m", flush=True)
+        rows = []
+        wjbd_plan = plans.wjbd_plan(spec, h)
+        rep = rb.evaluate(spec, wjbd_plan, h, pert, args.samples, 0, args.workers)
+        rows.append(row("W-JBD", rep))
+        print(line(rows[-1]), flush=True)
+        if abs(h - LOOP_HEIGHT) < 1e-9:
+            loop["W-JBD sensitivity"] = sensitivity(spec, robot_list, rep)
+        found = {}
+        for name, k in (("BOTP", 0), ("robust BOTP", args.robust_samples)):
+            t0 = time.perf_counter()
+            settings = botp.Settings(
+                trials=args.trials, seed=0, robust_samples=k, perturb=args.perturb, ranges=args.drive_ranges
+            )
+            res = botp.optimize(spec, h, settings, url)
+            t_opt = time.perf_counter() - t0
+            plan = plans.botp_plan(spec, res.params)
+            rep = rb.evaluate(spec, plan, h, pert, args.samples, 0, args.workers)
+            found[name] = (res, rep)
+            extra = {
+                "params": res.params.as_dict(),
+                "n_trials": res.n_trials,
+                "optimize_wall_time": t_opt,
+                "robust_train": res.robust,
+            }
+            rows.append(row(name, rep, extra))
+            print(line(rows[-1]) + f"  ({res.n_trials} trials, {t_opt:.0f} s)", flush=True)
+        verdict = acceptance(rows[1], rows[2])
+        print(
+            f"  BOTP p95 <= 3 %: {verdict['botp_p95_ok']}, median <= 1 %: {verdict['botp_median_ok']}, "
+            f"landed >= 99 %: {verdict['botp_landed_ok']}, robust/nominal p95 "
+            f"{verdict['p95_ratio_robust_vs_nominal']:.2f} <= 0.7: {verdict['robust_ratio_ok']}",
+            flush=True,
+        )
+        heights.append({"height": h, "rows": rows, **verdict})
+        if abs(h - LOOP_HEIGHT) < 1e-9:
+            print(f"closed vs open loop at {h:.2f} m", flush=True)
+            for name, (res, rep_closed) in found.items():
+                plan = plans.botp_plan(spec, res.params)
+                rep_open = rb.evaluate(spec, plan, h, pert, args.samples, 0, args.workers, open_loop=True)
+                pair = {
+                    "closed": row(f"{name} closed", rep_closed),
+                    "open": row(f"{name} open", rep_open, {"cut_time": rep_open.open_loop_cut}),
+                    "cut": cut_share(spec, plans.botp_plan(spec, res.params), h),
+                    "sensitivity": sensitivity(spec, robot_list, rep_closed),
+                    "sensitivity_open": sensitivity(spec, robot_list, rep_open),
+                }
+                loop[name] = pair
+                print(line(pair["closed"]), flush=True)
+                print(line(pair["open"]), flush=True)
+    return {"heights": heights, "closed_vs_open_loop": {"height": LOOP_HEIGHT, **loop}}
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -139,75 +223,29 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--heights", type=float, nargs="+", default=list(HEIGHTS))
     ap.add_argument("--trials", type=int, default=100)
     ap.add_argument("--robust-samples", type=int, default=botp.DEFAULT_ROBUST_SAMPLES)
-    ap.add_argument("--samples", type=int, default=rb.DEFAULT_SAMPLES)
+    ap.add_argument("--samples", type=int, default=SAMPLES)
     ap.add_argument("--perturb", type=float, default=rb.DEFAULT_SCALE)
+    ap.add_argument("--nominal-delays", type=float, nargs="+", default=list(NOMINAL_DELAYS))
+    ap.add_argument("--delay-spread", type=float, default=DELAY_SPREAD)
+    ap.add_argument("--max-lag", type=float, default=MAX_LAG)
     ap.add_argument("--workers", type=int, default=rb.default_workers())
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args(argv)
     t_all = time.perf_counter()
-    spec = robot.RobotSpec()
-    pert = rb.Perturbation().scaled(args.perturb)
-    robot_list = rb.robots(spec, pert, args.samples, 0)
-    heights, loop = [], {}
+    # The drive ranges are given as they are, whatever --perturb scales the model errors by.
+    args.drive_ranges = (
+        ("motor_delay", -args.delay_spread, args.delay_spread),
+        ("torque_time_constant", 0.0, args.max_lag),
+    )
+    pert = botp.Settings(perturb=args.perturb, ranges=args.drive_ranges).perturbation()
+    by_delay = []
     with tempfile.TemporaryDirectory() as tmp:
-        url = f"sqlite:///{Path(tmp) / 'robustness.db'}"
-        for h in args.heights:
-            print(f"{h:.2f} m", flush=True)
-            rows = []
-            wjbd_plan = plans.wjbd_plan(spec, h)
-            rep = rb.evaluate(spec, wjbd_plan, h, pert, args.samples, 0, args.workers)
-            rows.append(row("W-JBD", rep))
-            print(line(rows[-1]), flush=True)
-            if abs(h - LOOP_HEIGHT) < 1e-9:
-                loop["W-JBD sensitivity"] = sensitivity(spec, robot_list, rep)
-            found = {}
-            for name, k in (("BOTP", 0), ("robust BOTP", args.robust_samples)):
-                t0 = time.perf_counter()
-                res = botp.optimize(spec, h, botp.Settings(trials=args.trials, seed=0, robust_samples=k), url)
-                t_opt = time.perf_counter() - t0
-                plan = plans.botp_plan(spec, res.params)
-                rep = rb.evaluate(spec, plan, h, pert, args.samples, 0, args.workers)
-                found[name] = (res, rep)
-                rows.append(
-                    row(
-                        name,
-                        rep,
-                        {
-                            "params": res.params.as_dict(),
-                            "n_trials": res.n_trials,
-                            "optimize_wall_time": t_opt,
-                            "robust_train": res.robust,
-                        },
-                    )
-                )
-                print(line(rows[-1]) + f"  ({res.n_trials} trials, {t_opt:.0f} s)", flush=True)
-            nom, rob = rows[1], rows[2]
-            ratio = rob["p95_abs_error"] / nom["p95_abs_error"]
-            ok = ratio <= 0.5 and abs(rob["nominal_height_error"]) <= 0.01
-            print(
-                f"  robust/nominal p95 {ratio:.2f} (<= 0.5 asked), robust nominal error "
-                f"{100 * rob['nominal_height_error']:+.2f} % (<= 1 % asked): "
-                f"{'met' if ok else 'not met'}",
-                flush=True,
-            )
-            heights.append(
-                {"height": h, "rows": rows, "p95_ratio_robust_vs_nominal": ratio, "acceptance_met": ok}
-            )
-            if abs(h - LOOP_HEIGHT) < 1e-9:
-                print(f"closed vs open loop at {h:.2f} m", flush=True)
-                for name, (res, rep_closed) in found.items():
-                    plan = plans.botp_plan(spec, res.params)
-                    rep_open = rb.evaluate(spec, plan, h, pert, args.samples, 0, args.workers, open_loop=True)
-                    pair = {
-                        "closed": row(f"{name} closed", rep_closed),
-                        "open": row(f"{name} open", rep_open, {"cut_time": rep_open.open_loop_cut}),
-                        "cut": cut_share(spec, plans.botp_plan(spec, res.params), h),
-                        "sensitivity": sensitivity(spec, robot_list, rep_closed),
-                        "sensitivity_open": sensitivity(spec, robot_list, rep_open),
-                    }
-                    loop[name] = pair
-                    print(line(pair["closed"]), flush=True)
-                    print(line(pair["open"]), flush=True)
+        for delay in args.nominal_delays:
+            print(f"nominal delay {1000 * delay:g} ms", flush=True)
+            base = robot.RobotSpec()
+            spec = replace(base, actuators=replace(base.actuators, motor_delay=delay))
+            url = f"sqlite:///{Path(tmp) / f'robustness-{delay:g}.db'}"
+            by_delay.append({"nominal_delay": delay, **at_nominal_delay(spec, pert, args, url)})
     words = sys.argv[1:] if argv is None else argv
     out = {
         "command": " ".join(["python bench/robustness.py", *words]),
@@ -217,8 +255,7 @@ def main(argv: list[str] | None = None) -> dict:
         "samples": args.samples,
         "trials": args.trials,
         "robust_samples": args.robust_samples,
-        "heights": heights,
-        "closed_vs_open_loop": {"height": LOOP_HEIGHT, **loop},
+        "nominal_delays": by_delay,
         "wall_time": time.perf_counter() - t_all,
     }
     path = args.out / "robustness.json"

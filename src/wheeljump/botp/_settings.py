@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 from wheeljump import profiles, robustness, sim
@@ -45,6 +45,8 @@ class Settings:
     polish: bool = True  # the height polish (off: the plain sampler, for benchmarks)
     robust_samples: int = 0  # K > 0: robust BOTP over K perturbed robots per trial
     perturb: float = robustness.DEFAULT_SCALE  # perturbation scale of those robots
+    ranges: tuple[tuple[str, float, float], ...] = ()  # (name, low, high): perturbation
+    # ranges used as given (unscaled) instead of the scaled defaults, e.g. the drives' delay
 
     def check(self) -> Settings:
         """Self, or an InputError naming the CLI option that is out of range."""
@@ -71,11 +73,22 @@ class Settings:
                 f"trial; 0 in Settings: a nominal study), got {self.robust_samples!r}"
             )
         robustness.check_scale(self.perturb)
+        self.perturbation()
         return self
+
+    def perturbation(self) -> robustness.Perturbation:
+        """The ranges the robust study's robots are drawn from."""
+        pert = robustness.Perturbation().scaled(self.perturb)
+        names = {f.name for f in fields(pert)}
+        for name, _, _ in self.ranges:
+            if name not in names:
+                raise InputError(f"unknown perturbation range {name!r} (valid: {', '.join(sorted(names))})")
+        return replace(pert, **{name: (lo, hi) for name, lo, hi in self.ranges})
 
     def robots(self, spec: RobotSpec) -> list[tuple[RobotSpec, sim.Disturbance]]:
         """The K perturbed robots of a robust study (none for a nominal one)."""
         if self.robust_samples <= 0:
             return []
-        pert = robustness.Perturbation().scaled(self.perturb)
-        return robustness.robots(spec, pert, self.robust_samples, self.seed, robustness.TRAIN_STREAM)
+        return robustness.robots(
+            spec, self.perturbation(), self.robust_samples, self.seed, robustness.TRAIN_STREAM
+        )

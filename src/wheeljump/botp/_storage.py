@@ -36,6 +36,8 @@ def study_name(spec: RobotSpec, height: float, profile: str, settings: Settings 
     name = f"wheeljump-{spec.hash()}-{profile}-h{height:.3f}"
     if settings is not None and settings.robust_samples > 0:
         name += f"-robust{settings.robust_samples}-p{settings.perturb:g}-s{settings.seed}"
+        if settings.ranges:
+            name += "-r" + hashlib.sha1(repr(settings.ranges).encode()).hexdigest()[:8]
     return name
 
 
@@ -283,6 +285,11 @@ def _check_matches(
         stored.get("perturb", settings.perturb),
         stored.get("seed", settings.seed),
     )
+    ranges = [list(r) for r in settings.ranges]
+    if mine[0] > 0 and ranges != stored.get("ranges", []):
+        raise InputError(
+            f"study {name!r} was made with perturbation ranges {stored.get('ranges', [])}, not {ranges}"
+        )
     if mine[0] != theirs[0] or (mine[0] > 0 and mine != theirs):
         raise InputError(
             f"study {name!r} was made with robust_samples={theirs[0]}, "
