@@ -355,3 +355,16 @@ def test_an_off_height_trial_of_low_energy_is_worth_a_polish():
     assert not _policy.promising(trial(-0.04, 0.00105), least)  # low: its energy scales up
     assert not _policy.promising(trial(0.15, 0.0005), least)  # too far off the height
     assert not _policy.promising(trial(0.01, 0.0005), None)
+
+
+def test_a_robust_study_draws_its_robots_from_the_ranges_it_is_given():
+    lag = ("torque_time_constant", 0.003, 0.004)  # s, used as given (not scaled)
+    settings = botp.Settings(robust_samples=4, perturb=0.1, ranges=(lag,))
+    lags = [plant.actuators.torque_time_constant for plant, _ in settings.robots(RobotSpec())]
+    assert all(0.003 <= x <= 0.004 for x in lags)
+    assert settings.perturbation().body_mass == pytest.approx((-0.1, 0.1))  # the rest scaled
+    assert botp.study_name(RobotSpec(), HEIGHT, "sigmoid", settings) != botp.study_name(
+        RobotSpec(), HEIGHT, "sigmoid", replace(settings, ranges=())
+    )
+    with pytest.raises(InputError, match="unknown perturbation range 'lagg'"):
+        botp.Settings(ranges=(("lagg", 0.0, 0.1),)).check()
