@@ -66,3 +66,26 @@ def test_recorded_torques_are_the_named_actuators_commands_and_forces():
         assert np.array_equal(getattr(tr, column), source[: len(tr.time), cols]), column
     assert np.abs(tr.knee_torque_cmd).max() > 20.0  # a real push was recorded
     assert tr.events["push_start"] < tr.events["speed_cut"] < tr.events["liftoff"]
+
+
+def test_the_flight_trims_the_tuck_to_the_plans_nominal_apex():
+    """A plan that knows its nominal apex keeps its clearance on a robot whose drives lag;
+    on the nominal robot the trim is exactly nothing."""
+    from dataclasses import replace
+
+    from wheeljump import botp
+    from wheeljump.botp._space import to_params, warm_start
+
+    spec, height = robot.RobotSpec(), 0.3
+    p = to_params(spec, height, "sigmoid", warm_start(spec, "sigmoid")[1])
+    nominal = botp.evaluate(spec, height, p)
+    assert nominal.params.flight_apex is not None  # the nominal jump's apex, kept in the plan
+    trimmed, untrimmed = (plans.botp_plan(spec, q) for q in (nominal.params, p))
+    again = metrics.jump_metrics(sim.jump(spec, trimmed), height)
+    assert again.height_error == nominal.metrics.height_error  # bit-identical on the nominal robot
+    lagging = replace(spec, actuators=replace(spec.actuators, torque_time_constant=0.004))  # s
+    e_trim = metrics.jump_metrics(sim.jump(spec, trimmed, plant=lagging), height).height_error
+    e_open = metrics.jump_metrics(sim.jump(spec, untrimmed, plant=lagging), height).height_error
+    e_nominal = nominal.metrics.height_error
+    assert abs(e_open - e_nominal) > 0.03  # 4 ms of lag moves the untrimmed clearance by > 3 %
+    assert abs(e_trim - e_nominal) < 0.25 * abs(e_open - e_nominal)  # the trim takes 3/4 of it away

@@ -78,6 +78,9 @@ def test_plan_file_round_trip(tmp_path):
     height, params = plans.load_plan(f, SPEC)
     assert height == 0.3 and params == PARAMS
     assert plans.BotpParams.from_dict(PARAMS.as_dict()) == PARAMS
+    with_apex = replace(PARAMS, flight_apex=0.54)  # m, what the flight trims to
+    assert plans.BotpParams.from_dict(with_apex.as_dict()) == with_apex
+    assert "flight_apex" not in PARAMS.as_dict()  # plans without one keep their files' shape
 
 
 def test_check_params_refuses_what_the_controller_cannot_fly():
@@ -85,6 +88,8 @@ def test_check_params_refuses_what_the_controller_cannot_fly():
         plans.check_params(SPEC, replace(PARAMS, squat_length=0.9))
     with pytest.raises(InputError, match="needs steepness"):
         plans.check_params(SPEC, replace(PARAMS, shape={}))
+    with pytest.raises(InputError, match="flight_apex must be in"):
+        plans.check_params(SPEC, replace(PARAMS, flight_apex=-0.1))
     assert plans.check_params(SPEC, PARAMS) is PARAMS
 
 

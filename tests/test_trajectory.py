@@ -19,7 +19,7 @@ def _trajectory(**flags) -> Trajectory:
     cols["time"] = np.arange(N) * DT
     cols["phase"] = np.repeat([STANCE, PUSH, FLIGHT, LANDING], [10, 10, 15, 15])
     events = {"push_start": 0.02, "liftoff": 0.04, "touchdown": 0.07, "speed_cut": 1 / 3}
-    return Trajectory(**cols, events=events, timestep=DT, **flags)
+    return Trajectory(**cols, events=events, timestep=DT, predicted_apex=0.5386, **flags)
 
 
 def _assert_same(a: Trajectory, b: Trajectory, rtol: float) -> None:
@@ -31,6 +31,7 @@ def _assert_same(a: Trajectory, b: Trajectory, rtol: float) -> None:
     assert b.events == a.events  # exactly: the metadata is JSON
     assert b.timestep == a.timestep
     assert b.fell is a.fell and b.diverged == a.diverged
+    assert b.predicted_apex == a.predicted_apex
 
 
 def test_phase_constants():

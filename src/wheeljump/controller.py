@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 from wheeljump import balance, kinematics
 from wheeljump.drive import DriveCommand, lag_factor, new_command, torque_command
-from wheeljump.estimation import CommandTiming, LegLoad
+from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad
 from wheeljump.laws import CompliantLanding, FlightLaw, LandingLaw, SmoothTuckFlight, StiffTuckFlight
 from wheeljump.postures import HeightTrajectory, PostureTable, posture_table
 from wheeljump.profiles import PushProfile
@@ -122,6 +122,9 @@ class JumpPlan:
     landing: LandingLaw = field(default_factory=CompliantLanding)
     tuck_time: float | None = None  # s, flight tuck duration (None: the config's)
     config: ControllerConfig = field(default_factory=ControllerConfig)  # the controller's
+    flight_apex: float | None = None  # m, the CoM apex this plan reaches on the nominal robot
+    # (predicted as in flight, laws.SmoothTuckFlight); the tuck is trimmed by a robot's
+    # difference from it. None: the plan's tuck, untrimmed.
 
 
 class WheelBalance:
@@ -257,6 +260,8 @@ class Controller:
         self._released = False  # the push torque reached zero
         self._knee_rate = math.inf  # N·m/s, the knee slew limit of push and flight commands
         self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
+        self.apex_estimate = ApexEstimate(spec)  # the CoM's apex, from push start on
+        self.predicted_apex: float | None = None  # m, the CoM apex the flight law read
 
     # ---- commands -----------------------------------------------------------
     def set_height(self, length: float, t: float, duration: float | None = None) -> None:
@@ -271,6 +276,8 @@ class Controller:
         self.phase = PUSH
         self.push_start = state.t
         self._released = False
+        self.apex_estimate = ApexEstimate(self.spec)
+        self.predicted_apex = None
         lim = self.cfg.knee_torque_rate_limit
         self._knee_rate = lim if lim is not None and plan.flight.slew_limited else math.inf
         q_knee = 0.5 * (state.q_knee[0] + state.q_knee[1])
@@ -325,11 +332,20 @@ class Controller:
         if self.phase == STANCE:
             length, rate = self.height.at(self.reference(s.t))
             return self.stance(s, length, rate, self.cfg.knee_kp, self.cfg.knee_kd)
+        if self.phase in (PUSH, FLIGHT):
+            self._track_apex(s)
         if self.phase == PUSH:
             return self._push(s, az)
         if self.phase == FLIGHT:
             return self._flight(s)
         return self._landing_step(self, s)
+
+    def _track_apex(self, s: State) -> None:
+        q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
+        rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(self.spec, q_knee)
+        force = self.cfg.liftoff_force
+        on_ground = s.wheel_force[0] >= force or s.wheel_force[1] >= force
+        self.apex_estimate.add(s, kinematics.leg_length(self.spec, q_knee), rate, on_ground)
 
     def _push(self, s: State, az: float) -> Commands:
         plan, dt = self.jump_plan, self.dt

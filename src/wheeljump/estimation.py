@@ -8,8 +8,12 @@ then. With no delay and no lag the predictions are the measured state. No MuJoCo
 
 from __future__ import annotations
 
+import functools
 from collections import deque
+from collections.abc import Callable
 from typing import TYPE_CHECKING
+
+import numpy as np
 
 from wheeljump import kinematics
 from wheeljump.robot import RobotSpec
@@ -33,6 +37,92 @@ class LegLoad:
     def gravity_knee_torque(self, q_knee: float) -> float:
         """Knee torque that carries the robot's weight statically (N·m, negative)."""
         return self.weight * kinematics.dlength_dknee(self.spec, q_knee)
+
+
+@functools.lru_cache(maxsize=16)
+def com_height_table(spec: RobotSpec, n: int = 241) -> tuple[np.ndarray, np.ndarray]:
+    """(leg lengths m, :func:`kinematics.com_height` m) over the leg's range, for ``np.interp``."""
+    lengths = np.linspace(spec.leg.min_length, 0.99 * spec.max_length, n)
+    return lengths, np.array([kinematics.com_height(spec, x) for x in lengths])
+
+
+class ApexEstimate:
+    """The CoM's flight, measured from the push and flight, and the wheels' apex it gives.
+
+    The axle's height is reset to the wheel radius at every step with a wheel on the ground
+    and integrated in the air from the body's speed less the leg's extension rate (squat
+    posture: the axle under the hip), a kinematic sum free of the robot's masses. In the
+    air the CoM is ballistic: the body's speed ``v`` plus ``g t`` is the CoM's (constant)
+    plus ``k`` times the leg's extension rate, ``k`` the share of the leg's motion the body
+    takes (one minus the slope of :func:`kinematics.com_height`). A least-squares line
+    through the airborne steps gives both, from the robot's own motion rather than the
+    spec's masses, with the sensors' noise averaged out (the spec's slope while the leg
+    barely moves). The wheels' apex is the highest the lowest wheel point gets on that
+    parabola while the leg follows a tuck (:meth:`wheel_apex`), the tuck lifting the wheels
+    by the measured share of the CoM's height change. Two apexes predicted alike (a plan's
+    on the nominal robot, and this robot's) differ by what this robot's lift-off adds or
+    lacks.
+    """
+
+    min_rate_spread = 0.05  # m/s, of the extension rates below which the spec's slope is used
+    horizon = 1.0  # s, the flight searched for the wheels' apex
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        self.dt = spec.sim.timestep  # s
+        self.axle_height = spec.wheel.radius  # m above the ground
+        self.length = 0.0  # m, the leg length of the last step
+        self._sums = np.zeros(6)  # n, rate, speed, rate^2, rate * speed, length (airborne)
+        self._table = com_height_table(spec)
+
+    def com_height(self, length: float | np.ndarray) -> float | np.ndarray:
+        """The CoM's height (m) above the axle at leg length ``length`` (m), from the spec."""
+        return np.interp(length, *self._table)
+
+    def spec_slope(self, length: float) -> float:
+        """d com_height / d length at ``length`` (m), from the spec."""
+        h = 1e-4  # m
+        return float(self.com_height(length + h) - self.com_height(length - h)) / (2 * h)
+
+    def add(self, s: State, length: float, rate: float, on_ground: bool) -> None:
+        """One step: leg length ``length`` (m) extending at ``rate`` (m/s), a wheel on the
+        ground or not."""
+        self.length = length
+        if on_ground:
+            self.axle_height = self.spec.wheel.radius
+            self._sums[:] = 0.0
+            return
+        self.axle_height += (s.base_vz - rate) * self.dt
+        y = s.base_vz + self.spec.gravity * s.t
+        self._sums += (1.0, rate, y, rate * rate, rate * y, length)
+
+    def fit(self) -> tuple[float, float] | None:
+        """(the CoM's speed plus ``g t`` m/s, the body's share ``k`` of the leg's motion),
+        or None before an airborne step."""
+        n, sx, sy, sxx, sxy, sl = (float(x) for x in self._sums)
+        if n < 1:
+            return None
+        var = sxx / n - (sx / n) ** 2
+        if n >= 3 and var > self.min_rate_spread**2:
+            k = (sxy / n - sx * sy / n**2) / var
+        else:
+            k = 1.0 - self.spec_slope(sl / n)
+        return sy / n - k * sx / n, k
+
+    def wheel_apex(self, t: float, lengths: Callable[[np.ndarray], np.ndarray]) -> float | None:
+        """The wheels' apex (m, lowest wheel point above the ground) if from ``t`` (s) the leg
+        length follows ``lengths`` (times s -> lengths m), or None before the flight."""
+        fit = self.fit()
+        if fit is None:
+            return None
+        c0, k = fit
+        g = self.spec.gravity
+        share = (1.0 - k) / max(self.spec_slope(self._sums[5] / self._sums[0]), 1e-6)  # measured/spec
+        times = np.arange(0.0, self.horizon, self.dt)
+        v = c0 - g * t  # m/s, the CoM's vertical speed at t
+        lift = share * (self.com_height(lengths(t + times)) - self.com_height(self.length))
+        wheel = self.axle_height - self.spec.wheel.radius + v * times - 0.5 * g * times * times - lift
+        return float(np.max(wheel))
 
 
 class CommandTiming:

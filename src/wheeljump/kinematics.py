@@ -15,6 +15,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from wheeljump.robot import RobotSpec
 
 
@@ -133,6 +135,23 @@ def com_height(spec: RobotSpec, length: float) -> float:
     return moment / (0.5 * spec.total_mass) - pts.axle[1]
 
 
+def length_for_com_height(spec: RobotSpec, height: float, lo: float, hi: float) -> float:
+    """Leg length (m) in ``[lo, hi]`` whose :func:`com_height` is ``height`` (m), clipped to
+    the range (bisection: the CoM rises with the leg length)."""
+    h_lo, h_hi = com_height(spec, lo), com_height(spec, hi)
+    if height <= h_lo:
+        return lo
+    if height >= h_hi:
+        return hi
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        if com_height(spec, mid) < height:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
 def balanced_leg_angle(spec: RobotSpec, q_knee: float) -> float:
     """Leg angle (rad) that puts the CoM right above the axle with the body upright.
 
@@ -246,6 +265,14 @@ class Tuck:
     @property
     def end_time(self) -> float:
         return self.t0 + self.brake[1] + self.duration
+
+    def tuck_lengths(self, times: np.ndarray) -> np.ndarray:
+        """Leg lengths (m) at ``times`` (s) from the brake's end on (the tuck phase and after)."""
+        stop, t_b = self.brake
+        if self.duration <= 0:
+            return np.full_like(times, self.end)
+        s = np.clip((times - self.t0 - t_b) / self.duration, 0.0, 1.0)
+        return stop + (self.end - stop) * s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 
     def at(self, t: float) -> tuple[float, float, float]:
         """(length m, rate m/s, acceleration m/s^2) at time ``t`` (s)."""

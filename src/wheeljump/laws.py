@@ -36,7 +36,13 @@ wheels down.
   by an inertial feed-forward (the reduced mass of the wheel, axle and calf
   against the rest, times the reference acceleration) plus a soft PD. Its knee
   commands, from push start to touchdown, are slew-limited to the config's
-  ``knee_torque_rate_limit``.
+  ``knee_torque_rate_limit``. The tuck closes the loop on the outcome
+  (:meth:`SmoothTuckFlight.trimmed_tuck`): at the brake's end it reads the CoM's apex
+  the controller predicts (:class:`~wheeljump.estimation.ApexEstimate`) and, for a plan that knows the apex
+  it reaches on the nominal robot (``JumpPlan.flight_apex``), tucks so much deeper
+  or shallower that the wheels' apex moves with the CoM's: a robot that left a
+  little faster or slower than the plan (heavier wheels, a longer drive delay, a
+  torque lag) still clears the planned height.
 
 The landing law :class:`CompliantLanding` takes over at touchdown: compliant
 knees for ``landing_hold_time``, then back up to the stance length.
@@ -45,7 +51,7 @@ knees for ``landing_hold_time``, then back up to the stance length.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
 from wheeljump import kinematics
@@ -57,6 +63,8 @@ if TYPE_CHECKING:
 
 # A control step's six drive commands (ordered like controller.ACTUATORS)
 Commands = tuple[DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand]
+
+TRIM_TOP = 0.6  # of the leg stroke above min_length: the longest trimmed tuck (the longest searched)
 
 
 @dataclass(frozen=True)
@@ -196,6 +204,7 @@ class SmoothTuckFlight:
     _tuck: kinematics.Tuck | None = field(default=None, init=False, repr=False)
     _extend: HeightTrajectory | None = field(default=None, init=False, repr=False)
     _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
+    _trim_pending: bool = field(default=False, init=False, repr=False)
 
     def liftoff(
         self, c: Controller, s: State, t: float, length: float, rate: float, released: bool
@@ -225,15 +234,18 @@ class SmoothTuckFlight:
             t0,
         )
         self._hips = hip_blend(c, s, length, rate, t0, c.tuck_time)
+        self._trim_pending = True
 
     def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
         plan, cfg, tuck = c.jump_plan, c.cfg, self._tuck
         assert tuck is not None, "start() sets the tuck"
         t_ref = c.reference(s.t)
+        if self._trim_pending:
+            tuck = self._trim(c, s, t_ref, tuck)
         if not self.apex_seen and s.base_vz <= 0.0 and s.t >= tuck.end_time:
             self.apex_seen = True
             c.events["apex"] = s.t
-            self._extend = HeightTrajectory(plan.tuck_length, plan.landing_length, t_ref, cfg.extend_time)
+            self._extend = HeightTrajectory(tuck.end, plan.landing_length, t_ref, cfg.extend_time)
         if self._extend is None:
             length, rate, acc = tuck.at(t_ref)
         else:
@@ -246,6 +258,47 @@ class SmoothTuckFlight:
         kp, kd = cfg.smooth_flight_knee_kp, cfg.smooth_flight_knee_kd
         _, knees = c.joint_commands(length, rate, kp, kd, knee_offset=ff)
         return blended_hips(c, length, rate, self._hips, t_ref), knees, length
+
+    def _trim(self, c: Controller, s: State, t_ref: float, tuck: kinematics.Tuck) -> kinematics.Tuck:
+        """At the brake's end, set the tuck's length from the controller's apex estimate."""
+        if t_ref < tuck.t0 + tuck.brake[1]:
+            return tuck  # still braking: the tuck has not started
+        self._trim_pending = False
+        predicted = c.apex_estimate.wheel_apex(s.t, tuck.tuck_lengths)
+        c.predicted_apex = predicted
+        end = self.trimmed_tuck(c, tuck, s.t, predicted)
+        if end != tuck.end:
+            tuck = self._tuck = replace(tuck, end=end)
+        return tuck
+
+    @staticmethod
+    def trimmed_tuck(c: Controller, tuck: kinematics.Tuck, t: float, predicted: float | None) -> float:
+        """The tuck length (m) that puts the wheels' apex, predicted at ``t`` (s), where the
+        plan's nominal jump puts it (``plan.flight_apex``; ``predicted`` is the apex of the
+        plan's own tuck), within the leg's shortest length and ``TRIM_TOP`` of its stroke
+        (bisection: a longer tuck lowers the wheels)."""
+        plan, spec = c.jump_plan, c.spec
+        if plan.flight_apex is None or predicted is None or predicted == plan.flight_apex:
+            return plan.tuck_length
+        lo = min(plan.tuck_length, spec.leg.min_length)
+        hi = max(plan.tuck_length, spec.leg.min_length + TRIM_TOP * (spec.max_length - spec.leg.min_length))
+
+        def apex(end: float) -> float:
+            value = c.apex_estimate.wheel_apex(t, replace(tuck, end=end).tuck_lengths)
+            assert value is not None, "the estimate has an airborne step"
+            return value
+
+        if apex(lo) <= plan.flight_apex:
+            return lo
+        if apex(hi) >= plan.flight_apex:
+            return hi
+        for _ in range(30):  # 0.3 m / 2^30: far below a micrometre
+            mid = 0.5 * (lo + hi)
+            if apex(mid) > plan.flight_apex:
+                lo = mid
+            else:
+                hi = mid
+        return 0.5 * (lo + hi)
 
 
 @dataclass

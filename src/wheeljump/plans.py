@@ -128,8 +128,10 @@ class BotpParams:
     landing_length: float  # m
     shape: dict[str, float] = field(default_factory=dict)
     tuck_time: float = ControllerConfig.tuck_time  # s, lift-off -> tuck length
+    flight_apex: float | None = None  # m, the CoM apex on the nominal robot (JumpPlan's)
 
     def as_dict(self) -> dict[str, Any]:
+        extra = {} if self.flight_apex is None else {"flight_apex": self.flight_apex}
         return {
             "profile": self.profile,
             "takeoff_speed": self.takeoff_speed,
@@ -138,6 +140,7 @@ class BotpParams:
             "landing_length": self.landing_length,
             "tuck_time": self.tuck_time,
             "shape": dict(self.shape),
+            **extra,
         }
 
     @classmethod
@@ -153,6 +156,7 @@ class BotpParams:
             float(q["landing_length"]),
             {k: float(v) for k, v in q.get("shape", {}).items()},
             float(q.get("tuck_time", ControllerConfig.tuck_time)),
+            None if q.get("flight_apex") is None else float(q["flight_apex"]),
         )
 
 
@@ -172,6 +176,8 @@ def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
     for name in ("squat_length", "tuck_length", "landing_length"):
         need(name, getattr(p, name), lo, hi, "m (this robot's leg range)")
     need("tuck_time", p.tuck_time, 0.0, 2.0, "s")
+    if p.flight_apex is not None:
+        need("flight_apex", p.flight_apex, 0.0, 100.0, "m")
     keys = SHAPE_KEYS[p.profile]
     missing = [k for k in keys if k not in p.shape]
     if missing:
@@ -219,6 +225,7 @@ def botp_plan(spec: RobotSpec, p: BotpParams, cfg: ControllerConfig = Controller
         flight=SmoothTuckFlight(),
         tuck_time=p.tuck_time,
         config=smooth_config(cfg),
+        flight_apex=p.flight_apex,
     )
 
 

@@ -366,6 +366,7 @@ def run(
     tr = rec.trajectory(dt)
     tr.fell, tr.diverged = fell, diverged
     tr.events = dict(ctrl.events)
+    tr.predicted_apex = ctrl.predicted_apex
     return tr
 
 

@@ -67,6 +67,7 @@ class Trajectory:
     timestep: float = 0.001
     fell: bool = False
     diverged: str | None = None  # reason, if the simulation blew up
+    predicted_apex: float | None = None  # m, the CoM apex the controller predicted in flight
 
     def save(self, path: str | Path) -> None:
         """Write NPZ (``.npz``) or CSV (anything else), atomically.
@@ -103,6 +104,7 @@ class Trajectory:
             "fell": bool(self.fell),
             "diverged": self.diverged,
             "events": {k: float(v) for k, v in self.events.items()},
+            "predicted_apex": self.predicted_apex,
         }
 
     @classmethod
@@ -143,12 +145,14 @@ class Trajectory:
             events = {str(k): float(v) for k, v in meta.get("events", {}).items()}
             timestep = float(meta["timestep"]) if "timestep" in meta else float(t[1] - t[0])
             diverged = meta.get("diverged")
+            apex = meta.get("predicted_apex")
             return cls(
                 **kw,
                 events=events,
                 timestep=timestep,
                 fell=bool(meta.get("fell", False)),
                 diverged=None if diverged is None else str(diverged),
+                predicted_apex=None if apex is None else float(apex),
             )
         except (TypeError, ValueError, AttributeError) as e:
             raise InputError(f"{p} is not a wheeljump trajectory: bad metadata ({e})") from None

@@ -60,12 +60,18 @@ def evaluate(
 ) -> Evaluation:
     """Simulate the jump of ``p`` and score it; never raises on a bad simulation.
 
+    The returned params carry the nominal jump's CoM apex (``flight_apex``, unless ``p``
+    has one): replayed, the plan's flight trims its tuck to it on another robot.
+
     With ``robots`` (plant spec, disturbance) pairs, the robust evaluation: the plan
-    (made for ``spec``) on each robot; the objective is the mean, each constraint the
-    worst over the robots, the metrics the means (:func:`mean_metrics`).
+    (made for ``spec``, with the nominal jump's apex) on each robot; the objective is the
+    mean, each constraint the worst over the robots, the metrics the means
+    (:func:`mean_metrics`).
     """
+    nominal = _evaluate_one(spec, height, p, energy_weight)
     if not robots:
-        return _evaluate_one(spec, height, p, energy_weight)
+        return nominal
+    p = nominal.params  # with the nominal jump's apex: the robots' flights trim to it
     evs = [_evaluate_one(spec, height, p, energy_weight, plant, dist) for plant, dist in robots]
     c_step, c_land, c_knee, c_contact = (max(ev.constraints[i] for ev in evs) for i in range(4))
     worst = (c_step, c_land, c_knee, c_contact)  # the worst over the robots, per constraint
@@ -136,6 +142,8 @@ def _evaluate_one(
         m = metrics.failed_metrics(height, f"simulation error: {exc}")
         failed = (1.0,) * len(CONSTRAINTS)  # every constraint violated
         return Evaluation(p, m, objective_value(m, spec, height, energy_weight), failed, math.inf)
+    if plant is None and p.flight_apex is None and tr.predicted_apex is not None:
+        p = replace(p, flight_apex=tr.predicted_apex)  # what a robot's flight trims to
     m = metrics.jump_metrics(tr, height)
     landing_pitch = metrics.landing_pitch(tr)
     c_land = (landing_pitch - MAX_LANDING_PITCH) if m.landed else 1.0
@@ -176,7 +184,7 @@ class Objective:
         ev = evaluate(self.spec, self.height, p, self.settings.energy_weight, self.robots)
         self.sim_seconds += time.perf_counter() - t0
         result = {
-            "params": p.as_dict(),
+            "params": ev.params.as_dict(),
             "metrics": ev.metrics.as_dict(),
             "constraints": dict(zip(CONSTRAINTS, ev.constraints, strict=True)),
             "landing_pitch": ev.landing_pitch if math.isfinite(ev.landing_pitch) else None,
