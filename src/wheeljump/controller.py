@@ -314,10 +314,21 @@ class Controller:
         knee = new_command((qk, dk * rate, ff, kp, kd, math.inf, knee_offset))
         return [hip, hip], [knee, knee]
 
-    def stance(self, s: State, length: float, rate: float, kp: float, kd: float) -> Commands:
-        """Balance on the wheels with the legs on the posture at ``length`` (m)."""
-        hips, knees = self.joint_commands(length, rate, kp, kd)
-        return _pack(hips, knees, self.wheels.torques(s, length))
+    def stance(
+        self,
+        s: State,
+        length: float,
+        rate: float,
+        kp: float,
+        kd: float,
+        knee_offset: float = 0.0,
+        knee_rate: float = math.inf,
+    ) -> Commands:
+        """Balance on the wheels with the legs on the posture at ``length`` (m); the knees'
+        ``knee_offset`` (N·m) on top of the gravity feed-forward, slewed at ``knee_rate``
+        (N·m/s) in the drives."""
+        hips, knees = self.joint_commands(length, rate, kp, kd, knee_offset)
+        return _pack(hips, _slew(knees, knee_rate), self.wheels.torques(s, length))
 
     # ---- the step -----------------------------------------------------------
     def step(self, s: State) -> Commands:

@@ -109,20 +109,35 @@ class ApexEstimate:
             k = 1.0 - self.spec_slope(sl / n)
         return sy / n - k * sx / n, k
 
-    def wheel_apex(self, t: float, lengths: Callable[[np.ndarray], np.ndarray]) -> float | None:
-        """The wheels' apex (m, lowest wheel point above the ground) if from ``t`` (s) the leg
-        length follows ``lengths`` (times s -> lengths m), or None before the flight."""
+    def share(self) -> float | None:
+        """The measured slope of the CoM's height over the leg length over the spec's (1 for
+        the nominal robot's masses), or None before an airborne step."""
         fit = self.fit()
         if fit is None:
             return None
-        c0, k = fit
+        return (1.0 - fit[1]) / max(self.spec_slope(self._sums[5] / self._sums[0]), 1e-6)
+
+    def com_speed(self, t: float) -> float | None:
+        """The CoM's vertical speed (m/s) at ``t`` (s), or None before an airborne step."""
+        fit = self.fit()
+        return None if fit is None else fit[0] - self.spec.gravity * t
+
+    def wheel_heights(self, t: float, times: np.ndarray, lengths: np.ndarray) -> np.ndarray | None:
+        """The lowest wheel point's height (m) ``times`` s after ``t`` (s, the last step) if
+        the leg then has ``lengths`` (m), or None before an airborne step."""
+        share, v = self.share(), self.com_speed(t)
+        if share is None or v is None:
+            return None
         g = self.spec.gravity
-        share = (1.0 - k) / max(self.spec_slope(self._sums[5] / self._sums[0]), 1e-6)  # measured/spec
+        lift = share * (self.com_height(lengths) - self.com_height(self.length))
+        return self.axle_height - self.spec.wheel.radius + v * times - 0.5 * g * times * times - lift
+
+    def wheel_apex(self, t: float, lengths: Callable[[np.ndarray], np.ndarray]) -> float | None:
+        """The wheels' apex (m, lowest wheel point above the ground) if from ``t`` (s) the leg
+        length follows ``lengths`` (times s -> lengths m), or None before the flight."""
         times = np.arange(0.0, self.horizon, self.dt)
-        v = c0 - g * t  # m/s, the CoM's vertical speed at t
-        lift = share * (self.com_height(lengths(t + times)) - self.com_height(self.length))
-        wheel = self.axle_height - self.spec.wheel.radius + v * times - 0.5 * g * times * times - lift
-        return float(np.max(wheel))
+        heights = self.wheel_heights(t, times, lengths(t + times))
+        return None if heights is None else float(np.max(heights))
 
 
 class CommandTiming:

@@ -54,6 +54,8 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
+import numpy as np
+
 from wheeljump import kinematics
 from wheeljump.drive import DriveCommand, new_command
 from wheeljump.postures import HeightTrajectory
@@ -146,8 +148,22 @@ class FlightLaw(Protocol):
         ``c.reference(s.t)``, when the commands will act."""
 
 
+class LegTrajectory(Protocol):
+    """A leg length reference in time (:class:`~wheeljump.postures.HeightTrajectory`)."""
+
+    def at(self, t: float) -> tuple[float, float]:
+        """(length m, rate m/s) at ``t`` (s)."""
+
+    def accel(self, t: float) -> float:
+        """Length acceleration (m/s^2) at ``t`` (s)."""
+
+
 class LandingLaw(Protocol):
-    """How the robot takes the touchdown and gets back to its stance."""
+    """How the robot meets the ground and gets back to its stance."""
+
+    def descent(self, c: Controller, t: float, length: float) -> LegTrajectory:
+        """The leg's reference from the apex, at ``t`` (s) and length ``length`` (m), to the
+        touchdown."""
 
     def touchdown(self, c: Controller, s: State, length: float) -> Commands:
         """Commands of the touchdown step; ``length`` (m) is the leg reference at touchdown."""
@@ -162,7 +178,7 @@ class StiffTuckFlight:
 
     slew_limited: ClassVar[bool] = False
     apex_seen: bool = field(default=False, init=False)
-    _ref: HeightTrajectory | None = field(default=None, init=False, repr=False)
+    _ref: LegTrajectory | None = field(default=None, init=False, repr=False)
     _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
 
     def liftoff(
@@ -187,7 +203,7 @@ class StiffTuckFlight:
             self.apex_seen = True
             c.events["apex"] = s.t
             tuck_now, _ = ref.at(t_ref)
-            ref = self._ref = HeightTrajectory(tuck_now, plan.landing_length, t_ref, cfg.extend_time)
+            ref = self._ref = plan.landing.descent(c, t_ref, tuck_now)
         length, rate = ref.at(t_ref)
         # No weight on the legs in flight: take the gravity feed-forward off again.
         ff = c.gravity_knee_torque(c.postures.at(length)[1])
@@ -202,7 +218,7 @@ class SmoothTuckFlight:
     slew_limited: ClassVar[bool] = True
     apex_seen: bool = field(default=False, init=False)
     _tuck: kinematics.Tuck | None = field(default=None, init=False, repr=False)
-    _extend: HeightTrajectory | None = field(default=None, init=False, repr=False)
+    _extend: LegTrajectory | None = field(default=None, init=False, repr=False)
     _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
     _trim_pending: bool = field(default=False, init=False, repr=False)
 
@@ -245,7 +261,7 @@ class SmoothTuckFlight:
         if not self.apex_seen and s.base_vz <= 0.0 and s.t >= tuck.end_time:
             self.apex_seen = True
             c.events["apex"] = s.t
-            self._extend = HeightTrajectory(tuck.end, plan.landing_length, t_ref, cfg.extend_time)
+            self._extend = plan.landing.descent(c, t_ref, tuck.end)
         if self._extend is None:
             length, rate, acc = tuck.at(t_ref)
         else:
@@ -304,7 +320,11 @@ class SmoothTuckFlight:
 @dataclass
 class CompliantLanding:
     """Compliant knees (``landing_knee_kp/kd``) for ``landing_hold_time``, then a smooth rise
-    to the stance length with the stance gains."""
+    to the stance length with the stance gains; from the apex the leg extends to the
+    plan's landing length over ``extend_time``."""
+
+    def descent(self, c: Controller, t: float, length: float) -> LegTrajectory:
+        return HeightTrajectory(length, c.jump_plan.landing_length, t, c.cfg.extend_time)
 
     def touchdown(self, c: Controller, s: State, length: float) -> Commands:
         cfg = c.cfg
@@ -319,3 +339,218 @@ class CompliantLanding:
         if t_ref < c.events["touchdown"] + cfg.landing_hold_time:
             return c.stance(s, length, rate, cfg.landing_knee_kp, cfg.landing_knee_kd)
         return c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd)
+
+
+LANDING_FLOOR = 0.15  # of the leg stroke above min_length: the shortest leg a soft landing plans
+STROKE_SHARE = 0.8  # of the stroke from touchdown to LANDING_FLOOR the planned stop uses
+MIN_EXTEND_SHARE = 0.4  # of extend_time: the shortest extension before a matched touchdown
+
+
+@dataclass(frozen=True)
+class Stroke:
+    """The planned stop of the body after touchdown: a deceleration that ramps up over
+    ``ramp`` s, holds, and ramps down over ``ramp`` s, sized so that the body, falling at
+    ``speed`` (m/s), stops within ``distance`` (m) of leg compression.
+
+    A constant deceleration over the whole stroke is the gentlest stop the stroke allows
+    (the leg force ``M g (1 + v^2 / 2 g D)``); the ramps keep the knee torque within the
+    plan's slew limit.
+    """
+
+    speed: float  # m/s, >= 0
+    distance: float  # m, > 0
+    ramp: float  # s
+
+    @property
+    def deceleration(self) -> float:
+        """Peak deceleration (m/s^2): a trapezoid of ramps ``r`` and hold ``h`` stops ``v``
+        with ``a (r + h) = v`` over ``v (r + h) / 2 + ...``; solved in closed form below."""
+        v, d, r = self.speed, self.distance, self.ramp
+        if v <= 0.0:
+            return 0.0
+        # Trapezoid of total duration T = h + 2 r with a (h + r) = v. Its distance is
+        # v T - (area under the speed loss) = v T - [a r^2/6 ... ] -> v^2 / (2a) + v r / 2.
+        room = d - 0.5 * v * r
+        if room <= 1e-6:
+            room = 1e-6
+        return v * v / (2.0 * room)
+
+    @property
+    def duration(self) -> float:
+        """Touchdown to rest (s)."""
+        a = self.deceleration
+        if a <= 0.0:
+            return 0.0
+        return self.speed / a + self.ramp
+
+    def at(self, t: float) -> tuple[float, float, float]:
+        """(compression m, its rate m/s, the deceleration m/s^2) ``t`` s after touchdown."""
+        a, r, T = self.deceleration, self.ramp, self.duration
+        v = self.speed
+        t = min(max(t, 0.0), T)
+
+        def decel(u: float) -> float:
+            if r <= 0.0:
+                return a
+            return a * min(1.0, u / r, (T - u) / r)
+
+        # The speed lost and the distance, integrated in closed form per segment.
+        if r <= 0.0:
+            lost = a * t
+            dist = v * t - 0.5 * a * t * t
+            return dist, v - lost, decel(t)
+        t1, t2 = min(t, r), min(max(t - r, 0.0), T - 2 * r)
+        t3 = max(t - (T - r), 0.0)
+        # ramp up: a u / r
+        lost1 = 0.5 * a * t1 * t1 / r
+        dist1 = v * t1 - a * t1**3 / (6 * r)
+        v1 = v - lost1
+        lost2 = a * t2
+        dist2 = v1 * t2 - 0.5 * a * t2 * t2
+        v2 = v1 - lost2
+        # ramp down: a (1 - u / r)
+        lost3 = a * t3 - 0.5 * a * t3 * t3 / r
+        dist3 = v2 * t3 - 0.5 * a * t3 * t3 + a * t3**3 / (6 * r)
+        return dist1 + dist2 + dist3, max(v2 - lost3, 0.0), decel(t)
+
+
+@dataclass(frozen=True)
+class Approach:
+    """The leg from the apex to a velocity-matched touchdown: a quintic extension from the
+    apex to the approach length, a hold, then a retraction that reaches the touchdown
+    length at the predicted touchdown time moving at ``touchdown_rate`` (m/s, < 0: the
+    wheels rise against the fall), continued at that rate for ``overrun`` s if the ground
+    comes late."""
+
+    extension: HeightTrajectory  # apex -> approach length
+    touchdown_length: float  # m
+    touchdown_rate: float  # m/s
+    touchdown_time: float  # s
+    retract_time: float  # s
+    overrun: float = 0.03  # s
+
+    @property
+    def approach_length(self) -> float:
+        return self.extension.end
+
+    def _retraction(self, t: float) -> tuple[float, float, float]:
+        tau = self.touchdown_time - t  # s before touchdown: the retraction run backwards
+        x0, v0, x1, T = self.touchdown_length, -self.touchdown_rate, self.approach_length, self.retract_time
+        x, dx = kinematics.quintic(x0, v0, x1, T, tau)
+        return x, -dx, kinematics.quintic_accel(x0, v0, x1, T, tau)
+
+    def at(self, t: float) -> tuple[float, float]:
+        if t < self.touchdown_time - self.retract_time:
+            return self.extension.at(t)
+        if t <= self.touchdown_time:
+            x, v, _ = self._retraction(t)
+            return x, v
+        u = min(t - self.touchdown_time, self.overrun)
+        return (
+            self.touchdown_length + self.touchdown_rate * u,
+            self.touchdown_rate if u < self.overrun else 0.0,
+        )
+
+    def accel(self, t: float) -> float:
+        if t < self.touchdown_time - self.retract_time:
+            return self.extension.accel(t)
+        if t <= self.touchdown_time:
+            return self._retraction(t)[2]
+        return 0.0
+
+
+@dataclass
+class SoftLanding:
+    """A velocity-matched touchdown and a planned stop.
+
+    From the apex the leg extends, then retracts so that at the touchdown the controller
+    predicts (the CoM's measured parabola, :class:`~wheeljump.estimation.ApexEstimate`)
+    the wheels fall at only ``1 - matching`` of the body's speed: the unsprung wheels and
+    axles, whose impact no leg force can soften, meet the ground slowly. After touchdown
+    the leg compresses along :class:`Stroke` from the measured speed, the knees carrying
+    the weight plus the planned deceleration (their gravity feed-forward scaled by
+    ``1 + a / g``) on a soft PD, every knee command slew-limited; then a hold and the rise
+    to the stance length. Falls back to the compliant descent when the fall is too short
+    to fit the retraction.
+    """
+
+    matching: float = 0.5  # share of the fall speed the retraction takes off the wheels
+    retract_time: float = 0.06  # s, the retraction before touchdown
+    stiffness_share: float = 0.25  # of the config's landing knee gains, around the stroke
+    apex_seen: bool = field(default=False, init=False)
+    _stroke: Stroke | None = field(default=None, init=False, repr=False)
+    _start: float = field(default=0.0, init=False, repr=False)
+    _t0: float = field(default=0.0, init=False, repr=False)
+    _risen: bool = field(default=False, init=False, repr=False)
+
+    def descent(self, c: Controller, t: float, length: float) -> LegTrajectory:
+        plan, spec, est = c.jump_plan, c.spec, c.apex_estimate
+        fallback = HeightTrajectory(length, plan.landing_length, t, c.cfg.extend_time)
+        share, v_now = est.share(), est.com_speed(t)
+        if share is None or v_now is None or self.matching <= 0.0:
+            return fallback
+        g, r = spec.gravity, spec.wheel.radius
+        l_td = plan.landing_length
+        # Touchdown when the wheels, with the leg at l_td, reach the ground (the descending root).
+        drop = est.axle_height - r - share * float(est.com_height(l_td) - est.com_height(est.length))
+        disc = v_now * v_now + 2.0 * g * drop
+        if drop <= 0.0 or disc <= 0.0:
+            return fallback
+        tau = (v_now + math.sqrt(disc)) / g  # s from t
+        t_td = t + tau
+        v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
+        h = 1e-4
+        slope = share * float(est.com_height(l_td + h) - est.com_height(l_td - h)) / (2 * h)
+        rate = self.matching * v_td / max(slope, 1e-6)  # m/s (< 0): the wheels' fall matched
+        l_a = l_td - 0.5 * rate * self.retract_time  # the natural quintic's displacement
+        t_ext = t_td - self.retract_time - t  # s, the time left for the extension
+        reach = c.cfg.reach_ratio * spec.max_length
+        if l_a > max(reach, l_td) or t_ext < MIN_EXTEND_SHARE * c.cfg.extend_time:
+            return fallback
+        extension = HeightTrajectory(length, l_a, t, min(c.cfg.extend_time, t_ext))
+        approach = Approach(extension, l_td, rate, t_td, self.retract_time)
+        # The wheels must stay off the ground until the planned touchdown.
+        times = np.arange(0.0, max(tau - 2 * c.dt, 0.0), c.dt)
+        lengths = np.array([approach.at(t + u)[0] for u in times])
+        heights = est.wheel_heights(t, times, lengths)
+        if heights is None or (heights.size and float(np.min(heights)) <= 0.0):
+            return fallback
+        return approach
+
+    def touchdown(self, c: Controller, s: State, length: float) -> Commands:
+        spec = c.spec
+        floor = spec.leg.min_length + LANDING_FLOOR * (spec.max_length - spec.leg.min_length)
+        length = c.leg_length(s)  # the measured leg: the stroke starts where the leg is
+        distance = max(STROKE_SHARE * (length - floor), 1e-3)
+        rate = c.cfg.knee_torque_rate_limit or math.inf
+        weight_torque = abs(c.gravity_knee_torque(c.postures.at(length)[1]))  # N·m per knee
+        speed = max(-s.base_vz, 0.0)
+        ramp = 0.0
+        for _ in range(3):  # the ramp depends on the deceleration it ramps to
+            a = Stroke(speed, distance, ramp).deceleration
+            ramp = 0.0 if rate == math.inf else weight_torque * (1.0 + a / spec.gravity) / rate
+        self._stroke = Stroke(speed, distance, ramp)
+        self._start, self._t0, self._risen = length, s.t, False
+        c.height = HeightTrajectory(length, length, s.t, 1.0)
+        return self.step(c, s)
+
+    def step(self, c: Controller, s: State) -> Commands:
+        cfg, stroke = c.cfg, self._stroke
+        assert stroke is not None, "touchdown() plans the stroke"
+        t_ref = c.reference(s.t)
+        u = t_ref - self._t0
+        rate_limit = cfg.knee_torque_rate_limit or math.inf
+        kp, kd = self.stiffness_share * cfg.landing_knee_kp, self.stiffness_share * cfg.landing_knee_kd
+        if u < stroke.duration:
+            down, speed, a = stroke.at(u)
+            length = self._start - down
+            qk = c.postures.at(length)[1]
+            offset = c.gravity_knee_torque(qk) * a / c.spec.gravity
+            return c.stance(s, length, -speed, kp, kd, offset, rate_limit)
+        if not self._risen:
+            self._risen = True
+            end = c.leg_length(s)
+            c.height = HeightTrajectory(end, end, t_ref, 1.0)
+            c.set_height(cfg.stance_length, t_ref + cfg.landing_hold_time)
+        length, rate = c.height.at(t_ref)
+        return c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd, 0.0, rate_limit)
