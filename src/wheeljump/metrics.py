@@ -16,6 +16,7 @@ and the landing contact: the wheels struck the ground again after leaving it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -44,6 +45,10 @@ class JumpMetrics:
     recontacts: int = 0  # ground contacts between the first lift-off and the landing contact
     recontact_peak_force: float = 0.0  # N, peak normal force (both wheels) of those contacts
     liftoff_push_torque: float = 0.0  # N·m, knee push still commanded as the wheels first leave
+    landing_peak_force_bw: float = math.nan  # landing_peak_force in the robot's body weights
+    landing_bounces: int = 0  # times a wheel left the ground again after touchdown
+    settle_time: float = math.nan  # s, touchdown -> `landed` (nan if it did not land)
+    landing_stroke: float = 0.0  # m, leg compression used after touchdown (body over wheels)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -124,6 +129,16 @@ def liftoff_push_torque(tr: Trajectory, cont: Contacts | None = None) -> float:
     return float(max(0.0, -np.mean(tr.knee_torque_cmd[cont.liftoff])))
 
 
+def landing_figures(tr: Trajectory, i_touch: int, contact_force: float = CONTACT_FORCE) -> tuple[int, float]:
+    """(wheel lift-offs after the touchdown sample ``i_touch``, the leg compression used m)."""
+    if i_touch >= len(tr.time):
+        return 0, 0.0
+    both = np.min(tr.ground_force[i_touch:], axis=1) > contact_force
+    bounces = int(np.count_nonzero(both[:-1] & ~both[1:]))
+    span = tr.body_height[i_touch:] - np.min(tr.wheel_bottom[i_touch:], axis=1)  # m, body over wheels
+    return bounces, float(max(span[0] - np.min(span), 0.0))
+
+
 def failed_metrics(height: float, reason: str) -> JumpMetrics:
     """The metrics of an episode that could not be simulated (a missed jump, not landed)."""
     return JumpMetrics(height, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, True, reason)
@@ -151,6 +166,10 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
     land_steps = rate[max(i_touch - 1, 0) :]
     jump_span = (idx >= i_push) & (idx < i_touch)
     cont = contacts(tr)
+    bounces, stroke = landing_figures(tr, i_touch)
+    peak = float(np.max(np.sum(tr.ground_force[i_touch:], axis=1))) if i_touch < n else 0.0
+    landed = "landed" in tr.events and not tr.fell and tr.diverged is None
+    settle = tr.events["landed"] - tr.events["touchdown"] if landed and "touchdown" in tr.events else math.nan
     failure = tr.diverged
     if failure is None and tr.fell:
         failure = "fell"
@@ -169,13 +188,17 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
         landing_torque_step=float(np.max(land_steps)) if land_steps.size else 0.0,
         takeoff_speed=float(tr.body_vz[i_lift]) if i_lift < n else 0.0,
         flight_time=float((i_touch - i_lift) * tr.timestep) if i_touch < n else 0.0,
-        landing_peak_force=float(np.max(np.sum(tr.ground_force[i_touch:], axis=1))) if i_touch < n else 0.0,
-        landed="landed" in tr.events and not tr.fell and tr.diverged is None,
+        landing_peak_force=peak,
+        landed=landed,
         fell=bool(tr.fell),
         failure=failure,
         recontacts=cont.recontacts,
         recontact_peak_force=cont.recontact_peak_force,
         liftoff_push_torque=liftoff_push_torque(tr, cont),
+        landing_peak_force_bw=peak / tr.weight if tr.weight > 0 else math.nan,
+        landing_bounces=bounces,
+        settle_time=settle,
+        landing_stroke=stroke,
     )
 
 

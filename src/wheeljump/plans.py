@@ -32,7 +32,7 @@ from wheeljump import profiles, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
 from wheeljump.files import read_text, write_json_atomic
-from wheeljump.laws import SmoothTuckFlight
+from wheeljump.laws import CompliantLanding, SmoothTuckFlight, SoftLanding
 from wheeljump.robot import RobotSpec
 
 METHODS = ("wjbd", "velocity", "botp")
@@ -128,10 +128,13 @@ class BotpParams:
     landing_length: float  # m
     shape: dict[str, float] = field(default_factory=dict)
     tuck_time: float = ControllerConfig.tuck_time  # s, lift-off -> tuck length
-    flight_apex: float | None = None  # m, the CoM apex on the nominal robot (JumpPlan's)
+    flight_apex: float | None = None  # m, the wheels' apex on the nominal robot (JumpPlan's)
+    landing: dict[str, float] = field(default_factory=dict)  # SoftLanding's (empty: hard)
 
     def as_dict(self) -> dict[str, Any]:
-        extra = {} if self.flight_apex is None else {"flight_apex": self.flight_apex}
+        extra: dict[str, Any] = {} if self.flight_apex is None else {"flight_apex": self.flight_apex}
+        if self.landing:
+            extra["landing"] = dict(self.landing)
         return {
             "profile": self.profile,
             "takeoff_speed": self.takeoff_speed,
@@ -148,6 +151,8 @@ class BotpParams:
         """Inverse of :meth:`as_dict`; raises KeyError, TypeError or ValueError if malformed."""
         if not isinstance(q.get("shape", {}), dict):
             raise TypeError("shape must be a table of the profile's parameters")
+        if not isinstance(q.get("landing", {}), dict):
+            raise TypeError("landing must be a table of the soft landing's parameters")
         return cls(
             str(q["profile"]),
             float(q["takeoff_speed"]),
@@ -157,9 +162,11 @@ class BotpParams:
             {k: float(v) for k, v in q.get("shape", {}).items()},
             float(q.get("tuck_time", ControllerConfig.tuck_time)),
             None if q.get("flight_apex") is None else float(q["flight_apex"]),
+            {k: float(v) for k, v in q.get("landing", {}).items()},
         )
 
 
+LANDING_KEYS = ("matching", "retract_time")  # laws.SoftLanding's plan parameters
 SHAPE_KEYS = {"sigmoid": ("steepness",), "spline": ("knot1", "knot2", "knot3", "knot4", "duration")}
 
 
@@ -178,6 +185,13 @@ def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
     need("tuck_time", p.tuck_time, 0.0, 2.0, "s")
     if p.flight_apex is not None:
         need("flight_apex", p.flight_apex, 0.0, 100.0, "m")
+    unknown = sorted(set(p.landing) - set(LANDING_KEYS))
+    if unknown:
+        raise InputError(f"unknown soft landing parameter {unknown[0]!r} (valid: {', '.join(LANDING_KEYS)})")
+    if "matching" in p.landing:
+        need("landing matching", p.landing["matching"], 0.0, 0.95, "(share of the fall speed)")
+    if "retract_time" in p.landing:
+        need("landing retract_time", p.landing["retract_time"], 0.005, 0.5, "s")
     keys = SHAPE_KEYS[p.profile]
     missing = [k for k in keys if k not in p.shape]
     if missing:
@@ -223,6 +237,7 @@ def botp_plan(spec: RobotSpec, p: BotpParams, cfg: ControllerConfig = Controller
         p.landing_length,
         make_profile(spec, p),
         flight=SmoothTuckFlight(),
+        landing=SoftLanding(**p.landing) if p.landing else CompliantLanding(),
         tuck_time=p.tuck_time,
         config=smooth_config(cfg),
         flight_apex=p.flight_apex,

@@ -365,6 +365,7 @@ def run(
             break
     tr = rec.trajectory(dt)
     tr.fell, tr.diverged = fell, diverged
+    tr.weight = sim.spec.total_mass * sim.spec.gravity  # N, the simulated robot's
     tr.events = dict(ctrl.events)
     tr.predicted_apex = ctrl.predicted_apex
     return tr

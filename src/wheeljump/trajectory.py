@@ -67,7 +67,8 @@ class Trajectory:
     timestep: float = 0.001
     fell: bool = False
     diverged: str | None = None  # reason, if the simulation blew up
-    predicted_apex: float | None = None  # m, the CoM apex the controller predicted in flight
+    predicted_apex: float | None = None  # m, the wheels' apex the controller predicted in flight
+    weight: float = 0.0  # N, the simulated robot's weight (0: not recorded)
 
     def save(self, path: str | Path) -> None:
         """Write NPZ (``.npz``) or CSV (anything else), atomically.
@@ -105,6 +106,7 @@ class Trajectory:
             "diverged": self.diverged,
             "events": {k: float(v) for k, v in self.events.items()},
             "predicted_apex": self.predicted_apex,
+            "weight": float(self.weight),
         }
 
     @classmethod
@@ -153,6 +155,7 @@ class Trajectory:
                 fell=bool(meta.get("fell", False)),
                 diverged=None if diverged is None else str(diverged),
                 predicted_apex=None if apex is None else float(apex),
+                weight=float(meta.get("weight", 0.0)),
             )
         except (TypeError, ValueError, AttributeError) as e:
             raise InputError(f"{p} is not a wheeljump trajectory: bad metadata ({e})") from None

@@ -94,6 +94,7 @@ this package imports neither Optuna nor PyTorch; :func:`optimize` does, and sets
 ``OMP_NUM_THREADS=1`` first unless it is set.
 """
 
+from ._landing import LANDING_TRIALS, LandingResult, optimize_landing
 from ._objective import (
     Evaluation,
     evaluate,
@@ -139,6 +140,9 @@ from ._space import SPEED_XTOL, check_space, search_space, to_params, warm_start
 from ._storage import create_or_load, load_study_plan, open_storage, quiet_optuna, storage_lock, study_name
 
 __all__ = [
+    "LANDING_TRIALS",
+    "LandingResult",
+    "optimize_landing",
     "CONSTRAINTS",
     "DEFAULT_ROBUST_SAMPLES",
     "DEFAULT_STORAGE",

@@ -1,0 +1,100 @@
+"""BOTP of the landing: a soft landing (:class:`~wheeljump.laws.SoftLanding`) for a given take-off.
+
+The take-off of the plan is kept; Optuna's GP sampler searches the landing leg length
+(fractions of the leg stroke), the share of the fall speed the wheels' retraction
+matches, and the retraction time (in fall times ``sqrt(max_length / g)``). The objective
+is the landing's peak ground force in body weights plus ``SETTLE_WEIGHT`` per second of
+settling; a trial is infeasible unless the robot landed upright with no wheel leaving the
+ground again, its knees off their fold stop and its pitch within ``MAX_LANDING_PITCH``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+from wheeljump import metrics, plans, sim
+from wheeljump.pool import limit_threads
+from wheeljump.robot import RobotSpec
+from wheeljump.trajectory import LANDING, Trajectory
+
+from ._settings import KNEE_MARGIN, MAX_LANDING_PITCH
+from ._storage import quiet_optuna
+
+LANDING_TRIALS = 30  # trials of a landing study
+SETTLE_WEIGHT = 1.0  # body weights per second of settling (touchdown -> landed)
+LENGTH_RANGE = (0.3, 0.75)  # landing leg length, fractions of the leg stroke above min_length
+MATCHING_RANGE = (0.0, 0.8)  # share of the fall speed the retraction takes off the wheels
+RETRACT_RANGE = (0.15, 0.6)  # retraction time, in fall times sqrt(max_length / g)
+WARM_START = {"length": 0.6, "matching": 0.5, "retract": 0.3}  # the first trial, in those units
+
+
+@dataclass(frozen=True)
+class LandingResult:
+    """The best soft landing found for a take-off: its plan parameters, metrics and trials."""
+
+    params: plans.BotpParams | None  # None: no feasible trial
+    metrics: metrics.JumpMetrics | None
+    n_trials: int
+    history: list[dict[str, Any]]  # per trial: peak_bw, settle_s, feasible
+
+
+def landing_params(spec: RobotSpec, p: plans.BotpParams, x: dict[str, float]) -> plans.BotpParams:
+    """The take-off ``p`` with the soft landing of searched values ``x`` (see the module)."""
+    lo, stroke = spec.leg.min_length, spec.max_length - spec.leg.min_length
+    fall_time = math.sqrt(spec.max_length / spec.gravity)
+    return replace(
+        p,
+        landing_length=lo + x["length"] * stroke,
+        landing={"matching": x["matching"], "retract_time": x["retract"] * fall_time},
+    )
+
+
+def landing_score(spec: RobotSpec, tr: Trajectory, m: metrics.JumpMetrics) -> tuple[float, float]:
+    """(objective, feasibility: <= 0 feasible) of a landing (see the module docstring)."""
+    if not m.landed:
+        return math.inf, 1.0
+    knees = tr.knee_angle[tr.phase == LANDING]
+    fold = float(knees.max()) if knees.size else 0.0
+    c_knee = fold - (spec.leg.knee_stops[1] - KNEE_MARGIN)
+    c_pitch = metrics.landing_pitch(tr) - MAX_LANDING_PITCH
+    c_bounce = 0.5 if m.landing_bounces else -0.5
+    return m.landing_peak_force_bw + SETTLE_WEIGHT * m.settle_time, max(c_knee, c_pitch, c_bounce)
+
+
+def optimize_landing(
+    spec: RobotSpec, height: float, p: plans.BotpParams, trials: int = LANDING_TRIALS, seed: int = 0
+) -> LandingResult:
+    """The soft landing of least peak force for the take-off of ``p`` at ``height`` (m)."""
+    import optuna
+
+    limit_threads()
+    quiet_optuna(optuna)
+    sampler = optuna.samplers.GPSampler(seed=seed, deterministic_objective=True, n_startup_trials=4)
+    study = optuna.create_study(direction="minimize", sampler=sampler)
+    study.enqueue_trial(WARM_START)
+    history: list[dict[str, Any]] = []
+    best: tuple[float, plans.BotpParams, metrics.JumpMetrics] | None = None
+    for _ in range(trials):
+        trial = study.ask()
+        x = {
+            "length": trial.suggest_float("length", *LENGTH_RANGE),
+            "matching": trial.suggest_float("matching", *MATCHING_RANGE),
+            "retract": trial.suggest_float("retract", *RETRACT_RANGE),
+        }
+        q = landing_params(spec, p, x)
+        tr = sim.jump(spec, plans.botp_plan(spec, q))
+        m = metrics.jump_metrics(tr, height)
+        value, feasibility = landing_score(spec, tr, m)
+        trial.set_constraint("feasibility", feasibility)
+        study.tell(trial, value if math.isfinite(value) else 100.0)
+        feasible = feasibility <= 0.0
+        history.append(
+            {"peak_bw": m.landing_peak_force_bw, "settle_time": m.settle_time, "feasible": feasible}
+        )
+        if feasible and (best is None or value < best[0]):
+            best = (value, q, m)
+    if best is None:
+        return LandingResult(None, None, trials, history)
+    return LandingResult(best[1], best[2], trials, history)
