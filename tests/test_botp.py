@@ -368,3 +368,19 @@ def test_a_robust_study_draws_its_robots_from_the_ranges_it_is_given():
     )
     with pytest.raises(InputError, match="unknown perturbation range 'lagg'"):
         botp.Settings(ranges=(("lagg", 0.0, 0.1),)).check()
+
+
+def test_the_landing_study_finds_a_softer_landing_for_the_same_take_off():
+    from wheeljump.botp._space import to_params, warm_start
+
+    spec = RobotSpec()
+    p = botp.evaluate(spec, HEIGHT, to_params(spec, HEIGHT, "sigmoid", warm_start(spec, "sigmoid")[1])).params
+    hard = botp.evaluate(spec, HEIGHT, p).metrics
+    soft = botp.optimize_landing(spec, HEIGHT, p, trials=3, seed=0)
+    assert soft.params is not None and soft.metrics is not None and soft.n_trials == 3
+    assert soft.params.landing and set(soft.params.landing) == set(plans.LANDING_KEYS)
+    m = soft.metrics
+    assert m.landed and m.landing_bounces == 0
+    assert m.landing_peak_force_bw < 0.5 * hard.landing_peak_force_bw  # at least halved
+    assert m.landing_torque_step <= plans.SMOOTH_TORQUE_RATE / 1000 + 1e-9  # N·m/ms: slewed
+    assert m.height_error == pytest.approx(hard.height_error, abs=1e-4)  # the take-off kept

@@ -277,3 +277,32 @@ def test_tuck_time_of_the_plan_wins_over_the_config():
     ctrl.start_push(plan, MockPlant(0.2).state(0.0))
     assert ctrl.tuck_time == 0.123
     assert profiles.cut_time(plan.profile) is None  # reset at push start
+
+
+def test_a_stroke_stops_the_body_within_its_distance_with_bounded_deceleration():
+    from wheeljump.laws import Stroke
+
+    stroke = Stroke(speed=2.4, distance=0.15, ramp=0.01)  # m/s, m, s
+    down, speed, a = stroke.at(stroke.duration)
+    assert down == pytest.approx(0.15, abs=1e-9) and speed == pytest.approx(0.0, abs=1e-9)
+    # the trapezoid's peak: a little above the constant deceleration v^2 / 2 D
+    assert 2.4**2 / (2 * 0.15) < stroke.deceleration < 1.1 * 2.4**2 / (2 * 0.15)
+    times = [i * 1e-4 for i in range(int(stroke.duration / 1e-4) + 1)]
+    decels = [stroke.at(t)[2] for t in times]
+    assert decels[0] == 0.0 and max(decels) == pytest.approx(stroke.deceleration)
+    steps = [abs(b - a) for a, b in zip(decels, decels[1:], strict=False)]
+    assert max(steps) <= stroke.deceleration / 0.01 * 1e-4 * 1.01  # ramps, no step
+    speeds = [stroke.at(t)[1] for t in times]
+    assert all(b <= a + 1e-12 for a, b in zip(speeds, speeds[1:], strict=False))  # slows only
+
+
+def test_an_approach_meets_the_touchdown_length_and_rate_continuously():
+    from wheeljump.laws import Approach
+    from wheeljump.postures import HeightTrajectory
+
+    ext = HeightTrajectory(0.15, 0.33, 1.0, 0.1)  # m, m, s, s
+    ap = Approach(ext, touchdown_length=0.30, touchdown_rate=-1.2, touchdown_time=1.25, retract_time=0.06)
+    assert ap.at(1.25) == pytest.approx((0.30, -1.2))  # the planned touchdown state
+    before, after = ap.at(1.25 - 0.06 - 1e-9), ap.at(1.25 - 0.06 + 1e-9)
+    assert before == pytest.approx(after, abs=1e-6)  # hold -> retraction without a step
+    assert ap.at(1.27)[0] == pytest.approx(0.30 - 1.2 * 0.02)  # a late ground: keep retracting

@@ -200,3 +200,15 @@ def test_the_push_left_at_lift_off():
     assert metrics.jump_metrics(tr, 0.25).liftoff_push_torque == 2.0
     tr.knee_torque_cmd[I_LIFT] = [1.0, 1.0]  # already retracting
     assert metrics.liftoff_push_torque(tr) == 0.0
+
+
+def test_landing_figures_count_bounces_and_the_stroke():
+    n = 8
+    cols = {k: np.zeros((n, c)) if c == 2 else np.zeros(n) for k, (_, c) in COLUMNS.items()}
+    cols["ground_force"] = np.array(
+        [[0, 0], [50, 40], [30, 30], [0, 20], [20, 20], [30, 30], [0, 0], [40, 40]], float
+    )  # N per wheel
+    cols["body_height"] = np.array([0.40, 0.38, 0.35, 0.33, 0.32, 0.33, 0.35, 0.36])  # m
+    bounces, stroke = metrics.landing_figures(Trajectory(**cols), 1)
+    assert bounces == 2  # both wheels down, then one up (step 3) and both up (step 6)
+    assert stroke == pytest.approx(0.38 - 0.32)  # m of body-over-wheel compression

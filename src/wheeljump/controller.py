@@ -122,7 +122,7 @@ class JumpPlan:
     landing: LandingLaw = field(default_factory=CompliantLanding)
     tuck_time: float | None = None  # s, flight tuck duration (None: the config's)
     config: ControllerConfig = field(default_factory=ControllerConfig)  # the controller's
-    flight_apex: float | None = None  # m, the CoM apex this plan reaches on the nominal robot
+    flight_apex: float | None = None  # m, the wheels' apex this plan reaches on the nominal robot
     # (predicted as in flight, laws.SmoothTuckFlight); the tuck is trimmed by a robot's
     # difference from it. None: the plan's tuck, untrimmed.
 
@@ -261,7 +261,7 @@ class Controller:
         self._knee_rate = math.inf  # N·m/s, the knee slew limit of push and flight commands
         self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
         self.apex_estimate = ApexEstimate(spec)  # the CoM's apex, from push start on
-        self.predicted_apex: float | None = None  # m, the CoM apex the flight law read
+        self.predicted_apex: float | None = None  # m, the wheels' apex the flight law predicted
 
     # ---- commands -----------------------------------------------------------
     def set_height(self, length: float, t: float, duration: float | None = None) -> None:

@@ -60,7 +60,7 @@ def evaluate(
 ) -> Evaluation:
     """Simulate the jump of ``p`` and score it; never raises on a bad simulation.
 
-    The returned params carry the nominal jump's CoM apex (``flight_apex``, unless ``p``
+    The returned params carry the nominal jump's predicted wheel apex (``flight_apex``, unless ``p``
     has one): replayed, the plan's flight trims its tuck to it on another robot.
 
     With ``robots`` (plant spec, disturbance) pairs, the robust evaluation: the plan

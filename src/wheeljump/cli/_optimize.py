@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from contextlib import nullcontext
 
 import click
 from rich.console import Console
@@ -69,6 +70,13 @@ from wheeljump.errors import InputError
     "--perturb", type=float, default=None, help="Perturbation scale of the --robust robots (default 0.2)."
 )
 @click.option(
+    "--landing",
+    type=click.Choice(["hard", "soft"]),
+    default="hard",
+    show_default=True,
+    help="soft: then optimize a velocity-matched, force-shaped landing for the best take-off.",
+)
+@click.option(
     "--out", "out_file", type=click.Path(dir_okay=False), default=None, help="Write the best plan as JSON."
 )
 @click.option("--json", "as_json", is_flag=True)
@@ -87,6 +95,7 @@ def optimize(
     robust,
     robust_samples,
     perturb,
+    landing,
     out_file,
     as_json,
 ):
@@ -158,15 +167,30 @@ def optimize(
             err=True,
         )
         sys.exit(130 if res.interrupted else 3)
+    params, m, landing_out = res.params, res.metrics, None
+    if landing == "soft":
+        with (
+            Console(stderr=True).status("BOTP of the landing", spinner="dots")
+            if not as_json
+            else nullcontext()
+        ):
+            soft = botp.optimize_landing(spec, height, params, seed=seed)
+        if soft.params is None or soft.metrics is None:
+            click.echo(
+                f"warning: no feasible soft landing in {soft.n_trials} trials; the plan lands hard", err=True
+            )
+        else:
+            landing_out = {"trials": soft.n_trials, "hard_peak_force_bw": m.landing_peak_force_bw}
+            params, m = soft.params, soft.metrics
     if out_file:
-        extra = {"study": res.study, "storage": storage, "metrics": res.metrics.as_dict()}
+        extra = {"study": res.study, "storage": storage, "metrics": m.as_dict()}
         if res.robust is not None:
             extra["robust"] = res.robust
-        plans.save_plan(out_file, spec, height, res.params, extra)
+        plans.save_plan(out_file, spec, height, params, extra)
     out = {
         "method": "botp",
-        **res.metrics.as_dict(),
-        "params": res.params.as_dict(),
+        **m.as_dict(),
+        "params": params.as_dict(),
         "profile": profile,
         "n_trials": res.n_trials,
         "trial_of_best": res.trial_of_best,
@@ -175,6 +199,8 @@ def optimize(
         "study": res.study,
         "storage": storage,
     }
+    if landing_out is not None:
+        out["landing"] = landing_out
     if res.robust is not None:
         out["robust"] = {k: v for k, v in res.robust.items() if k != "errors"} if not as_json else res.robust
     print_result(out, as_json, f"BOTP jump to {height} m")
