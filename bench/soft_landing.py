@@ -1,0 +1,129 @@
+"""Soft landing: the hard (compliant) landing of BOTP's take-off against the BOTP-optimized soft one.
+
+    python bench/soft_landing.py [--robots default upkie tita] [--trials 100]
+                                 [--landing-trials 30] [--out bench/results]
+
+Per robot and height (the default robot at 0.2, 0.3, 0.4 and 0.5 m; a robot file at 50 %
+of its reachable clearance range): ``botp.optimize`` of the take-off (``--trials``, seed 0),
+then ``botp.optimize_landing`` of its landing (``--landing-trials``). Reports the landing's
+peak ground force in body weights, bounces, the steepest landing knee-torque step
+(N·m/ms), the settle time (touchdown to landed) and the height error of both, and the
+acceptance check: soft landed, peak <= 4 BW at 0.2-0.4 m and <= 5 BW above (<= 5 BW on the
+robot files), no bounce, torque step <= 2 N·m/ms, settle <= 1 s, take-off error <= 0.1 %.
+Writes ``soft_landing.json`` to ``--out`` and prints the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from wheeljump import botp, plans, robot
+from wheeljump.files import write_json_atomic
+
+DEFAULT_HEIGHTS = (0.2, 0.3, 0.4, 0.5)  # m
+ROBOTS_DIR = Path(__file__).resolve().parents[2] / "shared" / "robots"  # the shared robot files
+MIN_HEIGHT = 0.05  # m, the least jump (plans.check_height)
+
+
+def spec_and_heights(name: str) -> tuple[robot.RobotSpec, list[float]]:
+    if name == "default":
+        return robot.RobotSpec(), list(DEFAULT_HEIGHTS)
+    path = Path(name) if Path(name).suffix == ".toml" else ROBOTS_DIR / f"{name}.toml"
+    spec = robot.load(path)
+    top = plans.reachable_max(spec)
+    return spec, [round(MIN_HEIGHT + 0.5 * (top - MIN_HEIGHT), 3)]
+
+
+def acceptance(robot_name: str, height: float, soft: dict) -> bool:
+    cap = 4.0 if robot_name == "default" and height <= 0.4 + 1e-9 else 5.0
+    return bool(
+        soft["landed"]
+        and soft["landing_peak_force_bw"] <= cap
+        and soft["landing_bounces"] == 0
+        and soft["landing_torque_step"] <= 2.0
+        and soft["settle_time"] <= 1.0
+        and abs(soft["height_error"]) <= 0.001
+    )
+
+
+KEYS = (
+    "landed",
+    "landing_peak_force_bw",
+    "landing_bounces",
+    "landing_torque_step",
+    "settle_time",
+    "height_error",
+)
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robots", nargs="+", default=["default", "upkie", "tita"])
+    ap.add_argument("--trials", type=int, default=100)
+    ap.add_argument("--landing-trials", type=int, default=botp.LANDING_TRIALS)
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args(argv)
+    t_all = time.perf_counter()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        url = f"sqlite:///{Path(tmp) / 'soft.db'}"
+        for name in args.robots:
+            spec, heights = spec_and_heights(name)
+            for h in heights:
+                res = botp.optimize(spec, h, botp.Settings(trials=args.trials, seed=0), url)
+                if res.params is None or res.metrics is None:
+                    print(f"{name} {h:.3f} m: no feasible take-off in {res.n_trials} trials", flush=True)
+                    rows.append({"robot": name, "height": h, "takeoff_feasible": False})
+                    continue
+                t0 = time.perf_counter()
+                lr = botp.optimize_landing(spec, h, res.params, args.landing_trials, seed=0)
+                hard = {k: getattr(res.metrics, k) for k in KEYS}
+                soft = None if lr.metrics is None else {k: getattr(lr.metrics, k) for k in KEYS}
+                row = {
+                    "robot": name,
+                    "height": h,
+                    "hard": hard,
+                    "soft": soft,
+                    "soft_params": None if lr.params is None else lr.params.as_dict(),
+                    "landing_trials": lr.n_trials,
+                    "landing_wall_time": time.perf_counter() - t0,
+                    "acceptance_met": soft is not None and acceptance(name, h, soft),
+                }
+                rows.append(row)
+                shown = (
+                    "no feasible soft landing"
+                    if soft is None
+                    else (
+                        f"soft {soft['landing_peak_force_bw']:.2f} BW, bounces {soft['landing_bounces']}, "
+                        f"step {soft['landing_torque_step']:.2f} N·m/ms, settle {soft['settle_time']:.2f} s, "
+                        f"error {100 * soft['height_error']:+.3f} %"
+                    )
+                )
+                print(
+                    f"{name:8s} {h:.3f} m: hard {hard['landing_peak_force_bw']:.2f} BW, step "
+                    f"{hard['landing_torque_step']:.2f}, settle {hard['settle_time']:.2f} s"
+                    f" | {shown} | {'met' if row['acceptance_met'] else 'not met'}",
+                    flush=True,
+                )
+    words = sys.argv[1:] if argv is None else argv
+    out = {
+        "command": " ".join(["python bench/soft_landing.py", *words]),
+        "machine": f"{platform.node()}, Python {platform.python_version()}",
+        "trials": args.trials,
+        "landing_trials": args.landing_trials,
+        "rows": rows,
+        "wall_time": time.perf_counter() - t_all,
+    }
+    path = args.out / "soft_landing.json"
+    write_json_atomic(path, out)
+    print(f"wrote {path} in {out['wall_time'] / 60:.1f} min")
+    return out
+
+
+if __name__ == "__main__":
+    main()
