@@ -4,7 +4,9 @@ import math
 
 import pytest
 
-from wheeljump.drive import DriveCommand, Drives, lag_factor, torque_command
+from wheeljump import robot
+from wheeljump.drive import DriveCommand, Drives, for_robot, lag_factor, torque_command
+from wheeljump.robot import TorqueSpeed
 
 DT = 0.001  # s
 
@@ -81,3 +83,38 @@ def test_the_slew_limit_holds_from_the_last_demand():
 def test_a_negative_delay_is_refused():
     with pytest.raises(ValueError, match="delay_steps"):
         one(delay_steps=-1)
+
+
+def test_a_torque_speed_curve_limits_the_drive_in_the_direction_of_motion():
+    curve = TorqueSpeed(peak_torque=48.0, derate_speed=10.0, no_load_speed=30.0)
+    drv = Drives(DT, [curve])
+    assert drv.derates and drv.limits == [48.0]
+    for w in (0.0, 5.0, 10.0, 20.0, 30.0, 40.0):
+        assert drv.step([torque_command(100.0)], [0.0], [w])[0] == curve.available(w)
+        assert drv.step([torque_command(-100.0)], [0.0], [w])[0] == -48.0  # braking: the peak
+        assert drv.step([torque_command(-100.0)], [0.0], [-w])[0] == -curve.available(w)
+    assert drv.step([torque_command(100.0)], [0.0], [20.0])[0] == pytest.approx(24.0)  # halfway down
+    # a number is the old limit: derated from zero speed, as before the curves
+    old = Drives(DT, [35.0], [True], 20.0)
+    new = Drives(DT, [TorqueSpeed(35.0, 0.0, 20.0)])
+    for w in (0.0, 3.0, 10.0, 19.0, 25.0):
+        assert old.step([torque_command(100.0)], [0.0], [w]) == new.step([torque_command(100.0)], [0.0], [w])
+
+
+def test_the_drives_of_a_robot_have_their_groups_curves():
+    spec = robot.from_dict(
+        {
+            "actuators": {
+                "joint_speed_limit": 25.0,
+                "knee_peak_torque": 50.0,
+                "knee_derate_speed": 5.0,
+                "wheel_no_load_speed": 100.0,
+                "motor_delay": 0.002,
+            }
+        }
+    )
+    groups = ("hip", "knee", "wheel")
+    drv = for_robot(spec, groups, extra_delay_steps=1)
+    assert drv.curves == [spec.actuators.torque_speed(g) for g in groups]
+    assert drv.limits == [35.0, 50.0, 5.0] and drv.delay_steps == 3
+    assert not for_robot(robot.RobotSpec(), groups).derates  # the default robot: no curve bites

@@ -151,6 +151,13 @@ def test_robot_show_prints_the_derived_quantities() -> None:
     assert 0 < derived["com_height_at_stance"] < derived["stance_length"] + spec.body.size[2]
     assert derived["reachable_clearance_min"] == 0.05
     assert derived["reachable_clearance_max"] == plans.reachable_max(spec)
+    curves = json.loads(r.stdout)["torque_speed"]
+    assert curves["knee"] == {
+        "continuous_torque": 16.0,
+        "peak_torque": 16.0,
+        "derate_speed": 0.0,
+        "no_load_speed": 28.8,
+    }
 
 
 def test_com_height_of_the_default_robot_by_hand() -> None:
@@ -174,8 +181,14 @@ def test_rich_import_adds_the_stops_and_the_wheel_inertia(upkie: importer.Import
     assert lg.knee_direction == "forward"
     assert wh.inertia == pytest.approx(0.0001746, rel=1e-3)  # the disc would say 0.000231
     assert upkie.spec.body.com_offset is None and lg.thigh_com is None  # full only
+    # the wheels' URDF velocity (111 rad/s) is their no-load speed; the legs' (28.8) the speed limit
+    act = upkie.spec.actuators
+    assert act.torque_speed("wheel") == robot.TorqueSpeed(1.7, 0.0, 111.0)
+    assert act.torque_speed("knee") == robot.TorqueSpeed(16.0, 0.0, 28.8) and act.knee_no_load_speed is None
+    assert any(n.startswith("torque-speed curves") and "wheel 111 rad/s" in n for n in upkie.notes)
     basic = importer.import_model(UPKIE_URDF, contract="basic").spec
     assert basic.leg.hip_range is None and basic.wheel.inertia is None
+    assert basic.actuators.torque_speed("wheel").no_load_speed == math.inf
     assert (basic.leg.thigh_mass, basic.body.size) == (lg.thigh_mass, upkie.spec.body.size)
 
 

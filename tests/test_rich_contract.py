@@ -37,7 +37,8 @@ RICH_KEYS = {
         "knee_direction",
     },
     "wheel": {"inertia"},
-    "actuators": {"hip_armature", "knee_armature", "wheel_armature"},
+    "actuators": {"hip_armature", "knee_armature", "wheel_armature"}
+    | {f"{g}_{c}" for g in robot.GROUPS for c in ("peak_torque", "derate_speed", "no_load_speed")},
 }
 
 
@@ -193,6 +194,11 @@ def test_rich_fields_round_trip_through_toml(tmp_path: Path) -> None:
         ("leg", "calf_inertia", -1.0, ">= 0"),
         ("body", "com_offset", [0.0, -0.1], "> 0 m"),
         ("wheel", "inertia", math.nan, "number"),
+        ("actuators", "knee_peak_torque", 20.0, "knee_peak_torque must be >= knee_torque_limit"),
+        ("actuators", "hip_peak_torque", -1.0, "> 0"),
+        ("actuators", "knee_derate_speed", 5.0, "needs a finite knee_no_load_speed or joint_speed_limit"),
+        ("actuators", "wheel_derate_speed", 5.0, "needs a finite wheel_no_load_speed"),
+        ("actuators", "knee_no_load_speed", 0.0, "> 0 rad/s"),
     ],
 )
 def test_bad_rich_fields_are_one_line_errors(section: str, key: str, value: object, message: str) -> None:
@@ -223,3 +229,40 @@ def test_the_controller_models_follow_the_rich_fields() -> None:
     assert p.wheel_inertia == pytest.approx(2 * (0.0015 + 0.0005))
     base = balance.pendulum_params(robot.RobotSpec(), 0.3)
     assert base.wheel_inertia == pytest.approx(2 * 0.5 * 1.0 * 0.05**2)
+
+
+def test_the_torque_speed_curves_default_to_the_torque_limits_and_the_speed_limit() -> None:
+    act = _spec("tita").actuators  # joint_speed_limit 30 rad/s
+    assert act.torque_speed("knee") == robot.TorqueSpeed(act.knee_torque_limit, 0.0, 30.0)
+    assert act.torque_speed("hip") == robot.TorqueSpeed(act.hip_torque_limit, 0.0, 30.0)
+    assert act.torque_speed("wheel") == robot.TorqueSpeed(act.wheel_torque_limit, 0.0, math.inf)
+    with pytest.raises(ValueError, match="hip, knee, wheel"):
+        act.torque_speed("ankle")
+
+
+def test_a_torque_speed_curve_is_the_peak_then_a_line_to_zero() -> None:
+    # A DC motor model (Isaac Lab's DCMotor, as DDT_Lab gives TITA's legs): 80 N·m stall
+    # falling to 0 at 30 rad/s, clipped at 60 N·m: flat to 30 (1 - 60 / 80) = 7.5 rad/s.
+    spec = robot.from_dict(
+        {
+            "actuators": {
+                "knee_torque_limit": 50.0,
+                "knee_peak_torque": 60.0,
+                "knee_derate_speed": 7.5,
+                "knee_no_load_speed": 30.0,
+            }
+        }
+    )
+    curve = spec.actuators.torque_speed("knee")
+    stall, w0 = 80.0, 30.0
+    for w in (0.0, 3.0, 7.5, 10.0, 20.0, 29.0, 30.0, 45.0):
+        dc_motor = min(60.0, max(0.0, stall * (1 - w / w0)))
+        assert curve.available(w) == pytest.approx(dc_motor, abs=1e-9)
+        assert curve.available(-w) == curve.available(w)
+    hip = spec.actuators.torque_speed("hip")  # the other groups as before
+    assert (hip.peak_torque, hip.no_load_speed) == (spec.actuators.hip_torque_limit, math.inf)
+    assert hip.available(100.0) == hip.peak_torque
+    # the model clamps at the peak (the drives do the rest); the file round-trips
+    m = model.build(spec)
+    assert m.actuator("left_knee").ctrlrange[1] == 60.0 and m.actuator("left_hip").ctrlrange[1] == 35.0
+    assert robot.from_dict(robot.to_dict(spec)) == spec and spec.hash() != robot.RobotSpec().hash()

@@ -11,8 +11,9 @@ actuators); each physics step it
    *current* position ``q`` and speed ``dq`` (the drive's own fast loop),
 3. limits its change to ``torque_rate_limit`` N·m/s from the last step's demand
    (the smooth plans' knee slew limit; ``inf``: none),
-4. clamps it to the torque limit and derates it linearly to zero at the joint
-   speed limit in the direction of motion (the torque-speed envelope; hips and knees),
+4. clamps it to the joint's peak torque and, in the direction of motion, to its
+   torque-speed curve (:class:`~wheeljump.robot.TorqueSpeed`: the peak up to the
+   derating speed, then linearly down to zero at the no-load speed),
 5. passes it through a first-order lag of ``torque_time_constant`` s (the current
    loop), discretised exactly for a torque held over each step:
    ``tau += (1 - exp(-dt / T)) (demand - tau)``, settled on the first step's torque
@@ -20,6 +21,7 @@ actuators); each physics step it
 
 With no delay and no lag a drive is exactly the PD law and the clamps the
 controller used to apply itself (same floating-point operations).
+:func:`for_robot` makes the drives of a robot spec, each joint with its group's curve.
 """
 
 from __future__ import annotations
@@ -29,6 +31,8 @@ import math
 from collections import deque
 from collections.abc import Callable, Sequence
 from typing import NamedTuple, cast
+
+from wheeljump.robot import RobotSpec, TorqueSpeed
 
 
 class DriveCommand(NamedTuple):
@@ -75,9 +79,12 @@ class Drives:
 
     Args:
         timestep: the physics step (s), the drives' loop period.
-        limits: torque limit of each joint (N·m).
-        derated: whether each joint's torque is derated with speed.
-        speed_limit: joint speed (rad/s) where a derated torque reaches zero (``inf``: none).
+        limits: each joint's torque-speed curve, or its torque limit (N·m), then derated
+            linearly from zero speed to ``speed_limit`` where ``derated`` says so.
+        derated: for torque limits given as numbers, whether each is derated with speed
+            (None: none is).
+        speed_limit: joint speed (rad/s) where a derated torque limit reaches zero
+            (``inf``: none).
         delay_steps: command delay in physics steps (>= 0).
         time_constant: the produced torque's first-order lag (s, 0: none).
     """
@@ -85,18 +92,21 @@ class Drives:
     def __init__(
         self,
         timestep: float,
-        limits: Sequence[float],
-        derated: Sequence[bool],
+        limits: Sequence[float | TorqueSpeed],
+        derated: Sequence[bool] | None = None,
         speed_limit: float = math.inf,
         delay_steps: int = 0,
         time_constant: float = 0.0,
     ) -> None:
         if delay_steps < 0:
             raise ValueError(f"delay_steps must be >= 0, got {delay_steps}")
+        derated = [False] * len(limits) if derated is None else list(derated)
+        self.curves = [
+            lim if isinstance(lim, TorqueSpeed) else TorqueSpeed(lim, 0.0, speed_limit if der else math.inf)
+            for lim, der in zip(limits, derated, strict=True)
+        ]
         self.dt = timestep
-        self.limits = list(limits)
-        self.derated = list(derated)
-        self.speed_limit = speed_limit
+        self.limits = [c.peak_torque for c in self.curves]  # N·m, the clamp of each joint
         self.delay_steps = delay_steps
         self.time_constant = time_constant
         self._alpha = lag_factor(timestep, time_constant)
@@ -106,14 +116,18 @@ class Drives:
         self.commanded = [0.0] * n  # N·m, the same within the torque limits (recorded)
         self.torque = [0.0] * n  # N·m, the produced torques (after limits and lag)
         self._settled = False  # the lag starts settled on the first command's torque
-        # Per joint, fixed for the episode: (torque limit, derated with speed?). A joint is
-        # derated only where the speed limit is finite (the usual case: no joint is).
+        # Per joint, fixed for the episode: (peak torque, derated with speed?, derating
+        # speed, span from it to the no-load speed). Derated where the no-load speed is
+        # finite (the usual case: no joint is).
         self._joints = [
-            (lim, der and speed_limit != math.inf) for lim, der in zip(self.limits, self.derated, strict=True)
+            (c.peak_torque, c.no_load_speed != math.inf, c.derate_speed, c.no_load_speed - c.derate_speed)
+            for c in self.curves
         ]
+        #: whether any joint's torque depends on its speed (then :meth:`step` wants the speeds)
+        self.derates = any(der for _, der, _, _ in self._joints)
         # The usual drives: no derated joint and no lag (a delay is only the FIFO). Their
         # step is the PD law, the slew limit and the torque limit alone.
-        self._plain = self._alpha == 1.0 and not any(der for _, der in self._joints)
+        self._plain = self._alpha == 1.0 and not self.derates
 
     def step(
         self,
@@ -155,9 +169,8 @@ class Drives:
                     tau = lim
                 commanded[i] = out[i] = tau
             return out.copy()
-        speed_limit = self.speed_limit
         alpha = self._alpha if self._settled else 1.0  # the lag's first step: settled on it
-        for i, ((position, velocity, tau, kp, kd, rate, offset), (lim, derated)) in enumerate(
+        for i, ((position, velocity, tau, kp, kd, rate, offset), (lim, derated, w_derate, span)) in enumerate(
             zip(commands, self._joints, strict=True)
         ):
             if kp or kd:
@@ -177,10 +190,11 @@ class Drives:
             if tau > hi:
                 tau = hi
             commanded[i] = tau
-            if derated:  # the torque-speed envelope, in the direction of motion (within the
-                # torque limit: clamping to it first changes nothing)
+            if derated:  # the torque-speed curve, in the direction of motion (within the
+                # peak: clamping to it first changes nothing); as TorqueSpeed.available
                 w = dq[i] if speed is None else speed[i]
-                avail = lim * max(0.0, 1.0 - abs(w) / speed_limit)
+                a = abs(w)
+                avail = lim if a <= w_derate else lim * max(0.0, 1.0 - (a - w_derate) / span)
                 if w > 0:
                     hi = avail
                 elif w < 0:
@@ -194,3 +208,16 @@ class Drives:
             out[i] = tau
         self._settled = True
         return out.copy()
+
+
+def for_robot(spec: RobotSpec, groups: Sequence[str], extra_delay_steps: int = 0) -> Drives:
+    """The drives of ``spec``'s joints, one per entry of ``groups`` (``"hip"``, ``"knee"``,
+    ``"wheel"``): each with its group's torque-speed curve, the spec's command delay (plus
+    ``extra_delay_steps``) and torque lag."""
+    act = spec.actuators
+    return Drives(
+        spec.sim.timestep,
+        [act.torque_speed(group) for group in groups],
+        delay_steps=spec.delay_steps + extra_delay_steps,
+        time_constant=act.torque_time_constant,
+    )

@@ -3,8 +3,9 @@
 Full 3D, floating base, six torque-driven joints (per side: hip, knee, wheel),
 cylinder wheels on a floor plane. Point masses are small spheres that carry
 mass but never collide; only the wheels and the body box touch the floor.
-Torque limits are the actuators' ``ctrlrange`` (clamped by MuJoCo); the
-torque-speed derating of ``joint_speed_limit`` is applied by :mod:`sim`.
+Each actuator's ``ctrlrange`` is its group's peak torque (clamped by MuJoCo; the torque
+limit when no peak is given); the rest of the torque-speed curve is the drives'
+(:mod:`drive`, run by :mod:`sim`).
 """
 
 from __future__ import annotations
@@ -142,9 +143,8 @@ def mjcf(
       </body>""")
     actuators = []
     for side in SIDES:
-        for j, lim in zip(
-            JOINTS, (act.hip_torque_limit, act.knee_torque_limit, act.wheel_torque_limit), strict=True
-        ):
+        for j in JOINTS:
+            lim = act.torque_speed(j).peak_torque
             actuators.append(
                 f'    <motor name="{side}_{j}" joint="{side}_{j}" ctrlrange="{_f(-lim)} {_f(lim)}"/>'
             )

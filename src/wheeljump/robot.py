@@ -30,6 +30,10 @@ only when set)::
                 knee_direction                "forward" or "backward"
     [wheel]     inertia                       spin inertia, kg m^2
     [actuators] hip_armature, knee_armature, wheel_armature   rotor inertia, kg m^2
+                <group>_peak_torque           N·m, >= <group>_torque_limit
+                <group>_derate_speed          rad/s, where the torque starts to fall
+                <group>_no_load_speed         rad/s, where it reaches zero (inf: never)
+                (group: hip, knee, wheel; see :class:`TorqueSpeed`)
 """
 
 from __future__ import annotations
@@ -61,6 +65,7 @@ INF = math.inf
 # Fixed by the model built from every spec (not TOML fields):
 KNEE_RANGE = (0.02, 2.95)  # rad, mechanical stops: just short of straight .. fully folded
 POINT_RADIUS = 0.012  # m, radius of the spheres that carry lumped masses (inertia only)
+GROUPS = ("hip", "knee", "wheel")  # the joint groups; each has its drives' torque-speed curve
 
 
 @dataclass(frozen=True)
@@ -116,6 +121,27 @@ class Wheel:
 
 
 @dataclass(frozen=True)
+class TorqueSpeed:
+    """A joint group's torque-speed curve: the torque its drive produces in the direction of
+    motion is ``peak_torque`` up to ``derate_speed``, then falls linearly to zero at
+    ``no_load_speed`` (``inf``: never); against the motion (braking) the peak is there at any
+    speed. The default robot's curve is flat at its torque limit.
+    """
+
+    peak_torque: float  # N·m
+    derate_speed: float = 0.0  # rad/s
+    no_load_speed: float = INF  # rad/s
+
+    def available(self, speed: float) -> float:
+        """The torque (N·m, >= 0) available in the direction of a joint speed ``speed`` (rad/s)."""
+        w = abs(speed)
+        if w <= self.derate_speed:
+            return self.peak_torque
+        slope_share = (w - self.derate_speed) / (self.no_load_speed - self.derate_speed)
+        return self.peak_torque * max(0.0, 1.0 - slope_share)
+
+
+@dataclass(frozen=True)
 class Actuators:
     """Six joints, each with its servo drive; limits are the drives' (N·m, rad/s).
 
@@ -139,6 +165,31 @@ class Actuators:
     hip_armature: float = 0.0
     knee_armature: float = 0.0
     wheel_armature: float = 0.0
+    # Torque-speed curves (N·m, rad/s; None: see above)
+    hip_peak_torque: float | None = None
+    hip_derate_speed: float | None = None
+    hip_no_load_speed: float | None = None
+    knee_peak_torque: float | None = None
+    knee_derate_speed: float | None = None
+    knee_no_load_speed: float | None = None
+    wheel_peak_torque: float | None = None
+    wheel_derate_speed: float | None = None
+    wheel_no_load_speed: float | None = None
+
+    def torque_speed(self, group: str) -> TorqueSpeed:
+        """The torque-speed curve of ``group`` (one of :data:`GROUPS`), left-out keys filled in."""
+        if group not in GROUPS:
+            raise ValueError(f"group must be one of {', '.join(GROUPS)}, got {group!r}")
+        peak = getattr(self, f"{group}_peak_torque")
+        derate = getattr(self, f"{group}_derate_speed")
+        no_load = getattr(self, f"{group}_no_load_speed")
+        if no_load is None:
+            no_load = INF if group == "wheel" else self.joint_speed_limit
+        return TorqueSpeed(
+            getattr(self, f"{group}_torque_limit") if peak is None else peak,
+            0.0 if derate is None else derate,
+            no_load,
+        )
 
 
 @dataclass(frozen=True)

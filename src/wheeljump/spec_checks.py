@@ -49,7 +49,12 @@ OPTIONAL: dict[str, set[str]] = {
         "knee_direction",
     },
     "wheel": {"inertia"},
-    "actuators": {"hip_armature", "knee_armature", "wheel_armature"},
+    "actuators": {"hip_armature", "knee_armature", "wheel_armature"}
+    | {
+        f"{group}_{curve}"
+        for group in ("hip", "knee", "wheel")
+        for curve in ("peak_torque", "derate_speed", "no_load_speed")
+    },
 }
 PAIRS = {"com_offset", "hip_range", "knee_range"}  # [a, b] lists in TOML
 NONNEGATIVE |= {
@@ -61,7 +66,12 @@ NONNEGATIVE |= {
     "calf_com",
     "calf_inertia",
     "inertia",
+    "hip_derate_speed",
+    "knee_derate_speed",
+    "wheel_derate_speed",
 }
+# Speeds where a torque reaches zero: > 0, and inf means never
+ZERO_TORQUE_SPEEDS = {"joint_speed_limit", "hip_no_load_speed", "knee_no_load_speed", "wheel_no_load_speed"}
 KNEE_DIRECTIONS = ("forward", "backward")
 
 
@@ -97,7 +107,7 @@ def check_number(section: str, key: str, value: Any) -> float:
     v = float(value)
     if math.isnan(v):
         raise InputError(f"{name} must be a number, got NaN")
-    if key == "joint_speed_limit":
+    if key in ZERO_TORQUE_SPEEDS:
         if not v > 0:
             raise InputError(f"{name} must be > 0 rad/s (or inf for no limit), got {v}")
         return v
@@ -181,8 +191,36 @@ def validate_rich(spec: RobotSpec) -> None:
         raise InputError(
             f"[leg] calf_com must be in [0, calf_length = {lg.calf_length:g}] m, got {lg.calf_com:g}"
         )
+    for group in ("hip", "knee", "wheel"):
+        check_torque_speed(spec, group)
     if spec.body.com_offset is not None and spec.body.com_offset[1] <= 0:
         raise InputError(
             "[body] com_offset z must be > 0 m (the body's CoM above the hip axis), "
             f"got {spec.body.com_offset[1]:g}"
+        )
+
+
+def check_torque_speed(spec: RobotSpec, group: str) -> None:
+    """The torque-speed curve of ``group``: the peak at least the continuous torque, and
+    derating that starts below the no-load speed."""
+    act = spec.actuators
+    curve = act.torque_speed(group)
+    limit = getattr(act, f"{group}_torque_limit")
+    if curve.peak_torque < limit:
+        raise InputError(
+            f"[actuators] {group}_peak_torque must be >= {group}_torque_limit "
+            f"(the continuous torque, {limit:g} N·m), got {curve.peak_torque:g}"
+        )
+    if getattr(act, f"{group}_derate_speed") is None:
+        return
+    if not math.isfinite(curve.no_load_speed):
+        also = "" if group == "wheel" else " or joint_speed_limit"
+        raise InputError(
+            f"[actuators] {group}_derate_speed needs a finite {group}_no_load_speed{also} "
+            "(rad/s, where the torque reaches zero)"
+        )
+    if curve.derate_speed >= curve.no_load_speed:
+        raise InputError(
+            f"[actuators] {group}_derate_speed must be < the no-load speed "
+            f"({curve.no_load_speed:g} rad/s), got {curve.derate_speed:g}"
         )

@@ -66,8 +66,8 @@ def leg_range(spec: RobotSpec) -> tuple[float, float, float]:
 def _tuck_time_range(spec: RobotSpec, top: float) -> tuple[float, float]:
     t = fall_time(spec)
     lo, hi = _mm(TUCK_TIME[0] * t), _mm(TUCK_TIME[1] * t)
-    speed = spec.actuators.joint_speed_limit
-    if math.isfinite(speed) and speed > 0:  # the quintic's peak knee rate within the limit
+    speed = spec.actuators.torque_speed("knee").no_load_speed  # rad/s, where the knee's torque is 0
+    if math.isfinite(speed) and speed > 0:  # the quintic's peak knee rate within it
         travel = abs(kinematics.knee_angle(spec, spec.leg.min_length) - kinematics.knee_angle(spec, top))
         lo = max(lo, _mm(kinematics.MIN_JERK_PEAK * travel / speed))
     return min(lo, _mm(0.5 * hi)), hi

@@ -32,6 +32,7 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
         "max_clearance_model": wjbd.max_clearance(spec),
         **derived_quantities(spec),
     }
+    data["torque_speed"] = torque_speed_curves(spec)
     if as_json:
         click.echo(json.dumps(data, indent=2, default=str))
         return
@@ -39,6 +40,22 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
         console.print("[bold]default robot[/bold] (the paper's 7.8 kg robot)")
     for section, content in data.items():
         print_result(content, False, f"[{section}]")
+
+
+def torque_speed_curves(spec: robot_mod.RobotSpec) -> dict[str, dict[str, float]]:
+    """Each joint group's torque-speed curve: continuous and peak torque (N·m), the speed
+    where derating starts and the no-load speed (rad/s)."""
+    act = spec.actuators
+    out = {}
+    for group in robot_mod.GROUPS:
+        curve = act.torque_speed(group)
+        out[group] = {
+            "continuous_torque": getattr(act, f"{group}_torque_limit"),
+            "peak_torque": curve.peak_torque,
+            "derate_speed": curve.derate_speed,
+            "no_load_speed": curve.no_load_speed,
+        }
+    return out
 
 
 def derived_quantities(spec: robot_mod.RobotSpec) -> dict[str, float]:

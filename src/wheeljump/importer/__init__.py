@@ -30,7 +30,10 @@ hip stops allow with the hip->axle line vertical.
 Torque limits are the joints' effort limits (URDF ``effort``, MJCF
 ``actuatorfrcrange``, else the actuators' force range); the speed limit is the smallest
 hip/knee URDF ``velocity`` (MuJoCo's compiler drops it, so it is read from the URDF's
-``<limit>`` elements). Damping and dry friction are the joints'.
+``<limit>`` elements). The richer contracts also take each group's smallest URDF
+``velocity`` as its no-load speed where it differs from that (a wheel's, say); neither
+format has a peak torque or a derating speed, so each torque-speed curve falls linearly
+from the effort limit at rest to zero at the no-load speed. Damping and dry friction are the joints'.
 """
 
 from __future__ import annotations
@@ -209,6 +212,11 @@ def import_model(
         if m.joint(found[s][r]).name in vel
     ]
     speed = min(speeds) if speeds else math.inf
+    names = {role: [m.joint(found[s][role]).name for s in SIDES] for role in ROLES}
+    # rad/s, each group's smallest URDF velocity limit: its no-load speed
+    no_load = {
+        role: min(vel[n] for n in ns if n in vel) for role, ns in names.items() if any(n in vel for n in ns)
+    }
     if not speeds:
         notes.append("no hip/knee velocity limit in the source: joint_speed_limit = inf")
 
@@ -274,6 +282,9 @@ def import_model(
             backward=backward,
             armature=arm,
             full=contract == "full",
+            no_load={
+                role: v for role, v in no_load.items() if v != (math.inf if role == "wheel" else _r(speed))
+            },
         )
         for section, values in rich.items():
             data[section].update(values)
@@ -288,6 +299,12 @@ def import_model(
             )
         )
     spec = robot_mod.from_dict(data)
+    notes.append(
+        "torque-speed curves (no peak torque or derating speed in the source): each group's torque "
+        "falls linearly from its limit at rest to zero at "
+        + ", ".join(f"{role} {spec.actuators.torque_speed(role).no_load_speed:g}" for role in ROLES)
+        + " rad/s"
+    )
     # Whole robot, straight legs: mass and CoM height above the axles.
     mass_all, com_all, _ = _group(m, d, robot_bodies)
     axle_z = 0.5 * float(d.xanchor[found["left"]["wheel"]][2] + d.xanchor[found["right"]["wheel"]][2])

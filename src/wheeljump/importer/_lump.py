@@ -215,6 +215,7 @@ def _rich_fields(
     backward: bool,
     armature: dict[str, float],
     full: bool,
+    no_load: dict[str, float],
 ) -> dict[str, dict[str, Any]]:
     """The richer contract's fields the source has, by section."""
 
@@ -248,4 +249,6 @@ def _rich_fields(
     for role, value in armature.items():
         if value > 0:
             out["actuators"][f"{role}_armature"] = _r(value)
+    for role, speed in no_load.items():  # rad/s, the group's URDF velocity limit
+        out["actuators"][f"{role}_no_load_speed"] = _r(speed)
     return {k: v for k, v in out.items() if v}
