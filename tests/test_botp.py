@@ -159,6 +159,84 @@ def test_a_study_whose_trials_all_fail_stops_with_one_line(tmp_path, monkeypatch
     assert "Traceback" not in err and len(err.strip().splitlines()) == botp.MAX_FAILED_IN_A_ROW
 
 
+def _falls_mostly(spec, height, p, energy_weight, robots=()):
+    """A robot that cannot land: three trials in four fall, the fourth lands pitched too far."""
+    from wheeljump import metrics
+    from wheeljump.botp._objective import Evaluation
+
+    _falls_mostly.calls += 1
+    if _falls_mostly.calls % 4:
+        return Evaluation(p, metrics.failed_metrics(height, "fell"), 1.0, (1.0, 1.0, 1.0, 1.0), 0.9)
+    m = replace(metrics.failed_metrics(height, "x"), failure=None)
+    return Evaluation(p, m, 1.0, (-1.0, 0.4, -1.0, -0.1), 0.9)
+
+
+def test_a_study_none_of_whose_first_trials_is_feasible_stops_with_one_line(tmp_path, monkeypatch, capsys):
+    from wheeljump.botp._policy import FIRST_TRIALS
+    from wheeljump.botp._workers import StudyFailed
+    from wheeljump.cli import main
+
+    _falls_mostly.calls = 0
+    monkeypatch.setattr("wheeljump.botp._objective.evaluate", _falls_mostly)
+    url = f"sqlite:///{tmp_path / 'falls.db'}"
+    with pytest.raises(
+        StudyFailed,
+        match=r"none of its first 20 trials is feasible; most often \(15 of 20\): "
+        r"the jump fell; the robot falls; try a lower --height",
+    ) as exc:
+        botp.optimize(RobotSpec(), HEIGHT, botp.Settings(trials=100, patience=0), url)
+    assert "\n" not in str(exc.value) and exc.value.exit_code == 3
+    trials = optuna.load_study(
+        study_name=botp.study_name(RobotSpec(), HEIGHT, "sigmoid"), storage=url
+    ).get_trials()
+    assert len(trials) == FIRST_TRIALS  # stopped at once, not after the budget
+    # the command (resuming it: it stops after one more trial): one error line, exit 3, no traceback
+    capsys.readouterr()
+    argv = ["wheeljump", "optimize", "--height", str(HEIGHT), "--trials", "100", "--storage", url, "--resume"]
+    monkeypatch.setattr(sys, "argv", argv)
+    with pytest.raises(SystemExit) as code:
+        main()
+    err = capsys.readouterr().err
+    errors = [line for line in err.splitlines() if line.startswith("error:")]
+    assert code.value.code == 3 and len(errors) == 1 and "Traceback" not in err
+    assert errors[0].startswith("error: study ") and "of 20): the jump fell; the robot falls" in errors[0]
+
+
+def test_the_failure_of_a_trial_names_its_kind():
+    from optuna.trial import TrialState
+
+    from wheeljump.botp._policy import failed_start, failure_of
+
+    class T:
+        def __init__(self, number, state=TrialState.COMPLETE, failure=None, constraints=None, error=None):
+            self.number, self.state = number, state
+            self.user_attrs = {} if error is None else {"failure": error}
+            if state == TrialState.COMPLETE:
+                landing = -1.0 if failure is None else 1.0  # a failed jump did not land
+                c = constraints or {
+                    "torque_step": -1.0,
+                    "landing": landing,
+                    "knee_range": -1.0,
+                    "recontact": -0.1,
+                }
+                self.user_attrs["result"] = {"metrics": {"failure": failure}, "constraints": c}
+
+    bad_knee = {"torque_step": 0.5, "landing": -1.0, "knee_range": 0.1, "recontact": -0.1}
+    assert failure_of(T(0)) is None  # feasible
+    assert failure_of(T(0, failure="no lift-off"))[0] == "no lift-off"
+    assert failure_of(T(0, failure="simulation error: boom"))[0] == "simulation error"
+    assert failure_of(T(0, failure="non-finite state")) == ("diverged", "non-finite state")
+    assert failure_of(T(0, constraints=bad_knee))[0] == "knee_range"  # before torque_step
+    assert failure_of(T(0, TrialState.FAIL, error="ValueError: x")) == ("raised", "ValueError: x")
+    assert failure_of(T(0, TrialState.FAIL)) is None  # its worker died: it is retried
+    raised = [T(i, TrialState.FAIL, error="KeyError: 'a'") for i in range(12)]
+    knee = [T(12 + i, constraints=bad_knee) for i in range(8)]
+    assert failed_start(raised + knee[:7]) is None  # 19 so far
+    assert "(12 of 20): KeyError: 'a'; the search cannot run" in failed_start(raised + knee)
+    assert failed_start([*raised, T(12), *knee]) is None  # one feasible trial among them
+    assert failed_start([T(i, TrialState.FAIL) for i in range(30)]) is None  # retried, not failures
+
+
 def test_polish_step_is_the_ballistic_newton_step():
     class T:
         params = {"speed_ratio": 0.02, "steepness": 8.0}

@@ -1,8 +1,10 @@
-"""What BOTP reads from a study's trials: the answer, the height polish, progress, the early stop."""
+"""What BOTP reads from a study's trials: the answer, the height polish, progress, the early
+stop, and why a study that finds nothing fails."""
 
 from __future__ import annotations
 
 import math
+from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
@@ -157,3 +159,79 @@ def summarize(trials) -> tuple[int | None, int | None, list[dict[str, Any]]]:
         for i, t in enumerate(done)
     ]
     return of_best, to_tol, history
+
+
+FIRST_TRIALS = 20  # a study none of whose first this many trials is feasible stops
+FAILURE_ATTR = "failure"  # user attribute of a trial whose objective raised: its one-line error
+# A failed jump's metrics.failure, then the constraints in this order, name why a trial is no answer
+JUMP_FAILURES = ("fell", "no lift-off", "no touchdown")
+CONSTRAINT_ORDER = ("landing", "recontact", "knee_range", "torque_step")
+# What to change, by failure kind
+FAILURE_HINTS = {
+    "raised": "the search cannot run this robot; check its file with `wheeljump robot show` "
+    "and report the error with it",
+    "simulation error": "MuJoCo cannot simulate this robot; check its masses and inertias "
+    "(`wheeljump robot show`)",
+    "diverged": "the simulation diverges; lower [sim] timestep or check the masses, inertias "
+    "and torque limits",
+    "fell": "the robot falls; try a lower --height (see the reachable range in "
+    "`wheeljump robot show`) or more wheel torque ([actuators] wheel_torque_limit)",
+    "no lift-off": "the knees do not lift the robot off; raise [actuators] knee_torque_limit "
+    "or try a lower --height",
+    "no touchdown": "the wheels do not land within the episode; try a lower --height",
+    "landing": "the landings fall or pitch too far; try a lower --height or more wheel torque "
+    "([actuators] wheel_torque_limit)",
+    "recontact": "the wheels strike the ground again after lift-off; try a lower --height",
+    "knee_range": "the legs reach the knee's straight stop; try a lower --height, or give the "
+    "real stop as [leg] knee_range",
+    "torque_step": "the knee torque steps beyond the slew limit; try --profile spline or a lower --height",
+}
+
+
+def failure_of(trial) -> tuple[str, str] | None:
+    """Why a finished or failed trial is no answer, as (kind, detail): a key of
+    :data:`FAILURE_HINTS` and what the trial recorded; None for a feasible trial or a
+    failed one that did not raise (its worker died: it is retried)."""
+    from optuna.trial import TrialState
+
+    if trial.state == TrialState.FAIL:
+        error = trial.user_attrs.get(FAILURE_ATTR)
+        return None if error is None else ("raised", error)
+    r = trial.user_attrs.get("result")
+    if r is None or is_feasible(trial):
+        return None
+    failure = r["metrics"].get("failure")
+    if failure in JUMP_FAILURES:
+        return failure, f"the jump {failure}" if failure == "fell" else failure
+    if failure:
+        return ("simulation error" if failure.startswith("simulation error") else "diverged"), failure
+    name = next(n for n in CONSTRAINT_ORDER if r["constraints"][n] > 0.0)
+    return name, f"the {name} constraint ({r['constraints'][name]:+.3g})"
+
+
+def failed_start(trials, first: int = FIRST_TRIALS) -> str | None:
+    """One line when none of the study's first ``first`` trials (finished, or failed by
+    raising) is feasible: the most common failure, an example, and what to change; None
+    while fewer have run or once one of them is feasible."""
+    from optuna.trial import TrialState
+
+    ran = sorted(
+        (t for t in trials if t.state in (TrialState.COMPLETE, TrialState.FAIL)), key=lambda t: t.number
+    )
+    failures = []
+    for t in ran:
+        f = failure_of(t)
+        if f is None and t.state == TrialState.COMPLETE:
+            return None  # a feasible trial
+        if f is not None:
+            failures.append(f)
+        if len(failures) == first:
+            break
+    if len(failures) < first:
+        return None
+    kind, n = Counter(k for k, _ in failures).most_common(1)[0]
+    detail = next(d for k, d in failures if k == kind)
+    return (
+        f"none of its first {first} trials is feasible; most often ({n} of {first}): {detail}; "
+        + FAILURE_HINTS[kind]
+    )

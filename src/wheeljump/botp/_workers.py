@@ -25,13 +25,15 @@ import time
 from collections.abc import Callable
 
 from wheeljump import robot
-from wheeljump.errors import InputError
+from wheeljump.errors import EXIT_FAILED, InputError
 from wheeljump.pool import StopFlag, limit_threads
 from wheeljump.robot import RobotSpec
 
 from ._objective import Objective
 from ._policy import (
+    FAILURE_ATTR,
     Progress,
+    failed_start,
     is_feasible,
     least_objective,
     polish_origin,
@@ -47,6 +49,12 @@ from ._storage import open_storage, quiet_optuna, storage_lock
 CLAIM_POLL_S = 0.5  # s between looks at a study whose budget other workers hold
 WORKER_ATTR = "wheeljump:worker"  # trial system attribute: [host, pid] of its worker
 SLOTS_ATTR = "wheeljump:worker_slots"  # study system attribute: workers that joined so far
+
+
+class StudyFailed(InputError):
+    """A study stopped because its trials fail (one line: why, and what to change)."""
+
+    exit_code = EXIT_FAILED
 
 
 def sampler(spec: RobotSpec, settings: Settings, seed: int):
@@ -177,9 +185,11 @@ def run_worker(
 
     The sampler's seed is ``settings.seed`` plus this worker's slot in the study.
 
-    Returns (interrupted, simulation seconds). Raises an InputError when
-    ``MAX_FAILED_IN_A_ROW`` trials in a row raised (a robot or setting the objective
-    cannot run), rather than failing trials without end.
+    Returns (interrupted, simulation seconds). Raises :class:`StudyFailed` (one line)
+    rather than failing trials without end: when ``MAX_FAILED_IN_A_ROW`` trials in a row
+    raised (a robot or setting the objective cannot run), or when none of the study's
+    first :data:`~wheeljump.botp._policy.FIRST_TRIALS` trials is feasible (the most
+    common failure and what to change).
     """
     import optuna
     from optuna.storages import fail_stale_trials
@@ -208,6 +218,7 @@ def run_worker(
                     value = objective(trial)
                 except Exception as exc:  # noqa: BLE001 -- counted, then a one-line error
                     error = exc
+                    trial.set_user_attr(FAILURE_ATTR, _one_line(exc))
             try:
                 if error is None:
                     frozen = study.tell(trial, value)
@@ -223,13 +234,18 @@ def run_worker(
                 failed += 1
                 print(f"trial {trial.number} failed: {_one_line(error)}", file=sys.stderr)
                 if failed >= MAX_FAILED_IN_A_ROW:
-                    raise InputError(
+                    raise StudyFailed(
                         f"study {name!r} stopped: {failed} trials in a row failed, "
                         f"the last with {_one_line(error)}"
                     )
-                continue
-            failed = 0
+            else:
+                failed = 0
             trials = study.get_trials(deepcopy=False)
+            why = failed_start(trials)
+            if why is not None:
+                raise StudyFailed(f"study {name!r} stopped: {why}")
+            if error is not None:
+                continue
             if on_trial is not None:
                 on_trial(progress_of(trials, settings.trials))
             n_done = sum(t.state == TrialState.COMPLETE for t in trials)
