@@ -66,6 +66,9 @@ def sampler(spec: RobotSpec, settings: Settings, seed: int):
     import optuna
 
     quiet_optuna(optuna)
+    # The GP's note that its acquisition search is cut short once the study has converged
+    # is no warning to the user (it printed amid the progress bar).
+    optuna.logging.get_logger("optuna._gp.optim_mixed").setLevel(optuna.logging.ERROR)
     return optuna.samplers.GPSampler(
         seed=seed,
         deterministic_objective=True,
