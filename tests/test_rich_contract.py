@@ -6,6 +6,8 @@ from __future__ import annotations
 import hashlib
 import math
 import re
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -266,3 +268,16 @@ def test_a_torque_speed_curve_is_the_peak_then_a_line_to_zero() -> None:
     m = model.build(spec)
     assert m.actuator("left_knee").ctrlrange[1] == 60.0 and m.actuator("left_hip").ctrlrange[1] == 35.0
     assert robot.from_dict(robot.to_dict(spec)) == spec and spec.hash() != robot.RobotSpec().hash()
+
+
+def test_a_bad_torque_speed_curve_is_one_line_exit_2(tmp_path: Path) -> None:
+    bad = tmp_path / "bad_curve.toml"
+    bad.write_text("[actuators]\njoint_speed_limit = 20.0\nknee_derate_speed = 25.0\n")
+    r = subprocess.run(
+        [sys.executable, "-m", "wheeljump.cli", "robot", "show", "--robot", str(bad)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr == "error: [actuators] knee_derate_speed must be < the no-load speed (20 rad/s), got 25\n"
