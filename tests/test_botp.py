@@ -228,6 +228,8 @@ def test_the_failure_of_a_trial_names_its_kind():
     assert failure_of(T(0, failure="non-finite state")) == ("diverged", "non-finite state")
     assert failure_of(T(0, constraints=bad_knee))[0] == "knee_range"  # before torque_step
     assert failure_of(T(0, TrialState.FAIL, error="ValueError: x")) == ("raised", "ValueError: x")
+    older = {"torque_step": -1.0, "landing": 0.3, "knee_range": -1.0}  # before the recontact constraint
+    assert failure_of(T(0, constraints=older)) == ("landing", "the landing constraint (+0.3)")
     assert failure_of(T(0, TrialState.FAIL)) is None  # its worker died: it is retried
     raised = [T(i, TrialState.FAIL, error="KeyError: 'a'") for i in range(12)]
     knee = [T(12 + i, constraints=bad_knee) for i in range(8)]

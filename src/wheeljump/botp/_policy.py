@@ -205,8 +205,9 @@ def failure_of(trial) -> tuple[str, str] | None:
         return failure, f"the jump {failure}" if failure == "fell" else failure
     if failure:
         return ("simulation error" if failure.startswith("simulation error") else "diverged"), failure
-    name = next(n for n in CONSTRAINT_ORDER if r["constraints"][n] > 0.0)
-    return name, f"the {name} constraint ({r['constraints'][name]:+.3g})"
+    c = r["constraints"]  # a study older than a constraint has no value for it
+    name = next((n for n in CONSTRAINT_ORDER if c.get(n, 0.0) > 0.0), "landing")
+    return name, f"the {name} constraint ({c.get(name, 0.0):+.3g})"
 
 
 def failed_start(trials, first: int = FIRST_TRIALS) -> str | None:
