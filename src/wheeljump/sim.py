@@ -9,10 +9,10 @@ The drives run here, at the physics rate: the controller's drive commands
 (:class:`~wheeljump.drive.DriveCommand`) go to the plant's
 :class:`~wheeljump.drive.Drives`, which apply the plant spec's ``motor_delay``
 (whole physics steps) and run each joint's PD loop on the joint's current state,
-then the knee slew limit, the torque limits, the torque-speed derating (when
-``joint_speed_limit`` is finite: linearly to zero torque at that speed in the
-direction of motion; braking torque stays available) and the
-``torque_time_constant`` lag. The recorded ``knee_torque_cmd`` is the drives'
+then the knee slew limit, the torque limits, each joint group's torque-speed curve
+(``Actuators.torque_speed``: the peak torque, derated linearly from the derating
+speed to zero at the no-load speed in the direction of motion; braking torque stays
+available) and the ``torque_time_constant`` lag. The recorded ``knee_torque_cmd`` is the drives'
 demanded torque (after the slew limit, within the torque limit). Faults are caught within the step they
 happen: a non-finite or exploding state, or MuJoCo's bad-acceleration warning,
 ends the episode with ``Trajectory.diverged`` set to the reason.
@@ -43,7 +43,7 @@ import numpy as np
 
 from wheeljump import kinematics, model
 from wheeljump.controller import ACTUATORS, Controller, ControllerConfig, JumpPlan, State
-from wheeljump.drive import DriveCommand, Drives
+from wheeljump.drive import DriveCommand, for_robot
 from wheeljump.robot import RobotSpec
 from wheeljump.sequencer import JumpSequencer, JumpTiming
 from wheeljump.trajectory import COLUMNS, Trajectory
@@ -155,19 +155,10 @@ class Simulator:
         self._act_pos = operator.itemgetter(*(self._s[f"{name}_pos"] for name in names))
         self._act_vel = operator.itemgetter(*(self._s[f"{name}_vel"] for name in names))
         self._act_dof = operator.itemgetter(*self._act_joint_dof)  # qvel list -> joint speeds
-        self._limits = [float(m.actuator_ctrlrange[i, 1]) for i in range(m.nu)]
-        # Actuators the torque-speed envelope derates: the hips and knees (not the wheels).
-        self._derated = [not name.endswith("_wheel") for name in names]
-        act = spec.actuators
-        self.drives = Drives(
-            m.opt.timestep,
-            self._limits,
-            self._derated,
-            act.joint_speed_limit,
-            spec.delay_steps + disturbance.motor_delay_steps,
-            act.torque_time_constant,
-        )
-        self._no_envelope = act.joint_speed_limit == math.inf  # drive() needs no joint speeds
+        # Each joint's drive with its group's torque-speed curve ("left_knee": the knee's)
+        groups = [name.split("_", 1)[1] for name in names]
+        self.drives = for_robot(spec, groups, disturbance.motor_delay_steps)
+        self._no_envelope = not self.drives.derates  # drive() needs no joint speeds
         self.state = State()
         self.faults = FaultCheck(m, d)
         self.fault = self.faults.check  # wheel bottoms -> why the episode must end, or None
