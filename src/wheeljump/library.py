@@ -1,24 +1,31 @@
 """Jump parameter library: the best BOTP plan per height, and a plan for any height between.
 
 A library holds, per grid height, the plan BOTP found (its parameters and
-metrics) for one robot (its spec hash) and one profile family. A plan for a
-height between grid points is interpolated in the coordinates the search used:
+metrics) for one robot (its spec hash) and one profile family.
+
+**Building: continuation.** The heights are optimized from the top down; each
+study starts from the optimum of the height above (enqueued as its first trial,
+then BOTP's usual warm start), and its answer is the plan closest in posture and
+shape to that neighbour's among those within :data:`KEEP_POSTURE_GAIN` of the
+study's least objective. Measured on the default robot (``bench/library_dense.py``):
+independent studies leave neighbours in different postures, and between them the
+interpolated plan misses by up to 0.7 %; continued ones share a posture wherever
+it costs less than 2 % and need fewer trials per height.
+
+**Interpolating** a height between grid points, in the coordinates the search used:
 
 - posture (squat and tuck lengths), tuck time and the profile's shape: a
   monotone cubic (PCHIP) per parameter over height, so no overshoot between
-  grid points;
+  grid points (constant where neighbours share a posture);
 - the take-off speed as its ratio to the refined W-JBD model's speed for the
-  interpolated posture and height (PCHIP of the ratio): the model carries the
-  height dependence, the interpolated ratio carries the few per cent the
-  simulation differs by.
+  interpolated posture and height (PCHIP of the ratio through the grid and the
+  calibration knots): the model carries the height dependence, the ratio the
+  few per cent the simulation differs by.
 
-Neighbouring optima can sit in different postures, and an interpolated posture
-then needs a ratio neither neighbour has (measured: +0.5 to +3.3 % at the
-midpoints of a 0.05 m grid). So the build *calibrates* the ratio at each midpoint:
-a few simulations (secant on the ratio, no search over the plan) put the
-interpolated plan on its height there, and the ratio is interpolated through the
-grid and midpoint knots. ``library check`` then measures at the quarter points,
-which no build step has seen.
+**Calibration** (in the build, none at jump time): each grid interval is tested
+at its midpoint; where the interpolated plan misses by more than
+:data:`REFINE_TOLERANCE` the ratio is calibrated there and both halves are
+tested in turn (:func:`calibrate`). ``library check`` then jumps every 2.5 mm.
 
 Files are JSON (``kind: wheeljump-library``), written atomically after every
 finished height, so an interrupted build leaves the last good file; building
@@ -34,7 +41,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from wheeljump import botp, metrics, plans, pool, profiles, robot, sim, wjbd
+from wheeljump import botp, metrics, plans, pool, profiles, sim, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 from wheeljump.files import read_text, write_json_atomic
@@ -72,6 +79,7 @@ class Library:
     profile: str
     entries: tuple[Entry, ...]  # sorted by height
     calibration: tuple[tuple[float, float], ...] = ()  # (midpoint height m, speed ratio)
+    simulations: int = 0  # episodes simulated to build it (0: not recorded)
 
     @property
     def heights(self) -> list[float]:
@@ -140,6 +148,7 @@ class Library:
             "profile": self.profile,
             "entries": [e.as_dict() for e in self.entries],
             "calibration": [list(c) for c in self.calibration],
+            "simulations": self.simulations,
         }
 
 
@@ -193,7 +202,13 @@ def load(path: str | Path, spec: RobotSpec) -> Library:
             )
         )
         cal = tuple((float(h), float(r)) for h, r in doc.get("calibration", []))
-        lib = Library(str(doc["robot_hash"]), profiles.check_name(str(doc["profile"])), entries, cal)
+        lib = Library(
+            str(doc["robot_hash"]),
+            profiles.check_name(str(doc["profile"])),
+            entries,
+            cal,
+            int(doc.get("simulations", 0)),
+        )
     except (KeyError, TypeError, ValueError):
         raise InputError(f"library {p} is missing or has malformed fields") from None
     if not entries:
@@ -223,20 +238,69 @@ def parse_heights(text: str) -> list[float]:
 
 
 # ---------------------------------------------------------------- building
-def _entry(spec: RobotSpec, height: float, res: botp.Result) -> Entry:
-    p, m = res.params, res.metrics
-    assert p is not None and m is not None, "only a study with an answer makes an entry"
-    return Entry(
-        height, p, p.takeoff_speed / model_speed(spec, height, p), m.as_dict(), res.study, res.n_trials
+KEEP_POSTURE_GAIN = 0.02  # relative objective a posture farther from the neighbour's must gain
+
+
+def continuation_order(heights: list[float]) -> list[tuple[float, float | None]]:
+    """(height, neighbour) pairs: the highest grid height first (no neighbour), then each
+    lower one after the neighbour above it that it continues from. The top is searched
+    on its own because its plan is the hardest (the most push torque left at lift-off)."""
+    hs = sorted(heights, reverse=True)
+    return [(h, hs[i - 1] if i else None) for i, h in enumerate(hs)]
+
+
+def searched_values(e: Entry) -> dict[str, float]:
+    """The neighbour's optimum in the search's coordinates (its speed ratio to the model)."""
+    p = e.params
+    ratio = min(max(e.speed_ratio - 1.0, -botp.SPEED_BAND), botp.SPEED_BAND)
+    return {
+        "speed_ratio": ratio,
+        **p.shape,
+        "squat_length": p.squat_length,
+        "tuck_length": p.tuck_length,
+        "tuck_time": p.tuck_time,
+    }
+
+
+def posture_distance(space: dict[str, tuple[float, float]], a: dict, b: dict) -> float:
+    """Squared distance of two plans' posture and shape, each in units of its search range."""
+    keys = [k for k in space if k not in ("speed_ratio", "takeoff_speed")]
+    return sum(((a[k] - b[k]) / (space[k][1] - space[k][0])) ** 2 for k in keys)
+
+
+def _flat(params: dict[str, Any]) -> dict[str, float]:
+    return {**params["shape"], **{k: v for k, v in params.items() if k != "shape"}}
+
+
+def keep_posture(trials, neighbour: Entry, space: dict[str, tuple[float, float]], tolerance: float):
+    """The answer of a continued study: among its feasible trials within ``tolerance`` of the
+    height whose objective is within :data:`KEEP_POSTURE_GAIN` of the least, the one
+    closest in posture and shape to ``neighbour``'s (None if none is within tolerance)."""
+    ok = [
+        t
+        for t in botp.finished_trials(trials)
+        if botp.is_feasible(t) and abs(botp.trial_result(t)["metrics"]["height_error"]) <= tolerance
+    ]
+    if not ok:
+        return None
+    least = min(t.value for t in ok)
+    near = [t for t in ok if t.value <= least + KEEP_POSTURE_GAIN * abs(least)]
+    mine = _flat(neighbour.params.as_dict())
+    return min(
+        near,
+        key=lambda t: (posture_distance(space, _flat(botp.trial_result(t)["params"]), mine), t.number),
     )
 
 
-def _optimize_height(
-    spec_dict: dict, height: float, settings: botp.Settings, storage_url: str, name: str
-) -> tuple[float, botp.Result]:
-    spec = robot.from_dict(spec_dict)
-    res = botp.run(spec, height, settings, storage_url, name)
-    return height, res
+def _entry(spec: RobotSpec, height: float, res: botp.Result, trial=None) -> Entry:
+    if trial is None:
+        p, m = res.params, res.metrics
+        assert p is not None and m is not None, "only a study with an answer makes an entry"
+        stored = m.as_dict()
+    else:
+        result = botp.trial_result(trial)
+        p, stored = plans.BotpParams.from_dict(result["params"]), dict(result["metrics"])
+    return Entry(height, p, p.takeoff_speed / model_speed(spec, height, p), stored, res.study, res.n_trials)
 
 
 @dataclass
@@ -255,11 +319,19 @@ def build(
     out: str | Path,
     workers: int = 1,
     on_progress: Callable[[BuildProgress], None] | None = None,
+    continuation: bool = True,
 ) -> tuple[Library, bool]:
-    """BOTP per height (resuming stored studies), heights in parallel over ``workers``
-    processes; the library file is rewritten after every finished height.
+    """BOTP per height (resuming stored studies), ``workers`` processes on each height's
+    study; the library file is rewritten after every finished height.
 
-    Returns (library, interrupted).
+    With ``continuation`` the heights are optimized in :func:`continuation_order`: each
+    study starts from its neighbour's optimum (enqueued first, then the usual warm start),
+    and its answer is the plan closest in posture to the neighbour's unless a farther one
+    gains more than :data:`KEEP_POSTURE_GAIN` (:func:`keep_posture`). Without, each height
+    is searched on its own (the paper's setting).
+
+    Returns (library, interrupted); ``library.simulations`` counts the episodes simulated
+    for it (the studies' trials, one replay per height, the calibration).
     """
     import optuna
 
@@ -268,80 +340,103 @@ def build(
     settings.check()
     pool.check_workers(workers)
     storage = botp.open_storage(storage_url)
-    names = {}
-    for h in heights:  # a stored study is continued, by this or by another process
-        name = botp.study_name(spec, h, settings.profile)
-        botp.create_or_load(spec, h, settings, storage, name, resume=False, join=True)
-        names[h] = name
+    space = botp.search_space(spec, settings.profile, settings.narrowed)
+    order = continuation_order(heights) if continuation else [(h, None) for h in sorted(heights)]
+    names = {h: botp.study_name(spec, h, settings.profile) for h in heights}
     done: dict[float, Entry] = {}
     interrupted = False
-
-    def finished(height: float, res: botp.Result) -> None:
-        nonlocal interrupted
-        interrupted |= res.interrupted
-        if res.params is not None and not res.interrupted:
-            done[height] = _entry(spec, height, res)
-            save(
-                out,
-                Library(spec.hash(), settings.profile, tuple(sorted(done.values(), key=lambda e: e.height))),
-            )
 
     def report() -> None:
         if on_progress is None:
             return
         n = 0
         for name in names.values():
-            n += min(
-                settings.trials,
-                len(
-                    botp.finished_trials(
-                        optuna.load_study(study_name=name, storage=storage).get_trials(deepcopy=False)
-                    )
-                ),
-            )
+            try:
+                trials = optuna.load_study(study_name=name, storage=storage).get_trials(deepcopy=False)
+            except KeyError:  # not created yet
+                continue
+            n += min(settings.trials, len(botp.finished_trials(trials)))
         on_progress(BuildProgress(len(done), len(heights), n, settings.trials * len(heights)))
 
+    def library_now(calibration=(), simulations: int = 0) -> Library:
+        entries = tuple(sorted(done.values(), key=lambda e: e.height))
+        return Library(spec.hash(), settings.profile, entries, tuple(calibration), simulations)
+
     with pool.StopFlag() as flag:
-        if workers == 1:
-            for h in heights:
-                if flag.set:
-                    interrupted = True
-                    break
-                finished(h, botp.run(spec, h, settings, storage_url, names[h], on_trial=lambda _p: report()))
-                report()
-        else:
-            jobs = [(robot.to_dict(spec), h, settings, storage_url, names[h]) for h in heights]
-            for h, res in pool.imap(
-                _optimize_height, jobs, workers, ordered=False, ignore_sigint=False, poll=report
-            ):
-                finished(h, res)
-                report()
+        for h, nb in order:
+            if flag.set:
+                interrupted = True
+                break
+            neighbour = done.get(nb) if nb is not None else None
+            first = (searched_values(neighbour),) if neighbour is not None and settings.narrowed else ()
+            botp.create_or_load(spec, h, settings, storage, names[h], resume=False, join=True, first=first)
+            res = botp.run(spec, h, settings, storage_url, names[h], workers, on_trial=lambda _p: report())
+            interrupted |= res.interrupted
+            if res.params is None or res.interrupted:
+                break
+            trial = None
+            if neighbour is not None:
+                trials = optuna.load_study(study_name=names[h], storage=storage).get_trials(deepcopy=False)
+                trial = keep_posture(trials, neighbour, space, settings.tolerance)
+            done[h] = _entry(spec, h, res, trial)
+            save(out, library_now())
+            report()
         interrupted |= flag.set
-    entries = tuple(sorted(done.values(), key=lambda e: e.height))
-    lib = Library(spec.hash(), settings.profile, entries)
-    if not interrupted and len(entries) >= 2:
-        lib = calibrate(spec, lib)
+    lib = library_now()
+    if not interrupted and len(lib.entries) == len(heights):
+        simulations = sum(e.n_trials + 1 for e in lib.entries)  # the trials and one replay each
+        if len(lib.entries) >= 2:
+            lib, n_calibration = calibrate(spec, lib)
+            simulations += n_calibration
+        lib = replace(lib, simulations=simulations)
         save(out, lib)
     return lib, interrupted
 
 
-CALIBRATION_TOLERANCE = 2e-4  # |height error| at a midpoint after calibration
-CALIBRATION_STEPS = 5  # simulations per midpoint at most
+CALIBRATION_TOLERANCE = 2e-4  # |height error| a calibrated knot is put within
+CALIBRATION_STEPS = 5  # simulations per knot at most
+REFINE_TOLERANCE = botp.TOLERANCE  # |height error| at an interval's midpoint that splits it
+CALIBRATION_RESOLUTION = 0.0005  # m: intervals shorter than twice this are not split
 
 
-def calibrate(spec: RobotSpec, lib: Library) -> Library:
-    """Put the interpolated plan on its height at every midpoint (see the module docstring)."""
-    knots = []
-    for h in midpoints(lib.heights):
+def calibrate(spec: RobotSpec, lib: Library) -> tuple[Library, int]:
+    """Speed-ratio knots between the grid heights, so the interpolated plan flies to its
+    height (see the module docstring); (the calibrated library, the simulations it took).
+
+    Each grid interval is tested at its midpoint with the interpolation as it stands; a
+    miss beyond :data:`REFINE_TOLERANCE` is calibrated there (secant on the ratio, the
+    plan otherwise as interpolated) and both halves are tested in turn, down to
+    :data:`CALIBRATION_RESOLUTION`. Smooth stretches cost one simulation; a posture change
+    between neighbours or a step in the simulated height (the contact letting go a time
+    step earlier) gets knots close on both sides.
+    """
+    knots = {e.height: e.speed_ratio for e in lib.entries}
+    runs = 0
+
+    def ratio_at(h: float) -> float:
+        from scipy.interpolate import PchipInterpolator
+
+        hs = sorted(knots)
+        return float(PchipInterpolator(hs, [knots[x] for x in hs])(h))
+
+    def refine(lo: float, hi: float) -> None:
+        nonlocal runs
+        if hi - lo < 2 * CALIBRATION_RESOLUTION:
+            return
+        h = round(0.5 * (lo + hi), 10)
         p = lib.posture_at(h)
         v_model = model_speed(spec, h, p)
 
-        def error(ratio: float, p=p, v_model=v_model, h=h) -> float:
+        def error(ratio: float) -> float:
+            nonlocal runs
+            runs += 1
             tr = sim.jump(spec, plans.botp_plan(spec, replace(p, takeoff_speed=v_model * ratio)))
             return metrics.jump_metrics(tr, h).height_error
 
-        r0 = lib.ratio_at(h, calibrated=False)
+        r0 = ratio_at(h)
         e0 = error(r0)
+        if abs(e0) <= REFINE_TOLERANCE:
+            return
         r1 = r0 * (1.0 + e0) ** -0.5
         e1 = error(r1)
         best = min((abs(e0), r0), (abs(e1), r1))
@@ -351,13 +446,30 @@ def calibrate(spec: RobotSpec, lib: Library) -> Library:
             r0, e0, r1 = r1, e1, r1 - e1 * (r1 - r0) / (e1 - e0)
             e1 = error(r1)
             best = min(best, (abs(e1), r1))
-        knots.append((h, best[1]))
-    return replace(lib, calibration=tuple(knots))
+        knots[h] = best[1]
+        refine(lo, h)
+        refine(h, hi)
+
+    for lo, hi in zip(lib.heights, lib.heights[1:], strict=False):
+        refine(lo, hi)
+    grid = set(lib.heights)
+    return replace(lib, calibration=tuple((h, r) for h, r in sorted(knots.items()) if h not in grid)), runs
 
 
 # ---------------------------------------------------------------- checking
+CHECK_STEP = 0.0025  # m between the heights `library check` jumps at by default
+ENERGY_DROP_TOLERANCE = 0.02  # energy "monotone in height": no drop beyond this share
+
+
 def midpoints(heights: list[float]) -> list[float]:
     return [round(0.5 * (a + b), 10) for a, b in zip(heights, heights[1:], strict=False)]
+
+
+def dense_heights(lib: Library, step: float = CHECK_STEP) -> list[float]:
+    """Every ``step`` m over the library's range, both ends included."""
+    lo, hi = lib.range
+    n = int(math.floor((hi - lo) / step + 1e-9)) + 1
+    return [round(lo + i * step, 10) for i in range(n)]
 
 
 def jump_at(spec: RobotSpec, lib: Library, height: float):
@@ -367,19 +479,11 @@ def jump_at(spec: RobotSpec, lib: Library, height: float):
     return p, tr, metrics.jump_metrics(tr, height)
 
 
-def quarter_points(heights: list[float]) -> list[float]:
-    out = []
-    for a, b in zip(heights, heights[1:], strict=False):
-        out += [round(a + 0.25 * (b - a), 10), round(a + 0.75 * (b - a), 10)]
-    return out
-
-
 def check(spec: RobotSpec, lib: Library, heights: list[float] | None = None) -> list[dict]:
-    """Jump at ``heights`` (default: the quarter points between grid heights, which neither
-    the search nor the midpoint calibration saw) with interpolated plans; one row each."""
+    """Jump at ``heights`` (default :func:`dense_heights`) with interpolated plans; one row each."""
     rows = []
-    for h in heights if heights is not None else quarter_points(lib.heights):
-        p, _, m = jump_at(spec, lib, h)
+    for h in heights if heights is not None else dense_heights(lib):
+        p, _, m = jump_at(spec, lib, lib.check_height(h))
         rows.append(
             {
                 "height": h,
@@ -387,7 +491,39 @@ def check(spec: RobotSpec, lib: Library, heights: list[float] | None = None) -> 
                 "energy": m.energy,
                 "max_torque_step": m.max_torque_step,
                 "landed": m.landed,
+                "recontacts": m.recontacts,
                 "takeoff_speed": p.takeoff_speed,
             }
         )
     return rows
+
+
+def energy_drop(heights: list[float], energies: list[float]) -> float:
+    """The largest relative fall of the energy (J) from any height to a higher one: 0 for a
+    curve monotone in height."""
+    drop, top = 0.0, -math.inf
+    for _, e in sorted(zip(heights, energies, strict=True)):
+        top = max(top, e)
+        drop = max(drop, (top - e) / top)
+    return drop
+
+
+def summary(rows: list[dict]) -> dict[str, Any]:
+    """Of :func:`check`'s rows: heights, landed, re-contacts, median, p95 and worst |height
+    error| (relative), the energy's largest fall with height and whether it is within
+    :data:`ENERGY_DROP_TOLERANCE`."""
+    import numpy as np
+
+    err = np.abs([r["height_error"] for r in rows])
+    drop = energy_drop([r["height"] for r in rows], [r["energy"] for r in rows])
+    return {
+        "heights": len(rows),
+        "landed": sum(bool(r["landed"]) for r in rows),
+        "recontacts": sum(int(r["recontacts"]) for r in rows),
+        "median_abs_error": float(np.median(err)),
+        "p95_abs_error": float(np.percentile(err, 95)),
+        "worst_abs_error": float(np.max(err)),
+        "worst_height": float(rows[int(np.argmax(err))]["height"]),
+        "energy_drop": drop,
+        "energy_monotone": drop <= ENERGY_DROP_TOLERANCE,
+    }

@@ -223,9 +223,19 @@ def storage_url(storage) -> str | None:
 
 # ---------------------------------------------------------------- studies
 def create_or_load(
-    spec: RobotSpec, height: float, settings: Settings, storage, name: str, resume: bool, join: bool = False
+    spec: RobotSpec,
+    height: float,
+    settings: Settings,
+    storage,
+    name: str,
+    resume: bool,
+    join: bool = False,
+    first: tuple[dict[str, float], ...] = (),
 ):
     """The study ``name``: created (with its warm start enqueued) or, with ``resume``, loaded.
+
+    ``first``: searched values (as :func:`warm_start`'s) enqueued before the warm start
+    when the study is created, e.g. a neighbouring height's optimum (continuation).
 
     With ``join``, the study is loaded when it exists and created when it does not: the
     same command on many processes or machines shares one study. Creation runs under
@@ -260,7 +270,7 @@ def create_or_load(
             study.set_user_attr("desired_height", height)
             study.set_user_attr("settings", settings.__dict__)
             if settings.narrowed:
-                for x in warm_start(spec, settings.profile):
+                for x in (*first, *warm_start(spec, settings.profile)):
                     study.enqueue_trial(x, skip_if_exists=True)
         else:
             _check_matches(spec, height, settings, name, attrs)

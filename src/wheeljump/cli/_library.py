@@ -1,5 +1,5 @@
-"""``wheeljump library``: build a jump parameter library (BOTP per height) and check it
-between its grid heights."""
+"""``wheeljump library``: build a jump parameter library (BOTP per height, continued from
+height to height) and check it densely between its grid heights."""
 
 from __future__ import annotations
 
@@ -83,6 +83,8 @@ def library_build(heights, trials, profile, workers, robot_file, storage, seed, 
         for e in lib.entries
     ]
     _table(rows, f"library {out_file} ({len(lib.entries)}/{len(grid)} heights)")
+    if lib.simulations:
+        click.echo(f"simulations: {lib.simulations} (trials, replays and calibration)")
     if interrupted:
         click.echo(
             f"interrupted; {len(lib.entries)} heights saved in {out_file}; resume with the same command",
@@ -93,10 +95,17 @@ def library_build(heights, trials, profile, workers, robot_file, storage, seed, 
 
 @library_group.command("check")
 @click.argument("library_file", type=str)
+@click.option(
+    "--heights",
+    type=str,
+    default=None,
+    help="start:stop:step (m) or a comma list [default: every 2.5 mm over the library's range].",
+)
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option("--json", "as_json", is_flag=True)
-def library_check(library_file, robot_file, as_json):
-    """Jump at the heights between the grid points with interpolated plans."""
+def library_check(library_file, heights, robot_file, as_json):
+    """Jump at heights between the grid points with interpolated plans: per-height errors,
+    then median, p95 and worst |height error| and the energy's monotonicity in height."""
     from wheeljump import library
 
     spec = robot_spec(robot_file)
@@ -106,11 +115,23 @@ def library_check(library_file, robot_file, as_json):
             f"library {library_file} has {len(lib.entries)} height; checking "
             f"between grid points needs at least 2"
         )
-    rows = library.check(spec, lib)
+    grid = library.dense_heights(lib) if heights is None else library.parse_heights(heights)
+    for h in grid:
+        lib.check_height(h)
+    rows = library.check(spec, lib, grid)
+    s = library.summary(rows)
     if as_json:
-        click.echo(json.dumps(rows, indent=2))
-    else:
-        _table(rows, f"between the grid heights of {library_file}")
+        click.echo(json.dumps({"rows": rows, "summary": s}, indent=2))
+        return
+    _table(rows, f"interpolated jumps of {library_file}")
+    click.echo(
+        f"{s['heights']} heights, {s['landed']} landed, {s['recontacts']} re-contacts; "
+        f"|height error| median {100 * s['median_abs_error']:.3f} %, "
+        f"p95 {100 * s['p95_abs_error']:.3f} %, worst {100 * s['worst_abs_error']:.3f} % "
+        f"(at {s['worst_height']:.4f} m); energy's largest fall with height "
+        f"{100 * s['energy_drop']:.2f} % ({'' if s['energy_monotone'] else 'not '}monotone "
+        f"within {100 * library.ENERGY_DROP_TOLERANCE:g} %)"
+    )
 
 
 def _table(rows: list[dict], title: str) -> None:
