@@ -78,7 +78,7 @@ class Library:
     robot_hash: str
     profile: str
     entries: tuple[Entry, ...]  # sorted by height
-    calibration: tuple[tuple[float, float], ...] = ()  # (midpoint height m, speed ratio)
+    calibration: tuple[tuple[float, float], ...] = ()  # (height m between grid heights, speed ratio)
     simulations: int = 0  # episodes simulated to build it (0: not recorded)
 
     @property
@@ -126,12 +126,10 @@ class Library:
             self.profile, 1.0, x["squat_length"], x["tuck_length"], x["squat_length"], shape, x["tuck_time"]
         )
 
-    def ratio_at(self, height: float, calibrated: bool = True) -> float:
-        """The take-off speed ratio to the W-JBD model's, through the grid (and midpoint
-        calibration) knots."""
+    def ratio_at(self, height: float) -> float:
+        """The take-off speed ratio to the W-JBD model's, through the grid and calibration knots."""
         knots = {e.height: e.speed_ratio for e in self.entries}
-        if calibrated:
-            knots.update(dict(self.calibration))
+        knots.update(dict(self.calibration))
         hs = sorted(knots)
         return self._pchip([knots[h] for h in hs], height, hs)
 
@@ -410,14 +408,11 @@ def calibrate(spec: RobotSpec, lib: Library) -> tuple[Library, int]:
     between neighbours or a step in the simulated height (the contact letting go a time
     step earlier) gets knots close on both sides.
     """
-    knots = {e.height: e.speed_ratio for e in lib.entries}
+    knots: dict[float, float] = {}  # height m -> speed ratio, between the grid heights
     runs = 0
 
     def ratio_at(h: float) -> float:
-        from scipy.interpolate import PchipInterpolator
-
-        hs = sorted(knots)
-        return float(PchipInterpolator(hs, [knots[x] for x in hs])(h))
+        return replace(lib, calibration=tuple(sorted(knots.items()))).ratio_at(h)
 
     def refine(lo: float, hi: float) -> None:
         nonlocal runs
@@ -452,17 +447,12 @@ def calibrate(spec: RobotSpec, lib: Library) -> tuple[Library, int]:
 
     for lo, hi in zip(lib.heights, lib.heights[1:], strict=False):
         refine(lo, hi)
-    grid = set(lib.heights)
-    return replace(lib, calibration=tuple((h, r) for h, r in sorted(knots.items()) if h not in grid)), runs
+    return replace(lib, calibration=tuple(sorted(knots.items()))), runs
 
 
 # ---------------------------------------------------------------- checking
 CHECK_STEP = 0.0025  # m between the heights `library check` jumps at by default
 ENERGY_DROP_TOLERANCE = 0.02  # energy "monotone in height": no drop beyond this share
-
-
-def midpoints(heights: list[float]) -> list[float]:
-    return [round(0.5 * (a + b), 10) for a, b in zip(heights, heights[1:], strict=False)]
 
 
 def dense_heights(lib: Library, step: float = CHECK_STEP) -> list[float]:
