@@ -366,6 +366,8 @@ def build(
                 interrupted = True
                 break
             neighbour = done.get(nb) if nb is not None else None
+            if neighbour is not None and abs(neighbour.metrics["height_error"]) > settings.tolerance:
+                neighbour = None  # a plan that missed its own height is no start for the next
             first = (searched_values(neighbour),) if neighbour is not None and settings.narrowed else ()
             botp.create_or_load(spec, h, settings, storage, names[h], resume=False, join=True, first=first)
             res = botp.run(spec, h, settings, storage_url, names[h], workers, on_trial=lambda _p: report())
@@ -395,6 +397,8 @@ CALIBRATION_TOLERANCE = 2e-4  # |height error| a calibrated knot is put within
 CALIBRATION_STEPS = 5  # simulations per knot at most
 REFINE_TOLERANCE = botp.TOLERANCE  # |height error| at an interval's midpoint that splits it
 CALIBRATION_RESOLUTION = 0.0005  # m: intervals shorter than twice this are not split
+REACH_TOLERANCE = 0.01  # |height error| left after calibrating beyond which a height is out
+# of reach (measured: a step of the simulated height straddled by the secant leaves <= 0.9 %)
 
 
 def calibrate(spec: RobotSpec, lib: Library) -> tuple[Library, int]:
@@ -404,7 +408,8 @@ def calibrate(spec: RobotSpec, lib: Library) -> tuple[Library, int]:
     Each grid interval is tested at its midpoint with the interpolation as it stands; a
     miss beyond :data:`REFINE_TOLERANCE` is calibrated there (secant on the ratio, the
     plan otherwise as interpolated) and both halves are tested in turn, down to
-    :data:`CALIBRATION_RESOLUTION`. Smooth stretches cost one simulation; a posture change
+    :data:`CALIBRATION_RESOLUTION`, unless the height stays out of reach
+    (:data:`REACH_TOLERANCE`). Smooth stretches cost one simulation; a posture change
     between neighbours or a step in the simulated height (the contact letting go a time
     step earlier) gets knots close on both sides.
     """
@@ -442,8 +447,9 @@ def calibrate(spec: RobotSpec, lib: Library) -> tuple[Library, int]:
             e1 = error(r1)
             best = min(best, (abs(e1), r1))
         knots[h] = best[1]
-        refine(lo, h)
-        refine(h, hi)
+        if best[0] <= REACH_TOLERANCE:  # else out of the plans' reach here: no closer look
+            refine(lo, h)
+            refine(h, hi)
 
     for lo, hi in zip(lib.heights, lib.heights[1:], strict=False):
         refine(lo, hi)
