@@ -108,7 +108,10 @@ def reproduce(
     storage = f"sqlite:///{(out / 'studies.db').resolve()}"
     settings = botp.Settings(trials=trials)
     say(f"BOTP library over {heights} m, {trials} trials each")
-    lib, interrupted = library.build(spec, heights, settings, storage, out / "library.json", workers)
+    # Independent studies, as the paper's: its "trials to converge" is of one study from scratch.
+    lib, interrupted = library.build(
+        spec, heights, settings, storage, out / "library.json", workers, continuation=False
+    )
     if interrupted:
         return {"interrupted": True, "out": str(out)}
     rows: list[Row] = []
