@@ -424,6 +424,7 @@ def render(results: Path, quick: Path) -> str:
         d = _load(results / file)
         parts += ["", f"## {title}", "", intro, "", _made_by(log, name, d), ""]
         parts.append(_section(fn, d, name))
+    parts += extras(results)
     if qlog:
         parts += [
             "",
@@ -440,6 +441,89 @@ def render(results: Path, quick: Path) -> str:
             if d:
                 parts += [f"### {title} (quick)", "", _made_by(qlog, name, d), "", _section(fn, d, name), ""]
     return "\n".join(parts).rstrip() + "\n"
+
+
+def _robust_cell(r: dict[str, Any]) -> str:
+    return (
+        f"{_pct(r['median_abs_error'], 1)} / {_pct(r['p95_abs_error'], 1)} / "
+        f"{_pct(r['worst_abs_error'], 1)} %, {_pct(1.0 - r['fall_rate'], 1)} %"
+    )
+
+
+def _robust_table(heights: list[dict[str, Any]]) -> str:
+    rows = [[f"{h['height']:.2f}", *(_robust_cell(r) for r in h["rows"])] for h in heights]
+    return _table(["H (m)", "W-JBD", "BOTP", "robust BOTP"], rows)
+
+
+def robustness(d: dict[str, Any], before: dict[str, Any] | None) -> str:
+    """The real-drive robustness tables (one per nominal delay) and the one before them."""
+    parts = [
+        f"`{d['command']}`: {d['samples']} perturbed robots per height and plan (masses, links, "
+        f"damping, friction, torque limit, ground and sensor noise at scale {d['perturb']:g}; "
+        f"the plant's command delay within {1000 * d['perturbations']['motor_delay'][1]:g} ms of "
+        f"the nominal one, a torque lag of 0-{1000 * d['perturbations']['torque_time_constant'][1]:g} "
+        "ms the controller does not know of). |height error| median / p95 / worst, landing "
+        "success (landed upright):",
+    ]
+    for block in d["nominal_delays"]:
+        parts += ["", f"Nominal delay {1000 * block['nominal_delay']:g} ms:", ""]
+        parts.append(_robust_table(block["heights"]))
+    if before is not None:
+        parts += [
+            "",
+            f"Before the trimmed tuck and the real-drive ranges (`{before['command']}`, 0-2 ms of "
+            "delay the controller does not know of, no lag):",
+            "",
+            _robust_table(before["heights"]),
+        ]
+    return "\n".join(parts)
+
+
+def soft_landing(d: dict[str, Any]) -> str:
+    rows = []
+    for r in d["rows"]:
+        hard, soft = r.get("hard"), r.get("soft")
+        if hard is None:
+            rows.append([r["robot"], f"{r['height']:.3f}", "no feasible take-off", "-", "-"])
+            continue
+
+        def cell(m: dict[str, Any] | None) -> str:
+            if m is None:
+                return "no feasible landing"
+            return (
+                f"{_num(m['landing_peak_force_bw'], '.2f')} BW, {m['landing_bounces']} bounces, "
+                f"{_num(m['landing_torque_step'], '.2f')} N·m/ms, {_num(m['settle_time'], '.2f')} s"
+                + ("" if m["landed"] else ", fell")
+            )
+
+        rows.append(
+            [
+                r["robot"],
+                f"{r['height']:.3f}",
+                cell(hard),
+                cell(soft),
+                "met" if r["acceptance_met"] else "not met",
+            ]
+        )
+    head = ["robot", "H (m)", "hard landing", "soft landing (BOTP)", "acceptance"]
+    return f"`{d['command']}` ({d['wall_time'] / 60:.1f} min):\n\n" + _table(head, rows)
+
+
+def extras(results: Path) -> list[str]:
+    """Sections of the benchmarks run on their own (not by ``python -m bench``)."""
+    parts: list[str] = []
+    rob = _load(results / "robustness.json")
+    if rob is not None and "nominal_delays" in rob:
+        parts += [
+            "",
+            "## Robustness on real drives",
+            "",
+            robustness(rob, _load(results / "robustness_before.json")),
+        ]
+    soft = _load(results / "soft_landing.json")
+    if soft is not None:
+        parts += ["", "## Soft landing", "", soft_landing(soft)]
+    return parts
 
 
 def write(path: Path, results: Path, quick: Path) -> None:
