@@ -26,7 +26,7 @@ from wheeljump import botp, plans, robot
 from wheeljump.files import write_json_atomic
 
 DEFAULT_HEIGHTS = (0.2, 0.3, 0.4, 0.5)  # m
-ROBOTS_DIR = Path(__file__).resolve().parents[2] / "shared" / "robots"  # the shared robot files
+ROBOTS_DIR = Path(__file__).resolve().parents[1] / "tests" / "data"  # upkie.toml, tita.toml
 MIN_HEIGHT = 0.05  # m, the least jump (plans.check_height)
 
 
