@@ -159,16 +159,16 @@ def test_a_study_whose_trials_all_fail_stops_with_one_line(tmp_path, monkeypatch
     assert "Traceback" not in err and len(err.strip().splitlines()) == botp.MAX_FAILED_IN_A_ROW
 
 
-def _falls_mostly(spec, height, p, energy_weight, robots=(), reserve=0.0):
+def _falls_mostly(spec, height, p, energy_weight, robots=()):
     """A robot that cannot land: three trials in four fall, the fourth lands pitched too far."""
     from wheeljump import metrics
     from wheeljump.botp._objective import Evaluation
 
     _falls_mostly.calls += 1
     if _falls_mostly.calls % 4:
-        return Evaluation(p, metrics.failed_metrics(height, "fell"), 1.0, (1.0,) * len(botp.CONSTRAINTS), 0.9)
+        return Evaluation(p, metrics.failed_metrics(height, "fell"), 1.0, (1.0, 1.0, 1.0, 1.0), 0.9)
     m = replace(metrics.failed_metrics(height, "x"), failure=None)
-    return Evaluation(p, m, 1.0, (-1.0, 0.4, -1.0, -0.1, -1.0), 0.9)
+    return Evaluation(p, m, 1.0, (-1.0, 0.4, -1.0, -0.1), 0.9)
 
 
 def test_a_study_none_of_whose_first_trials_is_feasible_stops_with_one_line(tmp_path, monkeypatch, capsys):
@@ -464,19 +464,3 @@ def test_the_landing_study_finds_a_softer_landing_for_the_same_take_off():
     assert m.landing_peak_force_bw < 0.5 * hard.landing_peak_force_bw  # at least halved
     assert m.landing_torque_step <= plans.SMOOTH_TORQUE_RATE / 1000 + 1e-9  # N·m/ms: slewed
     assert m.height_error == pytest.approx(hard.height_error, abs=1e-4)  # the take-off kept
-
-
-def test_a_robust_study_keeps_room_to_trim_a_short_jump():
-    spec = RobotSpec()
-    deep = replace(PARAMS_FOR_RESERVE, tuck_length=spec.leg.min_length)  # no deeper tuck left
-    shallow = replace(PARAMS_FOR_RESERVE, tuck_length=0.20)
-    assert botp.reserve_constraint(spec, HEIGHT, deep, 0.05) == pytest.approx(0.05)  # violated
-    assert botp.reserve_constraint(spec, HEIGHT, shallow, 0.05) < 0.0  # room to lift the wheels
-    assert botp.reserve_constraint(spec, HEIGHT, deep, 0.0) == -1.0  # a nominal study asks none
-    assert botp.Settings().reserve == 0.0
-    assert botp.Settings(robust_samples=6).reserve == botp.ROBUST_TRIM_RESERVE
-    with pytest.raises(InputError, match="trim_reserve must be a share"):
-        botp.Settings(trim_reserve=1.5).check()
-
-
-PARAMS_FOR_RESERVE = plans.BotpParams("sigmoid", 1.7, 0.2, 0.15, 0.2, {"steepness": 8.0})

@@ -32,11 +32,8 @@ a 0.5 % height error near the optimum.
 touchdown - MAX_LANDING_PITCH``, 1 if the robot did not land) and the knee range
 (the leg must not slam into its straight stop) and a clean take-off (no wheel
 touches the ground between the first lift-off and the landing: ``recontacts`` = 0,
-:func:`recontact_constraint`) and the flight's room to trim (the tuck leaves a
-deeper tuck that lifts the wheels by ``Settings.reserve`` of the height, for a robot
-that leaves short of the plan: :func:`reserve_constraint`; robust studies only, by
-default).  Optuna's GP models their
-maximum as one constraint (one GP, not five: less suggest time); each
+:func:`recontact_constraint`). Optuna's GP models their
+maximum as one constraint (one GP, not four: less suggest time); each
 is kept in the trial. Torque limits and the torque step hold by construction
 (profiles, slew limiter, motor clamp); the check stays as a guard. A simulation that diverges,
 falls or raises is a trial with ``J`` of a missed jump and violated constraints,
@@ -104,7 +101,6 @@ from ._objective import (
     mean_metrics,
     objective_value,
     recontact_constraint,
-    reserve_constraint,
     robust_summary,
 )
 from ._optimize import Result, optimize, prepare, run
@@ -134,7 +130,6 @@ from ._settings import (
     MIN_IMPROVEMENT,
     PATIENCE,
     RECONTACT_FORCE_SCALE,
-    ROBUST_TRIM_RESERVE,
     SPEED_BAND,
     STALE_AFTER_S,
     TOLERANCE,
@@ -167,7 +162,6 @@ __all__ = [
     "STALE_AFTER_S",
     "TOLERANCE",
     "TRIALS_TOLERANCE",
-    "ROBUST_TRIM_RESERVE",
     "Evaluation",
     "Progress",
     "Result",
@@ -188,7 +182,6 @@ __all__ = [
     "progress_of",
     "quiet_optuna",
     "recontact_constraint",
-    "reserve_constraint",
     "robust_summary",
     "run",
     "search_space",

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from wheeljump import kinematics, metrics, plans, sim
+from wheeljump import metrics, plans, sim
 from wheeljump.metrics import JumpMetrics
 from wheeljump.robot import RobotSpec
 
@@ -57,7 +57,6 @@ def evaluate(
     p: plans.BotpParams,
     energy_weight: float = ENERGY_WEIGHT,
     robots: Sequence[tuple[RobotSpec, sim.Disturbance]] = (),
-    reserve: float = 0.0,
 ) -> Evaluation:
     """Simulate the jump of ``p`` and score it; never raises on a bad simulation.
 
@@ -69,12 +68,13 @@ def evaluate(
     mean, each constraint the worst over the robots, the metrics the means
     (:func:`mean_metrics`).
     """
-    nominal = _evaluate_one(spec, height, p, energy_weight, reserve=reserve)
+    nominal = _evaluate_one(spec, height, p, energy_weight)
     if not robots:
         return nominal
     p = nominal.params  # with the nominal jump's apex: the robots' flights trim to it
-    evs = [_evaluate_one(spec, height, p, energy_weight, plant, dist, reserve) for plant, dist in robots]
-    worst = tuple(max(ev.constraints[i] for ev in evs) for i in range(len(CONSTRAINTS)))  # per constraint
+    evs = [_evaluate_one(spec, height, p, energy_weight, plant, dist) for plant, dist in robots]
+    c_step, c_land, c_knee, c_contact = (max(ev.constraints[i] for ev in evs) for i in range(4))
+    worst = (c_step, c_land, c_knee, c_contact)  # the worst over the robots, per constraint
     return Evaluation(
         p,
         mean_metrics([ev.metrics for ev in evs]),
@@ -135,7 +135,6 @@ def _evaluate_one(
     energy_weight: float,
     plant: RobotSpec | None = None,
     disturbance: sim.Disturbance = sim.Disturbance(),
-    reserve: float = 0.0,
 ) -> Evaluation:
     try:
         tr = sim.jump(spec, plans.botp_plan(spec, p), plant=plant, disturbance=disturbance)
@@ -152,25 +151,13 @@ def _evaluate_one(
     c_knee = (spec.leg.knee_stops[0] + KNEE_MARGIN) - knee if knee is not None else 0.0
     c_step = m.max_torque_step - MAX_TORQUE_STEP
     c_contact = recontact_constraint(m)
-    c_reserve = reserve_constraint(spec, height, p, reserve)
     return Evaluation(
         p,
         m,
         objective_value(m, spec, height, energy_weight),
-        (c_step, min(c_land, 1.0), c_knee, c_contact, c_reserve),
+        (c_step, min(c_land, 1.0), c_knee, c_contact),
         landing_pitch,
     )
-
-
-def reserve_constraint(spec: RobotSpec, height: float, p: plans.BotpParams, reserve: float) -> float:
-    """The flight's room to trim a short jump: infeasible (> 0) when tucking from the plan's
-    tuck to the shortest leg raises the wheels by less than ``reserve`` of the height (the
-    CoM's height over the axle, :func:`kinematics.com_height`, falls by that much); -1
-    without a reserve."""
-    if reserve <= 0.0:
-        return -1.0
-    lift = kinematics.com_height(spec, p.tuck_length) - kinematics.com_height(spec, spec.leg.min_length)
-    return reserve - lift / height
 
 
 def recontact_constraint(m: JumpMetrics) -> float:
@@ -194,9 +181,7 @@ class Objective:
         x = {k: trial.suggest_float(k, lo, hi) for k, (lo, hi) in self.space.items()}
         t0 = time.perf_counter()
         p = to_params(self.spec, self.height, self.settings.profile, x)
-        ev = evaluate(
-            self.spec, self.height, p, self.settings.energy_weight, self.robots, self.settings.reserve
-        )
+        ev = evaluate(self.spec, self.height, p, self.settings.energy_weight, self.robots)
         self.sim_seconds += time.perf_counter() - t0
         result = {
             "params": ev.params.as_dict(),

@@ -165,7 +165,7 @@ FIRST_TRIALS = 20  # a study none of whose first this many trials is feasible st
 FAILURE_ATTR = "failure"  # user attribute of a trial whose objective raised: its one-line error
 # A failed jump's metrics.failure, then the constraints in this order, name why a trial is no answer
 JUMP_FAILURES = ("fell", "no lift-off", "no touchdown")
-CONSTRAINT_ORDER = ("landing", "recontact", "knee_range", "torque_step", "trim_reserve")
+CONSTRAINT_ORDER = ("landing", "recontact", "knee_range", "torque_step")
 # What to change, by failure kind
 FAILURE_HINTS = {
     "raised": "the search cannot run this robot; check its file with `wheeljump robot show` "
@@ -185,8 +185,6 @@ FAILURE_HINTS = {
     "knee_range": "the legs reach the knee's straight stop; try a lower --height, or give the "
     "real stop as [leg] knee_range",
     "torque_step": "the knee torque steps beyond the slew limit; try --profile spline or a lower --height",
-    "trim_reserve": "the plans tuck to the shortest leg, leaving the flight no room to trim; "
-    "try a lower --height or a shorter [leg] min_length",
 }
 
 

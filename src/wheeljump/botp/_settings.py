@@ -24,8 +24,7 @@ MAX_FAILED_IN_A_ROW = 10  # trials whose objective raised, in a row: the study s
 DEFAULT_TRIALS = 100
 DEFAULT_STORAGE = "sqlite:///wheeljump-studies.db"
 RECONTACT_FORCE_SCALE = 100.0  # N: a re-contact's peak force per unit of its constraint
-ROBUST_TRIM_RESERVE = 0.05  # of the height: a robust plan's room to trim a short jump (Settings)
-CONSTRAINTS = ("torque_step", "landing", "knee_range", "recontact", "trim_reserve")  # Evaluation's
+CONSTRAINTS = ("torque_step", "landing", "knee_range", "recontact")  # names of Evaluation.constraints
 HEARTBEAT_S = 5  # s between a worker's heartbeats; its running trial is failed and retried
 STALE_AFTER_S = 30  # s without a heartbeat (a loaded machine can delay one by seconds)
 DEFAULT_ROBUST_SAMPLES = 6  # K, perturbed robots per trial of a robust study
@@ -46,8 +45,6 @@ class Settings:
     polish: bool = True  # the height polish (off: the plain sampler, for benchmarks)
     robust_samples: int = 0  # K > 0: robust BOTP over K perturbed robots per trial
     perturb: float = robustness.DEFAULT_SCALE  # perturbation scale of those robots
-    trim_reserve: float | None = None  # of the height the tuck can still lift the wheels by
-    # (reserve_constraint); None: ROBUST_TRIM_RESERVE for a robust study, none for a nominal one
     ranges: tuple[tuple[str, float, float], ...] = ()  # (name, low, high): perturbation
     # ranges used as given (unscaled) instead of the scaled defaults, e.g. the drives' delay
 
@@ -77,18 +74,7 @@ class Settings:
             )
         robustness.check_scale(self.perturb)
         self.perturbation()
-        if not (isinstance(self.reserve, float | int) and 0.0 <= self.reserve < 1.0):
-            raise InputError(
-                f"trim_reserve must be a share of the height in [0, 1), got {self.trim_reserve!r}"
-            )
         return self
-
-    @property
-    def reserve(self) -> float:
-        """The trim reserve this study asks of its plans (a share of the height)."""
-        if self.trim_reserve is not None:
-            return self.trim_reserve
-        return ROBUST_TRIM_RESERVE if self.robust_samples > 0 else 0.0
 
     def perturbation(self) -> robustness.Perturbation:
         """The ranges the robust study's robots are drawn from."""
