@@ -1,7 +1,8 @@
 """Soft landing: the hard (compliant) landing of BOTP's take-off against the BOTP-optimized soft one.
 
     python bench/soft_landing.py [--robots default upkie tita] [--trials 100]
-                                 [--landing-trials 30] [--out bench/results]
+                                 [--landing-trials 30] [--drives-samples 0] [--workers 2]
+                                 [--out bench/results]
 
 Per robot and height (the default robot at 0.2, 0.3, 0.4 and 0.5 m; a robot file at 50 %
 of its reachable clearance range): ``botp.optimize`` of the take-off (``--trials``, seed 0),
@@ -10,6 +11,10 @@ peak ground force in body weights, bounces, the steepest landing knee-torque ste
 (N·m/ms), the settle time (touchdown to landed) and the height error of both, and the
 acceptance check: soft landed, peak <= 4 BW at 0.2-0.4 m and <= 5 BW above (<= 5 BW on the
 robot files), no bounce, torque step <= 2 N·m/ms, settle <= 1 s, take-off error <= 0.1 %.
+With ``--drives-samples N`` it also replays, on the default robot at 0.2-0.4 m designed
+for a nominal 2 ms drive delay, the hard and the soft plan on the N perturbed robots of
+``bench/robustness.py`` (its real-drive ranges): landing success (landed upright) and the
+p95 landing peak force against the nominal one (acceptance: >= 99 %, <= 1.5 x).
 Writes ``soft_landing.json`` to ``--out`` and prints the table.
 """
 
@@ -20,9 +25,13 @@ import platform
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from wheeljump import botp, plans, robot
+from wheeljump import robustness as rb
 from wheeljump.files import write_json_atomic
 
 DEFAULT_HEIGHTS = (0.2, 0.3, 0.4, 0.5)  # m
@@ -61,11 +70,58 @@ KEYS = (
 )
 
 
+DRIVE_HEIGHTS = (0.2, 0.3, 0.4)  # m
+NOMINAL_DELAY = 0.002  # s, the spec's motor_delay of the drives replay
+DRIVE_RANGES = (("motor_delay", -0.001, 0.001), ("torque_time_constant", 0.0, 0.004))  # as robustness
+
+
+def on_drives(args, url: str) -> list[dict]:
+    """Hard and soft landings of the default robot on perturbed robots with real drives."""
+    base = robot.RobotSpec()
+    spec = replace(base, actuators=replace(base.actuators, motor_delay=NOMINAL_DELAY))
+    pert = botp.Settings(ranges=DRIVE_RANGES).perturbation()
+    rows = []
+    for h in DRIVE_HEIGHTS:
+        res = botp.optimize(spec, h, botp.Settings(trials=args.trials, seed=0), url)
+        if res.params is None:
+            continue
+        lr = botp.optimize_landing(spec, h, res.params, args.landing_trials, seed=0)
+        row: dict = {"height": h}
+        for name, p in (("hard", res.params), ("soft", lr.params)):
+            if p is None:
+                continue
+            rep = rb.evaluate(spec, plans.botp_plan(spec, p), h, pert, args.drives_samples, 0, args.workers)
+            peaks = np.array([m.landing_peak_force_bw for m in rep.episodes if m.landed])
+            row[name] = {
+                "nominal_peak_bw": rep.nominal.landing_peak_force_bw,
+                "landed": float(np.mean([m.landed for m in rep.episodes])),
+                "p95_peak_bw": float(np.percentile(peaks, 95)) if peaks.size else float("nan"),
+                "p95_abs_error": rep.summary.p95_abs_error,
+            }
+        soft = row.get("soft")
+        row["acceptance_met"] = bool(
+            soft and soft["landed"] >= 0.99 and soft["p95_peak_bw"] <= 1.5 * soft["nominal_peak_bw"]
+        )
+        rows.append(row)
+        for name in ("hard", "soft"):
+            if name in row:
+                r = row[name]
+                print(
+                    f"drives {h:.2f} m {name}: landed {100 * r['landed']:.1f} %, peak nominal "
+                    f"{r['nominal_peak_bw']:.2f} BW, p95 {r['p95_peak_bw']:.2f} BW, p95 |error| "
+                    f"{100 * r['p95_abs_error']:.2f} %",
+                    flush=True,
+                )
+    return rows
+
+
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robots", nargs="+", default=["default", "upkie", "tita"])
     ap.add_argument("--trials", type=int, default=100)
     ap.add_argument("--landing-trials", type=int, default=botp.LANDING_TRIALS)
+    ap.add_argument("--drives-samples", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=rb.default_workers())
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args(argv)
     t_all = time.perf_counter()
@@ -110,6 +166,7 @@ def main(argv: list[str] | None = None) -> dict:
                     f" | {shown} | {'met' if row['acceptance_met'] else 'not met'}",
                     flush=True,
                 )
+        drives = on_drives(args, url) if args.drives_samples > 0 else []
     words = sys.argv[1:] if argv is None else argv
     out = {
         "command": " ".join(["python bench/soft_landing.py", *words]),
@@ -117,6 +174,7 @@ def main(argv: list[str] | None = None) -> dict:
         "trials": args.trials,
         "landing_trials": args.landing_trials,
         "rows": rows,
+        "drives": {"samples": args.drives_samples, "rows": drives},
         "wall_time": time.perf_counter() - t_all,
     }
     path = args.out / "soft_landing.json"
