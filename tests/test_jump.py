@@ -89,3 +89,22 @@ def test_the_flight_trims_the_tuck_to_the_plans_nominal_apex():
     e_nominal = nominal.metrics.height_error
     assert abs(e_open - e_nominal) > 0.03  # 4 ms of lag moves the untrimmed clearance by > 3 %
     assert abs(e_trim - e_nominal) < 0.25 * abs(e_open - e_nominal)  # the trim takes 3/4 of it away
+
+
+def test_a_jump_that_falls_exits_3_with_one_line():
+    """TITA's W-JBD push (the paper robot's spring) falls: the command says so and fails."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    tita = Path(__file__).parent / "data" / "tita.toml"
+    done = subprocess.run(
+        [sys.executable, "-m", "wheeljump.cli", "jump", "--robot", str(tita), "--height", "0.137", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 3, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: the jump did not land (fell)")
+    assert "Traceback" not in done.stderr

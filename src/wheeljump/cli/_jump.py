@@ -111,3 +111,10 @@ def jump(
     print_result(out, as_json, f"jump to {height} m ({method})")
     if tr.diverged:
         _diverged(tr)
+    if not m.landed:
+        click.echo(
+            f"error: the jump did not land ({m.failure or 'not calm on its wheels in time'}); "
+            f"try a lower --height or --method botp",
+            err=True,
+        )
+        sys.exit(3)
