@@ -506,7 +506,34 @@ def soft_landing(d: dict[str, Any]) -> str:
             ]
         )
     head = ["robot", "H (m)", "hard landing", "soft landing (BOTP)", "acceptance"]
-    return f"`{d['command']}` ({d['wall_time'] / 60:.1f} min):\n\n" + _table(head, rows)
+    text = f"`{d['command']}` ({d['wall_time'] / 60:.1f} min):\n\n" + _table(head, rows)
+    drives = d.get("drives", {})
+    if drives.get("rows"):
+
+        def replay(r: dict[str, Any] | None) -> str:
+            if r is None:
+                return "-"
+            return (
+                f"{_pct(r['landed'], 1)} % landed, peak {_num(r['nominal_peak_bw'], '.2f')} BW nominal, "
+                f"p95 {_num(r['p95_peak_bw'], '.2f')} BW"
+            )
+
+        drive_rows = [
+            [
+                f"{r['height']:.2f}",
+                replay(r.get("hard")),
+                replay(r.get("soft")),
+                "met" if r["acceptance_met"] else "not met",
+            ]
+            for r in drives["rows"]
+        ]
+        text += (
+            f"\n\nOn {drives['samples']} perturbed robots with real drives (the default robot "
+            "designed for 2 ms of delay, the ranges of the robustness benchmark; acceptance: "
+            "soft landing success >= 99 %, p95 peak <= 1.5 x the nominal one):\n\n"
+            + _table(["H (m)", "hard", "soft", "acceptance"], drive_rows)
+        )
+    return text
 
 
 def extras(results: Path) -> list[str]:
