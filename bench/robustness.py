@@ -53,8 +53,6 @@ from wheeljump.files import write_json_atomic
 HEIGHTS = (0.2, 0.3, 0.4)  # m
 LOOP_HEIGHT = 0.3  # m, closed vs open loop and the sensitivity fit
 NOMINAL_DELAYS = (0.002, 0.0)  # s, the spec's motor_delay (what the controller is designed for)
-DELAY_SPREAD = 0.001  # s, the plant's delay is drawn within this of the nominal one
-MAX_LAG = 0.004  # s, the plant's torque lag is drawn in [0, MAX_LAG]
 SAMPLES = 500  # perturbed robots per height and plan
 MAX_P95, MAX_MEDIAN, MIN_LANDED, MAX_ROBUST_RATIO = 0.03, 0.01, 0.99, 0.7  # acceptance
 
@@ -226,17 +224,14 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--samples", type=int, default=SAMPLES)
     ap.add_argument("--perturb", type=float, default=rb.DEFAULT_SCALE)
     ap.add_argument("--nominal-delays", type=float, nargs="+", default=list(NOMINAL_DELAYS))
-    ap.add_argument("--delay-spread", type=float, default=DELAY_SPREAD)
-    ap.add_argument("--max-lag", type=float, default=MAX_LAG)
+    ap.add_argument("--delay-spread", type=float, default=rb.DRIVE_DELAY_SPREAD)
+    ap.add_argument("--max-lag", type=float, default=rb.DRIVE_MAX_LAG)
     ap.add_argument("--workers", type=int, default=rb.default_workers())
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args(argv)
     t_all = time.perf_counter()
     # The drive ranges are given as they are, whatever --perturb scales the model errors by.
-    args.drive_ranges = (
-        ("motor_delay", -args.delay_spread, args.delay_spread),
-        ("torque_time_constant", 0.0, args.max_lag),
-    )
+    args.drive_ranges = rb.drive_ranges(args.delay_spread, args.max_lag)
     pert = botp.Settings(perturb=args.perturb, ranges=args.drive_ranges).perturbation()
     by_delay = []
     with tempfile.TemporaryDirectory() as tmp:

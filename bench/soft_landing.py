@@ -72,14 +72,13 @@ KEYS = (
 
 DRIVE_HEIGHTS = (0.2, 0.3, 0.4)  # m
 NOMINAL_DELAY = 0.002  # s, the spec's motor_delay of the drives replay
-DRIVE_RANGES = (("motor_delay", -0.001, 0.001), ("torque_time_constant", 0.0, 0.004))  # as robustness
 
 
 def on_drives(args, url: str) -> list[dict]:
     """Hard and soft landings of the default robot on perturbed robots with real drives."""
     base = robot.RobotSpec()
     spec = replace(base, actuators=replace(base.actuators, motor_delay=NOMINAL_DELAY))
-    pert = botp.Settings(ranges=DRIVE_RANGES).perturbation()
+    pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
     rows = []
     for h in DRIVE_HEIGHTS:
         res = botp.optimize(spec, h, botp.Settings(trials=args.trials, seed=0), url)

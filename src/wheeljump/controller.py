@@ -43,7 +43,14 @@ from dataclasses import dataclass, field
 from wheeljump import balance, kinematics
 from wheeljump.drive import DriveCommand, lag_factor, new_command, torque_command
 from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad
-from wheeljump.laws import CompliantLanding, FlightLaw, LandingLaw, SmoothTuckFlight, StiffTuckFlight
+from wheeljump.laws import (
+    CompliantLanding,
+    FlightLaw,
+    LandingLaw,
+    SmoothTuckFlight,
+    StiffTuckFlight,
+    airborne,
+)
 from wheeljump.postures import HeightTrajectory, PostureTable, posture_table
 from wheeljump.profiles import PushProfile
 from wheeljump.robot import RobotSpec
@@ -260,7 +267,7 @@ class Controller:
         self._released = False  # the push torque reached zero
         self._knee_rate = math.inf  # N·m/s, the knee slew limit of push and flight commands
         self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
-        self.apex_estimate = ApexEstimate(spec)  # the CoM's apex, from push start on
+        self.apex_estimate = ApexEstimate(spec)  # the CoM's flight, measured from push start on
         self.predicted_apex: float | None = None  # m, the wheels' apex the flight law predicted
 
     # ---- commands -----------------------------------------------------------
@@ -354,8 +361,7 @@ class Controller:
     def _track_apex(self, s: State) -> None:
         q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
         rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(self.spec, q_knee)
-        force = self.cfg.liftoff_force
-        on_ground = s.wheel_force[0] >= force or s.wheel_force[1] >= force
+        on_ground = not airborne(self, s)
         self.apex_estimate.add(s, kinematics.leg_length(self.spec, q_knee), rate, on_ground)
 
     def _push(self, s: State, az: float) -> Commands:

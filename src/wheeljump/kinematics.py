@@ -135,23 +135,6 @@ def com_height(spec: RobotSpec, length: float) -> float:
     return moment / (0.5 * spec.total_mass) - pts.axle[1]
 
 
-def length_for_com_height(spec: RobotSpec, height: float, lo: float, hi: float) -> float:
-    """Leg length (m) in ``[lo, hi]`` whose :func:`com_height` is ``height`` (m), clipped to
-    the range (bisection: the CoM rises with the leg length)."""
-    h_lo, h_hi = com_height(spec, lo), com_height(spec, hi)
-    if height <= h_lo:
-        return lo
-    if height >= h_hi:
-        return hi
-    for _ in range(50):
-        mid = 0.5 * (lo + hi)
-        if com_height(spec, mid) < height:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
 def balanced_leg_angle(spec: RobotSpec, q_knee: float) -> float:
     """Leg angle (rad) that puts the CoM right above the axle with the body upright.
 
@@ -198,6 +181,12 @@ def min_jerk(s: float) -> float:
         return 0.0
     if s >= 1.0:
         return 1.0
+    return float(min_jerk_curve(s))
+
+
+def min_jerk_curve(s: float | np.ndarray) -> float | np.ndarray:
+    """The minimum-jerk polynomial ``10 s^3 - 15 s^4 + 6 s^5`` (a float or a numpy array
+    of ``s`` already within [0, 1])."""
     return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 
 
@@ -272,7 +261,7 @@ class Tuck:
         if self.duration <= 0:
             return np.full_like(times, self.end)
         s = np.clip((times - self.t0 - t_b) / self.duration, 0.0, 1.0)
-        return stop + (self.end - stop) * s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
+        return stop + (self.end - stop) * np.asarray(min_jerk_curve(s))
 
     def at(self, t: float) -> tuple[float, float, float]:
         """(length m, rate m/s, acceleration m/s^2) at time ``t`` (s)."""

@@ -37,14 +37,16 @@ wheels down.
   against the rest, times the reference acceleration) plus a soft PD. Its knee
   commands, from push start to touchdown, are slew-limited to the config's
   ``knee_torque_rate_limit``. The tuck closes the loop on the outcome
-  (:meth:`SmoothTuckFlight.trimmed_tuck`): at the brake's end it reads the CoM's apex
-  the controller predicts (:class:`~wheeljump.estimation.ApexEstimate`) and, for a plan that knows the apex
-  it reaches on the nominal robot (``JumpPlan.flight_apex``), tucks so much deeper
-  or shallower that the wheels' apex moves with the CoM's: a robot that left a
-  little faster or slower than the plan (heavier wheels, a longer drive delay, a
-  torque lag) still clears the planned height.
+  (:meth:`SmoothTuckFlight.trimmed_tuck`): at the brake's end it predicts the
+  wheels' apex from the CoM's measured flight (:class:`~wheeljump.estimation.ApexEstimate`)
+  and, for a plan that knows the apex it reaches on the nominal robot
+  (``JumpPlan.flight_apex``), tucks so much deeper or shallower that the apex is
+  that one: a robot that left a little faster or slower than the plan (heavier
+  wheels, a longer drive delay, a torque lag) still clears the planned height.
 
-The landing law :class:`CompliantLanding` takes over at touchdown: compliant
+The landing law owns the descent from the apex and takes over at touchdown:
+:class:`SoftLanding` matches the wheels' fall and plans the stop (below);
+:class:`CompliantLanding`: compliant
 knees for ``landing_hold_time``, then back up to the stance length.
 """
 
@@ -363,17 +365,13 @@ class Stroke:
 
     @property
     def deceleration(self) -> float:
-        """Peak deceleration (m/s^2): a trapezoid of ramps ``r`` and hold ``h`` stops ``v``
-        with ``a (r + h) = v`` over ``v (r + h) / 2 + ...``; solved in closed form below."""
+        """Peak deceleration ``a`` (m/s^2). The trapezoid (ramps ``r``, hold ``h``) loses the
+        speed ``v = a (h + r)`` over ``T = h + 2 r``; being symmetric, it covers ``v T / 2 =
+        v^2 / 2 a + v r / 2``, which is set to the distance."""
         v, d, r = self.speed, self.distance, self.ramp
         if v <= 0.0:
             return 0.0
-        # Trapezoid of total duration T = h + 2 r with a (h + r) = v. Its distance is
-        # v T - (area under the speed loss) = v T - [a r^2/6 ... ] -> v^2 / (2a) + v r / 2.
-        room = d - 0.5 * v * r
-        if room <= 1e-6:
-            room = 1e-6
-        return v * v / (2.0 * room)
+        return v * v / (2.0 * max(d - 0.5 * v * r, 1e-6))
 
     @property
     def duration(self) -> float:
@@ -477,7 +475,6 @@ class SoftLanding:
     matching: float = 0.5  # share of the fall speed the retraction takes off the wheels
     retract_time: float = 0.06  # s, the retraction before touchdown
     stiffness_share: float = 0.25  # of the config's landing knee gains, around the stroke
-    apex_seen: bool = field(default=False, init=False)
     _stroke: Stroke | None = field(default=None, init=False, repr=False)
     _start: float = field(default=0.0, init=False, repr=False)
     _t0: float = field(default=0.0, init=False, repr=False)
@@ -499,8 +496,7 @@ class SoftLanding:
         tau = (v_now + math.sqrt(disc)) / g  # s from t
         t_td = t + tau
         v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
-        h = 1e-4
-        slope = share * float(est.com_height(l_td + h) - est.com_height(l_td - h)) / (2 * h)
+        slope = share * est.spec_slope(l_td)  # the measured d com_height / d length there
         rate = self.matching * v_td / max(slope, 1e-6)  # m/s (< 0): the wheels' fall matched
         l_a = l_td - 0.5 * rate * self.retract_time  # the natural quintic's displacement
         t_ext = t_td - self.retract_time - t  # s, the time left for the extension

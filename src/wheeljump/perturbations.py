@@ -248,6 +248,18 @@ def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator) -> tup
     return plant, Disturbance(0, pitch_noise, vz_noise, seed)
 
 
+DRIVE_DELAY_SPREAD = 0.001  # s: real drives' delay within this of the one the spec says
+DRIVE_MAX_LAG = 0.004  # s: and a torque lag up to this the spec does not know of
+
+
+def drive_ranges(
+    delay_spread: float = DRIVE_DELAY_SPREAD, max_lag: float = DRIVE_MAX_LAG
+) -> tuple[tuple[str, float, float], ...]:
+    """Real drives as ``(name, low, high)`` ranges, used as given (``botp.Settings.ranges``):
+    the plant's delay within ``delay_spread`` s of the spec's, a lag in ``[0, max_lag]`` s."""
+    return (("motor_delay", -delay_spread, delay_spread), ("torque_time_constant", 0.0, max_lag))
+
+
 def robots(
     spec: RobotSpec, pert: Perturbation, n: int, seed: int, stream: int = EVAL_STREAM
 ) -> list[tuple[RobotSpec, Disturbance]]:

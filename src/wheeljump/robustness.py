@@ -24,12 +24,15 @@ from wheeljump.errors import InputError
 from wheeljump.metrics import failed_metrics
 from wheeljump.perturbations import (
     DEFAULT_SCALE,
+    DRIVE_DELAY_SPREAD,
+    DRIVE_MAX_LAG,
     EVAL_STREAM,
     KINDS,
     REFERENCE_SCALE,
     TRAIN_STREAM,
     Perturbation,
     check_scale,
+    drive_ranges,
     from_dict,
     load,
     robots,
@@ -247,6 +250,8 @@ def evaluate(
 __all__ = [
     "DEFAULT_SAMPLES",
     "DEFAULT_SCALE",
+    "DRIVE_DELAY_SPREAD",
+    "DRIVE_MAX_LAG",
     "EVAL_STREAM",
     "KINDS",
     "MISSED_ERROR",
@@ -258,6 +263,7 @@ __all__ = [
     "abs_errors",
     "check_scale",
     "default_workers",
+    "drive_ranges",
     "episode",
     "evaluate",
     "failed_metrics",
