@@ -14,7 +14,7 @@ import pytest
 
 from wheeljump import botp, plans, robot
 from wheeljump.botp._storage import storage_lock
-from wheeljump.botp._workers import SLOTS_ATTR, _claim, _take_slot
+from wheeljump.botp._workers import DUPLICATE_ATTR, SLOTS_ATTR, _claim, _take_slot
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
@@ -385,11 +385,14 @@ def test_two_workers_share_one_study_without_losing_or_repeating_trials(tmp_path
     )
     assert done.returncode == 0, done.stderr
     study = optuna.load_study(study_name=name, storage=url)
-    trials = study.get_trials()
+    every = study.get_trials()
+    repeats = [t for t in every if t.state == optuna.trial.TrialState.PRUNED]
+    assert all(DUPLICATE_ATTR in t.system_attrs for t in repeats)  # pruned only as repeats
+    trials = [t for t in every if t not in repeats]
     states = {t.state for t in trials}
     assert states == {optuna.trial.TrialState.COMPLETE}  # none lost, none left running
     assert len(trials) == 10  # workers claim trials: the budget holds exactly
-    assert sorted(t.number for t in trials) == list(range(len(trials)))
+    assert sorted(t.number for t in every) == list(range(len(every)))
     keys = [tuple(sorted(t.params.items())) for t in trials]
     assert len(set(keys)) == len(keys)  # no trial evaluated twice
     assert json.loads(done.stdout)["n_trials"] == len(trials)
@@ -408,6 +411,25 @@ def test_a_trial_orphaned_while_being_claimed_is_failed_and_retried(tmp_path):
     assert claimed is not None and claimed.params == orphan.params  # the retry is claimed
     with storage_lock(None, "o") as locked:  # no lock, no way to tell an orphan
         assert locked is False
+
+
+def test_a_claimed_trial_that_repeats_a_finished_one_is_replaced_by_a_new_point(tmp_path):
+    """A converged sampler (or two workers at once) proposing a point already simulated."""
+    url = f"sqlite:///{tmp_path / 'repeat.db'}"
+    study = optuna.create_study(study_name="r", storage=botp.open_storage(url))
+    space = {"x": (0.0, 1.0), "y": (-1.0, 1.0)}
+    study.enqueue_trial({"x": 0.5, "y": 0.0})
+    first = _claim(study, url, "r", budget=5, space=space)
+    study.tell(first, 1.0)
+    study.enqueue_trial({"x": 0.5, "y": 0.0}, skip_if_exists=False)  # the same point again
+    claimed = _claim(study, url, "r", budget=5, space=space)
+    assert claimed is not None and claimed.params != first.params
+    assert all(lo <= claimed.params[k] <= hi for k, (lo, hi) in space.items())
+    pruned = study.get_trials()[1]
+    assert pruned.state == optuna.trial.TrialState.PRUNED
+    assert pruned.system_attrs[DUPLICATE_ATTR] == first.number
+    running = _claim(study, url, "r", budget=5, space=space)  # no repeat of a RUNNING trial either
+    assert running is not None and running.params != claimed.params
 
 
 def test_workers_that_join_a_study_take_distinct_slots(tmp_path):

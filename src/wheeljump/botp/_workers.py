@@ -9,7 +9,8 @@ others' trials: one of them may fail, and its claim is then free again. A RUNNIN
 trial is dead when its worker stops beating (Optuna's heartbeat, ``STALE_AFTER_S``)
 or, on this machine, when its process is gone; it is failed and retried once. Polish
 trials are enqueued under the same lock, and not when a trial with the same
-parameters exists: no two COMPLETE trials share their parameters. Each worker that
+parameters exists, and a claimed trial that repeats another's values is replaced by a
+random point (:func:`_claim`): no two COMPLETE trials share their parameters. Each worker that
 joins a study takes the next *slot* (a counter in the study, under the same lock) and
 seeds its sampler with ``settings.seed + slot``: the first worker of a study samples as
 a single process does, and no two workers -- of one pool or of separate commands --
@@ -23,6 +24,8 @@ import socket
 import sys
 import time
 from collections.abc import Callable
+
+import numpy as np
 
 from wheeljump import robot
 from wheeljump.errors import EXIT_FAILED, InputError
@@ -49,6 +52,7 @@ from ._storage import open_storage, quiet_optuna, storage_lock
 CLAIM_POLL_S = 0.5  # s between looks at a study whose budget other workers hold
 WORKER_ATTR = "wheeljump:worker"  # trial system attribute: [host, pid] of its worker
 SLOTS_ATTR = "wheeljump:worker_slots"  # study system attribute: workers that joined so far
+DUPLICATE_ATTR = "wheeljump:repeats"  # a PRUNED trial's system attribute: the trial it repeated
 
 
 class StudyFailed(InputError):
@@ -125,16 +129,42 @@ def _take_slot(study, url: str, name: str) -> int:
     return slot
 
 
-def _claim(study, url: str, name: str, budget: int):
-    """A new or queued trial of the budget, or None while the budget is claimed."""
+def _random_point(space: dict[str, tuple[float, float]], seed: int) -> dict[str, float]:
+    rng = np.random.default_rng(seed)
+    return {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in space.items()}
+
+
+def _claim(study, url: str, name: str, budget: int, space: dict[str, tuple[float, float]] | None = None):
+    """A new or queued trial of the budget, or None while the budget is claimed.
+
+    With ``space`` (name -> (low, high)), the trial's values are drawn here, under the
+    lock: the other workers' samplers then see them as a RUNNING trial. A trial whose
+    values repeat a COMPLETE or RUNNING trial's (a sampler that has converged, or two
+    that proposed the same point) is PRUNED (``DUPLICATE_ATTR`` names the trial it
+    repeats) and a random point of the space is claimed instead: the objective is
+    deterministic, a repeat would only cost a simulation.
+    """
+    from optuna.distributions import FloatDistribution
     from optuna.trial import TrialState
 
+    dists = {k: FloatDistribution(lo, hi) for k, (lo, hi) in (space or {}).items()}
     with storage_lock(url, f"study:{name}") as locked:
         _fail_dead(study, locked)
         trials = study.get_trials(deepcopy=False)
         if sum(t.state in (TrialState.COMPLETE, TrialState.RUNNING) for t in trials) >= budget:
             return None
-        trial = study.ask()
+        seen = {
+            tuple(sorted(t.params.items())): t.number
+            for t in trials
+            if t.state in (TrialState.COMPLETE, TrialState.RUNNING)
+        }
+        trial = study.ask(dists)
+        repeats = seen.get(tuple(sorted(trial.params.items()))) if dists else None
+        if repeats is not None:
+            study._storage.set_trial_system_attr(trial._trial_id, DUPLICATE_ATTR, repeats)
+            study.tell(trial, state=TrialState.PRUNED)
+            study.enqueue_trial(_random_point(space or {}, trial.number), skip_if_exists=True)
+            trial = study.ask(dists)
         study._storage.set_trial_system_attr(
             trial._trial_id, WORKER_ATTR, [socket.gethostname(), os.getpid()]
         )
@@ -211,7 +241,7 @@ def run_worker(
             if n_done >= settings.trials or should_stop(trials, settings):
                 break
             fail_stale_trials(study)
-            trial = _claim(study, storage_url, name, settings.trials)
+            trial = _claim(study, storage_url, name, settings.trials, objective.space)
             if trial is None:
                 time.sleep(CLAIM_POLL_S)
                 continue
