@@ -29,7 +29,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from wheeljump import balance, kinematics, model
+from wheeljump import balance, kinematics, model, robot
 from wheeljump.robot import RobotSpec
 
 TOL = 0.05  # relative
@@ -192,3 +192,25 @@ def test_the_delayed_model_applies_a_command_exactly_d_steps_later():
         if k < d:
             assert np.all(z[:4] == 0.0)  # still queued
     assert np.allclose(z[:4], ad @ bd, rtol=1e-12, atol=0)  # acted over step d, then one free step
+
+
+def test_the_flat_output_feedforward_moves_the_linear_model_exactly():
+    """Along y(t) with the feedforward's lean, wheel path and torque, the linear pendulum's
+    equations hold with no feedback: both rows' residuals vanish."""
+    from wheeljump import motion
+
+    p = balance.pendulum_params(robot.DEFAULT_ROBOT, 0.3)
+    ff = balance.acceleration_feedforward(p)
+    a, b = balance.linearise(p)
+    ramp = motion.SpeedTrajectory(0.0, 1.0, 0.0, 0.9)
+    for t in (0.1, 0.3, 0.45, 0.7):
+        v, acc, jerk, snap = ramp.at(t)
+        h = 1e-4  # theta'' and x'' of the reference by differences of its analytic parts
+        th = ff.lean * acc
+        th_dd = ff.lean * (ramp.at(t + h)[2] - ramp.at(t - h)[2]) / (2 * h)
+        x_dd = acc - ff.offset * th_dd
+        u = ff.accel_torque * acc + ff.snap_torque * snap
+        state = np.array([0.0, th, 0.0, 0.0])  # x and the speeds do not enter the accelerations
+        rhs = a @ state + b[:, 0] * u
+        assert x_dd == pytest.approx(rhs[2], abs=1e-3)
+        assert th_dd == pytest.approx(rhs[3], abs=1e-3 * max(1.0, abs(th_dd)))

@@ -86,3 +86,15 @@ def test_the_delay_aware_balance_holds_a_delay_that_fells_the_plain_lqr():
     plain = ControllerConfig(balance=dataclasses.replace(CFG.balance, delay_compensation="none"))
     tr = sim.stand(spec, 0.3, 3.0, 1.0, plain)
     assert metrics.stand_metrics(tr, 0.3, spec).fell
+
+
+def test_it_rolls_at_a_commanded_speed_and_tracks_it():
+    from wheeljump import metrics
+
+    tr = sim.stand(robot.DEFAULT_ROBOT, 0.30, 3.0, speed=1.0)
+    m = metrics.stand_metrics(tr, 0.30, robot.DEFAULT_ROBOT, 1.0)
+    assert not m.fell
+    assert m.speed_rms_error < 0.05  # m/s after the first second
+    assert m.mean_speed == pytest.approx(1.0, abs=0.03)
+    assert m.max_pitch < 0.3  # rad: the lean of the speed change, then upright
+    assert m.steady_pitch < 0.02

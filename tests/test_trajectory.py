@@ -95,17 +95,31 @@ def test_npz_without_metadata_still_loads(tmp_path):
     assert np.array_equal(back.ground_force, tr.ground_force)
 
 
+def test_a_file_saved_before_the_scene_force_column_loads_with_zeros(tmp_path):
+    tr = _trajectory()
+    tr.save(tmp_path / "new.csv")
+    lines = (tmp_path / "new.csv").read_text().splitlines()
+    names = lines[1].split(",")
+    keep = [i for i, n in enumerate(names) if n != "scene_force"]
+    old = [lines[0]] + [",".join(row.split(",")[i] for i in keep) for row in lines[1:]]
+    (tmp_path / "old.csv").write_text("\n".join(old) + "\n")
+    back = Trajectory.load(tmp_path / "old.csv")
+    assert np.array_equal(back.scene_force, np.zeros(len(tr.time)))
+    assert np.array_equal(back.ground_force, Trajectory.load(tmp_path / "new.csv").ground_force)
+
+
 def _bad_files(tmp_path):
     tr = _trajectory()
     tr.save(tmp_path / "good.csv")
     good = (tmp_path / "good.csv").read_text().splitlines()
     short = good[:4] + [",".join(good[4].split(",")[:-1])] + good[5:]
+    n = len(good[1].split(","))  # columns
     files = {
         "empty.csv": ("", "no column names"),
         "other.csv": ("a,b,c\n1,2,3\n4,5,6\n", "no column time"),
         "header-only.csv": ("\n".join(good[:2]) + "\n", "no time series"),
         "one-row.csv": ("\n".join(good[:3]) + "\n", "no time series"),
-        "short-row.csv": ("\n".join(short) + "\n", r"Line #5 \(got 25 columns instead of 26\)"),
+        "short-row.csv": ("\n".join(short) + "\n", rf"Line #5 \(got {n - 1} columns instead of {n}\)"),
         "bad-json.csv": ("# wheeljump trajectory {oops\n" + "\n".join(good[1:]), "not JSON"),
         "json-list.csv": ("# wheeljump trajectory [1, 2]\n" + "\n".join(good[1:]), "not a JSON object"),
         "foreign-comment.csv": ("# made by a spreadsheet\n" + "\n".join(good[1:]), "is not '# wheeljump"),

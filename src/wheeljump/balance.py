@@ -348,3 +348,46 @@ def schedule(spec: RobotSpec, cfg: BalanceConfig = BalanceConfig(), n: int = 12)
     lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
     table = tuple(tuple(float(v) for v in gains(spec, length, cfg)[0]) for length in lengths)
     return GainSchedule(lengths, table)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Feedforward:
+    """The WIP's motion along a smooth path of its *flat output* ``y = x + k theta`` (m).
+
+    Any ``y(t)`` with four derivatives is followed exactly by the linear model with
+    ``theta = lean * y''``, ``x = y - k theta`` and ``u = accel_torque * y'' +
+    snap_torque * y''''``. From :func:`linearise`'s rows: ``r`` times the wheels' row
+    plus the pendulum's row is free of ``u``:
+    ``(r M11 + M12) x'' + (r M12 + M22) theta'' = m_p g ell theta``; with
+    ``k = (r M12 + M22) / (r M11 + M12)`` it reads ``(r M11 + M12) y'' = m_p g ell theta``,
+    and the wheels' row gives ``u = r (M11 x'' + M12 theta'')``. Speeding up, the robot
+    leans forward first and its wheels move back (the pendulum's non-minimum phase).
+    """
+
+    lean: float  # rad per m/s^2
+    offset: float  # m per rad (k)
+    accel_torque: float  # N·m per m/s^2 (r M11)
+    snap_torque: float  # N·m per m/s^4
+
+
+def acceleration_feedforward(p: PendulumParams) -> Feedforward:
+    """:class:`Feedforward` of the pendulum ``p``."""
+    r, ell, m_p = p.wheel_radius, p.com_height, p.pendulum_mass
+    m11 = m_p + p.wheel_mass + p.wheel_inertia / r**2
+    m12 = m_p * ell
+    m22 = p.pendulum_inertia + m_p * ell**2
+    k = (r * m12 + m22) / (r * m11 + m12)
+    lean = (r * m11 + m12) / (m_p * p.gravity * ell)
+    return Feedforward(lean, k, r * m11, r * (m12 - m11 * k) * lean)
+
+
+@lru_cache(maxsize=32)
+def feedforward_schedule(spec: RobotSpec, n: int = 12) -> DelayGainSchedule:
+    """:func:`acceleration_feedforward`'s four numbers at ``n`` leg lengths (as the gains)."""
+    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
+    lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
+    table = tuple(
+        (f.lean, f.offset, f.accel_torque, f.snap_torque)
+        for f in (acceleration_feedforward(pendulum_params(spec, length)) for length in lengths)
+    )
+    return DelayGainSchedule(lengths, table)

@@ -51,6 +51,7 @@ from wheeljump.laws import (
     StiffTuckFlight,
     airborne,
 )
+from wheeljump.motion import SpeedTrajectory
 from wheeljump.postures import HeightTrajectory, PostureTable, posture_table
 from wheeljump.profiles import PushProfile
 from wheeljump.robot import RobotSpec
@@ -160,8 +161,9 @@ class WheelBalance:
         self.pending: deque[float] = deque([0.0] * self.delay_steps)  # N·m, u_{k-d} .. u_{k-1}
         self.torque_estimate = 0.0  # N·m, the drives' summed wheel torque of the last step
         self.yaw_kp, self.yaw_kd = balance.yaw_gains(spec, cfg.balance)
-        self.x_ref: float | None = None  # m, odometry; set at the first step
-        self.speed_ref = 0.0  # m/s, forward speed command
+        self.speed = SpeedTrajectory()  # m/s, the forward speed reference over time
+        self._x0: float | None = None  # m, odometry at the speed reference's zero distance
+        self.feedforward = balance.feedforward_schedule(spec)  # balance.Feedforward's numbers
         self.yaw_ref = 0.0  # rad
         self._radius = spec.wheel.radius  # m
         self._dt = spec.sim.timestep  # s, control period
@@ -181,32 +183,56 @@ class WheelBalance:
             rate += s.pitch_rate + s.dq_hip[i] + s.dq_knee[i] + s.dq_wheel[i]
         return self._radius * rate / 2
 
+    def anchor(self, s: State) -> None:
+        """Put the position reference at the axle now (at the start and at touchdown)."""
+        self._x0 = self.axle_position(s) - self.speed.distance(s.t)
+
+    def set_speed(self, trajectory: SpeedTrajectory) -> None:
+        """Follow ``trajectory`` from now on (its start speed should be today's reference),
+        the position reference continuous."""
+        if self._x0 is not None:
+            t = trajectory.t0
+            self._x0 += self.speed.distance(t) - trajectory.distance(t)
+        self.speed = trajectory
+
     def torques(self, s: State, length: float) -> tuple[float, float]:
-        """(left, right) wheel torques (N·m) at leg length ``length`` (m)."""
-        if self.x_ref is None:
-            self.x_ref = self.axle_position(s)
-        self.x_ref += self.speed_ref * self._dt
-        x = self.axle_position(s) - self.x_ref
-        v = self.axle_speed(s) - self.speed_ref
+        """(left, right) wheel torques (N·m) at leg length ``length`` (m): the LQR about the
+        speed reference's motion (:class:`balance.Feedforward`: the lean, the wheels' path
+        and the torque that follow it exactly on the linear model)."""
+        if self._x0 is None:
+            self.anchor(s)
+        assert self._x0 is not None
+        v_ref, a_ref, jerk, snap = self.speed.at(s.t)
+        x_ref = self._x0 + self.speed.distance(s.t)
+        lean = lean_rate = u_ff = 0.0
+        if a_ref != 0.0 or jerk != 0.0 or snap != 0.0:  # the flat output's reference (balance)
+            ff = self.feedforward.at(length)
+            lean, lean_rate = ff[0] * a_ref, ff[0] * jerk
+            x_ref -= ff[1] * lean
+            v_ref -= ff[1] * lean_rate
+            u_ff = ff[2] * a_ref + ff[3] * snap
+        x = self.axle_position(s) - x_ref
+        v = self.axle_speed(s) - v_ref
+        pitch, pitch_rate = s.pitch - lean, s.pitch_rate - lean_rate
         if self.model is not None:  # the state when this command acts, from the linear model
             z = balance.predict(
                 self.model.at(length),
-                [x, s.pitch, v, s.pitch_rate],
-                self.torque_estimate,
-                list(self.pending),
+                [x, pitch, v, pitch_rate],
+                self.torque_estimate - u_ff,
+                [c - u_ff for c in self.pending],
                 self._alpha,
             )
             k = self.gains.at(length)
-            u = -(k[0] * z[0] + k[1] * z[1] + k[2] * z[2] + k[3] * z[3])
+            u = u_ff - (k[0] * z[0] + k[1] * z[1] + k[2] * z[2] + k[3] * z[3])
         elif self.delay_gains is None:
             k = self.gains.at(length)
-            u = -(k[0] * x + k[1] * s.pitch + k[2] * v + k[3] * s.pitch_rate)
+            u = u_ff - (k[0] * x + k[1] * pitch + k[2] * v + k[3] * pitch_rate)
         else:
             kz = self.delay_gains.at(length)
-            u = -(kz[0] * x + kz[1] * s.pitch + kz[2] * v + kz[3] * s.pitch_rate)
+            u = u_ff - (kz[0] * x + kz[1] * pitch + kz[2] * v + kz[3] * pitch_rate)
             extra = [self.torque_estimate] if self._alpha != 1.0 else []
             for kj, zj in zip(kz[4:], extra + list(self.pending), strict=True):
-                u -= kj * zj
+                u -= kj * (zj - u_ff)
         d = -(self.yaw_kp * (s.yaw - self.yaw_ref) + self.yaw_kd * s.yaw_rate)
         lim = self._limit
         return min(max(u / 2 - d, -lim), lim), min(max(u / 2 + d, -lim), lim)
@@ -408,7 +434,7 @@ class Controller:
         if plan.flight.apex_seen and (s.wheel_force[0] > force or s.wheel_force[1] > force):
             self.events["touchdown"] = s.t
             self.phase = LANDING
-            self.wheels.x_ref = self.wheels.axle_position(s)
+            self.wheels.anchor(s)
             return plan.landing.touchdown(self, s, length)
         return _pack(hips, knees, _FREE_WHEELS)
 

@@ -208,28 +208,47 @@ class StandMetrics:
     height_rms_error: float  # m, after settling
     max_pitch: float  # rad, whole run
     steady_pitch: float  # rad, max |pitch| over the last second
-    drift: float  # m of wheel travel, start to end
+    drift: float  # m of wheel travel, start to end, beyond the commanded speed's
     fell: bool
+    speed_command: float = 0.0  # m/s
+    speed_rms_error: float = math.nan  # m/s, axle speed - command, after SPEED_SETTLE_TIME
+    mean_speed: float = math.nan  # m/s, axle speed over the same span
 
     def as_dict(self) -> dict:
         return asdict(self)
 
 
 SETTLE_MARGIN = 0.5  # s after the squat ends before the height error counts
+SPEED_SETTLE_TIME = 1.0  # s from the start before the speed error counts
 
 
-def stand_metrics(tr: Trajectory, height_target: float, spec: RobotSpec) -> StandMetrics:
-    """Stand metrics; the leg height is read from the measured knee angles (FK)."""
+def axle_speed(tr: Trajectory) -> np.ndarray:
+    """Forward speed (m/s) of the axles' midpoint at every sample (central differences)."""
+    return np.gradient(tr.axle_x.mean(axis=1), tr.time)
+
+
+def stand_metrics(tr: Trajectory, height_target: float, spec: RobotSpec, speed: float = 0.0) -> StandMetrics:
+    """Stand metrics; the leg height is read from the measured knee angles (FK); ``speed``
+    (m/s) is the commanded forward speed (a minimum-jerk change from ``squat_start`` to the
+    event ``speed_reached``)."""
     leg_lengths = np.array([kinematics.leg_length(spec, q) for q in tr.knee_angle.mean(axis=1)])
     after = tr.time >= tr.events["squat_end"] + SETTLE_MARGIN
     err = leg_lengths[after] - height_target
     last = tr.time >= tr.time[-1] - 1.0
     axle = tr.axle_x.mean(axis=1)
+    rolling = tr.time >= SPEED_SETTLE_TIME
+    v = axle_speed(tr)[rolling]
+    travel = speed * (tr.time[-1] - tr.events.get("speed_reached", tr.time[0]))
+    if speed:  # the commanded distance: the speed's after the change, half of it during
+        travel += 0.5 * speed * (tr.events.get("speed_reached", tr.time[0]) - tr.events["squat_start"])
     return StandMetrics(
         height_target=height_target,
         height_rms_error=float(np.sqrt(np.mean(err**2))) if err.size else float("nan"),
         max_pitch=float(np.max(np.abs(tr.pitch))),
         steady_pitch=float(np.max(np.abs(tr.pitch[last]))),
-        drift=float(abs(axle[-1] - axle[0])),
+        drift=float(abs(axle[-1] - axle[0] - travel)),
         fell=bool(tr.fell or tr.diverged is not None),
+        speed_command=float(speed),
+        speed_rms_error=float(np.sqrt(np.mean((v - speed) ** 2))) if v.size else math.nan,
+        mean_speed=float(np.mean(v)) if v.size else math.nan,
     )

@@ -18,6 +18,10 @@ import mujoco
 from wheeljump.errors import InputError
 from wheeljump.robot import KNEE_RANGE as KNEE_RANGE  # re-exported: the old home of the name
 from wheeljump.robot import POINT_RADIUS, Leg, RobotSpec
+from wheeljump.scene import FLAT, Obstacle, Scene
+
+TERRAIN_PREFIX = "terrain_"  # the scene's geoms: terrain_0, terrain_1, ... nearest first
+TERRAIN_WIDTH = 4.0  # m across the robot's path
 
 SIDES = ("left", "right")  # left is +y
 JOINTS = ("hip", "knee", "wheel")
@@ -82,10 +86,26 @@ def _wheel_mass_geom(side: str, spec: RobotSpec) -> str:
     )
 
 
+def _terrain(scene: Scene, spec: RobotSpec, solref: str, solimp: str) -> str:
+    """The scene's steps and obstacles as boxes on the floor (its contact and friction)."""
+    out = []
+    for i, f in enumerate(scene.features):
+        half = (f.end - f.start) / 2
+        rgba = "0.75 0.45 0.25 1" if isinstance(f, Obstacle) else "0.55 0.6 0.5 1"
+        out.append(
+            f'\n    <geom name="{TERRAIN_PREFIX}{i}" type="box" pos="{_f(f.start + half)} 0 {_f(f.height / 2)}" '
+            f'size="{_f(half)} {_f(TERRAIN_WIDTH / 2)} {_f(f.height / 2)}" rgba="{rgba}" contype="0" '
+            f'conaffinity="1" condim="3" friction="{_f(spec.ground.friction)} 0.005 0.0001" '
+            f'solref="{solref}" solimp="{solimp}"/>'
+        )
+    return "".join(out)
+
+
 def mjcf(
     spec: RobotSpec,
     leg_stiffness: tuple[float, float, float] | None = None,
     contact: tuple[str, str] = (CONTACT_SOLREF, CONTACT_SOLIMP),
+    scene: Scene = FLAT,
 ) -> str:
     """The MJCF text of the robot.
 
@@ -96,6 +116,7 @@ def mjcf(
             the legs rigid for linearisation checks; jumps and stance never use it.
         contact: the floor contact's MuJoCo ``(solref, solimp)``; :data:`RIGID_CONTACT`
             for checks against models that assume a rigid contact.
+        scene: steps and obstacles on the floor (:mod:`scene`), geoms ``terrain_<i>``.
     """
     solref, solimp = contact
     b, lg, wh, act = spec.body, spec.leg, spec.wheel, spec.actuators
@@ -177,7 +198,7 @@ def mjcf(
   </asset>
   <worldbody>
     <light pos="0 -1 3" dir="0 0.3 -1" directional="true"/>
-    <geom name="floor" type="plane" size="20 20 0.1" material="grid" contype="0" conaffinity="1" condim="3" friction="{_f(spec.ground.friction)} 0.005 0.0001" solref="{solref}" solimp="{solimp}"/>
+    <geom name="floor" type="plane" size="20 20 0.1" material="grid" contype="0" conaffinity="1" condim="3" friction="{_f(spec.ground.friction)} 0.005 0.0001" solref="{solref}" solimp="{solimp}"/>{_terrain(scene, spec, solref, solimp)}
     <body name="base" pos="0 0 {_f(z0)}">
       <freejoint name="root"/>
       <geom name="body" type="box" size="{_f(sx)} {_f(sy)} {_f(sz)}" mass="{_f(b.mass)}" class="collide" rgba="0.2 0.45 0.8 1"/>
@@ -200,6 +221,7 @@ def build(
     spec: RobotSpec,
     leg_stiffness: tuple[float, float, float] | None = None,
     contact: tuple[str, str] = (CONTACT_SOLREF, CONTACT_SOLIMP),
+    scene: Scene = FLAT,
 ) -> mujoco.MjModel:
     """Compiled model (cached per spec; MjModel is read-only in use).
 
@@ -207,7 +229,7 @@ def build(
         InputError: MuJoCo refuses the model the spec describes (its reason, in one line).
     """
     try:
-        return mujoco.MjModel.from_xml_string(mjcf(spec, leg_stiffness, contact))
+        return mujoco.MjModel.from_xml_string(mjcf(spec, leg_stiffness, contact, scene))
     except ValueError as e:
         reason = " ".join(str(e).replace("Error:", "").split())
         raise InputError(f"the robot spec cannot be simulated; MuJoCo: {reason}") from None

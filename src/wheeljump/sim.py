@@ -41,10 +41,11 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from wheeljump import kinematics, model
+from wheeljump import kinematics, model, motion
 from wheeljump.controller import ACTUATORS, Controller, ControllerConfig, JumpPlan, State
 from wheeljump.drive import DriveCommand, for_robot
 from wheeljump.robot import RobotSpec
+from wheeljump.scene import FLAT, Scene
 from wheeljump.sequencer import JumpSequencer, JumpTiming
 from wheeljump.trajectory import COLUMNS, Trajectory
 
@@ -52,6 +53,7 @@ FALL_PITCH = 0.8  # rad: beyond this the robot has fallen
 MAX_SPEED = 500.0  # m/s or rad/s on any dof but the wheels: the simulation has diverged
 MAX_WHEEL_SPEED = 5000.0  # rad/s: a wheel off the ground may spin up freely, not this fast
 MAX_PENETRATION = 0.02  # m of wheel below the floor: runaway penetration
+TOP_NORMAL = 0.9  # a scene contact whose normal is this close to vertical is on a top face
 
 MUJOCO_WARNINGS: deque[str] = deque(maxlen=20)  # MuJoCo's last warning texts, newest last
 if mujoco.get_mju_user_warning() is None:
@@ -125,15 +127,20 @@ class FaultCheck:
 class Simulator:
     """One MuJoCo model and data for a spec, with named sensor access."""
 
-    def __init__(self, spec: RobotSpec, disturbance: Disturbance = Disturbance()) -> None:
+    def __init__(
+        self, spec: RobotSpec, disturbance: Disturbance = Disturbance(), scene: Scene = FLAT
+    ) -> None:
         self.spec = spec
         self.disturbance = disturbance
+        self.scene = scene
         noisy = disturbance.pitch_rate_noise > 0.0 or disturbance.base_vz_noise > 0.0
         self._noise = np.random.default_rng(disturbance.seed) if noisy else None
         self.base_vz = 0.0  # m/s, the true body vertical speed at the last read (no noise)
-        self.model = model.build(spec)
+        self.model = model.build(spec, scene=scene)
         self.data = mujoco.MjData(self.model)
         m, d = self.model, self.data
+        self._terrain = {m.geom(f"{model.TERRAIN_PREFIX}{i}").id for i in range(len(scene.features))}
+        self._force6 = np.zeros(6)
         self._s = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
         # (left, right) readers of the per-side sensors, for a sensordata list.
         self._hip_pos = _left_right(self._s, "hip_pos")
@@ -219,6 +226,19 @@ class Simulator:
             return self.drives.step(commands, q, dq)
         return self.drives.step(commands, q, dq, self._act_dof(self._qvel.tolist()))
 
+    def scene_force(self) -> float:
+        """Normal force (N) of the robot's contacts with a step's or obstacle's side or edge
+        (any contact with a terrain geom whose normal is not near vertical)."""
+        if not self._terrain:
+            return 0.0
+        m, d, total = self.model, self.data, 0.0
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if (c.geom1 in self._terrain or c.geom2 in self._terrain) and abs(c.frame[2]) < TOP_NORMAL:
+                mujoco.mj_contactForce(m, d, i, self._force6)
+                total += abs(float(self._force6[0]))
+        return total
+
     def wheel_bottoms(self) -> tuple[float, float]:
         """Height (m) of each wheel's lowest point: the cylinder's rim or edge, whichever is lower."""
         xpos, xmat = self._xpos, self._xmat
@@ -287,9 +307,10 @@ class _Recorder:
                 f[wlt],
                 f[wrt],  # wheel_torque
                 st.wheel_force[0],
-                st.wheel_force[1],
+                st.wheel_force[1],  # ground_force
+                sim.scene_force(),  # scene_force
             )
-        )  # ground_force
+        )
 
     def trajectory(self, timestep: float) -> Trajectory:
         a = np.array(self.rows, dtype=float).reshape(-1, _ROW_WIDTH)
@@ -359,6 +380,7 @@ def run(
     tr.weight = sim.spec.total_mass * sim.spec.gravity  # N, the simulated robot's
     tr.events = dict(ctrl.events)
     tr.predicted_apex = ctrl.predicted_apex
+    tr.scene = sim.scene.as_dict() if not sim.scene.flat else {}
     return tr
 
 
@@ -368,26 +390,34 @@ def stand(
     duration: float,
     push: float = 0.0,
     cfg: ControllerConfig = ControllerConfig(),
+    speed: float = 0.0,
 ) -> Trajectory:
     """Balance at the stance length, squat smoothly to leg length ``height`` (m) and hold.
 
-    ``push`` (N·s) is a horizontal impulse on the body at mid-time.
+    ``push`` (N·s) is a horizontal impulse on the body at mid-time. With ``speed`` (m/s)
+    the robot rolls: from ``settle_time`` it speeds up to ``speed`` along
+    :func:`motion.speed_change` (the event ``speed_reached`` marks the end) while it squats.
     """
     sim = Simulator(spec)
     sim.reset(cfg.stance_length)
     ctrl = Controller(spec, cfg)
     started = False
+    ramp = motion.speed_change(spec, 0.0, speed, cfg.settle_time)
 
     def hook(c: Controller, st: State) -> bool:
         nonlocal started
         if not started and st.t >= cfg.settle_time:
             c.set_height(height, st.t)
+            if speed:
+                c.wheels.set_speed(ramp)
             started = True
         return False
 
     tr = run(sim, ctrl, duration, hook, (duration / 2, push) if push else None)
     tr.events["squat_start"] = cfg.settle_time
     tr.events["squat_end"] = cfg.settle_time + cfg.squat_time
+    if speed:
+        tr.events["speed_reached"] = ramp.t_end
     return tr
 
 

@@ -37,7 +37,10 @@ COLUMNS: dict[str, tuple[str, int]] = {
     "hip_torque": ("N·m, applied", 2),
     "wheel_torque": ("N·m, applied", 2),
     "ground_force": ("N, normal contact force on each wheel", 2),
+    "scene_force": ("N, normal force of the robot's contacts with a step's or obstacle's side or edge", 1),
 }
+# Columns a file saved before they existed may lack: they load as zeros
+OPTIONAL_COLUMNS = ("scene_force",)
 
 FORMAT_VERSION = 1  # of the metadata (events, timestep, flags) a saved trajectory carries
 _CSV_MARK = "# wheeljump trajectory"  # starts a CSV's first line, the metadata's JSON follows
@@ -63,12 +66,14 @@ class Trajectory:
     hip_torque: np.ndarray
     wheel_torque: np.ndarray
     ground_force: np.ndarray
+    scene_force: np.ndarray
     events: dict[str, float] = field(default_factory=dict)
     timestep: float = 0.001
     fell: bool = False
     diverged: str | None = None  # reason, if the simulation blew up
     predicted_apex: float | None = None  # m, the wheels' apex the controller predicted in flight
     weight: float = 0.0  # N, the simulated robot's weight (0: not recorded)
+    scene: dict = field(default_factory=dict)  # the ground's steps and obstacles (scene.Scene.as_dict)
 
     def save(self, path: str | Path) -> None:
         """Write NPZ (``.npz``) or CSV (anything else), atomically.
@@ -107,6 +112,7 @@ class Trajectory:
             "events": {k: float(v) for k, v in self.events.items()},
             "predicted_apex": self.predicted_apex,
             "weight": float(self.weight),
+            "scene": self.scene,
         }
 
     @classmethod
@@ -156,6 +162,7 @@ class Trajectory:
                 diverged=None if diverged is None else str(diverged),
                 predicted_apex=None if apex is None else float(apex),
                 weight=float(meta.get("weight", 0.0)),
+                scene=dict(meta.get("scene") or {}),
             )
         except (TypeError, ValueError, AttributeError) as e:
             raise InputError(f"{p} is not a wheeljump trajectory: bad metadata ({e})") from None
@@ -178,8 +185,10 @@ def _missing(names: Iterable[str], have: Iterable[str]) -> None:
 
 def _load_npz(p: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     with open(p, "rb") as f, np.load(f) as z:
-        _missing(COLUMNS, z.files)
-        kw = {k: z[k] for k in COLUMNS}
+        _missing([k for k in COLUMNS if k not in OPTIONAL_COLUMNS], z.files)
+        kw = {k: z[k] for k in COLUMNS if k in z.files}
+        n = len(kw["time"])
+        kw.update({k: np.zeros(n) for k in OPTIONAL_COLUMNS if k not in kw})
         if "meta" in z.files:
             meta = json.loads(str(z["meta"]))
         else:  # saved before the metadata was kept: events only
@@ -207,11 +216,15 @@ def _load_csv(p: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     if not (rest if skip else text).strip():
         raise ValueError("no column names and no rows")
     raw = np.genfromtxt(io.StringIO(text), delimiter=",", names=True, skip_header=skip)
-    _missing(_csv_names(), raw.dtype.names or ())
+    have = raw.dtype.names or ()
+    _missing([n for n in _csv_names() if n not in OPTIONAL_COLUMNS], have)
     kw = {}
     for k, (_, c) in COLUMNS.items():
-        kw[k] = raw[k] if c == 1 else np.column_stack([raw[f"{k}_left"], raw[f"{k}_right"]])
+        if k in OPTIONAL_COLUMNS and k not in have:
+            kw[k] = np.zeros(np.atleast_1d(raw["time"]).shape)
+        else:
+            kw[k] = raw[k] if c == 1 else np.column_stack([raw[f"{k}_left"], raw[f"{k}_right"]])
     return kw, meta
 
 
-__all__ = ["COLUMNS", "FLIGHT", "LANDING", "PHASE_NAMES", "PUSH", "STANCE", "Trajectory"]
+__all__ = ["COLUMNS", "OPTIONAL_COLUMNS", "FLIGHT", "LANDING", "PHASE_NAMES", "PUSH", "STANCE", "Trajectory"]

@@ -12,8 +12,11 @@ from wheeljump.errors import InputError
 
 
 @click.command()
-@click.option("--height", type=float, required=True, help="Leg height, hip to axle (m).")
+@click.option(
+    "--height", type=float, default=None, help="Leg height, hip to axle (m) [default: the stance's]."
+)
 @click.option("--duration", type=float, default=5.0, show_default=True, help="Seconds.")
+@click.option("--speed", type=float, default=0.0, show_default=True, help="Forward speed to roll at (m/s).")
 @click.option(
     "--push",
     type=float,
@@ -23,12 +26,16 @@ from wheeljump.errors import InputError
 )
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option("--json", "as_json", is_flag=True)
-def stand(height: float, duration: float, push: float, robot_file: str | None, as_json: bool) -> None:
-    """Balance, squat smoothly to a leg height and hold."""
-    from wheeljump import metrics, sim
+def stand(
+    height: float | None, duration: float, speed: float, push: float, robot_file: str | None, as_json: bool
+) -> None:
+    """Balance, squat smoothly to a leg height and hold; with --speed, while rolling."""
+    from wheeljump import metrics, motion, sim
     from wheeljump.controller import ControllerConfig
 
     spec = robot_spec(robot_file)
+    motion.check_speed(speed)
+    height = ControllerConfig().stance_length if height is None else height
     lo, hi = spec.leg.min_length, 0.99 * spec.max_length
     if not math.isfinite(height) or not (lo <= height <= hi):
         raise InputError(
@@ -39,9 +46,10 @@ def stand(height: float, duration: float, push: float, robot_file: str | None, a
     positive("--duration", duration, shortest, 600.0, "s")
     if not math.isfinite(push) or abs(push) > 20:
         raise InputError(f"--push must be an impulse in [-20, 20] N·s, got {push}")
-    tr = sim.stand(spec, height, duration, push, cfg)
-    m = metrics.stand_metrics(tr, height, spec)
-    print_result(m.as_dict(), as_json, f"stand at {height} m")
+    tr = sim.stand(spec, height, duration, push, cfg, speed)
+    m = metrics.stand_metrics(tr, height, spec, speed)
+    title = f"stand at {height} m" + (f", rolling at {speed} m/s" if speed else "")
+    print_result(m.as_dict(), as_json, title)
     if tr.diverged:
         _diverged(tr)
     if m.fell:
