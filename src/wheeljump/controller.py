@@ -110,6 +110,7 @@ class ControllerConfig:
     smooth_flight_knee_kp: float = 40.0  # N·m/rad, flight knee gains of smooth plans: soft
     smooth_flight_knee_kd: float = 1.0  # N·m·s/rad  (the feed-forward does the tracking)
     brake_time: float = 0.05  # s, smooth plans: stop the leg's extension after lift-off
+    flight_spin_time: float = 0.05  # s, time constant of the wheels' spin hold in a rolling flight
     reach_ratio: float = 0.97  # the braking leg stays within this fraction of its reach
     balance: balance.BalanceConfig = field(default_factory=balance.BalanceConfig)
 
@@ -133,6 +134,9 @@ class JumpPlan:
     flight_apex: float | None = None  # m, the wheels' apex this plan reaches on the nominal robot
     # (predicted as in flight, laws.SmoothTuckFlight); the tuck is trimmed by a robot's
     # difference from it. None: the plan's tuck, untrimmed.
+
+
+_FREE_WHEELS = (0.0, 0.0)
 
 
 class WheelBalance:
@@ -168,6 +172,11 @@ class WheelBalance:
         self._radius = spec.wheel.radius  # m
         self._dt = spec.sim.timestep  # s, control period
         self._limit = spec.actuators.wheel_torque_limit  # N·m
+        wh = spec.wheel
+        spin_inertia = (wh.mass * wh.radius**2 / 2 if wh.inertia is None else wh.inertia) + (
+            spec.actuators.wheel_armature
+        )  # kg m^2, one wheel about its axle
+        self._spin_gain = spin_inertia / cfg.flight_spin_time  # N·m per rad/s
 
     def axle_position(self, s: State) -> float:
         """Wheel odometry: axle x (m) from the wheels' absolute angles."""
@@ -237,6 +246,21 @@ class WheelBalance:
         lim = self._limit
         return min(max(u / 2 - d, -lim), lim), min(max(u / 2 + d, -lim), lim)
 
+    def spin(self, s: State) -> tuple[float, float]:
+        """(left, right) wheel torques (N·m) in flight: each wheel's rim speed held at the
+        speed reference, so that it meets the ground at the ground's speed; free wheels
+        (no torque) when the reference is standing still."""
+        v_ref = self.speed.at(s.t)[0]
+        if v_ref == 0.0:
+            return _FREE_WHEELS
+        target = v_ref / self._radius  # rad/s, absolute wheel rate
+        lim = self._limit
+        out = []
+        for i in (0, 1):
+            rate = s.pitch_rate + s.dq_hip[i] + s.dq_knee[i] + s.dq_wheel[i]
+            out.append(min(max(-self._spin_gain * (rate - target), -lim), lim))
+        return out[0], out[1]
+
     def sent(self, total: float) -> None:
         """Record the summed wheel torque command (N·m) sent this step (delay-aware mode)."""
         pending = self.pending
@@ -253,9 +277,6 @@ def _pack(hips: list[DriveCommand], knees: list[DriveCommand], wheels: tuple[flo
     left = new_command((0.0, 0.0, wheels[0], 0.0, 0.0, math.inf, 0.0))  # torque_command, inlined
     right = new_command((0.0, 0.0, wheels[1], 0.0, 0.0, math.inf, 0.0))
     return (hips[0], knees[0], left, hips[1], knees[1], right)
-
-
-_FREE_WHEELS = (0.0, 0.0)
 
 
 def _slew(knees: list[DriveCommand], rate: float) -> list[DriveCommand]:
@@ -436,7 +457,7 @@ class Controller:
             self.phase = LANDING
             self.wheels.anchor(s)
             return plan.landing.touchdown(self, s, length)
-        return _pack(hips, knees, _FREE_WHEELS)
+        return _pack(hips, knees, self.wheels.spin(s))
 
 
 __all__ = [

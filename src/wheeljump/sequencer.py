@@ -8,6 +8,12 @@ records the ``landed`` event once the robot has been calm on both wheels for
 ``balanced_for`` after touchdown, and ends the episode (returns True) when the
 flight or the landing take too long or the robot has landed. Its thresholds
 are the named fields of :class:`JumpTiming`.
+
+A rolling jump (a :class:`~wheeljump.moving.RunUp`) first speeds up along its speed
+change from ``settle_time``. Without a take-off point it squats once at speed and
+pushes ``squat_time + hold_time`` later. With one (``push_at``) it squats as late as it
+can (the squat may overlap the speed change) and pushes when the axle's odometry (from
+its start) reaches the point, squatted, held and at constant speed.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ from wheeljump.trajectory import LANDING, STANCE
 
 if TYPE_CHECKING:
     from wheeljump.controller import Controller, ControllerConfig, JumpPlan, State
+    from wheeljump.moving import RunUp
 
 
 @dataclass(frozen=True)
@@ -38,28 +45,82 @@ class JumpTiming:
 class JumpSequencer:
     """The sequence of one jump: squat, push, then wait for the landing."""
 
-    def __init__(self, plan: JumpPlan, cfg: ControllerConfig, timing: JumpTiming = JumpTiming()) -> None:
-        self.plan, self.cfg, self.timing = plan, cfg, timing
-        self.t_squat = cfg.settle_time  # s, the squat starts here
-        self.t_push = self.t_squat + cfg.squat_time + cfg.hold_time  # s, the push here
+    def __init__(
+        self,
+        plan: JumpPlan,
+        cfg: ControllerConfig,
+        timing: JumpTiming = JumpTiming(),
+        run_up: RunUp | None = None,
+    ) -> None:
+        self.plan, self.cfg, self.timing, self.run_up = plan, cfg, timing, run_up
+        self.t_squat = cfg.settle_time  # s, the squat starts here (a time trigger)
+        self._ready_time = cfg.squat_time + cfg.hold_time  # s from the squat's start to the push
+        self.t_push_at_the_latest = 0.0  # s, an estimate of the push start (the horizon's)
+        if run_up is not None:
+            ramp = run_up.speed
+            self.t_squat = max(cfg.settle_time, ramp.t_end)
+            self.t_push_at_the_latest = self.t_squat + self._ready_time
+            if run_up.push_at is not None and ramp.end != 0.0:
+                # The squat may overlap the speed change; the push waits for both.
+                self.t_squat = cfg.settle_time
+                self.t_push_at_the_latest = ramp.t_end + self._ready_time
+                self.t_push_at_the_latest += max(0.0, (run_up.push_at - ramp.distance(ramp.t_end)) / ramp.end)
+        self.t_push = self.t_squat + self._ready_time  # s, the push here (a time trigger)
         self._push_after = self.t_push - timing.time_tolerance  # s, the first push step's t
         self.squat_started = False
+        self.speed_set = False
+        self._odometry0: float | None = None  # m, the axle's odometry at the first step
         self.calm_since: float | None = None  # s, start of the current calm spell
 
     @property
     def horizon(self) -> float:
         """The longest episode (s): push, the longest flight and the landing allowed."""
         tm = self.timing
-        return self.t_push + tm.max_push + tm.max_flight + tm.after_touchdown
+        t_push = max(self.t_push, self.t_push_at_the_latest)
+        return t_push + tm.max_push + tm.max_flight + tm.after_touchdown + tm.settle_after_landed
+
+    def _travel(self, c: Controller, st: State) -> float:
+        """m the axle has rolled since the start (odometry)."""
+        x = c.wheels.axle_position(st)
+        if self._odometry0 is None:
+            self._odometry0 = x
+        return x - self._odometry0
+
+    def _start(self, c: Controller, st: State) -> None:
+        """Speed up, squat and push at their time (or take-off point)."""
+        run_up = self.run_up
+        by_place = run_up is not None and run_up.push_at is not None
+        if run_up is not None and not self.speed_set and st.t >= self.cfg.settle_time:
+            c.wheels.set_speed(run_up.speed)
+            self.speed_set = True
+        if not self.squat_started and st.t >= self.t_squat:
+            if by_place:
+                assert run_up is not None and run_up.push_at is not None
+                ramp = run_up.speed  # where the axle will be when the squat is done and held
+                ahead = self._travel(c, st) + ramp.distance(st.t + self._ready_time) - ramp.distance(st.t)
+                if ahead < run_up.push_at:
+                    return
+            c.set_height(self.plan.squat_length, st.t)
+            self.squat_started = True
+            if run_up is not None:
+                self.t_push = st.t + self._ready_time
+                self._push_after = self.t_push - self.timing.time_tolerance
+        if not self.squat_started or c.phase != STANCE or "push_start" in c.events:
+            return
+        if by_place:  # squatted, at the speed, at the take-off point
+            assert run_up is not None and run_up.push_at is not None
+            done = st.t >= self._push_after - self.cfg.hold_time and st.t >= run_up.speed.t_end
+            if done and self._travel(c, st) >= run_up.push_at:
+                c.start_push(self.plan, st)
+        elif st.t >= self._push_after:
+            c.start_push(self.plan, st)
 
     def __call__(self, c: Controller, st: State) -> bool:
         """Act on ``c`` before its step at state ``st``; True ends the episode."""
-        if not self.squat_started and st.t >= self.t_squat:
-            c.set_height(self.plan.squat_length, st.t)
-            self.squat_started = True
+        if self.run_up is not None:
+            self._travel(c, st)
+        self._start(c, st)
         ev, tm = c.events, self.timing
-        if c.phase == STANCE and st.t >= self._push_after and "push_start" not in ev:
-            c.start_push(self.plan, st)
         if "liftoff" in ev and "touchdown" not in ev:
             return st.t > ev["liftoff"] + tm.max_flight
         if c.phase != LANDING:

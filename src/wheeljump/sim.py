@@ -35,19 +35,20 @@ import math
 import operator
 from collections import deque
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import mujoco
 import numpy as np
 
-from wheeljump import kinematics, model, motion
+from wheeljump import kinematics, model, motion, moving
 from wheeljump.controller import ACTUATORS, Controller, ControllerConfig, JumpPlan, State
 from wheeljump.drive import DriveCommand, for_robot
+from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 from wheeljump.scene import FLAT, Scene
 from wheeljump.sequencer import JumpSequencer, JumpTiming
-from wheeljump.trajectory import COLUMNS, Trajectory
+from wheeljump.trajectory import COLUMNS, FLIGHT, Trajectory
 
 FALL_PITCH = 0.8  # rad: beyond this the robot has fallen
 MAX_SPEED = 500.0  # m/s or rad/s on any dof but the wheels: the simulation has diverged
@@ -429,6 +430,8 @@ def jump(
     on_step: Callable[[mujoco.MjData], None] | None = None,
     plant: RobotSpec | None = None,
     disturbance: Disturbance = Disturbance(),
+    scene: Scene = FLAT,
+    run_up: moving.RunUp | None = None,
 ) -> Trajectory:
     """One whole jump: settle, squat to the take-off posture, push, fly, land, balance again.
 
@@ -440,10 +443,91 @@ def jump(
         on_step: called with the MjData after each physics step (e.g. to render).
         plant: the robot simulated, if not ``spec`` (the controller does not know it).
         disturbance: motor delay and sensor noise of the plant.
+        scene: the steps and obstacles on the floor (:mod:`scene`).
+        run_up: roll up to a speed first and push at a take-off point (:mod:`moving`).
     """
     cfg = plan.config if cfg is None else cfg
-    sim = Simulator(plant if plant is not None else spec, disturbance)
+    sim = Simulator(plant if plant is not None else spec, disturbance, scene)
     sim.reset(cfg.stance_length)
     ctrl = Controller(spec, cfg)
-    seq = JumpSequencer(plan, cfg, timing)
+    seq = JumpSequencer(plan, cfg, timing, run_up)
     return run(sim, ctrl, seq.horizon, seq, on_step=on_step)
+
+
+ROLL_AFTER_LANDING = 1.2  # s a rolling jump's episode goes on after `landed` (its speed after)
+
+
+def jump_run(tr: Trajectory) -> moving.JumpRun:
+    """The push-to-apex distance and times of a rolling jump's trajectory (:mod:`moving`).
+
+    Raises:
+        InputError: the jump did not leave the ground.
+    """
+    flying = np.flatnonzero(tr.phase == FLIGHT)
+    if "push_start" not in tr.events or "liftoff" not in tr.events or not len(flying):
+        raise InputError(
+            "the rolling jump did not leave the ground on flat ground; "
+            "try a higher --height or a slower --speed"
+        )
+    i_push = int(np.searchsorted(tr.time, tr.events["push_start"]))
+    i_apex = int(flying[np.argmax(np.min(tr.wheel_bottom[flying], axis=1))])
+    axle = tr.axle_x.mean(axis=1)
+    t0 = tr.events["push_start"]
+    return moving.JumpRun(
+        apex_distance=float(axle[i_apex] - axle[i_push]),
+        push_time=tr.events["liftoff"] - t0,
+        apex_time=float(tr.time[i_apex] - t0),
+    )
+
+
+def rolling_jump(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    speed: float,
+    scene: Scene = FLAT,
+    crossing: moving.Crossing | None = None,
+    timing: JumpTiming = JumpTiming(),
+    plant: RobotSpec | None = None,
+    disturbance: Disturbance = Disturbance(),
+    on_step: Callable[[mujoco.MjData], None] | None = None,
+) -> tuple[Trajectory, moving.JumpRun, moving.RunUp]:
+    """A jump while rolling at ``speed`` (m/s), over ``crossing``'s feature of ``scene``.
+
+    The take-off point comes from the plan's own rolling jump on flat ground (the nominal
+    robot ``spec``): its push-to-apex distance puts the apex at ``crossing.apex_x``
+    (:func:`moving.push_point`). Without a crossing, that flat-ground jump is the result.
+    The episode goes on :data:`ROLL_AFTER_LANDING` s after ``landed``.
+
+    Returns:
+        (the trajectory, the flat-ground run it was planned on, the run-up used).
+
+    Raises:
+        InputError: the flat-ground jump did not lift off, or the edge is too close.
+    """
+    cfg = plan.config
+    timing = replace(timing, settle_after_landed=max(timing.settle_after_landed, ROLL_AFTER_LANDING))
+    ramp = motion.speed_change(spec, 0.0, speed, cfg.settle_time)
+    flat = jump(spec, plan, timing=timing, run_up=moving.RunUp(ramp))
+    run_ = jump_run(flat)
+    if crossing is None:
+        if plant is None and disturbance == Disturbance() and on_step is None:
+            return flat, run_, moving.RunUp(ramp)
+        run_up = moving.RunUp(ramp)
+    else:
+        run_up = moving.check_run_up(
+            moving.RunUp(ramp, moving.push_point(crossing, run_)),
+            cfg.settle_time,
+            cfg.squat_time,
+            cfg.hold_time,
+        )
+    tr = jump(
+        spec,
+        plan,
+        timing=timing,
+        on_step=on_step,
+        plant=plant,
+        disturbance=disturbance,
+        scene=scene,
+        run_up=run_up,
+    )
+    return tr, run_, run_up
