@@ -134,6 +134,8 @@ class JumpPlan:
     flight_apex: float | None = None  # m, the wheels' apex this plan reaches on the nominal robot
     # (predicted as in flight, laws.SmoothTuckFlight); the tuck is trimmed by a robot's
     # difference from it. None: the plan's tuck, untrimmed.
+    descent_delay: float = 0.0  # s the legs hold the tuck after the apex before the landing's
+    # descent (a rolling jump over an obstacle: until the wheels are past it; moving.Crossing)
 
 
 _FREE_WHEELS = (0.0, 0.0)

@@ -182,6 +182,7 @@ class StiffTuckFlight:
     apex_seen: bool = field(default=False, init=False)
     _ref: LegTrajectory | None = field(default=None, init=False, repr=False)
     _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
+    _descending: bool = field(default=False, init=False, repr=False)
 
     def liftoff(
         self, c: Controller, s: State, t: float, length: float, rate: float, released: bool
@@ -195,6 +196,7 @@ class StiffTuckFlight:
         self._ref = HeightTrajectory(length, plan.tuck_length, s.t, c.tuck_time, max(rate, 0.0))
         self._hips = hip_blend(c, s, length, rate, s.t, c.tuck_time)
         self.apex_seen = False
+        self._descending = False
 
     def step(self, c: Controller, s: State) -> tuple[list[DriveCommand], list[DriveCommand], float]:
         plan, cfg, ref = c.jump_plan, c.cfg, self._ref
@@ -204,6 +206,8 @@ class StiffTuckFlight:
         if not self.apex_seen and s.base_vz <= 0.0 and in_flight >= c.tuck_time:
             self.apex_seen = True
             c.events["apex"] = s.t
+        if self.apex_seen and not self._descending and s.t >= c.events["apex"] + plan.descent_delay:
+            self._descending = True
             tuck_now, _ = ref.at(t_ref)
             ref = self._ref = plan.landing.descent(c, t_ref, tuck_now)
         length, rate = ref.at(t_ref)
@@ -263,6 +267,7 @@ class SmoothTuckFlight:
         if not self.apex_seen and s.base_vz <= 0.0 and s.t >= tuck.end_time:
             self.apex_seen = True
             c.events["apex"] = s.t
+        if self.apex_seen and self._extend is None and s.t >= c.events["apex"] + plan.descent_delay:
             self._extend = plan.landing.descent(c, t_ref, tuck.end)
         if self._extend is None:
             length, rate, acc = tuck.at(t_ref)

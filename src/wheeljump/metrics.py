@@ -252,3 +252,91 @@ def stand_metrics(tr: Trajectory, height_target: float, spec: RobotSpec, speed: 
         speed_rms_error=float(np.sqrt(np.mean((v - speed) ** 2))) if v.size else math.nan,
         mean_speed=float(np.mean(v)) if v.size else math.nan,
     )
+
+
+HIT_FORCE = 1.0  # N of contact with a step's or obstacle's side or edge: a hit
+SPEED_WINDOW = 0.2  # s over which a speed before or after the jump is averaged
+SPEED_AFTER = 1.0  # s after `landed` at which the speed after the jump is read
+ON_SURFACE = 0.02  # m: wheels within this of a surface's height stand on it
+
+
+@dataclass(frozen=True)
+class SceneMetrics:
+    """How a rolling jump went over the scene (:mod:`scene`): see :func:`scene_metrics`."""
+
+    edge_clearance: float  # m, the wheels' lowest point above the top as they pass over it
+    hit_obstacle: bool  # any contact with a step's or obstacle's side or edge
+    landed_on: str  # "step", "obstacle", "ground" or "none"
+    speed_before: float  # m/s, axle speed over SPEED_WINDOW before the push
+    speed_after: float  # m/s, axle speed SPEED_AFTER after `landed` (nan if it ends sooner)
+    scene_peak_force: float  # N, the largest contact force on a side or edge
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _speed_over(tr: Trajectory, t0: float, t1: float) -> float:
+    span = (tr.time >= t0) & (tr.time <= t1)
+    if span.sum() < 2:
+        return math.nan
+    return float(np.mean(axle_speed(tr)[span]))
+
+
+def _over_clearance(tr: Trajectory, lo: float, hi: float, top: float, i_end: int) -> float:
+    """min over samples before ``i_end`` with a wheel's axle in ``[lo, hi]`` of that wheel's
+    lowest point above ``top`` (m); at a step (``hi`` beyond the run), only the first sample
+    past its edge counts, the crossing (later samples stand on the top)."""
+    worst = math.inf
+    for w in (0, 1):
+        x, bottom = tr.axle_x[:i_end, w], tr.wheel_bottom[:i_end, w]
+        over = np.flatnonzero((x >= lo) & (x <= hi))
+        if not len(over):
+            continue
+        if hi == math.inf:
+            over = over[:1]
+        worst = min(worst, float(np.min(bottom[over])) - top)
+    return worst
+
+
+def scene_metrics(tr: Trajectory, scene_dict: dict | None = None) -> SceneMetrics:
+    """The scene figures of a rolling jump (the scene: ``scene_dict`` or the trajectory's own).
+
+    ``edge_clearance``: for a step, the wheels' lowest point above its top as their axle
+    passes its edge (the first sample beyond it); for an obstacle, the least height of the
+    wheels above its top while their axle is over it; the least over the scene's features
+    the wheels reached before touchdown (+inf if none), negative when the wheels passed
+    below a top. ``hit_obstacle``: the ``scene_force`` column above :data:`HIT_FORCE`
+    anywhere. ``landed_on``: the surface under the axle at `landed` when the wheels stand
+    on it (within :data:`ON_SURFACE`).
+    """
+    from wheeljump import scene as scene_mod
+
+    sc = scene_mod.from_dict(tr.scene if scene_dict is None else scene_dict)
+    ev = tr.events
+    landing = np.flatnonzero(tr.phase == LANDING)
+    i_touch = int(landing[0]) + 1 if len(landing) else len(tr.time)
+    clearance = math.inf
+    for f in sc.features:
+        hi = math.inf if isinstance(f, scene_mod.Step) else f.end
+        clearance = min(clearance, _over_clearance(tr, f.start, hi, f.height, i_touch))
+    landed_on = "none"
+    if "landed" in ev:
+        i = min(int(np.searchsorted(tr.time, ev["landed"])), len(tr.time) - 1)
+        x, bottom = float(np.mean(tr.axle_x[i])), float(np.min(tr.wheel_bottom[i]))
+        z = sc.ground_height(x)
+        if abs(bottom - z) < ON_SURFACE:
+            under = [f for f in sc.features if f.start <= x < f.end and f.height == z]
+            landed_on = (
+                "ground" if not under else ("step" if isinstance(under[0], scene_mod.Step) else "obstacle")
+            )
+    t_push = ev.get("push_start", math.nan)
+    t_after = ev.get("landed", math.nan) + SPEED_AFTER
+    peak = float(np.max(tr.scene_force)) if len(tr.scene_force) else 0.0
+    return SceneMetrics(
+        edge_clearance=clearance,
+        hit_obstacle=peak > HIT_FORCE,
+        landed_on=landed_on,
+        speed_before=_speed_over(tr, t_push - SPEED_WINDOW, t_push),
+        speed_after=_speed_over(tr, t_after - SPEED_WINDOW / 2, t_after + SPEED_WINDOW / 2),
+        scene_peak_force=peak,
+    )

@@ -21,11 +21,14 @@ speed the jump cannot use.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
 
 from wheeljump.errors import InputError
 from wheeljump.motion import SpeedTrajectory
-from wheeljump.scene import Feature, Obstacle, Scene
+from wheeljump.scene import Feature, Obstacle, Scene, Step
 
 DEFAULT_MARGIN = 0.03  # m, the wheels' clearance over an edge the planner aims at
 LEAST_SPEED = 0.2  # m/s, the least run-up speed that carries the robot over an edge
@@ -40,6 +43,8 @@ class Crossing:
     apex_x: float  # m, axle x at the wheels' apex
     clearance: float  # m, the wheels' apex above the floor (the jump's desired height)
     margin: float  # m
+    descent_delay: float = 0.0  # s the legs stay tucked after the apex (JumpPlan.descent_delay)
+    push_at: float | None = None  # m, the take-off point, when chosen on the jump's path
 
     @property
     def top(self) -> float:
@@ -47,8 +52,14 @@ class Crossing:
         return self.feature.height
 
 
-def crossing(feature: Feature, speed: float, margin: float, gravity: float) -> Crossing:
-    """The apex that takes the wheels ``margin`` (m) over ``feature`` at ``speed`` (m/s)."""
+def crossing(feature: Feature, speed: float, margin: float, gravity: float, wheel_radius: float) -> Crossing:
+    """The apex that takes the wheels ``margin`` (m) over ``feature`` at ``speed`` (m/s).
+
+    Over an obstacle the legs stay tucked after the apex while the wheels' rims may still be
+    over it (``(W + r) / V``), so the landing's leg extension cannot reach it; the
+    take-off point and, when needed, a higher apex come from the jump's own path
+    (:func:`best_push_point`).
+    """
     if speed < LEAST_SPEED:
         raise InputError(
             f"--speed {speed:g} m/s cannot carry the robot onto or over "
@@ -57,17 +68,79 @@ def crossing(feature: Feature, speed: float, margin: float, gravity: float) -> C
     if isinstance(feature, Obstacle):
         half_time = feature.depth / 2 / speed  # s over half the obstacle
         drop = 0.5 * gravity * half_time**2
-        return Crossing(feature, feature.distance + feature.depth / 2, feature.height + margin + drop, margin)
+        delay = (feature.depth + wheel_radius) / speed
+        return Crossing(
+            feature, feature.distance + feature.depth / 2, feature.height + margin + drop, margin, delay
+        )
     return Crossing(feature, feature.distance, feature.height + margin, margin)
 
 
 @dataclass(frozen=True)
 class JumpRun:
-    """A rolling jump's own timing, measured on flat ground at the planned speed."""
+    """A rolling jump's own timing and wheel path, measured on flat ground at the planned
+    speed, from the push start to the touchdown."""
 
     apex_distance: float  # m, axle travel from the push start to the wheels' apex
     push_time: float  # s, push start -> lift-off
     apex_time: float  # s, push start -> the wheels' apex
+    travel: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)  # m, axle x since push
+    bottom: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)  # m, lower wheel's lowest
+
+
+def path_clearance(run: JumpRun, push_at: float, feature: Feature, wheel_radius: float) -> float:
+    """The least distance (m) between the wheels' discs and ``feature`` along ``run``'s path
+    pushed at ``push_at`` (m; negative: the discs cut into it). Over a step, up to the
+    sample that passes its edge (then the wheels are over its top, landing on it); -inf
+    when the path never gets there."""
+    ax = push_at + run.travel
+    az = run.bottom + wheel_radius
+    if isinstance(feature, Step):
+        past = np.flatnonzero(ax >= feature.start)
+        if not len(past):
+            return -math.inf
+        ax, az = ax[: past[0] + 1], az[: past[0] + 1]
+    dx = np.maximum.reduce([feature.start - ax, np.zeros_like(ax), ax - feature.end])
+    dz = np.maximum(az - feature.height, 0.0)
+    outside = np.hypot(dx, dz)
+    inside = -np.minimum(np.minimum(ax - feature.start, feature.end - ax), feature.height - az)
+    dist = np.where((dx > 0) | (dz > 0), outside, inside) - wheel_radius
+    return float(np.min(dist)) if len(dist) else -math.inf
+
+
+def least_push_point(run: JumpRun, feature: Feature, wheel_radius: float) -> float:
+    """The earliest take-off point (m) whose wheels come down beyond ``feature``: an
+    obstacle's far edge passed by the rims; on a step's top with the wheels' contact
+    ``LAND_ON_TOP`` of a radius past its edge (+inf when the path never rises to its top)."""
+    if isinstance(feature, Obstacle):
+        return feature.end + wheel_radius - float(run.travel[-1])
+    i_apex = int(np.argmax(run.bottom))
+    down = np.flatnonzero(run.bottom[i_apex:] <= feature.height)
+    if run.bottom[i_apex] <= feature.height or not len(down):
+        return math.inf
+    return feature.start + LAND_ON_TOP * wheel_radius - float(run.travel[i_apex + down[0]])
+
+
+PUSH_SEARCH = 0.5  # m either side of the first guess the take-off point is searched in
+PUSH_STEP = 0.002  # m between the take-off points tried
+LAND_ON_TOP = 0.5  # of a wheel radius: how far past a step's edge the wheels land at least
+
+
+def best_push_point(run: JumpRun, feature: Feature, wheel_radius: float, guess: float) -> tuple[float, float]:
+    """(take-off point m, its :func:`path_clearance` m): of the points within
+    ``PUSH_SEARCH`` of ``guess`` that reach ``feature`` on the ground no closer than a wheel
+    radius and come down beyond it (:func:`least_push_point`), the one whose path keeps the
+    wheels farthest from it (the middle of the best range, when several tie within a
+    millimetre); clearance -inf when there is none (the flight is too short)."""
+    points = guess + np.arange(-PUSH_SEARCH, PUSH_SEARCH + PUSH_STEP / 2, PUSH_STEP)
+    beyond = least_push_point(run, feature, wheel_radius)
+    before = feature.start - wheel_radius  # the last point the robot reaches on the ground
+    points = points[(points >= beyond) & (points <= before)]
+    if not len(points):
+        return (guess if not math.isfinite(beyond) else 0.5 * (beyond + before)), -math.inf
+    clear = np.array([path_clearance(run, float(p), feature, wheel_radius) for p in points])
+    best = np.flatnonzero(clear >= clear.max() - 1e-3)
+    i = int(best[len(best) // 2])
+    return float(points[i]), float(clear[i])
 
 
 @dataclass(frozen=True)
@@ -80,17 +153,18 @@ class RunUp:
 
 
 def push_point(c: Crossing, run: JumpRun) -> float:
-    """Axle x (m) where the push starts so that the apex falls at ``c.apex_x``."""
-    return c.apex_x - run.apex_distance
+    """Axle x (m) where the push starts: ``c.push_at``, else so that the apex falls at
+    ``c.apex_x``."""
+    return c.apex_x - run.apex_distance if c.push_at is None else c.push_at
 
 
 def check_run_up(run_up: RunUp, settle_time: float, squat_time: float, hold_time: float) -> RunUp:
     """``run_up`` if the robot can reach the speed, squat and hold before it must push
-    (the squat may overlap the speed change; the hold may not)."""
+    (the squat and its hold may overlap the speed change, the push may not)."""
     ramp, push_at = run_up.speed, run_up.push_at
     if push_at is None:
         return run_up
-    earliest = max(settle_time + squat_time + hold_time, ramp.t_end + hold_time)  # s
+    earliest = max(settle_time + squat_time + hold_time, ramp.t_end)  # s
     ready = ramp.distance(earliest) + START_MARGIN  # m
     if push_at < ready:
         raise InputError(
@@ -101,7 +175,9 @@ def check_run_up(run_up: RunUp, settle_time: float, squat_time: float, hold_time
     return run_up
 
 
-def first_crossing(scene: Scene, speed: float, margin: float, gravity: float) -> Crossing | None:
+def first_crossing(
+    scene: Scene, speed: float, margin: float, gravity: float, wheel_radius: float
+) -> Crossing | None:
     """The crossing of the scene's nearest feature (None on flat ground)."""
     f = scene.next_feature(0.0)
-    return None if f is None else crossing(f, speed, margin, gravity)
+    return None if f is None else crossing(f, speed, margin, gravity, wheel_radius)

@@ -63,7 +63,7 @@ class JumpSequencer:
             if run_up.push_at is not None and ramp.end != 0.0:
                 # The squat may overlap the speed change; the push waits for both.
                 self.t_squat = cfg.settle_time
-                self.t_push_at_the_latest = ramp.t_end + self._ready_time
+                self.t_push_at_the_latest = max(ramp.t_end, cfg.settle_time + self._ready_time)
                 self.t_push_at_the_latest += max(0.0, (run_up.push_at - ramp.distance(ramp.t_end)) / ramp.end)
         self.t_push = self.t_squat + self._ready_time  # s, the push here (a time trigger)
         self._push_after = self.t_push - timing.time_tolerance  # s, the first push step's t

@@ -471,12 +471,15 @@ def jump_run(tr: Trajectory) -> moving.JumpRun:
         )
     i_push = int(np.searchsorted(tr.time, tr.events["push_start"]))
     i_apex = int(flying[np.argmax(np.min(tr.wheel_bottom[flying], axis=1))])
+    i_end = int(flying[-1]) + 1
     axle = tr.axle_x.mean(axis=1)
     t0 = tr.events["push_start"]
     return moving.JumpRun(
         apex_distance=float(axle[i_apex] - axle[i_push]),
         push_time=tr.events["liftoff"] - t0,
         apex_time=float(tr.time[i_apex] - t0),
+        travel=axle[i_push:i_end] - axle[i_push],
+        bottom=np.min(tr.wheel_bottom[i_push:i_end], axis=1),
     )
 
 
@@ -505,6 +508,8 @@ def rolling_jump(
         InputError: the flat-ground jump did not lift off, or the edge is too close.
     """
     cfg = plan.config
+    if crossing is not None and crossing.descent_delay:
+        plan = replace(plan, descent_delay=crossing.descent_delay)
     timing = replace(timing, settle_after_landed=max(timing.settle_after_landed, ROLL_AFTER_LANDING))
     ramp = motion.speed_change(spec, 0.0, speed, cfg.settle_time)
     flat = jump(spec, plan, timing=timing, run_up=moving.RunUp(ramp))
@@ -531,3 +536,51 @@ def rolling_jump(
         run_up=run_up,
     )
     return tr, run_, run_up
+
+
+MAX_RAISES = 6  # times jump_over may raise the apex of a jump over an obstacle
+RAISE_EXTRA = 0.005  # m added to each raise beyond the clearance missing
+RAISE_TOLERANCE = 0.005  # m of the margin a path may miss before the apex is raised
+
+
+def jump_over(
+    spec: RobotSpec,
+    make_plan: Callable[[float], JumpPlan],
+    speed: float,
+    scene: Scene,
+    crossing: moving.Crossing,
+    top: float,
+    plant: RobotSpec | None = None,
+    disturbance: Disturbance = Disturbance(),
+    on_step: Callable[[mujoco.MjData], None] | None = None,
+) -> tuple[Trajectory, moving.JumpRun, moving.RunUp, moving.Crossing]:
+    """:func:`rolling_jump` over ``crossing``'s feature with the plan ``make_plan(height m)``.
+
+    The take-off point is chosen on the plan's own flat-ground path
+    (:func:`moving.best_push_point`); when no point keeps the wheels ``crossing.margin``
+    clear (within ``RAISE_TOLERANCE``), the apex is raised by what is missing (up to
+    ``MAX_RAISES`` times, never beyond ``top`` m) and the path measured again.
+
+    Returns:
+        (trajectory, flat-ground run, run-up, the crossing flown).
+    """
+    feature = crossing.feature
+    plan = make_plan(crossing.clearance)
+    ramp = motion.speed_change(spec, 0.0, speed, plan.config.settle_time)
+    timing = replace(JumpTiming(), settle_after_landed=ROLL_AFTER_LANDING)
+    height = crossing.clearance
+    for _ in range(MAX_RAISES + 1):
+        plan = replace(plan, descent_delay=crossing.descent_delay)
+        run_ = jump_run(jump(spec, plan, timing=timing, run_up=moving.RunUp(ramp)))
+        guess = crossing.apex_x - run_.apex_distance
+        push_at, clear = moving.best_push_point(run_, feature, spec.wheel.radius, guess)
+        if clear >= crossing.margin - RAISE_TOLERANCE or height >= top:
+            break
+        missing = crossing.margin - clear if math.isfinite(clear) else crossing.margin
+        height = min(top, height + missing + RAISE_EXTRA)
+        plan = make_plan(height)
+    flown = replace(crossing, clearance=height, push_at=push_at)
+    tr, run_, run_up = rolling_jump(
+        spec, plan, speed, scene, flown, plant=plant, disturbance=disturbance, on_step=on_step
+    )
+    return tr, run_, run_up, flown

@@ -67,7 +67,12 @@ def _diverged(tr) -> None:
 
 
 @click.command()
-@click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
+@click.option(
+    "--height",
+    type=float,
+    default=None,
+    help="Desired wheel clearance (m); with --step or --obstacle the planner's.",
+)
 @plan_options
 @click.option("--study", type=str, default=None, help="Stored study for --method botp (its best).")
 @click.option("--storage", type=str, default=None, help="Storage URL of --study.")
@@ -77,6 +82,16 @@ def _diverged(tr) -> None:
     type=str,
     default=None,
     help="Jump parameter library (any height in its range, no new search).",
+)
+@click.option(
+    "--speed", type=float, default=0.0, show_default=True, help="Jump while rolling at this speed (m/s)."
+)
+@click.option("--step", "steps", multiple=True, metavar="S@D", help="A step S m high, its edge D m ahead.")
+@click.option(
+    "--obstacle", "obstacles", multiple=True, metavar="S@D:W", help="A box S m high at D m ahead, W m deep."
+)
+@click.option(
+    "--margin", type=float, default=0.03, show_default=True, help="Wheels' clearance over an edge (m)."
 )
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option(
@@ -95,28 +110,58 @@ def jump(
     study,
     storage,
     library_file,
+    speed,
+    steps,
+    obstacles,
+    margin,
     robot_file,
     save_trajectory,
     as_json,
 ):
-    """Jump to a wheel clearance with a baseline or an optimized plan."""
-    from wheeljump import metrics, plans, sim
+    """Jump to a wheel clearance with a baseline or an optimized plan; with --speed while
+    rolling, onto a --step or over an --obstacle."""
+    from wheeljump import metrics, sim
     from wheeljump.files import check_writable
 
     if save_trajectory:
         check_writable(save_trajectory, "--save-trajectory")
     spec = robot_spec(robot_file)
-    plans.check_height(spec, height)
+    scene, crossing, height = rolling_target(spec, height, speed, steps, obstacles, margin)
     positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
     if library_file is not None:  # a library gives a BOTP plan, whatever --method says
         method = "botp"
-    plan = jump_plan(spec, height, method, model, stiffness, plan_file, study, storage, library_file)
-    tr = sim.jump(spec, plan)
+
+    def make_plan(h: float):
+        return jump_plan(spec, h, method, model, stiffness, plan_file, study, storage, library_file)
+
+    out: dict = {"method": method, "model": model if method != "botp" else None}
+    if speed == 0.0 and scene.flat:
+        tr = sim.jump(spec, make_plan(height))
+    elif crossing is None:
+        tr, run, run_up = sim.rolling_jump(spec, make_plan(height), speed)
+        out.update(speed=speed, apex_distance=run.apex_distance)
+    else:
+        from wheeljump import plans
+
+        tr, run, run_up, crossing = sim.jump_over(
+            spec, make_plan, speed, scene, crossing, plans.reachable_max(spec)
+        )
+        height = crossing.clearance
+        out.update(speed=speed, takeoff_x=run_up.push_at, apex_distance=run.apex_distance)
     m = metrics.jump_metrics(tr, height)
-    out = {"method": method, "model": model if method != "botp" else None, **m.as_dict()}
+    out.update(m.as_dict())
+    sm = None
+    if not scene.flat:
+        sm = metrics.scene_metrics(tr)
+        out.update(scene=scene.as_dict(), margin=margin, **sm.as_dict())
+    elif speed:
+        sm = metrics.scene_metrics(tr)
+        out.update(speed_before=sm.speed_before, speed_after=sm.speed_after)
     if save_trajectory:
         tr.save(save_trajectory)
-    print_result(out, as_json, f"jump to {height} m ({method})")
+    where = ", ".join(f.label() for f in scene.features)
+    title = f"jump to {height:.4g} m ({method})" + (f" at {speed:g} m/s" if speed else "")
+    print_result(out, as_json, title + (f" over {where}" if where else ""))
     if tr.diverged:
         _diverged(tr)
     if not m.landed:
@@ -126,3 +171,53 @@ def jump(
             err=True,
         )
         sys.exit(3)
+    if sm is not None and not scene.flat and (sm.hit_obstacle or sm.edge_clearance < 0):
+        click.echo(
+            f"error: the jump hit the scene (edge clearance {sm.edge_clearance:.3f} m, "
+            f"peak side force {sm.scene_peak_force:.0f} N); try a larger --margin or --method botp",
+            err=True,
+        )
+        sys.exit(3)
+
+
+def rolling_target(spec, height, speed, steps, obstacles, margin):
+    """(scene, crossing, desired clearance m) of a jump command's options, checked."""
+    from wheeljump import motion, moving, plans
+    from wheeljump import scene as scene_mod
+    from wheeljump.controller import ControllerConfig
+
+    motion.check_speed(speed)
+    sc = scene_mod.parse(steps, obstacles)
+    if sc.flat:
+        if height is None:
+            raise InputError(
+                "--height is required (the wheel clearance in m), or give a --step or --obstacle"
+            )
+        plans.check_height(spec, height)
+        return sc, None, height
+    if height is not None:
+        raise InputError(
+            "--height is the planner's with --step or --obstacle (the top plus --margin); leave it out"
+        )
+    if not (math.isfinite(margin) and 0.0 <= margin <= 0.2):
+        raise InputError(f"--margin must be a clearance in [0, 0.2] m, got {margin}")
+    top = plans.reachable_max(spec)
+    scene_mod.check(sc, spec.wheel.radius + spec.body.size[0] / 2, top - margin)
+    crossing = moving.first_crossing(sc, speed, margin, spec.gravity, spec.wheel.radius)
+    assert crossing is not None
+    if crossing.clearance > top:
+        raise InputError(
+            f"{type(crossing.feature).__name__.lower()} {crossing.feature.label()} at {speed:g} m/s needs a "
+            f"jump to {crossing.clearance:.3f} m; this robot reaches at most {top:.3f} m: roll faster "
+            f"or give a lower one"
+        )
+    plans.check_height(spec, crossing.clearance)
+    cfg = ControllerConfig()  # the run-up a push just short of the edge needs (no simulation)
+    ramp = motion.speed_change(spec, 0.0, speed, cfg.settle_time)
+    moving.check_run_up(
+        moving.RunUp(ramp, crossing.feature.start - spec.wheel.radius),
+        cfg.settle_time,
+        cfg.squat_time,
+        cfg.hold_time,
+    )
+    return sc, crossing, crossing.clearance
