@@ -1,0 +1,84 @@
+"""The moving jump's planner (pure) and a rolling jump onto a step in MuJoCo."""
+
+import math
+
+import numpy as np
+import pytest
+
+from wheeljump import metrics, motion, moving, plans, robot, scene, sim
+from wheeljump.errors import InputError
+
+SPEC = robot.DEFAULT_ROBOT
+R = SPEC.wheel.radius
+
+
+def _run(travel, bottom):
+    travel, bottom = np.asarray(travel, float), np.asarray(bottom, float)
+    i = int(np.argmax(bottom))
+    return moving.JumpRun(float(travel[i]), 0.1, 0.2, travel, bottom)
+
+
+def test_the_crossing_puts_the_apex_over_a_steps_edge_and_over_an_obstacles_middle():
+    c = moving.crossing(scene.Step(0.15, 1.0), 1.0, 0.03, 9.81, R)
+    assert (c.apex_x, c.clearance, c.descent_delay) == (1.0, pytest.approx(0.18), 0.0)
+    o = moving.crossing(scene.Obstacle(0.1, 1.5, 0.2), 2.0, 0.03, 9.81, R)
+    assert o.apex_x == pytest.approx(1.6)
+    assert o.clearance == pytest.approx(0.13 + 0.5 * 9.81 * (0.1 / 2.0) ** 2)  # the arc's drop
+    assert o.descent_delay == pytest.approx((0.2 + R) / 2.0)  # tucked until past it
+    with pytest.raises(InputError, match="at least 0.2 m/s"):
+        moving.crossing(scene.Step(0.15, 1.0), 0.0, 0.03, 9.81, R)
+
+
+def test_the_path_clearance_is_the_discs_distance_to_the_box():
+    ob = scene.Obstacle(0.1, 1.0, 0.2)
+    run = _run([0.0, 0.1, 0.2, 0.3, 0.4, 0.6], [0.0, 0.2, 0.2, 0.2, 0.2, 0.0])  # 0.2 m up
+    # pushed at 0.75 the axles pass 0.75 .. 1.35: the least distance is over the top
+    assert moving.path_clearance(run, 0.75, ob, 0.05) == pytest.approx(0.2 - 0.1)
+    # pushed at 0.7 the last disc, down on the ground 0.1 m past the far edge, is nearest
+    assert moving.path_clearance(run, 0.7, ob, 0.05) == pytest.approx(0.1 - 0.05)
+    corner = _run([0.0], [0.25])  # one disc 0.3 m up (centre), 0.1 m short of the box
+    assert moving.path_clearance(corner, 0.9, ob, 0.05) == pytest.approx(math.hypot(0.1, 0.2) - 0.05)
+    assert moving.path_clearance(run, 1.05, ob, 0.05) < 0  # the first disc is in the box
+    step = scene.Step(0.1, 1.0)  # a step: up to the sample that passes its edge
+    assert moving.path_clearance(run, 0.75, step, 0.05) == pytest.approx(0.2 - 0.1)
+    assert moving.path_clearance(run, 0.0, step, 0.05) == -math.inf  # never reaches it
+
+
+def test_the_best_take_off_point_clears_an_obstacle_and_lands_beyond_it():
+    x = np.linspace(0.0, 0.5, 101)
+    bottom = np.maximum(0.0, 0.3 - 4.8 * (x - 0.25) ** 2)  # an arc 0.3 m high, 0.5 m long
+    run = _run(x, bottom)
+    ob = scene.Obstacle(0.1, 1.0, 0.1)
+    p, clear = moving.best_push_point(run, ob, R, guess=1.05 - 0.25)
+    assert clear > 0.1  # well over the 0.1 m box
+    assert p + x[-1] >= ob.end + R  # lands beyond it
+    assert p <= ob.start - R  # pushes short of it
+    low = _run(x, 0.3 * bottom)  # a 9 cm arc cannot clear a 0.1 m box
+    assert moving.best_push_point(low, ob, R, guess=0.8)[1] < 0
+
+
+def test_a_take_off_too_close_to_the_edge_is_refused():
+    ramp = motion.speed_change(SPEC, 0.0, 1.0, 0.1)
+    with pytest.raises(InputError, match="too close for a run-up at 1 m/s"):
+        moving.check_run_up(moving.RunUp(ramp, 0.3), 0.1, 0.5, 0.1)
+    ok = moving.RunUp(ramp, 0.8)
+    assert moving.check_run_up(ok, 0.1, 0.5, 0.1) is ok
+
+
+@pytest.mark.slow  # two episodes (calibration and the jump): ~3 s
+def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
+    sc = scene.parse(("0.15@1.0",))
+    c = moving.first_crossing(sc, 1.0, 0.03, SPEC.gravity, R)
+    tr, run, run_up, flown = sim.jump_over(
+        SPEC, lambda h: plans.resolve(SPEC, h, "wjbd"), 1.0, sc, c, plans.reachable_max(SPEC)
+    )
+    m = metrics.jump_metrics(tr, flown.clearance)
+    s = metrics.scene_metrics(tr)
+    assert m.landed and s.landed_on == "step" and not s.hit_obstacle
+    assert 0.0 <= s.edge_clearance <= 0.03 + 0.01  # m, within a centimetre of the margin
+    assert s.speed_after == pytest.approx(1.0, rel=0.1)
+    assert s.speed_before == pytest.approx(1.0, rel=0.1)
+    assert run_up.push_at is not None and run_up.push_at < 1.0 - R
+    i_push = int(np.searchsorted(tr.time, tr.events["push_start"]))
+    assert tr.axle_x[i_push].mean() == pytest.approx(run_up.push_at, abs=0.005)  # at the point
+    assert tr.events["push_start"] >= run_up.speed.t_end  # at constant speed
