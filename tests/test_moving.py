@@ -80,5 +80,5 @@ def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
     assert s.speed_before == pytest.approx(1.0, rel=0.1)
     assert run_up.push_at is not None and run_up.push_at < 1.0 - R
     i_push = int(np.searchsorted(tr.time, tr.events["push_start"]))
-    assert tr.axle_x[i_push].mean() == pytest.approx(run_up.push_at, abs=0.005)  # at the point
+    assert tr.axle_x[i_push].mean() == pytest.approx(flown.push_at, abs=0.003)  # at the point (m)
     assert tr.events["push_start"] >= run_up.speed.t_end  # at constant speed

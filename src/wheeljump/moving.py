@@ -85,6 +85,7 @@ class JumpRun:
     apex_time: float  # s, push start -> the wheels' apex
     travel: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)  # m, axle x since push
     bottom: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)  # m, lower wheel's lowest
+    odometry_scale: float = 1.0  # m of the axle's true travel per m of its wheels' odometry
 
 
 def path_clearance(run: JumpRun, push_at: float, feature: Feature, wheel_radius: float) -> float:
@@ -145,8 +146,9 @@ def best_push_point(run: JumpRun, feature: Feature, wheel_radius: float, guess: 
 
 @dataclass(frozen=True)
 class RunUp:
-    """How a rolling jump starts: speed up along ``speed`` and push when the axle's
-    odometry reaches ``push_at`` (m; None: as soon as squatted at speed)."""
+    """How a rolling jump starts: speed up along ``speed`` and push when the wheels'
+    odometry (from the start) reaches ``push_at`` (m of odometry: :attr:`JumpRun.odometry_scale`
+    converts; None: as soon as squatted at speed)."""
 
     speed: SpeedTrajectory
     push_at: float | None = None

@@ -70,6 +70,7 @@ class JumpSequencer:
         self.squat_started = False
         self.speed_set = False
         self._odometry0: float | None = None  # m, the axle's odometry at the first step
+        self.push_travel: float | None = None  # m, the odometry's travel at the push start
         self.calm_since: float | None = None  # s, start of the current calm spell
 
     @property
@@ -114,6 +115,8 @@ class JumpSequencer:
                 c.start_push(self.plan, st)
         elif st.t >= self._push_after:
             c.start_push(self.plan, st)
+        if "push_start" in c.events and self.push_travel is None and run_up is not None:
+            self.push_travel = self._travel(c, st)
 
     def __call__(self, c: Controller, st: State) -> bool:
         """Act on ``c`` before its step at state ``st``; True ends the episode."""

@@ -447,18 +447,32 @@ def jump(
         run_up: roll up to a speed first and push at a take-off point (:mod:`moving`).
     """
     cfg = plan.config if cfg is None else cfg
+    return episode(spec, JumpSequencer(plan, cfg, timing, run_up), on_step, plant, disturbance, scene)
+
+
+def episode(
+    spec: RobotSpec,
+    seq: JumpSequencer,
+    on_step: Callable[[mujoco.MjData], None] | None = None,
+    plant: RobotSpec | None = None,
+    disturbance: Disturbance = Disturbance(),
+    scene: Scene = FLAT,
+) -> Trajectory:
+    """The episode :func:`jump` runs, sequenced by ``seq`` (its plan, config and run-up)."""
     sim = Simulator(plant if plant is not None else spec, disturbance, scene)
-    sim.reset(cfg.stance_length)
-    ctrl = Controller(spec, cfg)
-    seq = JumpSequencer(plan, cfg, timing, run_up)
+    sim.reset(seq.cfg.stance_length)
+    ctrl = Controller(spec, seq.cfg)
     return run(sim, ctrl, seq.horizon, seq, on_step=on_step)
 
 
 ROLL_AFTER_LANDING = 1.2  # s a rolling jump's episode goes on after `landed` (its speed after)
 
 
-def jump_run(tr: Trajectory) -> moving.JumpRun:
-    """The push-to-apex distance and times of a rolling jump's trajectory (:mod:`moving`).
+def jump_run(tr: Trajectory, push_travel: float | None = None) -> moving.JumpRun:
+    """The push-to-apex distance and times of a rolling jump's trajectory (:mod:`moving`);
+    ``push_travel`` (m), the wheels' odometry at the push start, gives the odometry's scale
+    (the axle's true travel per metre of odometry: a compliant tyre rolls on a radius a
+    little short of its own).
 
     Raises:
         InputError: the jump did not leave the ground.
@@ -480,7 +494,17 @@ def jump_run(tr: Trajectory) -> moving.JumpRun:
         apex_time=float(tr.time[i_apex] - t0),
         travel=axle[i_push:i_end] - axle[i_push],
         bottom=np.min(tr.wheel_bottom[i_push:i_end], axis=1),
+        odometry_scale=float((axle[i_push] - axle[0]) / push_travel) if push_travel else 1.0,
     )
+
+
+def flat_run(
+    spec: RobotSpec, plan: JumpPlan, timing: JumpTiming, ramp: motion.SpeedTrajectory
+) -> tuple[Trajectory, moving.JumpRun]:
+    """The plan's rolling jump on flat ground at ``ramp``'s speed, and its :func:`jump_run`."""
+    seq = JumpSequencer(plan, plan.config, timing, moving.RunUp(ramp))
+    tr = episode(spec, seq)
+    return tr, jump_run(tr, seq.push_travel)
 
 
 def rolling_jump(
@@ -512,18 +536,15 @@ def rolling_jump(
         plan = replace(plan, descent_delay=crossing.descent_delay)
     timing = replace(timing, settle_after_landed=max(timing.settle_after_landed, ROLL_AFTER_LANDING))
     ramp = motion.speed_change(spec, 0.0, speed, cfg.settle_time)
-    flat = jump(spec, plan, timing=timing, run_up=moving.RunUp(ramp))
-    run_ = jump_run(flat)
+    flat, run_ = flat_run(spec, plan, timing, ramp)
     if crossing is None:
         if plant is None and disturbance == Disturbance() and on_step is None:
             return flat, run_, moving.RunUp(ramp)
         run_up = moving.RunUp(ramp)
     else:
+        push_at = moving.push_point(crossing, run_) / run_.odometry_scale  # m of odometry
         run_up = moving.check_run_up(
-            moving.RunUp(ramp, moving.push_point(crossing, run_)),
-            cfg.settle_time,
-            cfg.squat_time,
-            cfg.hold_time,
+            moving.RunUp(ramp, push_at), cfg.settle_time, cfg.squat_time, cfg.hold_time
         )
     tr = jump(
         spec,
@@ -571,7 +592,7 @@ def jump_over(
     height = crossing.clearance
     for _ in range(MAX_RAISES + 1):
         plan = replace(plan, descent_delay=crossing.descent_delay)
-        run_ = jump_run(jump(spec, plan, timing=timing, run_up=moving.RunUp(ramp)))
+        _, run_ = flat_run(spec, plan, timing, ramp)
         guess = crossing.apex_x - run_.apex_distance
         push_at, clear = moving.best_push_point(run_, feature, spec.wheel.radius, guess)
         if clear >= crossing.margin - RAISE_TOLERANCE or height >= top:

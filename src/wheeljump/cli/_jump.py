@@ -147,7 +147,8 @@ def jump(
             spec, make_plan, speed, scene, crossing, plans.reachable_max(spec)
         )
         height = crossing.clearance
-        out.update(speed=speed, takeoff_x=run_up.push_at, apex_distance=run.apex_distance)
+        takeoff_x = None if run_up.push_at is None else run_up.push_at * run.odometry_scale
+        out.update(speed=speed, takeoff_x=takeoff_x, apex_distance=run.apex_distance)
     m = metrics.jump_metrics(tr, height)
     out.update(m.as_dict())
     sm = None
