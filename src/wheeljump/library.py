@@ -41,7 +41,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from wheeljump import botp, metrics, plans, pool, profiles, sim, wjbd
+from wheeljump import botp, metrics, motion, moving, plans, pool, profiles, sim, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 from wheeljump.files import read_text, write_json_atomic
@@ -80,6 +80,7 @@ class Library:
     entries: tuple[Entry, ...]  # sorted by height
     calibration: tuple[tuple[float, float], ...] = ()  # (height m between grid heights, speed ratio)
     simulations: int = 0  # episodes simulated to build it (0: not recorded)
+    runs: moving.RunGrid | None = None  # rolling jumps' runs over (grid height x speed)
 
     @property
     def heights(self) -> list[float]:
@@ -147,7 +148,13 @@ class Library:
             "entries": [e.as_dict() for e in self.entries],
             "calibration": [list(c) for c in self.calibration],
             "simulations": self.simulations,
+            **({"runs": self.runs.as_dict()} if self.runs is not None else {}),
         }
+
+    def run_at(self, height: float, speed: float) -> moving.JumpRun | None:
+        """The rolling jump's run (take-off path) at ``height`` (m) and ``speed`` (m/s), or
+        None when the library has no speeds (``library build --speeds``)."""
+        return None if self.runs is None else self.runs.at(height, speed)
 
 
 def model_speed(spec: RobotSpec, height: float, p: plans.BotpParams) -> float:
@@ -206,6 +213,7 @@ def load(path: str | Path, spec: RobotSpec) -> Library:
             entries,
             cal,
             int(doc.get("simulations", 0)),
+            moving.run_grid_from_dict(doc["runs"]) if "runs" in doc else None,
         )
     except (KeyError, TypeError, ValueError):
         raise InputError(f"library {p} is missing or has malformed fields") from None
@@ -214,25 +222,31 @@ def load(path: str | Path, spec: RobotSpec) -> Library:
     return lib
 
 
-def parse_heights(text: str) -> list[float]:
-    """``"0.15:0.50:0.05"`` (start:stop:step, stop included) or ``"0.2,0.3"`` -> heights (m)."""
+def parse_heights(
+    text: str, option: str = "--heights", what: str = "clearances in m", lowest: float | None = None
+) -> list[float]:
+    """``"0.15:0.50:0.05"`` (start:stop:step, stop included) or ``"0.2,0.3"`` -> values
+    (m, or m/s for ``--speeds``), none below ``lowest`` when given."""
     try:
         if ":" in text:
             start, stop, step = (float(v) for v in text.split(":"))
             if not (step > 0 and stop >= start and math.isfinite(start + stop + step)):
                 raise ValueError
             n = int(math.floor((stop - start) / step + 1e-9)) + 1
-            heights = [round(start + i * step, 10) for i in range(n)]
+            values = [round(start + i * step, 10) for i in range(n)]
         else:
-            heights = [float(v) for v in text.split(",") if v.strip()]
+            values = [float(v) for v in text.split(",") if v.strip()]
+        if lowest is not None and any(not v >= lowest for v in values):
+            raise ValueError
     except ValueError:
+        floor = "" if lowest is None else f", none below {lowest:g}"
         raise InputError(
-            f"--heights must be start:stop:step (e.g. 0.15:0.50:0.05) or a comma "
-            f"list (e.g. 0.2,0.3,0.4) of clearances in m, got {text!r}"
+            f"{option} must be start:stop:step (e.g. 0.15:0.50:0.05) or a comma "
+            f"list (e.g. 0.2,0.3,0.4) of {what}{floor}, got {text!r}"
         ) from None
-    if not heights or len(heights) > 200:
-        raise InputError(f"--heights must give 1 to 200 heights, got {len(heights)}")
-    return sorted(set(heights))
+    if not values or len(values) > 200:
+        raise InputError(f"{option} must give 1 to 200 values, got {len(values)}")
+    return sorted(set(values))
 
 
 # ---------------------------------------------------------------- building
@@ -454,6 +468,30 @@ def calibrate(spec: RobotSpec, lib: Library) -> tuple[Library, int]:
     for lo, hi in zip(lib.heights, lib.heights[1:], strict=False):
         refine(lo, hi)
     return replace(lib, calibration=tuple(sorted(knots.items()))), runs
+
+
+def build_runs(spec: RobotSpec, lib: Library, speeds: list[float]) -> tuple[Library, int]:
+    """``lib`` with the runs of its plans rolling at ``speeds`` (m/s) at every grid height
+    (:func:`sim.flat_run`: the take-off paths of moving jumps, interpolated at jump time);
+    (the library, the simulations it took)."""
+    for v in speeds:
+        motion.check_speed(v, "--speeds")
+    cfg = ControllerConfig()
+    timing = replace(sim.JumpTiming(), settle_after_landed=sim.ROLL_AFTER_LANDING)
+    rows = []
+    for h in lib.heights:
+        plan = plans.botp_plan(spec, lib.params_at(spec, h))
+        rows.append(
+            tuple(
+                moving.resample(
+                    sim.flat_run(spec, plan, timing, motion.speed_change(spec, 0.0, v, cfg.settle_time))[1]
+                )
+                for v in speeds
+            )
+        )
+    grid = moving.RunGrid(tuple(lib.heights), tuple(speeds), tuple(rows))
+    n = len(lib.heights) * len(speeds)
+    return replace(lib, runs=grid, simulations=lib.simulations + n), n
 
 
 # ---------------------------------------------------------------- checking

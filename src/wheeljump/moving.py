@@ -183,3 +183,109 @@ def first_crossing(
     """The crossing of the scene's nearest feature (None on flat ground)."""
     f = scene.next_feature(0.0)
     return None if f is None else crossing(f, speed, margin, gravity, wheel_radius)
+
+
+PATH_SAMPLES = 200  # points of a stored or interpolated wheel path (push start -> touchdown)
+
+
+def resample(run: JumpRun, n: int = PATH_SAMPLES) -> JumpRun:
+    """``run`` with its path on ``n`` points evenly spaced in time (push start -> touchdown)."""
+    if not len(run.travel):
+        return run
+    s_old = np.linspace(0.0, 1.0, len(run.travel))
+    s = np.linspace(0.0, 1.0, n)
+    return JumpRun(
+        run.apex_distance,
+        run.push_time,
+        run.apex_time,
+        np.interp(s, s_old, run.travel),
+        np.interp(s, s_old, run.bottom),
+        run.odometry_scale,
+    )
+
+
+def blend(runs: list[JumpRun], weights: list[float]) -> JumpRun:
+    """The weighted mean of resampled runs (their paths point by point in normalised time)."""
+    rs = [resample(r) for r in runs]
+    w = np.asarray(weights, float) / float(np.sum(weights))
+
+    def mean(values) -> float:
+        return float(np.dot(w, values))
+
+    return JumpRun(
+        mean([r.apex_distance for r in rs]),
+        mean([r.push_time for r in rs]),
+        mean([r.apex_time for r in rs]),
+        np.tensordot(w, np.array([r.travel for r in rs]), axes=1),
+        np.tensordot(w, np.array([r.bottom for r in rs]), axes=1),
+        mean([r.odometry_scale for r in rs]),
+    )
+
+
+@dataclass(frozen=True)
+class RunGrid:
+    """Rolling jumps' runs over a (height m) x (speed m/s) grid, interpolated in both
+    (bilinear; their paths point by point in normalised time): a library's take-off
+    points without a simulation at jump time."""
+
+    heights: tuple[float, ...]
+    speeds: tuple[float, ...]
+    runs: tuple[tuple[JumpRun, ...], ...]  # runs[i][j]: heights[i], speeds[j]
+
+    def _bracket(self, xs: tuple[float, ...], x: float, what: str) -> tuple[int, int, float]:
+        if len(xs) == 1:
+            return 0, 0, 0.0
+        if not (xs[0] - 1e-9 <= x <= xs[-1] + 1e-9):
+            raise InputError(
+                f"{what} {x:g} is outside the library's rolling-jump grid [{xs[0]:g}, {xs[-1]:g}]; "
+                f"build the library with --speeds over a wider range"
+            )
+        i = int(np.clip(np.searchsorted(xs, x) - 1, 0, len(xs) - 2))
+        return i, i + 1, float((x - xs[i]) / (xs[i + 1] - xs[i]))
+
+    def at(self, height: float, speed: float) -> JumpRun:
+        """The run at ``height`` (m) and ``speed`` (m/s) within the grid."""
+        i0, i1, a = self._bracket(self.heights, height, "height")
+        j0, j1, b = self._bracket(self.speeds, speed, "speed")
+        corners = [self.runs[i0][j0], self.runs[i0][j1], self.runs[i1][j0], self.runs[i1][j1]]
+        weights = [(1 - a) * (1 - b), (1 - a) * b, a * (1 - b), a * b]
+        return blend(corners, [w + 1e-12 for w in weights])
+
+    def as_dict(self) -> dict:
+        def one(r: JumpRun) -> dict:
+            r = resample(r)
+            return {
+                "apex_distance": r.apex_distance,
+                "push_time": r.push_time,
+                "apex_time": r.apex_time,
+                "odometry_scale": r.odometry_scale,
+                "travel": [round(float(v), 6) for v in r.travel],
+                "bottom": [round(float(v), 6) for v in r.bottom],
+            }
+
+        return {
+            "heights": list(self.heights),
+            "speeds": list(self.speeds),
+            "runs": [[one(r) for r in row] for row in self.runs],
+        }
+
+
+def run_grid_from_dict(d: dict) -> RunGrid:
+    """:meth:`RunGrid.as_dict` -> RunGrid (KeyError, TypeError or ValueError if malformed)."""
+
+    def one(r: dict) -> JumpRun:
+        return JumpRun(
+            float(r["apex_distance"]),
+            float(r["push_time"]),
+            float(r["apex_time"]),
+            np.asarray(r["travel"], float),
+            np.asarray(r["bottom"], float),
+            float(r["odometry_scale"]),
+        )
+
+    heights = tuple(float(h) for h in d["heights"])
+    speeds = tuple(float(v) for v in d["speeds"])
+    runs = tuple(tuple(one(r) for r in row) for row in d["runs"])
+    if len(runs) != len(heights) or any(len(row) != len(speeds) for row in runs):
+        raise ValueError("the run grid's shape does not match its heights and speeds")
+    return RunGrid(heights, speeds, runs)

@@ -517,13 +517,16 @@ def rolling_jump(
     plant: RobotSpec | None = None,
     disturbance: Disturbance = Disturbance(),
     on_step: Callable[[mujoco.MjData], None] | None = None,
+    run: moving.JumpRun | None = None,
 ) -> tuple[Trajectory, moving.JumpRun, moving.RunUp]:
     """A jump while rolling at ``speed`` (m/s), over ``crossing``'s feature of ``scene``.
 
     The take-off point comes from the plan's own rolling jump on flat ground (the nominal
-    robot ``spec``): its push-to-apex distance puts the apex at ``crossing.apex_x``
-    (:func:`moving.push_point`). Without a crossing, that flat-ground jump is the result.
-    The episode goes on :data:`ROLL_AFTER_LANDING` s after ``landed``.
+    robot ``spec``; ``run``, if given, e.g. a library's, instead of simulating it): its
+    push-to-apex distance puts the apex at ``crossing.apex_x`` (:func:`moving.push_point`)
+    unless the crossing names its take-off point. Without a crossing (and no ``run``),
+    that flat-ground jump is the result. The episode goes on :data:`ROLL_AFTER_LANDING` s
+    after ``landed``.
 
     Returns:
         (the trajectory, the flat-ground run it was planned on, the run-up used).
@@ -536,10 +539,13 @@ def rolling_jump(
         plan = replace(plan, descent_delay=crossing.descent_delay)
     timing = replace(timing, settle_after_landed=max(timing.settle_after_landed, ROLL_AFTER_LANDING))
     ramp = motion.speed_change(spec, 0.0, speed, cfg.settle_time)
-    flat, run_ = flat_run(spec, plan, timing, ramp)
-    if crossing is None:
-        if plant is None and disturbance == Disturbance() and on_step is None:
+    if run is None:
+        flat, run_ = flat_run(spec, plan, timing, ramp)
+        if crossing is None and plant is None and disturbance == Disturbance() and on_step is None:
             return flat, run_, moving.RunUp(ramp)
+    else:
+        run_ = run
+    if crossing is None:
         run_up = moving.RunUp(ramp)
     else:
         push_at = moving.push_point(crossing, run_) / run_.odometry_scale  # m of odometry
@@ -574,6 +580,7 @@ def jump_over(
     plant: RobotSpec | None = None,
     disturbance: Disturbance = Disturbance(),
     on_step: Callable[[mujoco.MjData], None] | None = None,
+    make_run: Callable[[float, JumpPlan], moving.JumpRun] | None = None,
 ) -> tuple[Trajectory, moving.JumpRun, moving.RunUp, moving.Crossing]:
     """:func:`rolling_jump` over ``crossing``'s feature with the plan ``make_plan(height m)``.
 
@@ -581,6 +588,8 @@ def jump_over(
     (:func:`moving.best_push_point`); when no point keeps the wheels ``crossing.margin``
     clear (within ``RAISE_TOLERANCE``), the apex is raised by what is missing (up to
     ``MAX_RAISES`` times, never beyond ``top`` m) and the path measured again.
+    ``make_run(height m, plan)`` gives the path without a simulation (a library's
+    :class:`~wheeljump.moving.RunGrid`); by default each is simulated (:func:`flat_run`).
 
     Returns:
         (trajectory, flat-ground run, run-up, the crossing flown).
@@ -592,7 +601,7 @@ def jump_over(
     height = crossing.clearance
     for _ in range(MAX_RAISES + 1):
         plan = replace(plan, descent_delay=crossing.descent_delay)
-        _, run_ = flat_run(spec, plan, timing, ramp)
+        run_ = make_run(height, plan) if make_run is not None else flat_run(spec, plan, timing, ramp)[1]
         guess = crossing.apex_x - run_.apex_distance
         push_at, clear = moving.best_push_point(run_, feature, spec.wheel.radius, guess)
         if clear >= crossing.margin - RAISE_TOLERANCE or height >= top:
@@ -602,6 +611,6 @@ def jump_over(
         plan = make_plan(height)
     flown = replace(crossing, clearance=height, push_at=push_at)
     tr, run_, run_up = rolling_jump(
-        spec, plan, speed, scene, flown, plant=plant, disturbance=disturbance, on_step=on_step
+        spec, plan, speed, scene, flown, plant=plant, disturbance=disturbance, on_step=on_step, run=run_
     )
     return tr, run_, run_up, flown

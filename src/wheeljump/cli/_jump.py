@@ -143,8 +143,22 @@ def jump(
     else:
         from wheeljump import plans
 
+        make_run = None
+        top = plans.reachable_max(spec)
+        if library_file is not None:  # the library's take-off paths, if it has speeds
+            from wheeljump import library
+
+            lib = library.load(library_file, spec)
+            grid = lib.runs
+            if grid is not None:
+                grid.at(crossing.clearance, speed)  # out of its grid: one line, no simulation
+
+                def make_run(h, _plan):
+                    return grid.at(h, speed)
+
+                top = min(top, lib.range[1])
         tr, run, run_up, crossing = sim.jump_over(
-            spec, make_plan, speed, scene, crossing, plans.reachable_max(spec)
+            spec, make_plan, speed, scene, crossing, top, make_run=make_run
         )
         height = crossing.clearance
         takeoff_x = None if run_up.push_at is None else run_up.push_at * run.odometry_scale

@@ -41,20 +41,32 @@ def library_group() -> None:
 )
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option(
+    "--speeds",
+    type=str,
+    default=None,
+    help="Rolling speeds (m/s, start:stop:step or a comma list): store the take-off paths of "
+    "moving jumps at every height and speed.",
+)
+@click.option(
     "--out",
     "out_file",
     required=True,
     type=click.Path(dir_okay=False),
     help="Library JSON to write (rewritten after every finished height).",
 )
-def library_build(heights, trials, profile, workers, robot_file, storage, seed, out_file):
+def library_build(heights, trials, profile, workers, robot_file, storage, seed, speeds, out_file):
     """Run BOTP per height (resumable; the same command resumes) and store the library."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from wheeljump import botp, library, profiles
+    from wheeljump import botp, library, motion, profiles
 
     spec = robot_spec(robot_file)
     grid = library.parse_heights(heights)
+    speed_grid = None
+    if speeds is not None:
+        speed_grid = library.parse_heights(speeds, "--speeds", "speeds in m/s", lowest=0.0)
+        for v in speed_grid:
+            motion.check_speed(v, "--speeds")
     profiles.check_name(profile)
     settings = botp.Settings(profile=profile, trials=trials, seed=seed).check()
     storage = storage or botp.DEFAULT_STORAGE
@@ -73,6 +85,10 @@ def library_build(heights, trials, profile, workers, robot_file, storage, seed, 
             bar.update(task, completed=p.trials_done, heights=f"{p.heights_done}/{p.heights}")
 
         lib, interrupted = library.build(spec, grid, settings, storage, out_file, workers, show)
+    if speed_grid is not None and not interrupted and len(lib.entries) == len(grid):
+        lib, n = library.build_runs(spec, lib, speed_grid)
+        library.save(out_file, lib)
+        click.echo(f"rolling runs: {len(grid)} heights x {len(speed_grid)} speeds ({n} simulations)")
     rows = [
         {
             "height": e.height,
