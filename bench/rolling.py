@@ -1,0 +1,225 @@
+"""Rolling balance and jumps while rolling: onto steps and over an obstacle (issue 17's figures).
+
+    python bench/rolling.py [--library docs/rolling/library.json] [--pairs 10] [--seed 0]
+                            [--drives-samples 20] [--out bench/results]
+
+Measures, on the built-in default robot unless said:
+
+- ``stand``: ``sim.stand`` rolling at 0.5 / 1.0 / 1.5 m/s for 5 s: the speed's RMS error
+  after the first second, the largest pitch, falls (as ``wheeljump stand --speed V``);
+- ``steps``: ``wheeljump jump --speed 1.0 --step S@1.0`` for S = 0.15, 0.25, 0.35 m, the
+  obstacle ``--speed 1.5 --obstacle 0.10@1.5:0.10`` and Upkie's ``--speed 0.5 --step
+  0.10@1.0`` (W-JBD plans; the take-off point from the plan's own flat-ground run): landed
+  on, hit, edge clearance, speed before and one second after landing;
+- ``drives``: the three default-robot step jumps planned for drives with a 2 ms command
+  delay, flown by ``--drives-samples`` robots whose drives differ (delay +-1 ms, a torque
+  lag up to 4 ms: ``perturbations.drive_ranges``): the share that lands on the step
+  without a hit and the edge clearance's spread;
+- ``library``: with ``--library`` (a library built with ``library build --speeds``), jumps
+  onto steps at ``--pairs`` seeded random (step height 0.15-0.35 m, speed 0.5-1.5 m/s)
+  pairs, the take-off path interpolated from the library (no calibration simulation).
+
+Writes ``rolling.json`` to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from wheeljump import botp, library, metrics, moving, perturbations, plans, robot, scene, sim
+from wheeljump import robustness as rb
+from wheeljump.files import write_json_atomic
+
+MARGIN = moving.DEFAULT_MARGIN  # m
+STAND_SPEEDS = (0.5, 1.0, 1.5)  # m/s
+STAND_TIME = 5.0  # s
+STEP_HEIGHTS = (0.15, 0.25, 0.35)  # m, at 1.0 m ahead, rolling at 1.0 m/s
+NOMINAL_DELAY = 0.002  # s, the spec's motor_delay of the drives replay
+UPKIE = Path(__file__).resolve().parents[2] / "shared" / "robots" / "upkie.toml"
+
+
+def _upkie() -> robot.RobotSpec | None:
+    for p in (UPKIE, Path("../shared/robots/upkie.toml")):
+        if p.is_file():
+            return robot.resolve(str(p))
+    return None
+
+
+def stand_rows(spec: robot.RobotSpec) -> list[dict]:
+    rows = []
+    for v in STAND_SPEEDS:
+        tr = sim.stand(spec, 0.30, STAND_TIME, speed=v)
+        m = metrics.stand_metrics(tr, 0.30, spec, v)
+        rows.append({"speed": v, **m.as_dict()})
+        print(f"stand {v} m/s: rms {m.speed_rms_error:.4f} m/s, max pitch {m.max_pitch:.3f}, fell {m.fell}")
+    return rows
+
+
+def jump_row(
+    spec: robot.RobotSpec,
+    speed: float,
+    sc: scene.Scene,
+    make_run=None,
+    plant: robot.RobotSpec | None = None,
+    disturbance: sim.Disturbance = sim.Disturbance(),
+    make_plan=None,
+) -> dict:
+    """One jump over the scene's first feature (as ``wheeljump jump`` flies it)."""
+    c = moving.first_crossing(sc, speed, MARGIN, spec.gravity, spec.wheel.radius)
+    assert c is not None
+    make_plan = make_plan or (lambda h: plans.resolve(spec, h, "wjbd"))
+    top = plans.reachable_max(spec)
+    tr, run, run_up, flown = sim.jump_over(
+        spec, make_plan, speed, sc, c, top, plant=plant, disturbance=disturbance, make_run=make_run
+    )
+    m = metrics.jump_metrics(tr, flown.clearance)
+    s = metrics.scene_metrics(tr)
+    ok_edge = 0.0 <= s.edge_clearance <= MARGIN + 0.01
+    return {
+        "speed": speed,
+        "scene": sc.as_dict(),
+        "desired_height": flown.clearance,
+        "landed": m.landed,
+        "height_error": m.height_error,
+        **s.as_dict(),
+        "edge_within_margin": bool(ok_edge),
+        "speed_after_within_10pct": bool(abs(s.speed_after - speed) <= 0.1 * speed),
+        "takeoff_x": None if run_up.push_at is None else run_up.push_at * run.odometry_scale,
+    }
+
+
+def _show(name: str, r: dict) -> None:
+    print(
+        f"{name}: landed {r['landed']} on {r['landed_on']}, hit {r['hit_obstacle']}, edge clearance "
+        f"{r['edge_clearance']:.4f} m, speed before {r['speed_before']:.3f} after {r['speed_after']:.3f} m/s"
+    )
+
+
+def step_rows(spec: robot.RobotSpec) -> list[dict]:
+    rows = []
+    for s in STEP_HEIGHTS:
+        r = jump_row(spec, 1.0, scene.parse((f"{s}@1.0",)))
+        rows.append({"robot": "default", "command": f"jump --speed 1.0 --step {s}@1.0", **r})
+        _show(rows[-1]["command"], r)
+    r = jump_row(spec, 1.5, scene.parse((), ("0.10@1.5:0.10",)))
+    rows.append({"robot": "default", "command": "jump --speed 1.5 --obstacle 0.10@1.5:0.10", **r})
+    _show(rows[-1]["command"], r)
+    upkie = _upkie()
+    if upkie is not None:
+        r = jump_row(upkie, 0.5, scene.parse(("0.10@1.0",)))
+        cmd = "jump --speed 0.5 --step 0.10@1.0 --robot ../shared/robots/upkie.toml"
+        rows.append({"robot": "upkie", "command": cmd, **r})
+        _show(cmd, r)
+    return rows
+
+
+def drive_rows(samples: int, seed: int) -> list[dict]:
+    base = robot.RobotSpec()
+    spec = replace(base, actuators=replace(base.actuators, motor_delay=NOMINAL_DELAY))
+    pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
+    plants = perturbations.robots(spec, pert, samples, seed)
+    rows = []
+    for s in STEP_HEIGHTS:
+        sc = scene.parse((f"{s}@1.0",))
+        c = moving.first_crossing(sc, 1.0, MARGIN, spec.gravity, spec.wheel.radius)
+        assert c is not None
+        plan = plans.resolve(spec, c.clearance, "wjbd")
+        _, run = sim.flat_run(
+            spec,
+            plan,
+            replace(sim.JumpTiming(), settle_after_landed=sim.ROLL_AFTER_LANDING),
+            sim.motion.speed_change(spec, 0.0, 1.0, plan.config.settle_time),
+        )
+        eps = [
+            jump_row(spec, 1.0, sc, lambda _h, _p, r=run: r, plant, dist, lambda _h, p=plan: p)
+            for plant, dist in plants
+        ]
+        on_top = [e["landed"] and e["landed_on"] == "step" and not e["hit_obstacle"] for e in eps]
+        edges = np.array([e["edge_clearance"] for e in eps if math.isfinite(e["edge_clearance"])])
+        row = {
+            "step": s,
+            "samples": samples,
+            "on_step_share": float(np.mean(on_top)),
+            "edge_clearance_median": float(np.median(edges)) if edges.size else math.nan,
+            "edge_clearance_min": float(edges.min()) if edges.size else math.nan,
+            "edge_clearance_max": float(edges.max()) if edges.size else math.nan,
+        }
+        rows.append(row)
+        print(
+            f"drives step {s}: on the step {100 * row['on_step_share']:.0f} % of {samples}, edge clearance "
+            f"median {row['edge_clearance_median']:.4f} [{row['edge_clearance_min']:.4f}, "
+            f"{row['edge_clearance_max']:.4f}] m"
+        )
+    return rows
+
+
+def library_rows(path: str, pairs: int, seed: int) -> dict:
+    spec = robot.RobotSpec()
+    lib = library.load(path, spec)
+    assert lib.runs is not None, "build the library with --speeds"
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(pairs):
+        s = round(float(rng.uniform(0.15, 0.35)), 4)
+        v = round(float(rng.uniform(0.5, 1.5)), 3)
+        d = round(1.0 + 0.5 * v, 2)  # m: room for the run-up at any of these speeds
+        sc = scene.parse((f"{s}@{d}",))
+        grid = lib.runs
+
+        def make_plan(h: float):
+            return plans.botp_plan(spec, lib.params_at(spec, min(h, lib.range[1])))
+
+        r = jump_row(
+            spec, v, sc, lambda h, _p, g=grid, v=v: g.at(min(h, lib.range[1]), v), make_plan=make_plan
+        )
+        rows.append({"step": s, "distance": d, **r})
+        _show(f"library step {s}@{d} at {v} m/s", r)
+    ok = [r["landed"] and r["landed_on"] == "step" and not r["hit_obstacle"] for r in rows]
+    within = [abs(r["edge_clearance"] - MARGIN) <= 0.01 for r in rows]
+    return {
+        "library": path,
+        "pairs": pairs,
+        "seed": seed,
+        "on_step": int(sum(ok)),
+        "edge_within_1cm_of_margin": int(sum(within)),
+        "rows": rows,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--library", default=None)
+    ap.add_argument("--pairs", type=int, default=10)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--drives-samples", type=int, default=20)
+    ap.add_argument("--out", default="bench/results")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    spec = robot.RobotSpec()
+    out = {
+        "command": "python bench/rolling.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+        "machine": platform.platform(),
+        "stand": stand_rows(spec),
+        "steps": step_rows(spec),
+    }
+    if args.drives_samples > 0:
+        out["drives"] = drive_rows(args.drives_samples, args.seed)
+    if args.library:
+        out["library"] = library_rows(args.library, args.pairs, args.seed)
+    out["seconds"] = time.perf_counter() - t0
+    path = Path(args.out) / "rolling.json"
+    write_json_atomic(path, out)
+    print(f"wrote {path} ({out['seconds']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
