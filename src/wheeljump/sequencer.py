@@ -9,11 +9,10 @@ records the ``landed`` event once the robot has been calm on both wheels for
 flight or the landing take too long or the robot has landed. Its thresholds
 are the named fields of :class:`JumpTiming`.
 
-A rolling jump (a :class:`~wheeljump.moving.RunUp`) first speeds up along its speed
-change from ``settle_time``. Without a take-off point it squats once at speed and
-pushes ``squat_time + hold_time`` later. With one (``push_at``) it squats as late as it
-can (the squat may overlap the speed change) and pushes when the axle's odometry (from
-its start) reaches the point, squatted, held and at constant speed.
+A rolling jump (a :class:`~wheeljump.moving.RunUp`) speeds up along its speed change
+from ``settle_time`` and squats meanwhile (from ``settle_time``, as in place); it pushes
+once squatted, held and at the end speed or, with a take-off point (``push_at``), from
+then on when the wheels' odometry (from the start) reaches the point.
 """
 
 from __future__ import annotations
@@ -56,16 +55,14 @@ class JumpSequencer:
         self.t_squat = cfg.settle_time  # s, the squat starts here (a time trigger)
         self._ready_time = cfg.squat_time + cfg.hold_time  # s from the squat's start to the push
         self.t_push_at_the_latest = 0.0  # s, an estimate of the push start (the horizon's)
-        if run_up is not None:
+        if run_up is not None:  # squat while speeding up; push once squatted, held, at speed
             ramp = run_up.speed
-            self.t_squat = max(cfg.settle_time, ramp.t_end)
-            self.t_push_at_the_latest = self.t_squat + self._ready_time
+            self.t_push_at_the_latest = max(ramp.t_end, cfg.settle_time + self._ready_time)
             if run_up.push_at is not None and ramp.end != 0.0:
-                # The squat may overlap the speed change; the push waits for both.
-                self.t_squat = cfg.settle_time
-                self.t_push_at_the_latest = max(ramp.t_end, cfg.settle_time + self._ready_time)
                 self.t_push_at_the_latest += max(0.0, (run_up.push_at - ramp.distance(ramp.t_end)) / ramp.end)
         self.t_push = self.t_squat + self._ready_time  # s, the push here (a time trigger)
+        if run_up is not None:
+            self.t_push = max(self.t_push, run_up.speed.t_end)
         self._push_after = self.t_push - timing.time_tolerance  # s, the first push step's t
         self.squat_started = False
         self.speed_set = False
@@ -90,30 +87,16 @@ class JumpSequencer:
     def _start(self, c: Controller, st: State) -> None:
         """Speed up, squat and push at their time (or take-off point)."""
         run_up = self.run_up
-        by_place = run_up is not None and run_up.push_at is not None
         if run_up is not None and not self.speed_set and st.t >= self.cfg.settle_time:
             c.wheels.set_speed(run_up.speed)
             self.speed_set = True
         if not self.squat_started and st.t >= self.t_squat:
-            if by_place:
-                assert run_up is not None and run_up.push_at is not None
-                ramp = run_up.speed  # where the axle will be when the squat is done and held
-                ahead = self._travel(c, st) + ramp.distance(st.t + self._ready_time) - ramp.distance(st.t)
-                if ahead < run_up.push_at:
-                    return
             c.set_height(self.plan.squat_length, st.t)
             self.squat_started = True
-            if run_up is not None:
-                self.t_push = st.t + self._ready_time
-                self._push_after = self.t_push - self.timing.time_tolerance
         if not self.squat_started or c.phase != STANCE or "push_start" in c.events:
             return
-        if by_place:  # squatted, at the speed, at the take-off point
-            assert run_up is not None and run_up.push_at is not None
-            done = st.t >= self._push_after - self.cfg.hold_time and st.t >= run_up.speed.t_end
-            if done and self._travel(c, st) >= run_up.push_at:
-                c.start_push(self.plan, st)
-        elif st.t >= self._push_after:
+        at_point = run_up is None or run_up.push_at is None or self._travel(c, st) >= run_up.push_at
+        if st.t >= self._push_after and at_point:
             c.start_push(self.plan, st)
         if "push_start" in c.events and self.push_travel is None and run_up is not None:
             self.push_travel = self._travel(c, st)
