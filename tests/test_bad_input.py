@@ -348,6 +348,45 @@ CASES = [
     c("extra-argument", "jump --height 0.3 0.4", "unexpected extra argument (0.4)", "jump --help"),
     c("option-without-value", "jump --height", "'--height' requires an argument", "jump --help"),
     c("subcommand-mistyped", "plot trajectroy x.csv", "no such command 'trajectroy'", "'trajectory'"),
+    # ---- render's rolling jumps, steps and obstacles (as jump's) and its playback rate
+    c(
+        "render-step-malformed",
+        "render --speed 1 --step abc --out {d}/x.png",
+        "--step",
+        "S@D",
+        "got 'abc'",
+        absent=("x.png",),
+    ),
+    c("render-height-missing", "render --out {d}/x.png", "--height is required", "--step or --obstacle"),
+    c(
+        "render-step-with-height",
+        "render --height 0.3 --speed 1 --step 0.15@1 --out {d}/x.png",
+        "--height",
+        "leave it out",
+    ),
+    c("render-speed-too-fast", "render --height 0.3 --speed 9 --out {d}/x.mp4", "--speed", "[-3, 3] m/s"),
+    c("render-step-standing-still", "render --step 0.15@1.0 --out {d}/x.gif", "--speed 0 m/s"),
+    c("render-step-too-tall", "render --speed 1 --step 1.2@2 --out {d}/x.png", "step 1.2@2", "at most"),
+    c(
+        "render-step-too-close",
+        "render --speed 1.5 --step 0.15@0.5 --out {d}/x.png",
+        "too close",
+        "farther or roll slower",
+    ),
+    c("render-obstacle-no-depth", "render --speed 1 --obstacle 0.1@1 --out {d}/x.png", "--obstacle", "S@D:W"),
+    c(
+        "render-margin-negative",
+        "render --speed 1 --step 0.15@1 --margin -0.1 --out {d}/x.png",
+        "--margin",
+        "[0, 0.2] m",
+    ),
+    c(
+        "render-playback-zero",
+        "render --height 0.3 --playback 0 --out {d}/x.gif",
+        "playback",
+        "[0.01, 100]",
+        absent=("x.gif",),
+    ),
 ]
 
 

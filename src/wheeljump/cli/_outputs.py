@@ -3,12 +3,21 @@ as a figure."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from wheeljump.cli._common import jump_plan, plan_options, positive, robot_spec
 from wheeljump.errors import InputError
+
+if TYPE_CHECKING:
+    from wheeljump.controller import JumpPlan
+    from wheeljump.moving import Crossing
+    from wheeljump.render import Episode
+    from wheeljump.robot import RobotSpec
+    from wheeljump.scene import Scene
 
 RENDER_SUFFIXES = (".mp4", ".gif", ".png")
 
@@ -22,9 +31,44 @@ def _size(text: str | None, default: tuple[int, int]) -> tuple[int, int]:
     return int(w), int(h)
 
 
+def _episode(
+    spec: RobotSpec,
+    make_plan: Callable[[float], JumpPlan],
+    height: float,
+    speed: float,
+    scene: Scene,
+    crossing: Crossing | None,
+) -> Episode | None:
+    """The episode `jump` would run for these options, with an ``on_step`` argument (a
+    :data:`render.Episode`), or None for a jump in place (:func:`sim.jump`)."""
+    from wheeljump import plans, sim
+
+    if speed == 0.0 and scene.flat:
+        return None
+    if crossing is None:
+        return lambda on_step: sim.rolling_jump(spec, make_plan(height), speed, on_step=on_step)[0]
+    top = plans.reachable_max(spec)
+    return lambda on_step: sim.jump_over(spec, make_plan, speed, scene, crossing, top, on_step=on_step)[0]
+
+
 @click.command()
-@click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
+@click.option(
+    "--height",
+    type=float,
+    default=None,
+    help="Desired wheel clearance (m); with --step or --obstacle the planner's.",
+)
 @plan_options
+@click.option(
+    "--speed", type=float, default=0.0, show_default=True, help="Jump while rolling at this speed (m/s)."
+)
+@click.option("--step", "steps", multiple=True, metavar="S@D", help="A step S m high, its edge D m ahead.")
+@click.option(
+    "--obstacle", "obstacles", multiple=True, metavar="S@D:W", help="A box S m high at D m ahead, W m deep."
+)
+@click.option(
+    "--margin", type=float, default=0.03, show_default=True, help="Wheels' clearance over an edge (m)."
+)
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option(
     "--out",
@@ -34,7 +78,7 @@ def _size(text: str | None, default: tuple[int, int]) -> tuple[int, int]:
 )
 @click.option("--fps", type=int, default=30, show_default=True, help="Video frames per second.")
 @click.option(
-    "--speed",
+    "--playback",
     type=float,
     default=1.0,
     show_default=True,
@@ -52,13 +96,33 @@ def _size(text: str | None, default: tuple[int, int]) -> tuple[int, int]:
     type=float,
     default=None,
     help="Afterimage: horizontal offset between poses (m); 0 overlays them in place "
-    "(default: half the robot's length).",
+    "(default: half the robot's length; 0 for a rolling jump, its poses along its path).",
 )
-def render(height, method, model, stiffness, plan_file, robot_file, out, fps, speed, size, poses, spread):
-    """Render a jump headless: a video (.mp4, .gif) or a stroboscopic afterimage (.png)."""
+def render(
+    height,
+    method,
+    model,
+    stiffness,
+    plan_file,
+    speed,
+    steps,
+    obstacles,
+    margin,
+    robot_file,
+    out,
+    fps,
+    playback,
+    size,
+    poses,
+    spread,
+):
+    """Render a jump headless: a video (.mp4, .gif) or a stroboscopic afterimage (.png);
+    with --speed while rolling, onto a --step or over an --obstacle, as `jump` does."""
+    import functools
     import time
 
     from wheeljump import render as render_mod
+    from wheeljump.cli._jump import rolling_target
 
     suffix = Path(out).suffix.lower()
     if suffix not in RENDER_SUFFIXES:
@@ -68,19 +132,29 @@ def render(height, method, model, stiffness, plan_file, robot_file, out, fps, sp
     check_writable(out, "--out")
     _size(size, (0, 0))
     render_mod.gl_backend()  # no OpenGL backend (or a bad MUJOCO_GL) fails here, in one line
-    from wheeljump import plans  # imports mujoco, which rejects a bad MUJOCO_GL with a traceback
+    from wheeljump import plans  # noqa: F401  (imports mujoco, which rejects a bad MUJOCO_GL with a traceback)
 
     spec = robot_spec(robot_file)
-    plans.check_height(spec, height)
+    scene, crossing, height = rolling_target(spec, height, speed, steps, obstacles, margin)
     positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
-    plan = jump_plan(spec, height, method, model, stiffness, plan_file)
+
+    @functools.cache
+    def make_plan(h: float):
+        return jump_plan(spec, h, method, model, stiffness, plan_file)
+
+    plan = make_plan(height)
+    episode = _episode(spec, make_plan, height, speed, scene, crossing)
     t0 = time.perf_counter()
     if suffix == ".png":
         w, h = _size(size, (1600, 800))
-        render_mod.render_afterimage(spec, plan, None, out, width=w, height=h, n_poses=poses, spread=spread)
+        render_mod.render_afterimage(
+            spec, plan, None, out, width=w, height=h, n_poses=poses, spread=spread, episode=episode
+        )
     else:
         w, h = _size(size, (640, 480))
-        render_mod.render_video(spec, plan, None, out, fps=fps, width=w, height=h, speed=speed)
+        render_mod.render_video(
+            spec, plan, None, out, fps=fps, width=w, height=h, playback=playback, episode=episode
+        )
     click.echo(f"wrote {out} ({time.perf_counter() - t0:.1f} s, {render_mod.gl_backend()})")
 
 

@@ -12,10 +12,10 @@ import numpy as np
 
 from wheeljump.errors import InputError
 from wheeljump.files import atomic_path
-from wheeljump.render._camera import project, robot_bounds, side_camera
+from wheeljump.render._camera import project, robot_bounds, scene_bounds, side_camera
 from wheeljump.render._checks import IMAGE_SUFFIXES, check_out, check_size
 from wheeljump.render._gl import Offscreen
-from wheeljump.render._scene import Recording, record, render_model
+from wheeljump.render._scene import Episode, Recording, record, render_model
 
 if TYPE_CHECKING:
     import mujoco
@@ -25,6 +25,7 @@ if TYPE_CHECKING:
     from wheeljump.trajectory import Trajectory
 
 PATH_RGB = (230, 110, 20)  # wheel-bottom path colour (0-255)
+ROLLING_SPEED = 0.1  # m/s: an axle faster than this on average over the poses rolls them apart
 
 
 def afterimage_times(tr: Trajectory, cfg: ControllerConfig | None = None, n: int = 12) -> np.ndarray:
@@ -60,12 +61,14 @@ def render_afterimage(
     path: bool = True,
     first_alpha: float = 0.3,
     recording: Recording | None = None,
+    episode: Episode | None = None,
 ) -> Path:
     """Simulate one jump and write a stroboscopic afterimage (png).
 
     The robot at ``n_poses`` instants (:func:`afterimage_times`) in one side view
     on a light background; earlier poses are fainter (opacity from
-    ``first_alpha`` up to 1 for the last), later ones drawn over them.
+    ``first_alpha`` up to 1 for the last), later ones drawn over them. The
+    recording's steps and obstacles are drawn with the floor, framed with the path.
 
     Args:
         spec, plan, cfg: the jump, as for :func:`sim.jump` (``cfg`` None: the plan's own).
@@ -74,10 +77,14 @@ def render_afterimage(
         n_poses: how many instants (6 or more gives squat, push, flight and landing).
         spread: horizontal offset (m) from one pose to the next, a time axis that
             keeps an in-place jump legible; 0 overlays the poses where they were;
-            None picks about half the robot's length.
+            None picks about half the robot's length, or 0 for a rolling jump (its
+            axle faster than :data:`ROLLING_SPEED` on average: the poses at their
+            true places along the path).
         path: draw the path of the near wheel's lowest point (offset like the poses).
         first_alpha: opacity of the earliest pose, in (0, 1].
         recording: an episode already simulated by :func:`record`.
+        episode: simulate this episode rather than :func:`sim.jump` (see :func:`record`),
+            e.g. a rolling jump onto a step, drawn on its ground.
 
     Returns:
         The path written.
@@ -92,23 +99,25 @@ def render_afterimage(
         raise InputError(f"first_alpha must be in (0, 1], got {first_alpha}")
     if spread is not None and not (math.isfinite(spread) and 0 <= spread <= 2):
         raise InputError(f"spread must be in [0, 2] m, got {spread}")
-    rec = recording or record(spec, plan, cfg)
+    rec = recording or record(spec, plan, cfg, episode)
     tr = rec.trajectory
     times = afterimage_times(tr, cfg or plan.config, n_poses)
     idx = np.minimum(np.searchsorted(tr.time, times), len(tr.time) - 1)
-    m = render_model(spec, width, height)
+    m = render_model(spec, width, height, rec.scene)
     d = mujoco.MjData(m)
-    if spread is None:
+    if spread is None and _rolling(tr, times):
+        spread = 0.0
+    elif spread is None:
         lo, hi = robot_bounds(m, d, iter(rec.qpos[idx[:1]]))
         spread = 0.5 * float(hi[0] - lo[0])
     offsets = spread * np.arange(len(idx))
     qpos = rec.qpos[idx].copy()
     qpos[:, 0] += offsets  # the free joint's x: slide each pose along the time axis
-    lo, hi = robot_bounds(m, d, iter(qpos))
+    lo, hi = scene_bounds(rec.scene, *robot_bounds(m, d, iter(qpos)))
     cam = side_camera(m, lo, hi, width, height)
     with Offscreen(m, width, height) as r:
         r.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0  # shadows of ghosts would muddle
-        r.option.geomgroup[0] = r.option.geomgroup[1] = 0  # floor and sky only
+        r.option.geomgroup[0] = r.option.geomgroup[1] = 0  # floor, steps, obstacles and sky only
         d.qpos[:] = qpos[-1]
         mujoco.mj_forward(m, d)
         r.update(d, cam)
@@ -130,6 +139,17 @@ def render_afterimage(
         img = _draw_path(img, wheel_path)
     _write_png(out, img)
     return out
+
+
+def _rolling(tr: Trajectory, times: np.ndarray) -> bool:
+    """True if the axles roll faster than :data:`ROLLING_SPEED` (m/s) on average from the
+    first to the last instant of ``times`` (s)."""
+    axle = tr.axle_x.mean(axis=1)
+    t0, t1 = float(times[0]), float(times[-1])
+    if t1 <= t0:
+        return False
+    x0, x1 = np.interp([t0, t1], tr.time, axle)
+    return abs(x1 - x0) / (t1 - t0) > ROLLING_SPEED
 
 
 def _soften(mask: np.ndarray) -> np.ndarray:

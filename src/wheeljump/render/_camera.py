@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from wheeljump.errors import InputError
+from wheeljump.scene import FLAT, Scene, Step
 
 if TYPE_CHECKING:
     import mujoco
@@ -18,6 +19,7 @@ if TYPE_CHECKING:
 
 CAMERA_ELEVATION = -6.0  # deg: a side view from a little above the floor
 FRAME_MARGIN = 1.15  # framing: visible extent / extent of the motion
+STEP_TOP_SHOWN = 0.2  # m of a step's top beyond its edge kept in the framing
 
 
 def robot_bounds(
@@ -38,6 +40,17 @@ def robot_bounds(
         lo = np.minimum(lo, (p - r).min(axis=0))
         hi = np.maximum(hi, (p + r).max(axis=0))
     lo[2] = min(lo[2], 0.0)  # keep the floor in view
+    return lo, hi
+
+
+def scene_bounds(scene: Scene, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``lo``..``hi`` (m) grown to hold every obstacle whole and every step's edge, with
+    :data:`STEP_TOP_SHOWN` m of its top (a step reaches far beyond any motion)."""
+    lo, hi = lo.copy(), hi.copy()
+    for f in scene.features:
+        end = min(f.end, f.start + STEP_TOP_SHOWN) if isinstance(f, Step) else f.end
+        lo[[0, 2]] = np.minimum(lo[[0, 2]], (f.start, 0.0))
+        hi[[0, 2]] = np.maximum(hi[[0, 2]], (end, f.height))
     return lo, hi
 
 
@@ -71,12 +84,15 @@ def choose_camera(
     qpos: Sequence[np.ndarray] | np.ndarray,
     width: int,
     height: int,
+    scene: Scene = FLAT,
 ) -> mujoco.MjvCamera:
+    """The model's camera ``name``, or (None) the side view framed on the robot over ``qpos``
+    and on ``scene``'s steps and obstacles (:func:`scene_bounds`)."""
     import mujoco
 
     if name is None:
         step = max(1, len(qpos) // 400)
-        lo, hi = robot_bounds(m, d, iter(qpos[::step]))
+        lo, hi = scene_bounds(scene, *robot_bounds(m, d, iter(qpos[::step])))
         return side_camera(m, lo, hi, width, height)
     cam_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA.value, name)
     if cam_id < 0:

@@ -13,11 +13,14 @@ from wheeljump.files import atomic_path
 from wheeljump.render._camera import choose_camera
 from wheeljump.render._checks import VIDEO_SUFFIXES, check_out, check_size
 from wheeljump.render._gl import Offscreen
-from wheeljump.render._scene import Recording, record, render_model
+from wheeljump.render._scene import Episode, Recording, record, render_model
 
 if TYPE_CHECKING:
     from wheeljump.controller import ControllerConfig, JumpPlan
     from wheeljump.robot import RobotSpec
+
+
+MIN_PLAYBACK, MAX_PLAYBACK = 0.01, 100.0  # playback rates (1: real time)
 
 
 def _caption(img: np.ndarray, text: str) -> np.ndarray:
@@ -41,10 +44,11 @@ def render_video(
     fps: int = 30,
     width: int = 640,
     height: int = 480,
-    speed: float = 1.0,
+    playback: float = 1.0,
     camera: str | None = None,
     caption: bool = True,
     recording: Recording | None = None,
+    episode: Episode | None = None,
 ) -> Path:
     """Simulate one jump and write it as a video: ``.mp4`` (H.264) or ``.gif``.
 
@@ -53,12 +57,14 @@ def render_video(
         out_path: the file; its suffix picks the format.
         fps: frames per second of the file.
         width, height: frame size (px).
-        speed: playback rate: 1 is real time, 0.25 a four-times slow motion.
+        playback: playback rate: 1 is real time, 0.25 a four-times slow motion.
         camera: a camera of the model by name, or None for a fixed side view framed on
-            the whole motion.
+            the whole motion and the recording's steps and obstacles.
         caption: write the time (s) and the controller's phase on each frame.
         recording: an episode already simulated by :func:`record` (then spec, plan and
             cfg only name the robot).
+        episode: simulate this episode rather than :func:`sim.jump` (see :func:`record`),
+            e.g. a rolling jump onto a step, drawn on its ground.
 
     Returns:
         The path written.
@@ -71,14 +77,17 @@ def render_video(
     check_size(width, height, even=out.suffix.lower() == ".mp4")
     if not isinstance(fps, int) or not 1 <= fps <= 240:
         raise InputError(f"fps must be an integer in [1, 240], got {fps!r}")
-    if not (math.isfinite(speed) and 0.01 <= speed <= 100):
-        raise InputError(f"speed must be a playback rate in [0.01, 100], got {speed}")
-    rec = recording or record(spec, plan, cfg)
-    m = render_model(spec, width, height)
+    if not (math.isfinite(playback) and MIN_PLAYBACK <= playback <= MAX_PLAYBACK):
+        raise InputError(
+            f"playback rate must be in [{MIN_PLAYBACK:g}, {MAX_PLAYBACK:g}] (1: real time), got {playback}"
+        )
+    rec = recording or record(spec, plan, cfg, episode)
+    scene = rec.scene
+    m = render_model(spec, width, height, scene)
     d = mujoco.MjData(m)
-    cam = choose_camera(m, d, camera, rec.qpos, width, height)
+    cam = choose_camera(m, d, camera, rec.qpos, width, height, scene)
     t = rec.time
-    frame_times = np.arange(t[0], t[-1] + 1e-9, speed / fps)
+    frame_times = np.arange(t[0], t[-1] + 1e-9, playback / fps)
     idx = np.minimum(np.searchsorted(t, frame_times), len(t) - 1)
     frames = []
     with Offscreen(m, width, height) as r:
