@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from wheeljump import model, moving, plans, render, robot, sim
+from wheeljump import model, moving, plans, render, report, robot, sim
 from wheeljump import scene as scene_mod
 from wheeljump.errors import InputError
 
@@ -254,6 +254,30 @@ def test_a_video_of_a_rolling_step_jump_frames_the_step(tmp_path, step_rec):
     for k in (0, im.n_frames - 1):  # the step is in view from the first frame to the last
         im.seek(k)
         assert _step_pixels(np.asarray(im.convert("RGB"))).mean() > 0.02
+
+
+def test_the_trajectory_plot_has_a_wheel_path_panel_only_with_a_scene(tmp_path, rec, step_rec):
+    from matplotlib.patches import Rectangle
+
+    def path_axes(fig):
+        return [ax for ax in fig.get_axes() if ax.get_title(loc="left") == "wheel path"]
+
+    flat = report.trajectory_figure(rec.trajectory)
+    assert len(flat.get_axes()) == 3 and not path_axes(flat)
+    fig = report.trajectory_figure(step_rec.trajectory)
+    (ax,) = path_axes(fig)
+    assert len(fig.get_axes()) == 4
+    (box,) = [p for p in ax.patches if isinstance(p, Rectangle)]
+    assert box.get_x() == 1.0 and box.get_height() == 0.25  # the step, filled, in metres
+    assert box.get_x() + box.get_width() <= ax.get_xlim()[1] + 1e-9
+    line = ax.get_lines()[1]  # after the floor's line
+    tr = step_rec.trajectory
+    np.testing.assert_allclose(line.get_xdata(), tr.axle_x.mean(axis=1))
+    np.testing.assert_allclose(line.get_ydata(), tr.wheel_bottom.min(axis=1))
+    assert ax.get_aspect() == 1.0
+    out = tmp_path / "p.png"
+    report.plot_trajectory(step_rec.trajectory, out)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_cli_renders_a_rolling_step_jump(tmp_path):
