@@ -92,7 +92,7 @@ def jump_row(
         **s.as_dict(),
         "edge_within_margin": bool(ok_edge),
         "speed_after_within_10pct": bool(abs(s.speed_after - speed) <= 0.1 * speed),
-        "takeoff_x": None if run_up.push_at is None else run_up.push_at * run.odometry_scale,
+        "takeoff_x": None if run_up.push_at is None else run.x_at(run_up.push_at),
     }
 
 

@@ -86,6 +86,17 @@ class JumpRun:
     travel: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)  # m, axle x since push
     bottom: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)  # m, lower wheel's lowest
     odometry_scale: float = 1.0  # m of the axle's true travel per m of its wheels' odometry
+    ramp_end_x: float = 0.0  # m, the axle's x when the speed change ended (at constant speed after)
+    ramp_end_travel: float = 0.0  # m, the wheels' odometry then
+
+    def odometry_at(self, x: float) -> float:
+        """The wheels' odometry (m from the start) when the axle reaches ``x`` (m) at constant
+        speed (the run-up to it is the same as this run's: deterministic)."""
+        return self.ramp_end_travel + (x - self.ramp_end_x) / self.odometry_scale
+
+    def x_at(self, travel: float) -> float:
+        """The axle's x (m) at the wheels' odometry ``travel`` (m), at constant speed."""
+        return self.ramp_end_x + (travel - self.ramp_end_travel) * self.odometry_scale
 
 
 def path_clearance(run: JumpRun, push_at: float, feature: Feature, wheel_radius: float) -> float:
@@ -147,11 +158,12 @@ def best_push_point(run: JumpRun, feature: Feature, wheel_radius: float, guess: 
 @dataclass(frozen=True)
 class RunUp:
     """How a rolling jump starts: speed up along ``speed`` and push when the wheels'
-    odometry (from the start) reaches ``push_at`` (m of odometry: :attr:`JumpRun.odometry_scale`
-    converts; None: as soon as squatted at speed)."""
+    odometry (from the start) reaches ``push_at`` (m of odometry: :meth:`JumpRun.odometry_at`
+    converts; None: ``roll_after`` s after it is squatted and at speed)."""
 
     speed: SpeedTrajectory
     push_at: float | None = None
+    roll_after: float = 0.0  # s at constant speed before a push without a take-off point
 
 
 def push_point(c: Crossing, run: JumpRun) -> float:
@@ -201,6 +213,8 @@ def resample(run: JumpRun, n: int = PATH_SAMPLES) -> JumpRun:
         np.interp(s, s_old, run.travel),
         np.interp(s, s_old, run.bottom),
         run.odometry_scale,
+        run.ramp_end_x,
+        run.ramp_end_travel,
     )
 
 
@@ -219,6 +233,8 @@ def blend(runs: list[JumpRun], weights: list[float]) -> JumpRun:
         np.tensordot(w, np.array([r.travel for r in rs]), axes=1),
         np.tensordot(w, np.array([r.bottom for r in rs]), axes=1),
         mean([r.odometry_scale for r in rs]),
+        mean([r.ramp_end_x for r in rs]),
+        mean([r.ramp_end_travel for r in rs]),
     )
 
 
@@ -259,6 +275,8 @@ class RunGrid:
                 "push_time": r.push_time,
                 "apex_time": r.apex_time,
                 "odometry_scale": r.odometry_scale,
+                "ramp_end_x": r.ramp_end_x,
+                "ramp_end_travel": r.ramp_end_travel,
                 "travel": [round(float(v), 6) for v in r.travel],
                 "bottom": [round(float(v), 6) for v in r.bottom],
             }
@@ -281,6 +299,8 @@ def run_grid_from_dict(d: dict) -> RunGrid:
             np.asarray(r["travel"], float),
             np.asarray(r["bottom"], float),
             float(r["odometry_scale"]),
+            float(r.get("ramp_end_x", 0.0)),
+            float(r.get("ramp_end_travel", 0.0)),
         )
 
     heights = tuple(float(h) for h in d["heights"])

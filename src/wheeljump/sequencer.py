@@ -57,17 +57,22 @@ class JumpSequencer:
         self.t_push_at_the_latest = 0.0  # s, an estimate of the push start (the horizon's)
         if run_up is not None:  # squat while speeding up; push once squatted, held, at speed
             ramp = run_up.speed
-            self.t_push_at_the_latest = max(ramp.t_end, cfg.settle_time + self._ready_time)
+            self.t_push_at_the_latest = (
+                max(ramp.t_end, cfg.settle_time + self._ready_time) + run_up.roll_after
+            )
             if run_up.push_at is not None and ramp.end != 0.0:
                 self.t_push_at_the_latest += max(0.0, (run_up.push_at - ramp.distance(ramp.t_end)) / ramp.end)
         self.t_push = self.t_squat + self._ready_time  # s, the push here (a time trigger)
         if run_up is not None:
-            self.t_push = max(self.t_push, run_up.speed.t_end)
+            self.t_push = max(self.t_push, run_up.speed.t_end) + (
+                run_up.roll_after if run_up.push_at is None else 0.0
+            )
         self._push_after = self.t_push - timing.time_tolerance  # s, the first push step's t
         self.squat_started = False
         self.speed_set = False
         self._odometry0: float | None = None  # m, the axle's odometry at the first step
         self.push_travel: float | None = None  # m, the odometry's travel at the push start
+        self.ramp_end_travel: float | None = None  # m, the odometry's travel at the speed's end
         self.calm_since: float | None = None  # s, start of the current calm spell
 
     @property
@@ -104,7 +109,9 @@ class JumpSequencer:
     def __call__(self, c: Controller, st: State) -> bool:
         """Act on ``c`` before its step at state ``st``; True ends the episode."""
         if self.run_up is not None:
-            self._travel(c, st)
+            travel = self._travel(c, st)
+            if self.ramp_end_travel is None and st.t >= self.run_up.speed.t_end:
+                self.ramp_end_travel = travel
         self._start(c, st)
         ev, tm = c.events, self.timing
         if "liftoff" in ev and "touchdown" not in ev:

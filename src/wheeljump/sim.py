@@ -466,13 +466,14 @@ def episode(
 
 
 ROLL_AFTER_LANDING = 1.2  # s a rolling jump's episode goes on after `landed` (its speed after)
+CALIBRATION_ROLL = 0.2  # s the flat-ground run rolls at constant speed before its push
 
 
-def jump_run(tr: Trajectory, push_travel: float | None = None) -> moving.JumpRun:
-    """The push-to-apex distance and times of a rolling jump's trajectory (:mod:`moving`);
-    ``push_travel`` (m), the wheels' odometry at the push start, gives the odometry's scale
-    (the axle's true travel per metre of odometry: a compliant tyre rolls on a radius a
-    little short of its own).
+def jump_run(tr: Trajectory, seq: JumpSequencer | None = None) -> moving.JumpRun:
+    """The push-to-apex distance, times and wheel path of a rolling jump's trajectory
+    (:mod:`moving`); with its sequencer ``seq``, the odometry's scale and zero (the axle's
+    true travel per metre of odometry between the speed's end and the push: a compliant
+    tyre rolls on a radius a little short of its own, and creeps while it speeds up).
 
     Raises:
         InputError: the jump did not leave the ground.
@@ -494,17 +495,26 @@ def jump_run(tr: Trajectory, push_travel: float | None = None) -> moving.JumpRun
         apex_time=float(tr.time[i_apex] - t0),
         travel=axle[i_push:i_end] - axle[i_push],
         bottom=np.min(tr.wheel_bottom[i_push:i_end], axis=1),
-        odometry_scale=float((axle[i_push] - axle[0]) / push_travel) if push_travel else 1.0,
+        **_odometry(tr, axle, i_push, seq),
     )
+
+
+def _odometry(tr: Trajectory, axle: np.ndarray, i_push: int, seq: JumpSequencer | None) -> dict[str, float]:
+    if seq is None or seq.run_up is None or seq.push_travel is None or seq.ramp_end_travel is None:
+        return {}
+    i_end = int(np.searchsorted(tr.time, seq.run_up.speed.t_end))
+    rolled = seq.push_travel - seq.ramp_end_travel
+    scale = float((axle[i_push] - axle[i_end]) / rolled) if rolled > 1e-3 else 1.0
+    return {"odometry_scale": scale, "ramp_end_x": float(axle[i_end]), "ramp_end_travel": seq.ramp_end_travel}
 
 
 def flat_run(
     spec: RobotSpec, plan: JumpPlan, timing: JumpTiming, ramp: motion.SpeedTrajectory
 ) -> tuple[Trajectory, moving.JumpRun]:
     """The plan's rolling jump on flat ground at ``ramp``'s speed, and its :func:`jump_run`."""
-    seq = JumpSequencer(plan, plan.config, timing, moving.RunUp(ramp))
+    seq = JumpSequencer(plan, plan.config, timing, moving.RunUp(ramp, roll_after=CALIBRATION_ROLL))
     tr = episode(spec, seq)
-    return tr, jump_run(tr, seq.push_travel)
+    return tr, jump_run(tr, seq)
 
 
 def rolling_jump(
@@ -548,7 +558,7 @@ def rolling_jump(
     if crossing is None:
         run_up = moving.RunUp(ramp)
     else:
-        push_at = moving.push_point(crossing, run_) / run_.odometry_scale  # m of odometry
+        push_at = run_.odometry_at(moving.push_point(crossing, run_))  # m of odometry
         run_up = moving.check_run_up(
             moving.RunUp(ramp, push_at), cfg.settle_time, cfg.squat_time, cfg.hold_time
         )
@@ -568,6 +578,7 @@ def rolling_jump(
 MAX_RAISES = 6  # times jump_over may raise the apex of a jump over an obstacle
 RAISE_EXTRA = 0.005  # m added to each raise beyond the clearance missing
 RAISE_TOLERANCE = 0.005  # m of the margin a path may miss before the apex is raised
+LEAST_CLEARANCE = 0.01  # m between the wheels and the feature below which the apex is raised
 
 
 def jump_over(
@@ -585,9 +596,11 @@ def jump_over(
     """:func:`rolling_jump` over ``crossing``'s feature with the plan ``make_plan(height m)``.
 
     The take-off point is chosen on the plan's own flat-ground path
-    (:func:`moving.best_push_point`); when no point keeps the wheels ``crossing.margin``
-    clear (within ``RAISE_TOLERANCE``), the apex is raised by what is missing (up to
-    ``MAX_RAISES`` times, never beyond ``top`` m) and the path measured again.
+    (:func:`moving.best_push_point`: the wheels as far from the feature as the path allows,
+    the margin at the edge when the apex is there); when no point keeps them
+    ``LEAST_CLEARANCE`` clear (the corner of a step at a low speed: the wheels rise while
+    they near it), the apex is raised by what is missing (up to ``MAX_RAISES`` times, never
+    beyond ``top`` m) and the path measured again.
     ``make_run(height m, plan)`` gives the path without a simulation (a library's
     :class:`~wheeljump.moving.RunGrid`); by default each is simulated (:func:`flat_run`).
 
@@ -604,11 +617,18 @@ def jump_over(
         run_ = make_run(height, plan) if make_run is not None else flat_run(spec, plan, timing, ramp)[1]
         guess = crossing.apex_x - run_.apex_distance
         push_at, clear = moving.best_push_point(run_, feature, spec.wheel.radius, guess)
-        if clear >= crossing.margin - RAISE_TOLERANCE or height >= top:
+        needed = min(crossing.margin - RAISE_TOLERANCE, LEAST_CLEARANCE)
+        if clear >= needed or height >= top:
             break
-        missing = crossing.margin - clear if math.isfinite(clear) else crossing.margin
+        missing = needed - clear if math.isfinite(clear) else crossing.margin
         height = min(top, height + missing + RAISE_EXTRA)
         plan = make_plan(height)
+    if clear < 0.0:
+        raise InputError(
+            f"at {speed:g} m/s no take-off point carries the wheels over {type(feature).__name__.lower()} "
+            f"{feature.label()} (their flight, raised to {height:.3f} m, still meets it); roll faster "
+            f"or give a lower one"
+        )
     flown = replace(crossing, clearance=height, push_at=push_at)
     tr, run_, run_up = rolling_jump(
         spec, plan, speed, scene, flown, plant=plant, disturbance=disturbance, on_step=on_step, run=run_

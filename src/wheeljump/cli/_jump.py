@@ -161,7 +161,7 @@ def jump(
             spec, make_plan, speed, scene, crossing, top, make_run=make_run
         )
         height = crossing.clearance
-        takeoff_x = None if run_up.push_at is None else run_up.push_at * run.odometry_scale
+        takeoff_x = None if run_up.push_at is None else run.x_at(run_up.push_at)
         out.update(speed=speed, takeoff_x=takeoff_x, apex_distance=run.apex_distance)
     m = metrics.jump_metrics(tr, height)
     out.update(m.as_dict())
