@@ -8,15 +8,17 @@ Measures, on the built-in default robot unless said:
 - ``stand``: ``sim.stand`` rolling at 0.5 / 1.0 / 1.5 m/s for 5 s: the speed's RMS error
   after the first second, the largest pitch, falls (as ``wheeljump stand --speed V``);
 - ``steps``: ``wheeljump jump --speed 1.0 --step S@1.0`` for S = 0.15, 0.25, 0.35 m, the
-  obstacle ``--speed 1.5 --obstacle 0.10@1.5:0.10`` and Upkie's ``--speed 0.5 --step
-  0.10@1.0`` (W-JBD plans; the take-off point from the plan's own flat-ground run): landed
-  on, hit, edge clearance, speed before and one second after landing;
+  obstacle ``--speed 1.5 --obstacle 0.10@1.5:0.10`` and Upkie's 0.10 m step at 0.5, 0.8
+  and 1.0 m/s (W-JBD plans; the take-off point from the plan's own flat-ground run):
+  landed on, hit, edge clearance, speed before and one second after landing (or the
+  planner's refusal);
 - ``drives``: the three default-robot step jumps planned for drives with a 2 ms command
   delay, flown by ``--drives-samples`` robots whose drives differ (delay +-1 ms, a torque
   lag up to 4 ms: ``perturbations.drive_ranges``): the share that lands on the step
   without a hit and the edge clearance's spread;
+- ``slow``: the default robot onto 0.16 and 0.30 m steps at 0.5 m/s (the slow end);
 - ``library``: with ``--library`` (a library built with ``library build --speeds``), jumps
-  onto steps at ``--pairs`` seeded random (step height 0.15-0.35 m, speed 0.5-1.5 m/s)
+  onto steps at ``--pairs`` seeded random (step height 0.15-0.35 m, speed 0.6-1.5 m/s)
   pairs, the take-off path interpolated from the library (no calibration simulation).
 
 Writes ``rolling.json`` to ``--out``.
@@ -36,14 +38,20 @@ import numpy as np
 
 from wheeljump import botp, library, metrics, moving, perturbations, plans, robot, scene, sim
 from wheeljump import robustness as rb
+from wheeljump.errors import InputError
 from wheeljump.files import write_json_atomic
 
 MARGIN = moving.DEFAULT_MARGIN  # m
 STAND_SPEEDS = (0.5, 1.0, 1.5)  # m/s
 STAND_TIME = 5.0  # s
 STEP_HEIGHTS = (0.15, 0.25, 0.35)  # m, at 1.0 m ahead, rolling at 1.0 m/s
+SLOW_STEPS = (0.16, 0.30)  # m, at 1.25 m ahead, rolling at 0.5 m/s
 NOMINAL_DELAY = 0.002  # s, the spec's motor_delay of the drives replay
+PAIR_STEPS = (0.15, 0.35)  # m, the library check's step heights (uniform)
+PAIR_SPEEDS = (0.6, 1.5)  # m/s, its speeds (uniform; below ~0.6 m/s the default robot's flight
+# barely carries its wheels over an edge: bench/rolling.py's 0.5 m/s rows)
 UPKIE = Path(__file__).resolve().parents[2] / "shared" / "robots" / "upkie.toml"
+UPKIE_RUNS = ((0.5, 1.0), (0.8, 1.2), (1.0, 1.5))  # (speed m/s, step edge m) of Upkie's 0.10 m step
 
 
 def _upkie() -> robot.RobotSpec | None:
@@ -109,15 +117,31 @@ def step_rows(spec: robot.RobotSpec) -> list[dict]:
         r = jump_row(spec, 1.0, scene.parse((f"{s}@1.0",)))
         rows.append({"robot": "default", "command": f"jump --speed 1.0 --step {s}@1.0", **r})
         _show(rows[-1]["command"], r)
+    for s in SLOW_STEPS:
+        cmd = f"jump --speed 0.5 --step {s}@1.25"
+        try:
+            r = jump_row(spec, 0.5, scene.parse((f"{s}@1.25",)))
+        except InputError as e:
+            rows.append({"robot": "default", "command": cmd, "speed": 0.5, "refused": str(e)})
+            print(f"{cmd}: refused: {e}")
+            continue
+        rows.append({"robot": "default", "command": cmd, **r})
+        _show(cmd, r)
     r = jump_row(spec, 1.5, scene.parse((), ("0.10@1.5:0.10",)))
     rows.append({"robot": "default", "command": "jump --speed 1.5 --obstacle 0.10@1.5:0.10", **r})
     _show(rows[-1]["command"], r)
     upkie = _upkie()
     if upkie is not None:
-        r = jump_row(upkie, 0.5, scene.parse(("0.10@1.0",)))
-        cmd = "jump --speed 0.5 --step 0.10@1.0 --robot ../shared/robots/upkie.toml"
-        rows.append({"robot": "upkie", "command": cmd, **r})
-        _show(cmd, r)
+        for v, d in UPKIE_RUNS:
+            cmd = f"jump --speed {v} --step 0.10@{d} --robot ../shared/robots/upkie.toml"
+            try:
+                r = jump_row(upkie, v, scene.parse((f"0.10@{d}",)))
+            except InputError as e:  # the planner refuses: no take-off point clears the edge
+                rows.append({"robot": "upkie", "command": cmd, "speed": v, "refused": str(e)})
+                print(f"{cmd}: refused: {e}")
+                continue
+            rows.append({"robot": "upkie", "command": cmd, **r})
+            _show(cmd, r)
     return rows
 
 
@@ -161,6 +185,10 @@ def drive_rows(samples: int, seed: int) -> list[dict]:
     return rows
 
 
+def _on_top(r: dict) -> bool:
+    return "refused" not in r and r["landed"] and r["landed_on"] == "step" and not r["hit_obstacle"]
+
+
 def library_rows(path: str, pairs: int, seed: int) -> dict:
     spec = robot.RobotSpec()
     lib = library.load(path, spec)
@@ -168,8 +196,8 @@ def library_rows(path: str, pairs: int, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     rows = []
     for _ in range(pairs):
-        s = round(float(rng.uniform(0.15, 0.35)), 4)
-        v = round(float(rng.uniform(0.5, 1.5)), 3)
+        s = round(float(rng.uniform(*PAIR_STEPS)), 4)
+        v = round(float(rng.uniform(*PAIR_SPEEDS)), 3)
         d = round(1.0 + 0.5 * v, 2)  # m: room for the run-up at any of these speeds
         sc = scene.parse((f"{s}@{d}",))
         grid = lib.runs
@@ -177,13 +205,18 @@ def library_rows(path: str, pairs: int, seed: int) -> dict:
         def make_plan(h: float):
             return plans.botp_plan(spec, lib.params_at(spec, min(h, lib.range[1])))
 
-        r = jump_row(
-            spec, v, sc, lambda h, _p, g=grid, v=v: g.at(min(h, lib.range[1]), v), make_plan=make_plan
-        )
+        try:
+            r = jump_row(
+                spec, v, sc, lambda h, _p, g=grid, v=v: g.at(min(h, lib.range[1]), v), make_plan=make_plan
+            )
+        except InputError as e:  # the planner refuses: no take-off point clears the edge
+            rows.append({"step": s, "distance": d, "speed": v, "refused": str(e)})
+            print(f"library step {s}@{d} at {v} m/s: refused: {e}")
+            continue
         rows.append({"step": s, "distance": d, **r})
         _show(f"library step {s}@{d} at {v} m/s", r)
-    ok = [r["landed"] and r["landed_on"] == "step" and not r["hit_obstacle"] for r in rows]
-    within = [abs(r["edge_clearance"] - MARGIN) <= 0.01 for r in rows]
+    ok = [_on_top(r) for r in rows]
+    within = ["refused" not in r and abs(r["edge_clearance"] - MARGIN) <= 0.01 for r in rows]
     return {
         "library": path,
         "pairs": pairs,
