@@ -1,7 +1,8 @@
 """Rolling balance and jumps while rolling: onto steps and over an obstacle (issue 17's figures).
 
     python bench/rolling.py [--library docs/rolling/library.json] [--pairs 10] [--seed 0]
-                            [--drives-samples 20] [--out bench/results]
+                            [--drives-samples 20] [--drives-library docs/rolling/library-2ms.json]
+                            [--out bench/results]
 
 Measures, on the built-in default robot unless said:
 
@@ -13,9 +14,11 @@ Measures, on the built-in default robot unless said:
   landed on, hit, edge clearance, speed before and one second after landing (or the
   planner's refusal);
 - ``drives``: the three default-robot step jumps planned for drives with a 2 ms command
-  delay, flown by ``--drives-samples`` robots whose drives differ (delay +-1 ms, a torque
-  lag up to 4 ms: ``perturbations.drive_ranges``): the share that lands on the step
-  without a hit and the edge clearance's spread;
+  delay (W-JBD; with ``--drives-library``, a library of that robot, e.g.
+  ``docs/rolling/library-2ms.json``, its BOTP plans and rolling runs too), flown by
+  ``--drives-samples`` robots whose drives differ (delay +-1 ms, a torque lag up to 4 ms:
+  ``perturbations.drive_ranges``): the share that lands on the step without a hit and
+  the edge clearance's spread;
 - ``slow``: the default robot onto 0.16 and 0.30 m steps at 0.5 m/s (the slow end);
 - ``library``: with ``--library`` (a library built with ``library build --speeds``), jumps
   onto steps at ``--pairs`` seeded random (step height 0.15-0.35 m, speed 0.6-1.5 m/s)
@@ -145,43 +148,59 @@ def step_rows(spec: robot.RobotSpec) -> list[dict]:
     return rows
 
 
-def drive_rows(samples: int, seed: int) -> list[dict]:
+def drive_rows(samples: int, seed: int, library_path: str | None = None) -> list[dict]:
+    """The step jumps planned for 2 ms drives (W-JBD, and the BOTP plans and rolling runs of
+    ``library_path``, a library of that robot), flown by robots whose drives differ."""
     base = robot.RobotSpec()
     spec = replace(base, actuators=replace(base.actuators, motor_delay=NOMINAL_DELAY))
     pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
     plants = perturbations.robots(spec, pert, samples, seed)
+    lib = library.load(library_path, spec) if library_path else None
+    timing = replace(sim.JumpTiming(), settle_after_landed=sim.ROLL_AFTER_LANDING)
     rows = []
     for s in STEP_HEIGHTS:
         sc = scene.parse((f"{s}@1.0",))
         c = moving.first_crossing(sc, 1.0, MARGIN, spec.gravity, spec.wheel.radius)
         assert c is not None
-        plan = plans.resolve(spec, c.clearance, "wjbd")
-        _, run = sim.flat_run(
-            spec,
-            plan,
-            replace(sim.JumpTiming(), settle_after_landed=sim.ROLL_AFTER_LANDING),
-            sim.motion.speed_change(spec, 0.0, 1.0, plan.config.settle_time),
-        )
-        eps = [
-            jump_row(spec, 1.0, sc, lambda _h, _p, r=run: r, plant, dist, lambda _h, p=plan: p)
-            for plant, dist in plants
-        ]
-        on_top = [e["landed"] and e["landed_on"] == "step" and not e["hit_obstacle"] for e in eps]
-        edges = np.array([e["edge_clearance"] for e in eps if math.isfinite(e["edge_clearance"])])
-        row = {
-            "step": s,
-            "samples": samples,
-            "on_step_share": float(np.mean(on_top)),
-            "edge_clearance_median": float(np.median(edges)) if edges.size else math.nan,
-            "edge_clearance_min": float(edges.min()) if edges.size else math.nan,
-            "edge_clearance_max": float(edges.max()) if edges.size else math.nan,
-        }
-        rows.append(row)
-        print(
-            f"drives step {s}: on the step {100 * row['on_step_share']:.0f} % of {samples}, edge clearance "
-            f"median {row['edge_clearance_median']:.4f} [{row['edge_clearance_min']:.4f}, "
-            f"{row['edge_clearance_max']:.4f}] m"
-        )
+        methods = [("wjbd", plans.resolve(spec, c.clearance, "wjbd"), None)]
+        if lib is not None and lib.runs is not None:
+            methods.append(("library", plans.botp_plan(spec, lib.params_at(spec, c.clearance)), lib.runs))
+        for method, plan, grid in methods:
+            if grid is None:
+                ramp = sim.motion.speed_change(spec, 0.0, 1.0, plan.config.settle_time)
+                run = sim.flat_run(spec, plan, timing, ramp)[1]
+            else:
+                run = grid.at(c.clearance, 1.0)
+            eps = [
+                jump_row(spec, 1.0, sc, lambda _h, _p, r=run: r, plant, dist, lambda _h, p=plan: p)
+                for plant, dist in plants
+            ]
+            edges = np.array([e["edge_clearance"] for e in eps if math.isfinite(e["edge_clearance"])])
+            row = {
+                "step": s,
+                "method": method,
+                "samples": samples,
+                "on_step_share": float(np.mean([_on_top(e) for e in eps])),
+                "edge_clearance_median": float(np.median(edges)) if edges.size else math.nan,
+                "edge_clearance_min": float(edges.min()) if edges.size else math.nan,
+                "edge_clearance_max": float(edges.max()) if edges.size else math.nan,
+                "failures": [
+                    {
+                        "robot": i,
+                        "landed_on": e["landed_on"],
+                        "hit": e["hit_obstacle"],
+                        "edge": e["edge_clearance"],
+                    }
+                    for i, e in enumerate(eps)
+                    if not _on_top(e)
+                ],
+            }
+            rows.append(row)
+            print(
+                f"drives step {s} ({method}): on the step {100 * row['on_step_share']:.0f} % of {samples}, "
+                f"edge clearance median {row['edge_clearance_median']:.4f} [{row['edge_clearance_min']:.4f}, "
+                f"{row['edge_clearance_max']:.4f}] m"
+            )
     return rows
 
 
@@ -233,6 +252,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--pairs", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--drives-samples", type=int, default=20)
+    ap.add_argument("--drives-library", default=None)
     ap.add_argument("--out", default="bench/results")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
@@ -244,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
         "steps": step_rows(spec),
     }
     if args.drives_samples > 0:
-        out["drives"] = drive_rows(args.drives_samples, args.seed)
+        out["drives"] = drive_rows(args.drives_samples, args.seed, args.drives_library)
     if args.library:
         out["library"] = library_rows(args.library, args.pairs, args.seed)
     out["seconds"] = time.perf_counter() - t0
