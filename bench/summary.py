@@ -536,6 +536,55 @@ def soft_landing(d: dict[str, Any]) -> str:
     return text
 
 
+def _edge(r: dict[str, Any]) -> str:
+    if "refused" in r:
+        return "refused: " + r["refused"].split(" (")[0]
+    hit = ", **hit**" if r["hit_obstacle"] else ""
+    return (
+        f"on {r['landed_on']}{hit}, edge {1000 * r['edge_clearance']:.1f} mm, speed "
+        f"{_num(r['speed_before'], '.3f')} -> {_num(r['speed_after'], '.3f')} m/s"
+    )
+
+
+def rolling(d: dict[str, Any]) -> str:
+    stand = [
+        [f"{r['speed']:g}", _num(r["speed_rms_error"], ".4f"), _num(r["max_pitch"], ".3f"), str(r["fell"])]
+        for r in d["stand"]
+    ]
+    text = f"`{d['command']}` ({d['seconds']:.0f} s). Rolling balance (`stand --speed V --duration 5`):\n\n"
+    text += _table(["V (m/s)", "speed RMS error after 1 s (m/s)", "max pitch (rad)", "fell"], stand)
+    steps = [[f"`{r['command']}`", _edge(r)] for r in d["steps"]]
+    text += "\n\nJumps while rolling (W-JBD plans, margin 0.03 m; edge = the wheels' lowest point above "
+    text += "the top as they pass the edge, or the least over an obstacle):\n\n"
+    text += _table(["command", "result"], steps)
+    if d.get("drives"):
+        rows = [
+            [
+                f"{r['step']:.2f}",
+                r.get("method", "wjbd"),
+                f"{100 * r['on_step_share']:.0f} % of {r['samples']}",
+                f"{1000 * r['edge_clearance_median']:.1f} [{1000 * r['edge_clearance_min']:.1f}, "
+                f"{1000 * r['edge_clearance_max']:.1f}] mm",
+            ]
+            for r in d["drives"]
+        ]
+        text += (
+            "\n\nOn real drives (planned for a 2 ms command delay, flown by robots whose delay is "
+            "within 1 ms of it and whose torque lags up to 4 ms), `--speed 1.0 --step S@1.0`:\n\n"
+            + _table(["S (m)", "plan", "on the step, no hit", "edge clearance median [min, max]"], rows)
+        )
+    lib = d.get("library")
+    if lib:
+        rows = [[f"{r['step']:.4f}@{r['distance']}", f"{r['speed']:.3f}", _edge(r)] for r in lib["rows"]]
+        text += (
+            f"\n\nFrom the library `{lib['library']}` (its rolling runs, no calibration simulation) at "
+            f"{lib['pairs']} seeded random (step, speed) pairs: {lib['on_step']} on the step without a "
+            f"hit, {lib['edge_within_1cm_of_margin']} with the edge clearance within 1 cm of the margin:\n\n"
+            + _table(["step", "V (m/s)", "result"], rows)
+        )
+    return text
+
+
 def extras(results: Path) -> list[str]:
     """Sections of the benchmarks run on their own (not by ``python -m bench``)."""
     parts: list[str] = []
@@ -550,6 +599,9 @@ def extras(results: Path) -> list[str]:
     soft = _load(results / "soft_landing.json")
     if soft is not None:
         parts += ["", "## Soft landing", "", soft_landing(soft)]
+    roll = _load(results / "rolling.json")
+    if roll is not None:
+        parts += ["", "## Jumps while rolling", "", rolling(roll)]
     return parts
 
 
