@@ -82,3 +82,24 @@ def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
     i_push = int(np.searchsorted(tr.time, tr.events["push_start"]))
     assert tr.axle_x[i_push].mean() == pytest.approx(flown.push_at, abs=0.003)  # at the point (m)
     assert tr.events["push_start"] >= run_up.speed.t_end  # at constant speed
+
+
+def test_a_run_grid_interpolates_runs_in_height_and_speed_and_round_trips():
+    def run(h, v):
+        t = np.linspace(0.0, v * 0.4, 50)
+        return moving.JumpRun(0.3 * v, 0.1, 0.2 + h, t, h * np.sin(np.linspace(0, np.pi, 50)), 0.98, v, 2 * v)
+
+    grid = moving.RunGrid(
+        (0.2, 0.3), (0.5, 1.0), ((run(0.2, 0.5), run(0.2, 1.0)), (run(0.3, 0.5), run(0.3, 1.0)))
+    )
+    corner = grid.at(0.3, 1.0)
+    assert corner.apex_distance == pytest.approx(0.3) and corner.bottom.max() == pytest.approx(0.3, abs=1e-3)
+    mid = grid.at(0.25, 0.75)
+    assert mid.apex_distance == pytest.approx(0.3 * 0.75)
+    assert mid.apex_time == pytest.approx(0.45)
+    assert mid.odometry_at(mid.x_at(1.2)) == pytest.approx(1.2)
+    back = moving.run_grid_from_dict(grid.as_dict())
+    assert back.at(0.25, 0.75).apex_distance == pytest.approx(mid.apex_distance)
+    assert np.allclose(back.at(0.25, 0.75).bottom, mid.bottom, atol=1e-5)
+    with pytest.raises(InputError, match="outside the library's rolling-jump grid"):
+        grid.at(0.25, 1.2)
