@@ -88,6 +88,8 @@ class JumpRun:
     odometry_scale: float = 1.0  # m of the axle's true travel per m of its wheels' odometry
     ramp_end_x: float = 0.0  # m, the axle's x when the speed change ended (at constant speed after)
     ramp_end_travel: float = 0.0  # m, the wheels' odometry then
+    predicted_apex: float | None = None  # m, the wheels' apex the flight law predicted (its trim's
+    # target on another robot: JumpPlan.flight_apex); None: not predicted (a plan without trim)
 
     def odometry_at(self, x: float) -> float:
         """The wheels' odometry (m from the start) when the axle reaches ``x`` (m) at constant
@@ -215,6 +217,7 @@ def resample(run: JumpRun, n: int = PATH_SAMPLES) -> JumpRun:
         run.odometry_scale,
         run.ramp_end_x,
         run.ramp_end_travel,
+        run.predicted_apex,
     )
 
 
@@ -235,6 +238,7 @@ def blend(runs: list[JumpRun], weights: list[float]) -> JumpRun:
         mean([r.odometry_scale for r in rs]),
         mean([r.ramp_end_x for r in rs]),
         mean([r.ramp_end_travel for r in rs]),
+        None if any(r.predicted_apex is None for r in rs) else mean([r.predicted_apex for r in rs]),
     )
 
 
@@ -277,6 +281,7 @@ class RunGrid:
                 "odometry_scale": r.odometry_scale,
                 "ramp_end_x": r.ramp_end_x,
                 "ramp_end_travel": r.ramp_end_travel,
+                "predicted_apex": r.predicted_apex,
                 "travel": [round(float(v), 6) for v in r.travel],
                 "bottom": [round(float(v), 6) for v in r.bottom],
             }
@@ -301,6 +306,7 @@ def run_grid_from_dict(d: dict) -> RunGrid:
             float(r["odometry_scale"]),
             float(r.get("ramp_end_x", 0.0)),
             float(r.get("ramp_end_travel", 0.0)),
+            None if r.get("predicted_apex") is None else float(r["predicted_apex"]),
         )
 
     heights = tuple(float(h) for h in d["heights"])

@@ -496,6 +496,7 @@ def jump_run(tr: Trajectory, seq: JumpSequencer | None = None) -> moving.JumpRun
         travel=axle[i_push:i_end] - axle[i_push],
         bottom=np.min(tr.wheel_bottom[i_push:i_end], axis=1),
         **_odometry(tr, axle, i_push, seq),
+        predicted_apex=tr.predicted_apex,
     )
 
 
@@ -603,6 +604,9 @@ def jump_over(
     beyond ``top`` m) and the path measured again.
     ``make_run(height m, plan)`` gives the path without a simulation (a library's
     :class:`~wheeljump.moving.RunGrid`); by default each is simulated (:func:`flat_run`).
+    A plan whose flight trims its tuck (BOTP's) and carries no nominal apex gets the run's
+    predicted one (``JumpPlan.flight_apex``): on another robot (its drives, its masses) the
+    tuck is trimmed so the wheels' apex stays where the nominal rolling jump puts it.
 
     Returns:
         (trajectory, flat-ground run, run-up, the crossing flown).
@@ -629,6 +633,8 @@ def jump_over(
             f"{feature.label()} (their flight, raised to {height:.3f} m, still meets it); roll faster "
             f"or give a lower one"
         )
+    if plan.flight.slew_limited and plan.flight_apex is None and run_.predicted_apex is not None:
+        plan = replace(plan, flight_apex=run_.predicted_apex)  # trim to the nominal rolling apex
     flown = replace(crossing, clearance=height, push_at=push_at)
     tr, run_, run_up = rolling_jump(
         spec, plan, speed, scene, flown, plant=plant, disturbance=disturbance, on_step=on_step, run=run_
