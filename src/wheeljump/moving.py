@@ -166,6 +166,8 @@ class RunUp:
     speed: SpeedTrajectory
     push_at: float | None = None
     roll_after: float = 0.0  # s at constant speed before a push without a take-off point
+    speed_lead: float = 0.0  # s: the take-off point moves back by (measured - planned speed)
+    # times this (the push -> apex time: a faster robot's apex falls farther ahead)
 
 
 def push_point(c: Crossing, run: JumpRun) -> float:

@@ -12,7 +12,8 @@ are the named fields of :class:`JumpTiming`.
 A rolling jump (a :class:`~wheeljump.moving.RunUp`) speeds up along its speed change
 from ``settle_time`` and squats meanwhile (from ``settle_time``, as in place); it pushes
 once squatted, held and at the end speed or, with a take-off point (``push_at``), from
-then on when the wheels' odometry (from the start) reaches the point.
+then on when the wheels' odometry (from the start) reaches the point, moved back by the
+measured speed's excess over the planned one times ``speed_lead`` (the push-to-apex time).
 """
 
 from __future__ import annotations
@@ -100,7 +101,10 @@ class JumpSequencer:
             self.squat_started = True
         if not self.squat_started or c.phase != STANCE or "push_start" in c.events:
             return
-        at_point = run_up is None or run_up.push_at is None or self._travel(c, st) >= run_up.push_at
+        at_point = run_up is None or run_up.push_at is None
+        if run_up is not None and run_up.push_at is not None:
+            lead = (c.wheels.axle_speed(st) - run_up.speed.end) * run_up.speed_lead
+            at_point = self._travel(c, st) + lead >= run_up.push_at
         if st.t >= self._push_after and at_point:
             c.start_push(self.plan, st)
         if "push_start" in c.events and self.push_travel is None and run_up is not None:

@@ -561,7 +561,10 @@ def rolling_jump(
     else:
         push_at = run_.odometry_at(moving.push_point(crossing, run_))  # m of odometry
         run_up = moving.check_run_up(
-            moving.RunUp(ramp, push_at), cfg.settle_time, cfg.squat_time, cfg.hold_time
+            moving.RunUp(ramp, push_at, speed_lead=run_.apex_time),
+            cfg.settle_time,
+            cfg.squat_time,
+            cfg.hold_time,
         )
     tr = jump(
         spec,
