@@ -88,6 +88,7 @@ class JumpRun:
     odometry_scale: float = 1.0  # m of the axle's true travel per m of its wheels' odometry
     ramp_end_x: float = 0.0  # m, the axle's x when the speed change ended (at constant speed after)
     ramp_end_travel: float = 0.0  # m, the wheels' odometry then
+    push_speed: float | None = None  # m/s, the wheels' odometry speed at the push start
     predicted_apex: float | None = None  # m, the wheels' apex the flight law predicted (its trim's
     # target on another robot: JumpPlan.flight_apex); None: not predicted (a plan without trim)
 
@@ -166,8 +167,9 @@ class RunUp:
     speed: SpeedTrajectory
     push_at: float | None = None
     roll_after: float = 0.0  # s at constant speed before a push without a take-off point
-    speed_lead: float = 0.0  # s: the take-off point moves back by (measured - planned speed)
+    speed_lead: float = 0.0  # s: the take-off point moves back by (measured - lead_speed)
     # times this (the push -> apex time: a faster robot's apex falls farther ahead)
+    lead_speed: float | None = None  # m/s of odometry the plan's run had at its push (None: the end speed)
 
 
 def push_point(c: Crossing, run: JumpRun) -> float:
@@ -219,6 +221,7 @@ def resample(run: JumpRun, n: int = PATH_SAMPLES) -> JumpRun:
         run.odometry_scale,
         run.ramp_end_x,
         run.ramp_end_travel,
+        run.push_speed,
         run.predicted_apex,
     )
 
@@ -240,6 +243,7 @@ def blend(runs: list[JumpRun], weights: list[float]) -> JumpRun:
         mean([r.odometry_scale for r in rs]),
         mean([r.ramp_end_x for r in rs]),
         mean([r.ramp_end_travel for r in rs]),
+        None if any(r.push_speed is None for r in rs) else mean([r.push_speed for r in rs]),
         None if any(r.predicted_apex is None for r in rs) else mean([r.predicted_apex for r in rs]),
     )
 
@@ -283,6 +287,7 @@ class RunGrid:
                 "odometry_scale": r.odometry_scale,
                 "ramp_end_x": r.ramp_end_x,
                 "ramp_end_travel": r.ramp_end_travel,
+                "push_speed": r.push_speed,
                 "predicted_apex": r.predicted_apex,
                 "travel": [round(float(v), 6) for v in r.travel],
                 "bottom": [round(float(v), 6) for v in r.bottom],
@@ -308,6 +313,7 @@ def run_grid_from_dict(d: dict) -> RunGrid:
             float(r["odometry_scale"]),
             float(r.get("ramp_end_x", 0.0)),
             float(r.get("ramp_end_travel", 0.0)),
+            None if r.get("push_speed") is None else float(r["push_speed"]),
             None if r.get("predicted_apex") is None else float(r["predicted_apex"]),
         )
 

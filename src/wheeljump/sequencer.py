@@ -74,6 +74,7 @@ class JumpSequencer:
         self._odometry0: float | None = None  # m, the axle's odometry at the first step
         self.push_travel: float | None = None  # m, the odometry's travel at the push start
         self.ramp_end_travel: float | None = None  # m, the odometry's travel at the speed's end
+        self.push_speed: float | None = None  # m/s, the odometry's speed at the push start
         self.calm_since: float | None = None  # s, start of the current calm spell
 
     @property
@@ -103,12 +104,14 @@ class JumpSequencer:
             return
         at_point = run_up is None or run_up.push_at is None
         if run_up is not None and run_up.push_at is not None:
-            lead = (c.wheels.axle_speed(st) - run_up.speed.end) * run_up.speed_lead
+            planned = run_up.speed.end if run_up.lead_speed is None else run_up.lead_speed
+            lead = (c.wheels.axle_speed(st) - planned) * run_up.speed_lead
             at_point = self._travel(c, st) + lead >= run_up.push_at
         if st.t >= self._push_after and at_point:
             c.start_push(self.plan, st)
         if "push_start" in c.events and self.push_travel is None and run_up is not None:
             self.push_travel = self._travel(c, st)
+            self.push_speed = c.wheels.axle_speed(st)
 
     def __call__(self, c: Controller, st: State) -> bool:
         """Act on ``c`` before its step at state ``st``; True ends the episode."""

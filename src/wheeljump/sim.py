@@ -500,13 +500,20 @@ def jump_run(tr: Trajectory, seq: JumpSequencer | None = None) -> moving.JumpRun
     )
 
 
-def _odometry(tr: Trajectory, axle: np.ndarray, i_push: int, seq: JumpSequencer | None) -> dict[str, float]:
+def _odometry(
+    tr: Trajectory, axle: np.ndarray, i_push: int, seq: JumpSequencer | None
+) -> dict[str, Any]:
     if seq is None or seq.run_up is None or seq.push_travel is None or seq.ramp_end_travel is None:
         return {}
     i_end = int(np.searchsorted(tr.time, seq.run_up.speed.t_end))
     rolled = seq.push_travel - seq.ramp_end_travel
     scale = float((axle[i_push] - axle[i_end]) / rolled) if rolled > 1e-3 else 1.0
-    return {"odometry_scale": scale, "ramp_end_x": float(axle[i_end]), "ramp_end_travel": seq.ramp_end_travel}
+    return {
+        "odometry_scale": scale,
+        "ramp_end_x": float(axle[i_end]),
+        "ramp_end_travel": seq.ramp_end_travel,
+        "push_speed": seq.push_speed,
+    }
 
 
 def flat_run(
@@ -561,7 +568,7 @@ def rolling_jump(
     else:
         push_at = run_.odometry_at(moving.push_point(crossing, run_))  # m of odometry
         run_up = moving.check_run_up(
-            moving.RunUp(ramp, push_at, speed_lead=run_.apex_time),
+            moving.RunUp(ramp, push_at, speed_lead=run_.apex_time, lead_speed=run_.push_speed),
             cfg.settle_time,
             cfg.squat_time,
             cfg.hold_time,
