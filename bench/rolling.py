@@ -20,6 +20,9 @@ Measures, on the built-in default robot unless said:
   ``perturbations.drive_ranges``): the share that lands on the step without a hit and
   the edge clearance's spread;
 - ``slow``: the default robot onto 0.16 and 0.30 m steps at 0.5 m/s (the slow end);
+- ``speed_effect``: with ``--library``, its BOTP plans (made in place) jumped while rolling
+  on flat ground at 0 / 0.5 / 1.0 / 1.5 m/s: the height error and energy (why the library
+  keeps one plan per height and the speed only in its take-off paths);
 - ``library``: with ``--library`` (a library built with ``library build --speeds``), jumps
   onto steps at ``--pairs`` seeded random (step height 0.15-0.35 m, speed 0.6-1.5 m/s)
   pairs, the take-off path interpolated from the library (no calibration simulation).
@@ -50,6 +53,8 @@ STAND_TIME = 5.0  # s
 STEP_HEIGHTS = (0.15, 0.25, 0.35)  # m, at 1.0 m ahead, rolling at 1.0 m/s
 SLOW_STEPS = (0.16, 0.30)  # m, at 1.25 m ahead, rolling at 0.5 m/s
 NOMINAL_DELAY = 0.002  # s, the spec's motor_delay of the drives replay
+SPEED_EFFECT_HEIGHTS = (0.2, 0.3, 0.4)  # m
+SPEED_EFFECT_SPEEDS = (0.0, 0.5, 1.0, 1.5)  # m/s
 PAIR_STEPS = (0.15, 0.35)  # m, the library check's step heights (uniform)
 PAIR_SPEEDS = (0.6, 1.5)  # m/s, its speeds (uniform; below ~0.6 m/s the default robot's flight
 # barely carries its wheels over an edge: bench/rolling.py's 0.5 m/s rows)
@@ -204,6 +209,43 @@ def drive_rows(samples: int, seed: int, library_path: str | None = None) -> list
     return rows
 
 
+def speed_effect_rows(path: str) -> list[dict]:
+    """The library's BOTP plans (made in place) jumped on flat ground while rolling: the
+    height error and energy at each speed, against in place."""
+    spec = robot.RobotSpec()
+    lib = library.load(path, spec)
+    timing = replace(sim.JumpTiming(), settle_after_landed=sim.ROLL_AFTER_LANDING)
+    rows = []
+    for h in SPEED_EFFECT_HEIGHTS:
+        plan = plans.botp_plan(spec, lib.params_at(spec, h))
+        for v in SPEED_EFFECT_SPEEDS:
+            if v == 0.0:
+                tr = sim.jump(spec, plan)
+            else:
+                tr = sim.flat_run(
+                    spec, plan, timing, sim.motion.speed_change(spec, 0.0, v, plan.config.settle_time)
+                )[0]
+            m = metrics.jump_metrics(tr, h)
+            rows.append(
+                {
+                    "height": h,
+                    "speed": v,
+                    "height_error": m.height_error,
+                    "energy": m.energy,
+                    "landed": m.landed,
+                }
+            )
+        base = rows[-len(SPEED_EFFECT_SPEEDS)]
+        print(
+            f"speed effect {h} m: "
+            + ", ".join(
+                f"{r['speed']:g} m/s {100 * r['height_error']:+.3f} % {r['energy']:.2f} J" for r in rows[-4:]
+            )
+            + f" (in place {base['energy']:.2f} J)"
+        )
+    return rows
+
+
 def _on_top(r: dict) -> bool:
     return "refused" not in r and r["landed"] and r["landed_on"] == "step" and not r["hit_obstacle"]
 
@@ -266,6 +308,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.drives_samples > 0:
         out["drives"] = drive_rows(args.drives_samples, args.seed, args.drives_library)
     if args.library:
+        out["speed_effect"] = speed_effect_rows(args.library)
         out["library"] = library_rows(args.library, args.pairs, args.seed)
     out["seconds"] = time.perf_counter() - t0
     path = Path(args.out) / "rolling.json"

@@ -573,6 +573,22 @@ def rolling(d: dict[str, Any]) -> str:
             "within 1 ms of it and whose torque lags up to 4 ms), `--speed 1.0 --step S@1.0`:\n\n"
             + _table(["S (m)", "plan", "on the step, no hit", "edge clearance median [min, max]"], rows)
         )
+    eff = d.get("speed_effect")
+    if eff:
+        speeds = sorted({r["speed"] for r in eff})
+        heights = sorted({r["height"] for r in eff})
+        cells = {(r["height"], r["speed"]): r for r in eff}
+        rows = [
+            [f"{h:g}"]
+            + [f"{100 * cells[h, v]['height_error']:+.3f} %, {cells[h, v]['energy']:.2f} J" for v in speeds]
+            for h in heights
+        ]
+        text += (
+            "\n\nThe library's BOTP plans (made in place) jumped while rolling on flat ground: height "
+            "error and energy per speed (speed moves them by a few tenths of a per cent at most, so "
+            "the library keeps one plan per height and the speed in its take-off paths):\n\n"
+            + _table(["H (m)"] + [f"{v:g} m/s" for v in speeds], rows)
+        )
     lib = d.get("library")
     if lib:
         rows = [[f"{r['step']:.4f}@{r['distance']}", f"{r['speed']:.3f}", _edge(r)] for r in lib["rows"]]
