@@ -110,6 +110,7 @@ CASES = [
     c("jump-obstacle-behind", "jump --speed 1 --obstacle 0.1@-0.5:0.1", "--obstacle", "must be > 0 m"),
     c("jump-obstacle-under-robot", "jump --speed 1 --obstacle 0.1@0.05:0.1", "obstacle 0.1@0.05", "ahead"),
     c("jump-obstacle-beyond-step", "jump --speed 1 --step 0.1@1 --obstacle 0.1@2:0.1", "beyond", "step"),
+    c("jump-two-features", "jump --speed 1 --step 0.2@1.2 --obstacle 0.05@0.8:0.05", "one jump", "roll into"),
     c("jump-margin-negative", "jump --speed 1 --step 0.15@1 --margin -0.1", "--margin", "[0, 0.2] m"),
     c("stand-speed-too-fast", "stand --speed 5", "--speed", "[-3, 3] m/s", "got 5.0"),
     c("jump-stiffness-zero", "jump --height 0.3 --stiffness 0", "--stiffness", "(0, 1e+06]"),

@@ -103,3 +103,17 @@ def test_a_run_grid_interpolates_runs_in_height_and_speed_and_round_trips():
     assert np.allclose(back.at(0.25, 0.75).bottom, mid.bottom, atol=1e-5)
     with pytest.raises(InputError, match="outside the library's rolling-jump grid"):
         grid.at(0.25, 1.2)
+
+
+def test_one_jump_per_run_refuses_a_feature_the_robot_would_roll_into():
+    from wheeljump.cli._jump import ONE_RUN_ROLL
+    from wheeljump.sequencer import JumpTiming
+
+    assert ONE_RUN_ROLL == pytest.approx(JumpTiming().after_touchdown + sim.ROLL_AFTER_LANDING)
+    with pytest.raises(InputError, match="would roll into step 0.2@1.2"):
+        moving.check_one_jump(scene.parse(("0.2@1.2",), ("0.05@0.8:0.05",)), 1.0, ONE_RUN_ROLL)
+    far = scene.parse((), ("0.05@0.8:0.05", "0.1@6:0.1"))
+    assert moving.check_one_jump(far, 1.0, ONE_RUN_ROLL) is far  # beyond the run: scenery
+    with pytest.raises(InputError, match="no feature can follow a step"):
+        step_first = scene.Scene((scene.Step(0.1, 1.0),), (scene.Obstacle(0.1, 9.0, 0.1),))
+        moving.check_one_jump(step_first, 1.0, 3.0)

@@ -323,3 +323,24 @@ def run_grid_from_dict(d: dict) -> RunGrid:
     if len(runs) != len(heights) or any(len(row) != len(speeds) for row in runs):
         raise ValueError("the run grid's shape does not match its heights and speeds")
     return RunGrid(heights, speeds, runs)
+
+
+def check_one_jump(scene: Scene, speed: float, roll_time: float) -> Scene:
+    """``scene`` if the robot meets no second step or obstacle before its run ends: one jump
+    per run, over the first feature, then ``roll_time`` s (the landing and the roll after
+    it, at most) at ``speed`` m/s; InputError naming the feature it would meet otherwise."""
+    feats = scene.features
+    if len(feats) < 2:
+        return scene
+    first, reach = feats[0], feats[0].end + abs(speed) * roll_time
+    if isinstance(first, Step):
+        reach = math.inf  # the robot rolls on on top of the step
+    for f in feats[1:]:
+        if f.start < reach:
+            raise InputError(
+                f"one jump per run: after {type(first).__name__.lower()} {first.label()} the robot would "
+                f"roll into {type(f).__name__.lower()} {f.label()}; give it alone, or more than "
+                f"{reach - first.end:.1f} m beyond the first"
+                + ("" if isinstance(first, Obstacle) else " (no feature can follow a step)")
+            )
+    return scene

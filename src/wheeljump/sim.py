@@ -500,9 +500,7 @@ def jump_run(tr: Trajectory, seq: JumpSequencer | None = None) -> moving.JumpRun
     )
 
 
-def _odometry(
-    tr: Trajectory, axle: np.ndarray, i_push: int, seq: JumpSequencer | None
-) -> dict[str, Any]:
+def _odometry(tr: Trajectory, axle: np.ndarray, i_push: int, seq: JumpSequencer | None) -> dict[str, Any]:
     if seq is None or seq.run_up is None or seq.push_travel is None or seq.ramp_end_travel is None:
         return {}
     i_end = int(np.searchsorted(tr.time, seq.run_up.speed.t_end))

@@ -10,6 +10,11 @@ import click
 from wheeljump.cli._common import jump_plan, plan_options, positive, print_result, robot_spec
 from wheeljump.errors import InputError
 
+# s a rolling jump's run may last after its first feature: the sequencer's longest landing
+# (JumpTiming.after_touchdown) and the roll after it (sim.ROLL_AFTER_LANDING), written out
+# so that parsing a command line does not import the simulation stack
+ONE_RUN_ROLL = 2.0 + 1.2
+
 
 @click.command()
 @click.option(
@@ -218,6 +223,7 @@ def rolling_target(spec, height, speed, steps, obstacles, margin):
         raise InputError(f"--margin must be a clearance in [0, 0.2] m, got {margin}")
     top = plans.reachable_max(spec)
     scene_mod.check(sc, spec.wheel.radius + spec.body.size[0] / 2, top - margin)
+    moving.check_one_jump(sc, speed, ONE_RUN_ROLL)
     crossing = moving.first_crossing(sc, speed, margin, spec.gravity, spec.wheel.radius)
     assert crossing is not None
     if crossing.clearance > top:
