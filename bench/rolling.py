@@ -97,7 +97,7 @@ def jump_row(
         spec, make_plan, speed, sc, c, top, plant=plant, disturbance=disturbance, make_run=make_run
     )
     m = metrics.jump_metrics(tr, flown.clearance)
-    s = metrics.scene_metrics(tr)
+    s = metrics.scene_metrics(tr, spec.wheel.radius)
     ok_edge = 0.0 <= s.edge_clearance <= MARGIN + 0.01
     return {
         "speed": speed,

@@ -29,16 +29,17 @@ def test_the_crossing_puts_the_apex_over_a_steps_edge_and_over_an_obstacles_midd
         moving.crossing(scene.Step(0.15, 1.0), 0.0, 0.03, 9.81, R)
 
 
-def test_the_path_clearance_is_the_discs_distance_to_the_box():
+def test_the_path_clearance_is_the_wheels_height_over_the_top():
     ob = scene.Obstacle(0.1, 1.0, 0.2)
     run = _run([0.0, 0.1, 0.2, 0.3, 0.4, 0.6], [0.0, 0.2, 0.2, 0.2, 0.2, 0.0])  # 0.2 m up
-    # pushed at 0.75 the axles pass 0.75 .. 1.35: the least distance is over the top
+    # pushed at 0.75 the axles pass 0.75 .. 1.35: over the top at 1.05 and 1.15, 0.1 m up
     assert moving.path_clearance(run, 0.75, ob, 0.05) == pytest.approx(0.2 - 0.1)
-    # pushed at 0.7 the last disc, down on the ground 0.1 m past the far edge, is nearest
-    assert moving.path_clearance(run, 0.7, ob, 0.05) == pytest.approx(0.1 - 0.05)
-    corner = _run([0.0], [0.25])  # one disc 0.3 m up (centre), 0.1 m short of the box
-    assert moving.path_clearance(corner, 0.9, ob, 0.05) == pytest.approx(math.hypot(0.1, 0.2) - 0.05)
-    assert moving.path_clearance(run, 1.05, ob, 0.05) < 0  # the first disc is in the box
+    # one disc 0.03 m short of the box, its bottom 0.25 m up: its rim over the top is higher
+    corner = _run([0.0], [0.25])
+    rim = 0.25 + 0.05 - math.sqrt(0.05**2 - 0.03**2)
+    assert moving.path_clearance(corner, 0.97, ob, 0.05) == pytest.approx(rim - 0.1)
+    assert moving.path_clearance(corner, 0.9, ob, 0.05) == -math.inf  # never over it
+    assert moving.path_clearance(run, 1.05, ob, 0.05) == pytest.approx(-0.1)  # rolls into it
     step = scene.Step(0.1, 1.0)  # a step: up to the sample that passes its edge
     assert moving.path_clearance(run, 0.75, step, 0.05) == pytest.approx(0.2 - 0.1)
     assert moving.path_clearance(run, 0.0, step, 0.05) == -math.inf  # never reaches it
@@ -49,10 +50,16 @@ def test_the_best_take_off_point_clears_an_obstacle_and_lands_beyond_it():
     bottom = np.maximum(0.0, 0.3 - 4.8 * (x - 0.25) ** 2)  # an arc 0.3 m high, 0.5 m long
     run = _run(x, bottom)
     ob = scene.Obstacle(0.1, 1.0, 0.1)
-    p, clear = moving.best_push_point(run, ob, R, guess=1.05 - 0.25)
+    p, clear, slack = moving.best_push_point(run, ob, R, guess=1.05 - 0.25)
     assert clear > 0.1  # well over the 0.1 m box
     assert p + x[-1] >= ob.end + R  # lands beyond it
     assert p <= ob.start - R  # pushes short of it
+    assert slack == 0.0  # no clearance asked: the highest point
+    # asked for 3 cm: the middle of the points that give it, each end of that range 3 cm clear
+    p3, clear3, slack3 = moving.best_push_point(run, ob, R, guess=1.05 - 0.25, needed=0.03)
+    assert clear3 >= 0.03 and slack3 > 0.0
+    for q in (p3 - slack3, p3 + slack3):
+        assert moving.path_clearance(run, q, ob, R) >= 0.03 - 1e-9
     low = _run(x, 0.3 * bottom)  # a 9 cm arc cannot clear a 0.1 m box
     assert moving.best_push_point(low, ob, R, guess=0.8)[1] < 0
 
@@ -73,7 +80,7 @@ def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
         SPEC, lambda h: plans.resolve(SPEC, h, "wjbd"), 1.0, sc, c, plans.reachable_max(SPEC)
     )
     m = metrics.jump_metrics(tr, flown.clearance)
-    s = metrics.scene_metrics(tr)
+    s = metrics.scene_metrics(tr, SPEC.wheel.radius)
     assert m.landed and s.landed_on == "step" and not s.hit_obstacle
     assert 0.0 <= s.edge_clearance <= 0.03 + 0.01  # m, within a centimetre of the margin
     assert s.speed_after == pytest.approx(1.0, rel=0.1)

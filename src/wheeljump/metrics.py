@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -264,7 +265,7 @@ ON_SURFACE = 0.02  # m: wheels within this of a surface's height stand on it
 class SceneMetrics:
     """How a rolling jump went over the scene (:mod:`scene`): see :func:`scene_metrics`."""
 
-    edge_clearance: float  # m, the wheels' lowest point above the top as they pass over it
+    edge_clearance: float  # m, the wheels' least height above a top while over it
     hit_obstacle: bool  # any contact with a step's or obstacle's side or edge
     landed_on: str  # "step", "obstacle", "ground" or "none"
     speed_before: float  # m/s, axle speed over SPEED_WINDOW before the push
@@ -282,32 +283,30 @@ def _speed_over(tr: Trajectory, t0: float, t1: float) -> float:
     return float(np.mean(axle_speed(tr)[span]))
 
 
-def _over_clearance(tr: Trajectory, lo: float, hi: float, top: float, i_end: int) -> float:
-    """min over samples before ``i_end`` with a wheel's axle in ``[lo, hi]`` of that wheel's
-    lowest point above ``top`` (m); at a step (``hi`` beyond the run), only the first sample
-    past its edge counts, the crossing (later samples stand on the top)."""
+def _over_clearance(tr: Trajectory, feature: Any, i_end: int, wheel_radius: float) -> float:
+    """The least height (m) of either wheel above ``feature``'s top where it is over it, in the
+    samples before ``i_end`` (:func:`scene.wheel_gaps`; +inf if the wheels never were)."""
+    from wheeljump.scene import wheel_gaps
+
     worst = math.inf
     for w in (0, 1):
-        x, bottom = tr.axle_x[:i_end, w], tr.wheel_bottom[:i_end, w]
-        over = np.flatnonzero((x >= lo) & (x <= hi))
-        if not len(over):
-            continue
-        if hi == math.inf:
-            over = over[:1]
-        worst = min(worst, float(np.min(bottom[over])) - top)
+        gaps = wheel_gaps(feature, tr.axle_x[:i_end, w], tr.wheel_bottom[:i_end, w], wheel_radius)
+        if np.any(np.isfinite(gaps)):
+            worst = min(worst, float(np.nanmin(gaps)))
     return worst
 
 
-def scene_metrics(tr: Trajectory, scene_dict: dict | None = None) -> SceneMetrics:
+def scene_metrics(tr: Trajectory, wheel_radius: float, scene_dict: dict | None = None) -> SceneMetrics:
     """The scene figures of a rolling jump (the scene: ``scene_dict`` or the trajectory's own).
 
-    ``edge_clearance``: for a step, the wheels' lowest point above its top as their axle
-    passes its edge (the first sample beyond it); for an obstacle, the least height of the
-    wheels above its top while their axle is over it; the least over the scene's features
-    the wheels reached before touchdown (+inf if none), negative when the wheels passed
-    below a top. ``hit_obstacle``: the ``scene_force`` column above :data:`HIT_FORCE`
-    anywhere. ``landed_on``: the surface under the axle at `landed` when the wheels stand
-    on it (within :data:`ON_SURFACE`).
+    ``edge_clearance``: the least height of the wheels' lowest point above a feature's top
+    while any part of them is over it (their discs, of ``wheel_radius`` m, upright:
+    :func:`scene.wheel_gaps`), before touchdown; over a step up to the sample whose axle
+    passes its edge (then they come down on it); the least over the scene's features
+    (+inf if the wheels were over none), negative when a wheel passed below a top.
+    ``hit_obstacle``: the ``scene_force`` column above :data:`HIT_FORCE` anywhere.
+    ``landed_on``: the surface under the axle at `landed` when the wheels stand on it
+    (within :data:`ON_SURFACE`).
     """
     from wheeljump import scene as scene_mod
 
@@ -317,8 +316,7 @@ def scene_metrics(tr: Trajectory, scene_dict: dict | None = None) -> SceneMetric
     i_touch = int(landing[0]) + 1 if len(landing) else len(tr.time)
     clearance = math.inf
     for f in sc.features:
-        hi = math.inf if isinstance(f, scene_mod.Step) else f.end
-        clearance = min(clearance, _over_clearance(tr, f.start, hi, f.height, i_touch))
+        clearance = min(clearance, _over_clearance(tr, f, i_touch, wheel_radius))
     landed_on = "none"
     if "landed" in ev:
         i = min(int(np.searchsorted(tr.time, ev["landed"])), len(tr.time) - 1)

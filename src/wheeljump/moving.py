@@ -28,7 +28,7 @@ import numpy as np
 
 from wheeljump.errors import InputError
 from wheeljump.motion import SpeedTrajectory
-from wheeljump.scene import Feature, Obstacle, Scene, Step
+from wheeljump.scene import Feature, Obstacle, Scene, Step, wheel_gaps
 
 DEFAULT_MARGIN = 0.03  # m, the wheels' clearance over an edge the planner aims at
 LEAST_SPEED = 0.2  # m/s, the least run-up speed that carries the robot over an edge
@@ -103,23 +103,12 @@ class JumpRun:
 
 
 def path_clearance(run: JumpRun, push_at: float, feature: Feature, wheel_radius: float) -> float:
-    """The least distance (m) between the wheels' discs and ``feature`` along ``run``'s path
-    pushed at ``push_at`` (m; negative: the discs cut into it). Over a step, up to the
-    sample that passes its edge (then the wheels are over its top, landing on it); -inf
-    when the path never gets there."""
-    ax = push_at + run.travel
-    az = run.bottom + wheel_radius
-    if isinstance(feature, Step):
-        past = np.flatnonzero(ax >= feature.start)
-        if not len(past):
-            return -math.inf
-        ax, az = ax[: past[0] + 1], az[: past[0] + 1]
-    dx = np.maximum.reduce([feature.start - ax, np.zeros_like(ax), ax - feature.end])
-    dz = np.maximum(az - feature.height, 0.0)
-    outside = np.hypot(dx, dz)
-    inside = -np.minimum(np.minimum(ax - feature.start, feature.end - ax), feature.height - az)
-    dist = np.where((dx > 0) | (dz > 0), outside, inside) - wheel_radius
-    return float(np.min(dist)) if len(dist) else -math.inf
+    """The least height (m) of the wheels above ``feature``'s top where they are over it, along
+    ``run``'s path pushed at ``push_at`` (m; :func:`scene.wheel_gaps`; negative: they cut
+    into it, through its face or its top); over a step, up to the sample that passes its
+    edge. -inf when the wheels never get over it."""
+    gaps = wheel_gaps(feature, push_at + run.travel, run.bottom, wheel_radius)
+    return float(np.nanmin(gaps)) if np.any(np.isfinite(gaps)) else -math.inf
 
 
 def least_push_point(run: JumpRun, feature: Feature, wheel_radius: float) -> float:
@@ -140,22 +129,35 @@ PUSH_STEP = 0.002  # m between the take-off points tried
 LAND_ON_TOP = 0.5  # of a wheel radius: how far past a step's edge the wheels land at least
 
 
-def best_push_point(run: JumpRun, feature: Feature, wheel_radius: float, guess: float) -> tuple[float, float]:
-    """(take-off point m, its :func:`path_clearance` m): of the points within
+def best_push_point(
+    run: JumpRun, feature: Feature, wheel_radius: float, guess: float, needed: float | None = None
+) -> tuple[float, float, float]:
+    """(take-off point m, its :func:`path_clearance` m, its slack m) among the points within
     ``PUSH_SEARCH`` of ``guess`` that reach ``feature`` on the ground no closer than a wheel
-    radius and come down beyond it (:func:`least_push_point`), the one whose path keeps the
-    wheels farthest from it (the middle of the best range, when several tie within a
-    millimetre); clearance -inf when there is none (the flight is too short)."""
+    radius and come down beyond it (:func:`least_push_point`).
+
+    With ``needed`` (m over the feature): the middle of the widest range of points whose
+    clearance is at least that, the slack its half width (the take-off may miss by that
+    much either way: earlier lands nearer the edge, later passes it lower). Otherwise, or
+    when no point clears ``needed``: the point that keeps the wheels highest (the middle of
+    those within a millimetre of it), slack 0; clearance -inf when no point gets them over
+    it (the flight is too short)."""
     points = guess + np.arange(-PUSH_SEARCH, PUSH_SEARCH + PUSH_STEP / 2, PUSH_STEP)
     beyond = least_push_point(run, feature, wheel_radius)
     before = feature.start - wheel_radius  # the last point the robot reaches on the ground
     points = points[(points >= beyond) & (points <= before)]
     if not len(points):
-        return (guess if not math.isfinite(beyond) else 0.5 * (beyond + before)), -math.inf
+        return (guess if not math.isfinite(beyond) else 0.5 * (beyond + before)), -math.inf, 0.0
     clear = np.array([path_clearance(run, float(p), feature, wheel_radius) for p in points])
+    if needed is not None and np.any(clear >= needed):
+        ok = np.concatenate(([False], clear >= needed, [False]))
+        starts, ends = np.flatnonzero(ok[1:] & ~ok[:-1]), np.flatnonzero(~ok[1:] & ok[:-1])
+        k = int(np.argmax(ends - starts))
+        i = int((starts[k] + ends[k] - 1) // 2)
+        return float(points[i]), float(clear[i]), 0.5 * float(points[ends[k] - 1] - points[starts[k]])
     best = np.flatnonzero(clear >= clear.max() - 1e-3)
     i = int(best[len(best) // 2])
-    return float(points[i]), float(clear[i])
+    return float(points[i]), float(clear[i]), 0.0
 
 
 @dataclass(frozen=True)

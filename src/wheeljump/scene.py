@@ -175,3 +175,30 @@ def check(scene: Scene, start_clearance: float, highest: float) -> Scene:
                 f"{type(a).__name__.lower()} {a.label()}: give one step last, obstacles before it, apart"
             )
     return scene
+
+
+def wheel_gaps(feature: Feature, axle_x, bottom, wheel_radius: float):
+    """The wheel's height (m) above ``feature``'s top where any part of it is over the top, per
+    sample (nan where none is): the lowest point of the wheel's disc over ``[start, end]``.
+
+    Args:
+        axle_x: m, the axle's x per sample (array).
+        bottom: m, the wheel's lowest point per sample (array; the disc upright).
+        wheel_radius: m.
+
+    Over a step only the samples up to the first whose axle passes its edge count (then
+    the wheel is over the top, coming down on it); the rest are nan.
+    """
+    import numpy as np
+
+    x, low = np.asarray(axle_x, float), np.asarray(bottom, float)
+    nearest = np.clip(x, feature.start, feature.end)
+    dx = np.abs(x - nearest)
+    over = dx < wheel_radius
+    lowest = low + wheel_radius - np.sqrt(np.maximum(wheel_radius**2 - dx**2, 0.0))
+    gaps = np.where(over, lowest - feature.height, np.nan)
+    if isinstance(feature, Step):
+        past = np.flatnonzero(x >= feature.start)
+        if len(past):
+            gaps[past[0] + 1 :] = np.nan
+    return gaps

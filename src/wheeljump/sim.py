@@ -586,8 +586,9 @@ def rolling_jump(
 
 MAX_RAISES = 6  # times jump_over may raise the apex of a jump over an obstacle
 RAISE_EXTRA = 0.005  # m added to each raise beyond the clearance missing
+MAX_RAISE = 0.05  # m, the largest single raise
+PUSH_SLACK = 0.01  # m the take-off point may miss either way and still clear by the margin
 RAISE_TOLERANCE = 0.005  # m of the margin a path may miss before the apex is raised
-LEAST_CLEARANCE = 0.01  # m between the wheels and the feature below which the apex is raised
 
 
 def jump_over(
@@ -605,11 +606,13 @@ def jump_over(
     """:func:`rolling_jump` over ``crossing``'s feature with the plan ``make_plan(height m)``.
 
     The take-off point is chosen on the plan's own flat-ground path
-    (:func:`moving.best_push_point`: the wheels as far from the feature as the path allows,
-    the margin at the edge when the apex is there); when no point keeps them
-    ``LEAST_CLEARANCE`` clear (the corner of a step at a low speed: the wheels rise while
-    they near it), the apex is raised by what is missing (up to ``MAX_RAISES`` times, never
-    beyond ``top`` m) and the path measured again.
+    (:func:`moving.best_push_point`: the middle of the points that keep the wheels the
+    margin over it, within ``RAISE_TOLERANCE``); when there is none, or they span less than
+    twice ``PUSH_SLACK`` (a slow run-up: the wheels rise while they pass the edge, and a
+    take-off a little late or early would meet it), the apex is raised by what is missing
+    (at most ``MAX_RAISE``, never beyond ``top`` m) and the path measured again, then
+    halved back toward the last miss while a raise passes the margin by more than
+    ``RAISE_TOLERANCE`` (``MAX_RAISES`` paths at most); the lowest passing apex is flown.
     ``make_run(height m, plan)`` gives the path without a simulation (a library's
     :class:`~wheeljump.moving.RunGrid`); by default each is simulated (:func:`flat_run`).
     A plan whose flight trims its tuck (BOTP's) and carries no nominal apex gets the run's
@@ -623,18 +626,32 @@ def jump_over(
     plan = make_plan(crossing.clearance)
     ramp = motion.speed_change(spec, 0.0, speed, plan.config.settle_time)
     timing = replace(JumpTiming(), settle_after_landed=ROLL_AFTER_LANDING)
-    height = crossing.clearance
+    needed = crossing.margin - RAISE_TOLERANCE  # m over the feature
+    enough = crossing.margin + RAISE_TOLERANCE  # m: a raise that passes it by more is halved
+    height, failed_at, passed = crossing.clearance, None, None
     for _ in range(MAX_RAISES + 1):
-        plan = replace(plan, descent_delay=crossing.descent_delay)
+        plan = replace(make_plan(height), descent_delay=crossing.descent_delay)
         run_ = make_run(height, plan) if make_run is not None else flat_run(spec, plan, timing, ramp)[1]
         guess = crossing.apex_x - run_.apex_distance
-        push_at, clear = moving.best_push_point(run_, feature, spec.wheel.radius, guess)
-        needed = min(crossing.margin - RAISE_TOLERANCE, LEAST_CLEARANCE)
-        if clear >= needed or height >= top:
+        push_at, clear, slack = moving.best_push_point(run_, feature, spec.wheel.radius, guess, needed)
+        if clear >= needed and slack >= PUSH_SLACK:
+            passed = (height, plan, run_, push_at, clear)
+            if clear <= enough or failed_at is None:
+                break
+            height = 0.5 * (failed_at + height)  # between the last miss and this pass
+            continue
+        if clear >= needed:  # clear, but a take-off a little off would not be: more room
+            clear = needed - RAISE_EXTRA
+        failed_at = height
+        if height >= top:
             break
+        if passed is not None:  # between this miss and the pass
+            height = 0.5 * (height + passed[0])
+            continue
         missing = needed - clear if math.isfinite(clear) else crossing.margin
-        height = min(top, height + missing + RAISE_EXTRA)
-        plan = make_plan(height)
+        height = min(top, height + min(missing + RAISE_EXTRA, MAX_RAISE))
+    if passed is not None:
+        height, plan, run_, push_at, clear = passed
     if clear < 0.0:
         raise InputError(
             f"at {speed:g} m/s no take-off point carries the wheels over {type(feature).__name__.lower()} "

@@ -172,10 +172,10 @@ def jump(
     out.update(m.as_dict())
     sm = None
     if not scene.flat:
-        sm = metrics.scene_metrics(tr)
+        sm = metrics.scene_metrics(tr, spec.wheel.radius)
         out.update(scene=scene.as_dict(), margin=margin, **sm.as_dict())
     elif speed:
-        sm = metrics.scene_metrics(tr)
+        sm = metrics.scene_metrics(tr, spec.wheel.radius)
         out.update(speed_before=sm.speed_before, speed_after=sm.speed_after)
     if save_trajectory:
         tr.save(save_trajectory)
