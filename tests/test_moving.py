@@ -54,12 +54,12 @@ def test_the_best_take_off_point_clears_an_obstacle_and_lands_beyond_it():
     assert clear > 0.1  # well over the 0.1 m box
     assert p + x[-1] >= ob.end + R  # lands beyond it
     assert p <= ob.start - R  # pushes short of it
-    assert slack == 0.0  # no clearance asked: the highest point
-    # asked for 3 cm: the middle of the points that give it, each end of that range 3 cm clear
-    p3, clear3, slack3 = moving.best_push_point(run, ob, R, guess=1.05 - 0.25, needed=0.03)
-    assert clear3 >= 0.03 and slack3 > 0.0
-    for q in (p3 - slack3, p3 + slack3):
-        assert moving.path_clearance(run, q, ob, R) >= 0.03 - 1e-9
+    assert slack == clear  # no slack asked: its own clearance
+    # with 2 cm of slack: clear by what it reports even 2 cm late, landing beyond even 2 cm early
+    p2, _, worst = moving.best_push_point(run, ob, R, guess=1.05 - 0.25, slack=0.02)
+    assert moving.path_clearance(run, p2 + 0.02, ob, R) >= worst - 1e-9
+    assert p2 - 0.02 + x[-1] >= ob.end + R - 1e-9
+    assert worst <= clear
     low = _run(x, 0.3 * bottom)  # a 9 cm arc cannot clear a 0.1 m box
     assert moving.best_push_point(low, ob, R, guess=0.8)[1] < 0
 

@@ -130,34 +130,28 @@ LAND_ON_TOP = 0.5  # of a wheel radius: how far past a step's edge the wheels la
 
 
 def best_push_point(
-    run: JumpRun, feature: Feature, wheel_radius: float, guess: float, needed: float | None = None
+    run: JumpRun, feature: Feature, wheel_radius: float, guess: float, slack: float = 0.0
 ) -> tuple[float, float, float]:
-    """(take-off point m, its :func:`path_clearance` m, its slack m) among the points within
-    ``PUSH_SEARCH`` of ``guess`` that reach ``feature`` on the ground no closer than a wheel
-    radius and come down beyond it (:func:`least_push_point`).
-
-    With ``needed`` (m over the feature): the middle of the widest range of points whose
-    clearance is at least that, the slack its half width (the take-off may miss by that
-    much either way: earlier lands nearer the edge, later passes it lower). Otherwise, or
-    when no point clears ``needed``: the point that keeps the wheels highest (the middle of
-    those within a millimetre of it), slack 0; clearance -inf when no point gets them over
-    it (the flight is too short)."""
-    points = guess + np.arange(-PUSH_SEARCH, PUSH_SEARCH + PUSH_STEP / 2, PUSH_STEP)
+    """(take-off point m, its :func:`path_clearance` m, its worst clearance within ``slack``)
+    among the points within ``PUSH_SEARCH`` of ``guess`` that reach ``feature`` on the
+    ground no closer than a wheel radius and come down beyond it (:func:`least_push_point`)
+    even ``slack`` m early: the one that keeps the wheels highest over it even ``slack`` m
+    late (the middle of those within a millimetre of it); clearances -inf when no point
+    gets them over it (the flight is too short)."""
+    step = PUSH_STEP
+    points = guess + np.arange(-PUSH_SEARCH, PUSH_SEARCH + step / 2, step)
     beyond = least_push_point(run, feature, wheel_radius)
     before = feature.start - wheel_radius  # the last point the robot reaches on the ground
     points = points[(points >= beyond) & (points <= before)]
-    if not len(points):
-        return (guess if not math.isfinite(beyond) else 0.5 * (beyond + before)), -math.inf, 0.0
+    lag = int(round(slack / step))  # points: a take-off ``slack`` late
+    if len(points) <= 2 * lag:
+        return (guess if not math.isfinite(beyond) else 0.5 * (beyond + before)), -math.inf, -math.inf
     clear = np.array([path_clearance(run, float(p), feature, wheel_radius) for p in points])
-    if needed is not None and np.any(clear >= needed):
-        ok = np.concatenate(([False], clear >= needed, [False]))
-        starts, ends = np.flatnonzero(ok[1:] & ~ok[:-1]), np.flatnonzero(~ok[1:] & ok[:-1])
-        k = int(np.argmax(ends - starts))
-        i = int((starts[k] + ends[k] - 1) // 2)
-        return float(points[i]), float(clear[i]), 0.5 * float(points[ends[k] - 1] - points[starts[k]])
-    best = np.flatnonzero(clear >= clear.max() - 1e-3)
-    i = int(best[len(best) // 2])
-    return float(points[i]), float(clear[i]), 0.0
+    late = np.concatenate((clear[lag:], np.full(lag, -math.inf)))  # the same take-off slack m late
+    robust = np.minimum(clear, late)[lag:]  # candidates that land beyond even slack m early
+    best = np.flatnonzero(robust >= robust.max() - 1e-3)
+    i = int(best[len(best) // 2]) + lag
+    return float(points[i]), float(clear[i]), float(robust[i - lag])
 
 
 @dataclass(frozen=True)

@@ -587,7 +587,7 @@ def rolling_jump(
 MAX_RAISES = 6  # times jump_over may raise the apex of a jump over an obstacle
 RAISE_EXTRA = 0.005  # m added to each raise beyond the clearance missing
 MAX_RAISE = 0.05  # m, the largest single raise
-PUSH_SLACK = 0.01  # m the take-off point may miss either way and still clear by the margin
+PUSH_SLACK = 0.01  # m the take-off point may miss either way and still clear (and land beyond)
 RAISE_TOLERANCE = 0.005  # m of the margin a path may miss before the apex is raised
 
 
@@ -606,10 +606,10 @@ def jump_over(
     """:func:`rolling_jump` over ``crossing``'s feature with the plan ``make_plan(height m)``.
 
     The take-off point is chosen on the plan's own flat-ground path
-    (:func:`moving.best_push_point`: the middle of the points that keep the wheels the
-    margin over it, within ``RAISE_TOLERANCE``); when there is none, or they span less than
-    twice ``PUSH_SLACK`` (a slow run-up: the wheels rise while they pass the edge, and a
-    take-off a little late or early would meet it), the apex is raised by what is missing
+    (:func:`moving.best_push_point`: the point that keeps the wheels highest over it and
+    lands them beyond it even when the take-off is ``PUSH_SLACK`` late or early); when
+    that height falls short of the margin (within ``RAISE_TOLERANCE``; a slow run-up: the
+    wheels rise while they pass the edge), the apex is raised by what is missing
     (at most ``MAX_RAISE``, never beyond ``top`` m) and the path measured again, then
     halved back toward the last miss while a raise passes the margin by more than
     ``RAISE_TOLERANCE`` (``MAX_RAISES`` paths at most); the lowest passing apex is flown.
@@ -633,15 +633,13 @@ def jump_over(
         plan = replace(make_plan(height), descent_delay=crossing.descent_delay)
         run_ = make_run(height, plan) if make_run is not None else flat_run(spec, plan, timing, ramp)[1]
         guess = crossing.apex_x - run_.apex_distance
-        push_at, clear, slack = moving.best_push_point(run_, feature, spec.wheel.radius, guess, needed)
-        if clear >= needed and slack >= PUSH_SLACK:
+        push_at, _, clear = moving.best_push_point(run_, feature, spec.wheel.radius, guess, PUSH_SLACK)
+        if clear >= needed:
             passed = (height, plan, run_, push_at, clear)
             if clear <= enough or failed_at is None:
                 break
             height = 0.5 * (failed_at + height)  # between the last miss and this pass
             continue
-        if clear >= needed:  # clear, but a take-off a little off would not be: more room
-            clear = needed - RAISE_EXTRA
         failed_at = height
         if height >= top:
             break
