@@ -29,20 +29,31 @@ def test_the_crossing_puts_the_apex_over_a_steps_edge_and_over_an_obstacles_midd
         moving.crossing(scene.Step(0.15, 1.0), 0.0, 0.03, 9.81, R)
 
 
-def test_the_path_clearance_is_the_wheels_height_over_the_top():
+def test_the_path_clearance_is_the_discs_distance_to_the_box():
     ob = scene.Obstacle(0.1, 1.0, 0.2)
     run = _run([0.0, 0.1, 0.2, 0.3, 0.4, 0.6], [0.0, 0.2, 0.2, 0.2, 0.2, 0.0])  # 0.2 m up
-    # pushed at 0.75 the axles pass 0.75 .. 1.35: over the top at 1.05 and 1.15, 0.1 m up
+    # pushed at 0.75 the axles pass 0.75 .. 1.35: the least distance is over the top
     assert moving.path_clearance(run, 0.75, ob, 0.05) == pytest.approx(0.2 - 0.1)
-    # one disc 0.03 m short of the box, its bottom 0.25 m up: its rim over the top is higher
-    corner = _run([0.0], [0.25])
-    rim = 0.25 + 0.05 - math.sqrt(0.05**2 - 0.03**2)
-    assert moving.path_clearance(corner, 0.97, ob, 0.05) == pytest.approx(rim - 0.1)
-    assert moving.path_clearance(corner, 0.9, ob, 0.05) == -math.inf  # never over it
-    assert moving.path_clearance(run, 1.05, ob, 0.05) == pytest.approx(-0.1)  # rolls into it
+    # pushed at 0.7 the last disc, down on the ground 0.1 m past the far edge, is nearest
+    assert moving.path_clearance(run, 0.7, ob, 0.05) == pytest.approx(0.1 - 0.05)
+    corner = _run([0.0], [0.25])  # one disc 0.3 m up (centre), 0.1 m short of the box
+    assert moving.path_clearance(corner, 0.9, ob, 0.05) == pytest.approx(math.hypot(0.1, 0.2) - 0.05)
+    assert moving.path_clearance(run, 1.05, ob, 0.05) < 0  # the first disc is in the box
     step = scene.Step(0.1, 1.0)  # a step: up to the sample that passes its edge
     assert moving.path_clearance(run, 0.75, step, 0.05) == pytest.approx(0.2 - 0.1)
     assert moving.path_clearance(run, 0.0, step, 0.05) == -math.inf  # never reaches it
+
+
+def test_the_path_gap_is_the_wheels_height_over_the_top():
+    ob = scene.Obstacle(0.1, 1.0, 0.2)
+    run = _run([0.0, 0.1, 0.2, 0.3, 0.4, 0.6], [0.0, 0.2, 0.2, 0.2, 0.2, 0.0])
+    assert moving.path_gap(run, 0.75, ob, 0.05) == pytest.approx(0.2 - 0.1)  # over it at 1.05, 1.15
+    corner = _run([0.0], [0.25])  # a disc 0.03 m short of the box: its rim over the top is higher
+    rim = 0.25 + 0.05 - math.sqrt(0.05**2 - 0.03**2)
+    assert moving.path_gap(corner, 0.97, ob, 0.05) == pytest.approx(rim - 0.1)
+    assert moving.path_gap(corner, 0.9, ob, 0.05) == -math.inf  # never over it
+    assert moving.path_gap(run, 1.05, ob, 0.05) == pytest.approx(-0.1)  # rolls into it
+    assert moving.path_gap(run, 0.75, scene.Step(0.1, 1.0), 0.05) == pytest.approx(0.2 - 0.1)
 
 
 def test_the_best_take_off_point_clears_an_obstacle_and_lands_beyond_it():

@@ -103,10 +103,29 @@ class JumpRun:
 
 
 def path_clearance(run: JumpRun, push_at: float, feature: Feature, wheel_radius: float) -> float:
+    """The least distance (m) between the wheels' discs and ``feature`` along ``run``'s path
+    pushed at ``push_at`` (m; negative: the discs cut into it); over a step, up to the
+    sample that passes its edge (then the wheels are over its top, landing on it). -inf
+    when the path never gets there."""
+    ax = push_at + run.travel
+    az = run.bottom + wheel_radius
+    if isinstance(feature, Step):
+        past = np.flatnonzero(ax >= feature.start)
+        if not len(past):
+            return -math.inf
+        ax, az = ax[: past[0] + 1], az[: past[0] + 1]
+    dx = np.maximum.reduce([feature.start - ax, np.zeros_like(ax), ax - feature.end])
+    dz = np.maximum(az - feature.height, 0.0)
+    outside = np.hypot(dx, dz)
+    inside = -np.minimum(np.minimum(ax - feature.start, feature.end - ax), feature.height - az)
+    dist = np.where((dx > 0) | (dz > 0), outside, inside) - wheel_radius
+    return float(np.min(dist)) if len(dist) else -math.inf
+
+
+def path_gap(run: JumpRun, push_at: float, feature: Feature, wheel_radius: float) -> float:
     """The least height (m) of the wheels above ``feature``'s top where they are over it, along
-    ``run``'s path pushed at ``push_at`` (m; :func:`scene.wheel_gaps`; negative: they cut
-    into it, through its face or its top); over a step, up to the sample that passes its
-    edge. -inf when the wheels never get over it."""
+    ``run``'s path pushed at ``push_at`` (m; :func:`scene.wheel_gaps`, as the metrics'
+    ``edge_clearance``; negative: they cut into it). -inf when they never get over it."""
     gaps = wheel_gaps(feature, push_at + run.travel, run.bottom, wheel_radius)
     return float(np.nanmin(gaps)) if np.any(np.isfinite(gaps)) else -math.inf
 
@@ -135,7 +154,7 @@ def best_push_point(
     """(take-off point m, its :func:`path_clearance` m, its worst clearance within ``slack``)
     among the points within ``PUSH_SEARCH`` of ``guess`` that reach ``feature`` on the
     ground no closer than a wheel radius and come down beyond it (:func:`least_push_point`)
-    even ``slack`` m early: the one that keeps the wheels highest over it even ``slack`` m
+    even ``slack`` m early: the one that keeps the wheels farthest from it even ``slack`` m
     late (the middle of those within a millimetre of it); clearances -inf when no point
     gets them over it (the flight is too short)."""
     step = PUSH_STEP

@@ -606,10 +606,11 @@ def jump_over(
     """:func:`rolling_jump` over ``crossing``'s feature with the plan ``make_plan(height m)``.
 
     The take-off point is chosen on the plan's own flat-ground path
-    (:func:`moving.best_push_point`: the point that keeps the wheels highest over it and
+    (:func:`moving.best_push_point`: the point that keeps the wheels farthest from it and
     lands them beyond it even when the take-off is ``PUSH_SLACK`` late or early); when
-    that height falls short of the margin (within ``RAISE_TOLERANCE``; a slow run-up: the
-    wheels rise while they pass the edge), the apex is raised by what is missing
+    their height over it there (:func:`moving.path_gap`, the metrics' edge clearance)
+    falls short of the margin (within ``RAISE_TOLERANCE``; a slow run-up: the wheels rise
+    while they pass the edge), the apex is raised by what is missing
     (at most ``MAX_RAISE``, never beyond ``top`` m) and the path measured again, then
     halved back toward the last miss while a raise passes the margin by more than
     ``RAISE_TOLERANCE`` (``MAX_RAISES`` paths at most); the lowest passing apex is flown.
@@ -633,7 +634,8 @@ def jump_over(
         plan = replace(make_plan(height), descent_delay=crossing.descent_delay)
         run_ = make_run(height, plan) if make_run is not None else flat_run(spec, plan, timing, ramp)[1]
         guess = crossing.apex_x - run_.apex_distance
-        push_at, _, clear = moving.best_push_point(run_, feature, spec.wheel.radius, guess, PUSH_SLACK)
+        push_at, _, distance = moving.best_push_point(run_, feature, spec.wheel.radius, guess, PUSH_SLACK)
+        clear = moving.path_gap(run_, push_at, feature, spec.wheel.radius) if distance > 0 else distance
         if clear >= needed:
             passed = (height, plan, run_, push_at, clear)
             if clear <= enough or failed_at is None:
