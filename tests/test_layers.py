@@ -51,6 +51,10 @@ REQUIRED_PURE = (
     "plans",
     "errors",
     "files",
+    "scene",
+    "motion",
+    "moving",
+    "sequencer",
 )
 
 PACKAGE_DIR = Path(wheeljump.__file__).parent

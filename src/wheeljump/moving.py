@@ -11,12 +11,17 @@ puts the wheels' apex where the wheels must be highest (:func:`crossing`):
   middle, high enough that the ballistic arc is ``margin`` above the top at both of its
   edges: ``S + margin + g (W / 2V)^2 / 2``.
 
-The take-off point follows from the jump's own run: :class:`JumpRun` is the distance
-(m) from the push start to the wheels' apex and the push's timing, measured on a
-nominal rolling jump on flat ground (:func:`wheeljump.sim.rolling_jump` runs it);
-the push starts at ``apex_x - apex_distance``. :func:`check_run_up` refuses a scene
-whose first edge is too close for the run-up (speeding up, squatting, pushing) or a
-speed the jump cannot use.
+The take-off point follows from the jump's own run (:class:`JumpRun`): the wheels' path
+from the push start to the touchdown, measured on a nominal rolling jump on flat ground
+(:func:`wheeljump.sim.flat_run`) or interpolated from a library's (:class:`RunGrid`).
+:func:`best_push_point` slides that path along the ground to the point that keeps the
+wheels' discs farthest from the feature even a little late and lands them beyond it even
+a little early; :func:`path_gap` is then their height over it there (the metrics' edge
+clearance), which :func:`wheeljump.sim.jump_over` raises the apex for when it falls short
+of the margin. The robot pushes when its wheels' odometry reaches the point
+(:meth:`JumpRun.odometry_at`), moved back when it rolls faster than its run did
+(:class:`RunUp`). :func:`check_run_up` refuses an edge too close for the run-up,
+:func:`check_one_jump` a second feature the robot would roll into.
 """
 
 from __future__ import annotations
