@@ -422,8 +422,9 @@ class Approach:
     """The leg from the apex to a velocity-matched touchdown: a quintic extension from the
     apex to the approach length, a hold, then a retraction that reaches the touchdown
     length at the predicted touchdown time moving at ``touchdown_rate`` (m/s, < 0: the
-    wheels rise against the fall), continued at that rate for ``overrun`` s if the ground
-    comes late."""
+    wheels rise against the fall); if the ground comes late, the retraction brakes to rest
+    over ``overrun`` s (a leg still retracting at that rate when the ground comes would
+    have no stroke left to stop the body in)."""
 
     extension: HeightTrajectory  # apex -> approach length
     touchdown_length: float  # m
@@ -449,9 +450,9 @@ class Approach:
             x, v, _ = self._retraction(t)
             return x, v
         u = min(t - self.touchdown_time, self.overrun)
-        return (
-            self.touchdown_length + self.touchdown_rate * u,
-            self.touchdown_rate if u < self.overrun else 0.0,
+        slow = 1.0 - u / self.overrun  # the retraction brakes to rest over the overrun
+        return self.touchdown_length + self.touchdown_rate * u * (1.0 - 0.5 * u / self.overrun), (
+            self.touchdown_rate * slow
         )
 
     def accel(self, t: float) -> float:
@@ -459,6 +460,8 @@ class Approach:
             return self.extension.accel(t)
         if t <= self.touchdown_time:
             return self._retraction(t)[2]
+        if t < self.touchdown_time + self.overrun:
+            return -self.touchdown_rate / self.overrun
         return 0.0
 
 
@@ -526,14 +529,31 @@ class SoftLanding:
         rate = c.cfg.knee_torque_rate_limit or math.inf
         weight_torque = abs(c.gravity_knee_torque(c.postures.at(length)[1]))  # N·m per knee
         speed = max(-s.base_vz, 0.0)
+        # The knees' torque limit caps the deceleration; a leg that meets the ground already
+        # short (a late touchdown) then uses more of its stroke, down to its shortest length.
+        a_max = spec.gravity * max(spec.actuators.knee_torque_limit / max(weight_torque, 1e-9) - 1.0, 0.0)
         ramp = 0.0
         for _ in range(3):  # the ramp depends on the deceleration it ramps to
-            a = Stroke(speed, distance, ramp).deceleration
+            a = min(Stroke(speed, distance, ramp).deceleration, a_max)
             ramp = 0.0 if rate == math.inf else weight_torque * (1.0 + a / spec.gravity) / rate
+        if Stroke(speed, distance, ramp).deceleration > a_max > 0.0:
+            needed = speed * speed / (2.0 * a_max) + 0.5 * speed * ramp  # m, the stop at a_max
+            distance = min(needed, max(length - spec.leg.min_length, distance))
         self._stroke = Stroke(speed, distance, ramp)
         self._start, self._t0, self._risen = length, s.t, False
         c.height = HeightTrajectory(length, length, s.t, 1.0)
         return self.step(c, s)
+
+    def stopped(self, c: Controller, s: State) -> bool:
+        """The body has stopped falling before the stroke's planned end: past the ramp up,
+        its measured vertical speed predicted to when a command acts is no longer downward
+        (a lighter robot, or drives quicker than the spec's: the rest of the planned force
+        would throw it up, the stroke's damping then pulling the wheels off the ground)."""
+        stroke = self._stroke
+        assert stroke is not None, "touchdown() plans the stroke"
+        if c.reference(s.t) - self._t0 < stroke.ramp:
+            return False
+        return s.base_vz >= 0.0
 
     def step(self, c: Controller, s: State) -> Commands:
         cfg, stroke = c.cfg, self._stroke
@@ -542,7 +562,7 @@ class SoftLanding:
         u = t_ref - self._t0
         rate_limit = cfg.knee_torque_rate_limit or math.inf
         kp, kd = self.stiffness_share * cfg.landing_knee_kp, self.stiffness_share * cfg.landing_knee_kd
-        if u < stroke.duration:
+        if u < stroke.duration and not (self._risen or self.stopped(c, s)):
             down, speed, a = stroke.at(u)
             length = self._start - down
             qk = c.postures.at(length)[1]
@@ -551,7 +571,10 @@ class SoftLanding:
         if not self._risen:
             self._risen = True
             end = c.leg_length(s)
-            c.height = HeightTrajectory(end, end, t_ref, 1.0)
-            c.set_height(cfg.stance_length, t_ref + cfg.landing_hold_time)
+            q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
+            rate = max(0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(c.spec, q_knee), 0.0)
+            hold = cfg.landing_hold_time
+            c.height = HeightTrajectory(end, end + 0.5 * rate * hold, t_ref, hold, rate)
+            c.set_height(cfg.stance_length, t_ref + hold)
         length, rate = c.height.at(t_ref)
         return c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd, 0.0, rate_limit)
