@@ -351,6 +351,7 @@ class CompliantLanding:
 LANDING_FLOOR = 0.15  # of the leg stroke above min_length: the shortest leg a soft landing plans
 STROKE_SHARE = 0.8  # of the stroke from touchdown to LANDING_FLOOR the planned stop uses
 MIN_EXTEND_SHARE = 0.4  # of extend_time: the shortest extension before a matched touchdown
+MIN_RETRACT_SHARE = 0.25  # of the plan's retract_time: the shortest retraction (else none)
 
 
 @dataclass(frozen=True)
@@ -422,9 +423,8 @@ class Approach:
     """The leg from the apex to a velocity-matched touchdown: a quintic extension from the
     apex to the approach length, a hold, then a retraction that reaches the touchdown
     length at the predicted touchdown time moving at ``touchdown_rate`` (m/s, < 0: the
-    wheels rise against the fall); if the ground comes late, the retraction brakes to rest
-    over ``overrun`` s (a leg still retracting at that rate when the ground comes would
-    have no stroke left to stop the body in)."""
+    wheels rise against the fall), continued at that rate for ``overrun`` s if the ground
+    comes late."""
 
     extension: HeightTrajectory  # apex -> approach length
     touchdown_length: float  # m
@@ -450,9 +450,9 @@ class Approach:
             x, v, _ = self._retraction(t)
             return x, v
         u = min(t - self.touchdown_time, self.overrun)
-        slow = 1.0 - u / self.overrun  # the retraction brakes to rest over the overrun
-        return self.touchdown_length + self.touchdown_rate * u * (1.0 - 0.5 * u / self.overrun), (
-            self.touchdown_rate * slow
+        return (
+            self.touchdown_length + self.touchdown_rate * u,
+            self.touchdown_rate if u < self.overrun else 0.0,
         )
 
     def accel(self, t: float) -> float:
@@ -460,8 +460,6 @@ class Approach:
             return self.extension.accel(t)
         if t <= self.touchdown_time:
             return self._retraction(t)[2]
-        if t < self.touchdown_time + self.overrun:
-            return -self.touchdown_rate / self.overrun
         return 0.0
 
 
@@ -506,13 +504,20 @@ class SoftLanding:
         v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
         slope = share * est.spec_slope(l_td)  # the measured d com_height / d length there
         rate = self.matching * v_td / max(slope, 1e-6)  # m/s (< 0): the wheels' fall matched
-        l_a = l_td - 0.5 * rate * self.retract_time  # the natural quintic's displacement
-        t_ext = t_td - self.retract_time - t  # s, the time left for the extension
+        # A robot whose fall is shorter than the plan's (a deeper trimmed tuck, a lower jump)
+        # gets a shorter retraction, and one whose approach length would pass the reach a
+        # slower one: the landing degrades with the robot's state instead of falling back
+        # to the hard one at a threshold.
+        t_ext_min = MIN_EXTEND_SHARE * c.cfg.extend_time  # s
+        retract = min(self.retract_time, tau - t_ext_min)  # s
         reach = c.cfg.reach_ratio * spec.max_length
-        if l_a > max(reach, l_td) or t_ext < MIN_EXTEND_SHARE * c.cfg.extend_time:
+        if retract < MIN_RETRACT_SHARE * self.retract_time or reach <= l_td:
             return fallback
+        rate = max(rate, -2.0 * (reach - l_td) / retract)
+        l_a = l_td - 0.5 * rate * retract  # the natural quintic's displacement
+        t_ext = t_td - retract - t  # s, the time left for the extension
         extension = HeightTrajectory(length, l_a, t, min(c.cfg.extend_time, t_ext))
-        approach = Approach(extension, l_td, rate, t_td, self.retract_time)
+        approach = Approach(extension, l_td, rate, t_td, retract)
         # The wheels must stay off the ground until the planned touchdown.
         times = np.arange(0.0, max(tau - 2 * c.dt, 0.0), c.dt)
         lengths = np.array([approach.at(t + u)[0] for u in times])

@@ -6,13 +6,22 @@ matches, and the retraction time (in fall times ``sqrt(max_length / g)``). The o
 is the landing's peak ground force in body weights plus ``SETTLE_WEIGHT`` per second of
 settling; a trial is infeasible unless the robot landed upright with no wheel leaving the
 ground again, its knees off their fold stop and its pitch within ``MAX_LANDING_PITCH``.
+
+With ``robots`` (plant spec, disturbance pairs, e.g. ``Settings(robust_samples=K,
+ranges=drive_ranges()).robots(spec)``), a robust study: every trial also lands on those
+robots (the same ones for every trial: common random numbers); its objective is the mean
+over the nominal robot and them, and it is infeasible unless the nominal landing is feasible
+and every robot landed (upright, calm). The result's metrics stay the nominal robot's.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
+
+import numpy as np
 
 from wheeljump import metrics, plans, sim
 from wheeljump.pool import limit_threads
@@ -37,7 +46,7 @@ class LandingResult:
     params: plans.BotpParams | None  # None: no feasible trial
     metrics: metrics.JumpMetrics | None
     n_trials: int
-    history: list[dict[str, Any]]  # per trial: peak_bw, settle_s, feasible
+    history: list[dict[str, Any]]  # per trial: peak_bw, settle_s, feasible (and robots_landed)
 
 
 def landing_params(spec: RobotSpec, p: plans.BotpParams, x: dict[str, float]) -> plans.BotpParams:
@@ -63,10 +72,24 @@ def landing_score(spec: RobotSpec, tr: Trajectory, m: metrics.JumpMetrics) -> tu
     return m.landing_peak_force_bw + SETTLE_WEIGHT * m.settle_time, max(c_knee, c_pitch, c_bounce)
 
 
+def robot_score(m: metrics.JumpMetrics) -> float:
+    """The objective of a landing on a perturbed robot of a robust study (its only constraint
+    is that it landed: what the robots are judged on, ``bench/soft_landing.py``)."""
+    if not m.landed:
+        return math.inf
+    return m.landing_peak_force_bw + SETTLE_WEIGHT * m.settle_time
+
+
 def optimize_landing(
-    spec: RobotSpec, height: float, p: plans.BotpParams, trials: int = LANDING_TRIALS, seed: int = 0
+    spec: RobotSpec,
+    height: float,
+    p: plans.BotpParams,
+    trials: int = LANDING_TRIALS,
+    seed: int = 0,
+    robots: Sequence[tuple[RobotSpec, sim.Disturbance]] = (),
 ) -> LandingResult:
-    """The soft landing of least peak force for the take-off of ``p`` at ``height`` (m)."""
+    """The soft landing of least peak force for the take-off of ``p`` at ``height`` (m);
+    with ``robots``, of least mean score over the nominal robot and them, landing on all."""
     import optuna
 
     limit_threads()
@@ -84,15 +107,25 @@ def optimize_landing(
             "retract": trial.suggest_float("retract", *RETRACT_RANGE),
         }
         q = landing_params(spec, p, x)
-        tr = sim.jump(spec, plans.botp_plan(spec, q))
+        plan = plans.botp_plan(spec, q)
+        tr = sim.jump(spec, plan)
         m = metrics.jump_metrics(tr, height)
         value, feasibility = landing_score(spec, tr, m)
+        entry: dict[str, Any] = {"peak_bw": m.landing_peak_force_bw, "settle_time": m.settle_time}
+        if robots:
+            values, landed = [value], 0
+            for plant, dist in robots:
+                tr_r = sim.jump(spec, plan, plant=plant, disturbance=dist)
+                m_r = metrics.jump_metrics(tr_r, height)
+                values.append(robot_score(m_r))
+                feasibility = max(feasibility, -0.5 if m_r.landed else 1.0)
+                landed += bool(m_r.landed)
+            value = float(np.mean(values))
+            entry["robots_landed"] = landed
         trial.set_constraint("feasibility", feasibility)
         study.tell(trial, value if math.isfinite(value) else 100.0)
         feasible = feasibility <= 0.0
-        history.append(
-            {"peak_bw": m.landing_peak_force_bw, "settle_time": m.settle_time, "feasible": feasible}
-        )
+        history.append(entry | {"feasible": feasible})
         if feasible and (best is None or value < best[0]):
             best = (value, q, m)
     if best is None:
