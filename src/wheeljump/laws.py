@@ -53,6 +53,7 @@ knees for ``landing_hold_time``, then back up to the stance length.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
@@ -485,6 +486,7 @@ class SoftLanding:
     _start: float = field(default=0.0, init=False, repr=False)
     _t0: float = field(default=0.0, init=False, repr=False)
     _risen: bool = field(default=False, init=False, repr=False)
+    _speeds: deque[float] = field(default_factory=deque, init=False, repr=False)  # m/s, body vz
 
     def descent(self, c: Controller, t: float, length: float) -> LegTrajectory:
         plan, spec, est = c.jump_plan, c.spec, c.apex_estimate
@@ -546,19 +548,37 @@ class SoftLanding:
             distance = min(needed, max(length - spec.leg.min_length, distance))
         self._stroke = Stroke(speed, distance, ramp)
         self._start, self._t0, self._risen = length, s.t, False
+        self._speeds = deque(maxlen=max(2, round(ramp / c.dt) + 1))
         c.height = HeightTrajectory(length, length, s.t, 1.0)
         return self.step(c, s)
 
     def stopped(self, c: Controller, s: State) -> bool:
-        """The body has stopped falling before the stroke's planned end: past the ramp up,
-        its measured vertical speed predicted to when a command acts is no longer downward
-        (a lighter robot, or drives quicker than the spec's: the rest of the planned force
-        would throw it up, the stroke's damping then pulling the wheels off the ground)."""
+        """The body will have stopped falling by the time the stroke's extra force is gone,
+        if it is let go now: its measured fall speed is what its measured deceleration (over
+        the last ramp's time) takes off while the command is under way (``c.cut_lead``, the
+        known delay and lag) and while the knees' slew limit ramps the extra torque down.
+
+        The planned ramp down is timed for the spec's masses and drives: a lighter robot, or
+        drives quicker than the spec's, stops before it, and the rest of the planned force
+        throws the body up, the legs' damping then pulling the wheels off the ground.
+        """
         stroke = self._stroke
         assert stroke is not None, "touchdown() plans the stroke"
-        if c.reference(s.t) - self._t0 < stroke.ramp:
+        speeds = self._speeds
+        speeds.append(s.base_vz)
+        u = c.reference(s.t) - self._t0
+        fall = -s.base_vz  # m/s
+        if u < stroke.ramp or len(speeds) < 2:
             return False
-        return s.base_vz >= 0.0
+        decel = (speeds[-1] - speeds[0]) / ((len(speeds) - 1) * c.dt)  # m/s^2
+        if decel <= 0.0:
+            return fall <= 0.0
+        rate = c.cfg.knee_torque_rate_limit
+        extra = (
+            abs(c.gravity_knee_torque(0.5 * (s.q_knee[0] + s.q_knee[1]))) * stroke.at(u)[2] / c.spec.gravity
+        )
+        release = 0.0 if rate is None else extra / rate  # s, the extra torque ramped down
+        return fall <= decel * (0.5 * release + c.cut_lead)
 
     def step(self, c: Controller, s: State) -> Commands:
         cfg, stroke = c.cfg, self._stroke

@@ -9,8 +9,9 @@ ground again, its knees off their fold stop and its pitch within ``MAX_LANDING_P
 
 With ``robots`` (plant spec, disturbance pairs, e.g. ``Settings(robust_samples=K,
 ranges=drive_ranges()).robots(spec)``), a robust study: every trial also lands on those
-robots (the same ones for every trial: common random numbers); its objective is the mean
-over the nominal robot and them, and it is infeasible unless the nominal landing is feasible
+robots (the same ones for every trial: common random numbers); its objective is the worst
+over the nominal robot and them (what a landing is judged on there is its tail: the p95 peak
+force over the perturbed robots), and it is infeasible unless the nominal landing is feasible
 and every robot landed (upright, calm). The result's metrics stay the nominal robot's.
 """
 
@@ -89,7 +90,7 @@ def optimize_landing(
     robots: Sequence[tuple[RobotSpec, sim.Disturbance]] = (),
 ) -> LandingResult:
     """The soft landing of least peak force for the take-off of ``p`` at ``height`` (m);
-    with ``robots``, of least mean score over the nominal robot and them, landing on all."""
+    with ``robots``, of least worst score over the nominal robot and them, landing on all."""
     import optuna
 
     limit_threads()
@@ -120,7 +121,7 @@ def optimize_landing(
                 values.append(robot_score(m_r))
                 feasibility = max(feasibility, -0.5 if m_r.landed else 1.0)
                 landed += bool(m_r.landed)
-            value = float(np.mean(values))
+            value = float(np.max(values))
             entry["robots_landed"] = landed
         trial.set_constraint("feasibility", feasibility)
         study.tell(trial, value if math.isfinite(value) else 100.0)
