@@ -2,7 +2,7 @@
 
     python bench/soft_landing.py [--robots default upkie tita] [--trials 100]
                                  [--landing-trials 30] [--drives-samples 0] [--workers 2]
-                                 [--out bench/results]
+                                 [--landing-robust-samples 6] [--out bench/results]
 
 Per robot and height (the default robot at 0.2, 0.3, 0.4 and 0.5 m; a robot file at 50 %
 of its reachable clearance range): ``botp.optimize`` of the take-off (``--trials``, seed 0),
@@ -14,7 +14,10 @@ robot files), no bounce, torque step <= 2 N·m/ms, settle <= 1 s, take-off error
 With ``--drives-samples N`` it also replays, on the default robot at 0.2-0.4 m designed
 for a nominal 2 ms drive delay, the hard and the soft plan on the N perturbed robots of
 ``bench/robustness.py`` (its real-drive ranges): landing success (landed upright) and the
-p95 landing peak force against the nominal one (acceptance: >= 99 %, <= 1.5 x).
+p95 landing peak force against the nominal one (acceptance: >= 99 %, <= 1.5 x). The soft
+landing of those rows comes from a robust landing study (``--landing-robust-samples`` K
+drive-perturbed robots per trial, the training stream, seed 0; 0: a nominal study); its
+nominal figures (peak, bounces, torque step, settle) are recorded with the row.
 Writes ``soft_landing.json`` to ``--out`` and prints the table.
 """
 
@@ -84,8 +87,13 @@ def on_drives(args, url: str) -> list[dict]:
         res = botp.optimize(spec, h, botp.Settings(trials=args.trials, seed=0), url)
         if res.params is None:
             continue
-        lr = botp.optimize_landing(spec, h, res.params, args.landing_trials, seed=0)
-        row: dict = {"height": h}
+        k = args.landing_robust_samples
+        training = botp.Settings(robust_samples=k, ranges=rb.drive_ranges(), seed=0).robots(spec)
+        lr = botp.optimize_landing(spec, h, res.params, args.landing_trials, seed=0, robots=training)
+        row: dict = {"height": h, "landing_robust_samples": k}
+        if lr.params is not None and lr.metrics is not None:
+            row["soft_params"] = lr.params.as_dict()
+            row["soft_nominal"] = {key: getattr(lr.metrics, key) for key in KEYS}
         for name, p in (("hard", res.params), ("soft", lr.params)):
             if p is None:
                 continue
@@ -121,6 +129,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--landing-trials", type=int, default=botp.LANDING_TRIALS)
     ap.add_argument("--drives-samples", type=int, default=0)
     ap.add_argument("--workers", type=int, default=rb.default_workers())
+    ap.add_argument("--landing-robust-samples", type=int, default=botp.DEFAULT_ROBUST_SAMPLES)
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args(argv)
     t_all = time.perf_counter()

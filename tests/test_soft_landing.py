@@ -1,0 +1,123 @@
+"""The soft landing on robots whose drives differ from the spec's (issue 15, robustness).
+
+The robots are those of ``bench/soft_landing.py --drives-samples N``: the default robot
+designed for a nominal 2 ms command delay, replayed on perturbed robots (the default model
+errors and the real-drive ranges: delay within 1 ms of the nominal, torque lag 0-4 ms),
+robot ``i`` drawn from ``default_rng((EVAL_STREAM, 0, i))``. Each case below fell before
+the fix named in its test and lands now.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from wheeljump import botp, metrics, plans, robot, sim
+from wheeljump import robustness as rb
+
+HEIGHT = 0.3  # m
+NOMINAL_DELAY = 0.002  # s, the spec's motor_delay (bench/soft_landing.py)
+MAX_PEAK_BW = 6.0  # body weights: the soft landing's peak on these robots (measured 4.5-5.2)
+MAX_TORQUE_STEP = 2.0  # N·m/ms, the issue's bound on the landing's knee-torque step
+
+# The 0.3 m take-off of bench/soft_landing.py's drives rows (botp.optimize, 100 trials,
+# seed 0, on the 2 ms robot) ...
+TAKEOFF = {
+    "profile": "sigmoid",
+    "takeoff_speed": 1.7522744037152296,
+    "squat_length": 0.19335088037436587,
+    "tuck_length": 0.1505261596910882,
+    "tuck_time": 0.22864684066700885,
+    "shape": {"steepness": 9.047769233371042},
+    "flight_apex": 0.2993029354258417,
+}
+HARD_LANDING = {"landing_length": 0.19335088037436587}  # the take-off's own (compliant)
+# ... with the landing a nominal landing study found for it (30 trials, seed 0) ...
+NOMINAL_LANDING = {
+    "landing_length": 0.2781739107969534,
+    "landing": {"matching": 0.7017821255541922, "retract_time": 0.06913509487548875},
+}
+# ... and the one a robust study found (6 drive-perturbed robots per trial, the worst).
+ROBUST_LANDING = {
+    "landing_length": 0.26895084332319197,
+    "landing": {"matching": 0.7134184006256639, "retract_time": 0.1236069858907057},
+}
+
+
+def spec_2ms() -> robot.RobotSpec:
+    base = robot.RobotSpec()
+    return replace(base, actuators=replace(base.actuators, motor_delay=NOMINAL_DELAY))
+
+
+def perturbed(spec: robot.RobotSpec, i: int) -> tuple[robot.RobotSpec, sim.Disturbance]:
+    """Robot ``i`` of the bench's drives replay (seed 0, the evaluation stream)."""
+    pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
+    return rb.sample(spec, pert, np.random.default_rng((rb.EVAL_STREAM, 0, i)))
+
+
+def landing(landing: dict, i: int) -> tuple[metrics.JumpMetrics, robot.RobotSpec]:
+    spec = spec_2ms()
+    plant, dist = perturbed(spec, i)
+    p = plans.BotpParams.from_dict(TAKEOFF | landing)
+    tr = sim.jump(spec, plans.botp_plan(spec, p), plant=plant, disturbance=dist)
+    return metrics.jump_metrics(tr, HEIGHT), plant
+
+
+def assert_soft(m: metrics.JumpMetrics) -> None:
+    assert m.landed, m.failure
+    assert m.landing_bounces == 0
+    assert m.landing_peak_force_bw <= MAX_PEAK_BW
+    assert m.landing_torque_step <= MAX_TORQUE_STEP + 1e-9
+
+
+def test_a_light_robot_is_not_thrown_off_its_wheels():
+    # Robot 29: 6.6 kg (the spec's 7.8), 1.7 ms delay, 2 ms lag. The stroke's planned force
+    # stopped it before the planned end; the rest of that force threw the body up and the
+    # stroke's damping pulled the wheels off the ground (4 bounces, fell). The stroke now
+    # ends when the body will have stopped by the time its extra force is gone.
+    m, plant = landing(NOMINAL_LANDING, 29)
+    assert plant.total_mass < 0.9 * spec_2ms().total_mass
+    assert_soft(m)
+
+
+def test_a_late_touchdown_on_a_short_leg_gets_a_stroke_within_the_torque_limit():
+    # Robot 73: the ground came 16 ms after the predicted touchdown, the leg had retracted
+    # to 0.21 m: the stroke left asked for an unbounded deceleration (a step of the
+    # references, the hips saturated, the body pitched over). The deceleration is now capped
+    # at what the knees' torque limit holds, and the stroke goes deeper.
+    m, _ = landing(NOMINAL_LANDING, 73)
+    assert_soft(m)
+
+
+def test_the_robust_landing_lands_a_light_robot_with_slow_drives():
+    # Robot 22: 6.75 kg, 2.9 ms delay, 3.9 ms lag (the controller knows of 2 ms and no lag).
+    # With the release read from the body speed alone (stopped once it no longer fell) the
+    # torque still slewing down threw it up off its wheels; the release now leads the stop
+    # by the known delay and lag and the slew limit's ramp down.
+    m, plant = landing(ROBUST_LANDING, 22)
+    assert plant.actuators.motor_delay > NOMINAL_DELAY and plant.actuators.torque_time_constant > 0.003
+    assert_soft(m)
+
+
+def test_the_robust_landing_on_the_nominal_robot_meets_the_issue_bounds():
+    spec = spec_2ms()
+    p = plans.BotpParams.from_dict(TAKEOFF | ROBUST_LANDING)
+    m = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, p)), HEIGHT)
+    assert m.landed and m.landing_bounces == 0
+    assert m.landing_peak_force_bw == pytest.approx(3.43, abs=0.05)  # <= 4 BW at 0.2-0.4 m
+    assert m.landing_torque_step <= MAX_TORQUE_STEP + 1e-9
+    assert m.settle_time <= 1.0
+
+
+def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
+    spec = spec_2ms()
+    training = botp.Settings(robust_samples=1, ranges=rb.drive_ranges(), seed=0).robots(spec)
+    p = plans.BotpParams.from_dict(TAKEOFF | HARD_LANDING)
+    res = botp.optimize_landing(spec, HEIGHT, p, trials=3, seed=0, robots=training)
+    assert len(res.history) == 3
+    assert all("robots_landed" in e for e in res.history)
+    assert all(e["robots_landed"] == 1 for e in res.history if e["feasible"])
+    if res.params is not None:
+        assert res.metrics is not None and res.metrics.landed
