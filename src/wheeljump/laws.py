@@ -53,6 +53,7 @@ knees for ``landing_hold_time``, then back up to the stance length.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
@@ -351,6 +352,7 @@ class CompliantLanding:
 LANDING_FLOOR = 0.15  # of the leg stroke above min_length: the shortest leg a soft landing plans
 STROKE_SHARE = 0.8  # of the stroke from touchdown to LANDING_FLOOR the planned stop uses
 MIN_EXTEND_SHARE = 0.4  # of extend_time: the shortest extension before a matched touchdown
+MIN_RETRACT_SHARE = 0.25  # of the plan's retract_time: the shortest retraction (else none)
 
 
 @dataclass(frozen=True)
@@ -484,6 +486,7 @@ class SoftLanding:
     _start: float = field(default=0.0, init=False, repr=False)
     _t0: float = field(default=0.0, init=False, repr=False)
     _risen: bool = field(default=False, init=False, repr=False)
+    _speeds: deque[float] = field(default_factory=deque, init=False, repr=False)  # m/s, body vz
 
     def descent(self, c: Controller, t: float, length: float) -> LegTrajectory:
         plan, spec, est = c.jump_plan, c.spec, c.apex_estimate
@@ -503,13 +506,20 @@ class SoftLanding:
         v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
         slope = share * est.spec_slope(l_td)  # the measured d com_height / d length there
         rate = self.matching * v_td / max(slope, 1e-6)  # m/s (< 0): the wheels' fall matched
-        l_a = l_td - 0.5 * rate * self.retract_time  # the natural quintic's displacement
-        t_ext = t_td - self.retract_time - t  # s, the time left for the extension
+        # A robot whose fall is shorter than the plan's (a deeper trimmed tuck, a lower jump)
+        # gets a shorter retraction, and one whose approach length would pass the reach a
+        # slower one: the landing degrades with the robot's state instead of falling back
+        # to the hard one at a threshold.
+        t_ext_min = MIN_EXTEND_SHARE * c.cfg.extend_time  # s
+        retract = min(self.retract_time, tau - t_ext_min)  # s
         reach = c.cfg.reach_ratio * spec.max_length
-        if l_a > max(reach, l_td) or t_ext < MIN_EXTEND_SHARE * c.cfg.extend_time:
+        if retract < MIN_RETRACT_SHARE * self.retract_time or reach <= l_td:
             return fallback
+        rate = max(rate, -2.0 * (reach - l_td) / retract)
+        l_a = l_td - 0.5 * rate * retract  # the natural quintic's displacement
+        t_ext = t_td - retract - t  # s, the time left for the extension
         extension = HeightTrajectory(length, l_a, t, min(c.cfg.extend_time, t_ext))
-        approach = Approach(extension, l_td, rate, t_td, self.retract_time)
+        approach = Approach(extension, l_td, rate, t_td, retract)
         # The wheels must stay off the ground until the planned touchdown.
         times = np.arange(0.0, max(tau - 2 * c.dt, 0.0), c.dt)
         lengths = np.array([approach.at(t + u)[0] for u in times])
@@ -526,14 +536,49 @@ class SoftLanding:
         rate = c.cfg.knee_torque_rate_limit or math.inf
         weight_torque = abs(c.gravity_knee_torque(c.postures.at(length)[1]))  # N·m per knee
         speed = max(-s.base_vz, 0.0)
+        # The knees' torque limit caps the deceleration; a leg that meets the ground already
+        # short (a late touchdown) then uses more of its stroke, down to its shortest length.
+        a_max = spec.gravity * max(spec.actuators.knee_torque_limit / max(weight_torque, 1e-9) - 1.0, 0.0)
         ramp = 0.0
         for _ in range(3):  # the ramp depends on the deceleration it ramps to
-            a = Stroke(speed, distance, ramp).deceleration
+            a = min(Stroke(speed, distance, ramp).deceleration, a_max)
             ramp = 0.0 if rate == math.inf else weight_torque * (1.0 + a / spec.gravity) / rate
+        if Stroke(speed, distance, ramp).deceleration > a_max > 0.0:
+            needed = speed * speed / (2.0 * a_max) + 0.5 * speed * ramp  # m, the stop at a_max
+            distance = min(needed, max(length - spec.leg.min_length, distance))
         self._stroke = Stroke(speed, distance, ramp)
         self._start, self._t0, self._risen = length, s.t, False
+        self._speeds = deque(maxlen=max(2, round(ramp / c.dt) + 1))
         c.height = HeightTrajectory(length, length, s.t, 1.0)
         return self.step(c, s)
+
+    def stopped(self, c: Controller, s: State) -> bool:
+        """The body will have stopped falling by the time the stroke's extra force is gone,
+        if it is let go now: its measured fall speed is what its measured deceleration (over
+        the last ramp's time) takes off while the command is under way (``c.cut_lead``, the
+        known delay and lag) and while the knees' slew limit ramps the extra torque down.
+
+        The planned ramp down is timed for the spec's masses and drives: a lighter robot, or
+        drives quicker than the spec's, stops before it, and the rest of the planned force
+        throws the body up, the legs' damping then pulling the wheels off the ground.
+        """
+        stroke = self._stroke
+        assert stroke is not None, "touchdown() plans the stroke"
+        speeds = self._speeds
+        speeds.append(s.base_vz)
+        u = c.reference(s.t) - self._t0
+        fall = -s.base_vz  # m/s
+        if u < stroke.ramp or len(speeds) < 2:
+            return False
+        decel = (speeds[-1] - speeds[0]) / ((len(speeds) - 1) * c.dt)  # m/s^2
+        if decel <= 0.0:
+            return fall <= 0.0
+        rate = c.cfg.knee_torque_rate_limit
+        extra = (
+            abs(c.gravity_knee_torque(0.5 * (s.q_knee[0] + s.q_knee[1]))) * stroke.at(u)[2] / c.spec.gravity
+        )
+        release = 0.0 if rate is None else extra / rate  # s, the extra torque ramped down
+        return fall <= decel * (0.5 * release + c.cut_lead)
 
     def step(self, c: Controller, s: State) -> Commands:
         cfg, stroke = c.cfg, self._stroke
@@ -542,7 +587,7 @@ class SoftLanding:
         u = t_ref - self._t0
         rate_limit = cfg.knee_torque_rate_limit or math.inf
         kp, kd = self.stiffness_share * cfg.landing_knee_kp, self.stiffness_share * cfg.landing_knee_kd
-        if u < stroke.duration:
+        if u < stroke.duration and not (self._risen or self.stopped(c, s)):
             down, speed, a = stroke.at(u)
             length = self._start - down
             qk = c.postures.at(length)[1]
@@ -551,7 +596,10 @@ class SoftLanding:
         if not self._risen:
             self._risen = True
             end = c.leg_length(s)
-            c.height = HeightTrajectory(end, end, t_ref, 1.0)
-            c.set_height(cfg.stance_length, t_ref + cfg.landing_hold_time)
+            q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
+            rate = max(0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(c.spec, q_knee), 0.0)
+            hold = cfg.landing_hold_time
+            c.height = HeightTrajectory(end, end + 0.5 * rate * hold, t_ref, hold, rate)
+            c.set_height(cfg.stance_length, t_ref + hold)
         length, rate = c.height.at(t_ref)
         return c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd, 0.0, rate_limit)
