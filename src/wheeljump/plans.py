@@ -42,10 +42,13 @@ DEFAULT_SQUAT = 0.20  # m, take-off posture of the velocity baseline and BOTP's 
 SMOOTH_TORQUE_RATE = 1500.0  # N·m/s: BOTP knee command slew limit (1.5 N·m per ms)
 
 
+LEAST_CLEARANCE = 0.05  # m, the lowest jump asked for (below it the wheels barely leave the ground)
+
+
 def check_height(spec: RobotSpec, height: float, cfg: ControllerConfig = ControllerConfig()) -> float:
     """Validate a desired wheel clearance (m) against the robot's reachable range."""
     top = reachable_max(spec, cfg)
-    lo = 0.05
+    lo = LEAST_CLEARANCE
     if top < lo:
         raise InputError(
             f"this robot cannot jump: the W-JBD model's highest wheel clearance at full knee "
