@@ -298,3 +298,20 @@ def test_cli_optimize_robust_names_its_study_and_reports_the_robots(tmp_path):
     doc = json.loads(res.stdout[res.stdout.index("{") :])
     assert doc["study"].endswith("-robust1-p0.2-s0")
     assert doc["robust"]["samples"] == 1 and len(doc["robust"]["errors"]) == 1
+
+
+def test_a_weaker_motor_is_weaker_at_its_peak_too():
+    import dataclasses
+
+    import numpy as np
+
+    from wheeljump import perturbations, robot
+
+    base = robot.DEFAULT_ROBOT
+    a = dataclasses.replace(base.actuators, knee_peak_torque=50.0, hip_peak_torque=40.0)
+    spec = dataclasses.replace(base, actuators=a)
+    plant, _ = perturbations.sample(spec, perturbations.Perturbation(), np.random.default_rng(3))
+    factor = plant.actuators.knee_torque_limit / a.knee_torque_limit
+    assert factor < 1.0
+    assert plant.actuators.knee_peak_torque == pytest.approx(50.0 * factor)
+    assert plant.actuators.hip_peak_torque == pytest.approx(40.0 * factor)

@@ -62,7 +62,8 @@ class Perturbation:
         joint_friction: dry friction (N·m) *added* on hips and knees, uniform (0, 0.2):
             a factor x[0.5, 2] cannot scale the default robot's zero friction; this is
             a 0.1 N·m reference x[0, 2] that scales to none at SCALE 0.
-        torque_limit: relative change of the hip and knee torque limits, uniform (-0.1, 0).
+        torque_limit: relative change of the hip and knee torque limits, uniform (-0.1, 0);
+            their peak torques (``Actuators.<group>_peak_torque``), when given, scale alike.
         ground_friction: relative change of the wheel/floor friction, uniform (-0.3, 0.3).
         motor_delay: command delay (s) *added* to the spec's ``motor_delay`` in the plant's
             drives (clipped at 0; the controller keeps the spec's value), uniform (0, 0.002),
@@ -233,6 +234,9 @@ def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator) -> tup
         joint_friction=friction,
         hip_torque_limit=a.hip_torque_limit * torque,
         knee_torque_limit=a.knee_torque_limit * torque,
+        # a weaker motor is weaker at its peak too (the torque-speed curve scales with it)
+        hip_peak_torque=None if a.hip_peak_torque is None else a.hip_peak_torque * torque,
+        knee_peak_torque=None if a.knee_peak_torque is None else a.knee_peak_torque * torque,
     )
     ground = replace(g, friction=g.friction * rel("ground_friction"))
     delay = max(0.0, a.motor_delay + _draw(rng, "motor_delay", pert.motor_delay))
