@@ -161,7 +161,6 @@ def drive_rows(samples: int, seed: int, library_path: str | None = None) -> list
     pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
     plants = perturbations.robots(spec, pert, samples, seed)
     lib = library.load(library_path, spec) if library_path else None
-    timing = replace(sim.JumpTiming(), settle_after_landed=sim.ROLL_AFTER_LANDING)
     rows = []
     for s in STEP_HEIGHTS:
         sc = scene.parse((f"{s}@1.0",))
@@ -172,8 +171,7 @@ def drive_rows(samples: int, seed: int, library_path: str | None = None) -> list
             methods.append(("library", plans.botp_plan(spec, lib.params_at(spec, c.clearance)), lib.runs))
         for method, plan, grid in methods:
             if grid is None:
-                ramp = sim.motion.speed_change(spec, 0.0, 1.0, plan.config.settle_time)
-                run = sim.flat_run(spec, plan, timing, ramp)[1]
+                run = sim.flat_run(spec, plan, 1.0)[1]
             else:
                 run = grid.at(c.clearance, 1.0)
             eps = [
@@ -214,7 +212,6 @@ def speed_effect_rows(path: str) -> list[dict]:
     height error and energy at each speed, against in place."""
     spec = robot.RobotSpec()
     lib = library.load(path, spec)
-    timing = replace(sim.JumpTiming(), settle_after_landed=sim.ROLL_AFTER_LANDING)
     rows = []
     for h in SPEED_EFFECT_HEIGHTS:
         plan = plans.botp_plan(spec, lib.params_at(spec, h))
@@ -222,9 +219,7 @@ def speed_effect_rows(path: str) -> list[dict]:
             if v == 0.0:
                 tr = sim.jump(spec, plan)
             else:
-                tr = sim.flat_run(
-                    spec, plan, timing, sim.motion.speed_change(spec, 0.0, v, plan.config.settle_time)
-                )[0]
+                tr = sim.flat_run(spec, plan, v)[0]
             m = metrics.jump_metrics(tr, h)
             rows.append(
                 {

@@ -135,3 +135,9 @@ def test_one_jump_per_run_refuses_a_feature_the_robot_would_roll_into():
     with pytest.raises(InputError, match="no feature can follow a step"):
         step_first = scene.Scene((scene.Step(0.1, 1.0),), (scene.Obstacle(0.1, 9.0, 0.1),))
         moving.check_one_jump(step_first, 1.0, 3.0)
+
+
+def test_the_command_lines_margin_is_the_planners():
+    from wheeljump.cli._common import DEFAULT_MARGIN
+
+    assert DEFAULT_MARGIN == moving.DEFAULT_MARGIN

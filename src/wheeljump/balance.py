@@ -100,10 +100,7 @@ def pendulum_params(spec: RobotSpec, length: float) -> PendulumParams:
     cz = sum(p[0] * p[2] for p in parts) / m_p
     i_p = sum(p[3] + p[0] * ((p[1] - cx) ** 2 + (p[2] - cz) ** 2) for p in parts)
     m_w = 2 * wh.mass
-    i_w = m_w * wh.radius**2 / 2
-    if wh.inertia is not None or spec.actuators.wheel_armature > 0:  # the richer contract
-        spin = wh.mass * wh.radius**2 / 2 if wh.inertia is None else wh.inertia
-        i_w = 2 * (spin + spec.actuators.wheel_armature)
+    i_w = 2 * wheel_spin_inertia(spec)
     return PendulumParams(
         wheel_mass=m_w,
         wheel_inertia=i_w,
@@ -113,6 +110,14 @@ def pendulum_params(spec: RobotSpec, length: float) -> PendulumParams:
         wheel_radius=wh.radius,
         gravity=spec.gravity,
     )
+
+
+def wheel_spin_inertia(spec: RobotSpec) -> float:
+    """One wheel's inertia about its axle (kg m^2): the spec's, else a uniform disc's
+    (``m r^2 / 2``), plus its drive's rotor (``wheel_armature``)."""
+    wh = spec.wheel
+    spin = wh.mass * wh.radius**2 / 2 if wh.inertia is None else wh.inertia
+    return spin + spec.actuators.wheel_armature
 
 
 def linearise(p: PendulumParams) -> tuple[np.ndarray, np.ndarray]:

@@ -172,13 +172,8 @@ class WheelBalance:
         self.feedforward = balance.feedforward_schedule(spec)  # balance.Feedforward's numbers
         self.yaw_ref = 0.0  # rad
         self._radius = spec.wheel.radius  # m
-        self._dt = spec.sim.timestep  # s, control period
         self._limit = spec.actuators.wheel_torque_limit  # N·m
-        wh = spec.wheel
-        spin_inertia = (wh.mass * wh.radius**2 / 2 if wh.inertia is None else wh.inertia) + (
-            spec.actuators.wheel_armature
-        )  # kg m^2, one wheel about its axle
-        self._spin_gain = spin_inertia / cfg.flight_spin_time  # N·m per rad/s
+        self._spin_gain = balance.wheel_spin_inertia(spec) / cfg.flight_spin_time  # N·m per rad/s
 
     def axle_position(self, s: State) -> float:
         """Wheel odometry: axle x (m) from the wheels' absolute angles."""

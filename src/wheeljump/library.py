@@ -476,19 +476,10 @@ def build_runs(spec: RobotSpec, lib: Library, speeds: list[float]) -> tuple[Libr
     (the library, the simulations it took)."""
     for v in speeds:
         motion.check_speed(v, "--speeds")
-    cfg = ControllerConfig()
-    timing = replace(sim.JumpTiming(), settle_after_landed=sim.ROLL_AFTER_LANDING)
     rows = []
     for h in lib.heights:
         plan = plans.botp_plan(spec, lib.params_at(spec, h))
-        rows.append(
-            tuple(
-                moving.resample(
-                    sim.flat_run(spec, plan, timing, motion.speed_change(spec, 0.0, v, cfg.settle_time))[1]
-                )
-                for v in speeds
-            )
-        )
+        rows.append(tuple(moving.resample(sim.flat_run(spec, plan, v)[1]) for v in speeds))
     grid = moving.RunGrid(tuple(lib.heights), tuple(speeds), tuple(rows))
     n = len(lib.heights) * len(speeds)
     return replace(lib, runs=grid, simulations=lib.simulations + n), n

@@ -255,7 +255,7 @@ def stand_metrics(tr: Trajectory, height_target: float, spec: RobotSpec, speed: 
     )
 
 
-HIT_FORCE = 1.0  # N of contact with a step's or obstacle's side or edge: a hit
+HIT_FORCE = CONTACT_FORCE  # N of contact with a step's or obstacle's side or edge: a hit
 SPEED_WINDOW = 0.2  # s over which a speed before or after the jump is averaged
 SPEED_AFTER = 1.0  # s after `landed` at which the speed after the jump is read
 ON_SURFACE = 0.02  # m: wheels within this of a surface's height stand on it

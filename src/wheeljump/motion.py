@@ -20,6 +20,7 @@ MAX_LEAN_ACCELERATION = 0.2  # of g: the largest acceleration asked for (a lean 
 FRICTION_SHARE = 0.5  # of the ground friction's acceleration (mu g): the rest is margin
 WHEEL_TORQUE_SHARE = 0.5  # of both wheels' torque limit: the rest is for the balance
 MIN_SPEED_CHANGE_TIME = 0.3  # s, the shortest speed change
+HIGHEST_SPEED = 3.0  # m/s, the fastest roll a command accepts
 PEAK_ACCELERATION_FACTOR = 1.875  # a minimum-jerk change of dv over T peaks at 1.875 dv / T
 
 
@@ -80,7 +81,7 @@ def speed_change(spec: RobotSpec, start: float, end: float, t0: float) -> SpeedT
     return SpeedTrajectory(start, end, t0, duration)
 
 
-def check_speed(speed: float, option: str = "--speed", highest: float = 3.0) -> float:
+def check_speed(speed: float, option: str = "--speed", highest: float = HIGHEST_SPEED) -> float:
     """``speed`` (m/s) if finite and within ``[-highest, highest]``; InputError otherwise."""
     from wheeljump.errors import InputError
 

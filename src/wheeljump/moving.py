@@ -36,6 +36,7 @@ from wheeljump.motion import SpeedTrajectory
 from wheeljump.scene import Feature, Obstacle, Scene, Step, wheel_gaps
 
 DEFAULT_MARGIN = 0.03  # m, the wheels' clearance over an edge the planner aims at
+MAX_MARGIN = 0.2  # m, the largest margin a command accepts
 LEAST_SPEED = 0.2  # m/s, the least run-up speed that carries the robot over an edge
 START_MARGIN = 0.05  # m of roll at constant speed before the push, beyond the least
 
@@ -50,11 +51,6 @@ class Crossing:
     margin: float  # m
     descent_delay: float = 0.0  # s the legs stay tucked after the apex (JumpPlan.descent_delay)
     push_at: float | None = None  # m, the take-off point, when chosen on the jump's path
-
-    @property
-    def top(self) -> float:
-        """m, the height of the surface the wheels pass over."""
-        return self.feature.height
 
 
 def crossing(feature: Feature, speed: float, margin: float, gravity: float, wheel_radius: float) -> Crossing:

@@ -467,6 +467,7 @@ def episode(
 
 ROLL_AFTER_LANDING = 1.2  # s a rolling jump's episode goes on after `landed` (its speed after)
 CALIBRATION_ROLL = 0.2  # s the flat-ground run rolls at constant speed before its push
+ROLLING_TIMING = JumpTiming(settle_after_landed=ROLL_AFTER_LANDING)  # a rolling jump's episode
 
 
 def jump_run(tr: Trajectory, seq: JumpSequencer | None = None) -> moving.JumpRun:
@@ -514,11 +515,17 @@ def _odometry(tr: Trajectory, axle: np.ndarray, i_push: int, seq: JumpSequencer 
     }
 
 
-def flat_run(
-    spec: RobotSpec, plan: JumpPlan, timing: JumpTiming, ramp: motion.SpeedTrajectory
-) -> tuple[Trajectory, moving.JumpRun]:
-    """The plan's rolling jump on flat ground at ``ramp``'s speed, and its :func:`jump_run`."""
-    seq = JumpSequencer(plan, plan.config, timing, moving.RunUp(ramp, roll_after=CALIBRATION_ROLL))
+def run_up_speed(spec: RobotSpec, plan: JumpPlan, speed: float) -> motion.SpeedTrajectory:
+    """The speed change of a rolling jump's run-up to ``speed`` (m/s), from the plan's
+    ``settle_time``."""
+    return motion.speed_change(spec, 0.0, speed, plan.config.settle_time)
+
+
+def flat_run(spec: RobotSpec, plan: JumpPlan, speed: float) -> tuple[Trajectory, moving.JumpRun]:
+    """The plan's rolling jump on flat ground at ``speed`` (m/s; the episode goes on
+    :data:`ROLL_AFTER_LANDING` s after ``landed``), and its :func:`jump_run`."""
+    run_up = moving.RunUp(run_up_speed(spec, plan, speed), roll_after=CALIBRATION_ROLL)
+    seq = JumpSequencer(plan, plan.config, ROLLING_TIMING, run_up)
     tr = episode(spec, seq)
     return tr, jump_run(tr, seq)
 
@@ -554,9 +561,9 @@ def rolling_jump(
     if crossing is not None and crossing.descent_delay:
         plan = replace(plan, descent_delay=crossing.descent_delay)
     timing = replace(timing, settle_after_landed=max(timing.settle_after_landed, ROLL_AFTER_LANDING))
-    ramp = motion.speed_change(spec, 0.0, speed, cfg.settle_time)
+    ramp = run_up_speed(spec, plan, speed)
     if run is None:
-        flat, run_ = flat_run(spec, plan, timing, ramp)
+        flat, run_ = flat_run(spec, plan, speed)
         if crossing is None and plant is None and disturbance == Disturbance() and on_step is None:
             return flat, run_, moving.RunUp(ramp)
     else:
@@ -624,15 +631,12 @@ def jump_over(
         (trajectory, flat-ground run, run-up, the crossing flown).
     """
     feature = crossing.feature
-    plan = make_plan(crossing.clearance)
-    ramp = motion.speed_change(spec, 0.0, speed, plan.config.settle_time)
-    timing = replace(JumpTiming(), settle_after_landed=ROLL_AFTER_LANDING)
     needed = crossing.margin - RAISE_TOLERANCE  # m over the feature
     enough = crossing.margin + RAISE_TOLERANCE  # m: a raise that passes it by more is halved
     height, failed_at, passed = crossing.clearance, None, None
     for _ in range(MAX_RAISES + 1):
         plan = replace(make_plan(height), descent_delay=crossing.descent_delay)
-        run_ = make_run(height, plan) if make_run is not None else flat_run(spec, plan, timing, ramp)[1]
+        run_ = make_run(height, plan) if make_run is not None else flat_run(spec, plan, speed)[1]
         guess = crossing.apex_x - run_.apex_distance
         push_at, _, distance = moving.best_push_point(run_, feature, spec.wheel.radius, guess, PUSH_SLACK)
         clear = moving.path_gap(run_, push_at, feature, spec.wheel.radius) if distance > 0 else distance

@@ -78,6 +78,39 @@ def plan_options(f):
     return f
 
 
+# moving.DEFAULT_MARGIN, written out for the same reason (tests/test_moving.py checks it)
+DEFAULT_MARGIN = 0.03  # m
+_SCENE_OPTIONS = (
+    click.option(
+        "--speed", type=float, default=0.0, show_default=True, help="Jump while rolling at this speed (m/s)."
+    ),
+    click.option(
+        "--step", "steps", multiple=True, metavar="S@D", help="A step S m high, its edge D m ahead."
+    ),
+    click.option(
+        "--obstacle",
+        "obstacles",
+        multiple=True,
+        metavar="S@D:W",
+        help="A box S m high at D m ahead, W m deep.",
+    ),
+    click.option(
+        "--margin",
+        type=float,
+        default=DEFAULT_MARGIN,
+        show_default=True,
+        help="Wheels' clearance over an edge (m).",
+    ),
+)
+
+
+def scene_options(f):
+    """--speed, --step, --obstacle, --margin: how a command jumps while rolling."""
+    for option in reversed(_SCENE_OPTIONS):
+        f = option(f)
+    return f
+
+
 # plans.resolve's arguments -> the options that give them
 _PLAN_FLAGS = {
     "method": "--method",

@@ -7,7 +7,7 @@ import sys
 
 import click
 
-from wheeljump.cli._common import jump_plan, plan_options, positive, print_result, robot_spec
+from wheeljump.cli._common import jump_plan, plan_options, positive, print_result, robot_spec, scene_options
 from wheeljump.errors import InputError
 
 # s a rolling jump's run may last after its first feature: the sequencer's longest landing
@@ -88,16 +88,7 @@ def _diverged(tr) -> None:
     default=None,
     help="Jump parameter library (any height in its range, no new search).",
 )
-@click.option(
-    "--speed", type=float, default=0.0, show_default=True, help="Jump while rolling at this speed (m/s)."
-)
-@click.option("--step", "steps", multiple=True, metavar="S@D", help="A step S m high, its edge D m ahead.")
-@click.option(
-    "--obstacle", "obstacles", multiple=True, metavar="S@D:W", help="A box S m high at D m ahead, W m deep."
-)
-@click.option(
-    "--margin", type=float, default=0.03, show_default=True, help="Wheels' clearance over an edge (m)."
-)
+@scene_options
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option(
     "--save-trajectory",
@@ -219,8 +210,8 @@ def rolling_target(spec, height, speed, steps, obstacles, margin):
         raise InputError(
             "--height is the planner's with --step or --obstacle (the top plus --margin); leave it out"
         )
-    if not (math.isfinite(margin) and 0.0 <= margin <= 0.2):
-        raise InputError(f"--margin must be a clearance in [0, 0.2] m, got {margin}")
+    if not (math.isfinite(margin) and 0.0 <= margin <= moving.MAX_MARGIN):
+        raise InputError(f"--margin must be a clearance in [0, {moving.MAX_MARGIN:g}] m, got {margin}")
     top = plans.reachable_max(spec)
     scene_mod.check(sc, spec.wheel.radius + spec.body.size[0] / 2, top - margin)
     moving.check_one_jump(sc, speed, ONE_RUN_ROLL)

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import click
 
-from wheeljump.cli._common import jump_plan, plan_options, positive, robot_spec
+from wheeljump.cli._common import jump_plan, plan_options, positive, robot_spec, scene_options
 from wheeljump.errors import InputError
 
 if TYPE_CHECKING:
@@ -59,16 +59,7 @@ def _episode(
     help="Desired wheel clearance (m); with --step or --obstacle the planner's.",
 )
 @plan_options
-@click.option(
-    "--speed", type=float, default=0.0, show_default=True, help="Jump while rolling at this speed (m/s)."
-)
-@click.option("--step", "steps", multiple=True, metavar="S@D", help="A step S m high, its edge D m ahead.")
-@click.option(
-    "--obstacle", "obstacles", multiple=True, metavar="S@D:W", help="A box S m high at D m ahead, W m deep."
-)
-@click.option(
-    "--margin", type=float, default=0.03, show_default=True, help="Wheels' clearance over an edge (m)."
-)
+@scene_options
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option(
     "--out",
