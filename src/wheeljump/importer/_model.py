@@ -93,7 +93,7 @@ def _group(m: mujoco.MjModel, d: mujoco.MjData, bodies: set[int]) -> tuple[float
     mass = float(sum(m.body_mass[b] for b in bodies))
     if mass <= 0:
         return 0.0, np.zeros(3), np.zeros((3, 3))
-    com = sum(m.body_mass[b] * d.xipos[b] for b in bodies) / mass
+    com = np.sum([m.body_mass[b] * d.xipos[b] for b in bodies], axis=0) / mass
     inertia = np.zeros((3, 3))
     for b in bodies:
         r = d.xipos[b] - com
