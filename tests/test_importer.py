@@ -151,6 +151,9 @@ def test_robot_show_prints_the_derived_quantities() -> None:
     assert 0 < derived["com_height_at_stance"] < derived["stance_length"] + spec.body.size[2]
     assert derived["reachable_clearance_min"] == 0.05
     assert derived["reachable_clearance_max"] == plans.reachable_max(spec)
+    assert (derived["wjbd_spring_stiffness"], derived["wjbd_spring_rest_length"]) == pytest.approx(
+        plans.spring(spec), rel=1e-9
+    )
     curves = json.loads(r.stdout)["torque_speed"]
     assert curves["knee"] == {
         "continuous_torque": 16.0,

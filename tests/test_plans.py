@@ -38,6 +38,24 @@ def test_wjbd_plan_squats_as_the_model_solves_and_keeps_the_posture_in_flight():
     assert paper.squat_length != p.squat_length  # another model, another squat
 
 
+def test_the_spring_is_the_original_codes_on_the_paper_robot_and_scales_by_similarity():
+    paper_spring = (plans.DEFAULT_STIFFNESS, plans.DEFAULT_REST_LENGTH)
+    assert plans.spring(SPEC) == pytest.approx(paper_spring, rel=1e-12)
+    heavy = robot.from_dict(
+        {"body": {"mass": 3 * SPEC.body.mass}, "leg": {"thigh_length": 0.33, "calf_length": 0.33}}
+    )
+    k, rest = plans.spring(heavy)
+    # the rest length keeps its share of the straight leg: 0.40 of 0.44 m
+    assert rest == pytest.approx(plans.DEFAULT_REST_LENGTH * 0.66 / SPEC.max_length, rel=1e-12)
+    # the spring force per lifted weight at a given share of the rest length is the paper's
+    ratio = plans.DEFAULT_STIFFNESS * plans.DEFAULT_REST_LENGTH / (SPEC.lifted_mass * SPEC.gravity)
+    assert k * rest / (heavy.lifted_mass * heavy.gravity) == pytest.approx(ratio, rel=1e-12)
+    assert k > plans.DEFAULT_STIFFNESS  # 3x the body on 1.5x the leg: stiffer
+    p = plans.wjbd_plan(heavy, 0.2)
+    assert isinstance(p.profile, profiles.Spring)
+    assert (p.profile.stiffness, p.profile.rest_length) == pytest.approx((k, rest), rel=1e-12)
+
+
 def test_wjbd_plan_stiffens_the_spring_where_the_deepest_squat_falls_short():
     top = plans.reachable_max(SPEC)
     p = plans.wjbd_plan(SPEC, top)

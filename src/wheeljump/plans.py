@@ -1,7 +1,8 @@
 """Jump plans: a method name and parameters -> a JumpPlan for the controller.
 
 Baselines (keep their torque steps on purpose):
-- ``wjbd``: the W-JBD virtual spring (K_s, rest length L_0); the squat depth is
+- ``wjbd``: the W-JBD virtual spring (K_s, rest length L_0: the original code's, scaled to
+  the robot by :func:`spring`); the squat depth is
   solved from the model for the desired clearance; the flight crouch returns to
   the squat posture. Where even the deepest squat (``min_length``) cannot reach
   the height with K_s (the default spring tops out near 0.45 m), the refined
@@ -36,8 +37,8 @@ from wheeljump.laws import CompliantLanding, SmoothTuckFlight, SoftLanding
 from wheeljump.robot import RobotSpec
 
 METHODS = ("wjbd", "velocity", "botp")
-DEFAULT_STIFFNESS = 1036.34  # N/m, the original code's virtual spring
-DEFAULT_REST_LENGTH = 0.40  # m, the original code's spring rest length
+DEFAULT_STIFFNESS = 1036.34  # N/m, the original code's virtual spring (on the paper's robot)
+DEFAULT_REST_LENGTH = 0.40  # m, the original code's spring rest length (on the paper's robot)
 DEFAULT_SQUAT = 0.20  # m, take-off posture of the velocity baseline and BOTP's default
 SMOOTH_TORQUE_RATE = 1500.0  # N·m/s: BOTP knee command slew limit (1.5 N·m per ms)
 
@@ -68,6 +69,20 @@ def check_height(spec: RobotSpec, height: float, cfg: ControllerConfig = Control
     return float(height)
 
 
+def spring(spec: RobotSpec) -> tuple[float, float]:
+    """The W-JBD virtual spring (K_s N/m, L_0 m) for ``spec``: the original code's spring,
+    scaled to the robot by dynamic similarity. Its rest length keeps its share of the
+    straight leg (L_0 / L_max) and its stiffness the ratio of spring force to the lifted
+    weight, K_s L_0 / (m_b g), that it has on the paper's robot (the default spec), so a
+    heavier robot gets a stiffer spring and a longer leg a longer one. On the paper's robot
+    it is the original code's spring exactly."""
+    paper = RobotSpec()
+    rest = DEFAULT_REST_LENGTH * spec.max_length / paper.max_length
+    weight_per_length = spec.lifted_mass * spec.gravity / rest
+    paper_weight_per_length = paper.lifted_mass * paper.gravity / DEFAULT_REST_LENGTH
+    return DEFAULT_STIFFNESS * weight_per_length / paper_weight_per_length, rest
+
+
 _REACH: dict[str, float] = {}
 
 
@@ -83,11 +98,15 @@ def wjbd_plan(
     spec: RobotSpec,
     height: float,
     model: str = "refined",
-    stiffness: float = DEFAULT_STIFFNESS,
-    rest_length: float = DEFAULT_REST_LENGTH,
+    stiffness: float | None = None,
+    rest_length: float | None = None,
     cfg: ControllerConfig = ControllerConfig(),
 ) -> JumpPlan:
-    """The W-JBD virtual-spring baseline for desired clearance ``height`` (m)."""
+    """The W-JBD virtual-spring baseline for desired clearance ``height`` (m); the spring
+    (``stiffness`` N/m, ``rest_length`` m) defaults to the robot's :func:`spring`."""
+    default_stiffness, default_rest = spring(spec)
+    stiffness = default_stiffness if stiffness is None else stiffness
+    rest_length = default_rest if rest_length is None else rest_length
     if model == "paper":
         squat = rest_length - wjbd.paper_squat_depth(spec, height, stiffness, rest_length)
     else:
@@ -112,7 +131,7 @@ def velocity_plan(
     """The original code's fallback: torque limit until the model's take-off speed."""
     lim = spec.actuators.knee_torque_limit
     if model == "paper":
-        v = wjbd.paper_takeoff_speed(spec, height, DEFAULT_REST_LENGTH, squat_length)
+        v = wjbd.paper_takeoff_speed(spec, height, spring(spec)[1], squat_length)
     else:
         v = wjbd.solve_takeoff_speed(
             spec, lambda th: profiles.Velocity(th, lim), height, squat_length, squat_length, cfg.tuck_time
@@ -350,7 +369,7 @@ def resolve(
     method: str | None = None,
     *,
     model: str = "refined",
-    stiffness: float = DEFAULT_STIFFNESS,
+    stiffness: float | None = None,
     plan_file: str | Path | None = None,
     study: str | None = None,
     storage: str | None = None,
@@ -364,7 +383,7 @@ def resolve(
         method: ``wjbd``, ``velocity`` or ``botp``; None picks botp when a plan file, a
             study or a library is given, else wjbd (see :func:`pick_method`).
         model: the W-JBD model (``refined`` or ``paper``) that plans the baselines.
-        stiffness: the virtual spring K_s (N/m) of the wjbd method.
+        stiffness: the virtual spring K_s (N/m) of the wjbd method (None: :func:`spring`'s).
         plan_file: a plan JSON (from ``wheeljump optimize --out``) for botp.
         study: a stored study whose best trial is the botp plan.
         storage: the storage URL of ``study`` (default: ``botp.DEFAULT_STORAGE``).

@@ -47,7 +47,7 @@ def print_result(data: dict, as_json: bool, title: str) -> None:
     console.print(table)
 
 
-# The choices are plans.METHODS, wjbd.MODELS and plans.DEFAULT_STIFFNESS, written out here
+# The choices are plans.METHODS and wjbd.MODELS, written out here
 # so that parsing a command line does not import the simulation stack (0.3 s).
 _PLAN_OPTIONS = (
     click.option(
@@ -63,9 +63,9 @@ _PLAN_OPTIONS = (
     click.option(
         "--stiffness",
         type=float,
-        default=1036.34,
-        show_default=True,
-        help="Virtual spring K_s (N/m) for --method wjbd.",
+        default=None,
+        help="Virtual spring K_s (N/m) for --method wjbd (default: the robot's, the original "
+        "code's 1036.34 N/m scaled by its lifted weight and leg length; `robot show` prints it).",
     ),
     click.option("--plan", "plan_file", type=str, default=None, help="Plan JSON for --method botp."),
 )

@@ -123,7 +123,8 @@ def jump(
         check_writable(save_trajectory, "--save-trajectory")
     spec = robot_spec(robot_file)
     scene, crossing, height = rolling_target(spec, height, speed, steps, obstacles, margin)
-    positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
+    if stiffness is not None:
+        positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
     if library_file is not None:  # a library gives a BOTP plan, whatever --method says
         method = "botp"
 

@@ -127,7 +127,8 @@ def render(
 
     spec = robot_spec(robot_file)
     scene, crossing, height = rolling_target(spec, height, speed, steps, obstacles, margin)
-    positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
+    if stiffness is not None:
+        positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
 
     @functools.cache
     def make_plan(h: float):

@@ -110,9 +110,7 @@ def robustness(
     pert = (rb.load(pert_file) if pert_file else rb.Perturbation()).scaled(perturb)
     if workers is None:
         workers = rb.default_workers()
-    plan = jump_plan(
-        spec, height, method, "refined", plans.DEFAULT_STIFFNESS, plan_file, study, storage, library_file
-    )
+    plan = jump_plan(spec, height, method, "refined", None, plan_file, study, storage, library_file)
     method = plans.pick_method(method, plan_file, study, library_file)
     bar = Progress(
         TextColumn(f"[bold]robustness {height:g} m {method}"),

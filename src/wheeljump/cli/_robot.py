@@ -59,18 +59,21 @@ def torque_speed_curves(spec: robot_mod.RobotSpec) -> dict[str, dict[str, float]
 
 
 def derived_quantities(spec: robot_mod.RobotSpec) -> dict[str, float]:
-    """Stance length (m), the CoM height above the axles there (m) and the reachable
-    clearance range (m): what a user checks an imported robot by."""
+    """Stance length (m), the CoM height above the axles there (m), the reachable
+    clearance range (m) and the W-JBD spring (N/m, m): what a user checks a robot by."""
     from wheeljump import kinematics, plans
     from wheeljump.controller import ControllerConfig
 
     cfg = ControllerConfig()
     stance = min(cfg.stance_length, spec.max_length - 1e-3)
+    stiffness, rest_length = plans.spring(spec)
     return {
         "stance_length": stance,
         "com_height_at_stance": kinematics.com_height(spec, stance),
-        "reachable_clearance_min": 0.05,
+        "reachable_clearance_min": plans.LEAST_CLEARANCE,
         "reachable_clearance_max": plans.reachable_max(spec, cfg),
+        "wjbd_spring_stiffness": stiffness,
+        "wjbd_spring_rest_length": rest_length,
     }
 
 
