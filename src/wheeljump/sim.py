@@ -594,7 +594,11 @@ def rolling_jump(
 MAX_RAISES = 6  # times jump_over may raise the apex of a jump over an obstacle
 RAISE_EXTRA = 0.005  # m added to each raise beyond the clearance missing
 MAX_RAISE = 0.05  # m, the largest single raise
-PUSH_SLACK = 0.01  # m the take-off point may miss either way and still clear (and land beyond)
+# s: the take-off may come this much late or early and still clear (and land beyond): 1 cm at
+# 1 m/s. A time, not a distance: what moves the take-off point is when the push acts (the
+# control step, the drives' delay, the odometry's trigger), so a slow run-up misses by less.
+# The nominal robot misses its planned point by at most 4.3 mm at 0.6-1.5 m/s.
+PUSH_SLACK_TIME = 0.01
 RAISE_TOLERANCE = 0.005  # m of the margin a path may miss before the apex is raised
 
 
@@ -614,7 +618,7 @@ def jump_over(
 
     The take-off point is chosen on the plan's own flat-ground path
     (:func:`moving.best_push_point`: the point that keeps the wheels farthest from it and
-    lands them beyond it even when the take-off is ``PUSH_SLACK`` late or early); when
+    lands them beyond it even when the take-off is ``PUSH_SLACK_TIME`` late or early); when
     their height over it there (:func:`moving.path_gap`, the metrics' edge clearance)
     falls short of the margin (within ``RAISE_TOLERANCE``; a slow run-up: the wheels rise
     while they pass the edge), the apex is raised by what is missing
@@ -634,11 +638,12 @@ def jump_over(
     needed = crossing.margin - RAISE_TOLERANCE  # m over the feature
     enough = crossing.margin + RAISE_TOLERANCE  # m: a raise that passes it by more is halved
     height, failed_at, passed = crossing.clearance, None, None
+    slack = PUSH_SLACK_TIME * speed  # m of the take-off point
     for _ in range(MAX_RAISES + 1):
         plan = replace(make_plan(height), descent_delay=crossing.descent_delay)
         run_ = make_run(height, plan) if make_run is not None else flat_run(spec, plan, speed)[1]
         guess = crossing.apex_x - run_.apex_distance
-        push_at, _, distance = moving.best_push_point(run_, feature, spec.wheel.radius, guess, PUSH_SLACK)
+        push_at, _, distance = moving.best_push_point(run_, feature, spec.wheel.radius, guess, slack)
         clear = moving.path_gap(run_, push_at, feature, spec.wheel.radius) if distance > 0 else distance
         if clear >= needed:
             passed = (height, plan, run_, push_at, clear)
