@@ -8,8 +8,9 @@ For each robot (the default robot, ``tests/data/upkie.toml``, ``tests/data/tita.
 
 - ``stand`` at the stance length (``wheeljump robot show``'s) for :data:`STAND_TIME` s
   with a push of 1 N·s per 7.8 kg of the robot's mass at mid-time: fell or not;
-- at 25, 50 and 75 % of its reachable clearance range (0.05 m to
-  ``plans.reachable_max``): the W-JBD jump (landed, height error, where it fell) and,
+- at 25, 50 and 75 % of its reachable clearance range (0.05 m to ``reach.reachable_max``,
+  as ``wheeljump robot show`` prints it): the W-JBD jump (landed, height error, where it
+  fell) and,
   with ``--full`` at all three heights or with ``--quick`` (the default) at 50 % only,
   a BOTP study of ``--trials`` trials (seed ``--seed``, early stop on; height error,
   landed, largest knee command step, trials to 0.5 %).
@@ -29,7 +30,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from wheeljump import botp, metrics, plans, robot, sim, trajectory
+from wheeljump import botp, metrics, plans, reach, robot, sim, trajectory
 from wheeljump.cli._robot import derived_quantities
 from wheeljump.errors import InputError
 from wheeljump.files import write_json_atomic
@@ -57,7 +58,7 @@ OTHER_BUILD: dict[str, dict[str, Any]] = {
     },
 }
 SHARES = (0.25, 0.50, 0.75)  # of the reachable clearance range
-LEAST_CLEARANCE = 0.05  # m, the least jump (plans.check_height)
+LEAST_CLEARANCE = plans.LEAST_CLEARANCE  # m, the least jump
 PUSH_PER_MASS = 1.0 / 7.8  # N·s per kg: 1 N·s on the default 7.8 kg robot
 STAND_TIME = 5.0  # s, as `wheeljump stand`'s default
 WJBD_TOLERANCE = 0.05  # |height error| of an accepted W-JBD jump
@@ -147,7 +148,7 @@ def botp_row(spec: robot.RobotSpec, height: float, trials: int, seed: int, url: 
 
 def heights_of(spec: robot.RobotSpec) -> tuple[float, list[float]]:
     """(reachable_max, the clearances at SHARES of the range), m, rounded to mm."""
-    top = plans.reachable_max(spec)
+    top = reach.reachable_max(spec)
     return top, [round(LEAST_CLEARANCE + s * (top - LEAST_CLEARANCE), 3) for s in SHARES]
 
 

@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wheeljump import botp, library, metrics, moving, perturbations, plans, robot, scene, sim
+from wheeljump import botp, library, metrics, moving, perturbations, plans, reach, robot, scene, sim
 from wheeljump import robustness as rb
 from wheeljump.errors import InputError
 from wheeljump.files import write_json_atomic
@@ -92,7 +92,7 @@ def jump_row(
     c = moving.first_crossing(sc, speed, MARGIN, spec.gravity, spec.wheel.radius)
     assert c is not None
     make_plan = make_plan or (lambda h: plans.resolve(spec, h, "wjbd"))
-    top = plans.reachable_max(spec)
+    top = reach.reachable_max(spec)
     tr, run, run_up, flown = sim.jump_over(
         spec, make_plan, speed, sc, c, top, plant=plant, disturbance=disturbance, make_run=make_run
     )

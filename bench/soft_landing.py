@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wheeljump import botp, plans, robot
+from wheeljump import botp, plans, reach, robot
 from wheeljump import robustness as rb
 from wheeljump.files import write_json_atomic
 
@@ -47,7 +47,7 @@ def spec_and_heights(name: str) -> tuple[robot.RobotSpec, list[float]]:
         return robot.RobotSpec(), list(DEFAULT_HEIGHTS)
     path = Path(name) if Path(name).suffix == ".toml" else ROBOTS_DIR / f"{name}.toml"
     spec = robot.load(path)
-    top = plans.reachable_max(spec)
+    top = reach.reachable_max(spec)
     return spec, [round(MIN_HEIGHT + 0.5 * (top - MIN_HEIGHT), 3)]
 
 

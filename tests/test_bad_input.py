@@ -6,7 +6,9 @@ what is valid, print nothing on stdout, show no traceback, write nothing (no
 ``--out`` file, no study database, no temporary file), and fail before any
 simulation: a guard (a ``sitecustomize`` on the children's path) makes
 ``wheeljump.sim.run`` end the process with exit code 99, so a command that would
-simulate or optimize before validating fails here.
+simulate or optimize before validating fails here. The one exception is the episode
+:mod:`wheeljump.reach` flies to measure the robot's reachable range: it validates a
+height (one episode per robot, a fraction of a second).
 
 The commands run as real processes, all launched at once on a thread pool when the
 module's fixture first runs (only the selected cases); each test reads its own result.
@@ -46,8 +48,14 @@ class _NoSimulation(importlib.abc.MetaPathFinder):
 
         def exec_module(module):
             load(module)
+            real_run = module.run
 
             def run(*args, **kwargs):
+                frame = sys._getframe(1)
+                while frame is not None:  # the reachable range's one episode validates a height
+                    if frame.f_globals.get("__name__") == "wheeljump.reach":
+                        return real_run(*args, **kwargs)
+                    frame = frame.f_back
                 sys.stderr.write("GUARD: a simulation started before the input was refused\\n")
                 sys.stderr.flush()
                 os._exit({SIMULATED})

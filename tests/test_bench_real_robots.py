@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from bench.real_robots import LEAST_CLEARANCE, SHARES, heights_of, robots, where_it_fell
-from wheeljump import plans, trajectory
+from wheeljump import reach, trajectory
 
 
 def test_the_robot_of_another_build_is_the_one_asked():
@@ -18,12 +18,12 @@ def test_the_robot_of_another_build_is_the_one_asked():
 def test_the_heights_are_shares_of_the_reachable_range():
     for spec in robots().values():
         top, heights = heights_of(spec)
-        assert top == plans.reachable_max(spec) and heights == sorted(heights)
+        assert top == reach.reachable_max(spec) and heights == sorted(heights)
         for share, h in zip(SHARES, heights, strict=True):
             assert h == pytest.approx(
                 LEAST_CLEARANCE + share * (top - LEAST_CLEARANCE), abs=5e-4 + 1e-9
             )  # rounded to mm
-            plans.check_height(spec, h)  # a height the commands accept
+            reach.check_height(spec, h)  # a height the commands accept
 
 
 def test_where_it_fell_names_the_phase_and_the_last_event():

@@ -92,14 +92,15 @@ def test_the_flight_trims_the_tuck_to_the_plans_nominal_apex():
 
 
 def test_a_jump_that_falls_exits_3_with_one_line():
-    """TITA's W-JBD push (the paper robot's spring) falls: the command says so and fails."""
+    """TITA's W-JBD jump to 0.311 m (75 % of its range) falls at touchdown: the command says
+    so and fails."""
     import subprocess
     import sys
     from pathlib import Path
 
     tita = Path(__file__).parent / "data" / "tita.toml"
     done = subprocess.run(
-        [sys.executable, "-m", "wheeljump.cli", "jump", "--robot", str(tita), "--height", "0.137", "--json"],
+        [sys.executable, "-m", "wheeljump.cli", "jump", "--robot", str(tita), "--height", "0.311", "--json"],
         capture_output=True,
         text=True,
         timeout=120,

@@ -23,6 +23,7 @@ IMPURE = (
     "importer",
     "importer.*",
     "sim",
+    "reach",
     "render",
     "render.*",
     "report",

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from wheeljump import metrics, motion, moving, plans, robot, scene, sim
+from wheeljump import metrics, motion, moving, plans, reach, robot, scene, sim
 from wheeljump.errors import InputError
 
 SPEC = robot.DEFAULT_ROBOT
@@ -88,7 +88,7 @@ def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
     sc = scene.parse(("0.15@1.0",))
     c = moving.first_crossing(sc, 1.0, 0.03, SPEC.gravity, R)
     tr, run, run_up, flown = sim.jump_over(
-        SPEC, lambda h: plans.resolve(SPEC, h, "wjbd"), 1.0, sc, c, plans.reachable_max(SPEC)
+        SPEC, lambda h: plans.resolve(SPEC, h, "wjbd"), 1.0, sc, c, reach.reachable_max(SPEC)
     )
     m = metrics.jump_metrics(tr, flown.clearance)
     s = metrics.scene_metrics(tr, SPEC.wheel.radius)

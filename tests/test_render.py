@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from wheeljump import model, moving, plans, render, report, robot, sim
+from wheeljump import model, moving, plans, reach, render, report, robot, sim
 from wheeljump import scene as scene_mod
 from wheeljump.errors import InputError
 
@@ -35,7 +35,7 @@ def step_rec():
     """A jump onto STEP while rolling at STEP_SPEED, recorded (as `render --speed 1 --step 0.25@1`)."""
     crossing = moving.first_crossing(STEP, STEP_SPEED, STEP_MARGIN, SPEC.gravity, SPEC.wheel.radius)
     assert crossing is not None
-    top = plans.reachable_max(SPEC)
+    top = reach.reachable_max(SPEC)
 
     def episode(on_step):
         return sim.jump_over(

@@ -41,7 +41,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from wheeljump import botp, metrics, motion, moving, plans, pool, profiles, sim, wjbd
+from wheeljump import botp, metrics, motion, moving, plans, pool, profiles, reach, sim, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 from wheeljump.files import read_text, write_json_atomic
@@ -348,7 +348,7 @@ def build(
     import optuna
 
     for h in heights:
-        plans.check_height(spec, h)
+        reach.check_height(spec, h)
     settings.check()
     pool.check_workers(workers)
     storage = botp.open_storage(storage_url)

@@ -46,13 +46,17 @@ SMOOTH_TORQUE_RATE = 1500.0  # N·m/s: BOTP knee command slew limit (1.5 N·m pe
 LEAST_CLEARANCE = 0.05  # m, the lowest jump asked for (below it the wheels barely leave the ground)
 
 
-def check_height(spec: RobotSpec, height: float, cfg: ControllerConfig = ControllerConfig()) -> float:
-    """Validate a desired wheel clearance (m) against the robot's reachable range."""
-    top = reachable_max(spec, cfg)
+def check_height(
+    spec: RobotSpec, height: float, cfg: ControllerConfig = ControllerConfig(), top: float | None = None
+) -> float:
+    """Validate a desired wheel clearance (m) against the robot's reachable range, up to
+    ``top`` (m; default the model's :func:`reachable_max`; :mod:`wheeljump.reach` caps it by
+    the simulated robot's)."""
+    top = reachable_max(spec, cfg) if top is None else top
     lo = LEAST_CLEARANCE
     if top < lo:
         raise InputError(
-            f"this robot cannot jump: the W-JBD model's highest wheel clearance at full knee "
+            f"this robot cannot jump: its highest wheel clearance at full knee "
             f"torque is {top:.3f} m, below the least jump of {lo:.2f} m; raise [actuators] "
             f"knee_torque_limit ({spec.actuators.knee_torque_limit:g} N·m) or lighten the robot"
         )

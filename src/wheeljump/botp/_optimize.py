@@ -82,8 +82,10 @@ def prepare(
     join: bool = False,
 ) -> str:
     """Check the inputs and create (or, with ``resume`` or ``join``, find) the study; its name."""
+    from wheeljump import reach  # MuJoCo: one simulation of the robot's highest push
+
     settings.check()
-    plans.check_height(spec, height)
+    reach.check_height(spec, height)
     pool.check_workers(workers)
     search_space(spec, settings.profile, settings.narrowed)  # an empty range: one-line error
     name = name or study_name(spec, height, settings.profile, settings)

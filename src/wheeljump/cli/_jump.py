@@ -138,10 +138,10 @@ def jump(
         tr, run, run_up = sim.rolling_jump(spec, make_plan(height), speed)
         out.update(speed=speed, apex_distance=run.apex_distance)
     else:
-        from wheeljump import plans
+        from wheeljump import reach
 
         make_run = None
-        top = plans.reachable_max(spec)
+        top = reach.reachable_max(spec)
         if library_file is not None:  # the library's take-off paths, if it has speeds
             from wheeljump import library
 
@@ -194,7 +194,7 @@ def jump(
 
 def rolling_target(spec, height, speed, steps, obstacles, margin):
     """(scene, crossing, desired clearance m) of a jump command's options, checked."""
-    from wheeljump import motion, moving, plans
+    from wheeljump import motion, moving, plans, reach
     from wheeljump import scene as scene_mod
     from wheeljump.controller import ControllerConfig
 
@@ -205,7 +205,7 @@ def rolling_target(spec, height, speed, steps, obstacles, margin):
             raise InputError(
                 "--height is required (the wheel clearance in m), or give a --step or --obstacle"
             )
-        plans.check_height(spec, height)
+        reach.check_height(spec, height)
         return sc, None, height
     if height is not None:
         raise InputError(
@@ -213,8 +213,10 @@ def rolling_target(spec, height, speed, steps, obstacles, margin):
         )
     if not (math.isfinite(margin) and 0.0 <= margin <= moving.MAX_MARGIN):
         raise InputError(f"--margin must be a clearance in [0, {moving.MAX_MARGIN:g}] m, got {margin}")
-    top = plans.reachable_max(spec)
-    scene_mod.check(sc, spec.wheel.radius + spec.body.size[0] / 2, top - margin)
+    start_clearance = spec.wheel.radius + spec.body.size[0] / 2  # m from the start to an edge
+    scene_mod.check(sc, start_clearance, plans.reachable_max(spec) - margin)  # before any simulation
+    top = reach.reachable_max(spec)
+    scene_mod.check(sc, start_clearance, top - margin)
     moving.check_one_jump(sc, speed, ONE_RUN_ROLL)
     crossing = moving.first_crossing(sc, speed, margin, spec.gravity, spec.wheel.radius)
     assert crossing is not None
@@ -224,7 +226,7 @@ def rolling_target(spec, height, speed, steps, obstacles, margin):
             f"jump to {crossing.clearance:.3f} m; this robot reaches at most {top:.3f} m: roll faster "
             f"or give a lower one"
         )
-    plans.check_height(spec, crossing.clearance)
+    reach.check_height(spec, crossing.clearance)
     cfg = ControllerConfig()  # the run-up a push just short of the edge needs (no simulation)
     ramp = motion.speed_change(spec, 0.0, speed, cfg.settle_time)
     moving.check_run_up(

@@ -102,13 +102,13 @@ def optimize(
     """BOTP: Bayesian optimization of the take-off plan for one height."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from wheeljump import botp, plans, profiles
+    from wheeljump import botp, plans, profiles, reach
     from wheeljump.files import check_writable
 
     if out_file:
         check_writable(out_file, "--out")
     spec = robot_spec(robot_file)
-    plans.check_height(spec, height)
+    reach.check_height(spec, height)
     profiles.check_name(profile)
     settings = botp.Settings(profile=profile, trials=trials, seed=seed)
     if patience is not None:

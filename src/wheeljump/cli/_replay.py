@@ -102,11 +102,11 @@ def robustness(
     """Replay a plan on randomly perturbed robots: the spread of its height error."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from wheeljump import plans
+    from wheeljump import plans, reach
     from wheeljump import robustness as rb
 
     spec = robot_spec(robot_file)
-    plans.check_height(spec, height)
+    reach.check_height(spec, height)
     pert = (rb.load(pert_file) if pert_file else rb.Perturbation()).scaled(perturb)
     if workers is None:
         workers = rb.default_workers()
