@@ -8,7 +8,7 @@ BOTP (a jump parameter library over the heights, resumable in
 - ``fig_*.png``: the paper's figures (trajectories at 0.3 m, objective against
   trial, optimal take-off speed against height with top-10 error bars, height
   error and energy against height, knee torque through stance and push-off,
-  knee angle, the afterimage);
+  knee angle, the landing's ground force, hard against soft, the afterimage);
 - ``report.md`` and a self-contained ``report.html`` (figures embedded).
 
 Headline ratios, defined as the paper's: height error reduction
@@ -16,6 +16,14 @@ Headline ratios, defined as the paper's: height error reduction
 (energy: knee work from push-off start to touchdown, push-off and flight); trials
 to converge: the mean over heights of ``trials_to_tolerance`` (first trial within
 0.5 %) and of the trial that found the answer.
+
+The landing (issue 15): at the heights of :data:`LANDING_HEIGHTS` among the run's, each
+BOTP plan lands as planned (hard: the compliant landing) and with the soft landing
+(:class:`~wheeljump.laws.SoftLanding`) ``botp.optimize_landing`` finds for its take-off
+(:data:`LANDING_TRIALS` trials, seed :data:`LANDING_SEED`: what ``wheeljump optimize
+--landing soft`` does). Both are set against the constant-force bound: stopping the body
+that fell from the apex clearance h with a constant leg force over the stroke D (the plan's
+landing leg length minus ``spec.leg.min_length``) takes ``M g (1 + h / D)``.
 """
 
 from __future__ import annotations
@@ -24,7 +32,7 @@ import base64
 import html
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,6 +42,7 @@ import numpy as np
 from wheeljump import botp, library, metrics, plans, robot, sim
 from wheeljump.files import write_json_atomic, write_text_atomic
 from wheeljump.robot import RobotSpec
+from wheeljump.trajectory import LANDING, Trajectory
 
 PAPER = {
     "height_error_reduction": 0.823,
@@ -45,6 +54,10 @@ FULL_HEIGHTS = (0.20, 0.25, 0.30, 0.35, 0.40, 0.45, 0.50)  # m
 QUICK_HEIGHTS = (0.20, 0.30, 0.40)  # m
 FULL_TRIALS, QUICK_TRIALS = 100, 60
 FIGURE_HEIGHT = 0.30  # m, the height of the trajectory, torque and history figures
+LANDING_HEIGHTS = (0.20, 0.30, 0.40, 0.50)  # m, the heights of the landing figure and table
+LANDING_TRIALS = botp.LANDING_TRIALS  # trials of each soft landing study (the CLI's default)
+LANDING_SEED = 0  # of the soft landing studies
+LANDING_FIGURE = "fig_landing_force.png"
 
 
 @dataclass(frozen=True)
@@ -65,6 +78,150 @@ class Row:
             "trial_of_best": self.trial_of_best,
             "trials_to_tolerance": self.trials_to_tolerance,
         }
+
+
+def landing_stroke_room(spec: RobotSpec, p: plans.BotpParams) -> float:
+    """D (m): the plan's landing leg length minus the lowest safe leg length, the stroke a
+    landing can stop the body in."""
+    return p.landing_length - spec.leg.min_length
+
+
+def force_bound_bw(height: float, stroke: float) -> float:
+    """The least constant leg force (body weights) that stops a body fallen ``height`` m
+    within ``stroke`` m: ``M g (h + D) = F D``, so ``F / (M g) = 1 + h / D``."""
+    return 1.0 + height / stroke
+
+
+@dataclass(frozen=True)
+class Landing:
+    """One height's BOTP take-off landing as planned (hard) and with a soft landing."""
+
+    height: float  # m, desired clearance (the h of the bound)
+    hard: metrics.JumpMetrics
+    hard_stroke: float  # m, D of the hard plan (:func:`landing_stroke_room`)
+    soft: metrics.JumpMetrics | None  # None: no feasible soft landing in the trials
+    soft_stroke: float | None  # m, D of the soft plan
+    trials: int  # of the soft landing study
+    soft_params: plans.BotpParams | None = None
+
+    @property
+    def hard_bound_bw(self) -> float:
+        return force_bound_bw(self.height, self.hard_stroke)
+
+    @property
+    def soft_bound_bw(self) -> float | None:
+        return None if self.soft_stroke is None else force_bound_bw(self.height, self.soft_stroke)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "height": self.height,
+            "hard": self.hard.as_dict(),
+            "hard_stroke": self.hard_stroke,
+            "hard_bound_bw": self.hard_bound_bw,
+            "soft": None if self.soft is None else self.soft.as_dict(),
+            "soft_stroke": self.soft_stroke,
+            "soft_bound_bw": self.soft_bound_bw,
+            "soft_params": None if self.soft_params is None else self.soft_params.as_dict(),
+            "trials": self.trials,
+        }
+
+
+def landing_case(
+    spec: RobotSpec,
+    height: float,
+    p: plans.BotpParams,
+    hard: Trajectory,
+    trials: int = LANDING_TRIALS,
+    seed: int = LANDING_SEED,
+) -> tuple[Landing, dict[str, Trajectory]]:
+    """The hard landing ``hard`` (the trajectory of ``botp_plan(spec, p)``) of the take-off
+    ``p`` at ``height`` (m) against its soft landing (``botp.optimize_landing``, ``trials``,
+    ``seed``): the :class:`Landing` and the trajectories by name (``hard``, ``soft``)."""
+    lr = botp.optimize_landing(spec, height, p, trials, seed=seed)
+    trs = {"hard": hard}
+    soft_stroke = None
+    if lr.params is not None:
+        trs["soft"] = sim.jump(spec, plans.botp_plan(spec, lr.params))
+        soft_stroke = landing_stroke_room(spec, lr.params)
+    row = Landing(
+        height,
+        metrics.jump_metrics(hard, height),
+        landing_stroke_room(spec, p),
+        lr.metrics,
+        soft_stroke,
+        lr.n_trials,
+        lr.params,
+    )
+    return row, trs
+
+
+def landing_force_bw(tr: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(time from touchdown in ms, both wheels' vertical ground force in body weights) from
+    the touchdown sample (the first of the landing phase) to ``landed`` (or the end)."""
+    landing = np.flatnonzero(tr.phase == LANDING)
+    if not len(landing) or tr.weight <= 0:
+        return np.zeros(0), np.zeros(0)
+    i0 = int(landing[0])
+    i1 = int(np.searchsorted(tr.time, tr.events["landed"])) + 1 if "landed" in tr.events else len(tr.time)
+    t_ms = (tr.time[i0:i1] - tr.time[i0]) * 1000.0
+    return t_ms, np.sum(tr.ground_force[i0:i1], axis=1) / tr.weight
+
+
+LANDING_HEADROOM = 1.35  # the landing figure's y range over its highest line (the legend's room)
+LANDING_STYLE = {"hard": ("C0", "hard (compliant)"), "soft": ("C3", "soft (SoftLanding)")}
+
+
+def landing_caption(trials: int = LANDING_TRIALS, seed: int = LANDING_SEED) -> str:
+    return (
+        "Vertical ground force through the landing (both wheels, touchdown to landed), hard "
+        "against soft landing of each BOTP plan; dashed: the constant-force bound 1 + h/D, with "
+        "D = the plan's landing leg length minus the lowest safe leg length (spec.leg.min_length); "
+        f"soft landings by botp.optimize_landing, {trials} trials, seed {seed}"
+    )
+
+
+def landing_figure(cases: Sequence[tuple[Landing, dict[str, Trajectory]]]) -> Any:
+    """One panel per height: the landing ground force (BW) against the time from touchdown
+    (ms), hard and soft, each with its bound ``1 + h/D`` (dashed, D in the legend)."""
+    from matplotlib.figure import Figure
+
+    ncols = min(len(cases), 2)
+    nrows = math.ceil(len(cases) / ncols)
+    fig = Figure(figsize=(6.0 * ncols, 3.6 * nrows + 0.5), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(nrows, ncols, sharey=True, squeeze=False)).ravel()
+    for ax, (row, trs) in zip(axes, cases, strict=False):
+        strokes = {"hard": row.hard_stroke, "soft": row.soft_stroke}
+        for name, tr in trs.items():
+            colour, label = LANDING_STYLE[name]
+            t_ms, force = landing_force_bw(tr)
+            m = row.hard if name == "hard" else row.soft
+            peak = "" if m is None else f", peak {m.landing_peak_force_bw:.1f} BW"
+            ax.plot(t_ms, force, colour, lw=1.0, label=f"{label}{peak}")
+            d = strokes[name]
+            if d is not None:
+                bound = force_bound_bw(row.height, d)
+                ax.axhline(
+                    bound,
+                    color=colour,
+                    ls="--",
+                    lw=0.9,
+                    label=f"bound {bound:.1f} BW (D = {1000 * d:.0f} mm)",
+                )
+        ax.axhline(1.0, color="0.5", lw=0.6, ls=":")
+        ax.set_title(f"h = {row.height:.2f} m", fontsize=10, loc="left")
+        ax.set_xlabel("time from touchdown (ms)")
+        ax.set_ylabel("ground force (body weights)")
+        ax.legend(fontsize=7.5, loc="upper right")
+    for ax in axes[len(cases) :]:
+        ax.set_visible(False)
+    top = max(max(line.get_ydata(orig=False).max() for line in ax.get_lines()) for ax in axes[: len(cases)])
+    axes[0].set_ylim(0.0, LANDING_HEADROOM * top)  # shared: room above the highest line for the legend
+    fig.suptitle(
+        "Landing ground force, both wheels; dashed: constant-force bound 1 + h/D,\n"
+        "D = landing leg length - spec.leg.min_length of the plan flown; dotted: 1 body weight",
+        fontsize=10,
+    )
+    return fig
 
 
 def headline(rows: list[Row]) -> dict[str, float | None]:
@@ -127,8 +284,13 @@ def reproduce(
         rows.append(Row(h, "botp", metrics.jump_metrics(tr_b, h), entry.n_trials, of_best, to_tol))
         trajectories[h] = (tr_w, tr_b, entry)
     head = headline(rows)
+    cases = []
+    for h in (h for h in heights if any(abs(h - x) < 1e-9 for x in LANDING_HEIGHTS)):
+        say(f"soft landing at {h:.2f} m ({LANDING_TRIALS} trials)")
+        _, tr_b, entry = trajectories[h]
+        cases.append(landing_case(spec, h, entry.params, tr_b))
     say("figures")
-    figures = _figures(spec, out, rows, trajectories, studies)
+    figures = _figures(spec, out, rows, trajectories, studies, cases)
     wall = time.perf_counter() - t0
     result = {
         "quick": quick,
@@ -139,9 +301,10 @@ def reproduce(
         "headline": head,
         "paper": PAPER,
         "figures": figures,
+        "landing": [row.as_dict() for row, _ in cases],
     }
     write_json_atomic(out / "results.json", result)
-    md = _markdown(rows, head, figures, quick, trials, wall)
+    md = _markdown(rows, head, figures, quick, trials, wall, [row for row, _ in cases])
     write_text_atomic(out / "report.md", md)
     write_text_atomic(out / "report.html", _html(md, out, figures))
     return result
@@ -157,7 +320,9 @@ def _studies(storage_url: str, lib: library.Library) -> dict[float, list]:
 
 
 # ---------------------------------------------------------------- figures
-def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies) -> dict[str, str]:
+def _figures(
+    spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies, landings=()
+) -> dict[str, str]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -254,7 +419,10 @@ def _figures(spec: RobotSpec, out: Path, rows: list[Row], trajectories, studies)
         ax.set(xlabel="time from push-off start (s); shaded: take-off phase", ylabel=ylabel, xlim=(-0.6, 0.6))
         ax.legend(fontsize=8)
         save(fig, name, f"{ylabel.split(' (')[0].capitalize()} through stance and push-off at {h0:.2f} m")
-    # 8. afterimage
+    # 8. the landing's ground force, hard against soft
+    if landings:
+        save(landing_figure(landings), LANDING_FIGURE, landing_caption())
+    # 9. afterimage
     try:
         from wheeljump import render
 
@@ -283,8 +451,44 @@ def _num(x: float | None) -> str:
     return "-" if x is None else f"{x:.1f}"
 
 
+def _pair(hard: float, soft: float | None, fmt: str) -> str:
+    """``hard / soft`` in ``fmt``; ``-`` for a missing soft value."""
+    return f"{hard:{fmt}} / {'-' if soft is None else format(soft, fmt)}"
+
+
+def landing_table(landings: Sequence[Landing]) -> list[str]:
+    """The markdown rows of the landing comparison, one per height (hard / soft)."""
+    lines = [
+        "| height (m) | peak force, hard / soft (BW) | bound 1 + h/D, hard / soft (BW) | "
+        "D, hard / soft (mm) | bounces | landing torque step (N·m/ms) | settle (s) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in landings:
+
+        def soft(key: str, r: Landing = r) -> float | None:
+            return None if r.soft is None else getattr(r.soft, key)
+
+        d_soft = None if r.soft_stroke is None else 1000 * r.soft_stroke
+        lines.append(
+            f"| {r.height:.2f} | "
+            f"{_pair(r.hard.landing_peak_force_bw, soft('landing_peak_force_bw'), '.2f')} | "
+            f"{_pair(r.hard_bound_bw, r.soft_bound_bw, '.2f')} | "
+            f"{_pair(1000 * r.hard_stroke, d_soft, '.0f')} | "
+            f"{_pair(r.hard.landing_bounces, soft('landing_bounces'), 'd')} | "
+            f"{_pair(r.hard.landing_torque_step, soft('landing_torque_step'), '.2f')} | "
+            f"{_pair(r.hard.settle_time, soft('settle_time'), '.2f')} |"
+        )
+    return lines
+
+
 def _markdown(
-    rows: list[Row], head: dict, figures: dict[str, str], quick: bool, trials: int, wall: float
+    rows: list[Row],
+    head: dict,
+    figures: dict[str, str],
+    quick: bool,
+    trials: int,
+    wall: float,
+    landings: Sequence[Landing] = (),
 ) -> str:
     lines = [
         "# wheeljump: the paper's results on our simulator",
@@ -329,6 +533,17 @@ def _markdown(
         "push-off and how much in the flight.",
         "",
     ]
+    if landings:
+        lines += [
+            "The landing of each BOTP plan, hard (the compliant landing it was optimized with) "
+            "against soft (laws.SoftLanding, found by botp.optimize_landing for its take-off, "
+            f"{landings[0].trials} trials, seed {LANDING_SEED}); the bound is the constant leg "
+            "force that stops the body fallen h within D, the plan's landing leg length minus "
+            "spec.leg.min_length:",
+            "",
+            *landing_table(landings),
+            "",
+        ]
     for name, caption in figures.items():
         lines += [f"## {caption}", "", f"![{caption}]({name})", ""]
     return "\n".join(lines)
