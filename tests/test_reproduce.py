@@ -99,6 +99,8 @@ def test_the_table_has_a_row_per_height_and_dashes_a_missing_soft_landing(case):
     assert hard_peak == pytest.approx(row.hard.landing_peak_force_bw, abs=0.005)
     assert soft_peak < hard_peak
     assert cells[2] == f"{row.hard_bound_bw:.2f} / {row.soft_bound_bw:.2f}"
+    assert cells[3] == f"{1000 * row.hard_stroke:.0f} / {1000 * row.soft_stroke:.0f}"  # D (mm)
+    assert cells[4] == f"{1000 * row.hard.landing_stroke:.0f} / {1000 * row.soft.landing_stroke:.0f}"
     lost_cells = [c.strip() for c in lines[3].strip("|").split("|")]
     assert lost_cells[0] == "0.40" and all(c.endswith(" / -") for c in lost_cells[1:])
     caption = reproduce.landing_caption()

@@ -460,8 +460,9 @@ def landing_table(landings: Sequence[Landing]) -> list[str]:
     """The markdown rows of the landing comparison, one per height (hard / soft)."""
     lines = [
         "| height (m) | peak force, hard / soft (BW) | bound 1 + h/D, hard / soft (BW) | "
-        "D, hard / soft (mm) | bounces | landing torque step (N·m/ms) | settle (s) |",
-        "|---|---|---|---|---|---|---|",
+        "D, hard / soft (mm) | stroke used, hard / soft (mm) | bounces | "
+        "landing torque step (N·m/ms) | settle (s) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in landings:
 
@@ -469,11 +470,13 @@ def landing_table(landings: Sequence[Landing]) -> list[str]:
             return None if r.soft is None else getattr(r.soft, key)
 
         d_soft = None if r.soft_stroke is None else 1000 * r.soft_stroke
+        used_soft = None if r.soft is None else 1000 * r.soft.landing_stroke
         lines.append(
             f"| {r.height:.2f} | "
             f"{_pair(r.hard.landing_peak_force_bw, soft('landing_peak_force_bw'), '.2f')} | "
             f"{_pair(r.hard_bound_bw, r.soft_bound_bw, '.2f')} | "
             f"{_pair(1000 * r.hard_stroke, d_soft, '.0f')} | "
+            f"{_pair(1000 * r.hard.landing_stroke, used_soft, '.0f')} | "
             f"{_pair(r.hard.landing_bounces, soft('landing_bounces'), 'd')} | "
             f"{_pair(r.hard.landing_torque_step, soft('landing_torque_step'), '.2f')} | "
             f"{_pair(r.hard.settle_time, soft('settle_time'), '.2f')} |"
@@ -535,11 +538,13 @@ def _markdown(
     ]
     if landings:
         lines += [
-            "The landing of each BOTP plan, hard (the compliant landing it was optimized with) "
+            "The landing of each BOTP plan, hard (the compliant landing the plan flies) "
             "against soft (laws.SoftLanding, found by botp.optimize_landing for its take-off, "
             f"{landings[0].trials} trials, seed {LANDING_SEED}); the bound is the constant leg "
             "force that stops the body fallen h within D, the plan's landing leg length minus "
-            "spec.leg.min_length:",
+            "spec.leg.min_length. The stroke used is the leg's compression after touchdown "
+            "(metrics.landing_stroke): where the compliant knees compress the leg further than "
+            "D, past min_length, a hard peak can lie below its bound.",
             "",
             *landing_table(landings),
             "",
