@@ -242,7 +242,7 @@ def headline(rows: list[Row]) -> dict[str, float | None]:
         "mean_trials_to_tolerance": (
             float(np.mean([n for n in ttt if n is not None])) if None not in ttt else None
         ),
-        "mean_trial_of_best": float(np.mean([b[h].trial_of_best for h in hs])),
+        "mean_trial_of_best": float(np.mean(np.array([b[h].trial_of_best for h in hs], dtype=float))),
         "mean_abs_height_error_wjbd": float(e_w),
         "mean_abs_height_error_botp": float(e_b),
     }
