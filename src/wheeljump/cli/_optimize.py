@@ -72,9 +72,10 @@ from wheeljump.errors import InputError
 @click.option(
     "--landing",
     type=click.Choice(["hard", "soft"]),
-    default="hard",
+    default="soft",
     show_default=True,
-    help="soft: then optimize a velocity-matched, force-shaped landing for the best take-off.",
+    help="soft: then optimize a velocity-matched, force-shaped landing for the best take-off "
+    "(stored in the plan); hard: the compliant landing (landing length = squat length).",
 )
 @click.option(
     "--out", "out_file", type=click.Path(dir_okay=False), default=None, help="Write the best plan as JSON."
