@@ -73,6 +73,20 @@ def landing_score(spec: RobotSpec, tr: Trajectory, m: metrics.JumpMetrics) -> tu
     return m.landing_peak_force_bw + SETTLE_WEIGHT * m.settle_time, max(c_knee, c_pitch, c_bounce)
 
 
+def landing_values(spec: RobotSpec, p: plans.BotpParams) -> dict[str, float]:
+    """Inverse of :func:`landing_params`: the searched values of ``p``'s soft landing, each
+    clipped to its search range."""
+    lo, stroke = spec.leg.min_length, spec.max_length - spec.leg.min_length
+    fall_time = math.sqrt(spec.max_length / spec.gravity)
+    x = {
+        "length": (p.landing_length - lo) / stroke,
+        "matching": p.landing["matching"],
+        "retract": p.landing["retract_time"] / fall_time,
+    }
+    ranges = {"length": LENGTH_RANGE, "matching": MATCHING_RANGE, "retract": RETRACT_RANGE}
+    return {k: min(max(v, ranges[k][0]), ranges[k][1]) for k, v in x.items()}
+
+
 def robot_score(m: metrics.JumpMetrics) -> float:
     """The objective of a landing on a perturbed robot of a robust study (its only constraint
     is that it landed: what the robots are judged on, ``bench/soft_landing.py``)."""
@@ -88,15 +102,24 @@ def optimize_landing(
     trials: int = LANDING_TRIALS,
     seed: int = 0,
     robots: Sequence[tuple[RobotSpec, sim.Disturbance]] = (),
+    start: plans.BotpParams | None = None,
+    takeoffs: Sequence[tuple[float, plans.BotpParams]] = (),
 ) -> LandingResult:
     """The soft landing of least peak force for the take-off of ``p`` at ``height`` (m);
-    with ``robots``, of least worst score over the nominal robot and them, landing on all."""
+    with ``robots``, of least worst score over the nominal robot and them, landing on all.
+    With ``start`` (a plan with a soft landing, e.g. a neighbouring height's), its landing
+    is the first trial (continuation), then the usual warm start. With ``takeoffs``
+    ((height m, plan) pairs, e.g. a library's take-offs between its grid heights), every
+    trial also lands from each of them: the objective is the worst of the nominal
+    landing's and theirs, feasible only if every one is (the metrics stay ``p``'s)."""
     import optuna
 
     limit_threads()
     quiet_optuna(optuna)
     sampler = optuna.samplers.GPSampler(seed=seed, deterministic_objective=True, n_startup_trials=4)
     study = optuna.create_study(direction="minimize", sampler=sampler)
+    if start is not None and start.landing:
+        study.enqueue_trial(landing_values(spec, start))
     study.enqueue_trial(WARM_START)
     history: list[dict[str, Any]] = []
     best: tuple[float, plans.BotpParams, metrics.JumpMetrics] | None = None
@@ -112,6 +135,10 @@ def optimize_landing(
         tr = sim.jump(spec, plan)
         m = metrics.jump_metrics(tr, height)
         value, feasibility = landing_score(spec, tr, m)
+        for h_other, p_other in takeoffs:
+            tr_o = sim.jump(spec, plans.botp_plan(spec, landing_params(spec, p_other, x)))
+            value_o, feasibility_o = landing_score(spec, tr_o, metrics.jump_metrics(tr_o, h_other))
+            value, feasibility = max(value, value_o), max(feasibility, feasibility_o)
         entry: dict[str, Any] = {"peak_bw": m.landing_peak_force_bw, "settle_time": m.settle_time}
         if robots:
             values, landed = [value], 0
