@@ -97,11 +97,24 @@ def test_keep_posture_moves_only_for_a_clear_gain():
 
 def test_summary_reports_quantiles_and_energy_monotonicity():
     rows = [
-        {"height": 0.2 + 0.01 * i, "height_error": e, "energy": energy, "landed": True, "recontacts": 0}
-        for i, (e, energy) in enumerate([(0.001, 30.0), (-0.003, 31.0), (0.0005, 30.5), (0.0, 32.0)])
+        {
+            "height": 0.2 + 0.01 * i,
+            "height_error": e,
+            "energy": energy,
+            "landed": True,
+            "recontacts": 0,
+            "landing_peak_force_bw": peak,
+            "landing_bounces": bounces,
+        }
+        for i, (e, energy, peak, bounces) in enumerate(
+            [(0.001, 30.0, 3.0, 0), (-0.003, 31.0, 4.5, 1), (0.0005, 30.5, 3.5, 0), (0.0, 32.0, 4.0, 0)]
+        )
     ]
     s = library.summary(rows)
     assert s["heights"] == 4 == s["landed"] and s["recontacts"] == 0
+    assert s["worst_landing_peak_force_bw"] == 4.5 and s["landing_bounces"] == 1
+    fell = [dict(r, landed=False, landing_peak_force_bw=20.0) if i == 3 else r for i, r in enumerate(rows)]
+    assert library.summary(fell)["worst_landing_peak_force_bw"] == 4.5  # over the landed jumps
     assert s["worst_abs_error"] == pytest.approx(0.003) and s["worst_height"] == pytest.approx(0.21)
     assert s["median_abs_error"] == pytest.approx(0.00075)
     assert s["energy_drop"] == pytest.approx(0.5 / 31.0) and s["energy_monotone"]  # 1.6 % < 2 %
@@ -171,3 +184,88 @@ def test_headline_ratios_are_the_papers_definitions():
     assert head["height_error_reduction"] == pytest.approx(1 - 0.001 / 0.04)
     assert head["energy_reduction"] == pytest.approx(0.5)
     assert head["mean_trials_to_tolerance"] == 10
+
+
+# ---------------------------------------------------------------- soft landings
+REPRODUCTION = "docs/reproduction/library.json"  # built before libraries had landings
+# params_at of that file by the code before soft landings (takeoff_speed m/s at 3 heights, and
+# the SHA-256 of json.dumps of params_at(h).as_dict() over its 121 dense heights)
+OLD_SPEEDS = {0.2125: 1.4068150675979858, 0.3375: 2.0501719701759837, 0.4875: 2.687134543315507}
+OLD_DENSE_SHA256 = "52b384eeece17a88e8f84a9f6ac00b6ce9be45e2730c4b1060207998733da6b0"
+LANDING_TRIALS = 8  # per height in these tests (the build's 30 take seconds each)
+
+
+def test_an_old_library_file_loads_and_interpolates_as_before(tmp_path):
+    import hashlib
+
+    spec = RobotSpec()
+    lib = library.load(REPRODUCTION, spec)
+    assert not lib.soft and all(e.landing_simulations == 0 for e in lib.entries)
+    for h, v in OLD_SPEEDS.items():
+        p = lib.params_at(spec, h)
+        assert p.takeoff_speed == v and p.landing == {} and p.landing_length == p.squat_length
+    dense = [lib.params_at(spec, h).as_dict() for h in library.dense_heights(lib)]
+    assert len(dense) == 121
+    assert hashlib.sha256(json.dumps(dense).encode()).hexdigest() == OLD_DENSE_SHA256
+    library.save(tmp_path / "again.json", lib)  # no new keys written for it
+    assert json.loads((tmp_path / "again.json").read_text()) == json.loads(open(REPRODUCTION).read())
+
+
+def _two_heights(spec: RobotSpec) -> library.Library:
+    """0.30 and 0.35 m of the reproduction library (one posture), with its knots between."""
+    full = library.load(REPRODUCTION, spec)
+    entries = tuple(e for e in full.entries if e.height in (0.3, 0.35))
+    cal = tuple(c for c in full.calibration if 0.3 < c[0] < 0.35)
+    return replace(full, entries=entries, calibration=cal, simulations=100)
+
+
+def test_soft_landings_interpolate_and_land_softer_with_the_same_take_off():
+    from wheeljump import metrics, sim
+
+    spec = RobotSpec()
+    hard = _two_heights(spec)
+    soft, rep = library.build_landings(spec, hard, trials=LANDING_TRIALS)
+    per_height = 2 * LANDING_TRIALS  # each trial lands from its take-off and the midpoint's
+    assert (rep.soft, rep.kept, rep.hard, rep.simulations) == (2, 0, 0, 2 * per_height)
+    assert soft.soft and soft.simulations == hard.simulations + 2 * per_height
+    for h, s in zip(hard.entries, soft.entries, strict=True):
+        assert s.landing_simulations == per_height and set(s.params.landing) == set(plans.LANDING_KEYS)
+        assert library._takeoff(s.params) == h.params and s.speed_ratio == h.speed_ratio  # take-off kept
+        assert abs(s.metrics["height_error"] - h.metrics["height_error"]) <= library.TAKEOFF_TOLERANCE
+        assert s.metrics["landing_bounces"] == 0
+    mid = 0.325
+    p_soft, p_hard = soft.params_at(spec, mid), hard.params_at(spec, mid)
+    assert library._takeoff(p_soft) == p_hard  # the landing alone is interpolated in addition
+    lo, hi = (e.params for e in soft.entries)
+    for k in plans.LANDING_KEYS:  # two knots: PCHIP is the straight line between them
+        assert min(lo.landing[k], hi.landing[k]) <= p_soft.landing[k] <= max(lo.landing[k], hi.landing[k])
+    for h in (0.3125, mid, 0.3375):  # the midpoint (each landing study also landed there) and two others
+        m_soft = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, soft.params_at(spec, h))), h)
+        m_hard = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, hard.params_at(spec, h))), h)
+        assert m_hard.landed and m_soft.landed and m_soft.landing_bounces == 0
+        # measured: 3.2-3.4 against 11.8-12.0 body weights; ask for a clear margin, not only "lower"
+        assert m_soft.landing_peak_force_bw < 0.5 * m_hard.landing_peak_force_bw
+        assert abs(m_soft.height_error - m_hard.height_error) <= 1e-6  # the same take-off
+    row = library.check(spec, soft, [h])[0]  # check reads the same metrics (of the last height)
+    assert row["landing_peak_force_bw"] == m_soft.landing_peak_force_bw and row["landing_bounces"] == 0
+    # a resumed build keeps them: nothing simulated, the same library
+    again, rep2 = library.build_landings(spec, hard, trials=LANDING_TRIALS, previous=soft)
+    assert again == soft and (rep2.kept, rep2.simulations) == (2, 0)
+    # a library whose entries do not all land soft interpolates the hard landing, as before
+    mixed = replace(soft, entries=(soft.entries[0], hard.entries[1]))
+    assert not mixed.soft and mixed.params_at(spec, mid) == p_hard
+
+
+def test_the_landing_continuation_starts_from_the_neighbours_landing():
+    from wheeljump import metrics, sim
+    from wheeljump.botp._landing import landing_params, landing_values
+
+    spec = RobotSpec()
+    p = _two_heights(spec).entries[0].params
+    x = {"length": 0.5, "matching": 0.4, "retract": 0.3}
+    assert landing_values(spec, landing_params(spec, p, x)) == pytest.approx(x, abs=1e-12)
+    start = landing_params(spec, p, {"length": 0.7, "matching": 0.7, "retract": 0.2})
+    first = botp.optimize_landing(spec, 0.3, p, trials=1, start=start).history[0]  # start's landing
+    warm = botp.optimize_landing(spec, 0.3, p, trials=1).history[0]  # the usual warm start
+    own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, start)), 0.3)
+    assert first["peak_bw"] == own.landing_peak_force_bw != warm["peak_bw"]

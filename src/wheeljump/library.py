@@ -22,6 +22,12 @@ it costs less than 2 % and need fewer trials per height.
   calibration knots): the model carries the height dependence, the ratio the
   few per cent the simulation differs by.
 
+- the soft landing (``laws.SoftLanding``, when every entry has one with the same
+  parameters: :func:`build_landings`): its landing length and each of its parameters by
+  the same PCHIP over height; otherwise the interpolated plan lands hard
+  (``laws.CompliantLanding``, landing length = squat length), as libraries without
+  landings always have.
+
 **Calibration** (in the build, none at jump time): each grid interval is tested
 at its midpoint; where the interpolated plan misses by more than
 :data:`REFINE_TOLERANCE` the ratio is calibrated there and both halves are
@@ -61,6 +67,7 @@ class Entry:
     metrics: dict[str, Any]  # the replayed jump's metrics (:class:`metrics.JumpMetrics`)
     study: str
     n_trials: int
+    landing_simulations: int = 0  # episodes its landing study simulated (0: none ran)
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -70,6 +77,7 @@ class Entry:
             "metrics": self.metrics,
             "study": self.study,
             "n_trials": self.n_trials,
+            **({"landing_simulations": self.landing_simulations} if self.landing_simulations else {}),
         }
 
 
@@ -115,6 +123,13 @@ class Library:
         p = self.posture_at(height)
         return replace(p, takeoff_speed=model_speed(spec, height, p) * self.ratio_at(height))
 
+    @property
+    def soft(self) -> bool:
+        """Whether every entry has a soft landing with the same parameters (then they are
+        interpolated; otherwise the interpolated plans land hard)."""
+        keys = {tuple(sorted(e.params.landing)) for e in self.entries}
+        return len(keys) == 1 and keys != {()}
+
     def posture_at(self, height: float) -> plans.BotpParams:
         """The interpolated plan without its take-off speed (set to 1 m/s)."""
         base = self.entries[0].params
@@ -123,8 +138,21 @@ class Library:
             for k in ("squat_length", "tuck_length", "tuck_time")
         }
         shape = {k: self._pchip([e.params.shape[k] for e in self.entries], height) for k in base.shape}
+        landing_length, landing = x["squat_length"], {}
+        if self.soft:
+            landing_length = self._pchip([e.params.landing_length for e in self.entries], height)
+            landing = {
+                k: self._pchip([e.params.landing[k] for e in self.entries], height) for k in base.landing
+            }
         return plans.BotpParams(
-            self.profile, 1.0, x["squat_length"], x["tuck_length"], x["squat_length"], shape, x["tuck_time"]
+            self.profile,
+            1.0,
+            x["squat_length"],
+            x["tuck_length"],
+            landing_length,
+            shape,
+            x["tuck_time"],
+            landing=landing,
         )
 
     def ratio_at(self, height: float) -> float:
@@ -200,6 +228,7 @@ def load(path: str | Path, spec: RobotSpec) -> Library:
                         dict(e["metrics"]),
                         str(e["study"]),
                         int(e["n_trials"]),
+                        int(e.get("landing_simulations", 0)),
                     )
                     for e in doc["entries"]
                 ),
@@ -220,6 +249,17 @@ def load(path: str | Path, spec: RobotSpec) -> Library:
     if not entries:
         raise InputError(f"library {p} has no heights yet (an interrupted first build?)")
     return lib
+
+
+def load_previous(path: str | Path, spec: RobotSpec) -> Library | None:
+    """The library at ``path`` if there is a readable one for ``spec`` (what a resumed build
+    keeps of it: its soft landings), else None."""
+    if not Path(path).is_file():
+        return None
+    try:
+        return load(path, spec)
+    except InputError:
+        return None
 
 
 def parse_heights(
@@ -485,6 +525,108 @@ def build_runs(spec: RobotSpec, lib: Library, speeds: list[float]) -> tuple[Libr
     return replace(lib, runs=grid, simulations=lib.simulations + n), n
 
 
+LANDING_SPAN = 0.5  # share of the way to each neighbouring grid height a landing must land from too
+TAKEOFF_TOLERANCE = 1e-9  # |height error| change a soft landing may make (its law acts after the apex)
+
+
+@dataclass(frozen=True)
+class LandingReport:
+    """What :func:`build_landings` did: entries with a soft landing (of them, kept from the
+    previous file), left hard (no feasible soft landing), and the episodes it simulated."""
+
+    soft: int
+    kept: int
+    hard: int
+    simulations: int
+
+
+def _takeoff(p: plans.BotpParams) -> plans.BotpParams:
+    """``p`` landing hard, as a library's take-off studies leave it."""
+    return replace(p, landing_length=p.squat_length, landing={})
+
+
+def build_landings(
+    spec: RobotSpec,
+    lib: Library,
+    trials: int = botp.LANDING_TRIALS,
+    seed: int = 0,
+    previous: Library | None = None,
+    out: str | Path | None = None,
+    continuation: bool = True,
+    span: float = LANDING_SPAN,
+) -> tuple[Library, LandingReport]:
+    """``lib`` with a soft landing per entry (``botp.optimize_landing`` of ``trials`` for its
+    take-off, ``seed``): where one is feasible the entry's params and metrics become the soft
+    plan's (the take-off is the same: its height error is checked within
+    :data:`TAKEOFF_TOLERANCE`), else the entry stays hard. An entry already searched, in
+    ``lib`` or in ``previous`` with the same take-off (a resumed build), is kept, not redone.
+
+    With ``continuation`` the heights go from the top down (:func:`continuation_order`) and
+    each landing study tries its neighbour's soft landing first. Each landing must also
+    land the library's (interpolated, calibrated) take-offs ``span`` of the way to the
+    neighbouring grid heights (``takeoffs`` of ``botp.optimize_landing``; 0: only its own),
+    so the interpolated landings between two grid heights blend two landings that both
+    land there. ``lib.simulations`` gains every entry's landing simulations; ``out``, when
+    given, is rewritten after every height.
+    """
+    searched = {e.height: e for e in lib.entries if e.landing_simulations}
+    for e in previous.entries if previous is not None else ():
+        mine = next((m for m in lib.entries if abs(m.height - e.height) < 1e-9), None)
+        if (
+            e.landing_simulations
+            and mine is not None
+            and mine.height not in searched
+            and _takeoff(e.params) == mine.params
+            and e.speed_ratio == mine.speed_ratio
+        ):
+            searched[mine.height] = replace(
+                mine, params=e.params, metrics=e.metrics, landing_simulations=e.landing_simulations
+            )
+    kept = len(searched)
+    done = dict(searched)
+    by_height = {e.height: e for e in lib.entries}
+    order = continuation_order(lib.heights) if continuation else [(h, None) for h in lib.heights]
+    n = 0
+
+    def library_now() -> Library:
+        entries = tuple(done.get(e.height, e) for e in lib.entries)
+        before = sum(e.landing_simulations for e in lib.entries)
+        return replace(
+            lib,
+            entries=entries,
+            simulations=lib.simulations - before + sum(e.landing_simulations for e in entries),
+        )
+
+    for h, nb in order:
+        if h in done:
+            continue
+        e = by_height[h]
+        neighbour = done.get(nb) if nb is not None else None
+        start = (
+            neighbour.params if neighbour is not None and continuation and neighbour.params.landing else None
+        )
+        i = lib.heights.index(h)
+        around = [round(h + span * (o - h), 10) for o in lib.heights[max(i - 1, 0) : i + 2] if o != h]
+        takeoffs = [(m, _takeoff(lib.params_at(spec, m))) for m in around] if span else []
+        res = botp.optimize_landing(
+            spec, h, _takeoff(e.params), trials, seed=seed, start=start, takeoffs=takeoffs
+        )
+        n_sims = res.n_trials * (1 + len(takeoffs))
+        n += n_sims
+        same = res.metrics is not None and (
+            abs(res.metrics.height_error - e.metrics["height_error"]) <= TAKEOFF_TOLERANCE
+        )  # else not this entry's take-off: it stays hard
+        if res.params is not None and res.metrics is not None and same:
+            done[h] = replace(e, params=res.params, metrics=res.metrics.as_dict(), landing_simulations=n_sims)
+        else:
+            done[h] = replace(e, params=_takeoff(e.params), landing_simulations=n_sims)
+        if out is not None:
+            save(out, library_now())
+    new = library_now()
+    soft = sum(bool(e.params.landing) for e in new.entries)
+    return new, LandingReport(soft, kept, len(new.entries) - soft, n)
+
+
 # ---------------------------------------------------------------- checking
 CHECK_STEP = 0.0025  # m between the heights `library check` jumps at by default
 ENERGY_DROP_TOLERANCE = 0.02  # energy "monotone in height": no drop beyond this share
@@ -517,6 +659,8 @@ def check(spec: RobotSpec, lib: Library, heights: list[float] | None = None) -> 
                 "max_torque_step": m.max_torque_step,
                 "landed": m.landed,
                 "recontacts": m.recontacts,
+                "landing_peak_force_bw": m.landing_peak_force_bw,
+                "landing_bounces": m.landing_bounces,
                 "takeoff_speed": p.takeoff_speed,
             }
         )
@@ -536,11 +680,13 @@ def energy_drop(heights: list[float], energies: list[float]) -> float:
 def summary(rows: list[dict]) -> dict[str, Any]:
     """Of :func:`check`'s rows: heights, landed, re-contacts, median, p95 and worst |height
     error| (relative), the energy's largest fall with height and whether it is within
-    :data:`ENERGY_DROP_TOLERANCE`."""
+    :data:`ENERGY_DROP_TOLERANCE`, the landings' worst peak ground force (body weights,
+    over the landed jumps; nan if none landed) and their bounces."""
     import numpy as np
 
     err = np.abs([r["height_error"] for r in rows])
     drop = energy_drop([r["height"] for r in rows], [r["energy"] for r in rows])
+    peaks = [r["landing_peak_force_bw"] for r in rows if r["landed"]]
     return {
         "heights": len(rows),
         "landed": sum(bool(r["landed"]) for r in rows),
@@ -551,4 +697,6 @@ def summary(rows: list[dict]) -> dict[str, Any]:
         "worst_height": float(rows[int(np.argmax(err))]["height"]),
         "energy_drop": drop,
         "energy_monotone": drop <= ENERGY_DROP_TOLERANCE,
+        "worst_landing_peak_force_bw": float(max(peaks)) if peaks else math.nan,
+        "landing_bounces": sum(int(r["landing_bounces"]) for r in rows),
     }
