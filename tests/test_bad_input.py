@@ -303,6 +303,16 @@ CASES = [
         "not a directory",
         absent=("opt2.db",),
     ),
+    # ---- library build
+    c(
+        "library-soft-landing-rolling",
+        "library build --heights 0.2,0.3 --speeds 0:1:0.5 --landing soft "
+        "--storage sqlite:///{d}/{id}.db --out {d}/{id}.json",
+        "--landing soft",
+        "--speeds",
+        "step's top",
+        absent=OPT_ABSENT,
+    ),
     # ---- plot and render
     c(
         "plot-missing-file",

@@ -4,6 +4,7 @@ height to height) and check it densely between its grid heights."""
 from __future__ import annotations
 
 import json
+import math
 import sys
 
 import click
@@ -45,7 +46,16 @@ def library_group() -> None:
     type=str,
     default=None,
     help="Rolling speeds (m/s, start:stop:step or a comma list): store the take-off paths of "
-    "moving jumps at every height and speed.",
+    "moving jumps at every height and speed (then the landing is hard: see --landing).",
+)
+@click.option(
+    "--landing",
+    type=click.Choice(["hard", "soft"]),
+    default=None,
+    help="soft (the default): then BOTP of a soft landing (laws.SoftLanding, botp.optimize_landing) "
+    "per height, interpolated between them; hard: the compliant "
+    "landing. With --speeds only hard (the default there): a soft landing plans its "
+    "touchdown on flat ground, and a rolling jump lands on a step's top.",
 )
 @click.option(
     "--out",
@@ -54,8 +64,9 @@ def library_group() -> None:
     type=click.Path(dir_okay=False),
     help="Library JSON to write (rewritten after every finished height).",
 )
-def library_build(heights, trials, profile, workers, robot_file, storage, seed, speeds, out_file):
-    """Run BOTP per height (resumable; the same command resumes) and store the library."""
+def library_build(heights, trials, profile, workers, robot_file, storage, seed, speeds, landing, out_file):
+    """Run BOTP per height (resumable; the same command resumes) and store the library;
+    then, with a soft landing (the default without --speeds), BOTP of each height's landing."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from wheeljump import botp, library, motion, profiles
@@ -67,6 +78,12 @@ def library_build(heights, trials, profile, workers, robot_file, storage, seed, 
         speed_grid = library.parse_heights(speeds, "--speeds", "speeds in m/s", lowest=0.0)
         for v in speed_grid:
             motion.check_speed(v, "--speeds")
+        if landing == "soft":
+            raise InputError(
+                "--landing soft cannot go with --speeds: a soft landing plans its touchdown on "
+                "flat ground and a rolling jump lands on a step's top; leave out --landing (hard)"
+            )
+    landing = landing or ("hard" if speed_grid is not None else "soft")
     profiles.check_name(profile)
     settings = botp.Settings(profile=profile, trials=trials, seed=seed).check()
     storage = storage or botp.DEFAULT_STORAGE
@@ -84,7 +101,16 @@ def library_build(heights, trials, profile, workers, robot_file, storage, seed, 
         def show(p: library.BuildProgress) -> None:
             bar.update(task, completed=p.trials_done, heights=f"{p.heights_done}/{p.heights}")
 
+        previous = library.load_previous(out_file, spec) if landing == "soft" else None
         lib, interrupted = library.build(spec, grid, settings, storage, out_file, workers, show)
+    if landing == "soft" and not interrupted and len(lib.entries) == len(grid):
+        with Console(stderr=True).status("BOTP of the landings", spinner="dots"):
+            lib, rep = library.build_landings(spec, lib, seed=seed, previous=previous, out=out_file)
+        library.save(out_file, lib)
+        click.echo(
+            f"soft landings: {rep.soft}/{len(grid)} heights ({rep.simulations} simulations, "
+            f"{rep.kept} heights kept from {out_file}); {rep.hard} land hard (no feasible soft landing)"
+        )
     if speed_grid is not None and not interrupted and len(lib.entries) == len(grid):
         lib, n = library.build_runs(spec, lib, speed_grid)
         library.save(out_file, lib)
@@ -94,13 +120,14 @@ def library_build(heights, trials, profile, workers, robot_file, storage, seed, 
             "height": e.height,
             "height_error": e.metrics["height_error"],
             "energy": e.metrics["energy"],
+            "landing_peak_force_bw": e.metrics.get("landing_peak_force_bw", math.nan),
             "n_trials": e.n_trials,
         }
         for e in lib.entries
     ]
     _table(rows, f"library {out_file} ({len(lib.entries)}/{len(grid)} heights)")
     if lib.simulations:
-        click.echo(f"simulations: {lib.simulations} (trials, replays and calibration)")
+        click.echo(f"simulations: {lib.simulations} (trials, replays, calibration and landing trials)")
     if interrupted:
         click.echo(
             f"interrupted; {len(lib.entries)} heights saved in {out_file}; resume with the same command",
@@ -121,7 +148,8 @@ def library_build(heights, trials, profile, workers, robot_file, storage, seed, 
 @click.option("--json", "as_json", is_flag=True)
 def library_check(library_file, heights, robot_file, as_json):
     """Jump at heights between the grid points with interpolated plans: per-height errors,
-    then median, p95 and worst |height error| and the energy's monotonicity in height."""
+    then median, p95 and worst |height error|, the energy's monotonicity in height and the
+    landings' worst peak ground force and bounces."""
     from wheeljump import library
 
     spec = robot_spec(robot_file)
@@ -146,7 +174,8 @@ def library_check(library_file, heights, robot_file, as_json):
         f"p95 {100 * s['p95_abs_error']:.3f} %, worst {100 * s['worst_abs_error']:.3f} % "
         f"(at {s['worst_height']:.4f} m); energy's largest fall with height "
         f"{100 * s['energy_drop']:.2f} % ({'' if s['energy_monotone'] else 'not '}monotone "
-        f"within {100 * library.ENERGY_DROP_TOLERANCE:g} %)"
+        f"within {100 * library.ENERGY_DROP_TOLERANCE:g} %); landings: worst peak ground force "
+        f"{s['worst_landing_peak_force_bw']:.2f} body weights, {s['landing_bounces']} bounces"
     )
 
 
