@@ -81,6 +81,8 @@ def _optimize(url: str, name: str, trials: int, *extra: str) -> list[str]:
         str(trials),
         "--patience",
         "0",
+        "--landing",
+        "hard",  # the take-off study is what is shared; the landing's would follow in each
         "--json",
         *extra,
     ]

@@ -16,7 +16,7 @@ import sys
 import mujoco
 import pytest
 
-from wheeljump import botp, metrics, model, plans, sim
+from wheeljump import botp, metrics, model, plans, reach, sim
 from wheeljump.robot import RobotSpec
 
 SPEC = RobotSpec()
@@ -52,8 +52,11 @@ def _sink(d):
     mujoco.mj_kinematics(MODEL, d)
 
 
-def _nan_force(d):
-    d.qfrc_applied[0] = math.nan  # the next mj_step's acceleration is NaN
+def _huge_force(d):
+    # The next mj_step's acceleration is beyond MuJoCo's limit (mjMAXVAL, 1e10): it warns of a
+    # bad acceleration and resets the data. (A NaN force did that up to MuJoCo 4.1; from 4.2
+    # it propagates into the state instead, which is the non-finite-state fault above.)
+    d.qfrc_applied[0] = 1e20  # N
 
 
 FAULTS = {  # name: (injection, reason, steps after the injection until the fault shows)
@@ -62,7 +65,7 @@ FAULTS = {  # name: (injection, reason, steps after the injection until the faul
     "exploding-velocity": (_fast_body, "exploding velocity (1e+04 > 500)", 0),
     "exploding-wheel": (_fast_wheel, "exploding wheel speed (1e+05 > 5000 rad/s)", 0),
     "runaway-penetration": (_sink, "runaway wheel penetration", 0),
-    "bad-acceleration": (_nan_force, "bad acceleration (MuJoCo warning)", 1),
+    "bad-acceleration": (_huge_force, "bad acceleration (MuJoCo warning)", 1),
 }
 
 
@@ -114,7 +117,7 @@ def test_a_fault_in_the_first_steps_still_gives_metrics(fault):
 
 def test_mujoco_warnings_go_to_the_fault_not_the_terminal(tmp_path, monkeypatch, capfd):
     monkeypatch.chdir(tmp_path)
-    tr, _ = _jump_with(_nan_force, 300)
+    tr, _ = _jump_with(_huge_force, 300)
     assert tr.diverged == "bad acceleration (MuJoCo warning)"
     out, err = capfd.readouterr()
     assert "QACC" not in out + err
@@ -174,6 +177,7 @@ def test_evaluate_turns_an_exception_into_an_infeasible_trial(monkeypatch, exc):
 
 
 def test_a_study_of_diverging_trials_finishes_without_an_answer(monkeypatch, tmp_path):
+    reach.reachable_max(SPEC)  # the robot's range, measured before its trials diverge
     monkeypatch.setattr(sim, "jump", _diverging_jump)
     res = botp.optimize(SPEC, HEIGHT, botp.Settings(trials=3, patience=0), f"sqlite:///{tmp_path / 's.db'}")
     assert res.n_trials == 3 and res.params is None and res.metrics is None

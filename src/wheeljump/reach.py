@@ -31,12 +31,18 @@ def top_push_plan(spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -
 
 def simulated_max(spec: RobotSpec) -> float:
     """Wheel clearance (m) of :func:`top_push_plan` flown in simulation, rounded down to mm
-    (0 when it does not lift off). One episode per robot, cached."""
+    (0 when it does not lift off; ``inf`` when the simulation fails before the apex, so the
+    model's range stands and the jump asked for reports that fault; a fault in the landing,
+    which a push this hard can cause, leaves the clearance measured). One episode per robot,
+    cached."""
     key = spec.hash()
     if key not in _SIMULATED:
         tr = sim.jump(spec, top_push_plan(spec))
-        clearance = metrics.jump_metrics(tr, plans.LEAST_CLEARANCE).wheel_clearance
-        _SIMULATED[key] = math.floor(max(clearance, 0.0) * 1000) / 1000
+        if tr.diverged is not None and "apex" not in tr.events:
+            _SIMULATED[key] = math.inf
+        else:
+            clearance = metrics.jump_metrics(tr, plans.LEAST_CLEARANCE).wheel_clearance
+            _SIMULATED[key] = math.floor(max(clearance, 0.0) * 1000) / 1000
     return _SIMULATED[key]
 
 
