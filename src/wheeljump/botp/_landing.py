@@ -50,10 +50,15 @@ class LandingResult:
     history: list[dict[str, Any]]  # per trial: peak_bw, settle_s, feasible (and robots_landed)
 
 
+def _units(spec: RobotSpec) -> tuple[float, float, float]:
+    """(shortest leg m, leg stroke m, fall time s): what the searched values are shares of."""
+    lo, stroke = spec.leg.min_length, spec.max_length - spec.leg.min_length
+    return lo, stroke, math.sqrt(spec.max_length / spec.gravity)
+
+
 def landing_params(spec: RobotSpec, p: plans.BotpParams, x: dict[str, float]) -> plans.BotpParams:
     """The take-off ``p`` with the soft landing of searched values ``x`` (see the module)."""
-    lo, stroke = spec.leg.min_length, spec.max_length - spec.leg.min_length
-    fall_time = math.sqrt(spec.max_length / spec.gravity)
+    lo, stroke, fall_time = _units(spec)
     return replace(
         p,
         landing_length=lo + x["length"] * stroke,
@@ -76,8 +81,7 @@ def landing_score(spec: RobotSpec, tr: Trajectory, m: metrics.JumpMetrics) -> tu
 def landing_values(spec: RobotSpec, p: plans.BotpParams) -> dict[str, float]:
     """Inverse of :func:`landing_params`: the searched values of ``p``'s soft landing, each
     clipped to its search range."""
-    lo, stroke = spec.leg.min_length, spec.max_length - spec.leg.min_length
-    fall_time = math.sqrt(spec.max_length / spec.gravity)
+    lo, stroke, fall_time = _units(spec)
     x = {
         "length": (p.landing_length - lo) / stroke,
         "matching": p.landing["matching"],
