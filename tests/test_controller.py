@@ -296,13 +296,24 @@ def test_a_stroke_stops_the_body_within_its_distance_with_bounded_deceleration()
     assert all(b <= a + 1e-12 for a, b in zip(speeds, speeds[1:], strict=False))  # slows only
 
 
-def test_an_approach_meets_the_touchdown_length_and_rate_continuously():
-    from wheeljump.laws import Approach
-    from wheeljump.postures import HeightTrajectory
+def test_a_glide_meets_the_touchdown_length_and_rate_continuously():
+    import numpy as np
 
-    ext = HeightTrajectory(0.15, 0.33, 1.0, 0.1)  # m, m, s, s
-    ap = Approach(ext, touchdown_length=0.30, touchdown_rate=-1.2, touchdown_time=1.25, retract_time=0.06)
-    assert ap.at(1.25) == pytest.approx((0.30, -1.2))  # the planned touchdown state
-    before, after = ap.at(1.25 - 0.06 - 1e-9), ap.at(1.25 - 0.06 + 1e-9)
-    assert before == pytest.approx(after, abs=1e-6)  # hold -> retraction without a step
-    assert ap.at(1.27)[0] == pytest.approx(0.30 - 1.2 * 0.02)  # a late ground: keep retracting
+    from wheeljump.laws import Glide
+
+    g = Glide(start=0.15, end=0.30, rate=-1.2, end_time=1.25, duration=0.12, overrun=0.03)
+    assert g.at(1.0) == pytest.approx((0.15, 0.0))  # holds the tuck before the move
+    assert g.at(1.25) == pytest.approx((0.30, -1.2))  # the planned touchdown state
+    assert g.accel(1.25 - 1e-9) == pytest.approx(0.0, abs=1e-3)  # arriving without acceleration
+    assert g.at(1.27)[0] == pytest.approx(0.30 - 1.2 * 0.02)  # a late ground: keep retracting
+    assert g.at(1.30) == pytest.approx((0.30 - 1.2 * 0.03, 0.0))  # then hold
+    t = np.arange(1.10, 1.26, 1e-5)
+    x, v, a = g.profile(t)
+    assert np.max(np.abs(np.diff(x))) < 1e-4 and np.max(np.abs(np.diff(v))) < 1e-2  # continuous
+    jerk = np.abs(np.diff(a)) / 1e-5
+    # the least-jerk move: its steepest jerk below a quintic's with the same ends
+    from wheeljump import kinematics
+
+    xq = [kinematics.quintic(0.30, 1.2, 0.15, 0.12, 1.25 - ti) for ti in t]
+    aq = np.gradient(np.gradient([q[0] for q in xq], t), t)
+    assert jerk.max() < 0.8 * np.max(np.abs(np.gradient(aq, t)[50:-50]))

@@ -374,11 +374,19 @@ class Controller:
         kd: float,
         knee_offset: float = 0.0,
         knee_rate: float = math.inf,
+        measured_posture: bool = False,
     ) -> Commands:
         """Balance on the wheels with the legs on the posture at ``length`` (m); the knees'
         ``knee_offset`` (N·m) on top of the gravity feed-forward, slewed at ``knee_rate``
-        (N·m/s) in the drives."""
+        (N·m/s) in the drives. With ``measured_posture``, the hips and the balance take the
+        posture of the leg as it is (its measured length and rate), the knees still track
+        ``length``: for soft knees that may lag their reference."""
         hips, knees = self.joint_commands(length, rate, kp, kd, knee_offset)
+        if measured_posture:
+            length = self.leg_length(s)
+            q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
+            rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(self.spec, q_knee)
+            hips, _ = self.joint_commands(length, rate, kp, kd)
         return _pack(hips, _slew(knees, knee_rate), self.wheels.torques(s, length))
 
     # ---- the step -----------------------------------------------------------

@@ -223,6 +223,63 @@ def quintic_accel(x0: float, v0: float, x1: float, duration: float, t: float) ->
     return t * (6 * a3 + t * (12 * a4 + t * 20 * a5))
 
 
+def least_jerk_knots(delta: float, v1: float, duration: float) -> tuple[float, float, float]:
+    """The accelerations (m/s^2) at a quarter, half and three quarters of ``duration`` (s) of
+    the move by ``delta`` (m) from rest to ``v1`` (m/s), both ends without acceleration, whose
+    acceleration is linear between them (and zero at both ends) and whose steepest jerk is
+    least: the jerk-limited move (for a move from rest to rest, the bang-bang jerk of 32
+    ``delta`` / ``duration``^3 at most, against a quintic's 60).
+
+    With h the quarter and knots a1, a2, a3: the speed gained is ``h (a1 + a2 + a3)`` and
+    the distance ``h^2 (3 a1 + 2 a2 + a3)``; a2 is searched (the steepest jerk is convex in it).
+    """
+    h = duration / 4.0
+    p = delta / (h * h) - v1 / h  # = 2 a1 + a2
+    q = v1 / h  # = a1 + a2 + a3
+
+    def knots(a2: float) -> tuple[float, float, float]:
+        a1 = 0.5 * (p - a2)
+        return a1, a2, q - a1 - a2
+
+    def steepest(a2: float) -> float:
+        a1, a2, a3 = knots(a2)
+        return max(abs(a1), abs(a2 - a1), abs(a3 - a2), abs(a3))
+
+    lo, hi = -4.0 * (abs(p) + abs(q)) - 1.0, 4.0 * (abs(p) + abs(q)) + 1.0
+    golden = 0.5 * (math.sqrt(5.0) - 1.0)
+    for _ in range(80):  # golden-section search of a convex function
+        m1, m2 = hi - golden * (hi - lo), lo + golden * (hi - lo)
+        if steepest(m1) <= steepest(m2):
+            hi = m2
+        else:
+            lo = m1
+    return knots(0.5 * (lo + hi))
+
+
+def least_jerk_profile(
+    x0: float, delta: float, v1: float, duration: float, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x, x', x'') at the times ``t`` (s from the start, clipped to the move) of the move of
+    :func:`least_jerk_knots` from ``x0`` (m)."""
+    h = duration / 4.0
+    acc = (0.0, *least_jerk_knots(delta, v1, duration), 0.0)
+    u = np.clip(np.asarray(t, dtype=float), 0.0, duration)
+    k = np.minimum((u / h).astype(int), 3)  # segment
+    s = u - k * h  # s into it
+    # speed and position at the knots (the acceleration linear on each quarter)
+    v_k, x_k = [0.0], [x0]
+    for i in range(4):
+        a0, a1 = acc[i], acc[i + 1]
+        x_k.append(x_k[-1] + v_k[-1] * h + h * h * (a0 / 3.0 + a1 / 6.0))
+        v_k.append(v_k[-1] + 0.5 * h * (a0 + a1))
+    a_lo, a_hi = np.array(acc[:4])[k], np.array(acc[1:])[k]
+    slope = (a_hi - a_lo) / h
+    a = a_lo + slope * s
+    v = np.array(v_k[:4])[k] + a_lo * s + 0.5 * slope * s * s
+    x = np.array(x_k[:4])[k] + np.array(v_k[:4])[k] * s + 0.5 * a_lo * s * s + slope * s**3 / 6.0
+    return x, v, a
+
+
 @dataclass(frozen=True)
 class Tuck:
     """The flight tuck of the leg length: brake, then tuck; continuous in length, rate and

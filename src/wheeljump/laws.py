@@ -351,8 +351,15 @@ class CompliantLanding:
 
 LANDING_FLOOR = 0.15  # of the leg stroke above min_length: the shortest leg a soft landing plans
 STROKE_SHARE = 0.8  # of the stroke from touchdown to LANDING_FLOOR the planned stop uses
-MIN_EXTEND_SHARE = 0.4  # of extend_time: the shortest extension before a matched touchdown
-MIN_RETRACT_SHARE = 0.25  # of the plan's retract_time: the shortest retraction (else none)
+GLIDE_TORQUE_SHARE = 0.8  # of the knee torque limit: the most the glide's inertial feed-forward asks
+GLIDE_SLEW_SHARE = 0.8  # of the plan's knee torque slew limit: the steepest that feed-forward gets
+GLIDE_BISECTIONS = 7  # halvings of the degradation searched, if the plan's glide cannot be flown
+GLIDE_SHORTER = 8  # touchdown lengths tried below the safe one, down to LANDING_FLOOR, if none glides
+EARLY_TOUCHDOWN = 0.010  # s, how much earlier than predicted a touchdown may come (the leg's lag)
+TOUCHDOWN_MARGIN = 0.015  # s, the matched retraction before the predicted touchdown (it may come early)
+OVERRUN_TIME = 0.03  # s, the matched retraction goes on past the predicted touchdown (it may come late)
+STROKE_DECEL_SHARE = 0.6  # of the knees' deceleration: the most a degraded touchdown's stroke asks
+GLIDE_QUICKER = (1.0, 0.8, 0.64, 0.5)  # glide durations tried, shares of the longest, if it passes the reach
 
 
 @dataclass(frozen=True)
@@ -420,113 +427,166 @@ class Stroke:
 
 
 @dataclass(frozen=True)
-class Approach:
-    """The leg from the apex to a velocity-matched touchdown: a quintic extension from the
-    apex to the approach length, a hold, then a retraction that reaches the touchdown
-    length at the predicted touchdown time moving at ``touchdown_rate`` (m/s, < 0: the
-    wheels rise against the fall), continued at that rate for ``overrun`` s if the ground
-    comes late."""
+class Glide:
+    """The leg from the apex to a velocity-matched touchdown: it holds ``start`` (m), then
+    moves on the least-jerk path (:func:`kinematics.least_jerk_profile`: the jerk, and with
+    it the inertial torque's slew, least) to ``end`` (m) at ``end_time`` (s), arriving at
+    ``rate`` (m/s, < 0: the wheels rise against the fall) without acceleration, and goes on
+    at that rate for ``overrun`` s while the ground has not come."""
 
-    extension: HeightTrajectory  # apex -> approach length
-    touchdown_length: float  # m
-    touchdown_rate: float  # m/s
-    touchdown_time: float  # s
-    retract_time: float  # s
-    overrun: float = 0.03  # s
+    start: float  # m
+    end: float  # m
+    rate: float  # m/s
+    end_time: float  # s
+    duration: float  # s, of the move
+    overrun: float  # s
 
-    @property
-    def approach_length(self) -> float:
-        return self.extension.end
-
-    def _retraction(self, t: float) -> tuple[float, float, float]:
-        tau = self.touchdown_time - t  # s before touchdown: the retraction run backwards
-        x0, v0, x1, T = self.touchdown_length, -self.touchdown_rate, self.approach_length, self.retract_time
-        x, dx = kinematics.quintic(x0, v0, x1, T, tau)
-        return x, -dx, kinematics.quintic_accel(x0, v0, x1, T, tau)
+    def profile(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(length m, rate m/s, acceleration m/s^2) at the times ``t`` (s)."""
+        t = np.asarray(t, dtype=float)
+        u = t - (self.end_time - self.duration)
+        x, v, a = kinematics.least_jerk_profile(self.start, self.end - self.start, self.rate, self.duration, u)
+        after = np.clip(t - self.end_time, 0.0, self.overrun)
+        going = (t > self.end_time) & (t - self.end_time < self.overrun)
+        x = np.where(t > self.end_time, self.end + self.rate * after, x)
+        v = np.where(t > self.end_time, np.where(going, self.rate, 0.0), v)
+        return x, v, np.where(t > self.end_time, 0.0, a)
 
     def at(self, t: float) -> tuple[float, float]:
-        if t < self.touchdown_time - self.retract_time:
-            return self.extension.at(t)
-        if t <= self.touchdown_time:
-            x, v, _ = self._retraction(t)
-            return x, v
-        u = min(t - self.touchdown_time, self.overrun)
-        return (
-            self.touchdown_length + self.touchdown_rate * u,
-            self.touchdown_rate if u < self.overrun else 0.0,
-        )
+        x, v, _ = self.profile(np.array([t]))
+        return float(x[0]), float(v[0])
 
     def accel(self, t: float) -> float:
-        if t < self.touchdown_time - self.retract_time:
-            return self.extension.accel(t)
-        if t <= self.touchdown_time:
-            return self._retraction(t)[2]
-        return 0.0
+        return float(self.profile(np.array([t]))[2][0])
 
 
 @dataclass
 class SoftLanding:
     """A velocity-matched touchdown and a planned stop.
 
-    From the apex the leg extends, then retracts so that at the touchdown the controller
-    predicts (the CoM's measured parabola, :class:`~wheeljump.estimation.ApexEstimate`)
-    the wheels fall at only ``1 - matching`` of the body's speed: the unsprung wheels and
-    axles, whose impact no leg force can soften, meet the ground slowly. After touchdown
-    the leg compresses along :class:`Stroke` from the measured speed, the knees carrying
-    the weight plus the planned deceleration (their gravity feed-forward scaled by
-    ``1 + a / g``) on a soft PD, every knee command slew-limited; then a hold and the rise
-    to the stance length. Falls back to the compliant descent when the fall is too short
-    to fit the retraction.
+    From the apex the leg glides (:class:`Glide`, the least-jerk path) so that at the
+    touchdown the controller predicts (the CoM's measured parabola,
+    :class:`~wheeljump.estimation.ApexEstimate`) the wheels fall at only ``1 - matching``
+    of the body's speed: the unsprung wheels and axles, whose impact no leg force can
+    soften, meet the ground slowly. The glide keeps the knees' inertial feed-forward within
+    their torque and slew limits, so the leg follows it and the touchdown comes when it was
+    predicted; a robot that cannot glide the plan's way degrades continuously (less
+    matching, a shorter leg). After touchdown the leg compresses along :class:`Stroke` from
+    the measured speed, the knees carrying the weight plus the planned deceleration (their
+    gravity feed-forward scaled by ``1 + a / g``) on a soft PD, every knee command
+    slew-limited, the hips on the leg as it is; then a hold, its knee gains blending to the
+    stance's, and the rise to the stance length. Falls back to the compliant descent when
+    no glide fits the fall.
     """
 
     matching: float = 0.5  # share of the fall speed the retraction takes off the wheels
-    retract_time: float = 0.06  # s, the retraction before touchdown
+    retract_time: float = 0.06  # s, the glide's longest duration (the plan files' name for it)
     stiffness_share: float = 0.25  # of the config's landing knee gains, around the stroke
     _stroke: Stroke | None = field(default=None, init=False, repr=False)
     _start: float = field(default=0.0, init=False, repr=False)
     _t0: float = field(default=0.0, init=False, repr=False)
     _risen: bool = field(default=False, init=False, repr=False)
+    _rise_t0: float = field(default=0.0, init=False, repr=False)  # s, the stroke's end
     _speeds: deque[float] = field(default_factory=deque, init=False, repr=False)  # m/s, body vz
 
     def descent(self, c: Controller, t: float, length: float) -> LegTrajectory:
         plan, spec, est = c.jump_plan, c.spec, c.apex_estimate
         fallback = HeightTrajectory(length, plan.landing_length, t, c.cfg.extend_time)
-        share, v_now = est.share(), est.com_speed(t)
-        if share is None or v_now is None or self.matching <= 0.0:
+        v_now = est.com_speed(t)
+        if est.share() is None or v_now is None or self.matching <= 0.0:
             return fallback
+        glide = self.glide(c, t, length, plan.landing_length, self.matching)
+        if glide is not None:
+            return glide
+        # A robot whose fall is shorter than the plan's (a deeper trimmed tuck, a lower jump)
+        # cannot glide the plan's way within the knees' torque and slew: it degrades along
+        # one line, continuously with its state, towards the easiest safe glide: unmatched,
+        # onto the shortest leg whose stroke still stops the body within STROKE_DECEL_SHARE
+        # of what the knees can do (at the fall speed from the apex to the ground). The leg
+        # then follows its reference, so the touchdown comes when it was predicted.
+        floor = spec.leg.min_length + LANDING_FLOOR * (spec.max_length - spec.leg.min_length)
+        height = est.axle_height - spec.wheel.radius + max(v_now, 0.0) ** 2 / (2.0 * spec.gravity)
+        v_fall = math.sqrt(2.0 * spec.gravity * max(height, 0.0))  # m/s, at most
+        weight_torque = abs(c.gravity_knee_torque(c.postures.at(plan.landing_length)[1]))
+        a_max = spec.gravity * max(spec.actuators.knee_torque_limit / max(weight_torque, 1e-9) - 1.0, 1e-3)
+        stroke = v_fall * v_fall / (2.0 * STROKE_DECEL_SHARE * a_max)  # m
+        l_safe = min(max(floor + stroke / STROKE_SHARE, length, floor), plan.landing_length)
+
+        def along(x: float) -> Glide | None:
+            l_td = plan.landing_length + x * (l_safe - plan.landing_length)
+            return self.glide(c, t, length, l_td, (1.0 - x) * self.matching)
+
+        best = along(1.0)
+        if best is not None:
+            lo, hi = 0.0, 1.0  # along(lo) does not glide, along(hi) does
+            for _ in range(GLIDE_BISECTIONS):
+                mid = 0.5 * (lo + hi)
+                glide = along(mid)
+                if glide is None:
+                    lo = mid
+                else:
+                    hi, best = mid, glide
+            return best
+        for l_td in np.linspace(l_safe, max(floor, length), GLIDE_SHORTER)[1:]:
+            glide = self.glide(c, t, length, float(l_td), 0.0)
+            if glide is not None:
+                return glide
+        return fallback
+
+    def glide(self, c: Controller, t: float, length: float, l_td: float, matching: float) -> Glide | None:
+        """The leg from ``length`` (m, at rest at ``t`` s) to a touchdown on a leg of ``l_td``
+        m that takes ``matching`` of the fall speed off the wheels: one quintic over the plan's ``retract_time`` (at most the time to the
+        touchdown the controller predicts), shortened if it would pass the reach; None if the
+        wheels would meet the ground before that touchdown, or if no such glide keeps the
+        knees' inertial feed-forward within ``GLIDE_TORQUE_SHARE`` of their torque limit and
+        ``GLIDE_SLEW_SHARE`` of the slew limit."""
+        spec, est, cfg = c.spec, c.apex_estimate, c.cfg
+        share, v_now = est.share(), est.com_speed(t)
+        assert share is not None and v_now is not None, "descent() checks the estimate"
         g, r = spec.gravity, spec.wheel.radius
-        l_td = plan.landing_length
         # Touchdown when the wheels, with the leg at l_td, reach the ground (the descending root).
         drop = est.axle_height - r - share * float(est.com_height(l_td) - est.com_height(est.length))
         disc = v_now * v_now + 2.0 * g * drop
         if drop <= 0.0 or disc <= 0.0:
-            return fallback
+            return None
         tau = (v_now + math.sqrt(disc)) / g  # s from t
         t_td = t + tau
         v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
         slope = share * est.spec_slope(l_td)  # the measured d com_height / d length there
-        rate = self.matching * v_td / max(slope, 1e-6)  # m/s (< 0): the wheels' fall matched
-        # A robot whose fall is shorter than the plan's (a deeper trimmed tuck, a lower jump)
-        # gets a shorter retraction, and one whose approach length would pass the reach a
-        # slower one: the landing degrades with the robot's state instead of falling back
-        # to the hard one at a threshold.
-        t_ext_min = MIN_EXTEND_SHARE * c.cfg.extend_time  # s
-        retract = min(self.retract_time, tau - t_ext_min)  # s
-        reach = c.cfg.reach_ratio * spec.max_length
-        if retract < MIN_RETRACT_SHARE * self.retract_time or reach <= l_td:
-            return fallback
-        rate = max(rate, -2.0 * (reach - l_td) / retract)
-        l_a = l_td - 0.5 * rate * retract  # the natural quintic's displacement
-        t_ext = t_td - retract - t  # s, the time left for the extension
-        extension = HeightTrajectory(length, l_a, t, min(c.cfg.extend_time, t_ext))
-        approach = Approach(extension, l_td, rate, t_td, retract)
-        # The wheels must stay off the ground until the planned touchdown.
-        times = np.arange(0.0, max(tau - 2 * c.dt, 0.0), c.dt)
-        lengths = np.array([approach.at(t + u)[0] for u in times])
-        heights = est.wheel_heights(t, times, lengths)
-        if heights is None or (heights.size and float(np.min(heights)) <= 0.0):
-            return fallback
-        return approach
+        rate = matching * v_td / max(slope, 1e-6)  # m/s (< 0): the wheels' fall matched
+        reach = cfg.reach_ratio * spec.max_length
+        torque_cap = GLIDE_TORQUE_SHARE * spec.actuators.knee_torque_limit  # N·m
+        slew_cap = GLIDE_SLEW_SHARE * (cfg.knee_torque_rate_limit or math.inf)  # N·m/s
+        # The glide ends TOUCHDOWN_MARGIN before the predicted touchdown, the leg then
+        # retracting at the matched rate: a ground that comes early meets a leg that no
+        # longer accelerates (no inertial torque left to reverse through the slew limit).
+        margin = TOUCHDOWN_MARGIN
+        t_end, l_end = t_td - margin, l_td - rate * margin
+        if t_end - t <= 2 * c.dt:
+            return None
+        times = np.arange(0.0, max(tau - 2 * c.dt, 0.0), c.dt)  # s after t, before the touchdown
+        longest = min(self.retract_time, t_end - t)
+        for duration in (share_ * longest for share_ in GLIDE_QUICKER):
+            glide = Glide(length, l_end, rate, t_end, duration, margin + OVERRUN_TIME)
+            x, _, acc = glide.profile(t + times)
+            if x.size and float(np.max(x)) > reach:
+                continue
+            jac = np.array([kinematics.dlength_dknee(spec, kinematics.knee_angle(spec, xi)) for xi in x])
+            torque = c.leg_reduced_mass * acc * jac  # N·m, the feed-forward of the step
+            # The torque that brakes the extension (and retracts the leg), positive, must be
+            # one the slew limit takes back to zero before the earliest touchdown: the stroke
+            # after it pushes the other way.
+            left = np.maximum(tau - times - EARLY_TOUCHDOWN, 0.0)  # s
+            late = math.isfinite(slew_cap) and bool(np.any(torque > slew_cap * left))
+            if x.size and (float(np.max(np.abs(torque))) > torque_cap or late):
+                return None  # quicker glides ask more still
+            if x.size > 1 and float(np.max(np.abs(np.diff(torque)))) / c.dt > slew_cap:
+                return None
+            heights = est.wheel_heights(t, times, x)
+            if heights is None or (heights.size and float(np.min(heights)) <= 0.0):
+                return None
+            return glide
+        return None
 
     def touchdown(self, c: Controller, s: State, length: float) -> Commands:
         spec = c.spec
@@ -592,9 +652,11 @@ class SoftLanding:
             length = self._start - down
             qk = c.postures.at(length)[1]
             offset = c.gravity_knee_torque(qk) * a / c.spec.gravity
-            return c.stance(s, length, -speed, kp, kd, offset, rate_limit)
+            # The hips hold the posture of the leg as it is: the soft knees let it lag the
+            # plan, and the rise starts from it (no step of the hips' reference then).
+            return c.stance(s, length, -speed, kp, kd, offset, rate_limit, measured_posture=True)
         if not self._risen:
-            self._risen = True
+            self._risen, self._rise_t0 = True, t_ref
             end = c.leg_length(s)
             q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
             rate = max(0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(c.spec, q_knee), 0.0)
@@ -602,4 +664,8 @@ class SoftLanding:
             c.height = HeightTrajectory(end, end + 0.5 * rate * hold, t_ref, hold, rate)
             c.set_height(cfg.stance_length, t_ref + hold)
         length, rate = c.height.at(t_ref)
-        return c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd, 0.0, rate_limit)
+        # The gains blend from the stroke's soft ones to the stance's over the hold: stiff
+        # gains at once would meet the slew limit and ring, the wheels leaving the ground.
+        w = min(max((t_ref - self._rise_t0) / max(cfg.landing_hold_time, 1e-9), 0.0), 1.0)
+        kp, kd = kp + w * (cfg.knee_kp - kp), kd + w * (cfg.knee_kd - kd)
+        return c.stance(s, length, rate, kp, kd, 0.0, rate_limit)

@@ -1,8 +1,8 @@
 """BOTP of the landing: a soft landing (:class:`~wheeljump.laws.SoftLanding`) for a given take-off.
 
 The take-off of the plan is kept; Optuna's GP sampler searches the landing leg length
-(fractions of the leg stroke), the share of the fall speed the wheels' retraction
-matches, and the retraction time (in fall times ``sqrt(max_length / g)``). The objective
+(fractions of the leg stroke), the share of the fall speed the wheels' glide to it
+matches, and the glide's longest duration (in fall times ``sqrt(max_length / g)``). The objective
 is the landing's peak ground force in body weights plus ``SETTLE_WEIGHT`` per second of
 settling; a trial is infeasible unless the robot landed upright with no wheel leaving the
 ground again, its knees off their fold stop and its pitch within ``MAX_LANDING_PITCH``.
@@ -35,8 +35,8 @@ from ._storage import quiet_optuna
 LANDING_TRIALS = 30  # trials of a landing study
 SETTLE_WEIGHT = 1.0  # body weights per second of settling (touchdown -> landed)
 LENGTH_RANGE = (0.3, 0.75)  # landing leg length, fractions of the leg stroke above min_length
-MATCHING_RANGE = (0.0, 0.8)  # share of the fall speed the retraction takes off the wheels
-RETRACT_RANGE = (0.15, 0.6)  # retraction time, in fall times sqrt(max_length / g)
+MATCHING_RANGE = (0.0, 0.95)  # share of the fall speed the glide takes off the wheels (plans: <= 0.95)
+RETRACT_RANGE = (0.15, 1.5)  # the glide's longest duration, in fall times sqrt(max_length / g)
 WARM_START = {"length": 0.6, "matching": 0.5, "retract": 0.3}  # the first trial, in those units
 
 
