@@ -351,10 +351,11 @@ class CompliantLanding:
 
 LANDING_FLOOR = 0.15  # of the leg stroke above min_length: the shortest leg a soft landing plans
 STROKE_SHARE = 0.8  # of the stroke from touchdown to LANDING_FLOOR the planned stop uses
+MIN_EXTEND_SHARE = 0.4  # of extend_time: the shortest extension before an approach's touchdown
+MIN_RETRACT_SHARE = 0.25  # of the plan's retract_time: the shortest retraction (else none)
 GLIDE_TORQUE_SHARE = 0.8  # of the knee torque limit: the most the glide's inertial feed-forward asks
 GLIDE_SLEW_SHARE = 0.8  # of the plan's knee torque slew limit: the steepest that feed-forward gets
 GLIDE_BISECTIONS = 7  # halvings of the degradation searched, if the plan's glide cannot be flown
-GLIDE_SHORTER = 8  # touchdown lengths tried below the safe one, down to LANDING_FLOOR, if none glides
 EARLY_TOUCHDOWN = 0.010  # s, how much earlier than predicted a touchdown may come (the leg's lag)
 TOUCHDOWN_MARGIN = 0.015  # s, the matched retraction before the predicted touchdown (it may come early)
 OVERRUN_TIME = 0.03  # s, the matched retraction goes on past the predicted touchdown (it may come late)
@@ -427,6 +428,51 @@ class Stroke:
 
 
 @dataclass(frozen=True)
+class Approach:
+    """The leg from the apex to a velocity-matched touchdown: a quintic extension from the
+    apex to the approach length, a hold, then a retraction that reaches the touchdown
+    length at the predicted touchdown time moving at ``touchdown_rate`` (m/s, < 0: the
+    wheels rise against the fall), continued at that rate for ``overrun`` s if the ground
+    comes late."""
+
+    extension: HeightTrajectory  # apex -> approach length
+    touchdown_length: float  # m
+    touchdown_rate: float  # m/s
+    touchdown_time: float  # s
+    retract_time: float  # s
+    overrun: float = 0.03  # s
+
+    @property
+    def approach_length(self) -> float:
+        return self.extension.end
+
+    def _retraction(self, t: float) -> tuple[float, float, float]:
+        tau = self.touchdown_time - t  # s before touchdown: the retraction run backwards
+        x0, v0, x1, T = self.touchdown_length, -self.touchdown_rate, self.approach_length, self.retract_time
+        x, dx = kinematics.quintic(x0, v0, x1, T, tau)
+        return x, -dx, kinematics.quintic_accel(x0, v0, x1, T, tau)
+
+    def at(self, t: float) -> tuple[float, float]:
+        if t < self.touchdown_time - self.retract_time:
+            return self.extension.at(t)
+        if t <= self.touchdown_time:
+            x, v, _ = self._retraction(t)
+            return x, v
+        u = min(t - self.touchdown_time, self.overrun)
+        return (
+            self.touchdown_length + self.touchdown_rate * u,
+            self.touchdown_rate if u < self.overrun else 0.0,
+        )
+
+    def accel(self, t: float) -> float:
+        if t < self.touchdown_time - self.retract_time:
+            return self.extension.accel(t)
+        if t <= self.touchdown_time:
+            return self._retraction(t)[2]
+        return 0.0
+
+
+@dataclass(frozen=True)
 class Glide:
     """The leg from the apex to a velocity-matched touchdown: it holds ``start`` (m), then
     moves on the least-jerk path (:func:`kinematics.least_jerk_profile`: the jerk, and with
@@ -445,7 +491,8 @@ class Glide:
         """(length m, rate m/s, acceleration m/s^2) at the times ``t`` (s)."""
         t = np.asarray(t, dtype=float)
         u = t - (self.end_time - self.duration)
-        x, v, a = kinematics.least_jerk_profile(self.start, self.end - self.start, self.rate, self.duration, u)
+        delta = self.end - self.start
+        x, v, a = kinematics.least_jerk_profile(self.start, delta, self.rate, self.duration, u)
         after = np.clip(t - self.end_time, 0.0, self.overrun)
         going = (t > self.end_time) & (t - self.end_time < self.overrun)
         x = np.where(t > self.end_time, self.end + self.rate * after, x)
@@ -471,12 +518,13 @@ class SoftLanding:
     soften, meet the ground slowly. The glide keeps the knees' inertial feed-forward within
     their torque and slew limits, so the leg follows it and the touchdown comes when it was
     predicted; a robot that cannot glide the plan's way degrades continuously (less
-    matching, a shorter leg). After touchdown the leg compresses along :class:`Stroke` from
-    the measured speed, the knees carrying the weight plus the planned deceleration (their
-    gravity feed-forward scaled by ``1 + a / g``) on a soft PD, every knee command
-    slew-limited, the hips on the leg as it is; then a hold, its knee gains blending to the
-    stance's, and the rise to the stance length. Falls back to the compliant descent when
-    no glide fits the fall.
+    matching, a shorter leg, as far as its stroke can still stop the body). After
+    touchdown the leg compresses along :class:`Stroke` from the measured speed, the knees
+    carrying the weight plus the planned deceleration (their gravity feed-forward scaled
+    by ``1 + a / g``) on a soft PD, every knee command slew-limited, the hips on the leg as
+    it is; then a hold and the rise to the stance length. When no glide fits the knees'
+    limits, the plan's extension, hold and matched retraction (:class:`Approach`); when
+    the fall does not fit those either, the compliant descent.
     """
 
     matching: float = 0.5  # share of the fall speed the retraction takes off the wheels
@@ -486,7 +534,6 @@ class SoftLanding:
     _start: float = field(default=0.0, init=False, repr=False)
     _t0: float = field(default=0.0, init=False, repr=False)
     _risen: bool = field(default=False, init=False, repr=False)
-    _rise_t0: float = field(default=0.0, init=False, repr=False)  # s, the stroke's end
     _speeds: deque[float] = field(default_factory=deque, init=False, repr=False)  # m/s, body vz
 
     def descent(self, c: Controller, t: float, length: float) -> LegTrajectory:
@@ -527,19 +574,53 @@ class SoftLanding:
                 else:
                     hi, best = mid, glide
             return best
-        for l_td in np.linspace(l_safe, max(floor, length), GLIDE_SHORTER)[1:]:
-            glide = self.glide(c, t, length, float(l_td), 0.0)
-            if glide is not None:
-                return glide
-        return fallback
+        return self.approach(c, t, length, fallback)
+
+    def approach(self, c: Controller, t: float, length: float, fallback: LegTrajectory) -> LegTrajectory:
+        """When no glide fits the knees' limits (a heavy leg, a short fall): the plan's
+        extension, hold and matched retraction (:class:`Approach`), as far as the fall fits
+        them, else ``fallback``."""
+        plan, spec, est = c.jump_plan, c.spec, c.apex_estimate
+        share, v_now = est.share(), est.com_speed(t)
+        assert share is not None and v_now is not None, "descent() checks the estimate"
+        g, r = spec.gravity, spec.wheel.radius
+        l_td = plan.landing_length
+        drop = est.axle_height - r - share * float(est.com_height(l_td) - est.com_height(est.length))
+        disc = v_now * v_now + 2.0 * g * drop
+        if drop <= 0.0 or disc <= 0.0:
+            return fallback
+        tau = (v_now + math.sqrt(disc)) / g  # s from t
+        t_td = t + tau
+        v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
+        slope = share * est.spec_slope(l_td)
+        rate = self.matching * v_td / max(slope, 1e-6)
+        t_ext_min = MIN_EXTEND_SHARE * c.cfg.extend_time  # s
+        retract = min(self.retract_time, tau - t_ext_min)  # s
+        reach = c.cfg.reach_ratio * spec.max_length
+        if retract < MIN_RETRACT_SHARE * self.retract_time or reach <= l_td:
+            return fallback
+        rate = max(rate, -2.0 * (reach - l_td) / retract)
+        l_a = l_td - 0.5 * rate * retract  # the natural quintic's displacement
+        t_ext = t_td - retract - t  # s, the time left for the extension
+        extension = HeightTrajectory(length, l_a, t, min(c.cfg.extend_time, t_ext))
+        approach = Approach(extension, l_td, rate, t_td, retract)
+        # The wheels must stay off the ground until the planned touchdown.
+        times = np.arange(0.0, max(tau - 2 * c.dt, 0.0), c.dt)
+        lengths = np.array([approach.at(t + u)[0] for u in times])
+        heights = est.wheel_heights(t, times, lengths)
+        if heights is None or (heights.size and float(np.min(heights)) <= 0.0):
+            return fallback
+        return approach
 
     def glide(self, c: Controller, t: float, length: float, l_td: float, matching: float) -> Glide | None:
-        """The leg from ``length`` (m, at rest at ``t`` s) to a touchdown on a leg of ``l_td``
-        m that takes ``matching`` of the fall speed off the wheels: one quintic over the plan's ``retract_time`` (at most the time to the
-        touchdown the controller predicts), shortened if it would pass the reach; None if the
-        wheels would meet the ground before that touchdown, or if no such glide keeps the
+        """The :class:`Glide` from ``length`` (m, at rest at ``t`` s) to a touchdown on a leg of
+        ``l_td`` m that takes ``matching`` of the fall speed off the wheels, over the plan's
+        ``retract_time`` (at most the time to the touchdown the controller predicts, less
+        ``TOUCHDOWN_MARGIN``), quicker if it would pass the reach. None if the wheels would
+        meet the ground before that touchdown, or if no such glide keeps the
         knees' inertial feed-forward within ``GLIDE_TORQUE_SHARE`` of their torque limit and
-        ``GLIDE_SLEW_SHARE`` of the slew limit."""
+        ``GLIDE_SLEW_SHARE`` of the slew limit, its braking torque reversible by the slew limit
+        before the earliest touchdown (``EARLY_TOUCHDOWN``)."""
         spec, est, cfg = c.spec, c.apex_estimate, c.cfg
         share, v_now = est.share(), est.com_speed(t)
         assert share is not None and v_now is not None, "descent() checks the estimate"
@@ -656,7 +737,7 @@ class SoftLanding:
             # plan, and the rise starts from it (no step of the hips' reference then).
             return c.stance(s, length, -speed, kp, kd, offset, rate_limit, measured_posture=True)
         if not self._risen:
-            self._risen, self._rise_t0 = True, t_ref
+            self._risen = True
             end = c.leg_length(s)
             q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
             rate = max(0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(c.spec, q_knee), 0.0)
@@ -664,8 +745,4 @@ class SoftLanding:
             c.height = HeightTrajectory(end, end + 0.5 * rate * hold, t_ref, hold, rate)
             c.set_height(cfg.stance_length, t_ref + hold)
         length, rate = c.height.at(t_ref)
-        # The gains blend from the stroke's soft ones to the stance's over the hold: stiff
-        # gains at once would meet the slew limit and ring, the wheels leaving the ground.
-        w = min(max((t_ref - self._rise_t0) / max(cfg.landing_hold_time, 1e-9), 0.0), 1.0)
-        kp, kd = kp + w * (cfg.knee_kp - kp), kd + w * (cfg.knee_kd - kd)
-        return c.stance(s, length, rate, kp, kd, 0.0, rate_limit)
+        return c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd, 0.0, rate_limit)
