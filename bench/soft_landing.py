@@ -9,8 +9,9 @@ of its reachable clearance range): ``botp.optimize`` of the take-off (``--trials
 then ``botp.optimize_landing`` of its landing (``--landing-trials``). Reports the landing's
 peak ground force in body weights, bounces, the steepest landing knee-torque step
 (N·m/ms), the settle time (touchdown to landed) and the height error of both, and the
-acceptance check: soft landed, peak <= 4 BW at 0.2-0.4 m and <= 5 BW above (<= 5 BW on the
-robot files), no bounce, torque step <= 2 N·m/ms, settle <= 1 s, take-off error <= 0.1 %.
+acceptance check: soft landed, peak <= 4 BW at 0.2-0.4 m and <= 5 BW above, no bounce,
+torque step <= 2 N·m/ms, settle <= 1 s, take-off error <= 0.1 % (on the robot files, as the
+issue asks there: landed, peak <= 5 BW).
 With ``--drives-samples N`` it also replays, on the default robot at 0.2-0.4 m designed
 for a nominal 2 ms drive delay, the hard and the soft plan on the N perturbed robots of
 ``bench/robustness.py`` (its real-drive ranges): landing success (landed upright) and the
@@ -52,7 +53,12 @@ def spec_and_heights(name: str) -> tuple[robot.RobotSpec, list[float]]:
 
 
 def acceptance(robot_name: str, height: float, soft: dict) -> bool:
-    cap = 4.0 if robot_name == "default" and height <= 0.4 + 1e-9 else 5.0
+    """The issue's acceptance: on the default robot landed, <= 4 BW at 0.2-0.4 m and <= 5 BW
+    above, no bounce, knee step <= 2 N·m/ms, settle <= 1 s, take-off error <= 0.1 %; on a
+    robot file (at 50 % of its range) "landed, peak <= 5 BW" (the rest is reported)."""
+    if robot_name != "default":
+        return bool(soft["landed"] and soft["landing_peak_force_bw"] <= 5.0)
+    cap = 4.0 if height <= 0.4 + 1e-9 else 5.0
     return bool(
         soft["landed"]
         and soft["landing_peak_force_bw"] <= cap

@@ -36,3 +36,17 @@ def test_quintic_boundary_conditions():
     assert (x, v) == (0.3, 2.0)
     x, v = k.quintic(0.3, 2.0, 0.2, 0.1, 0.1 - 1e-12)
     assert x == pytest.approx(0.2, abs=1e-9) and v == pytest.approx(0.0, abs=1e-6)
+
+
+def test_the_least_jerk_move_meets_its_ends_with_the_bang_bang_jerk():
+    import numpy as np
+
+    t = np.linspace(0.0, 0.1, 20001)  # s
+    for delta, v1 in ((0.15, 0.0), (0.12, -1.5), (0.0, -1.0)):  # m, m/s
+        x, v, a = k.least_jerk_profile(0.18, delta, v1, 0.1, t)
+        assert (x[0], v[0], a[0]) == pytest.approx((0.18, 0.0, 0.0), abs=1e-12)
+        assert (x[-1], v[-1], a[-1]) == pytest.approx((0.18 + delta, v1, 0.0), abs=1e-9)
+        assert np.allclose(np.gradient(x, t), v, atol=1e-3)  # consistent (m/s)
+        jerk = np.abs(np.diff(a) / np.diff(t))
+        if v1 == 0.0:  # rest to rest: the bang-bang jerk, 32 delta / T^3 (a quintic: 60)
+            assert jerk.max() == pytest.approx(32 * delta / 0.1**3, rel=1e-3)
