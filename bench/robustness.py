@@ -2,8 +2,8 @@
 
     python bench/robustness.py [--heights 0.2 0.3 0.4] [--trials 100] [--robust-samples 6]
                                [--samples 500] [--perturb 0.2] [--nominal-delays 0.002 0]
-                               [--delay-spread 0.001] [--max-lag 0.004] [--workers 2]
-                               [--out bench/results]
+                               [--delay-spread 0.001] [--max-lag 0.004] [--landing soft|hard]
+                               [--workers 2] [--out bench/results]
 
 Real drives: for each nominal delay (the spec's ``motor_delay``, which the controller is
 designed for), each plant's command delay is drawn uniformly within ``--delay-spread`` of it
@@ -13,7 +13,10 @@ designed for), each plant's command delay is drawn uniformly within ``--delay-sp
 
 Per height: the W-JBD baseline, nominal BOTP (``botp.Settings(trials, seed=0)``) and robust
 BOTP (``robust_samples=K``, the same budget, its K training robots on
-``robustness.TRAIN_STREAM``), each replayed on the nominal robot and on the same
+``robustness.TRAIN_STREAM``), each with its soft landing as ``wheeljump optimize`` ships it
+(``botp.optimize_landing``, seed 0; robust BOTP's on its K robots; ``--landing hard``: the
+take-off's compliant landing, as this bench measured before), each replayed on the nominal
+robot and on the same
 ``--samples`` perturbed robots (``robustness.robots(..., seed=0)``, the evaluation stream)
 at ``--perturb``: median, p95 and worst |height_error|, the bias and spread of the signed
 error, the fall rate (episodes that did not land) and the energy; the acceptance check
@@ -178,12 +181,18 @@ def at_nominal_delay(spec: robot.RobotSpec, pert: rb.Perturbation, args, url: st
                 trials=args.trials, seed=0, robust_samples=k, perturb=args.perturb, ranges=args.drive_ranges
             )
             res = botp.optimize(spec, h, settings, url)
+            params, landing = res.params, "hard"
+            if args.landing == "soft":  # as `wheeljump optimize` ships (--robust: on its robots)
+                soft = botp.optimize_landing(spec, h, res.params, seed=0, robots=settings.robots(spec))
+                if soft.params is not None:
+                    params, landing = soft.params, "soft"
             t_opt = time.perf_counter() - t0
-            plan = plans.botp_plan(spec, res.params)
+            plan = plans.botp_plan(spec, params)
             rep = rb.evaluate(spec, plan, h, pert, args.samples, 0, args.workers)
-            found[name] = (res, rep)
+            found[name] = (params, rep)
             extra = {
-                "params": res.params.as_dict(),
+                "landing": landing,
+                "params": params.as_dict(),
                 "n_trials": res.n_trials,
                 "optimize_wall_time": t_opt,
                 "robust_train": res.robust,
@@ -200,13 +209,13 @@ def at_nominal_delay(spec: robot.RobotSpec, pert: rb.Perturbation, args, url: st
         heights.append({"height": h, "rows": rows, **verdict})
         if abs(h - LOOP_HEIGHT) < 1e-9:
             print(f"closed vs open loop at {h:.2f} m", flush=True)
-            for name, (res, rep_closed) in found.items():
-                plan = plans.botp_plan(spec, res.params)
+            for name, (params, rep_closed) in found.items():
+                plan = plans.botp_plan(spec, params)
                 rep_open = rb.evaluate(spec, plan, h, pert, args.samples, 0, args.workers, open_loop=True)
                 pair = {
                     "closed": row(f"{name} closed", rep_closed),
                     "open": row(f"{name} open", rep_open, {"cut_time": rep_open.open_loop_cut}),
-                    "cut": cut_share(spec, plans.botp_plan(spec, res.params), h),
+                    "cut": cut_share(spec, plan, h),
                     "sensitivity": sensitivity(spec, robot_list, rep_closed),
                     "sensitivity_open": sensitivity(spec, robot_list, rep_open),
                 }
@@ -226,6 +235,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--nominal-delays", type=float, nargs="+", default=list(NOMINAL_DELAYS))
     ap.add_argument("--delay-spread", type=float, default=rb.DRIVE_DELAY_SPREAD)
     ap.add_argument("--max-lag", type=float, default=rb.DRIVE_MAX_LAG)
+    ap.add_argument("--landing", choices=("soft", "hard"), default="soft")
     ap.add_argument("--workers", type=int, default=rb.default_workers())
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args(argv)
@@ -250,6 +260,7 @@ def main(argv: list[str] | None = None) -> dict:
         "samples": args.samples,
         "trials": args.trials,
         "robust_samples": args.robust_samples,
+        "landing": args.landing,
         "nominal_delays": by_delay,
         "wall_time": time.perf_counter() - t_all,
     }
