@@ -463,7 +463,13 @@ def robustness(d: dict[str, Any], before: dict[str, Any] | None) -> str:
         f"the plant's command delay within {1000 * d['perturbations']['motor_delay'][1]:g} ms of "
         f"the nominal one, a torque lag of 0-{1000 * d['perturbations']['torque_time_constant'][1]:g} "
         "ms the controller does not know of). |height error| median / p95 / worst, landing "
-        "success (landed upright):",
+        "success (landed upright)"
+        + (
+            "; the BOTP plans land soft, as `wheeljump optimize` ships them (robust BOTP's landing "
+            "found on its K robots):"
+            if d.get("landing") == "soft"
+            else "; the BOTP plans land hard (their take-off's compliant landing):"
+        ),
     ]
     for block in d["nominal_delays"]:
         parts += ["", f"Nominal delay {1000 * block['nominal_delay']:g} ms:", ""]
