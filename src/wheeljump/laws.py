@@ -427,6 +427,25 @@ class Stroke:
         return dist1 + dist2 + dist3, max(v2 - lost3, 0.0), decel(t)
 
 
+def touchdown_at(c: Controller, t: float, l_td: float, matching: float) -> tuple[float, float] | None:
+    """(s from ``t`` to the touchdown, the leg's rate then m/s) if the leg is at ``l_td`` (m)
+    when the wheels reach the ground on the CoM's measured parabola (the descending root),
+    retracting so that the wheels fall at ``1 - matching`` of its speed (< 0); None if the
+    wheels would not come down there. The caller checks that the estimate has a flight."""
+    spec, est = c.spec, c.apex_estimate
+    share, v_now = est.share(), est.com_speed(t)
+    assert share is not None and v_now is not None, "descent() checks the estimate"
+    g, lift = spec.gravity, share * float(est.com_height(l_td) - est.com_height(est.length))
+    drop = est.axle_height - spec.wheel.radius - lift  # m, the wheels' fall with the leg at l_td
+    disc = v_now * v_now + 2.0 * g * drop
+    if drop <= 0.0 or disc <= 0.0:
+        return None
+    tau = (v_now + math.sqrt(disc)) / g  # s from t
+    v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
+    slope = share * est.spec_slope(l_td)  # the measured d com_height / d length there
+    return tau, matching * v_td / max(slope, 1e-6)
+
+
 @dataclass(frozen=True)
 class Approach:
     """The leg from the apex to a velocity-matched touchdown: a quintic extension from the
@@ -581,19 +600,12 @@ class SoftLanding:
         extension, hold and matched retraction (:class:`Approach`), as far as the fall fits
         them, else ``fallback``."""
         plan, spec, est = c.jump_plan, c.spec, c.apex_estimate
-        share, v_now = est.share(), est.com_speed(t)
-        assert share is not None and v_now is not None, "descent() checks the estimate"
-        g, r = spec.gravity, spec.wheel.radius
         l_td = plan.landing_length
-        drop = est.axle_height - r - share * float(est.com_height(l_td) - est.com_height(est.length))
-        disc = v_now * v_now + 2.0 * g * drop
-        if drop <= 0.0 or disc <= 0.0:
+        predicted = touchdown_at(c, t, l_td, self.matching)
+        if predicted is None:
             return fallback
-        tau = (v_now + math.sqrt(disc)) / g  # s from t
+        tau, rate = predicted
         t_td = t + tau
-        v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
-        slope = share * est.spec_slope(l_td)
-        rate = self.matching * v_td / max(slope, 1e-6)
         t_ext_min = MIN_EXTEND_SHARE * c.cfg.extend_time  # s
         retract = min(self.retract_time, tau - t_ext_min)  # s
         reach = c.cfg.reach_ratio * spec.max_length
@@ -622,19 +634,11 @@ class SoftLanding:
         ``GLIDE_SLEW_SHARE`` of the slew limit, its braking torque reversible by the slew limit
         before the earliest touchdown (``EARLY_TOUCHDOWN``)."""
         spec, est, cfg = c.spec, c.apex_estimate, c.cfg
-        share, v_now = est.share(), est.com_speed(t)
-        assert share is not None and v_now is not None, "descent() checks the estimate"
-        g, r = spec.gravity, spec.wheel.radius
-        # Touchdown when the wheels, with the leg at l_td, reach the ground (the descending root).
-        drop = est.axle_height - r - share * float(est.com_height(l_td) - est.com_height(est.length))
-        disc = v_now * v_now + 2.0 * g * drop
-        if drop <= 0.0 or disc <= 0.0:
+        predicted = touchdown_at(c, t, l_td, matching)
+        if predicted is None:
             return None
-        tau = (v_now + math.sqrt(disc)) / g  # s from t
+        tau, rate = predicted
         t_td = t + tau
-        v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
-        slope = share * est.spec_slope(l_td)  # the measured d com_height / d length there
-        rate = matching * v_td / max(slope, 1e-6)  # m/s (< 0): the wheels' fall matched
         reach = cfg.reach_ratio * spec.max_length
         torque_cap = GLIDE_TORQUE_SHARE * spec.actuators.knee_torque_limit  # N·m
         slew_cap = GLIDE_SLEW_SHARE * (cfg.knee_torque_rate_limit or math.inf)  # N·m/s
