@@ -353,6 +353,11 @@ class Controller:
         """Mean leg length (m) from the measured knee angles."""
         return kinematics.leg_length(self.spec, 0.5 * (s.q_knee[0] + s.q_knee[1]))
 
+    def leg_rate(self, s: State) -> float:
+        """Mean leg extension rate (m/s) from the measured knee angles and speeds."""
+        q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
+        return 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(self.spec, q_knee)
+
     def joint_commands(
         self, length: float, rate: float, kp: float, kd: float, knee_offset: float = 0.0
     ) -> tuple[list[DriveCommand], list[DriveCommand]]:
@@ -383,9 +388,7 @@ class Controller:
         ``length``: for soft knees that may lag their reference."""
         hips, knees = self.joint_commands(length, rate, kp, kd, knee_offset)
         if measured_posture:
-            length = self.leg_length(s)
-            q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
-            rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(self.spec, q_knee)
+            length, rate = self.leg_length(s), self.leg_rate(s)
             hips, _ = self.joint_commands(length, rate, kp, kd)
         return _pack(hips, _slew(knees, knee_rate), self.wheels.torques(s, length))
 
@@ -411,10 +414,8 @@ class Controller:
         return self._landing_step(self, s)
 
     def _track_apex(self, s: State) -> None:
-        q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
-        rate = 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(self.spec, q_knee)
         on_ground = not airborne(self, s)
-        self.apex_estimate.add(s, kinematics.leg_length(self.spec, q_knee), rate, on_ground)
+        self.apex_estimate.add(s, self.leg_length(s), self.leg_rate(s), on_ground)
 
     def _push(self, s: State, az: float) -> Commands:
         plan, dt = self.jump_plan, self.dt

@@ -65,6 +65,7 @@ from wheeljump.postures import HeightTrajectory
 
 if TYPE_CHECKING:
     from wheeljump.controller import Controller, State
+    from wheeljump.robot import RobotSpec
 
 # A control step's six drive commands (ordered like controller.ACTUATORS)
 Commands = tuple[DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand]
@@ -427,6 +428,18 @@ class Stroke:
         return dist1 + dist2 + dist3, max(v2 - lost3, 0.0), decel(t)
 
 
+def landing_floor(spec: RobotSpec) -> float:
+    """The shortest leg (m) a soft landing plans: ``LANDING_FLOOR`` of the stroke above
+    ``min_length``."""
+    return spec.leg.min_length + LANDING_FLOOR * (spec.max_length - spec.leg.min_length)
+
+
+def knee_deceleration(spec: RobotSpec, weight_torque: float) -> float:
+    """The body's deceleration (m/s^2) the knees' torque limit holds beyond the weight they
+    carry (``weight_torque`` N·m per knee); negative if they cannot carry it."""
+    return spec.gravity * (spec.actuators.knee_torque_limit / max(weight_torque, 1e-9) - 1.0)
+
+
 def touchdown_at(c: Controller, t: float, l_td: float, matching: float) -> tuple[float, float] | None:
     """(s from ``t`` to the touchdown, the leg's rate then m/s) if the leg is at ``l_td`` (m)
     when the wheels reach the ground on the CoM's measured parabola (the descending root),
@@ -547,7 +560,7 @@ class SoftLanding:
     """
 
     matching: float = 0.5  # share of the fall speed the retraction takes off the wheels
-    retract_time: float = 0.06  # s, the glide's longest duration (the plan files' name for it)
+    retract_time: float = 0.06  # s, the glide's longest duration; an Approach's retraction time
     stiffness_share: float = 0.25  # of the config's landing knee gains, around the stroke
     _stroke: Stroke | None = field(default=None, init=False, repr=False)
     _start: float = field(default=0.0, init=False, repr=False)
@@ -570,11 +583,11 @@ class SoftLanding:
         # onto the shortest leg whose stroke still stops the body within STROKE_DECEL_SHARE
         # of what the knees can do (at the fall speed from the apex to the ground). The leg
         # then follows its reference, so the touchdown comes when it was predicted.
-        floor = spec.leg.min_length + LANDING_FLOOR * (spec.max_length - spec.leg.min_length)
+        floor = landing_floor(spec)
         height = est.axle_height - spec.wheel.radius + max(v_now, 0.0) ** 2 / (2.0 * spec.gravity)
         v_fall = math.sqrt(2.0 * spec.gravity * max(height, 0.0))  # m/s, at most
         weight_torque = abs(c.gravity_knee_torque(c.postures.at(plan.landing_length)[1]))
-        a_max = spec.gravity * max(spec.actuators.knee_torque_limit / max(weight_torque, 1e-9) - 1.0, 1e-3)
+        a_max = max(knee_deceleration(spec, weight_torque), spec.gravity * 1e-3)
         stroke = v_fall * v_fall / (2.0 * STROKE_DECEL_SHARE * a_max)  # m
         l_safe = min(max(floor + stroke / STROKE_SHARE, length, floor), plan.landing_length)
 
@@ -675,7 +688,7 @@ class SoftLanding:
 
     def touchdown(self, c: Controller, s: State, length: float) -> Commands:
         spec = c.spec
-        floor = spec.leg.min_length + LANDING_FLOOR * (spec.max_length - spec.leg.min_length)
+        floor = landing_floor(spec)
         length = c.leg_length(s)  # the measured leg: the stroke starts where the leg is
         distance = max(STROKE_SHARE * (length - floor), 1e-3)
         rate = c.cfg.knee_torque_rate_limit or math.inf
@@ -683,7 +696,7 @@ class SoftLanding:
         speed = max(-s.base_vz, 0.0)
         # The knees' torque limit caps the deceleration; a leg that meets the ground already
         # short (a late touchdown) then uses more of its stroke, down to its shortest length.
-        a_max = spec.gravity * max(spec.actuators.knee_torque_limit / max(weight_torque, 1e-9) - 1.0, 0.0)
+        a_max = max(knee_deceleration(spec, weight_torque), 0.0)
         ramp = 0.0
         for _ in range(3):  # the ramp depends on the deceleration it ramps to
             a = min(Stroke(speed, distance, ramp).deceleration, a_max)
@@ -743,8 +756,7 @@ class SoftLanding:
         if not self._risen:
             self._risen = True
             end = c.leg_length(s)
-            q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
-            rate = max(0.5 * (s.dq_knee[0] + s.dq_knee[1]) * kinematics.dlength_dknee(c.spec, q_knee), 0.0)
+            rate = max(c.leg_rate(s), 0.0)
             hold = cfg.landing_hold_time
             c.height = HeightTrajectory(end, end + 0.5 * rate * hold, t_ref, hold, rate)
             c.set_height(cfg.stance_length, t_ref + hold)
