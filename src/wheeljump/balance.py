@@ -142,7 +142,11 @@ def linearise(p: PendulumParams) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class BalanceConfig:
-    """LQR weights (state ``[x m, theta rad, x' m/s, theta' rad/s]``, input N·m) or poles."""
+    """LQR weights (state ``[x m, theta rad, x' m/s, theta' rad/s]``, input N·m) or poles.
+
+    The weights are the default robot's (the paper's, for which they were tuned); another
+    robot gets them scaled to its size (:func:`lqr_weights`).
+    """
 
     q_weights: tuple[float, float, float, float] = (20.0, 100.0, 5.0, 1.0)
     r_weight: float = 1.0
@@ -156,13 +160,37 @@ class BalanceConfig:
     delay_compensation: str = "augmented"
 
 
+def lqr_weights(spec: RobotSpec, cfg: BalanceConfig = BalanceConfig()) -> tuple[np.ndarray, float]:
+    """(Q diagonal, R) of the LQR for ``spec``: ``cfg``'s weights, tuned on the default robot,
+    scaled by dynamic similarity so that every robot gets the same dimensionless balance.
+
+    In the units of a robot's size (its mass ``M``, its leg's reach ``L`` for length, the
+    pendulum's time ``sqrt(L / g)`` for time and ``M g L`` for torque) the cost is the same
+    as the default robot's (``M0``, ``L0``): position weights scale by ``(L0 / L)^2``, speed
+    by ``L0 / L``, pitch rate by ``L / L0``, the torque's by ``(M0 L0 / (M L))^2``; pitch is
+    already dimensionless. The default robot's weights are unchanged; a heavier robot is no
+    longer balanced as if its torque were dearer (TITA, 27.7 kg: the slowest closed-loop
+    poles go from -0.94 to -1.41 1/s, the default robot's are -1.52).
+    """
+    ref = _REFERENCE
+    m_ratio = ref.total_mass / spec.total_mass
+    l_ratio = ref.max_length / spec.max_length  # L0 / L
+    qx, qth, qv, qw = cfg.q_weights
+    q = np.array([qx * l_ratio**2, qth, qv * l_ratio, qw / l_ratio])
+    return q, cfg.r_weight * (m_ratio * l_ratio) ** 2
+
+
+_REFERENCE = RobotSpec()  # the default robot: the spec the weights of BalanceConfig were tuned on
+
+
 def gains(spec: RobotSpec, length: float, cfg: BalanceConfig = BalanceConfig()) -> np.ndarray:
     """State-feedback gain K (1x4), ``u = -K (x - x_ref)``, at leg length ``length`` (m)."""
     import control  # python-control (and SciPy's signal and stats) load in ~1 s: only here
 
     a, b = linearise(pendulum_params(spec, length))
     if cfg.method == "lqr":
-        k, _, _ = control.lqr(a, b, np.diag(cfg.q_weights), np.array([[cfg.r_weight]]))
+        q, r = lqr_weights(spec, cfg)
+        k, _, _ = control.lqr(a, b, np.diag(q), np.array([[r]]))
     elif cfg.method == "place":
         k = control.place(a, b, list(cfg.poles))
     else:
@@ -268,9 +296,10 @@ def delay_gains(
     a, b = linearise(pendulum_params(spec, length))
     aa, ba = delay_model(a, b, dt, delay_steps, alpha)
     n = aa.shape[0]
+    weights, r_weight = lqr_weights(spec, cfg)
     q = np.zeros((n, n))
-    q[:4, :4] = np.diag(cfg.q_weights) * dt
-    r = np.array([[cfg.r_weight * dt]])
+    q[:4, :4] = np.diag(weights) * dt
+    r = np.array([[r_weight * dt]])
     p = solve_discrete_are(aa, ba, q, r)
     return np.linalg.solve(r + ba.T @ p @ ba, ba.T @ p @ aa)
 
