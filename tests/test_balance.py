@@ -24,6 +24,7 @@ Tolerance 5 %. Measured: with a 15 ms hard-onset contact (solref 0.015 1, solimp
 """
 
 import math
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -31,6 +32,8 @@ import pytest
 
 from wheeljump import balance, kinematics, model, robot
 from wheeljump.robot import RobotSpec
+
+DATA = Path(__file__).parent / "data"
 
 TOL = 0.05  # relative
 LEG_STIFFNESS = 3200.0  # N·m/rad: the eigenvalue is converged (800 lowers it by 5 %)
@@ -214,3 +217,26 @@ def test_the_flat_output_feedforward_moves_the_linear_model_exactly():
         rhs = a @ state + b[:, 0] * u
         assert x_dd == pytest.approx(rhs[2], abs=1e-3)
         assert th_dd == pytest.approx(rhs[3], abs=1e-3 * max(1.0, abs(th_dd)))
+
+
+def test_lqr_weights_are_the_default_robots_on_it_and_scaled_on_another():
+    q, r = balance.lqr_weights(RobotSpec())
+    cfg = balance.BalanceConfig()
+    assert tuple(q) == cfg.q_weights and r == cfg.r_weight  # exactly: the default robot's gains
+
+
+def _slowest_dimensionless_pole(spec: RobotSpec, length: float) -> complex:
+    a, b = balance.linearise(balance.pendulum_params(spec, length))
+    k = balance.gains(spec, length)
+    poles = np.linalg.eigvals(a - b @ k) * math.sqrt(spec.max_length / spec.gravity)
+    return complex(max(poles, key=lambda p: p.real))
+
+
+def test_scaled_weights_give_a_heavy_robot_the_default_robots_balance_speed():
+    # TITA (27.7 kg, 3.5 times the default robot): with the default robot's weights its slowest
+    # poles were -0.19 +- 0.15j in units of sqrt(g / L) (-0.94 1/s), the default robot's -0.32.
+    tita = robot.load(DATA / "tita.toml")
+    ref = _slowest_dimensionless_pole(RobotSpec(), 0.3)
+    heavy = _slowest_dimensionless_pole(tita, 0.3)
+    assert heavy.real == pytest.approx(ref.real, rel=0.15)
+    assert abs(heavy.imag) == pytest.approx(abs(ref.imag), rel=0.15)
