@@ -213,9 +213,12 @@ class StiffTuckFlight:
             tuck_now, _ = ref.at(t_ref)
             ref = self._ref = plan.landing.descent(c, t_ref, tuck_now)
         length, rate = ref.at(t_ref)
-        # No weight on the legs in flight: take the gravity feed-forward off again.
-        ff = c.gravity_knee_torque(c.postures.at(length)[1])
-        _, knees = c.joint_commands(length, rate, cfg.knee_kp, cfg.knee_kd, knee_offset=-ff)
+        qk = c.postures.at(length)[1]
+        # No weight on the legs in flight (take the gravity feed-forward off again); the
+        # inertial one keeps a heavy leg on its tuck (no overshoot the model leaves out).
+        inertial = c.leg_reduced_mass * ref.accel(t_ref) * kinematics.dlength_dknee(c.spec, qk)
+        ff = inertial - c.gravity_knee_torque(qk)
+        _, knees = c.joint_commands(length, rate, cfg.knee_kp, cfg.knee_kd, knee_offset=ff)
         return blended_hips(c, length, rate, self._hips, t_ref), knees, length
 
 
