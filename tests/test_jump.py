@@ -109,3 +109,30 @@ def test_a_jump_that_falls_exits_3_with_one_line():
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: the jump did not land (fell)")
     assert "Traceback" not in done.stderr
+
+
+def test_a_short_fall_that_lands_before_the_tuck_ends_is_a_landing():
+    # Upkie's library plan at 0.055 m (built with the size-scaled balance): a 0.26 s tuck that
+    # ends after the wheels are back on the ground. The flight law had not seen its apex yet
+    # (that waits for the tuck's end), so the touchdown went undetected for 0.14 s: the robot
+    # bounced three times on flight-phase commands and fell.
+    from pathlib import Path
+
+    spec = robot.load(Path(__file__).parent / "data" / "upkie.toml")
+    p = plans.BotpParams(
+        "sigmoid",
+        1.2112651371996441,
+        0.2517736419008667,
+        0.24905365850684813,
+        0.1898840024804231,
+        {"steepness": 19.993482026351067},
+        0.257459779774254,
+        landing={"matching": 0.9427482017315924, "retract_time": 0.2645354705919554},
+    )
+    tr = sim.jump(spec, plans.botp_plan(spec, p))
+    m = metrics.jump_metrics(tr, 0.055)
+    assert m.landed and m.landing_bounces == 0
+    # detected at the first ground contact after lift-off (within 3 ms), not after the tuck
+    after = tr.time > tr.events["liftoff"] + 0.02
+    contact = tr.time[after & (np.max(tr.ground_force, axis=1) > 0.5 * tr.weight)]
+    assert tr.events["touchdown"] == pytest.approx(float(contact[0]), abs=0.003)

@@ -454,11 +454,22 @@ class Controller:
         # ground while the calves swing, and the friction they need lifts the wheels early.
         return _pack(hips, knees, _FREE_WHEELS)
 
+    @staticmethod
+    def _falling(s: State) -> bool:
+        """The body coming down (whatever the flight law's tuck): a wheel on the ground then
+        is the landing, not a strike just after lift-off."""
+        return s.base_vz < 0.0
+
     def _flight(self, s: State) -> Commands:
         plan, force = self.jump_plan, self.cfg.touchdown_force
         hips, knees, length = plan.flight.step(self, s)
         knees = _slew(knees, self._knee_rate)
-        if plan.flight.apex_seen and (s.wheel_force[0] > force or s.wheel_force[1] > force):
+        if (s.wheel_force[0] > force or s.wheel_force[1] > force) and (
+            plan.flight.apex_seen or self._falling(s)
+        ):
+            if not plan.flight.apex_seen:  # a short fall: the ground came before the tuck ended
+                plan.flight.apex_seen = True
+                self.events.setdefault("apex", s.t)
             self.events["touchdown"] = s.t
             self.phase = LANDING
             self.wheels.anchor(s)
