@@ -3,8 +3,8 @@
 The W-JBD model's top (:func:`plans.reachable_max`: full knee torque from the deepest
 squat until lift-off) leaves out what the highest pushes lose: the body pitches in a push
 that long and that hard, and the flight loses height to it and to the wheels' swing. On
-the paper's robot the model says 1.064 m and the simulated robot reaches 0.711 m with
-that push; on Upkie 0.250 m against 0.185 m. So the range every command checks a
+the paper's robot the model says 1.064 m and the simulated robot reaches 0.707 m with
+that push; on Upkie 0.250 m against 0.187 m. So the range every command checks a
 height against is capped by one simulation of that very push (the same controller, the
 robot's own drives), cached per robot.
 """
