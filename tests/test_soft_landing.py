@@ -124,3 +124,37 @@ def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
     assert all(e["robots_landed"] == 1 for e in res.history if e["feasible"])
     if res.params is not None:
         assert res.metrics is not None and res.metrics.landed
+
+
+# TITA's BOTP take-off at 0.208 m (bench/soft_landing.py, seed 0): a fast tuck of heavy legs
+# that still retract after the flight has declared its apex
+TITA_TAKEOFF = plans.BotpParams(
+    "sigmoid",
+    0.9424285965765479,
+    0.2019340483697663,
+    0.19467557731741764,
+    0.2019340483697663,
+    {"steepness": 8.377965532639635},
+    0.065,
+    flight_apex=0.17571472621311512,
+)
+
+
+def test_a_landing_that_lowers_the_take_off_is_infeasible():
+    from pathlib import Path
+
+    spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
+    own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, TITA_TAKEOFF)), 0.208)
+    assert abs(own.height_error) <= botp.TOLERANCE
+    # the soft landing the study found before: landed, 2.3 body weights, but 3.9 % low
+    lowered = replace(
+        TITA_TAKEOFF,
+        landing_length=0.2457539075379137,
+        landing={"matching": 0.8471843507429757, "retract_time": 0.2929856571670488},
+    )
+    m = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, lowered)), 0.208)
+    assert m.landed and m.height_error < -0.03
+    res = botp.optimize_landing(spec, 0.208, TITA_TAKEOFF, trials=4, seed=0, start=lowered)
+    assert not res.history[0]["feasible"]  # the continuation start: the lowered landing
+    if res.metrics is not None:
+        assert abs(res.metrics.height_error) <= botp.TOLERANCE

@@ -29,7 +29,7 @@ from wheeljump.pool import limit_threads
 from wheeljump.robot import RobotSpec
 from wheeljump.trajectory import LANDING, Trajectory
 
-from ._settings import KNEE_MARGIN, MAX_LANDING_PITCH
+from ._settings import KNEE_MARGIN, MAX_LANDING_PITCH, TOLERANCE
 from ._storage import quiet_optuna
 
 LANDING_TRIALS = 30  # trials of a landing study
@@ -115,7 +115,13 @@ def optimize_landing(
     is the first trial (continuation), then the usual warm start. With ``takeoffs``
     ((height m, plan) pairs, e.g. a library's take-offs between its grid heights), every
     trial also lands from each of them: the objective is the worst of the nominal
-    landing's and theirs, feasible only if every one is (the metrics stay ``p``'s)."""
+    landing's and theirs, feasible only if every one is (the metrics stay ``p``'s).
+
+    A landing must leave the take-off as it is: a trial whose jump misses ``height`` by
+    more than BOTP's ``TOLERANCE`` (or than ``p``'s own jump, if that misses by more) is
+    infeasible. A glide that starts before the wheels' apex (the flight declares the apex
+    on the body's speed after its tuck, which a fast tuck of heavy legs makes early)
+    lowers the clearance: on TITA at 0.208 m, a 2.3 body-weight landing cost 3.9 %."""
     import optuna
 
     limit_threads()
@@ -127,6 +133,8 @@ def optimize_landing(
     study.enqueue_trial(WARM_START)
     history: list[dict[str, Any]] = []
     best: tuple[float, plans.BotpParams, metrics.JumpMetrics] | None = None
+    own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, p)), height)
+    takeoff_bound = max(abs(own.height_error), TOLERANCE)  # |height error| a landing may leave
     for _ in range(trials):
         trial = study.ask()
         x = {
@@ -139,6 +147,7 @@ def optimize_landing(
         tr = sim.jump(spec, plan)
         m = metrics.jump_metrics(tr, height)
         value, feasibility = landing_score(spec, tr, m)
+        feasibility = max(feasibility, abs(m.height_error) - takeoff_bound)
         for h_other, p_other in takeoffs:
             tr_o = sim.jump(spec, plans.botp_plan(spec, landing_params(spec, p_other, x)))
             value_o, feasibility_o = landing_score(spec, tr_o, metrics.jump_metrics(tr_o, h_other))
