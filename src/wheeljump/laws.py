@@ -111,6 +111,14 @@ def hip_blend(c: Controller, s: State, length: float, rate: float, t0: float, du
     return HipBlend((s.q_hip[0] - qh - r0 * back, s.q_hip[1] - qh - r1 * back), (r0, r1), t0, duration)
 
 
+def flight_knee_offset(c: Controller, length: float, acc: float) -> float:
+    """The knees' ``knee_offset`` (N·m) in flight on the posture at ``length`` (m) moving with
+    acceleration ``acc`` (m/s^2): no weight on the legs (the gravity feed-forward taken off
+    again), the leg's inertial torque (its reduced mass times ``acc``) added."""
+    qk = c.postures.at(length)[1]
+    return c.leg_reduced_mass * acc * kinematics.dlength_dknee(c.spec, qk) - c.gravity_knee_torque(qk)
+
+
 def blended_hips(c: Controller, length: float, rate: float, blend: HipBlend, t: float) -> list[DriveCommand]:
     """Hip commands on the posture at ``length`` (m, moving at ``rate`` m/s) plus ``blend``
     at ``t`` (s); the config's hip gains."""
@@ -213,11 +221,9 @@ class StiffTuckFlight:
             tuck_now, _ = ref.at(t_ref)
             ref = self._ref = plan.landing.descent(c, t_ref, tuck_now)
         length, rate = ref.at(t_ref)
-        qk = c.postures.at(length)[1]
-        # No weight on the legs in flight (take the gravity feed-forward off again); the
-        # inertial one keeps a heavy leg on its tuck (no overshoot the model leaves out).
-        inertial = c.leg_reduced_mass * ref.accel(t_ref) * kinematics.dlength_dknee(c.spec, qk)
-        ff = inertial - c.gravity_knee_torque(qk)
+        # The inertial feed-forward keeps a heavy leg on its tuck (no overshoot the model
+        # leaves out).
+        ff = flight_knee_offset(c, length, ref.accel(t_ref))
         _, knees = c.joint_commands(length, rate, cfg.knee_kp, cfg.knee_kd, knee_offset=ff)
         return blended_hips(c, length, rate, self._hips, t_ref), knees, length
 
@@ -279,10 +285,8 @@ class SmoothTuckFlight:
         else:
             length, rate = self._extend.at(t_ref)
             acc = self._extend.accel(t_ref)
-        qk = c.postures.at(length)[1]
-        # No weight on the legs in flight (take the gravity feed-forward off again); the
-        # inertial one makes the leg follow the reference without stiff gains.
-        ff = c.leg_reduced_mass * acc * kinematics.dlength_dknee(c.spec, qk) - c.gravity_knee_torque(qk)
+        # The inertial feed-forward makes the leg follow the reference without stiff gains.
+        ff = flight_knee_offset(c, length, acc)
         kp, kd = cfg.smooth_flight_knee_kp, cfg.smooth_flight_knee_kd
         _, knees = c.joint_commands(length, rate, kp, kd, knee_offset=ff)
         return blended_hips(c, length, rate, self._hips, t_ref), knees, length
