@@ -183,7 +183,8 @@ def at_nominal_delay(spec: robot.RobotSpec, pert: rb.Perturbation, args, url: st
             res = botp.optimize(spec, h, settings, url)
             params, landing = res.params, "hard"
             if args.landing == "soft":  # as `wheeljump optimize` ships (--robust: on its robots)
-                soft = botp.optimize_landing(spec, h, res.params, seed=0, robots=settings.robots(spec))
+                robots = settings.landing_robots(spec)
+                soft = botp.optimize_landing(spec, h, res.params, seed=0, robots=robots)
                 if soft.params is not None:
                     params, landing = soft.params, "soft"
             t_opt = time.perf_counter() - t0

@@ -2,7 +2,7 @@
 
     python bench/soft_landing.py [--robots default upkie tita] [--trials 100]
                                  [--landing-trials 30] [--drives-samples 0] [--workers 2]
-                                 [--landing-robust-samples 6] [--out bench/results]
+                                 [--landing-robust-samples 12] [--out bench/results]
 
 Per robot and height (the default robot at 0.2, 0.3, 0.4 and 0.5 m; a robot file at 50 %
 of its reachable clearance range): ``botp.optimize`` of the take-off (``--trials``, seed 0),
@@ -135,7 +135,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--landing-trials", type=int, default=botp.LANDING_TRIALS)
     ap.add_argument("--drives-samples", type=int, default=0)
     ap.add_argument("--workers", type=int, default=rb.default_workers())
-    ap.add_argument("--landing-robust-samples", type=int, default=botp.DEFAULT_ROBUST_SAMPLES)
+    ap.add_argument("--landing-robust-samples", type=int, default=botp.LANDING_ROBUST_SAMPLES)
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args(argv)
     t_all = time.perf_counter()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wheeljump.controller import State
-from wheeljump.estimation import ApexEstimate
+from wheeljump.estimation import ApexEstimate, WeightEstimate
 from wheeljump.robot import RobotSpec
 
 SPEC = RobotSpec()
@@ -70,3 +70,22 @@ def test_no_airborne_step_no_estimate():
     est = ApexEstimate(SPEC)
     est.add(State(t=0.0, base_vz=1.0), 0.3, 1.0, on_ground=True)
     assert est.fit() is None and est.wheel_apex(0.0, lambda t: t) is None
+
+
+def test_the_weight_is_the_mean_ground_force_of_a_stance_from_rest_to_rest():
+    # A robot 15 % heavier than its spec squats 0.1 m (minimum jerk, 0.5 s) between rests:
+    # the ground force is m (g + a), whose mean over the rests is the weight.
+    mass = 1.15 * SPEC.total_mass  # kg
+    est = WeightEstimate(SPEC)
+    t = np.arange(0.0, 1.0, DT)
+    u = np.clip((t - 0.2) / 0.5, 0.0, 1.0)
+    acc = -0.1 * (60 * u - 180 * u**2 + 120 * u**3) / 0.5**2 * ((t >= 0.2) & (t <= 0.7))  # m/s^2
+    for a in acc:
+        force = mass * (G + a)
+        est.add(State(wheel_force=(0.5 * force, 0.5 * force)), DT)
+    assert abs(acc).max() > 0.5  # a real squat, not a rest
+    assert est.ratio() == pytest.approx(1.15, rel=1e-3)
+
+
+def test_no_standing_measured_is_the_spec_weight():
+    assert WeightEstimate(SPEC).ratio() == 1.0

@@ -127,7 +127,7 @@ def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
 
 
 # TITA's BOTP take-off at 0.208 m (bench/soft_landing.py, seed 0): a fast tuck of heavy legs
-# that still retract after the flight has declared its apex
+# whose tuck reference ends while the legs still retract
 TITA_TAKEOFF = plans.BotpParams(
     "sigmoid",
     0.9424285965765479,
@@ -140,21 +140,47 @@ TITA_TAKEOFF = plans.BotpParams(
 )
 
 
-def test_a_landing_that_lowers_the_take_off_is_infeasible():
+def test_the_smooth_flight_declares_the_apex_at_the_wheels_apex():
+    # The soft landing a landing study found before for this take-off: landed at 2.3 body
+    # weights, but 3.9 % low. The flight declared its apex on the body's speed once the tuck
+    # reference had ended (0.964 s), while the heavy legs still pulled the wheels up (their
+    # apex came at 1.00 s): the glide started early and pulled them down.
     from pathlib import Path
+
+    from wheeljump.trajectory import FLIGHT
 
     spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
     own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, TITA_TAKEOFF)), 0.208)
-    assert abs(own.height_error) <= botp.TOLERANCE
-    # the soft landing the study found before: landed, 2.3 body weights, but 3.9 % low
-    lowered = replace(
+    glide = replace(
         TITA_TAKEOFF,
         landing_length=0.2457539075379137,
         landing={"matching": 0.8471843507429757, "retract_time": 0.2929856571670488},
     )
-    m = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, lowered)), 0.208)
-    assert m.landed and m.height_error < -0.03
-    res = botp.optimize_landing(spec, 0.208, TITA_TAKEOFF, trials=4, seed=0, start=lowered)
-    assert not res.history[0]["feasible"]  # the continuation start: the lowered landing
-    if res.metrics is not None:
-        assert abs(res.metrics.height_error) <= botp.TOLERANCE
+    tr = sim.jump(spec, plans.botp_plan(spec, glide))
+    m = metrics.jump_metrics(tr, 0.208)
+    lowest = tr.wheel_bottom.min(axis=1)
+    k = int(np.argmax(np.where(tr.phase == FLIGHT, lowest, -np.inf)))
+    assert 0.0 <= tr.events["apex"] - tr.time[k] <= 0.003  # s: on the wheels' apex, not before
+    assert m.landed
+    assert m.height_error == pytest.approx(own.height_error, abs=1e-5)  # the landing keeps it
+
+
+def test_a_landing_that_misses_by_more_than_its_take_off_is_infeasible():
+    from wheeljump.botp._landing import takeoff_violation
+
+    bound = max(abs(-0.0004), botp.TOLERANCE)  # a take-off within BOTP's tolerance
+    assert takeoff_violation(-0.039, bound) > 0.0  # the 3.9 % low landing above
+    assert takeoff_violation(0.0009, bound) <= 0.0
+    assert takeoff_violation(0.004, max(0.005, botp.TOLERANCE)) <= 0.0  # a take-off that misses more
+
+
+def test_the_controller_measures_a_heavier_robot_standing_and_lands_it_with_its_own_force():
+    # Robot 71 of the replay is 9.15 kg (the spec's 7.8): the controller's mean ground
+    # force over the stance before the push is its weight.
+    spec = spec_2ms()
+    plant, dist = perturbed(spec, 71)
+    p = plans.BotpParams.from_dict(TAKEOFF | ROBUST_LANDING)
+    tr = sim.jump(spec, plans.botp_plan(spec, p), plant=plant, disturbance=dist)
+    assert plant.total_mass / spec.total_mass > 1.15
+    assert tr.measured_weight == pytest.approx(tr.weight, rel=0.005)
+    assert metrics.jump_metrics(tr, HEIGHT).landed

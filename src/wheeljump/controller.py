@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 from wheeljump import balance, kinematics
 from wheeljump.drive import DriveCommand, lag_factor, new_command, torque_command
-from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad
+from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad, WeightEstimate
 from wheeljump.laws import (
     CompliantLanding,
     FlightLaw,
@@ -298,6 +298,7 @@ class Controller:
         self.load = LegLoad(spec)
         self.leg_reduced_mass = self.load.reduced_mass  # kg
         self.gravity_knee_torque = self.load.gravity_knee_torque  # knee angle -> N·m
+        self.weight = WeightEstimate(spec)  # measured standing, before the push
         self.dt = spec.sim.timestep  # s, control period
         self.timing = CommandTiming(spec)
         self.command_delay, self.cut_lead = self.timing.command_delay, self.timing.cut_lead  # s
@@ -403,6 +404,8 @@ class Controller:
     def _step(self, s: State) -> Commands:
         az = self.timing.vertical_acceleration(s)
         if self.phase == STANCE:
+            if self.plan is None:
+                self.weight.add(s, self.dt)
             length, rate = self.height.at(self.reference(s.t))
             return self.stance(s, length, rate, self.cfg.knee_kp, self.cfg.knee_kd)
         if self.phase in (PUSH, FLIGHT):

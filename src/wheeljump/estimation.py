@@ -140,6 +140,34 @@ class ApexEstimate:
         return None if heights is None else float(np.max(heights))
 
 
+class WeightEstimate:
+    """The robot's weight as measured standing, against the spec's.
+
+    The wheels' ground force (the sensor :attr:`~wheeljump.controller.State.wheel_force`)
+    summed over the stance before a push: over any interval that starts and ends at rest,
+    the ground's impulse is the weight's (the CoM's vertical momentum is back to zero), so
+    the mean force is the weight, whatever the squat and the balance did in between. A robot
+    heavier or lighter than its spec (a payload, a battery) then lands with the force its
+    own mass needs.
+    """
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec_weight = spec.total_mass * spec.gravity  # N
+        self._impulse = 0.0  # N·s
+        self._time = 0.0  # s
+
+    def add(self, s: State, dt: float) -> None:
+        """Add one control step (``dt`` s) of standing."""
+        self._impulse += (s.wheel_force[0] + s.wheel_force[1]) * dt
+        self._time += dt
+
+    def ratio(self) -> float:
+        """Measured weight over the spec's; 1 before any standing was measured."""
+        if self._time <= 0.0 or self._impulse <= 0.0:
+            return 1.0
+        return self._impulse / self._time / self.spec_weight
+
+
 class CommandTiming:
     """The drives' known delay: what a command sent now meets when it acts.
 

@@ -275,7 +275,10 @@ class SmoothTuckFlight:
         t_ref = c.reference(s.t)
         if self._trim_pending:
             tuck = self._trim(c, s, t_ref, tuck)
-        if not self.apex_seen and s.base_vz <= 0.0 and s.t >= tuck.end_time:
+        # The wheels' apex: the body falling and the leg no longer pulling the wheels up
+        # faster (heavy knees may still be retracting when their tuck reference has ended)
+        falling = s.base_vz <= 0.0 and s.base_vz - c.leg_rate(s) <= 0.0
+        if not self.apex_seen and falling and s.t >= tuck.end_time:
             self.apex_seen = True
             c.events["apex"] = s.t
         if self.apex_seen and self._extend is None and s.t >= c.events["apex"] + plan.descent_delay:
@@ -571,6 +574,7 @@ class SoftLanding:
     stiffness_share: float = 0.25  # of the config's landing knee gains, around the stroke
     _stroke: Stroke | None = field(default=None, init=False, repr=False)
     _start: float = field(default=0.0, init=False, repr=False)
+    _load: float = field(default=1.0, init=False, repr=False)  # measured weight / the spec's
     _t0: float = field(default=0.0, init=False, repr=False)
     _risen: bool = field(default=False, init=False, repr=False)
     _speeds: deque[float] = field(default_factory=deque, init=False, repr=False)  # m/s, body vz
@@ -593,7 +597,7 @@ class SoftLanding:
         floor = landing_floor(spec)
         height = est.axle_height - spec.wheel.radius + max(v_now, 0.0) ** 2 / (2.0 * spec.gravity)
         v_fall = math.sqrt(2.0 * spec.gravity * max(height, 0.0))  # m/s, at most
-        weight_torque = abs(c.gravity_knee_torque(c.postures.at(plan.landing_length)[1]))
+        weight_torque = abs(c.gravity_knee_torque(c.postures.at(plan.landing_length)[1])) * c.weight.ratio()
         a_max = max(knee_deceleration(spec, weight_torque), spec.gravity * 1e-3)
         stroke = v_fall * v_fall / (2.0 * STROKE_DECEL_SHARE * a_max)  # m
         l_safe = min(max(floor + stroke / STROKE_SHARE, length, floor), plan.landing_length)
@@ -699,7 +703,9 @@ class SoftLanding:
         length = c.leg_length(s)  # the measured leg: the stroke starts where the leg is
         distance = max(STROKE_SHARE * (length - floor), 1e-3)
         rate = c.cfg.knee_torque_rate_limit or math.inf
-        weight_torque = abs(c.gravity_knee_torque(c.postures.at(length)[1]))  # N·m per knee
+        # N·m per knee: the weight measured standing (the spec's scaled), not the spec's
+        self._load = c.weight.ratio()
+        weight_torque = abs(c.gravity_knee_torque(c.postures.at(length)[1])) * self._load
         speed = max(-s.base_vz, 0.0)
         # The knees' torque limit caps the deceleration; a leg that meets the ground already
         # short (a late touchdown) then uses more of its stroke, down to its shortest length.
@@ -740,7 +746,10 @@ class SoftLanding:
             return fall <= 0.0
         rate = c.cfg.knee_torque_rate_limit
         extra = (
-            abs(c.gravity_knee_torque(0.5 * (s.q_knee[0] + s.q_knee[1]))) * stroke.at(u)[2] / c.spec.gravity
+            abs(c.gravity_knee_torque(0.5 * (s.q_knee[0] + s.q_knee[1])))
+            * self._load
+            * stroke.at(u)[2]
+            / c.spec.gravity
         )
         release = 0.0 if rate is None else extra / rate  # s, the extra torque ramped down
         return fall <= decel * (0.5 * release + c.cut_lead)
@@ -756,7 +765,8 @@ class SoftLanding:
             down, speed, a = stroke.at(u)
             length = self._start - down
             qk = c.postures.at(length)[1]
-            offset = c.gravity_knee_torque(qk) * a / c.spec.gravity
+            # The weight and the deceleration of the measured load, on top of the spec's weight
+            offset = c.gravity_knee_torque(qk) * (self._load * (1.0 + a / c.spec.gravity) - 1.0)
             # The hips hold the posture of the leg as it is: the soft knees let it lag the
             # plan, and the rise starts from it (no step of the hips' reference then).
             return c.stance(s, length, -speed, kp, kd, offset, rate_limit, measured_posture=True)

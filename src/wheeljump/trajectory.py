@@ -73,6 +73,7 @@ class Trajectory:
     diverged: str | None = None  # reason, if the simulation blew up
     predicted_apex: float | None = None  # m, the wheels' apex the controller predicted in flight
     weight: float = 0.0  # N, the simulated robot's weight (0: not recorded)
+    measured_weight: float = 0.0  # N, the weight the controller measured standing (0: not recorded)
     scene: dict = field(default_factory=dict)  # the ground's steps and obstacles (scene.Scene.as_dict)
 
     def save(self, path: str | Path) -> None:
@@ -112,6 +113,7 @@ class Trajectory:
             "events": {k: float(v) for k, v in self.events.items()},
             "predicted_apex": self.predicted_apex,
             "weight": float(self.weight),
+            "measured_weight": float(self.measured_weight),
             "scene": self.scene,
         }
 
@@ -162,6 +164,7 @@ class Trajectory:
                 diverged=None if diverged is None else str(diverged),
                 predicted_apex=None if apex is None else float(apex),
                 weight=float(meta.get("weight", 0.0)),
+                measured_weight=float(meta.get("measured_weight", 0.0)),
                 scene=dict(meta.get("scene") or {}),
             )
         except (TypeError, ValueError, AttributeError) as e:

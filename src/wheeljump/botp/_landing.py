@@ -91,6 +91,12 @@ def landing_values(spec: RobotSpec, p: plans.BotpParams) -> dict[str, float]:
     return {k: min(max(v, ranges[k][0]), ranges[k][1]) for k, v in x.items()}
 
 
+def takeoff_violation(height_error: float, bound: float) -> float:
+    """How far (> 0: infeasible) a landing's jump misses its height beyond ``bound`` (the
+    |height error| the take-off itself leaves, at least BOTP's tolerance)."""
+    return abs(height_error) - bound
+
+
 def robot_score(m: metrics.JumpMetrics) -> float:
     """The objective of a landing on a perturbed robot of a robust study (its only constraint
     is that it landed: what the robots are judged on, ``bench/soft_landing.py``)."""
@@ -119,9 +125,9 @@ def optimize_landing(
 
     A landing must leave the take-off as it is: a trial whose jump misses ``height`` by
     more than BOTP's ``TOLERANCE`` (or than ``p``'s own jump, if that misses by more) is
-    infeasible. A glide that starts before the wheels' apex (the flight declares the apex
-    on the body's speed after its tuck, which a fast tuck of heavy legs makes early)
-    lowers the clearance: on TITA at 0.208 m, a 2.3 body-weight landing cost 3.9 %."""
+    infeasible. (A glide that started before the wheels' apex lowered the clearance: on TITA
+    at 0.208 m, when the flight declared its apex on the body's speed alone while the heavy
+    legs still retracted, a 2.3 body-weight landing cost 3.9 %.)"""
     import optuna
 
     limit_threads()
@@ -147,7 +153,7 @@ def optimize_landing(
         tr = sim.jump(spec, plan)
         m = metrics.jump_metrics(tr, height)
         value, feasibility = landing_score(spec, tr, m)
-        feasibility = max(feasibility, abs(m.height_error) - takeoff_bound)
+        feasibility = max(feasibility, takeoff_violation(m.height_error, takeoff_bound))
         for h_other, p_other in takeoffs:
             tr_o = sim.jump(spec, plans.botp_plan(spec, landing_params(spec, p_other, x)))
             value_o, feasibility_o = landing_score(spec, tr_o, metrics.jump_metrics(tr_o, h_other))

@@ -28,6 +28,11 @@ CONSTRAINTS = ("torque_step", "landing", "knee_range", "recontact")  # names of 
 HEARTBEAT_S = 5  # s between a worker's heartbeats; its running trial is failed and retried
 STALE_AFTER_S = 30  # s without a heartbeat (a loaded machine can delay one by seconds)
 DEFAULT_ROBUST_SAMPLES = 6  # K, perturbed robots per trial of a robust study
+# Robots per trial of a robust landing study (at least): a landing's tail comes from its
+# timing (a drive quicker or slower than the spec's moves the touchdown by tens of ms), which
+# 6 robots sample too coarsely (default robot at 0.3 m, 2 ms drives: p95 / nominal peak force
+# over 150 robots 1.68 with 6, 1.40 with 12).
+LANDING_ROBUST_SAMPLES = 12
 
 
 @dataclass(frozen=True)
@@ -92,3 +97,10 @@ class Settings:
         return robustness.robots(
             spec, self.perturbation(), self.robust_samples, self.seed, robustness.TRAIN_STREAM
         )
+
+    def landing_robots(self, spec: RobotSpec) -> list[tuple[RobotSpec, sim.Disturbance]]:
+        """The perturbed robots of a robust study's landing: at least ``LANDING_ROBUST_SAMPLES``
+        (the take-off's K first), none for a nominal study."""
+        if self.robust_samples <= 0:
+            return []
+        return replace(self, robust_samples=max(self.robust_samples, LANDING_ROBUST_SAMPLES)).robots(spec)

@@ -175,8 +175,9 @@ def optimize(
             if not as_json
             else nullcontext()
         ):
-            # a robust study's landing lands on its K robots too (the worst of them and the nominal)
-            soft = botp.optimize_landing(spec, height, params, seed=seed, robots=settings.robots(spec))
+            # a robust study's landing lands on its robots too (the worst of them and the nominal)
+            robots = settings.landing_robots(spec)
+            soft = botp.optimize_landing(spec, height, params, seed=seed, robots=robots)
         if soft.params is None or soft.metrics is None:
             click.echo(
                 f"warning: no feasible soft landing in {soft.n_trials} trials; the plan lands hard", err=True
