@@ -127,7 +127,7 @@ def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
 
 
 # TITA's BOTP take-off at 0.208 m (bench/soft_landing.py, seed 0): a fast tuck of heavy legs
-# whose tuck reference ends while the legs still retract
+# that still retract after the flight has declared its apex
 TITA_TAKEOFF = plans.BotpParams(
     "sigmoid",
     0.9424285965765479,
@@ -140,29 +140,24 @@ TITA_TAKEOFF = plans.BotpParams(
 )
 
 
-def test_the_smooth_flight_declares_the_apex_at_the_wheels_apex():
-    # The soft landing a landing study found before for this take-off: landed at 2.3 body
-    # weights, but 3.9 % low. The flight declared its apex on the body's speed once the tuck
-    # reference had ended (0.964 s), while the heavy legs still pulled the wheels up (their
-    # apex came at 1.00 s): the glide started early and pulled them down.
+def test_a_landing_that_lowers_the_take_off_is_infeasible():
     from pathlib import Path
-
-    from wheeljump.trajectory import FLIGHT
 
     spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
     own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, TITA_TAKEOFF)), 0.208)
-    glide = replace(
+    assert abs(own.height_error) <= botp.TOLERANCE
+    # the soft landing the study found before: landed, 2.3 body weights, but 3.9 % low
+    lowered = replace(
         TITA_TAKEOFF,
         landing_length=0.2457539075379137,
         landing={"matching": 0.8471843507429757, "retract_time": 0.2929856571670488},
     )
-    tr = sim.jump(spec, plans.botp_plan(spec, glide))
-    m = metrics.jump_metrics(tr, 0.208)
-    lowest = tr.wheel_bottom.min(axis=1)
-    k = int(np.argmax(np.where(tr.phase == FLIGHT, lowest, -np.inf)))
-    assert 0.0 <= tr.events["apex"] - tr.time[k] <= 0.003  # s: on the wheels' apex, not before
-    assert m.landed
-    assert m.height_error == pytest.approx(own.height_error, abs=1e-5)  # the landing keeps it
+    m = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, lowered)), 0.208)
+    assert m.landed and m.height_error < -0.03
+    res = botp.optimize_landing(spec, 0.208, TITA_TAKEOFF, trials=4, seed=0, start=lowered)
+    assert not res.history[0]["feasible"]  # the continuation start: the lowered landing
+    if res.metrics is not None:
+        assert abs(res.metrics.height_error) <= botp.TOLERANCE
 
 
 def test_a_landing_that_misses_by_more_than_its_take_off_is_infeasible():

@@ -275,10 +275,7 @@ class SmoothTuckFlight:
         t_ref = c.reference(s.t)
         if self._trim_pending:
             tuck = self._trim(c, s, t_ref, tuck)
-        # The wheels' apex: the body falling and the leg no longer pulling the wheels up
-        # faster (heavy knees may still be retracting when their tuck reference has ended)
-        falling = s.base_vz <= 0.0 and s.base_vz - c.leg_rate(s) <= 0.0
-        if not self.apex_seen and falling and s.t >= tuck.end_time:
+        if not self.apex_seen and s.base_vz <= 0.0 and s.t >= tuck.end_time:
             self.apex_seen = True
             c.events["apex"] = s.t
         if self.apex_seen and self._extend is None and s.t >= c.events["apex"] + plan.descent_delay:

@@ -125,9 +125,11 @@ def optimize_landing(
 
     A landing must leave the take-off as it is: a trial whose jump misses ``height`` by
     more than BOTP's ``TOLERANCE`` (or than ``p``'s own jump, if that misses by more) is
-    infeasible. (A glide that started before the wheels' apex lowered the clearance: on TITA
-    at 0.208 m, when the flight declared its apex on the body's speed alone while the heavy
-    legs still retracted, a 2.3 body-weight landing cost 3.9 %.)"""
+    infeasible. A glide that starts before the wheels' apex (the flight declares the apex
+    on the body's speed after its tuck, which a fast tuck of heavy legs makes early)
+    lowers the clearance: on TITA at 0.208 m, a 2.3 body-weight landing cost 3.9 %. (Waiting
+    for the wheels' apex instead lets BOTP's take-off tuck deeper, which its soft landing
+    then cannot land softly from: default robot at 0.2 m, 4.8 body weights, not 2.9.)"""
     import optuna
 
     limit_threads()
