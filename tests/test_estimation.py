@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wheeljump.controller import State
-from wheeljump.estimation import ApexEstimate, WeightEstimate
+from wheeljump.estimation import ApexEstimate, PushMomentum, WeightEstimate
 from wheeljump.robot import RobotSpec
 
 SPEC = RobotSpec()
@@ -89,3 +89,15 @@ def test_the_weight_is_the_mean_ground_force_of_a_stance_from_rest_to_rest():
 
 def test_no_standing_measured_is_the_spec_weight():
     assert WeightEstimate(SPEC).ratio() == 1.0
+
+
+def test_the_push_momentum_is_the_ground_impulse_over_the_mass():
+    weight, mass = 80.0, 80.0 / G  # N, kg
+    est = PushMomentum(weight, G)
+    force = 3.0 * weight  # N on the ground: the CoM accelerates at 2 g
+    for _ in range(100):
+        predicted = est.step(State(wheel_force=(0.5 * force, 0.5 * force)), DT, lead=0.003)
+    assert est.acceleration == pytest.approx(2.0 * G)
+    assert est.speed == pytest.approx(2.0 * G * 100 * DT)
+    assert predicted == pytest.approx(2.0 * G * (99 * DT + 0.003))  # the last step's start, 3 ms on
+    assert mass == pytest.approx(est.mass)

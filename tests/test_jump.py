@@ -80,6 +80,7 @@ def test_the_flight_trims_the_tuck_to_the_plans_nominal_apex():
     p = to_params(spec, height, "sigmoid", warm_start(spec, "sigmoid")[1])
     nominal = botp.evaluate(spec, height, p)
     assert nominal.params.flight_apex is not None  # the nominal jump's apex, kept in the plan
+    assert nominal.params.cut_share is not None  # and its CoM-to-body speed ratio at the cut
     trimmed, untrimmed = (plans.botp_plan(spec, q) for q in (nominal.params, p))
     again = metrics.jump_metrics(sim.jump(spec, trimmed), height)
     assert again.height_error == nominal.metrics.height_error  # bit-identical on the nominal robot
@@ -89,6 +90,55 @@ def test_the_flight_trims_the_tuck_to_the_plans_nominal_apex():
     e_nominal = nominal.metrics.height_error
     assert abs(e_open - e_nominal) > 0.03  # 4 ms of lag moves the untrimmed clearance by > 3 %
     assert abs(e_trim - e_nominal) < 0.25 * abs(e_open - e_nominal)  # the trim takes 3/4 of it away
+
+
+# The 0.4 m BOTP plan of bench/soft_landing.py's drives rows (the default robot with 2 ms of
+# command delay; botp.optimize, 100 trials, seed 0, then its robust landing study)
+PLAN_04 = {
+    "flight_apex": 0.39994268396876836,
+    "landing": {"matching": 0.95, "retract_time": 0.2085435631170798},
+    "landing_length": 0.3249606982035542,
+    "profile": "sigmoid",
+    "shape": {"steepness": 4.529949955896543},
+    "squat_length": 0.15547298495794543,
+    "takeoff_speed": 2.299704339679164,
+    "tuck_length": 0.1,
+    "tuck_time": 0.22961599026946594,
+}
+
+
+def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
+    """Robot 97 of the drives replay: its body 18 % lighter, its legs 11 % heavier. At the
+    plan's body speed it carries less momentum, and its tuck is already the deepest (the trim
+    cannot lift it): cut on the body's speed it jumps 21 % low. Cut on the momentum (the
+    ground's impulse over the weight measured standing, per unit of body speed, against the
+    nominal robot's) it misses by 2.6 %; on the nominal robot the cut is the same."""
+    from dataclasses import replace
+
+    from wheeljump import botp
+    from wheeljump import robustness as rb
+
+    base = robot.RobotSpec()
+    spec = replace(base, actuators=replace(base.actuators, motor_delay=0.002))  # s
+    pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
+    plant, dist = rb.sample(spec, pert, np.random.default_rng((rb.EVAL_STREAM, 0, 97)))
+    assert plant.body.mass < 0.85 * spec.body.mass and plant.wheel.mass > 1.05 * spec.wheel.mass
+    body_cut = plans.BotpParams.from_dict(PLAN_04)
+    nominal = sim.jump(spec, plans.botp_plan(spec, body_cut))
+    assert nominal.cut_share is not None and 0.3 < nominal.cut_share < 1.5
+    com_cut = replace(body_cut, cut_share=nominal.cut_share)
+    again = sim.jump(spec, plans.botp_plan(spec, com_cut))
+    e_nominal = metrics.jump_metrics(nominal, 0.4).height_error
+    assert metrics.jump_metrics(again, 0.4).height_error == e_nominal  # the same cut
+    e_body = metrics.jump_metrics(
+        sim.jump(spec, plans.botp_plan(spec, body_cut), plant=plant, disturbance=dist), 0.4
+    )
+    e_com = metrics.jump_metrics(
+        sim.jump(spec, plans.botp_plan(spec, com_cut), plant=plant, disturbance=dist), 0.4
+    )
+    assert e_body.height_error < -0.15
+    # measured: -21.3 % and -2.6 % (what is left: among others, its heavy legs lift less in the tuck)
+    assert abs(e_com.height_error) < 0.2 * abs(e_body.height_error) and e_com.landed
 
 
 def test_a_jump_that_falls_exits_3_with_one_line():

@@ -99,6 +99,10 @@ def test_plan_file_round_trip(tmp_path):
     with_apex = replace(PARAMS, flight_apex=0.54)  # m, what the flight trims to
     assert plans.BotpParams.from_dict(with_apex.as_dict()) == with_apex
     assert "flight_apex" not in PARAMS.as_dict()  # plans without one keep their files' shape
+    with_share = replace(PARAMS, cut_share=0.686)  # the nominal robot's CoM / body speed at the cut
+    assert plans.BotpParams.from_dict(with_share.as_dict()) == with_share
+    assert plans.botp_plan(SPEC, with_share).cut_share == 0.686
+    assert "cut_share" not in PARAMS.as_dict() and plans.botp_plan(SPEC, PARAMS).cut_share is None
 
 
 def test_check_params_refuses_what_the_controller_cannot_fly():
@@ -108,6 +112,8 @@ def test_check_params_refuses_what_the_controller_cannot_fly():
         plans.check_params(SPEC, replace(PARAMS, shape={}))
     with pytest.raises(InputError, match="flight_apex must be in"):
         plans.check_params(SPEC, replace(PARAMS, flight_apex=-0.1))
+    with pytest.raises(InputError, match="cut_share must be in"):
+        plans.check_params(SPEC, replace(PARAMS, cut_share=0.0))
     assert plans.check_params(SPEC, PARAMS) is PARAMS
 
 

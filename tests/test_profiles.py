@@ -137,3 +137,13 @@ def test_profile_names_are_checked():
     assert profiles.check_name("spline") == "spline"
     with pytest.raises(InputError, match="valid profiles: sigmoid, spline"):
         profiles.check_name("bezier")
+
+
+def test_the_release_duration_is_the_cut_ramps_own():
+    from wheeljump.kinematics import MIN_JERK_PEAK
+
+    sig = profiles.Sigmoid(8.0, 1.5, 100.0, release_time=0.02, max_rate=1500.0)
+    assert profiles.release_duration(sig, 10.0) == pytest.approx(0.02)  # the shortest ramp
+    assert profiles.release_duration(sig, 60.0) == pytest.approx(MIN_JERK_PEAK * 60.0 / 1500.0)
+    assert profiles.release_duration(profiles.Velocity(1.5, 100.0), 60.0) == 0.0  # a step
+    assert profiles.release_duration(profiles.Spring(1000.0, 0.4, 100.0), 60.0) == 0.0  # no cut

@@ -19,7 +19,15 @@ def _trajectory(**flags) -> Trajectory:
     cols["time"] = np.arange(N) * DT
     cols["phase"] = np.repeat([STANCE, PUSH, FLIGHT, LANDING], [10, 10, 15, 15])
     events = {"push_start": 0.02, "liftoff": 0.04, "touchdown": 0.07, "speed_cut": 1 / 3}
-    return Trajectory(**cols, events=events, timestep=DT, predicted_apex=0.5386, **flags)
+    return Trajectory(
+        **cols,
+        events=events,
+        timestep=DT,
+        predicted_apex=0.5386,
+        cut_share=0.6861,
+        measured_weight=75.9,
+        **flags,
+    )
 
 
 def _assert_same(a: Trajectory, b: Trajectory, rtol: float) -> None:
@@ -32,6 +40,7 @@ def _assert_same(a: Trajectory, b: Trajectory, rtol: float) -> None:
     assert b.timestep == a.timestep
     assert b.fell is a.fell and b.diverged == a.diverged
     assert b.predicted_apex == a.predicted_apex
+    assert b.cut_share == a.cut_share and b.measured_weight == a.measured_weight
 
 
 def test_phase_constants():

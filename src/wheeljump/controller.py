@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 from wheeljump import balance, kinematics
 from wheeljump.drive import DriveCommand, lag_factor, new_command, torque_command
-from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad, WeightEstimate
+from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad, PushMomentum, WeightEstimate
 from wheeljump.laws import (
     CompliantLanding,
     FlightLaw,
@@ -53,9 +53,11 @@ from wheeljump.laws import (
 )
 from wheeljump.motion import SpeedTrajectory
 from wheeljump.postures import HeightTrajectory, PostureTable, posture_table
-from wheeljump.profiles import PushProfile
+from wheeljump.profiles import PushProfile, release_duration
 from wheeljump.robot import RobotSpec
 from wheeljump.trajectory import FLIGHT, LANDING, PHASE_NAMES, PUSH, STANCE
+
+CUT_SHARE_SPEED = 0.5  # of the cut's body speed: where the push's momentum share is measured
 
 # The order of the six torques of a control step: the model's actuator names
 ACTUATORS = ("left_hip", "left_knee", "left_wheel", "right_hip", "right_knee", "right_wheel")
@@ -136,6 +138,9 @@ class JumpPlan:
     # difference from it. None: the plan's tuck, untrimmed.
     descent_delay: float = 0.0  # s the legs hold the tuck after the apex before the landing's
     # descent (a rolling jump over an obstacle: until the wheels are past it; moving.Crossing)
+    cut_share: float | None = None  # the nominal robot's momentum per unit of body speed in the
+    # push (Controller.cut_share): a robot that carries another share pushes on to a body speed
+    # scaled by the ratio (the cut on the momentum). None: the cut on the body's speed alone.
 
 
 _FREE_WHEELS = (0.0, 0.0)
@@ -314,6 +319,11 @@ class Controller:
         self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
         self.apex_estimate = ApexEstimate(spec)  # the CoM's flight, measured from push start on
         self.predicted_apex: float | None = None  # m, the wheels' apex the flight law predicted
+        self.momentum = PushMomentum(self.weight.spec_weight, spec.gravity)  # reset at push start
+        # The push's momentum per unit of body speed: the CoM's speed (estimation.PushMomentum)
+        # plus what the release would add, over the body's speed, measured once when the body
+        # reaches CUT_SHARE_SPEED of the cut's speed (the legs' masses moving, the cut ahead)
+        self.cut_share: float | None = None
 
     # ---- commands -----------------------------------------------------------
     def set_height(self, length: float, t: float, duration: float | None = None) -> None:
@@ -330,6 +340,8 @@ class Controller:
         self._released = False
         self.apex_estimate = ApexEstimate(self.spec)
         self.predicted_apex = None
+        self.momentum = PushMomentum(self.weight.ratio() * self.weight.spec_weight, self.spec.gravity)
+        self.cut_share = None
         lim = self.cfg.knee_torque_rate_limit
         self._knee_rate = lim if lim is not None and plan.flight.slew_limited else math.inf
         q_knee = 0.5 * (state.q_knee[0] + state.q_knee[1])
@@ -425,6 +437,20 @@ class Controller:
         t = s.t - self.push_start
         # The push acts cut_lead s late: the profile and the lift-off read the state then.
         q_knee, vz = self.timing.push_state(s, az)
+        # The CoM's speed (the ground's impulse), predicted alike, with what the release
+        # would still add if cut now (a minimum-jerk ramp's mean is half its height)
+        last = abs(self.timing.push_sent[-1]) if self.timing.push_sent else 0.0  # N·m
+        com_speed = self.momentum.step(s, dt, self.cut_lead)
+        com_speed += 0.5 * release_duration(plan.profile, last) * self.momentum.acceleration
+        threshold = getattr(plan.profile, "takeoff_speed", None)  # m/s, the cut's (None: no cut)
+        if self.cut_share is None and threshold is not None and vz >= CUT_SHARE_SPEED * threshold > 0.0:
+            self.cut_share = com_speed / vz  # measured once, on the way to the cut
+        if plan.cut_share is not None and self.cut_share is not None:
+            # The cut on the momentum: a robot that carries less of it per unit of body speed
+            # than the nominal one (its legs heavier, its body lighter) pushes on to a higher
+            # body speed. On the nominal robot the factor is exactly 1.
+            gain = self.cut_share / plan.cut_share
+            vz, az = vz * gain, az * gain
         length = kinematics.leg_length(self.spec, q_knee)
         jac = -kinematics.dlength_dknee(self.spec, q_knee)
         push = plan.profile.torque(t, vz, az, length, jac, dt)

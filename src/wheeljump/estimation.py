@@ -168,6 +168,32 @@ class WeightEstimate:
         return self._impulse / self._time / self.spec_weight
 
 
+class PushMomentum:
+    """The CoM's vertical speed in the push, from the ground's impulse.
+
+    From rest at the push start, the wheels' ground force (the sensor) less the weight measured
+    standing (:class:`WeightEstimate`) is the whole robot's rate of vertical momentum: its
+    integral over the mass is the CoM's speed, whatever the masses and their split between
+    the body and the legs. The body's speed is not: at the same body speed, a robot whose legs
+    are heavier than its spec's (or its body lighter) carries less momentum, and its jump is
+    low (on the default robot at 0.4 m, a 20 % lighter body and 10 % heavier legs: -21 %).
+    """
+
+    def __init__(self, weight: float, gravity: float) -> None:
+        self.weight = weight  # N
+        self.mass = weight / gravity  # kg
+        self.speed = 0.0  # m/s, the CoM's, from the push start to the last step
+        self.acceleration = 0.0  # m/s^2, the CoM's over the last step
+
+    def step(self, s: State, dt: float, lead: float) -> float:
+        """Add one push step (``dt`` s); the CoM's speed (m/s) predicted ``lead`` s ahead of
+        this step (from its measured acceleration)."""
+        self.acceleration = (s.wheel_force[0] + s.wheel_force[1] - self.weight) / self.mass
+        predicted = self.speed + self.acceleration * lead
+        self.speed += self.acceleration * dt
+        return predicted
+
+
 class CommandTiming:
     """The drives' known delay: what a command sent now meets when it acts.
 

@@ -156,11 +156,14 @@ class BotpParams:
     tuck_time: float = ControllerConfig.tuck_time  # s, lift-off -> tuck length
     flight_apex: float | None = None  # m, the wheels' apex on the nominal robot (JumpPlan's)
     landing: dict[str, float] = field(default_factory=dict)  # SoftLanding's (empty: hard)
+    cut_share: float | None = None  # the nominal robot's push momentum per body speed (JumpPlan's)
 
     def as_dict(self) -> dict[str, Any]:
         extra: dict[str, Any] = {} if self.flight_apex is None else {"flight_apex": self.flight_apex}
         if self.landing:
             extra["landing"] = dict(self.landing)
+        if self.cut_share is not None:
+            extra["cut_share"] = self.cut_share
         return {
             "profile": self.profile,
             "takeoff_speed": self.takeoff_speed,
@@ -189,6 +192,7 @@ class BotpParams:
             float(q.get("tuck_time", ControllerConfig.tuck_time)),
             None if q.get("flight_apex") is None else float(q["flight_apex"]),
             {k: float(v) for k, v in q.get("landing", {}).items()},
+            None if q.get("cut_share") is None else float(q["cut_share"]),
         )
 
 
@@ -211,6 +215,8 @@ def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
     need("tuck_time", p.tuck_time, 0.0, 2.0, "s")
     if p.flight_apex is not None:
         need("flight_apex", p.flight_apex, 0.0, 100.0, "m")
+    if p.cut_share is not None:
+        need("cut_share", p.cut_share, 0.01, 100.0, "(momentum per unit of body speed)")
     unknown = sorted(set(p.landing) - set(LANDING_KEYS))
     if unknown:
         raise InputError(f"unknown soft landing parameter {unknown[0]!r} (valid: {', '.join(LANDING_KEYS)})")
@@ -267,6 +273,7 @@ def botp_plan(spec: RobotSpec, p: BotpParams, cfg: ControllerConfig = Controller
         tuck_time=p.tuck_time,
         config=smooth_config(cfg),
         flight_apex=p.flight_apex,
+        cut_share=p.cut_share,
     )
 
 

@@ -102,10 +102,14 @@ class _Cut:
         """When the release ramp reaches zero (s since push start), once the cut happened."""
         return None if self.t_cut is None else self.t_cut + self._duration
 
+    def duration(self, tau_cut: float) -> float:
+        """The release ramp's duration (s) from ``tau_cut`` (N·m): 0 for a step."""
+        # A minimum-jerk ramp's steepest slope is 1.875 * height / duration.
+        return self.release_time and max(self.release_time, MIN_JERK_PEAK * tau_cut / self.max_rate)
+
     def _start(self, t_cut: float, tau_cut: float) -> None:
         self.t_cut, self.tau_cut = t_cut, tau_cut
-        # A minimum-jerk ramp's steepest slope is 1.875 * height / duration.
-        self._duration = self.release_time and max(self.release_time, MIN_JERK_PEAK * tau_cut / self.max_rate)
+        self._duration = self.duration(tau_cut)
 
     def apply(
         self,
@@ -304,6 +308,13 @@ class Spline:
 
     def torque(self, t: float, vz: float, az: float, length: float, jac: float, dt: float) -> float:
         return self._cut.apply(self.curve(t + 0.5 * dt), t, vz, az, dt, self.curve)
+
+
+def release_duration(profile: PushProfile, torque: float) -> float:
+    """How long (s) ``profile``'s release ramp would take from ``torque`` (N·m): 0 for a step
+    to zero or a profile without a cut (the spring)."""
+    cut: _Cut | None = getattr(profile, "_cut", None)
+    return 0.0 if cut is None else cut.duration(torque)
 
 
 def cut_time(profile: PushProfile) -> float | None:

@@ -382,6 +382,7 @@ def run(
     tr.measured_weight = ctrl.weight.ratio() * ctrl.weight.spec_weight  # N, what its controller measured
     tr.events = dict(ctrl.events)
     tr.predicted_apex = ctrl.predicted_apex
+    tr.cut_share = ctrl.cut_share
     tr.scene = sim.scene.as_dict() if not sim.scene.flat else {}
     return tr
 

@@ -72,6 +72,7 @@ class Trajectory:
     fell: bool = False
     diverged: str | None = None  # reason, if the simulation blew up
     predicted_apex: float | None = None  # m, the wheels' apex the controller predicted in flight
+    cut_share: float | None = None  # the push's momentum per unit of body speed (Controller's)
     weight: float = 0.0  # N, the simulated robot's weight (0: not recorded)
     measured_weight: float = 0.0  # N, the weight the controller measured standing (0: not recorded)
     scene: dict = field(default_factory=dict)  # the ground's steps and obstacles (scene.Scene.as_dict)
@@ -112,6 +113,7 @@ class Trajectory:
             "diverged": self.diverged,
             "events": {k: float(v) for k, v in self.events.items()},
             "predicted_apex": self.predicted_apex,
+            "cut_share": self.cut_share,
             "weight": float(self.weight),
             "measured_weight": float(self.measured_weight),
             "scene": self.scene,
@@ -156,6 +158,7 @@ class Trajectory:
             timestep = float(meta["timestep"]) if "timestep" in meta else float(t[1] - t[0])
             diverged = meta.get("diverged")
             apex = meta.get("predicted_apex")
+            share = meta.get("cut_share")
             return cls(
                 **kw,
                 events=events,
@@ -163,6 +166,7 @@ class Trajectory:
                 fell=bool(meta.get("fell", False)),
                 diverged=None if diverged is None else str(diverged),
                 predicted_apex=None if apex is None else float(apex),
+                cut_share=None if share is None else float(share),
                 weight=float(meta.get("weight", 0.0)),
                 measured_weight=float(meta.get("measured_weight", 0.0)),
                 scene=dict(meta.get("scene") or {}),

@@ -61,7 +61,8 @@ def evaluate(
     """Simulate the jump of ``p`` and score it; never raises on a bad simulation.
 
     The returned params carry the nominal jump's predicted wheel apex (``flight_apex``, unless ``p``
-    has one): replayed, the plan's flight trims its tuck to it on another robot.
+    has one): replayed, the plan's flight trims its tuck to it on another robot; and its push's
+    momentum per unit of body speed (``cut_share``): replayed, the push cuts on the momentum.
 
     With ``robots`` (plant spec, disturbance) pairs, the robust evaluation: the plan
     (made for ``spec``, with the nominal jump's apex) on each robot; the objective is the
@@ -144,6 +145,8 @@ def _evaluate_one(
         return Evaluation(p, m, objective_value(m, spec, height, energy_weight), failed, math.inf)
     if plant is None and p.flight_apex is None and tr.predicted_apex is not None:
         p = replace(p, flight_apex=tr.predicted_apex)  # what a robot's flight trims to
+    if plant is None and p.cut_share is None and tr.cut_share is not None:
+        p = replace(p, cut_share=tr.cut_share)  # a robot's push cuts on the CoM's speed by it
     m = metrics.jump_metrics(tr, height)
     landing_pitch = metrics.landing_pitch(tr)
     c_land = (landing_pitch - MAX_LANDING_PITCH) if m.landed else 1.0
