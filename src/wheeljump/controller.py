@@ -29,6 +29,13 @@ wheel commands; the take-off cut reads the body speed predicted ``cut_lead``
 ahead from the measured acceleration. Without delay and lag every one of these
 is exactly the controller of a direct-torque robot.
 
+Model error: the take-off cut of a plan that knows its nominal robot's momentum
+per unit of body speed (``JumpPlan.cut_share``) scales the body speed by this
+robot's over the nominal one's (the ground's impulse over the weight measured
+standing, :mod:`estimation`), so heavier legs or a lighter body push on to the
+nominal robot's momentum; the flight trims its tuck to the plan's nominal apex;
+the soft landing's stop carries the weight measured standing.
+
 Sign conventions (see :mod:`kinematics`): pushing the ground away takes a
 negative knee torque.
 """

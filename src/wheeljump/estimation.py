@@ -1,6 +1,9 @@
 """What the controller knows beyond its sensors: the legs' load, and the state a command meets.
 
 :class:`LegLoad` is the weight each leg carries and the knee's reduced mass (from the spec).
+:class:`WeightEstimate` is the robot's weight as measured standing (the wheels' ground force),
+:class:`PushMomentum` the CoM's speed in the push (the ground's impulse over that weight) and
+:class:`ApexEstimate` the CoM's flight and the wheels' apex it gives.
 :class:`CommandTiming` is the drives' known delay and lag (``[actuators] motor_delay``,
 ``torque_time_constant``): when a command sent now acts, and the push-off state predicted to
 then. With no delay and no lag the predictions are the measured state. No MuJoCo here.
