@@ -455,8 +455,10 @@ def _robust_table(heights: list[dict[str, Any]]) -> str:
     return _table(["H (m)", "W-JBD", "BOTP", "robust BOTP"], rows)
 
 
-def robustness(d: dict[str, Any], before: dict[str, Any] | None) -> str:
-    """The real-drive robustness tables (one per nominal delay) and the one before them."""
+def robustness(d: dict[str, Any], before: dict[str, Any] | None, trim: dict[str, Any] | None = None) -> str:
+    """The real-drive robustness tables (one per nominal delay), those of the run before the
+    take-off's momentum cut (``trim``: its nominal 2 ms table) and the one before the real
+    drives (``before``)."""
     parts = [
         f"`{d['command']}`: {d['samples']} perturbed robots per height and plan (masses, links, "
         f"damping, friction, torque limit, ground and sensor noise at scale {d['perturb']:g}; "
@@ -474,6 +476,15 @@ def robustness(d: dict[str, Any], before: dict[str, Any] | None) -> str:
     for block in d["nominal_delays"]:
         parts += ["", f"Nominal delay {1000 * block['nominal_delay']:g} ms:", ""]
         parts.append(_robust_table(block["heights"]))
+    if trim is not None:
+        block = next(b for b in trim["nominal_delays"] if abs(b["nominal_delay"] - 0.002) < 1e-9)
+        parts += [
+            "",
+            f"Before the take-off's momentum cut (`{trim['command']}` of commit f522d97, the "
+            "trimmed tuck and the soft landings; nominal delay 2 ms):",
+            "",
+            _robust_table(block["heights"]),
+        ]
     if before is not None:
         parts += [
             "",
@@ -616,7 +627,9 @@ def extras(results: Path) -> list[str]:
             "",
             "## Robustness on real drives",
             "",
-            robustness(rob, _load(results / "robustness_before.json")),
+            robustness(
+                rob, _load(results / "robustness_before.json"), _load(results / "robustness_trim.json")
+            ),
         ]
     soft = _load(results / "soft_landing.json")
     if soft is not None:

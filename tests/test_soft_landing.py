@@ -179,3 +179,24 @@ def test_the_controller_measures_a_heavier_robot_standing_and_lands_it_with_its_
     assert plant.total_mass / spec.total_mass > 1.15
     assert tr.measured_weight == pytest.approx(tr.weight, rel=0.005)
     assert metrics.jump_metrics(tr, HEIGHT).landed
+
+
+def test_a_soft_landing_that_moves_the_height_gets_its_take_off_put_back_on_it():
+    # The 2.3 body-weight landing above, 3.9 % low: the take-off speed and the flight's apex
+    # target raised by the miss (the trim, not the speed, sets the clearance), then secants.
+    from pathlib import Path
+
+    from wheeljump.botp._landing import RETIME_STEPS, retime_takeoff
+
+    spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
+    lowered = replace(
+        TITA_TAKEOFF,
+        landing_length=0.2457539075379137,
+        landing={"matching": 0.8471843507429757, "retract_time": 0.2929856571670488},
+    )
+    out = retime_takeoff(spec, 0.208, lowered)
+    assert out is not None
+    q, m, _, runs = out
+    assert runs <= RETIME_STEPS and abs(m.height_error) <= botp.TOLERANCE
+    assert m.landed and m.landing_bounces == 0 and m.landing_peak_force_bw < 3.0  # measured 2.30
+    assert q.landing == lowered.landing and q.takeoff_speed > lowered.takeoff_speed

@@ -48,6 +48,7 @@ class LandingResult:
     metrics: metrics.JumpMetrics | None
     n_trials: int
     history: list[dict[str, Any]]  # per trial: peak_bw, settle_s, feasible (and robots_landed)
+    retimed: int = 0  # simulations of a take-off speed put back on the height (retime_takeoff)
 
 
 def _units(spec: RobotSpec) -> tuple[float, float, float]:
@@ -97,6 +98,46 @@ def takeoff_violation(height_error: float, bound: float) -> float:
     return abs(height_error) - bound
 
 
+RETIME_STEPS = 6  # secant steps of retime_takeoff
+
+
+def retime_takeoff(
+    spec: RobotSpec, height: float, q: plans.BotpParams, steps: int = RETIME_STEPS
+) -> tuple[plans.BotpParams, metrics.JumpMetrics, Trajectory, int] | None:
+    """The plan ``q`` with its take-off put back on ``height``, landing included: Newton's
+    step on ``h ~ v^2`` for the take-off speed and, with a nominal apex (the flight trims its
+    tuck to it, so it, not the speed, sets the clearance), the apex target raised by the
+    miss; then secants on the apex target (or on the speed, without one). Within BOTP's
+    ``TOLERANCE``: (plan, metrics, trajectory, simulations); None if not within ``steps``."""
+
+    def run(x: plans.BotpParams) -> tuple[metrics.JumpMetrics, Trajectory]:
+        tr = sim.jump(spec, plans.botp_plan(spec, x))
+        return metrics.jump_metrics(tr, height), tr
+
+    m, tr = run(q)
+    key = "flight_apex" if q.flight_apex is not None else "takeoff_speed"  # what secants move
+    prev: tuple[float, float] | None = None  # (its value, the error) of the last step
+    for k in range(1, steps + 1):
+        e = m.height_error
+        if abs(e) <= TOLERANCE:
+            return q, m, tr, k
+        x = float(getattr(q, key))
+        if prev is None:  # Newton: the speed for the height, the target raised by the miss
+            speed = q.takeoff_speed * (1.0 + e) ** -0.5
+            q = replace(
+                q, takeoff_speed=speed, flight_apex=None if key == "takeoff_speed" else x - e * height
+            )
+        else:
+            if (e - prev[1]) * (x - prev[0]) <= 0.0:
+                return None  # no rising secant: the height does not follow
+            new = x - e * (x - prev[0]) / (e - prev[1])
+            new = min(max(new, 0.9 * x), 1.1 * x)
+            q = replace(q, flight_apex=new) if key == "flight_apex" else replace(q, takeoff_speed=new)
+        prev = (x, e)
+        m, tr = run(q)
+    return None
+
+
 def robot_score(m: metrics.JumpMetrics) -> float:
     """The objective of a landing on a perturbed robot of a robust study (its only constraint
     is that it landed: what the robots are judged on, ``bench/soft_landing.py``)."""
@@ -125,11 +166,14 @@ def optimize_landing(
 
     A landing must leave the take-off as it is: a trial whose jump misses ``height`` by
     more than BOTP's ``TOLERANCE`` (or than ``p``'s own jump, if that misses by more) is
-    infeasible. A glide that starts before the wheels' apex (the flight declares the apex
-    on the body's speed after its tuck, which a fast tuck of heavy legs makes early)
-    lowers the clearance: on TITA at 0.208 m, a 2.3 body-weight landing cost 3.9 %. (Waiting
-    for the wheels' apex instead lets BOTP's take-off tuck deeper, which its soft landing
-    then cannot land softly from: default robot at 0.2 m, 4.8 body weights, not 2.9.)"""
+    infeasible. With no feasible landing, a nominal study's best landing that lands but
+    moves the height gets its take-off speed put back on the height (:func:`retime_takeoff`;
+    the result's ``retimed`` counts those simulations). A glide that starts before the
+    wheels' apex (the flight declares the apex on the body's speed after its tuck, which a
+    fast tuck of heavy legs makes early) lowers the clearance: on TITA at 0.208 m, a 2.3
+    body-weight landing cost 3.9 %. (Waiting for the wheels' apex instead lets BOTP's
+    take-off tuck deeper, which its soft landing then cannot land softly from: default robot
+    at 0.2 m, 4.8 body weights, not 2.9.)"""
     import optuna
 
     limit_threads()
@@ -141,6 +185,7 @@ def optimize_landing(
     study.enqueue_trial(WARM_START)
     history: list[dict[str, Any]] = []
     best: tuple[float, plans.BotpParams, metrics.JumpMetrics] | None = None
+    moved: tuple[float, plans.BotpParams] | None = None  # the best that only moves the height
     own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, p)), height)
     takeoff_bound = max(abs(own.height_error), TOLERANCE)  # |height error| a landing may leave
     for _ in range(trials):
@@ -155,6 +200,9 @@ def optimize_landing(
         tr = sim.jump(spec, plan)
         m = metrics.jump_metrics(tr, height)
         value, feasibility = landing_score(spec, tr, m)
+        if feasibility <= 0.0 and takeoff_violation(m.height_error, takeoff_bound) > 0.0:
+            if moved is None or value < moved[0]:
+                moved = (value, q)
         feasibility = max(feasibility, takeoff_violation(m.height_error, takeoff_bound))
         for h_other, p_other in takeoffs:
             tr_o = sim.jump(spec, plans.botp_plan(spec, landing_params(spec, p_other, x)))
@@ -177,6 +225,16 @@ def optimize_landing(
         history.append(entry | {"feasible": feasible})
         if feasible and (best is None or value < best[0]):
             best = (value, q, m)
+    if best is None and moved is not None and not robots and not takeoffs:
+        # Every soft landing moves the height (TITA: the glide starts at the flight's apex,
+        # while the heavy legs still lift the wheels): the best of them, its take-off speed
+        # put back on the height, if it still lands as softly.
+        retimed = retime_takeoff(spec, height, moved[1])
+        if retimed is not None:
+            q, m, tr, runs = retimed
+            value, feasibility = landing_score(spec, tr, m)
+            if feasibility <= 0.0:
+                return LandingResult(q, m, trials, history, runs)
     if best is None:
         return LandingResult(None, None, trials, history)
     return LandingResult(best[1], best[2], trials, history)

@@ -184,6 +184,8 @@ def optimize(
             )
         else:
             landing_out = {"trials": soft.n_trials, "hard_peak_force_bw": m.landing_peak_force_bw}
+            if soft.retimed:  # every soft landing moved the height: the take-off put back on it
+                landing_out["retimed_takeoff"] = soft.retimed
             params, m = soft.params, soft.metrics
     if out_file:
         extra = {"study": res.study, "storage": storage, "metrics": m.as_dict()}
