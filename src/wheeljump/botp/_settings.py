@@ -30,8 +30,8 @@ STALE_AFTER_S = 30  # s without a heartbeat (a loaded machine can delay one by s
 DEFAULT_ROBUST_SAMPLES = 6  # K, perturbed robots per trial of a robust study
 # Robots per trial of a robust landing study (at least): a landing's tail comes from its
 # timing (a drive quicker or slower than the spec's moves the touchdown by tens of ms), which
-# 6 robots sample too coarsely (default robot at 0.3 m, 2 ms drives: p95 / nominal peak force
-# over 150 robots 1.68 with 6, 1.40 with 12).
+# 6 robots sample too coarsely (default robot at 0.3 m, 2 ms drives, a replay over 150 robots:
+# p95 / nominal peak force 1.68 with 6, 1.40 with 12).
 LANDING_ROBUST_SAMPLES = 12
 
 
