@@ -131,7 +131,11 @@ class Library:
         return len(keys) == 1 and keys != {()}
 
     def posture_at(self, height: float) -> plans.BotpParams:
-        """The interpolated plan without its take-off speed (set to 1 m/s)."""
+        """The interpolated plan without its take-off speed (set to 1 m/s). It has no nominal
+        apex and no momentum share (``flight_apex``, ``cut_share``): those are a nominal jump's
+        measurements, which an interpolation between two jumps is not (on the nominal robot a
+        blended one would move the jump the calibration put on its height), so the plan
+        flies untrimmed and cuts on the body's speed."""
         base = self.entries[0].params
         x = {
             k: self._pchip([getattr(e.params, k) for e in self.entries], height)
