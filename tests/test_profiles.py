@@ -147,3 +147,9 @@ def test_the_release_duration_is_the_cut_ramps_own():
     assert profiles.release_duration(sig, 60.0) == pytest.approx(MIN_JERK_PEAK * 60.0 / 1500.0)
     assert profiles.release_duration(profiles.Velocity(1.5, 100.0), 60.0) == 0.0  # a step
     assert profiles.release_duration(profiles.Spring(1000.0, 0.4, 100.0), 60.0) == 0.0  # no cut
+
+
+def test_the_cut_threshold_is_the_profiles_take_off_speed():
+    assert profiles.cut_threshold(profiles.Sigmoid(8.0, 1.5, 100.0)) == 1.5
+    assert profiles.cut_threshold(profiles.Velocity(2.1, 100.0)) == 2.1
+    assert profiles.cut_threshold(profiles.Spring(1000.0, 0.4, 100.0)) is None  # no cut

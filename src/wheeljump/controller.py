@@ -60,7 +60,7 @@ from wheeljump.laws import (
 )
 from wheeljump.motion import SpeedTrajectory
 from wheeljump.postures import HeightTrajectory, PostureTable, posture_table
-from wheeljump.profiles import PushProfile, release_duration
+from wheeljump.profiles import PushProfile, cut_threshold, release_duration
 from wheeljump.robot import RobotSpec
 from wheeljump.trajectory import FLIGHT, LANDING, PHASE_NAMES, PUSH, STANCE
 
@@ -326,7 +326,7 @@ class Controller:
         self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
         self.apex_estimate = ApexEstimate(spec)  # the CoM's flight, measured from push start on
         self.predicted_apex: float | None = None  # m, the wheels' apex the flight law predicted
-        self.momentum = PushMomentum(self.weight.spec_weight, spec.gravity)  # reset at push start
+        self.momentum = PushMomentum(self.weight.measured(), spec.gravity)  # reset at push start
         # The push's momentum per unit of body speed: the CoM's speed (estimation.PushMomentum)
         # plus what the release would add, over the body's speed, measured once when the body
         # reaches CUT_SHARE_SPEED of the cut's speed (the legs' masses moving, the cut ahead)
@@ -347,7 +347,7 @@ class Controller:
         self._released = False
         self.apex_estimate = ApexEstimate(self.spec)
         self.predicted_apex = None
-        self.momentum = PushMomentum(self.weight.ratio() * self.weight.spec_weight, self.spec.gravity)
+        self.momentum = PushMomentum(self.weight.measured(), self.spec.gravity)
         self.cut_share = None
         lim = self.cfg.knee_torque_rate_limit
         self._knee_rate = lim if lim is not None and plan.flight.slew_limited else math.inf
@@ -449,7 +449,7 @@ class Controller:
         last = abs(self.timing.push_sent[-1]) if self.timing.push_sent else 0.0  # N·m
         com_speed = self.momentum.step(s, dt, self.cut_lead)
         com_speed += 0.5 * release_duration(plan.profile, last) * self.momentum.acceleration
-        threshold = getattr(plan.profile, "takeoff_speed", None)  # m/s, the cut's (None: no cut)
+        threshold = cut_threshold(plan.profile)  # m/s (None: no cut)
         if self.cut_share is None and threshold is not None and vz >= CUT_SHARE_SPEED * threshold > 0.0:
             self.cut_share = com_speed / vz  # measured once, on the way to the cut
         if plan.cut_share is not None and self.cut_share is not None:

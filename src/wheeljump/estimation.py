@@ -170,6 +170,10 @@ class WeightEstimate:
             return 1.0
         return self._impulse / self._time / self.spec_weight
 
+    def measured(self) -> float:
+        """The measured weight (N); the spec's before any standing was measured."""
+        return self.ratio() * self.spec_weight
+
 
 class PushMomentum:
     """The CoM's vertical speed in the push, from the ground's impulse.
@@ -179,7 +183,7 @@ class PushMomentum:
     integral over the mass is the CoM's speed, whatever the masses and their split between
     the body and the legs. The body's speed is not: at the same body speed, a robot whose legs
     are heavier than its spec's (or its body lighter) carries less momentum, and its jump is
-    low (on the default robot at 0.4 m, a 20 % lighter body and 10 % heavier legs: -21 %).
+    low (on the default robot at 0.4 m, an 18 % lighter body and 11 % heavier legs: -21 %).
     """
 
     def __init__(self, weight: float, gravity: float) -> None:

@@ -310,6 +310,13 @@ class Spline:
         return self._cut.apply(self.curve(t + 0.5 * dt), t, vz, az, dt, self.curve)
 
 
+def cut_threshold(profile: PushProfile) -> float | None:
+    """The body speed (m/s) ``profile``'s cut releases the push at; None without a cut (the
+    spring)."""
+    cut: _Cut | None = getattr(profile, "_cut", None)
+    return None if cut is None else cut.threshold
+
+
 def release_duration(profile: PushProfile, torque: float) -> float:
     """How long (s) ``profile``'s release ramp would take from ``torque`` (N·m): 0 for a step
     to zero or a profile without a cut (the spring)."""

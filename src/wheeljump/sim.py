@@ -379,7 +379,7 @@ def run(
     tr = rec.trajectory(dt)
     tr.fell, tr.diverged = fell, diverged
     tr.weight = sim.spec.total_mass * sim.spec.gravity  # N, the simulated robot's
-    tr.measured_weight = ctrl.weight.ratio() * ctrl.weight.spec_weight  # N, what its controller measured
+    tr.measured_weight = ctrl.weight.measured()  # N, what its controller measured standing
     tr.events = dict(ctrl.events)
     tr.predicted_apex = ctrl.predicted_apex
     tr.cut_share = ctrl.cut_share

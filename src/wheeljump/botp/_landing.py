@@ -200,10 +200,10 @@ def optimize_landing(
         tr = sim.jump(spec, plan)
         m = metrics.jump_metrics(tr, height)
         value, feasibility = landing_score(spec, tr, m)
-        if feasibility <= 0.0 and takeoff_violation(m.height_error, takeoff_bound) > 0.0:
-            if moved is None or value < moved[0]:
-                moved = (value, q)
-        feasibility = max(feasibility, takeoff_violation(m.height_error, takeoff_bound))
+        moves = takeoff_violation(m.height_error, takeoff_bound)
+        if feasibility <= 0.0 < moves and (moved is None or value < moved[0]):
+            moved = (value, q)
+        feasibility = max(feasibility, moves)
         for h_other, p_other in takeoffs:
             tr_o = sim.jump(spec, plans.botp_plan(spec, landing_params(spec, p_other, x)))
             value_o, feasibility_o = landing_score(spec, tr_o, metrics.jump_metrics(tr_o, h_other))
