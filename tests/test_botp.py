@@ -63,7 +63,7 @@ def test_the_default_robot_keeps_the_space_botp_was_tuned_on():
     """Spec-derived bounds give exactly the numbers of the default robot's tuned space."""
     spec = RobotSpec()
     steep = min(20.0, 0.4 * plans.SMOOTH_TORQUE_RATE / spec.actuators.knee_torque_limit)
-    legs = {"squat_length": (0.13, 0.30), "tuck_length": (0.12, 0.30), "tuck_time": (0.06, 0.35)}
+    legs = {"squat_length": (0.13, 0.30), "tuck_length": (0.10, 0.30), "tuck_time": (0.06, 0.35)}
     assert botp.search_space(spec, "sigmoid") == {
         "speed_ratio": (-0.2, 0.2),
         "steepness": (2.0, steep),

@@ -15,8 +15,7 @@ also search what it left fixed:
   W-JBD narrows the search.
 - the profile's shape: ``steepness`` (sigmoid) or four knots and a duration (spline);
 - ``squat_length`` (take-off posture), ``tuck_length`` (leg length at the top of
-  the flight, down to ``TRIM_RESERVE`` of the stroke above the spec's collision-free
-  minimum: the flight's trim keeps room to tuck deeper) and ``tuck_time``. The
+  the flight, down to the spec's collision-free minimum) and ``tuck_time``. The
   legs land in the take-off posture (``landing_length = squat_length``); the
   re-extension for landing starts at the apex.
 

@@ -3,9 +3,7 @@
 Every bound is a dimensionless fraction of one of the spec's own scales, so the space
 follows the robot:
 
-- leg lengths: fractions of the leg's stroke ``[min_length, max_length]``; the shortest
-  tuck keeps ``TRIM_RESERVE`` of it above ``min_length``, the flight trim's room to tuck
-  deeper and lift a robot that leaves low;
+- leg lengths: fractions of the leg's stroke ``[min_length, max_length]``;
 - times: of the leg's fall time ``sqrt(max_length / g)`` (s); the shortest tuck is
   also the one whose quintic keeps the knee within its speed limit;
 - the raw take-off speed: of ``sqrt(g max_length)`` (m/s); the narrowed one is
@@ -16,7 +14,7 @@ follows the robot:
 Bounds are rounded to a grid (1 mm, 1 ms, 0.01 m/s): a bound finer than that means
 nothing physically, and the rounding keeps the space the same number for the same
 robot whatever the float noise of its spec. On the default robot the fractions give
-the space BOTP was tuned on: squat 0.13-0.30 m, tuck 0.12-0.30 m, tuck time 0.06-0.35 s,
+the space BOTP was tuned on: squat 0.13-0.30 m, tuck 0.10-0.30 m, tuck time 0.06-0.35 s,
 push duration 0.04-0.20 s, raw speed 1-5 m/s, warm-start squat 0.20 m.
 """
 
@@ -33,7 +31,6 @@ from wheeljump.robot import RobotSpec
 from ._settings import SPEED_BAND
 
 SQUAT_FLOOR = 0.088  # of the leg stroke above min_length: the deepest take-off posture searched
-TRIM_RESERVE = 0.06  # of the stroke: the shortest tuck searched is this far above min_length
 LEG_TOP = 0.588  # of the stroke: the longest squat or tuck searched (the rest is the push)
 TUCK_TIME = (0.283, 1.653)  # tuck duration, in fall times sqrt(max_length / g)
 PUSH_DURATION = (0.189, 0.944)  # spline push to its last knot, in fall times
@@ -66,24 +63,12 @@ def leg_range(spec: RobotSpec) -> tuple[float, float, float]:
     return _mm(lg.min_length + SQUAT_FLOOR * stroke), top, _mm(0.5 * (lg.min_length + top))
 
 
-def tuck_floor(spec: RobotSpec) -> float:
-    """The shortest tuck searched (m): ``TRIM_RESERVE`` of the stroke above ``min_length``.
-
-    A plan that tucks to ``min_length`` leaves its flight's trim nothing to lift with:
-    replayed on a robot that leaves low (heavier legs, a slower drive) it can only fall
-    short. At 0.4 m on the default robot with 2 ms of delay, BOTP's optimum tucked there,
-    and 300 perturbed robots of the robustness bench missed by p95 3.6 %; with the
-    reserve 2.8 %, for the same energy (45.3 J against 45.7 J)."""
-    lg = spec.leg
-    return _mm(lg.min_length + TRIM_RESERVE * (spec.max_length - lg.min_length))
-
-
-def _tuck_time_range(spec: RobotSpec, floor: float, top: float) -> tuple[float, float]:
+def _tuck_time_range(spec: RobotSpec, top: float) -> tuple[float, float]:
     t = fall_time(spec)
     lo, hi = _mm(TUCK_TIME[0] * t), _mm(TUCK_TIME[1] * t)
     speed = spec.actuators.torque_speed("knee").no_load_speed  # rad/s, where the knee's torque is 0
     if math.isfinite(speed) and speed > 0:  # the quintic's peak knee rate within it
-        travel = abs(kinematics.knee_angle(spec, floor) - kinematics.knee_angle(spec, top))
+        travel = abs(kinematics.knee_angle(spec, spec.leg.min_length) - kinematics.knee_angle(spec, top))
         lo = max(lo, _mm(kinematics.MIN_JERK_PEAK * travel / speed))
     return min(lo, _mm(0.5 * hi)), hi
 
@@ -108,8 +93,8 @@ def search_space(spec: RobotSpec, profile: str, narrowed: bool = True) -> dict[s
             space[f"knot{i}"] = KNOTS
         space["duration"] = (_mm(PUSH_DURATION[0] * t), _mm(PUSH_DURATION[1] * t))  # s
     space["squat_length"] = (floor, top)
-    space["tuck_length"] = (tuck_floor(spec), top)
-    space["tuck_time"] = _tuck_time_range(spec, tuck_floor(spec), top)  # s, after the brake
+    space["tuck_length"] = (spec.leg.min_length, top)
+    space["tuck_time"] = _tuck_time_range(spec, top)  # s, after the brake
     return check_space(space)
 
 
@@ -141,7 +126,7 @@ def warm_start(spec: RobotSpec, profile: str) -> list[dict[str, float]]:
         shape = {f"knot{i + 1}": k for i, k in enumerate(WARM_KNOTS)}
         shape["duration"] = _clip(_mm(WARM_PUSH_DURATION * t), space["duration"])
     fast, slow = (_clip(_mm(f * t), space["tuck_time"]) for f in WARM_TUCK_TIMES)
-    deep = max(tuck_floor(spec), DEEP_TUCK * squat)
+    deep = max(spec.leg.min_length, DEEP_TUCK * squat)
     return [
         {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": squat, "tuck_time": fast},
         {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": deep, "tuck_time": slow},
