@@ -266,6 +266,32 @@ def test_the_model_warm_start_lands_near_the_height():
     )
 
 
+def test_an_answer_that_tucks_to_the_shortest_leg_is_moved_up_to_the_trims_floor():
+    """A 0.4 m plan tucked to ``min_length`` gets the floor's tuck and a take-off speed that
+    keeps its clearance (within RESERVE_TOLERANCE), feasible, with its nominal apex; one
+    above the floor is kept as it is, with no simulation."""
+    from wheeljump.botp._optimize import RESERVE_TOLERANCE, keep_trim_reserve
+    from wheeljump.botp._space import tuck_floor
+
+    spec, height = RobotSpec(), 0.4
+    settings = botp.Settings()
+    x = {**botp.warm_start(spec, "sigmoid")[1], "tuck_length": spec.leg.min_length}
+    p = botp.to_params(spec, height, "sigmoid", x)
+    low = botp.evaluate(spec, height, p)
+    assert low.feasible
+    q, m, sims = keep_trim_reserve(spec, height, low.metrics.wheel_clearance, low.params, settings)
+    floor = tuck_floor(spec)
+    stroke = spec.max_length - spec.leg.min_length
+    assert floor == pytest.approx(spec.leg.min_length + 0.06 * stroke, abs=5e-4)
+    assert q.tuck_length == floor and m is not None and 2 <= sims <= 8
+    assert q.takeoff_speed > p.takeoff_speed  # a shorter tuck lifts the wheels less: a faster take-off
+    assert m.wheel_clearance == pytest.approx(low.metrics.wheel_clearance, rel=RESERVE_TOLERANCE)
+    assert m.landed and q.flight_apex is not None and q.cut_share is not None
+    assert botp.evaluate(spec, height, q).feasible
+    high = replace(low.params, tuck_length=floor + 0.01)
+    assert keep_trim_reserve(spec, height, 0.4, high, settings) == (high, None, 0)
+
+
 def test_a_broken_simulation_is_a_failed_trial_not_a_crash():
     spec = RobotSpec()
     bad = plans.BotpParams("sigmoid", float("nan"), 0.2, 0.2, 0.2, {"steepness": 8.0}, 0.1)

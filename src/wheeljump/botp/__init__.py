@@ -51,7 +51,12 @@ step). Polish trials are ordinary trials of the study.
 
 **The answer** is the feasible trial of least objective among those within
 ``tolerance`` of the height (else among all feasible ones): the objective alone
-may prefer a plan 0.5 % low that saves 3 % energy.
+may prefer a plan 0.5 % low that saves 3 % energy. An answer that tucks closer than
+``TRIM_RESERVE`` of the stroke to ``min_length`` is moved up to that floor, its take-off
+speed and apex target re-solved for its clearance (``_optimize.keep_trim_reserve``, a
+few simulations, ``Result.reserve_sims``): its flight's trim keeps room to tuck deeper
+on a robot that leaves low (at 0.4 m with 2 ms of delay, 300 perturbed robots: p95
+|height error| 2.5 % against 3.8 %, for 0.5 % more energy).
 
 **Stopping**: the budget (``trials``, counted as finished trials in the study, so
 a resumed study continues to the same total), or earlier when all three hold:

@@ -102,13 +102,18 @@ RETIME_STEPS = 6  # secant steps of retime_takeoff
 
 
 def retime_takeoff(
-    spec: RobotSpec, height: float, q: plans.BotpParams, steps: int = RETIME_STEPS
+    spec: RobotSpec,
+    height: float,
+    q: plans.BotpParams,
+    steps: int = RETIME_STEPS,
+    tolerance: float = TOLERANCE,
 ) -> tuple[plans.BotpParams, metrics.JumpMetrics, Trajectory, int] | None:
     """The plan ``q`` with its take-off put back on ``height``, landing included: Newton's
     step on ``h ~ v^2`` for the take-off speed and, with a nominal apex (the flight trims its
     tuck to it, so it, not the speed, sets the clearance), the apex target raised by the
-    miss; then secants on the apex target (or on the speed, without one). Within BOTP's
-    ``TOLERANCE``: (plan, metrics, trajectory, simulations); None if not within ``steps``."""
+    miss; then secants on the apex target (or on the speed, without one). Within
+    ``tolerance`` (BOTP's by default): (plan, metrics, trajectory, simulations); None if not
+    within ``steps``."""
 
     def run(x: plans.BotpParams) -> tuple[metrics.JumpMetrics, Trajectory]:
         tr = sim.jump(spec, plans.botp_plan(spec, x))
@@ -119,7 +124,7 @@ def retime_takeoff(
     prev: tuple[float, float] | None = None  # (its value, the error) of the last step
     for k in range(1, steps + 1):
         e = m.height_error
-        if abs(e) <= TOLERANCE:
+        if abs(e) <= tolerance:
             return q, m, tr, k
         x = float(getattr(q, key))
         if prev is None:  # Newton: the speed for the height, the target raised by the miss

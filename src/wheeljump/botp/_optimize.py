@@ -1,19 +1,21 @@
-"""``optimize``: prepare a study, run its workers (in this process or a pool), replay the answer."""
+"""``optimize``: prepare a study, run its workers (in this process or a pool), replay the answer
+(its tuck kept above the flight trim's floor)."""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from wheeljump import metrics, plans, pool, robot
 from wheeljump.robot import RobotSpec
 
+from ._landing import RETIME_STEPS, retime_takeoff
 from ._objective import evaluate, robust_summary
 from ._policy import Progress, best_trial, finished_trials, progress_of, summarize, trial_result
 from ._settings import DEFAULT_STORAGE, Settings
-from ._space import search_space
+from ._space import search_space, tuck_floor
 from ._storage import create_or_load, open_storage, study_name
 from ._workers import run_worker, worker_main
 
@@ -34,6 +36,7 @@ class Result:
     interrupted: bool
     history: list[dict[str, Any]] = field(default_factory=list)  # per finished trial
     robust: dict[str, Any] | None = None  # robust study: the answer on its K robots
+    reserve_sims: int = 0  # simulations that moved the answer's tuck up to its floor (keep_trim_reserve)
 
 
 def optimize(
@@ -125,9 +128,12 @@ def run(
     of_best, to_tol, history = summarize(trials)
     best = best_trial(trials)
     params = m = robust = None
+    reserve_sims = 0
     if best is not None:
         params = plans.BotpParams.from_dict(trial_result(best)["params"])
         m = evaluate(spec, height, params, settings.energy_weight).metrics
+        params, moved, reserve_sims = keep_trim_reserve(spec, height, m.wheel_clearance, params, settings)
+        m = moved or m
         if settings.robust_samples > 0:
             robust = robust_summary(
                 evaluate(spec, height, params, settings.energy_weight, settings.robots(spec)).samples
@@ -145,7 +151,42 @@ def run(
         interrupted,
         history,
         robust,
+        reserve_sims,
     )
+
+
+RESERVE_TOLERANCE = 1e-4  # |relative error| of the moved plan's clearance against the answer's
+
+
+def keep_trim_reserve(
+    spec: RobotSpec, height: float, clearance: float, p: plans.BotpParams, settings: Settings
+) -> tuple[plans.BotpParams, metrics.JumpMetrics | None, int]:
+    """The answer ``p`` with its tuck kept at or above :func:`tuck_floor`.
+
+    An answer that tucks below the floor (BOTP's optimum at 0.4-0.5 m on the default robot
+    tucks to ``min_length``) gets the floor's tuck, and its take-off speed and apex target
+    re-solved (:func:`~wheeljump.botp._landing.retime_takeoff`) so that its nominal jump
+    clears ``clearance`` m, the answer's own (within ``RESERVE_TOLERANCE``: a robust answer
+    keeps its offset from the height); replayed on another robot its flight can then tuck
+    deeper and lift a robot that leaves low. Kept if that plan is feasible,
+    else ``p``. Returns (plan, its nominal metrics at ``height`` m or None if ``p`` is kept,
+    simulations).
+    """
+    floor = tuck_floor(spec)
+    if p.tuck_length >= floor:
+        return p, None, 0
+    # Flown untrimmed first, for the apex the controller predicts of this tuck: the flight
+    # then trims to the apex target the re-solve moves (the clearance is not a smooth
+    # function of the take-off speed alone once the drives lag: steps of 0.5 %).
+    own = evaluate(spec, clearance, replace(p, tuck_length=floor, flight_apex=None, cut_share=None))
+    if own.params.flight_apex is None:
+        return p, None, 1
+    solved = retime_takeoff(spec, clearance, replace(own.params, cut_share=None), tolerance=RESERVE_TOLERANCE)
+    if solved is None:
+        return p, None, 1 + RETIME_STEPS
+    q, _, _, sims = solved
+    ev = evaluate(spec, height, q, settings.energy_weight)  # records its momentum share
+    return (ev.params, ev.metrics, sims + 2) if ev.feasible else (p, None, sims + 2)
 
 
 def _run_pool(spec, height, settings, storage_url, name, workers, storage, on_trial) -> tuple[bool, float]:

@@ -3,7 +3,8 @@
 Every bound is a dimensionless fraction of one of the spec's own scales, so the space
 follows the robot:
 
-- leg lengths: fractions of the leg's stroke ``[min_length, max_length]``;
+- leg lengths: fractions of the leg's stroke ``[min_length, max_length]``; the answer's
+  tuck keeps ``TRIM_RESERVE`` of it above ``min_length`` (:func:`tuck_floor`);
 - times: of the leg's fall time ``sqrt(max_length / g)`` (s); the shortest tuck is
   also the one whose quintic keeps the knee within its speed limit;
 - the raw take-off speed: of ``sqrt(g max_length)`` (m/s); the narrowed one is
@@ -31,6 +32,7 @@ from wheeljump.robot import RobotSpec
 from ._settings import SPEED_BAND
 
 SQUAT_FLOOR = 0.088  # of the leg stroke above min_length: the deepest take-off posture searched
+TRIM_RESERVE = 0.06  # of the stroke: the answer's tuck keeps this much above min_length
 LEG_TOP = 0.588  # of the stroke: the longest squat or tuck searched (the rest is the push)
 TUCK_TIME = (0.283, 1.653)  # tuck duration, in fall times sqrt(max_length / g)
 PUSH_DURATION = (0.189, 0.944)  # spline push to its last knot, in fall times
@@ -61,6 +63,19 @@ def leg_range(spec: RobotSpec) -> tuple[float, float, float]:
     stroke = spec.max_length - lg.min_length
     top = _mm(lg.min_length + LEG_TOP * stroke)
     return _mm(lg.min_length + SQUAT_FLOOR * stroke), top, _mm(0.5 * (lg.min_length + top))
+
+
+def tuck_floor(spec: RobotSpec) -> float:
+    """The shortest tuck BOTP ships (m): ``TRIM_RESERVE`` of the stroke above ``min_length``.
+
+    A plan that tucks to ``min_length`` leaves its flight's trim nothing to lift with:
+    replayed on a robot that leaves low (heavier legs, a slower drive) it can only fall
+    short. The space still reaches ``min_length`` (bounds moved there move every study's
+    search, and at 0.2 m on the default robot BOTP then found a deeper, cheaper tuck whose
+    short descent the soft landing could not glide: 4.8 against 2.9 body weights); an
+    answer below the floor is moved up to it (:func:`~wheeljump.botp.optimize`)."""
+    lg = spec.leg
+    return _mm(lg.min_length + TRIM_RESERVE * (spec.max_length - lg.min_length))
 
 
 def _tuck_time_range(spec: RobotSpec, top: float) -> tuple[float, float]:
