@@ -204,6 +204,8 @@ def optimize(
         "study": res.study,
         "storage": storage,
     }
+    if res.reserve_sims:  # the answer's tuck moved up to the trim's floor (botp.keep_trim_reserve)
+        out["reserve_sims"] = res.reserve_sims
     if landing_out is not None:
         out["landing"] = landing_out
     if res.robust is not None:
