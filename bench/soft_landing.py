@@ -1,12 +1,13 @@
 """Soft landing: the hard (compliant) landing of BOTP's take-off against the BOTP-optimized soft one.
 
     python bench/soft_landing.py [--robots default upkie tita] [--trials 100]
-                                 [--landing-trials 30] [--drives-samples 0] [--workers 2]
+                                 [--landing-trials N] [--drives-samples 0] [--workers 2]
                                  [--landing-robust-samples 12] [--out bench/results]
 
 Per robot and height (the default robot at 0.2, 0.3, 0.4 and 0.5 m; a robot file at 50 %
 of its reachable clearance range): ``botp.optimize`` of the take-off (``--trials``, seed 0),
-then ``botp.optimize_landing`` of its landing (``--landing-trials``). Reports the landing's
+then ``botp.optimize_landing`` of its landing (``--landing-trials``; default botp's, 30 for
+a nominal study and 45 for a robust one). Reports the landing's
 peak ground force in body weights, bounces, the steepest landing knee-torque step
 (N·m/ms), the settle time (touchdown to landed) and the height error of both, and the
 acceptance check: soft landed, peak <= 4 BW at 0.2-0.4 m and <= 5 BW above, no bounce,
@@ -132,7 +133,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robots", nargs="+", default=["default", "upkie", "tita"])
     ap.add_argument("--trials", type=int, default=100)
-    ap.add_argument("--landing-trials", type=int, default=botp.LANDING_TRIALS)
+    ap.add_argument("--landing-trials", type=int, default=None, help="default: botp's for the study")
     ap.add_argument("--drives-samples", type=int, default=0)
     ap.add_argument("--workers", type=int, default=rb.default_workers())
     ap.add_argument("--landing-robust-samples", type=int, default=botp.LANDING_ROBUST_SAMPLES)
@@ -186,7 +187,8 @@ def main(argv: list[str] | None = None) -> dict:
         "command": " ".join(["python bench/soft_landing.py", *words]),
         "machine": f"{platform.node()}, Python {platform.python_version()}",
         "trials": args.trials,
-        "landing_trials": args.landing_trials,
+        "landing_trials": args.landing_trials or botp.LANDING_TRIALS,
+        "landing_robust_trials": args.landing_trials or botp.LANDING_ROBUST_TRIALS,
         "rows": rows,
         "drives": {"samples": args.drives_samples, "rows": drives},
         "wall_time": time.perf_counter() - t_all,

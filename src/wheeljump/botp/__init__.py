@@ -99,7 +99,7 @@ this package imports neither Optuna nor PyTorch; :func:`optimize` does, and sets
 ``OMP_NUM_THREADS=1`` first unless it is set.
 """
 
-from ._landing import LANDING_TRIALS, LandingResult, optimize_landing
+from ._landing import LANDING_ROBUST_TRIALS, LANDING_TRIALS, LandingResult, optimize_landing
 from ._objective import (
     Evaluation,
     evaluate,
@@ -146,6 +146,7 @@ from ._space import SPEED_XTOL, check_space, search_space, to_params, warm_start
 from ._storage import create_or_load, load_study_plan, open_storage, quiet_optuna, storage_lock, study_name
 
 __all__ = [
+    "LANDING_ROBUST_TRIALS",
     "LANDING_TRIALS",
     "LandingResult",
     "optimize_landing",

@@ -33,6 +33,7 @@ from ._settings import KNEE_MARGIN, MAX_LANDING_PITCH, TOLERANCE
 from ._storage import quiet_optuna
 
 LANDING_TRIALS = 30  # trials of a landing study
+LANDING_ROBUST_TRIALS = 45  # trials of a robust one (its worst over robots: a rougher objective)
 SETTLE_WEIGHT = 1.0  # body weights per second of settling (touchdown -> landed)
 LENGTH_RANGE = (0.3, 0.75)  # landing leg length, fractions of the leg stroke above min_length
 MATCHING_RANGE = (0.0, 0.95)  # share of the fall speed the glide takes off the wheels (plans: <= 0.95)
@@ -155,7 +156,7 @@ def optimize_landing(
     spec: RobotSpec,
     height: float,
     p: plans.BotpParams,
-    trials: int = LANDING_TRIALS,
+    trials: int | None = None,
     seed: int = 0,
     robots: Sequence[tuple[RobotSpec, sim.Disturbance]] = (),
     start: plans.BotpParams | None = None,
@@ -163,6 +164,10 @@ def optimize_landing(
 ) -> LandingResult:
     """The soft landing of least peak force for the take-off of ``p`` at ``height`` (m);
     with ``robots``, of least worst score over the nominal robot and them, landing on all.
+    ``trials`` defaults to ``LANDING_TRIALS``, with ``robots`` to ``LANDING_ROBUST_TRIALS``:
+    on the default robot at 0.4 m with 2 ms of delay, the robust study's best of 30 trials
+    (a 0.248 m leg, 4.98 body weights nominal) landed 96.8 % of 500 real-drive robots; its
+    45 trials find the 0.35 m leg of 4.1.
     With ``start`` (a plan with a soft landing, e.g. a neighbouring height's), its landing
     is the first trial (continuation), then the usual warm start. With ``takeoffs``
     ((height m, plan) pairs, e.g. a library's take-offs between its grid heights), every
@@ -193,6 +198,8 @@ def optimize_landing(
     moved: tuple[float, plans.BotpParams] | None = None  # the best that only moves the height
     own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, p)), height)
     takeoff_bound = max(abs(own.height_error), TOLERANCE)  # |height error| a landing may leave
+    if trials is None:
+        trials = LANDING_ROBUST_TRIALS if robots else LANDING_TRIALS
     for _ in range(trials):
         trial = study.ask()
         x = {
