@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -455,10 +455,27 @@ def _robust_table(heights: list[dict[str, Any]]) -> str:
     return _table(["H (m)", "W-JBD", "BOTP", "robust BOTP"], rows)
 
 
-def robustness(d: dict[str, Any], before: dict[str, Any] | None, trim: dict[str, Any] | None = None) -> str:
-    """The real-drive robustness tables (one per nominal delay), those of the run before the
-    take-off's momentum cut (``trim``: its nominal 2 ms table) and the one before the real
-    drives (``before``)."""
+# The earlier real-drive runs shown under the latest one: (file in bench/results, caption)
+EARLIER_ROBUSTNESS = (
+    (
+        "robustness_cut.json",
+        "Before the answer's tuck kept the trim's reserve (`{command}` of commit ae40dad, the "
+        "momentum cut; nominal delay 2 ms):",
+    ),
+    (
+        "robustness_trim.json",
+        "Before the take-off's momentum cut (`{command}` of commit f522d97, the trimmed tuck and "
+        "the soft landings; nominal delay 2 ms):",
+    ),
+)
+
+
+def robustness(
+    d: dict[str, Any], before: dict[str, Any] | None, earlier: Sequence[tuple[str, dict[str, Any]]] = ()
+) -> str:
+    """The real-drive robustness tables (one per nominal delay), the nominal 2 ms tables of the
+    ``earlier`` runs ((caption, run), newest first) and the one before the real drives
+    (``before``)."""
     parts = [
         f"`{d['command']}`: {d['samples']} perturbed robots per height and plan (masses, links, "
         f"damping, friction, torque limit, ground and sensor noise at scale {d['perturb']:g}; "
@@ -476,15 +493,9 @@ def robustness(d: dict[str, Any], before: dict[str, Any] | None, trim: dict[str,
     for block in d["nominal_delays"]:
         parts += ["", f"Nominal delay {1000 * block['nominal_delay']:g} ms:", ""]
         parts.append(_robust_table(block["heights"]))
-    if trim is not None:
-        block = next(b for b in trim["nominal_delays"] if abs(b["nominal_delay"] - 0.002) < 1e-9)
-        parts += [
-            "",
-            f"Before the take-off's momentum cut (`{trim['command']}` of commit f522d97, the "
-            "trimmed tuck and the soft landings; nominal delay 2 ms):",
-            "",
-            _robust_table(block["heights"]),
-        ]
+    for caption, run in earlier:
+        block = next(b for b in run["nominal_delays"] if abs(b["nominal_delay"] - 0.002) < 1e-9)
+        parts += ["", caption.format(command=run["command"]), "", _robust_table(block["heights"])]
     if before is not None:
         parts += [
             "",
@@ -628,7 +639,9 @@ def extras(results: Path) -> list[str]:
             "## Robustness on real drives",
             "",
             robustness(
-                rob, _load(results / "robustness_before.json"), _load(results / "robustness_trim.json")
+                rob,
+                _load(results / "robustness_before.json"),
+                [(caption, run) for file, caption in EARLIER_ROBUSTNESS if (run := _load(results / file))],
             ),
         ]
     soft = _load(results / "soft_landing.json")
