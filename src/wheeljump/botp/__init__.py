@@ -108,7 +108,7 @@ from ._objective import (
     recontact_constraint,
     robust_summary,
 )
-from ._optimize import Result, optimize, prepare, run
+from ._optimize import Result, keep_trim_reserve, optimize, prepare, run
 from ._policy import (
     Progress,
     best_trial,
@@ -142,7 +142,7 @@ from ._settings import (
     TRIALS_TOLERANCE,
     Settings,
 )
-from ._space import SPEED_XTOL, check_space, search_space, to_params, warm_start
+from ._space import SPEED_XTOL, TRIM_RESERVE, check_space, search_space, to_params, tuck_floor, warm_start
 from ._storage import create_or_load, load_study_plan, open_storage, quiet_optuna, storage_lock, study_name
 
 __all__ = [
@@ -186,6 +186,9 @@ __all__ = [
     "open_storage",
     "optimize",
     "polish_step",
+    "keep_trim_reserve",
+    "tuck_floor",
+    "TRIM_RESERVE",
     "prepare",
     "progress_of",
     "quiet_optuna",
