@@ -507,6 +507,27 @@ def robustness(
     return "\n".join(parts)
 
 
+def robustness_sources(d: dict[str, Any]) -> str:
+    """BOTP's spread over the real-drive robots, one group of model errors at a time."""
+    rows = [
+        [
+            f"{r['height']:.2f}",
+            r["group"],
+            f"{_pct(r['summary']['median_abs_error'], 2)} / {_pct(r['summary']['p95_abs_error'], 2)} / "
+            f"{_pct(r['summary']['worst_abs_error'], 2)} %",
+            f"{100 * r['summary']['mean_error']:+.2f} %",
+            f"{_pct(r['summary']['std_error'], 2)} %",
+        ]
+        for r in d["rows"]
+    ]
+    head = ["H (m)", "model errors", "|error| median / p95 / worst", "bias", "std"]
+    return (
+        f"`{d['command']}` ({d['wall_time'] / 60:.1f} min): BOTP's take-off for 2 ms of delay on "
+        f"{d['samples']} robots with every real-drive range (all), then with one group only, "
+        "the rest nominal:\n\n" + _table(head, rows)
+    )
+
+
 def soft_landing(d: dict[str, Any]) -> str:
     rows = []
     for r in d["rows"]:
@@ -644,6 +665,9 @@ def extras(results: Path) -> list[str]:
                 [(caption, run) for file, caption in EARLIER_ROBUSTNESS if (run := _load(results / file))],
             ),
         ]
+    sources = _load(results / "robustness_sources.json")
+    if sources is not None:
+        parts += ["", "### Where the spread comes from", "", robustness_sources(sources)]
     soft = _load(results / "soft_landing.json")
     if soft is not None:
         parts += ["", "## Soft landing", "", soft_landing(soft)]
