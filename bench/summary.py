@@ -520,7 +520,7 @@ def robustness_sources(d: dict[str, Any]) -> str:
         ]
         for r in d["rows"]
     ]
-    head = ["H (m)", "model errors", "|error| median / p95 / worst", "bias", "std"]
+    head = ["H (m)", "model errors", "abs error median / p95 / worst", "bias", "std"]
     return (
         f"`{d['command']}` ({d['wall_time'] / 60:.1f} min): BOTP's take-off for 2 ms of delay on "
         f"{d['samples']} robots with every real-drive range (all), then with one group only, "
