@@ -45,15 +45,11 @@ GROUPS: dict[str, tuple[str, ...]] = {
 }
 
 
-def nominal_ranges(pert: rb.Perturbation) -> dict[str, tuple[float, float]]:
-    """Every field of ``pert`` at the nominal robot's value (1 for a factor, else 0)."""
-    return {f.name: (1.0, 1.0) if rb.KINDS[f.name][0] == "factor" else (0.0, 0.0) for f in fields(pert)}
-
-
 def group_perturbation(pert: rb.Perturbation, keep: tuple[str, ...]) -> rb.Perturbation:
-    """``pert`` with only the fields ``keep`` left as they are."""
-    nominal = nominal_ranges(pert)
-    return replace(pert, **{k: v for k, v in nominal.items() if k not in keep})
+    """``pert`` with only the fields ``keep`` left as they are, the rest at the nominal robot
+    (its ranges at scale 0)."""
+    nominal = pert.scaled(0.0)
+    return replace(pert, **{f.name: getattr(nominal, f.name) for f in fields(pert) if f.name not in keep})
 
 
 def main(argv: list[str] | None = None) -> int:

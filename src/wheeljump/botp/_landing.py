@@ -29,6 +29,7 @@ from wheeljump.pool import limit_threads
 from wheeljump.robot import RobotSpec
 from wheeljump.trajectory import LANDING, Trajectory
 
+from ._policy import newton_speed, secant_step
 from ._settings import KNEE_MARGIN, MAX_LANDING_PITCH, TOLERANCE
 from ._storage import quiet_optuna
 
@@ -129,15 +130,14 @@ def retime_takeoff(
             return q, m, tr, k
         x = float(getattr(q, key))
         if prev is None:  # Newton: the speed for the height, the target raised by the miss
-            speed = q.takeoff_speed * (1.0 + e) ** -0.5
+            speed = newton_speed(q.takeoff_speed, e)
             q = replace(
                 q, takeoff_speed=speed, flight_apex=None if key == "takeoff_speed" else x - e * height
             )
         else:
             if (e - prev[1]) * (x - prev[0]) <= 0.0:
                 return None  # no rising secant: the height does not follow
-            new = x - e * (x - prev[0]) / (e - prev[1])
-            new = min(max(new, 0.9 * x), 1.1 * x)
+            new = secant_step(x, e, prev)
             q = replace(q, flight_apex=new) if key == "flight_apex" else replace(q, takeoff_speed=new)
         prev = (x, e)
         m, tr = run(q)

@@ -133,7 +133,7 @@ def run(
         params = plans.BotpParams.from_dict(trial_result(best)["params"])
         m = evaluate(spec, height, params, settings.energy_weight).metrics
         params, moved, reserve_sims = keep_trim_reserve(spec, height, m.wheel_clearance, params, settings)
-        m = moved or m
+        m = m if moved is None else moved
         if settings.robust_samples > 0:
             robust = robust_summary(
                 evaluate(spec, height, params, settings.energy_weight, settings.robots(spec)).samples

@@ -65,6 +65,19 @@ def promising(trial, least) -> bool:
     return on_height_objective(trial) < least.value * (1.0 - MIN_IMPROVEMENT)
 
 
+def newton_speed(speed: float, error: float) -> float:
+    """The take-off speed (m/s) for the height from ``speed``, whose jump misses it by the
+    relative ``error``: Newton's step on the ballistic scaling ``h ~ v^2``."""
+    return speed * (1.0 + error) ** -0.5
+
+
+def secant_step(x: float, error: float, prev: tuple[float, float] | list[float]) -> float:
+    """The secant through (``x``, ``error``) and ``prev`` = (x, error) to zero error, within
+    10 % of ``x`` (the caller checks that the secant rises)."""
+    new = x - error * (x - prev[0]) / (error - prev[1])
+    return min(max(new, 0.9 * x), 1.1 * x)
+
+
 def polish_step(trial, tolerance: float) -> dict[str, float] | None:
     """The height-polish trial for finished ``trial`` (see the package docstring), or None.
 
@@ -77,11 +90,10 @@ def polish_step(trial, tolerance: float) -> dict[str, float] | None:
     x = dict(trial.params)
     key = "speed_ratio" if "speed_ratio" in x else "takeoff_speed"
     v = x[key] + (1.0 if key == "speed_ratio" else 0.0)  # the take-off speed, up to a factor
-    new = v * (1.0 + e) ** -0.5
+    new = newton_speed(v, e)
     prev = trial.user_attrs.get("polish_from")  # (v, e) of the trial this one was polished from
     if prev is not None and (e - prev[1]) * (v - prev[0]) > 0.0:  # a rising secant
-        new = v - e * (v - prev[0]) / (e - prev[1])
-        new = min(max(new, 0.9 * v), 1.1 * v)  # a step of at most 10 %
+        new = secant_step(v, e, prev)
     x[key] = new - (1.0 if key == "speed_ratio" else 0.0)
     if key == "speed_ratio":
         x[key] = min(max(x[key], -SPEED_BAND), SPEED_BAND)
