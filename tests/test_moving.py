@@ -94,6 +94,9 @@ def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
     s = metrics.scene_metrics(tr, SPEC.wheel.radius)
     assert m.landed and s.landed_on == "step" and not s.hit_obstacle
     assert 0.0 <= s.edge_clearance <= 0.03 + 0.01  # m, within a centimetre of the margin
+    # planned on a flat-ground run with the jump's own run-up: the path it flies (0.1 mm)
+    planned = moving.path_gap(run, flown.push_at, sc.features[0], R)
+    assert s.edge_clearance == pytest.approx(planned, abs=1e-4)
     assert s.speed_after == pytest.approx(1.0, rel=0.1)
     assert s.speed_before == pytest.approx(1.0, rel=0.1)
     assert run_up.push_at is not None and run_up.push_at < 1.0 - R

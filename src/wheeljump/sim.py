@@ -532,6 +532,38 @@ def flat_run(spec: RobotSpec, plan: JumpPlan, speed: float) -> tuple[Trajectory,
     return tr, jump_run(tr, seq)
 
 
+def pushed_at(
+    plan: JumpPlan, ramp: motion.SpeedTrajectory, run: moving.JumpRun, push_x: float
+) -> moving.RunUp:
+    """The run-up along ``ramp`` that pushes when the axle reaches ``push_x`` (m) on the path
+    ``run`` was measured on (its odometry, the lead its push speed and apex time give).
+
+    Raises:
+        InputError: the point is too close for the run-up (:func:`moving.check_run_up`).
+    """
+    cfg = plan.config
+    return moving.check_run_up(
+        moving.RunUp(ramp, run.odometry_at(push_x), speed_lead=run.apex_time, lead_speed=run.push_speed),
+        cfg.settle_time,
+        cfg.squat_time,
+        cfg.hold_time,
+    )
+
+
+CALIBRATION_PASSES = 3  # flat-ground runs at most on the jump's own run-up (jump_over)
+
+
+def flat_run_at(
+    spec: RobotSpec, plan: JumpPlan, speed: float, run: moving.JumpRun, push_x: float
+) -> moving.JumpRun:
+    """The :func:`jump_run` of the plan's rolling jump on flat ground at ``speed`` (m/s) with
+    the run-up a jump pushed at ``push_x`` (m, planned on ``run``) flies
+    (:func:`pushed_at`): up to the feature, the same episode as that jump's."""
+    run_up = pushed_at(plan, run_up_speed(spec, plan, speed), run, push_x)
+    seq = JumpSequencer(plan, plan.config, ROLLING_TIMING, run_up)
+    return jump_run(episode(spec, seq), seq)
+
+
 def rolling_jump(
     spec: RobotSpec,
     plan: JumpPlan,
@@ -559,7 +591,6 @@ def rolling_jump(
     Raises:
         InputError: the flat-ground jump did not lift off, or the edge is too close.
     """
-    cfg = plan.config
     if crossing is not None and crossing.descent_delay:
         plan = replace(plan, descent_delay=crossing.descent_delay)
     timing = replace(timing, settle_after_landed=max(timing.settle_after_landed, ROLL_AFTER_LANDING))
@@ -570,16 +601,11 @@ def rolling_jump(
             return flat, run_, moving.RunUp(ramp)
     else:
         run_ = run
-    if crossing is None:
-        run_up = moving.RunUp(ramp)
-    else:
-        push_at = run_.odometry_at(moving.push_point(crossing, run_))  # m of odometry
-        run_up = moving.check_run_up(
-            moving.RunUp(ramp, push_at, speed_lead=run_.apex_time, lead_speed=run_.push_speed),
-            cfg.settle_time,
-            cfg.squat_time,
-            cfg.hold_time,
-        )
+    run_up = (
+        moving.RunUp(ramp)
+        if crossing is None
+        else pushed_at(plan, ramp, run_, moving.push_point(crossing, run_))
+    )
     tr = jump(
         spec,
         plan,
@@ -620,7 +646,11 @@ def jump_over(
 
     The take-off point is chosen on the plan's own flat-ground path
     (:func:`moving.best_push_point`: the point that keeps the wheels farthest from it and
-    lands them beyond it even when the take-off is ``PUSH_SLACK_TIME`` late or early); when
+    lands them beyond it even when the take-off is ``PUSH_SLACK_TIME`` late or early), then
+    measured again on the jump's own run-up (:func:`flat_run_at`: the run-up to that point
+    differs from the calibration's short roll, e.g. in the speed at the push) and chosen
+    again, until it moves less than ``moving.PUSH_STEP`` (``CALIBRATION_PASSES`` runs at
+    most; a library's paths, ``make_run``, are used as they are); when
     their height over it there (:func:`moving.path_gap`, the metrics' edge clearance)
     falls short of the margin (within ``RAISE_TOLERANCE``; a slow run-up: the wheels rise
     while they pass the edge), the apex is raised by what is missing
@@ -646,6 +676,12 @@ def jump_over(
         run_ = make_run(height, plan) if make_run is not None else flat_run(spec, plan, speed)[1]
         guess = crossing.apex_x - run_.apex_distance
         push_at, _, distance = moving.best_push_point(run_, feature, spec.wheel.radius, guess, slack)
+        for _ in range(CALIBRATION_PASSES if make_run is None and math.isfinite(distance) else 0):
+            run_ = flat_run_at(spec, plan, speed, run_, push_at)  # the jump's own run-up
+            moved = push_at
+            push_at, _, distance = moving.best_push_point(run_, feature, spec.wheel.radius, push_at, slack)
+            if abs(push_at - moved) < moving.PUSH_STEP or not math.isfinite(distance):
+                break
         clear = moving.path_gap(run_, push_at, feature, spec.wheel.radius) if distance > 0 else distance
         if clear >= needed:
             passed = (height, plan, run_, push_at, clear)
