@@ -79,43 +79,56 @@ def stand_rows(spec: robot.RobotSpec) -> list[dict]:
     return rows
 
 
-def jump_row(
-    spec: robot.RobotSpec,
-    speed: float,
-    sc: scene.Scene,
-    make_run=None,
-    plant: robot.RobotSpec | None = None,
-    disturbance: sim.Disturbance = sim.Disturbance(),
-    make_plan=None,
-) -> dict:
-    """One jump over the scene's first feature (as ``wheeljump jump`` flies it)."""
+def jump_row(spec: robot.RobotSpec, speed: float, sc: scene.Scene, make_run=None, make_plan=None) -> dict:
+    """One jump over the scene's first feature (as ``wheeljump jump`` plans and flies it)."""
+    return fly_row(spec, plan_row(spec, speed, sc, make_run, make_plan), sc)
+
+
+def plan_row(
+    spec: robot.RobotSpec, speed: float, sc: scene.Scene, make_run=None, make_plan=None
+) -> sim.Overpass:
+    """The jump over the scene's first feature, planned (and flown) on the nominal robot."""
     c = moving.first_crossing(sc, speed, MARGIN, spec.gravity, spec.wheel.radius)
     assert c is not None
     make_plan = make_plan or (lambda h: plans.resolve(spec, h, "wjbd"))
-    top = reach.reachable_max(spec)
-    tr, run, run_up, flown = sim.jump_over(
-        spec, make_plan, speed, sc, c, top, plant=plant, disturbance=disturbance, make_run=make_run
-    )
-    m = metrics.jump_metrics(tr, flown.clearance)
+    return sim.plan_over(spec, make_plan, speed, sc, c, reach.reachable_max(spec), make_run)
+
+
+def fly_row(
+    spec: robot.RobotSpec,
+    o: sim.Overpass,
+    sc: scene.Scene,
+    plant: robot.RobotSpec | None = None,
+    disturbance: sim.Disturbance = sim.Disturbance(),
+) -> dict:
+    """The planned jump ``o`` (its nominal flight, or flown again by ``plant``)."""
+    if plant is None and disturbance == sim.Disturbance():
+        tr, run_up = o.trajectory, o.run_up
+    else:
+        tr, run_up = sim.fly_over(spec, o, sc, plant, disturbance)
+    m = metrics.jump_metrics(tr, o.crossing.clearance)
     s = metrics.scene_metrics(tr, spec.wheel.radius)
     ok_edge = 0.0 <= s.edge_clearance <= MARGIN + 0.01
     return {
-        "speed": speed,
+        "speed": o.speed,
+        "approach_speed": o.approach_speed,
         "scene": sc.as_dict(),
-        "desired_height": flown.clearance,
+        "desired_height": o.crossing.clearance,
         "landed": m.landed,
         "height_error": m.height_error,
         **s.as_dict(),
         "edge_within_margin": bool(ok_edge),
-        "speed_after_within_10pct": bool(abs(s.speed_after - speed) <= 0.1 * speed),
-        "takeoff_x": None if run_up.push_at is None else run.x_at(run_up.push_at),
+        "speed_after_within_10pct": bool(abs(s.speed_after - o.speed) <= 0.1 * o.speed),
+        "takeoff_x": None if run_up.push_at is None else o.run.x_at(run_up.push_at),
     }
 
 
 def _show(name: str, r: dict) -> None:
+    approach = "" if r["approach_speed"] == r["speed"] else f" (approach {r['approach_speed']:g} m/s)"
     print(
-        f"{name}: landed {r['landed']} on {r['landed_on']}, hit {r['hit_obstacle']}, edge clearance "
-        f"{r['edge_clearance']:.4f} m, speed before {r['speed_before']:.3f} after {r['speed_after']:.3f} m/s"
+        f"{name}{approach}: landed {r['landed']} on {r['landed_on']}, hit {r['hit_obstacle']}, "
+        f"edge clearance {r['edge_clearance']:.4f} m, speed before {r['speed_before']:.3f} "
+        f"after {r['speed_after']:.3f} m/s"
     )
 
 
@@ -170,14 +183,9 @@ def drive_rows(samples: int, seed: int, library_path: str | None = None) -> list
         if lib is not None and lib.runs is not None:
             methods.append(("library", plans.botp_plan(spec, lib.params_at(spec, c.clearance)), lib.runs))
         for method, plan, grid in methods:
-            if grid is None:
-                run = sim.flat_run(spec, plan, 1.0)[1]
-            else:
-                run = grid.at(c.clearance, 1.0)
-            eps = [
-                jump_row(spec, 1.0, sc, lambda _h, _p, r=run: r, plant, dist, lambda _h, p=plan: p)
-                for plant, dist in plants
-            ]
+            make_run = None if grid is None else (lambda _h, _p, g=grid, h=c.clearance: g.at(h, 1.0))
+            o = plan_row(spec, 1.0, sc, make_run, lambda _h, p=plan: p)  # planned once for all robots
+            eps = [fly_row(spec, o, sc, plant, dist) for plant, dist in plants]
             edges = np.array([e["edge_clearance"] for e in eps if math.isfinite(e["edge_clearance"])])
             row = {
                 "step": s,

@@ -1,6 +1,7 @@
 """The moving jump's planner (pure) and a rolling jump onto a step in MuJoCo."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -103,6 +104,31 @@ def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
     i_push = int(np.searchsorted(tr.time, tr.events["push_start"]))
     assert tr.axle_x[i_push].mean() == pytest.approx(flown.push_at, abs=0.003)  # at the point (m)
     assert tr.events["push_start"] >= run_up.speed.t_end  # at constant speed
+    assert flown.approach_speed is None and run_up.roll_on is None  # the roll's speed gets there
+
+
+UPKIE = robot.resolve(str(Path(__file__).parent / "data" / "upkie.toml"))
+
+
+@pytest.mark.slow  # four approaches of a few episodes each: ~20 s
+def test_a_robot_whose_flight_is_too_short_at_the_rolls_speed_approaches_faster():
+    # Upkie at 0.5 m/s onto 0.10 m: its wheels pass the edge, but come down 3 cm beyond it
+    # with the CoM behind them, and the balance rolls them back off it (a fall). From a faster
+    # approach it lands on the step and rolls on at 0.5 m/s.
+    sc = scene.parse(("0.10@1.0",))
+    c = moving.first_crossing(sc, 0.5, 0.03, UPKIE.gravity, UPKIE.wheel.radius)
+    top = reach.reachable_max(UPKIE)
+    o = sim.plan_over(UPKIE, lambda h: plans.resolve(UPKIE, h, "wjbd"), 0.5, sc, c, top)
+    plan, run, flown = sim.choose_over(UPKIE, lambda h: plans.resolve(UPKIE, h, "wjbd"), 0.5, c, top)
+    tr_at_speed = sim.rolling_jump(UPKIE, plan, 0.5, sc, flown, run=run)[0]
+    assert metrics.scene_metrics(tr_at_speed, UPKIE.wheel.radius).edge_clearance > 0.0  # it passes ...
+    assert not sim.gets_over(tr_at_speed, sc.features[0], UPKIE.wheel.radius)  # ... but does not land
+    assert o.approach_speed > 0.5 and o.crossing.approach_speed == o.approach_speed
+    assert sim.gets_over(o.trajectory, sc.features[0], UPKIE.wheel.radius)
+    s = metrics.scene_metrics(o.trajectory, UPKIE.wheel.radius)
+    assert s.landed_on == "step" and not s.hit_obstacle and 0.0 <= s.edge_clearance <= 0.03 + 0.01
+    assert s.speed_before == pytest.approx(o.approach_speed, rel=0.1)
+    assert s.speed_after == pytest.approx(0.5, rel=0.1)  # rolls on at the roll's speed
 
 
 def test_a_run_grid_interpolates_runs_in_height_and_speed_and_round_trips():

@@ -51,6 +51,8 @@ class Crossing:
     margin: float  # m
     descent_delay: float = 0.0  # s the legs stay tucked after the apex (JumpPlan.descent_delay)
     push_at: float | None = None  # m, the take-off point, when chosen on the jump's path
+    approach_speed: float | None = None  # m/s the run-up rolls at to the push, when faster
+    # than the roll's (sim.plan_over); None: the roll's own
 
 
 def crossing(feature: Feature, speed: float, margin: float, gravity: float, wheel_radius: float) -> Crossing:
@@ -186,6 +188,8 @@ class RunUp:
     speed_lead: float = 0.0  # s: the take-off point moves back by (measured - lead_speed)
     # times this (the push -> apex time: a faster robot's apex falls farther ahead)
     lead_speed: float | None = None  # m/s of odometry the plan's run had at its push (None: the end speed)
+    roll_on: SpeedTrajectory | None = None  # the speed change after the touchdown (its t0: s after it),
+    # back from a faster approach to the roll's speed; None: roll on at ``speed.end``
 
 
 def push_point(c: Crossing, run: JumpRun) -> float:

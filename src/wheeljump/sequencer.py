@@ -14,11 +14,12 @@ from ``settle_time`` and squats meanwhile (from ``settle_time``, as in place); i
 once squatted, held and at the end speed or, with a take-off point (``push_at``), from
 then on when the wheels' odometry (from the start) reaches the point, moved back by the
 measured speed's excess over the planned one times ``speed_lead`` (the push-to-apex time).
+After a faster approach than the roll's, its ``roll_on`` speed change starts at the touchdown.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from wheeljump.trajectory import LANDING, STANCE
@@ -76,6 +77,7 @@ class JumpSequencer:
         self.ramp_end_travel: float | None = None  # m, the odometry's travel at the speed's end
         self.push_speed: float | None = None  # m/s, the odometry's speed at the push start
         self.calm_since: float | None = None  # s, start of the current calm spell
+        self.rolled_on = False  # the run-up's roll_on speed change set
 
     @property
     def horizon(self) -> float:
@@ -121,6 +123,11 @@ class JumpSequencer:
                 self.ramp_end_travel = travel
         self._start(c, st)
         ev, tm = c.events, self.timing
+        roll_on = None if self.run_up is None else self.run_up.roll_on
+        if roll_on is not None and "touchdown" in ev and not self.rolled_on:
+            # back to the roll's speed after a faster approach, from the touchdown's anchor on
+            c.wheels.set_speed(replace(roll_on, t0=ev["touchdown"] + roll_on.t0))
+            self.rolled_on = True
         if "liftoff" in ev and "touchdown" not in ev:
             return st.t > ev["liftoff"] + tm.max_flight
         if c.phase != LANDING:

@@ -46,7 +46,7 @@ from wheeljump.controller import ACTUATORS, Controller, ControllerConfig, JumpPl
 from wheeljump.drive import DriveCommand, for_robot
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
-from wheeljump.scene import FLAT, Scene
+from wheeljump.scene import FLAT, Feature, Scene, Step
 from wheeljump.sequencer import JumpSequencer, JumpTiming
 from wheeljump.trajectory import COLUMNS, FLIGHT, Trajectory
 
@@ -575,8 +575,10 @@ def rolling_jump(
     disturbance: Disturbance = Disturbance(),
     on_step: Callable[[mujoco.MjData], None] | None = None,
     run: moving.JumpRun | None = None,
+    roll_on: float | None = None,
 ) -> tuple[Trajectory, moving.JumpRun, moving.RunUp]:
-    """A jump while rolling at ``speed`` (m/s), over ``crossing``'s feature of ``scene``.
+    """A jump while rolling at ``speed`` (m/s), over ``crossing``'s feature of ``scene``;
+    with ``roll_on`` (m/s), back to that speed from the touchdown (after a faster approach).
 
     The take-off point comes from the plan's own rolling jump on flat ground (the nominal
     robot ``spec``; ``run``, if given, e.g. a library's, instead of simulating it): its
@@ -601,11 +603,12 @@ def rolling_jump(
             return flat, run_, moving.RunUp(ramp)
     else:
         run_ = run
-    run_up = (
-        moving.RunUp(ramp)
-        if crossing is None
-        else pushed_at(plan, ramp, run_, moving.push_point(crossing, run_))
-    )
+    if crossing is None:
+        run_up = moving.RunUp(ramp)
+    else:
+        run_up = pushed_at(plan, ramp, run_, moving.push_point(crossing, run_))
+    if roll_on is not None and roll_on != speed:
+        run_up = replace(run_up, roll_on=motion.speed_change(spec, speed, roll_on, 0.0))
     tr = jump(
         spec,
         plan,
@@ -630,19 +633,16 @@ PUSH_SLACK_TIME = 0.01
 RAISE_TOLERANCE = 0.005  # m of the margin a path may miss before the apex is raised
 
 
-def jump_over(
+def choose_over(
     spec: RobotSpec,
     make_plan: Callable[[float], JumpPlan],
     speed: float,
-    scene: Scene,
     crossing: moving.Crossing,
     top: float,
-    plant: RobotSpec | None = None,
-    disturbance: Disturbance = Disturbance(),
-    on_step: Callable[[mujoco.MjData], None] | None = None,
     make_run: Callable[[float, JumpPlan], moving.JumpRun] | None = None,
-) -> tuple[Trajectory, moving.JumpRun, moving.RunUp, moving.Crossing]:
-    """:func:`rolling_jump` over ``crossing``'s feature with the plan ``make_plan(height m)``.
+) -> tuple[JumpPlan, moving.JumpRun, moving.Crossing]:
+    """The plan ``make_plan(height m)``, its flat-ground run and the crossing (its take-off
+    point and clearance) of a jump at ``speed`` (m/s) over ``crossing``'s feature.
 
     The take-off point is chosen on the plan's own flat-ground path
     (:func:`moving.best_push_point`: the point that keeps the wheels farthest from it and
@@ -663,8 +663,8 @@ def jump_over(
     predicted one (``JumpPlan.flight_apex``): on another robot (its drives, its masses) the
     tuck is trimmed so the wheels' apex stays where the nominal rolling jump puts it.
 
-    Returns:
-        (trajectory, flat-ground run, run-up, the crossing flown).
+    Raises:
+        InputError: no take-off point carries the wheels over the feature.
     """
     feature = crossing.feature
     needed = crossing.margin - RAISE_TOLERANCE  # m over the feature
@@ -707,8 +707,132 @@ def jump_over(
         )
     if plan.flight.slew_limited and plan.flight_apex is None and run_.predicted_apex is not None:
         plan = replace(plan, flight_apex=run_.predicted_apex)  # trim to the nominal rolling apex
-    flown = replace(crossing, clearance=height, push_at=push_at)
-    tr, run_, run_up = rolling_jump(
-        spec, plan, speed, scene, flown, plant=plant, disturbance=disturbance, on_step=on_step, run=run_
+    return plan, run_, replace(crossing, clearance=height, push_at=push_at)
+
+
+APPROACH_STEP = 0.1  # m/s the approach speeds up by when a jump at the roll's speed fails
+APPROACH_RAISES = 5  # faster approaches tried at most (up to 0.5 m/s above the roll's speed)
+
+
+@dataclass(frozen=True)
+class Overpass:
+    """A jump over a feature planned and flown on the nominal robot (:func:`plan_over`)."""
+
+    plan: JumpPlan
+    run: moving.JumpRun  # its flat-ground run (the take-off point's path)
+    crossing: moving.Crossing  # the apex flown, the take-off point, the approach speed
+    trajectory: Trajectory  # the nominal robot's jump in the scene
+    run_up: moving.RunUp
+    speed: float  # m/s, the roll's speed (before a faster approach, and after the landing)
+
+    @property
+    def approach_speed(self) -> float:
+        """m/s the run-up rolls at to the push."""
+        return self.crossing.approach_speed or self.speed
+
+
+def gets_over(tr: Trajectory, feature: Feature, wheel_radius: float) -> bool:
+    """The jump landed on top of ``feature`` (a step) or on the ground beyond it (an
+    obstacle), its wheels never below its top nor against its side."""
+    from wheeljump import metrics
+
+    m = metrics.scene_metrics(tr, wheel_radius)
+    onto = "step" if isinstance(feature, Step) else "ground"
+    landed = "landed" in tr.events and not tr.fell
+    return landed and not m.hit_obstacle and m.edge_clearance >= 0.0 and m.landed_on == onto
+
+
+def plan_over(
+    spec: RobotSpec,
+    make_plan: Callable[[float], JumpPlan],
+    speed: float,
+    scene: Scene,
+    crossing: moving.Crossing,
+    top: float,
+    make_run: Callable[[float, JumpPlan], moving.JumpRun] | None = None,
+) -> Overpass:
+    """The jump over ``crossing``'s feature (:func:`choose_over`), flown by the nominal robot
+    in ``scene`` to check that it gets there (:func:`gets_over`).
+
+    When it does not, or no take-off point carries the wheels over at ``speed`` (m/s), the
+    run-up rolls faster to the push (``APPROACH_STEP`` more, ``APPROACH_RAISES`` times at
+    most) and the robot rolls on at ``speed`` after landing (``RunUp.roll_on``): a robot
+    whose flight at the roll's speed is too short to pass the edge and come down beyond it
+    (Upkie at 0.5 m/s onto 0.10 m) jumps from a faster approach. The first approach that
+    gets over is returned, else the jump at ``speed``.
+
+    Raises:
+        InputError: no approach has a take-off point (the one at ``speed``'s reason).
+    """
+    first: Overpass | None = None
+    error: InputError | None = None
+    for k in range(APPROACH_RAISES + 1):
+        approach = round(speed + k * APPROACH_STEP, 9)
+        c = crossing
+        if k:
+            c = moving.crossing(crossing.feature, approach, crossing.margin, spec.gravity, spec.wheel.radius)
+            c = replace(c, approach_speed=approach)
+        try:
+            plan, run_, flown = choose_over(spec, make_plan, approach, c, top, make_run)
+            tr, run_, run_up = rolling_jump(spec, plan, approach, scene, flown, run=run_, roll_on=speed)
+        except InputError as e:
+            error = error or e
+            continue
+        o = Overpass(plan, run_, flown, tr, run_up, speed)
+        if gets_over(tr, crossing.feature, spec.wheel.radius):
+            return o
+        first = first or o
+    if first is not None:
+        return first
+    assert error is not None
+    raise error
+
+
+def fly_over(
+    spec: RobotSpec,
+    o: Overpass,
+    scene: Scene,
+    plant: RobotSpec | None = None,
+    disturbance: Disturbance = Disturbance(),
+    on_step: Callable[[mujoco.MjData], None] | None = None,
+) -> tuple[Trajectory, moving.RunUp]:
+    """The planned jump ``o`` flown again, by ``plant`` (the robot ``spec`` plans for, by
+    default) with ``disturbance``, calling ``on_step`` (a renderer's)."""
+    tr, _, run_up = rolling_jump(
+        spec,
+        o.plan,
+        o.approach_speed,
+        scene,
+        o.crossing,
+        plant=plant,
+        disturbance=disturbance,
+        on_step=on_step,
+        run=o.run,
+        roll_on=o.speed,
     )
-    return tr, run_, run_up, flown
+    return tr, run_up
+
+
+def jump_over(
+    spec: RobotSpec,
+    make_plan: Callable[[float], JumpPlan],
+    speed: float,
+    scene: Scene,
+    crossing: moving.Crossing,
+    top: float,
+    plant: RobotSpec | None = None,
+    disturbance: Disturbance = Disturbance(),
+    on_step: Callable[[mujoco.MjData], None] | None = None,
+    make_run: Callable[[float, JumpPlan], moving.JumpRun] | None = None,
+) -> tuple[Trajectory, moving.JumpRun, moving.RunUp, moving.Crossing]:
+    """:func:`plan_over`, then :func:`fly_over` when a ``plant``, a ``disturbance`` or an
+    ``on_step`` is given (else the nominal jump is the result).
+
+    Returns:
+        (trajectory, flat-ground run, run-up, the crossing flown).
+    """
+    o = plan_over(spec, make_plan, speed, scene, crossing, top, make_run)
+    if plant is None and disturbance == Disturbance() and on_step is None:
+        return o.trajectory, o.run, o.run_up, o.crossing
+    tr, run_up = fly_over(spec, o, scene, plant, disturbance, on_step)
+    return tr, o.run, run_up, o.crossing

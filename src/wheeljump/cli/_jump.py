@@ -159,7 +159,8 @@ def jump(
         )
         height = crossing.clearance
         takeoff_x = None if run_up.push_at is None else run.x_at(run_up.push_at)
-        out.update(speed=speed, takeoff_x=takeoff_x, apex_distance=run.apex_distance)
+        approach = crossing.approach_speed or speed  # m/s, faster than --speed when the roll's fails
+        out.update(speed=speed, approach_speed=approach, takeoff_x=takeoff_x, apex_distance=run.apex_distance)
     m = metrics.jump_metrics(tr, height)
     out.update(m.as_dict())
     sm = None
@@ -173,6 +174,8 @@ def jump(
         tr.save(save_trajectory)
     where = ", ".join(f.label() for f in scene.features)
     title = f"jump to {height:.4g} m ({method})" + (f" at {speed:g} m/s" if speed else "")
+    if out.get("approach_speed", speed) != speed:
+        title += f" (approach {out['approach_speed']:g} m/s)"
     print_result(out, as_json, title + (f" over {where}" if where else ""))
     if tr.diverged:
         _diverged(tr)
