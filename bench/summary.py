@@ -589,8 +589,10 @@ def _edge(r: dict[str, Any]) -> str:
     if "refused" in r:
         return "refused: " + r["refused"].split(" (")[0]
     hit = ", **hit**" if r["hit_obstacle"] else ""
+    approach = r.get("approach_speed", r["speed"])
+    faster = f" from a {approach:g} m/s approach" if approach != r["speed"] else ""
     return (
-        f"on {r['landed_on']}{hit}, edge {1000 * r['edge_clearance']:.1f} mm, speed "
+        f"on {r['landed_on']}{hit}{faster}, edge {1000 * r['edge_clearance']:.1f} mm, speed "
         f"{_num(r['speed_before'], '.3f')} -> {_num(r['speed_after'], '.3f')} m/s"
     )
 
