@@ -195,8 +195,8 @@ def test_a_soft_landing_that_moves_the_height_gets_its_take_off_put_back_on_it()
         landing={"matching": 0.8471843507429757, "retract_time": 0.2929856571670488},
     )
     out = retime_takeoff(spec, 0.208, lowered)
-    assert out is not None
-    q, m, _, runs = out
-    assert runs <= RETIME_STEPS and abs(m.height_error) <= botp.TOLERANCE
+    q, m, runs = out.params, out.metrics, out.sims
+    assert q is not None
+    assert runs <= RETIME_STEPS + 1 and abs(m.height_error) <= botp.TOLERANCE
     assert m.landed and m.landing_bounces == 0 and m.landing_peak_force_bw < 3.0  # measured 2.30
     assert q.landing == lowered.landing and q.takeoff_speed > lowered.takeoff_speed

@@ -103,19 +103,29 @@ def takeoff_violation(height_error: float, bound: float) -> float:
 RETIME_STEPS = 6  # secant steps of retime_takeoff
 
 
+@dataclass(frozen=True)
+class Retimed:
+    """What :func:`retime_takeoff` found: the plan (None if not within its tolerance), the
+    metrics and trajectory of its last jump, and the simulations it took."""
+
+    params: plans.BotpParams | None
+    metrics: metrics.JumpMetrics
+    trajectory: Trajectory
+    sims: int
+
+
 def retime_takeoff(
     spec: RobotSpec,
     height: float,
     q: plans.BotpParams,
     steps: int = RETIME_STEPS,
     tolerance: float = TOLERANCE,
-) -> tuple[plans.BotpParams, metrics.JumpMetrics, Trajectory, int] | None:
+) -> Retimed:
     """The plan ``q`` with its take-off put back on ``height``, landing included: Newton's
     step on ``h ~ v^2`` for the take-off speed and, with a nominal apex (the flight trims its
     tuck to it, so it, not the speed, sets the clearance), the apex target raised by the
-    miss; then secants on the apex target (or on the speed, without one). Within
-    ``tolerance`` (BOTP's by default): (plan, metrics, trajectory, simulations); None if not
-    within ``steps``."""
+    miss; then secants on the apex target (or on the speed, without one), ``steps`` at
+    most, until within ``tolerance`` (BOTP's by default)."""
 
     def run(x: plans.BotpParams) -> tuple[metrics.JumpMetrics, Trajectory]:
         tr = sim.jump(spec, plans.botp_plan(spec, x))
@@ -127,7 +137,7 @@ def retime_takeoff(
     for k in range(1, steps + 1):
         e = m.height_error
         if abs(e) <= tolerance:
-            return q, m, tr, k
+            return Retimed(q, m, tr, k)
         x = float(getattr(q, key))
         if prev is None:  # Newton: the speed for the height, the target raised by the miss
             speed = newton_speed(q.takeoff_speed, e)
@@ -136,12 +146,12 @@ def retime_takeoff(
             )
         else:
             if (e - prev[1]) * (x - prev[0]) <= 0.0:
-                return None  # no rising secant: the height does not follow
+                return Retimed(None, m, tr, k)  # no rising secant: the height does not follow
             new = secant_step(x, e, prev)
             q = replace(q, flight_apex=new) if key == "flight_apex" else replace(q, takeoff_speed=new)
         prev = (x, e)
         m, tr = run(q)
-    return None
+    return Retimed(None, m, tr, steps + 1)  # its last jump is not judged (the steps are used up)
 
 
 def robot_score(m: metrics.JumpMetrics) -> float:
@@ -242,11 +252,10 @@ def optimize_landing(
         # while the heavy legs still lift the wheels): the best of them, its take-off speed
         # put back on the height, if it still lands as softly.
         retimed = retime_takeoff(spec, height, moved[1])
-        if retimed is not None:
-            q, m, tr, runs = retimed
-            value, feasibility = landing_score(spec, tr, m)
+        if retimed.params is not None:
+            value, feasibility = landing_score(spec, retimed.trajectory, retimed.metrics)
             if feasibility <= 0.0:
-                return LandingResult(q, m, trials, history, runs)
+                return LandingResult(retimed.params, retimed.metrics, trials, history, retimed.sims)
     if best is None:
         return LandingResult(None, None, trials, history)
     return LandingResult(best[1], best[2], trials, history)

@@ -11,7 +11,7 @@ from typing import Any
 from wheeljump import metrics, plans, pool, robot
 from wheeljump.robot import RobotSpec
 
-from ._landing import RETIME_STEPS, retime_takeoff
+from ._landing import retime_takeoff
 from ._objective import evaluate, robust_summary
 from ._policy import Progress, best_trial, finished_trials, progress_of, summarize, trial_result
 from ._settings import DEFAULT_STORAGE, Settings
@@ -182,11 +182,10 @@ def keep_trim_reserve(
     if own.params.flight_apex is None:
         return p, None, 1
     solved = retime_takeoff(spec, clearance, replace(own.params, cut_share=None), tolerance=RESERVE_TOLERANCE)
-    if solved is None:
-        return p, None, 1 + RETIME_STEPS
-    q, _, _, sims = solved
-    ev = evaluate(spec, height, q, settings.energy_weight)  # records its momentum share
-    return (ev.params, ev.metrics, sims + 2) if ev.feasible else (p, None, sims + 2)
+    if solved.params is None:
+        return p, None, 1 + solved.sims
+    ev = evaluate(spec, height, solved.params, settings.energy_weight)  # records its momentum share
+    return (ev.params, ev.metrics, solved.sims + 2) if ev.feasible else (p, None, solved.sims + 2)
 
 
 def _run_pool(spec, height, settings, storage_url, name, workers, storage, on_trial) -> tuple[bool, float]:
