@@ -644,24 +644,25 @@ def choose_over(
     """The plan ``make_plan(height m)``, its flat-ground run and the crossing (its take-off
     point and clearance) of a jump at ``speed`` (m/s) over ``crossing``'s feature.
 
-    The take-off point is chosen on the plan's own flat-ground path
-    (:func:`moving.best_push_point`: the point that keeps the wheels farthest from it and
-    lands them beyond it even when the take-off is ``PUSH_SLACK_TIME`` late or early), then
-    measured again on the jump's own run-up (:func:`flat_run_at`: the run-up to that point
-    differs from the calibration's short roll, e.g. in the speed at the push) and chosen
-    again, until it moves less than ``moving.PUSH_STEP`` (``CALIBRATION_PASSES`` runs at
-    most; a library's paths, ``make_run``, are used as they are); when
-    their height over it there (:func:`moving.path_gap`, the metrics' edge clearance)
-    falls short of the margin (within ``RAISE_TOLERANCE``; a slow run-up: the wheels rise
-    while they pass the edge), the apex is raised by what is missing
-    (at most ``MAX_RAISE``, never beyond ``top`` m) and the path measured again, then
-    halved back toward the last miss while a raise passes the margin by more than
-    ``RAISE_TOLERANCE`` (``MAX_RAISES`` paths at most); the lowest passing apex is flown.
-    ``make_run(height m, plan)`` gives the path without a simulation (a library's
-    :class:`~wheeljump.moving.RunGrid`); by default each is simulated (:func:`flat_run`).
-    A plan whose flight trims its tuck (BOTP's) and carries no nominal apex gets the run's
-    predicted one (``JumpPlan.flight_apex``): on another robot (its drives, its masses) the
-    tuck is trimmed so the wheels' apex stays where the nominal rolling jump puts it.
+    - The take-off point is chosen on the plan's own flat-ground path
+      (:func:`moving.best_push_point`: the point that keeps the wheels farthest from the
+      feature and lands them beyond it even when the take-off is ``PUSH_SLACK_TIME`` late
+      or early).
+    - The path is then measured again on the jump's own run-up (:func:`flat_run_at`: the
+      calibration's short roll pushes at another speed) and the point chosen again, until
+      it moves less than ``moving.PUSH_STEP`` (``CALIBRATION_PASSES`` runs at most). A
+      library's paths (``make_run(height m, plan)``, its
+      :class:`~wheeljump.moving.RunGrid`) are used as they are, with no simulation.
+    - When the wheels' height over the feature there (:func:`moving.path_gap`, the metrics'
+      edge clearance) falls short of the margin by more than ``RAISE_TOLERANCE`` (a slow
+      run-up: the wheels rise while they pass the edge), the apex is raised by what is
+      missing (at most ``MAX_RAISE``, never beyond ``top`` m) and the path measured again;
+      a raise that passes the margin by more than ``RAISE_TOLERANCE`` is halved back toward
+      the last miss (``MAX_RAISES`` paths at most). The lowest passing apex is flown.
+    - A plan whose flight trims its tuck (BOTP's) and carries no nominal apex gets the
+      run's predicted one (``JumpPlan.flight_apex``): on another robot (its drives, its
+      masses) the tuck is trimmed so the wheels' apex stays where the nominal rolling jump
+      puts it.
 
     Raises:
         InputError: no take-off point carries the wheels over the feature.
