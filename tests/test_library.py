@@ -3,7 +3,6 @@ dense check's summary, a real small build."""
 
 import json
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 
@@ -188,8 +187,7 @@ def test_headline_ratios_are_the_papers_definitions():
 
 
 # ---------------------------------------------------------------- soft landings
-# The reproduction's library as built before libraries had landings (docs/reproduction's, kept)
-REPRODUCTION = str(Path(__file__).parent / "data" / "library_before_landings.json")
+REPRODUCTION = "docs/reproduction/library.json"  # built before libraries had landings
 # params_at of that file by the code before soft landings (takeoff_speed m/s at 3 heights, and
 # the SHA-256 of json.dumps of params_at(h).as_dict() over its 121 dense heights)
 OLD_SPEEDS = {0.2125: 1.4068150675979858, 0.3375: 2.0501719701759837, 0.4875: 2.687134543315507}
