@@ -53,6 +53,7 @@ STAND_TIME = 5.0  # s
 STEP_HEIGHTS = (0.15, 0.25, 0.35)  # m, at 1.0 m ahead, rolling at 1.0 m/s
 SLOW_STEPS = (0.16, 0.30)  # m, at 1.25 m ahead, rolling at 0.5 m/s
 NOMINAL_DELAY = 0.002  # s, the spec's motor_delay of the drives replay
+ROBUST_TAKEOFF_ROBOTS = 8  # training robots (other draws of the same drive ranges) of the robust take-off
 SPEED_EFFECT_HEIGHTS = (0.2, 0.3, 0.4)  # m
 SPEED_EFFECT_SPEEDS = (0.0, 0.5, 1.0, 1.5)  # m/s
 PAIR_STEPS = (0.15, 0.35)  # m, the library check's step heights (uniform)
@@ -174,23 +175,35 @@ def drive_rows(samples: int, seed: int, library_path: str | None = None) -> list
     pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
     plants = perturbations.robots(spec, pert, samples, seed)
     lib = library.load(library_path, spec) if library_path else None
+    train = botp.Settings(ranges=rb.drive_ranges(), robust_samples=ROBUST_TAKEOFF_ROBOTS).robots(spec)
     rows = []
     for s in STEP_HEIGHTS:
         sc = scene.parse((f"{s}@1.0",))
-        c = moving.first_crossing(sc, 1.0, MARGIN, spec.gravity, spec.wheel.radius)
-        assert c is not None
-        methods = [("wjbd", plans.resolve(spec, c.clearance, "wjbd"), None)]
+        top = reach.reachable_max(spec)
+        methods = [("wjbd", lambda h: plans.resolve(spec, h, "wjbd"), None, top, ())]
         if lib is not None and lib.runs is not None:
-            methods.append(("library", plans.botp_plan(spec, lib.params_at(spec, c.clearance)), lib.runs))
-        for method, plan, grid in methods:
-            make_run = None if grid is None else (lambda _h, _p, g=grid, h=c.clearance: g.at(h, 1.0))
-            o = plan_row(spec, 1.0, sc, make_run, lambda _h, p=plan: p)  # planned once for all robots
+            from_lib = (lambda h, lb=lib: plans.botp_plan(spec, lb.params_at(spec, h)), lib.runs)
+            methods.append(("library", *from_lib, min(top, lib.range[1]), ()))
+        methods += [(f"{m}, robust take-off", plan, grid, t, train) for m, plan, grid, t, _ in methods]
+        for method, make_plan, grid, top_m, robots in methods:
+            make_run = None if grid is None else (lambda h, _p, g=grid: g.at(h, 1.0))
+            c = moving.first_crossing(sc, 1.0, MARGIN, spec.gravity, spec.wheel.radius)
+            assert c is not None
+            try:  # planned once for all robots, as `wheeljump jump` plans it
+                o = sim.plan_over(spec, make_plan, 1.0, sc, c, top_m, make_run, robots)
+            except InputError as e:
+                rows.append({"step": s, "method": method, "samples": samples, "refused": str(e)})
+                print(f"drives step {s} ({method}): refused: {e}")
+                continue
             eps = [fly_row(spec, o, sc, plant, dist) for plant, dist in plants]
             edges = np.array([e["edge_clearance"] for e in eps if math.isfinite(e["edge_clearance"])])
+            nominal = metrics.scene_metrics(o.trajectory, spec.wheel.radius)
             row = {
                 "step": s,
                 "method": method,
                 "samples": samples,
+                "apex": o.crossing.clearance,  # m, the wheels' apex planned
+                "nominal_edge_clearance": nominal.edge_clearance,
                 "on_step_share": float(np.mean([_on_top(e) for e in eps])),
                 "edge_clearance_median": float(np.median(edges)) if edges.size else math.nan,
                 "edge_clearance_min": float(edges.min()) if edges.size else math.nan,

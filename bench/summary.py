@@ -597,6 +597,22 @@ def _edge(r: dict[str, Any]) -> str:
     )
 
 
+def _drive_row(r: dict[str, Any]) -> list[str]:
+    """One row of the rolling jumps on real drives (a refused plan: its reason)."""
+    head = [f"{r['step']:.2f}", r.get("method", "wjbd")]
+    if "refused" in r:
+        return head + ["-", "-", "refused: " + r["refused"].split(" (")[0], "-"]
+    apex = _num(r["apex"], ".3f") if "apex" in r else "-"
+    nominal = f"{1000 * r['nominal_edge_clearance']:.1f}" if "nominal_edge_clearance" in r else "-"
+    return head + [
+        apex,
+        nominal,
+        f"{100 * r['on_step_share']:.0f} % of {r['samples']}",
+        f"{1000 * r['edge_clearance_median']:.1f} [{1000 * r['edge_clearance_min']:.1f}, "
+        f"{1000 * r['edge_clearance_max']:.1f}] mm",
+    ]
+
+
 def rolling(d: dict[str, Any]) -> str:
     stand = [
         [f"{r['speed']:g}", _num(r["speed_rms_error"], ".4f"), _num(r["max_pitch"], ".3f"), str(r["fell"])]
@@ -609,20 +625,23 @@ def rolling(d: dict[str, Any]) -> str:
     text += "the top as they pass the edge, or the least over an obstacle):\n\n"
     text += _table(["command", "result"], steps)
     if d.get("drives"):
-        rows = [
-            [
-                f"{r['step']:.2f}",
-                r.get("method", "wjbd"),
-                f"{100 * r['on_step_share']:.0f} % of {r['samples']}",
-                f"{1000 * r['edge_clearance_median']:.1f} [{1000 * r['edge_clearance_min']:.1f}, "
-                f"{1000 * r['edge_clearance_max']:.1f}] mm",
-            ]
-            for r in d["drives"]
-        ]
+        rows = [_drive_row(r) for r in d["drives"]]
         text += (
             "\n\nOn real drives (planned for a 2 ms command delay, flown by robots whose delay is "
-            "within 1 ms of it and whose torque lags up to 4 ms), `--speed 1.0 --step S@1.0`:\n\n"
-            + _table(["S (m)", "plan", "on the step, no hit", "edge clearance median [min, max]"], rows)
+            "within 1 ms of it and whose torque lags up to 4 ms), `--speed 1.0 --step S@1.0`; a robust "
+            "take-off (`jump --robust-takeoff K`) is planned for K more robots drawn from the same "
+            "ranges (other draws):\n\n"
+            + _table(
+                [
+                    "S (m)",
+                    "plan",
+                    "apex planned (m)",
+                    "nominal edge (mm)",
+                    "on the step, no hit",
+                    "edge clearance median [min, max]",
+                ],
+                rows,
+            )
         )
     eff = d.get("speed_effect")
     if eff:

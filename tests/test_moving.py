@@ -76,6 +76,24 @@ def test_the_best_take_off_point_clears_an_obstacle_and_lands_beyond_it():
     assert moving.best_push_point(low, ob, R, guess=0.8)[1] < 0
 
 
+def test_the_robust_take_off_point_clears_for_every_robot_and_each_its_own_push_start():
+    x = np.linspace(0.0, 0.5, 101)
+    arc = np.maximum(0.0, 0.3 - 4.8 * (x - 0.25) ** 2)  # 0.3 m high, 0.5 m long
+    ob = scene.Obstacle(0.1, 1.0, 0.1)
+    nominal, low = _run(x, arc), _run(x, 0.75 * arc)  # another robot's lower arc ...
+    late = 0.03  # ... whose push starts 3 cm past the point asked
+    paths = [(nominal, 0.0), (low, late)]
+    p, clear, _ = moving.best_push_point_of(paths, ob, R, guess=0.8)
+    assert clear == pytest.approx(
+        min(moving.path_clearance(nominal, p, ob, R), moving.path_clearance(low, p + late, ob, R))
+    )
+    assert clear > 0.0 and p + late <= ob.start - R  # the late robot pushes short of it too
+    assert p + x[-1] >= ob.end + R  # and the early one lands beyond it
+    alone = moving.best_push_point(nominal, ob, R, guess=0.8)
+    assert alone == moving.best_push_point_of([(nominal, 0.0)], ob, R, guess=0.8)
+    assert moving.path_clearance(low, alone[0] + late, ob, R) < clear  # planned for one, worse
+
+
 def test_a_take_off_too_close_to_the_edge_is_refused():
     ramp = motion.speed_change(SPEC, 0.0, 1.0, 0.1)
     with pytest.raises(InputError, match="too close for a run-up at 1 m/s"):
@@ -170,3 +188,25 @@ def test_the_command_lines_margin_is_the_planners():
     from wheeljump.cli._common import DEFAULT_MARGIN
 
     assert DEFAULT_MARGIN == moving.DEFAULT_MARGIN
+
+
+@pytest.mark.slow  # a nominal plan, then one for two drive robots too: ~20 s
+def test_a_robust_take_off_lands_the_robots_it_was_planned_for():
+    from dataclasses import replace
+
+    from wheeljump import botp
+    from wheeljump import robustness as rb
+
+    spec = replace(SPEC, actuators=replace(SPEC.actuators, motor_delay=0.002))
+    robots = botp.Settings(ranges=rb.drive_ranges(), robust_samples=2).robots(spec)
+    sc = scene.parse(("0.25@1.0",))
+    c = moving.first_crossing(sc, 1.0, 0.03, spec.gravity, R)
+    make_plan, top = (lambda h: plans.resolve(spec, h, "wjbd")), reach.reachable_max(spec)
+    nominal = sim.plan_over(spec, make_plan, 1.0, sc, c, top)
+    robust = sim.plan_over(spec, make_plan, 1.0, sc, c, top, robots=robots)
+    assert robust.crossing.clearance >= nominal.crossing.clearance - 1e-9  # never lower
+    assert sim.gets_over(robust.trajectory, sc.features[0], R)  # the nominal robot still gets there
+    for plant, disturbance in robots:  # and each robot it was planned for, with the margin less tolerance
+        tr, _ = sim.fly_over(spec, robust, sc, plant, disturbance)
+        assert sim.gets_over(tr, sc.features[0], R)
+        assert metrics.scene_metrics(tr, R).edge_clearance >= 0.03 - sim.RAISE_TOLERANCE - 0.002

@@ -27,6 +27,7 @@ of the margin. The robot pushes when its wheels' odometry reaches the point
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -160,15 +161,31 @@ def best_push_point(
     even ``slack`` m early: the one that keeps the wheels farthest from it even ``slack`` m
     late (the middle of those within a millimetre of it); clearances -inf when no point
     gets them over it (the flight is too short)."""
+    return best_push_point_of(((run, 0.0),), feature, wheel_radius, guess, slack)
+
+
+def best_push_point_of(
+    paths: Sequence[tuple[JumpRun, float]],
+    feature: Feature,
+    wheel_radius: float,
+    guess: float,
+    slack: float = 0.0,
+) -> tuple[float, float, float]:
+    """:func:`best_push_point` for several robots at once: ``paths`` are their runs, each
+    with the offset (m) at which that robot's push starts from the point asked (its own
+    odometry and lead); a point's clearance is the least over them, and every one must
+    reach the feature on the ground no closer than a wheel radius and come down beyond it."""
     step = PUSH_STEP
     points = guess + np.arange(-PUSH_SEARCH, PUSH_SEARCH + step / 2, step)
-    beyond = least_push_point(run, feature, wheel_radius)
-    before = feature.start - wheel_radius  # the last point the robot reaches on the ground
+    beyond = max(least_push_point(r, feature, wheel_radius) - off for r, off in paths)
+    before = feature.start - wheel_radius - max(off for _, off in paths)  # the last on the ground
     points = points[(points >= beyond) & (points <= before)]
     lag = int(round(slack / step))  # points: a take-off ``slack`` late
     if len(points) <= 2 * lag:
         return (guess if not math.isfinite(beyond) else 0.5 * (beyond + before)), -math.inf, -math.inf
-    clear = np.array([path_clearance(run, float(p), feature, wheel_radius) for p in points])
+    clear = np.array(
+        [min(path_clearance(r, float(p) + off, feature, wheel_radius) for r, off in paths) for p in points]
+    )
     late = np.concatenate((clear[lag:], np.full(lag, -math.inf)))  # the same take-off slack m late
     robust = np.minimum(clear, late)[lag:]  # candidates that land beyond even slack m early
     best = np.flatnonzero(robust >= robust.max() - 1e-3)

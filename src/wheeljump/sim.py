@@ -559,9 +559,46 @@ def flat_run_at(
     """The :func:`jump_run` of the plan's rolling jump on flat ground at ``speed`` (m/s) with
     the run-up a jump pushed at ``push_x`` (m, planned on ``run``) flies
     (:func:`pushed_at`): up to the feature, the same episode as that jump's."""
+    return _flat_run_at(spec, plan, speed, run, push_x)[0]
+
+
+def _flat_run_at(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    speed: float,
+    run: moving.JumpRun,
+    push_x: float,
+    plant: RobotSpec | None = None,
+    disturbance: Disturbance = Disturbance(),
+) -> tuple[moving.JumpRun, float]:
+    """:func:`flat_run_at` flown by ``plant``: (its run, the axle's x m at its push start)."""
     run_up = pushed_at(plan, run_up_speed(spec, plan, speed), run, push_x)
     seq = JumpSequencer(plan, plan.config, ROLLING_TIMING, run_up)
-    return jump_run(episode(spec, seq), seq)
+    tr = episode(spec, seq, plant=plant, disturbance=disturbance)
+    i_push = int(np.searchsorted(tr.time, tr.events.get("push_start", math.inf)))
+    return jump_run(tr, seq), float(tr.axle_x[min(i_push, len(tr.time) - 1)].mean())
+
+
+def robot_paths(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    speed: float,
+    run: moving.JumpRun,
+    push_x: float,
+    robots: Sequence[tuple[RobotSpec, Disturbance]],
+) -> list[tuple[moving.JumpRun, float]]:
+    """The flat-ground paths of ``robots`` (plants and disturbances) flying the jump that
+    pushes at ``push_x`` (m, planned on the nominal ``run``), each with the offset (m) of its
+    push start from that point (their drives and odometry trigger it elsewhere); a robot
+    whose jump does not leave the ground is left out."""
+    paths = []
+    for plant, disturbance in robots:
+        try:
+            r, x = _flat_run_at(spec, plan, speed, run, push_x, plant, disturbance)
+        except InputError:
+            continue
+        paths.append((r, x - push_x))
+    return paths
 
 
 def rolling_jump(
@@ -640,9 +677,11 @@ def choose_over(
     crossing: moving.Crossing,
     top: float,
     make_run: Callable[[float, JumpPlan], moving.JumpRun] | None = None,
+    robots: Sequence[tuple[RobotSpec, Disturbance]] = (),
 ) -> tuple[JumpPlan, moving.JumpRun, moving.Crossing]:
     """The plan ``make_plan(height m)``, its flat-ground run and the crossing (its take-off
-    point and clearance) of a jump at ``speed`` (m/s) over ``crossing``'s feature.
+    point and clearance) of a jump at ``speed`` (m/s) over ``crossing``'s feature; with
+    ``robots`` (plants and disturbances: what the robot may be), planned for them too.
 
     - The take-off point is chosen on the plan's own flat-ground path
       (:func:`moving.best_push_point`: the point that keeps the wheels farthest from the
@@ -663,6 +702,10 @@ def choose_over(
       run's predicted one (``JumpPlan.flight_apex``): on another robot (its drives, its
       masses) the tuck is trimmed so the wheels' apex stays where the nominal rolling jump
       puts it.
+    - With ``robots``, each of them then flies that jump on flat ground
+      (:func:`robot_paths`) and the point is chosen again on all their paths and the
+      nominal one (:func:`moving.best_push_point_of`: the least clearance over them), the
+      margin asked of the lowest of them: the robust take-off.
 
     Raises:
         InputError: no take-off point carries the wheels over the feature.
@@ -683,7 +726,13 @@ def choose_over(
             push_at, _, distance = moving.best_push_point(run_, feature, spec.wheel.radius, push_at, slack)
             if abs(push_at - moved) < moving.PUSH_STEP or not math.isfinite(distance):
                 break
-        clear = moving.path_gap(run_, push_at, feature, spec.wheel.radius) if distance > 0 else distance
+        paths = [(run_, 0.0)]
+        if robots and math.isfinite(distance):
+            paths += robot_paths(spec, trimmed(plan, run_), speed, run_, push_at, robots)
+            r = spec.wheel.radius
+            push_at, _, distance = moving.best_push_point_of(paths, feature, r, push_at, slack)
+        gaps = [moving.path_gap(run, push_at + off, feature, spec.wheel.radius) for run, off in paths]
+        clear = min(gaps) if distance > 0 else distance
         if clear >= needed:
             passed = (height, plan, run_, push_at, clear)
             if clear <= enough or failed_at is None:
@@ -706,9 +755,16 @@ def choose_over(
             f"{feature.label()} (their flight, raised to {height:.3f} m, still meets it); roll faster "
             f"or give a lower one"
         )
-    if plan.flight.slew_limited and plan.flight_apex is None and run_.predicted_apex is not None:
-        plan = replace(plan, flight_apex=run_.predicted_apex)  # trim to the nominal rolling apex
-    return plan, run_, replace(crossing, clearance=height, push_at=push_at)
+    return trimmed(plan, run_), run_, replace(crossing, clearance=height, push_at=push_at)
+
+
+def trimmed(plan: JumpPlan, run: moving.JumpRun) -> JumpPlan:
+    """``plan`` with ``run``'s predicted apex as its flight's trim target when it trims its
+    tuck (BOTP's) and has none: on another robot (its drives, its masses) the tuck is
+    trimmed so that the wheels' apex stays where the nominal rolling jump puts it."""
+    if plan.flight.slew_limited and plan.flight_apex is None and run.predicted_apex is not None:
+        return replace(plan, flight_apex=run.predicted_apex)
+    return plan
 
 
 APPROACH_STEP = 0.1  # m/s the approach speeds up by when a jump at the roll's speed fails
@@ -751,9 +807,10 @@ def plan_over(
     crossing: moving.Crossing,
     top: float,
     make_run: Callable[[float, JumpPlan], moving.JumpRun] | None = None,
+    robots: Sequence[tuple[RobotSpec, Disturbance]] = (),
 ) -> Overpass:
-    """The jump over ``crossing``'s feature (:func:`choose_over`), flown by the nominal robot
-    in ``scene`` to check that it gets there (:func:`gets_over`).
+    """The jump over ``crossing``'s feature (:func:`choose_over`, for ``robots`` too), flown
+    by the nominal robot in ``scene`` to check that it gets there (:func:`gets_over`).
 
     When it does not, or no take-off point carries the wheels over at ``speed`` (m/s), the
     run-up rolls faster to the push (``APPROACH_STEP`` more, ``APPROACH_RAISES`` times at
@@ -774,7 +831,7 @@ def plan_over(
             c = moving.crossing(crossing.feature, approach, crossing.margin, spec.gravity, spec.wheel.radius)
             c = replace(c, approach_speed=approach)
         try:
-            plan, run_, flown = choose_over(spec, make_plan, approach, c, top, make_run)
+            plan, run_, flown = choose_over(spec, make_plan, approach, c, top, make_run, robots)
             tr, run_, run_up = rolling_jump(spec, plan, approach, scene, flown, run=run_, roll_on=speed)
         except InputError as e:
             error = error or e
@@ -825,14 +882,15 @@ def jump_over(
     disturbance: Disturbance = Disturbance(),
     on_step: Callable[[mujoco.MjData], None] | None = None,
     make_run: Callable[[float, JumpPlan], moving.JumpRun] | None = None,
+    robots: Sequence[tuple[RobotSpec, Disturbance]] = (),
 ) -> tuple[Trajectory, moving.JumpRun, moving.RunUp, moving.Crossing]:
-    """:func:`plan_over`, then :func:`fly_over` when a ``plant``, a ``disturbance`` or an
-    ``on_step`` is given (else the nominal jump is the result).
+    """:func:`plan_over` (for ``robots`` too), then :func:`fly_over` when a ``plant``, a
+    ``disturbance`` or an ``on_step`` is given (else the nominal jump is the result).
 
     Returns:
         (trajectory, flat-ground run, run-up, the crossing flown).
     """
-    o = plan_over(spec, make_plan, speed, scene, crossing, top, make_run)
+    o = plan_over(spec, make_plan, speed, scene, crossing, top, make_run, robots)
     if plant is None and disturbance == Disturbance() and on_step is None:
         return o.trajectory, o.run, o.run_up, o.crossing
     tr, run_up = fly_over(spec, o, scene, plant, disturbance, on_step)

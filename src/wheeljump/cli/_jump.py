@@ -16,6 +16,9 @@ from wheeljump.errors import InputError
 ONE_RUN_ROLL = 2.0 + 1.2
 
 
+MAX_ROBUST_TAKEOFF = 100  # perturbed robots a --robust-takeoff plan may fly
+
+
 @click.command()
 @click.option(
     "--height", type=float, default=None, help="Leg height, hip to axle (m) [default: the stance's]."
@@ -89,6 +92,22 @@ def _diverged(tr) -> None:
     help="Jump parameter library (any height in its range, no new search).",
 )
 @scene_options
+@click.option(
+    "--robust-takeoff",
+    "robust_takeoff",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Over a --step or --obstacle: choose the take-off point and apex for this many "
+    "perturbed robots too (the margin for the lowest of them; seed 0).",
+)
+@click.option(
+    "--perturb",
+    type=float,
+    default=None,
+    help="Perturbation scale of the --robust-takeoff robots (default 0.2: masses, links, "
+    "friction, drives ...).",
+)
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option(
     "--save-trajectory",
@@ -110,19 +129,32 @@ def jump(
     steps,
     obstacles,
     margin,
+    robust_takeoff,
+    perturb,
     robot_file,
     save_trajectory,
     as_json,
 ):
     """Jump to a wheel clearance with a baseline or an optimized plan; with --speed while
     rolling, onto a --step or over an --obstacle."""
-    from wheeljump import metrics, sim
+    from wheeljump import botp, metrics, sim
     from wheeljump.files import check_writable
 
     if save_trajectory:
         check_writable(save_trajectory, "--save-trajectory")
+    if not 0 <= robust_takeoff <= MAX_ROBUST_TAKEOFF:
+        raise InputError(
+            f"--robust-takeoff must be a number of robots in [0, {MAX_ROBUST_TAKEOFF}], got {robust_takeoff}"
+        )
+    if perturb is not None and not robust_takeoff:
+        raise InputError("--perturb sets up the --robust-takeoff robots; add --robust-takeoff K")
+    scale = botp.Settings().perturb if perturb is None else perturb
+    takeoff_settings = botp.Settings(robust_samples=robust_takeoff, perturb=scale)
+    takeoff_settings.check()
     spec = robot_spec(robot_file)
     scene, crossing, height = rolling_target(spec, height, speed, steps, obstacles, margin)
+    if robust_takeoff and crossing is None:
+        raise InputError("--robust-takeoff plans a jump over a feature: give a --step or an --obstacle")
     if stiffness is not None:
         positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
     if library_file is not None:  # a library gives a BOTP plan, whatever --method says
@@ -154,13 +186,15 @@ def jump(
                     return grid.at(h, speed)
 
                 top = min(top, lib.range[1])
+        robots = takeoff_settings.robots(spec)
         tr, run, run_up, crossing = sim.jump_over(
-            spec, make_plan, speed, scene, crossing, top, make_run=make_run
+            spec, make_plan, speed, scene, crossing, top, make_run=make_run, robots=robots
         )
         height = crossing.clearance
         takeoff_x = None if run_up.push_at is None else run.x_at(run_up.push_at)
         approach = crossing.approach_speed or speed  # m/s, faster than --speed when the roll's fails
         out.update(speed=speed, approach_speed=approach, takeoff_x=takeoff_x, apex_distance=run.apex_distance)
+        out.update(robust_takeoff=robust_takeoff)
     m = metrics.jump_metrics(tr, height)
     out.update(m.as_dict())
     sm = None
