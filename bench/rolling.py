@@ -323,6 +323,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     if args.drives_samples > 0:
         out["drives"] = drive_rows(args.drives_samples, args.seed, args.drives_library)
+        out["robust_takeoff_robots"] = ROBUST_TAKEOFF_ROBOTS
     if args.library:
         out["speed_effect"] = speed_effect_rows(args.library)
         out["library"] = library_rows(args.library, args.pairs, args.seed)

@@ -626,10 +626,11 @@ def rolling(d: dict[str, Any]) -> str:
     text += _table(["command", "result"], steps)
     if d.get("drives"):
         rows = [_drive_row(r) for r in d["drives"]]
+        k = d.get("robust_takeoff_robots", "K")
         text += (
             "\n\nOn real drives (planned for a 2 ms command delay, flown by robots whose delay is "
             "within 1 ms of it and whose torque lags up to 4 ms), `--speed 1.0 --step S@1.0`; a robust "
-            "take-off (`jump --robust-takeoff K`) is planned for K more robots drawn from the same "
+            f"take-off (`jump --robust-takeoff K`) is planned for {k} more robots drawn from the same "
             "ranges (other draws):\n\n"
             + _table(
                 [
