@@ -10,7 +10,8 @@ Measures, on the built-in default robot unless said:
   after the first second, the largest pitch, falls (as ``wheeljump stand --speed V``);
 - ``steps``: ``wheeljump jump --speed 1.0 --step S@1.0`` for S = 0.15, 0.25, 0.35 m, the
   obstacle ``--speed 1.5 --obstacle 0.10@1.5:0.10`` and Upkie's 0.10 m step at 0.5, 0.8
-  and 1.0 m/s (W-JBD plans; the take-off point from the plan's own flat-ground run):
+  and 1.0 m/s (W-JBD plans; the take-off point from the plan's own flat-ground run with the
+  jump's run-up, checked on the nominal robot, from a faster approach if need be):
   landed on, hit, edge clearance, speed before and one second after landing (or the
   planner's refusal);
 - ``drives``: the three default-robot step jumps planned for drives with a 2 ms command
@@ -18,7 +19,9 @@ Measures, on the built-in default robot unless said:
   ``docs/rolling/library-2ms.json``, its BOTP plans and rolling runs too), flown by
   ``--drives-samples`` robots whose drives differ (delay +-1 ms, a torque lag up to 4 ms:
   ``perturbations.drive_ranges``): the share that lands on the step without a hit and
-  the edge clearance's spread;
+  the edge clearance's spread; each plan also with a robust take-off
+  (``sim.plan_over(..., robots=...)``, ``jump --robust-takeoff``) planned for
+  ``ROBUST_TAKEOFF_ROBOTS`` other draws of the same ranges, with its apex and nominal edge;
 - ``slow``: the default robot onto 0.16 and 0.30 m steps at 0.5 m/s (the slow end);
 - ``speed_effect``: with ``--library``, its BOTP plans (made in place) jumped while rolling
   on flat ground at 0 / 0.5 / 1.0 / 1.5 m/s: the height error and energy (why the library
