@@ -814,10 +814,10 @@ def plan_over(
 
     When it does not, or no take-off point carries the wheels over at ``speed`` (m/s), the
     run-up rolls faster to the push (``APPROACH_STEP`` more, ``APPROACH_RAISES`` times at
-    most) and the robot rolls on at ``speed`` after landing (``RunUp.roll_on``): a robot
-    whose flight at the roll's speed is too short to pass the edge and come down beyond it
-    (Upkie at 0.5 m/s onto 0.10 m) jumps from a faster approach. The first approach that
-    gets over is returned, else the jump at ``speed``.
+    most, never beyond ``motion.HIGHEST_SPEED``) and the robot rolls on at ``speed`` after
+    landing (``RunUp.roll_on``): a robot whose flight at the roll's speed is too short to
+    pass the edge and come down beyond it (Upkie at 0.5 m/s onto 0.10 m) jumps from a faster
+    approach. The first approach that gets over is returned, else the jump at ``speed``.
 
     Raises:
         InputError: no approach has a take-off point (the one at ``speed``'s reason).
@@ -826,6 +826,8 @@ def plan_over(
     error: InputError | None = None
     for k in range(APPROACH_RAISES + 1):
         approach = round(speed + k * APPROACH_STEP, 9)
+        if approach > motion.HIGHEST_SPEED:
+            break  # no faster roll is commanded
         c = crossing
         if k:
             c = moving.crossing(crossing.feature, approach, crossing.margin, spec.gravity, spec.wheel.radius)
