@@ -74,6 +74,11 @@ def least_knee_angle(tr: Trajectory) -> float | None:
     return float(knees.min()) if knees.size else None
 
 
+def has_landed(tr: Trajectory) -> bool:
+    """The episode reached `landed` (calm on its wheels), without a fall or a blow-up."""
+    return "landed" in tr.events and not tr.fell and tr.diverged is None
+
+
 def wheel_clearance(tr: Trajectory) -> float:
     """Highest height (m) of the lower wheel's lowest point during flight (0 if no flight)."""
     flying = tr.phase == FLIGHT
@@ -169,7 +174,7 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
     cont = contacts(tr)
     bounces, stroke = landing_figures(tr, i_touch)
     peak = float(np.max(np.sum(tr.ground_force[i_touch:], axis=1))) if i_touch < n else 0.0
-    landed = "landed" in tr.events and not tr.fell and tr.diverged is None
+    landed = has_landed(tr)
     settle = tr.events["landed"] - tr.events["touchdown"] if landed and "touchdown" in tr.events else math.nan
     failure = tr.diverged
     if failure is None and tr.fell:

@@ -526,9 +526,22 @@ def run_up_speed(spec: RobotSpec, plan: JumpPlan, speed: float) -> motion.SpeedT
 def flat_run(spec: RobotSpec, plan: JumpPlan, speed: float) -> tuple[Trajectory, moving.JumpRun]:
     """The plan's rolling jump on flat ground at ``speed`` (m/s; the episode goes on
     :data:`ROLL_AFTER_LANDING` s after ``landed``), and its :func:`jump_run`."""
-    run_up = moving.RunUp(run_up_speed(spec, plan, speed), roll_after=CALIBRATION_ROLL)
+    return _on_flat_ground(
+        spec, plan, moving.RunUp(run_up_speed(spec, plan, speed), roll_after=CALIBRATION_ROLL)
+    )
+
+
+def _on_flat_ground(
+    spec: RobotSpec,
+    plan: JumpPlan,
+    run_up: moving.RunUp,
+    plant: RobotSpec | None = None,
+    disturbance: Disturbance = Disturbance(),
+) -> tuple[Trajectory, moving.JumpRun]:
+    """The plan's rolling jump along ``run_up`` on flat ground (flown by ``plant``) and its
+    :func:`jump_run` (InputError if it did not lift off)."""
     seq = JumpSequencer(plan, plan.config, ROLLING_TIMING, run_up)
-    tr = episode(spec, seq)
+    tr = episode(spec, seq, plant=plant, disturbance=disturbance)
     return tr, jump_run(tr, seq)
 
 
@@ -554,15 +567,6 @@ CALIBRATION_PASSES = 3  # flat-ground runs at most on the jump's own run-up (jum
 
 
 def flat_run_at(
-    spec: RobotSpec, plan: JumpPlan, speed: float, run: moving.JumpRun, push_x: float
-) -> moving.JumpRun:
-    """The :func:`jump_run` of the plan's rolling jump on flat ground at ``speed`` (m/s) with
-    the run-up a jump pushed at ``push_x`` (m, planned on ``run``) flies
-    (:func:`pushed_at`): up to the feature, the same episode as that jump's."""
-    return _flat_run_at(spec, plan, speed, run, push_x)[0]
-
-
-def _flat_run_at(
     spec: RobotSpec,
     plan: JumpPlan,
     speed: float,
@@ -571,12 +575,15 @@ def _flat_run_at(
     plant: RobotSpec | None = None,
     disturbance: Disturbance = Disturbance(),
 ) -> tuple[moving.JumpRun, float]:
-    """:func:`flat_run_at` flown by ``plant``: (its run, the axle's x m at its push start)."""
+    """The :func:`jump_run` of the plan's rolling jump on flat ground at ``speed`` (m/s) with
+    the run-up a jump pushed at ``push_x`` (m, planned on ``run``) flies
+    (:func:`pushed_at`): up to the feature, the same episode as that jump's; flown by
+    ``plant`` (``spec`` by default) with ``disturbance``. Returns (that run, the axle's x m
+    at its push start)."""
     run_up = pushed_at(plan, run_up_speed(spec, plan, speed), run, push_x)
-    seq = JumpSequencer(plan, plan.config, ROLLING_TIMING, run_up)
-    tr = episode(spec, seq, plant=plant, disturbance=disturbance)
-    i_push = int(np.searchsorted(tr.time, tr.events.get("push_start", math.inf)))
-    return jump_run(tr, seq), float(tr.axle_x[min(i_push, len(tr.time) - 1)].mean())
+    tr, flown = _on_flat_ground(spec, plan, run_up, plant, disturbance)
+    i_push = int(np.searchsorted(tr.time, tr.events["push_start"]))
+    return flown, float(tr.axle_x[i_push].mean())
 
 
 def robot_paths(
@@ -594,7 +601,7 @@ def robot_paths(
     paths = []
     for plant, disturbance in robots:
         try:
-            r, x = _flat_run_at(spec, plan, speed, run, push_x, plant, disturbance)
+            r, x = flat_run_at(spec, plan, speed, run, push_x, plant, disturbance)
         except InputError:
             continue
         paths.append((r, x - push_x))
@@ -721,7 +728,7 @@ def choose_over(
         guess = crossing.apex_x - run_.apex_distance
         push_at, _, distance = moving.best_push_point(run_, feature, spec.wheel.radius, guess, slack)
         for _ in range(CALIBRATION_PASSES if make_run is None and math.isfinite(distance) else 0):
-            run_ = flat_run_at(spec, plan, speed, run_, push_at)  # the jump's own run-up
+            run_ = flat_run_at(spec, plan, speed, run_, push_at)[0]  # the jump's own run-up
             moved = push_at
             push_at, _, distance = moving.best_push_point(run_, feature, spec.wheel.radius, push_at, slack)
             if abs(push_at - moved) < moving.PUSH_STEP or not math.isfinite(distance):
@@ -731,7 +738,7 @@ def choose_over(
             paths += robot_paths(spec, trimmed(plan, run_), speed, run_, push_at, robots)
             r = spec.wheel.radius
             push_at, _, distance = moving.best_push_point_of(paths, feature, r, push_at, slack)
-        gaps = [moving.path_gap(run, push_at + off, feature, spec.wheel.radius) for run, off in paths]
+        gaps = [moving.path_gap(path, push_at + off, feature, spec.wheel.radius) for path, off in paths]
         clear = min(gaps) if distance > 0 else distance
         if clear >= needed:
             passed = (height, plan, run_, push_at, clear)
@@ -795,8 +802,7 @@ def gets_over(tr: Trajectory, feature: Feature, wheel_radius: float) -> bool:
 
     m = metrics.scene_metrics(tr, wheel_radius)
     onto = "step" if isinstance(feature, Step) else "ground"
-    landed = "landed" in tr.events and not tr.fell
-    return landed and not m.hit_obstacle and m.edge_clearance >= 0.0 and m.landed_on == onto
+    return metrics.has_landed(tr) and not m.hit_obstacle and m.edge_clearance >= 0.0 and m.landed_on == onto
 
 
 def plan_over(
