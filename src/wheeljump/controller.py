@@ -145,6 +145,9 @@ class JumpPlan:
     # difference from it. None: the plan's tuck, untrimmed.
     descent_delay: float = 0.0  # s the legs hold the tuck after the apex before the landing's
     # descent (a rolling jump over an obstacle: until the wheels are past it; moving.Crossing)
+    apex_drift: tuple[tuple[float, float], ...] | None = None  # (s after lift-off, m): the
+    # nominal robot's predicted apex less ``flight_apex`` at its re-trims (Controller.apex_track);
+    # a robot's flight re-trims to them. None: one trim, at the brake's end.
     cut_share: float | None = None  # the nominal robot's momentum per unit of body speed in the
     # push (Controller.cut_share): a robot that carries another share pushes on to a body speed
     # scaled by the ratio (the cut on the momentum). None: the cut on the body's speed alone.
@@ -326,6 +329,7 @@ class Controller:
         self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
         self.apex_estimate = ApexEstimate(spec)  # the CoM's flight, measured from push start on
         self.predicted_apex: float | None = None  # m, the wheels' apex the flight law predicted
+        self.apex_track: list[tuple[float, float]] = []  # (s after lift-off, m): later predictions
         self.momentum = PushMomentum(self.weight.measured(), spec.gravity)  # reset at push start
         # The push's momentum per unit of body speed: the CoM's speed (estimation.PushMomentum)
         # plus what the release would add, over the body's speed, measured once when the body
@@ -347,6 +351,7 @@ class Controller:
         self._released = False
         self.apex_estimate = ApexEstimate(self.spec)
         self.predicted_apex = None
+        self.apex_track = []
         self.momentum = PushMomentum(self.weight.measured(), self.spec.gravity)
         self.cut_share = None
         lim = self.cfg.knee_torque_rate_limit

@@ -43,6 +43,14 @@ wheels down.
   (``JumpPlan.flight_apex``), tucks so much deeper or shallower that the apex is
   that one: a robot that left a little faster or slower than the plan (heavier
   wheels, a longer drive delay, a torque lag) still clears the planned height.
+  It trims again every ``RETRIM_PERIOD`` until ``RETRIM_STOP`` before the tuck's end,
+  for a plan that knows how the nominal robot's own prediction moved in its tuck
+  (``JumpPlan.apex_drift``): the prediction made early in the flight leans on the
+  spec's masses for the lift the tuck gives, and one made later sees more of this
+  robot's own flight. Each re-trim puts this robot's prediction where the nominal
+  robot's was at the same time after lift-off, so what the prediction gets wrong on
+  both alike cancels (masses +-20 % at 0.3 m with 2 ms of delay: p95 |height error|
+  0.4 % against 1.6 % with one trim).
 
 The landing law owns the descent from the apex and takes over at touchdown:
 :class:`SoftLanding` matches the wheels' fall and plans the stop (below);
@@ -70,6 +78,9 @@ if TYPE_CHECKING:
 # A control step's six drive commands (ordered like controller.ACTUATORS)
 Commands = tuple[DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand, DriveCommand]
 
+RETRIM_PERIOD = 0.01  # s between the flight's re-trims (the first one at the brake's end)
+RETRIM_STOP = 0.03  # s before the tuck's end: no re-trim later (the tuck is nearly done)
+TRIM_DEADBAND = 1e-9  # m: a re-trim whose prediction is this close to its target moves nothing
 TRIM_TOP = 0.6  # of the leg stroke above min_length: the longest trimmed tuck (the longest searched)
 
 
@@ -238,6 +249,7 @@ class SmoothTuckFlight:
     _extend: LegTrajectory | None = field(default=None, init=False, repr=False)
     _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
     _trim_pending: bool = field(default=False, init=False, repr=False)
+    _next_trim: float = field(default=math.inf, init=False, repr=False)  # s, the next re-trim
 
     def liftoff(
         self, c: Controller, s: State, t: float, length: float, rate: float, released: bool
@@ -275,6 +287,8 @@ class SmoothTuckFlight:
         t_ref = c.reference(s.t)
         if self._trim_pending:
             tuck = self._trim(c, s, t_ref, tuck)
+        elif self._extend is None and not self.apex_seen and s.t >= self._next_trim:
+            tuck = self._retrim(c, s, tuck)
         if not self.apex_seen and s.base_vz <= 0.0 and s.t >= tuck.end_time:
             self.apex_seen = True
             c.events["apex"] = s.t
@@ -296,6 +310,7 @@ class SmoothTuckFlight:
         if t_ref < tuck.t0 + tuck.brake[1]:
             return tuck  # still braking: the tuck has not started
         self._trim_pending = False
+        self._next_trim = s.t + RETRIM_PERIOD
         predicted = c.apex_estimate.wheel_apex(s.t, tuck.tuck_lengths)
         c.predicted_apex = predicted
         end = self.trimmed_tuck(c, tuck, s.t, predicted)
@@ -303,14 +318,46 @@ class SmoothTuckFlight:
             tuck = self._tuck = replace(tuck, end=end)
         return tuck
 
+    def _retrim(self, c: Controller, s: State, tuck: kinematics.Tuck) -> kinematics.Tuck:
+        """A later trim: a plan without a nominal apex records its prediction now
+        (``Controller.apex_track``); one with ``apex_drift`` re-solves the tuck's length for
+        the nominal robot's prediction at this time after lift-off."""
+        self._next_trim = s.t + RETRIM_PERIOD
+        if s.t >= tuck.end_time - RETRIM_STOP:
+            return tuck
+        plan = c.jump_plan
+        after = s.t - c.events["liftoff"]  # s
+        predicted = c.apex_estimate.wheel_apex(s.t, tuck.tuck_lengths)
+        if predicted is None:
+            return tuck
+        if plan.flight_apex is None:
+            c.apex_track.append((after, predicted))
+            return tuck
+        if not plan.apex_drift:
+            return tuck
+        times, drifts = zip(*plan.apex_drift, strict=True)
+        if not times[0] <= after <= times[-1]:
+            return tuck
+        goal = plan.flight_apex + float(np.interp(after, times, drifts))
+        if abs(predicted - goal) <= TRIM_DEADBAND:
+            return tuck
+        end = self.trimmed_tuck(c, tuck, s.t, predicted, goal)
+        if end != tuck.end:
+            tuck = self._tuck = replace(tuck, end=end)
+        return tuck
+
     @staticmethod
-    def trimmed_tuck(c: Controller, tuck: kinematics.Tuck, t: float, predicted: float | None) -> float:
-        """The tuck length (m) that puts the wheels' apex, predicted at ``t`` (s), where the
-        plan's nominal jump puts it (``plan.flight_apex``; ``predicted`` is the apex of the
-        plan's own tuck), within the leg's shortest length and ``TRIM_TOP`` of its stroke
-        (bisection: a longer tuck lowers the wheels)."""
+    def trimmed_tuck(
+        c: Controller, tuck: kinematics.Tuck, t: float, predicted: float | None, goal: float | None = None
+    ) -> float:
+        """The tuck length (m) that puts the wheels' apex, predicted at ``t`` (s), at ``goal``
+        (m; by default where the plan's nominal jump puts it, ``plan.flight_apex``;
+        ``predicted`` is the apex of ``tuck``), within the leg's shortest length and
+        ``TRIM_TOP`` of its stroke (bisection: a longer tuck lowers the wheels)."""
         plan, spec = c.jump_plan, c.spec
-        if plan.flight_apex is None or predicted is None or predicted == plan.flight_apex:
+        if goal is None:
+            goal = plan.flight_apex
+        if goal is None or predicted is None or predicted == goal:
             return plan.tuck_length
         lo = min(plan.tuck_length, spec.leg.min_length)
         hi = max(plan.tuck_length, spec.leg.min_length + TRIM_TOP * (spec.max_length - spec.leg.min_length))
@@ -320,13 +367,13 @@ class SmoothTuckFlight:
             assert value is not None, "the estimate has an airborne step"
             return value
 
-        if apex(lo) <= plan.flight_apex:
+        if apex(lo) <= goal:
             return lo
-        if apex(hi) >= plan.flight_apex:
+        if apex(hi) >= goal:
             return hi
         for _ in range(30):  # 0.3 m / 2^30: far below a micrometre
             mid = 0.5 * (lo + hi)
-            if apex(mid) > plan.flight_apex:
+            if apex(mid) > goal:
                 lo = mid
             else:
                 hi = mid

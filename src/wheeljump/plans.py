@@ -157,6 +157,7 @@ class BotpParams:
     flight_apex: float | None = None  # m, the wheels' apex on the nominal robot (JumpPlan's)
     landing: dict[str, float] = field(default_factory=dict)  # SoftLanding's (empty: hard)
     cut_share: float | None = None  # the nominal robot's push momentum per body speed (JumpPlan's)
+    apex_drift: tuple[tuple[float, float], ...] | None = None  # (s, m): JumpPlan's
 
     def as_dict(self) -> dict[str, Any]:
         extra: dict[str, Any] = {} if self.flight_apex is None else {"flight_apex": self.flight_apex}
@@ -164,6 +165,8 @@ class BotpParams:
             extra["landing"] = dict(self.landing)
         if self.cut_share is not None:
             extra["cut_share"] = self.cut_share
+        if self.apex_drift is not None:
+            extra["apex_drift"] = [list(pair) for pair in self.apex_drift]
         return {
             "profile": self.profile,
             "takeoff_speed": self.takeoff_speed,
@@ -193,7 +196,16 @@ class BotpParams:
             None if q.get("flight_apex") is None else float(q["flight_apex"]),
             {k: float(v) for k, v in q.get("landing", {}).items()},
             None if q.get("cut_share") is None else float(q["cut_share"]),
+            None if q.get("apex_drift") is None else _drift(q["apex_drift"]),
         )
+
+
+def _drift(rows: Any) -> tuple[tuple[float, float], ...]:
+    """``apex_drift`` from a file: pairs of (s after lift-off, m); TypeError if malformed."""
+    pairs = isinstance(rows, list | tuple) and all(isinstance(r, list | tuple) and len(r) == 2 for r in rows)
+    if not pairs:
+        raise TypeError("apex_drift must be a list of [s after lift-off, m] pairs")
+    return tuple((float(t), float(d)) for t, d in rows)
 
 
 LANDING_KEYS = ("matching", "retract_time")  # laws.SoftLanding's plan parameters
@@ -215,6 +227,13 @@ def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
     need("tuck_time", p.tuck_time, 0.0, 2.0, "s")
     if p.flight_apex is not None:
         need("flight_apex", p.flight_apex, 0.0, 100.0, "m")
+    if p.apex_drift is not None:
+        times = [t for t, _ in p.apex_drift]
+        for t, d in p.apex_drift:
+            need("apex_drift time", t, 0.0, 2.0, "s after lift-off")
+            need("apex_drift", d, -1.0, 1.0, "m")
+        if any(b <= a for a, b in zip(times[:-1], times[1:], strict=True)):
+            raise InputError("plan parameter apex_drift must have increasing times")
     if p.cut_share is not None:
         need("cut_share", p.cut_share, 0.01, 100.0, "(momentum per unit of body speed)")
     unknown = sorted(set(p.landing) - set(LANDING_KEYS))
@@ -273,6 +292,7 @@ def botp_plan(spec: RobotSpec, p: BotpParams, cfg: ControllerConfig = Controller
         tuck_time=p.tuck_time,
         config=smooth_config(cfg),
         flight_apex=p.flight_apex,
+        apex_drift=p.apex_drift,
         cut_share=p.cut_share,
     )
 

@@ -73,6 +73,8 @@ class Trajectory:
     diverged: str | None = None  # reason, if the simulation blew up
     predicted_apex: float | None = None  # m, the wheels' apex the controller predicted in flight
     cut_share: float | None = None  # the push's momentum per unit of body speed (Controller's)
+    apex_track: tuple[tuple[float, float], ...] = ()  # (s after lift-off, m): the flight's later
+    # predictions of the wheels' apex (Controller.apex_track)
     weight: float = 0.0  # N, the simulated robot's weight (0: not recorded)
     measured_weight: float = 0.0  # N, the weight the controller measured standing (0: not recorded)
     scene: dict = field(default_factory=dict)  # the ground's steps and obstacles (scene.Scene.as_dict)
@@ -114,6 +116,7 @@ class Trajectory:
             "events": {k: float(v) for k, v in self.events.items()},
             "predicted_apex": self.predicted_apex,
             "cut_share": self.cut_share,
+            "apex_track": [list(pair) for pair in self.apex_track],
             "weight": float(self.weight),
             "measured_weight": float(self.measured_weight),
             "scene": self.scene,
@@ -167,6 +170,7 @@ class Trajectory:
                 diverged=None if diverged is None else str(diverged),
                 predicted_apex=None if apex is None else float(apex),
                 cut_share=None if share is None else float(share),
+                apex_track=tuple((float(t), float(a)) for t, a in meta.get("apex_track", [])),
                 weight=float(meta.get("weight", 0.0)),
                 measured_weight=float(meta.get("measured_weight", 0.0)),
                 scene=dict(meta.get("scene") or {}),

@@ -144,7 +144,9 @@ def _evaluate_one(
         failed = (1.0,) * len(CONSTRAINTS)  # every constraint violated
         return Evaluation(p, m, objective_value(m, spec, height, energy_weight), failed, math.inf)
     if plant is None and p.flight_apex is None and tr.predicted_apex is not None:
-        p = replace(p, flight_apex=tr.predicted_apex)  # what a robot's flight trims to
+        # what a robot's flight trims to, at the brake's end and later on
+        drift = tuple((t, a - tr.predicted_apex) for t, a in tr.apex_track) or None
+        p = replace(p, flight_apex=tr.predicted_apex, apex_drift=drift)
     if plant is None and p.cut_share is None and tr.cut_share is not None:
         p = replace(p, cut_share=tr.cut_share)  # a robot's push cuts on the CoM's speed by it
     m = metrics.jump_metrics(tr, height)

@@ -178,7 +178,8 @@ def keep_trim_reserve(
     # Flown untrimmed first, for the apex the controller predicts of this tuck: the flight
     # then trims to the apex target the re-solve moves (the clearance is not a smooth
     # function of the take-off speed alone once the drives lag: steps of 0.5 %).
-    own = evaluate(spec, clearance, replace(p, tuck_length=floor, flight_apex=None, cut_share=None))
+    untrimmed = replace(p, tuck_length=floor, flight_apex=None, apex_drift=None, cut_share=None)
+    own = evaluate(spec, clearance, untrimmed)
     if own.params.flight_apex is None:
         return p, None, 1
     solved = retime_takeoff(spec, clearance, replace(own.params, cut_share=None), tolerance=RESERVE_TOLERANCE)
