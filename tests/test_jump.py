@@ -107,6 +107,73 @@ PLAN_04 = {
 }
 
 
+# The 0.3 m BOTP plan of the default robot with 2 ms of command delay (botp.optimize, 100 trials,
+# seed 0), with the nominal robot's apex predictions in its tuck (apex_drift)
+PLAN_03 = {
+    "apex_drift": [
+        (0.05800000000000005, 0.0006073805849280967),
+        (0.06800000000000006, 0.002049325377184108),
+        (0.07800000000000007, 0.0040493498637831915),
+        (0.08800000000000008, 0.006139493729289458),
+        (0.09800000000000009, 0.00791386617264661),
+        (0.1080000000000001, 0.009161156226310307),
+        (0.1180000000000001, 0.009851368932255078),
+        (0.1280000000000001, 0.010081414367412223),
+        (0.13800000000000012, 0.009982236836558134),
+        (0.14800000000000013, 0.009688446895485259),
+        (0.15800000000000014, 0.009301936606855743),
+        (0.16800000000000015, 0.00889051227531018),
+        (0.17800000000000016, 0.008495017456541243),
+        (0.18800000000000017, 0.008134735951300986),
+        (0.19800000000000018, 0.007817104203061254),
+        (0.20899999999999974, 0.007515423441213309),
+        (0.21999999999999853, 0.00726219499776759),
+        (0.23099999999999732, 0.007059706157176104),
+        (0.2419999999999961, 0.00691238396899585),
+    ],
+    "cut_share": 1.3434398486022034,
+    "flight_apex": 0.29930201501132264,
+    "landing_length": 0.19334778713784279,
+    "profile": "sigmoid",
+    "shape": {"steepness": 9.048455554634096},
+    "squat_length": 0.19334778713784279,
+    "takeoff_speed": 1.7523718856545205,
+    "tuck_length": 0.15055796495954596,
+    "tuck_time": 0.2286611099818588,
+}
+
+
+def test_the_flight_re_trims_to_the_nominal_robots_predictions_on_robots_with_other_masses():
+    """With the nominal robot's later predictions (``apex_drift``) the flight trims again and
+    again on the way up, and a robot whose body or legs are 15-20 % heavier or lighter clears
+    within 0.5 % of the nominal jump; with one trim at the brake's end it misses by 1-2 %. On
+    the nominal robot the re-trims move nothing: its jump is bit-identical."""
+    from dataclasses import replace
+
+    base = robot.RobotSpec()
+    spec = replace(base, actuators=replace(base.actuators, motor_delay=0.002))  # s
+    retrim = plans.BotpParams.from_dict(PLAN_03)
+    once = replace(retrim, apex_drift=None)
+
+    def error(p: plans.BotpParams, plant: robot.RobotSpec | None = None) -> float:
+        return metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, p), plant=plant), 0.3).height_error
+
+    e_nominal = error(retrim)
+    assert e_nominal == error(once) and abs(e_nominal) < 0.001
+    for body, legs in ((1.15, 0.85), (0.85, 1.15), (1.0, 1.2), (1.0, 0.8)):  # mass scales
+        lg, wh = spec.leg, spec.wheel
+        plant = replace(
+            spec,
+            body=replace(spec.body, mass=body * spec.body.mass),
+            leg=replace(lg, thigh_mass=legs * lg.thigh_mass, calf_mass=legs * lg.calf_mass),
+            wheel=replace(wh, mass=legs * wh.mass),
+        )
+        e_retrim, e_once = error(retrim, plant) - e_nominal, error(once, plant) - e_nominal
+        assert abs(e_once) > 0.01, (body, legs)
+        assert abs(e_retrim) < 0.005 and abs(e_retrim) < 0.4 * abs(e_once), (body, legs)
+    # measured: -0.21 / +0.02 / +0.31 / -0.38 % against -1.36 / +1.81 / +1.38 / -1.27 %
+
+
 def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
     """Robot 97 of the drives replay: its body 18 % lighter, its legs 11 % heavier. At the
     plan's body speed it carries less momentum, and its tuck is already the deepest (the trim

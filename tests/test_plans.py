@@ -103,6 +103,11 @@ def test_plan_file_round_trip(tmp_path):
     assert plans.BotpParams.from_dict(with_share.as_dict()) == with_share
     assert plans.botp_plan(SPEC, with_share).cut_share == 0.686
     assert "cut_share" not in PARAMS.as_dict() and plans.botp_plan(SPEC, PARAMS).cut_share is None
+    drift = ((0.06, 0.0016), (0.07, 0.0038))  # (s after lift-off, m): the nominal predictions
+    with_drift = replace(PARAMS, flight_apex=0.54, apex_drift=drift)
+    assert plans.BotpParams.from_dict(json.loads(json.dumps(with_drift.as_dict()))) == with_drift
+    assert plans.botp_plan(SPEC, with_drift).apex_drift == drift
+    assert "apex_drift" not in PARAMS.as_dict() and plans.botp_plan(SPEC, PARAMS).apex_drift is None
 
 
 def test_check_params_refuses_what_the_controller_cannot_fly():
@@ -114,6 +119,12 @@ def test_check_params_refuses_what_the_controller_cannot_fly():
         plans.check_params(SPEC, replace(PARAMS, flight_apex=-0.1))
     with pytest.raises(InputError, match="cut_share must be in"):
         plans.check_params(SPEC, replace(PARAMS, cut_share=0.0))
+    with pytest.raises(InputError, match="apex_drift must have increasing times"):
+        plans.check_params(SPEC, replace(PARAMS, apex_drift=((0.07, 0.0), (0.06, 0.0))))
+    with pytest.raises(InputError, match="apex_drift must be in"):
+        plans.check_params(SPEC, replace(PARAMS, apex_drift=((0.06, 2.0),)))
+    with pytest.raises(TypeError, match="apex_drift must be a list"):
+        plans.BotpParams.from_dict(PARAMS.as_dict() | {"apex_drift": [0.06, 0.0]})
     assert plans.check_params(SPEC, PARAMS) is PARAMS
 
 
