@@ -49,8 +49,8 @@ wheels down.
   spec's masses for the lift the tuck gives, and one made later sees more of this
   robot's own flight. Each re-trim puts this robot's prediction where the nominal
   robot's was at the same time after lift-off, so what the prediction gets wrong on
-  both alike cancels (masses +-20 % at 0.3 m with 2 ms of delay: p95 |height error|
-  0.4 % against 1.6 % with one trim).
+  both alike cancels (a robot whose body or legs are 15-20 % heavier or lighter: within
+  0.4 % of the nominal jump, against 1.3-1.8 % with one trim; ``tests/test_jump.py``).
 
 The landing law owns the descent from the apex and takes over at touchdown:
 :class:`SoftLanding` matches the wheels' fall and plans the stop (below);
