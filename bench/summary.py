@@ -458,6 +458,11 @@ def _robust_table(heights: list[dict[str, Any]]) -> str:
 # The earlier real-drive runs shown under the latest one: (file in bench/results, caption)
 EARLIER_ROBUSTNESS = (
     (
+        "robustness_reserve.json",
+        "Before the flight's re-trims (`{command}` of commit ba749b6, one trim at the brake's end; "
+        "nominal delay 2 ms):",
+    ),
+    (
         "robustness_cut.json",
         "Before the answer's tuck kept the trim's reserve (`{command}` of commit ae40dad, the "
         "momentum cut; nominal delay 2 ms):",
