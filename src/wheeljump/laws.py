@@ -313,7 +313,10 @@ class SmoothTuckFlight:
         self._next_trim = s.t + RETRIM_PERIOD
         predicted = c.apex_estimate.wheel_apex(s.t, tuck.tuck_lengths)
         c.predicted_apex = predicted
-        end = self.trimmed_tuck(c, tuck, s.t, predicted)
+        return self._tucked_to(tuck, self.trimmed_tuck(c, tuck, s.t, predicted))
+
+    def _tucked_to(self, tuck: kinematics.Tuck, end: float) -> kinematics.Tuck:
+        """``tuck`` with its length ``end`` (m), kept as the flight's tuck."""
         if end != tuck.end:
             tuck = self._tuck = replace(tuck, end=end)
         return tuck
@@ -341,10 +344,7 @@ class SmoothTuckFlight:
         goal = plan.flight_apex + float(np.interp(after, times, drifts))
         if abs(predicted - goal) <= TRIM_DEADBAND:
             return tuck
-        end = self.trimmed_tuck(c, tuck, s.t, predicted, goal)
-        if end != tuck.end:
-            tuck = self._tuck = replace(tuck, end=end)
-        return tuck
+        return self._tucked_to(tuck, self.trimmed_tuck(c, tuck, s.t, predicted, goal))
 
     @staticmethod
     def trimmed_tuck(
