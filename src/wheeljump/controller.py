@@ -438,7 +438,13 @@ class Controller:
             return self._push(s, az)
         if self.phase == FLIGHT:
             return self._flight(s)
-        return self._landing_step(self, s)
+        cmds = self._landing_step(self, s)
+        if airborne(self, s):  # a bounce after touchdown: both wheels off the ground again
+            # Balance torques in the air only spin the wheels, and their reaction pitches
+            # the body over; the wheels keep the ground's speed instead, as in flight.
+            left, right = self.wheels.spin(s)
+            cmds = _pack([cmds[0], cmds[3]], [cmds[1], cmds[4]], (left, right))
+        return cmds
 
     def _track_apex(self, s: State) -> None:
         on_ground = not airborne(self, s)
