@@ -54,6 +54,11 @@ def test_search_space_stays_within_the_spec():
         for x in botp.warm_start(spec, profile):
             assert set(x) == set(space)
             assert all(space[k][0] <= v <= space[k][1] for k, v in x.items())
+        robust = botp.search_space(spec, profile, robust=True)  # a robust study adds the carry
+        assert robust == space | {"tracking_carry": (0.0, 1.0)}
+        for x in botp.warm_start(spec, profile, robust=True):
+            assert set(x) == set(robust) and 0.0 < x["tracking_carry"] < 1.0
+            assert botp.to_params(spec, 0.3, profile, x).tracking_carry == x["tracking_carry"]
     # the sigmoid's steepest rise stays within the slew limit of smooth plans
     top = botp.search_space(spec, "sigmoid")["steepness"][1]
     assert spec.actuators.knee_torque_limit * 10 * top / 4 <= plans.SMOOTH_TORQUE_RATE + 1e-9

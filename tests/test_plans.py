@@ -108,6 +108,10 @@ def test_plan_file_round_trip(tmp_path):
     assert plans.BotpParams.from_dict(json.loads(json.dumps(with_drift.as_dict()))) == with_drift
     assert plans.botp_plan(SPEC, with_drift).apex_drift == drift
     assert "apex_drift" not in PARAMS.as_dict() and plans.botp_plan(SPEC, PARAMS).apex_drift is None
+    carried = replace(PARAMS, tracking_carry=0.5)  # a robust study's share of the leg's lag
+    assert plans.BotpParams.from_dict(json.loads(json.dumps(carried.as_dict()))) == carried
+    assert plans.botp_plan(SPEC, carried).tracking_carry == 0.5
+    assert "tracking_carry" not in PARAMS.as_dict() and plans.botp_plan(SPEC, PARAMS).tracking_carry == 0.0
 
 
 def test_check_params_refuses_what_the_controller_cannot_fly():
@@ -125,6 +129,8 @@ def test_check_params_refuses_what_the_controller_cannot_fly():
         plans.check_params(SPEC, replace(PARAMS, apex_drift=((0.06, 2.0),)))
     with pytest.raises(TypeError, match="apex_drift must be a list"):
         plans.BotpParams.from_dict(PARAMS.as_dict() | {"apex_drift": [0.06, 0.0]})
+    with pytest.raises(InputError, match=r"tracking_carry must be in \[0, 1\]"):
+        plans.check_params(SPEC, replace(PARAMS, tracking_carry=1.5))
     assert plans.check_params(SPEC, PARAMS) is PARAMS
 
 

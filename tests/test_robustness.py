@@ -298,6 +298,20 @@ def test_cli_optimize_robust_names_its_study_and_reports_the_robots(tmp_path):
     doc = json.loads(res.stdout[res.stdout.index("{") :])
     assert doc["study"].endswith("-robust1-p0.2-s0")
     assert doc["robust"]["samples"] == 1 and len(doc["robust"]["errors"]) == 1
+    # It started from the nominal study's answer (run first, in the same storage), with
+    # each tracking carry it seeds
+    import optuna
+
+    from wheeljump import botp
+
+    nominal = optuna.load_study(study_name=doc["study"].split("-robust")[0], storage=url)
+    answer = botp.best_trial(nominal.get_trials())
+    robust = optuna.load_study(study_name=doc["study"], storage=url).get_trials(
+        states=(optuna.trial.TrialState.COMPLETE,)
+    )
+    assert answer is not None and len(robust) == 2
+    for trial, carry in zip(robust, botp.SEED_CARRIES, strict=False):
+        assert trial.params == answer.params | {"tracking_carry": carry}
 
 
 def test_a_weaker_motor_is_weaker_at_its_peak_too():

@@ -151,6 +151,9 @@ class JumpPlan:
     cut_share: float | None = None  # the nominal robot's momentum per unit of body speed in the
     # push (Controller.cut_share): a robot that carries another share pushes on to a body speed
     # scaled by the ratio (the cut on the momentum). None: the cut on the body's speed alone.
+    tracking_carry: float = 0.0  # the share of the leg's tracking error (measured less the
+    # tuck's reference) the flight's trims expect still there at the apex (laws.SmoothTuckFlight):
+    # 1 for an error that stays (a joint's friction), 0 for one the drive's PD takes out in time
 
 
 _FREE_WHEELS = (0.0, 0.0)
@@ -325,6 +328,7 @@ class Controller:
         self.events: dict[str, float] = {}  # s: push_start, speed_cut, liftoff, apex, ...
         self.push_start = 0.0  # s
         self._released = False  # the push torque reached zero
+        self._both_down = False  # both wheels on the ground since the touchdown (a bounce after)
         self._knee_rate = math.inf  # N·m/s, the knee slew limit of push and flight commands
         self._landing_step: Callable[[Controller, State], Commands] = _no_landing  # the plan's
         self.apex_estimate = ApexEstimate(spec)  # the CoM's flight, measured from push start on
@@ -349,6 +353,7 @@ class Controller:
         self.phase = PUSH
         self.push_start = state.t
         self._released = False
+        self._both_down = False
         self.apex_estimate = ApexEstimate(self.spec)
         self.predicted_apex = None
         self.apex_track = []
@@ -439,7 +444,10 @@ class Controller:
         if self.phase == FLIGHT:
             return self._flight(s)
         cmds = self._landing_step(self, s)
-        if airborne(self, s):  # a bounce after touchdown: both wheels off the ground again
+        force = self.cfg.touchdown_force
+        if not self._both_down:  # the touchdown's first contacts, one wheel or both
+            self._both_down = s.wheel_force[0] > force and s.wheel_force[1] > force
+        elif airborne(self, s):  # a bounce: both wheels off the ground again after both were on it
             # Balance torques in the air only spin the wheels, and their reaction pitches
             # the body over; the wheels keep the ground's speed instead, as in flight.
             left, right = self.wheels.spin(s)

@@ -51,6 +51,11 @@ wheels down.
   robot's was at the same time after lift-off, so what the prediction gets wrong on
   both alike cancels (a robot whose body or legs are 15-20 % heavier or lighter: within
   0.4 % of the nominal jump, against 1.3-1.8 % with one trim; ``tests/test_jump.py``).
+  The predictions take the leg to follow the tuck's reference, off it by the plan's
+  ``tracking_carry`` share of its tracking error when the trim is made (robust BOTP
+  tunes it; 0 otherwise): a joint with more friction lags its reference and stays behind
+  it (carried whole, its error falls from -0.8 % to +0.06 %), more knee damping lags
+  while the leg moves fast (carried by half, -1.1 % to -0.35 %).
 
 The landing law owns the descent from the apex and takes over at touchdown:
 :class:`SoftLanding` matches the wheels' fall and plans the stop (below);
@@ -62,6 +67,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
@@ -311,9 +317,19 @@ class SmoothTuckFlight:
             return tuck  # still braking: the tuck has not started
         self._trim_pending = False
         self._next_trim = s.t + RETRIM_PERIOD
-        predicted = c.apex_estimate.wheel_apex(s.t, tuck.tuck_lengths)
+        carry = self._carry(c, s, tuck)
+        predicted = c.apex_estimate.wheel_apex(s.t, _carried(tuck, carry))
         c.predicted_apex = predicted
-        return self._tucked_to(tuck, self.trimmed_tuck(c, tuck, s.t, predicted))
+        return self._tucked_to(tuck, self.trimmed_tuck(c, tuck, s.t, predicted, carry=carry))
+
+    @staticmethod
+    def _carry(c: Controller, s: State, tuck: kinematics.Tuck) -> float:
+        """The leg's tracking error (m, measured length less the tuck's reference now) the
+        plan expects still there at the apex: its ``tracking_carry`` share."""
+        share = c.jump_plan.tracking_carry
+        if share == 0.0:
+            return 0.0
+        return share * (c.apex_estimate.length - float(tuck.tuck_lengths(np.array([s.t]))[0]))
 
     def _tucked_to(self, tuck: kinematics.Tuck, end: float) -> kinematics.Tuck:
         """``tuck`` with its length ``end`` (m), kept as the flight's tuck."""
@@ -330,7 +346,8 @@ class SmoothTuckFlight:
             return tuck
         plan = c.jump_plan
         after = s.t - c.events["liftoff"]  # s
-        predicted = c.apex_estimate.wheel_apex(s.t, tuck.tuck_lengths)
+        carry = self._carry(c, s, tuck)
+        predicted = c.apex_estimate.wheel_apex(s.t, _carried(tuck, carry))
         if predicted is None:
             return tuck
         if plan.flight_apex is None:
@@ -344,16 +361,22 @@ class SmoothTuckFlight:
         goal = plan.flight_apex + float(np.interp(after, times, drifts))
         if abs(predicted - goal) <= TRIM_DEADBAND:
             return tuck
-        return self._tucked_to(tuck, self.trimmed_tuck(c, tuck, s.t, predicted, goal))
+        return self._tucked_to(tuck, self.trimmed_tuck(c, tuck, s.t, predicted, goal, carry))
 
     @staticmethod
     def trimmed_tuck(
-        c: Controller, tuck: kinematics.Tuck, t: float, predicted: float | None, goal: float | None = None
+        c: Controller,
+        tuck: kinematics.Tuck,
+        t: float,
+        predicted: float | None,
+        goal: float | None = None,
+        carry: float = 0.0,
     ) -> float:
         """The tuck length (m) that puts the wheels' apex, predicted at ``t`` (s), at ``goal``
         (m; by default where the plan's nominal jump puts it, ``plan.flight_apex``;
         ``predicted`` is the apex of ``tuck``), within the leg's shortest length and
-        ``TRIM_TOP`` of its stroke (bisection: a longer tuck lowers the wheels)."""
+        ``TRIM_TOP`` of its stroke (bisection: a longer tuck lowers the wheels); the leg
+        expected ``carry`` m off its reference (:meth:`_carry`)."""
         plan, spec = c.jump_plan, c.spec
         if goal is None:
             goal = plan.flight_apex
@@ -363,7 +386,7 @@ class SmoothTuckFlight:
         hi = max(plan.tuck_length, spec.leg.min_length + TRIM_TOP * (spec.max_length - spec.leg.min_length))
 
         def apex(end: float) -> float:
-            value = c.apex_estimate.wheel_apex(t, replace(tuck, end=end).tuck_lengths)
+            value = c.apex_estimate.wheel_apex(t, _carried(replace(tuck, end=end), carry))
             assert value is not None, "the estimate has an airborne step"
             return value
 
@@ -378,6 +401,13 @@ class SmoothTuckFlight:
             else:
                 hi = mid
         return 0.5 * (lo + hi)
+
+
+def _carried(tuck: kinematics.Tuck, carry: float) -> Callable[[np.ndarray], np.ndarray]:
+    """The leg lengths (times s -> m) ``tuck`` gives, ``carry`` m off its reference."""
+    if carry == 0.0:
+        return tuck.tuck_lengths
+    return lambda times: tuck.tuck_lengths(times) + carry
 
 
 @dataclass

@@ -158,6 +158,7 @@ class BotpParams:
     landing: dict[str, float] = field(default_factory=dict)  # SoftLanding's (empty: hard)
     cut_share: float | None = None  # the nominal robot's push momentum per body speed (JumpPlan's)
     apex_drift: tuple[tuple[float, float], ...] | None = None  # (s, m): JumpPlan's
+    tracking_carry: float = 0.0  # JumpPlan's (robust BOTP searches it; 0: none carried)
 
     def as_dict(self) -> dict[str, Any]:
         extra: dict[str, Any] = {} if self.flight_apex is None else {"flight_apex": self.flight_apex}
@@ -167,6 +168,8 @@ class BotpParams:
             extra["cut_share"] = self.cut_share
         if self.apex_drift is not None:
             extra["apex_drift"] = [list(pair) for pair in self.apex_drift]
+        if self.tracking_carry:
+            extra["tracking_carry"] = self.tracking_carry
         return {
             "profile": self.profile,
             "takeoff_speed": self.takeoff_speed,
@@ -197,6 +200,7 @@ class BotpParams:
             {k: float(v) for k, v in q.get("landing", {}).items()},
             None if q.get("cut_share") is None else float(q["cut_share"]),
             None if q.get("apex_drift") is None else _drift(q["apex_drift"]),
+            float(q.get("tracking_carry", 0.0)),
         )
 
 
@@ -208,6 +212,7 @@ def _drift(rows: Any) -> tuple[tuple[float, float], ...]:
     return tuple((float(t), float(d)) for t, d in rows)
 
 
+TRACKING_CARRY_RANGE = (0.0, 1.0)  # JumpPlan.tracking_carry: none of the error, or all of it
 LANDING_KEYS = ("matching", "retract_time")  # laws.SoftLanding's plan parameters
 SHAPE_KEYS = {"sigmoid": ("steepness",), "spline": ("knot1", "knot2", "knot3", "knot4", "duration")}
 
@@ -234,6 +239,7 @@ def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
             need("apex_drift", d, -1.0, 1.0, "m")
         if any(b <= a for a, b in zip(times[:-1], times[1:], strict=True)):
             raise InputError("plan parameter apex_drift must have increasing times")
+    need("tracking_carry", p.tracking_carry, *TRACKING_CARRY_RANGE, "(share of the leg's tracking error)")
     if p.cut_share is not None:
         need("cut_share", p.cut_share, 0.01, 100.0, "(momentum per unit of body speed)")
     unknown = sorted(set(p.landing) - set(LANDING_KEYS))
@@ -294,6 +300,7 @@ def botp_plan(spec: RobotSpec, p: BotpParams, cfg: ControllerConfig = Controller
         flight_apex=p.flight_apex,
         apex_drift=p.apex_drift,
         cut_share=p.cut_share,
+        tracking_carry=p.tracking_carry,
     )
 
 

@@ -69,7 +69,14 @@ than ``MIN_IMPROVEMENT`` over the last ``patience`` finished trials.
 --robust``): every trial jumps the plan on the same K perturbed robots
 (:mod:`robustness`, scale ``Settings.perturb``, drawn once from ``Settings.seed``
 on the training stream: common random numbers, so the GP sees a deterministic
-function); the controller and the plan keep the nominal spec. The objective is the
+function); the controller and the plan keep the nominal spec. Beyond the nominal space it
+searches the plan's ``tracking_carry`` in ``[0, 1]``: how much of the leg's tracking error in
+flight the trims expect still there at the apex (a joint's friction leaves all of it, a
+knee's damping the drive's PD takes out in time). On the nominal robot the trims hit their
+targets whatever it is, so only perturbed robots can tell; nominal studies fly with 0, as
+plans did before it. Its first trials are the nominal study's answer (run first, or
+continued, in the same storage: :func:`nominal_seeds`) with each of ``SEED_CARRIES``, so it
+starts from the plan that is exact on the nominal robot. The objective is the
 mean of ``J`` over the K robots, ``mean(e_k^2) + w mean(E_k) / (M g h)``: the
 squared bias of the height plus its variance over the robots, so a plan whose
 height moves less with the model error wins (the mean square rather than a high
@@ -108,7 +115,7 @@ from ._objective import (
     recontact_constraint,
     robust_summary,
 )
-from ._optimize import Result, keep_trim_reserve, optimize, prepare, run
+from ._optimize import SEED_CARRIES, Result, keep_trim_reserve, nominal_seeds, optimize, prepare, run
 from ._policy import (
     Progress,
     best_trial,
@@ -174,6 +181,7 @@ __all__ = [
     "Progress",
     "Result",
     "Settings",
+    "SEED_CARRIES",
     "best_trial",
     "check_space",
     "create_or_load",
@@ -184,6 +192,7 @@ __all__ = [
     "mean_metrics",
     "objective_value",
     "open_storage",
+    "nominal_seeds",
     "optimize",
     "polish_step",
     "keep_trim_reserve",

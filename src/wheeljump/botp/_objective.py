@@ -178,7 +178,7 @@ class Objective:
 
     def __init__(self, spec: RobotSpec, height: float, settings: Settings) -> None:
         self.spec, self.height, self.settings = spec, height, settings
-        self.space = search_space(spec, settings.profile, settings.narrowed)
+        self.space = search_space(spec, settings.profile, settings.narrowed, settings.robust_samples > 0)
         self.robots = settings.robots(spec)  # the same K robots for every trial
         self.sim_seconds = 0.0
 

@@ -92,6 +92,9 @@ def prepare(
     pool.check_workers(workers)
     search_space(spec, settings.profile, settings.narrowed)  # an empty range: one-line error
     name = name or study_name(spec, height, settings.profile, settings)
+    first: tuple[dict[str, float], ...] = ()
+    if settings.robust_samples > 0 and settings.narrowed and not resume:
+        first = nominal_seeds(spec, height, settings, storage_url, workers)
     create_or_load(
         spec,
         height,
@@ -100,8 +103,32 @@ def prepare(
         name,
         resume,
         join,
+        first,
     )
     return name
+
+
+SEED_CARRIES = (0.5, 0.0, 1.0)  # tracking_carry of a robust study's first trials (plans.py)
+
+
+def nominal_seeds(
+    spec: RobotSpec, height: float, settings: Settings, storage_url: str, workers: int = 1
+) -> tuple[dict[str, float], ...]:
+    """A robust study's first trials: the nominal study's answer (its searched values; the
+    study run, or continued, in the same storage) with each of ``SEED_CARRIES``. The robust
+    study starts from the plan that is exact on the nominal robot and asks its K robots
+    what to change, rather than finding that plan again from its warm start on a rougher
+    objective (on the default robot at 0.3 m its answer was the warm start, polished: p95
+    |height error| 2.0 % over 300 robots, BOTP's 1.5 %)."""
+    import optuna
+
+    nominal = replace(settings, robust_samples=0)
+    res = optimize(spec, height, nominal, storage_url, workers=workers, join=True)
+    study = optuna.load_study(study_name=res.study, storage=open_storage(storage_url))
+    best = best_trial(study.get_trials(deepcopy=False))
+    if best is None:
+        return ()
+    return tuple(dict(best.params) | {"tracking_carry": c} for c in SEED_CARRIES)
 
 
 def run(

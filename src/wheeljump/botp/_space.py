@@ -45,6 +45,7 @@ WARM_KNOTS = (0.6, 0.9, 1.0, 1.0)
 WARM_TUCK_TIMES = (0.378, 0.944)  # fast tuck of the paper's posture, slow deep tuck (fall times)
 WARM_PUSH_DURATION = 0.378  # fall times
 DEEP_TUCK = 0.6  # the slow warm start tucks to this share of the squat length
+WARM_CARRY = 0.5  # a robust study's warm start: half the leg's tracking error carried to the apex
 SPEED_XTOL = 2e-3  # m/s, tolerance of the W-JBD speed solve (0.1 % of a 2 m/s take-off)
 
 
@@ -88,8 +89,14 @@ def _tuck_time_range(spec: RobotSpec, top: float) -> tuple[float, float]:
     return min(lo, _mm(0.5 * hi)), hi
 
 
-def search_space(spec: RobotSpec, profile: str, narrowed: bool = True) -> dict[str, tuple[float, float]]:
-    """Bounds of every searched parameter (SI), in a fixed order (see the module docstring)."""
+def search_space(
+    spec: RobotSpec, profile: str, narrowed: bool = True, robust: bool = False
+) -> dict[str, tuple[float, float]]:
+    """Bounds of every searched parameter (SI), in a fixed order (see the module docstring).
+
+    A robust study (``robust``) also searches the plan's ``tracking_carry``: on the nominal
+    robot the flight's trims hit their targets whatever it is (they are its own
+    predictions), so only perturbed robots tell what it should be."""
     floor, top, _ = leg_range(spec)
     t = fall_time(spec)
     space: dict[str, tuple[float, float]] = {}
@@ -110,6 +117,8 @@ def search_space(spec: RobotSpec, profile: str, narrowed: bool = True) -> dict[s
     space["squat_length"] = (floor, top)
     space["tuck_length"] = (spec.leg.min_length, top)
     space["tuck_time"] = _tuck_time_range(spec, top)  # s, after the brake
+    if robust:
+        space["tracking_carry"] = plans.TRACKING_CARRY_RANGE
     return check_space(space)
 
 
@@ -128,7 +137,7 @@ def _clip(x: float, bounds: tuple[float, float]) -> float:
     return min(max(x, bounds[0]), bounds[1])
 
 
-def warm_start(spec: RobotSpec, profile: str) -> list[dict[str, float]]:
+def warm_start(spec: RobotSpec, profile: str, robust: bool = False) -> list[dict[str, float]]:
     """Model-derived first trials: the paper's posture (tuck back to the squat), then a
     deeper, slower tuck (a slow tuck costs less flight work: kinetic energy of the legs
     ~ 1/T^2). The take-off speed is the model's (ratio 0). Each value lies in the space."""
@@ -142,9 +151,10 @@ def warm_start(spec: RobotSpec, profile: str) -> list[dict[str, float]]:
         shape["duration"] = _clip(_mm(WARM_PUSH_DURATION * t), space["duration"])
     fast, slow = (_clip(_mm(f * t), space["tuck_time"]) for f in WARM_TUCK_TIMES)
     deep = max(spec.leg.min_length, DEEP_TUCK * squat)
+    carry = {"tracking_carry": WARM_CARRY} if robust else {}
     return [
-        {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": squat, "tuck_time": fast},
-        {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": deep, "tuck_time": slow},
+        {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": tuck, "tuck_time": t, **carry}
+        for tuck, t in ((squat, fast), (deep, slow))
     ]
 
 
@@ -156,6 +166,7 @@ def to_params(
     shape = {k: x[k] for k in x if k == "steepness" or k.startswith("knot") or k == "duration"}
     squat, tuck, tuck_time = x["squat_length"], x["tuck_length"], x["tuck_time"]
     base = plans.BotpParams(profile, 1.0, squat, tuck, squat, shape, tuck_time)
+    base = replace(base, tracking_carry=x.get("tracking_carry", 0.0))
     if "takeoff_speed" in x:
         return replace(base, takeoff_speed=x["takeoff_speed"])
     if guess is None:  # the printed model's speed for this tuck: a bracket, not the answer

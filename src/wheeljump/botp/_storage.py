@@ -272,7 +272,7 @@ def create_or_load(
             study.set_user_attr("desired_height", height)
             study.set_user_attr("settings", settings.__dict__)
             if settings.narrowed:
-                for x in (*first, *warm_start(spec, settings.profile)):
+                for x in (*first, *warm_start(spec, settings.profile, settings.robust_samples > 0)):
                     study.enqueue_trial(x, skip_if_exists=True)
         else:
             _check_matches(spec, height, settings, name, attrs)
