@@ -209,6 +209,38 @@ def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_w
     # damping x2 / x0.5: -1.09 / +0.49 % -> -0.35 / +0.13 % (carry 0.5)
 
 
+def test_the_flight_measures_the_links_in_the_push_on_robots_with_other_link_lengths():
+    """In the push the body rises as fast as the leg really extends: against the nominal
+    robot's ratio of the two (``push_rate_ratio``, recorded by its jump), a robot whose thigh
+    and calf are 3-4 % longer or shorter than the spec's scales the leg's motion in its apex
+    predictions, and misses by less than a quarter of what it did (and by 0.6 % at most).
+    On the nominal robot the ratio is its own: its jump is bit-identical."""
+    from dataclasses import replace
+
+    from wheeljump import botp
+
+    base = robot.RobotSpec()
+    spec = replace(base, actuators=replace(base.actuators, motor_delay=0.002))  # s
+    plain = plans.BotpParams.from_dict(PLAN_03)
+    measured = botp.evaluate(spec, 0.3, plain).params
+    assert plain.push_rate_ratio is None and 0.95 < measured.push_rate_ratio < 1.05
+
+    def error(p: plans.BotpParams, plant: robot.RobotSpec | None = None) -> float:
+        return metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, p), plant=plant), 0.3).height_error
+
+    e_nominal = error(plain)
+    assert error(measured) == e_nominal
+    lg = spec.leg
+    for thigh, calf in ((1.04, 1.04), (0.96, 0.96), (1.04, 0.97), (0.97, 1.04)):  # length scales
+        plant = replace(
+            spec, leg=replace(lg, thigh_length=thigh * lg.thigh_length, calf_length=calf * lg.calf_length)
+        )
+        e_plain, e_measured = error(plain, plant) - e_nominal, error(measured, plant) - e_nominal
+        assert abs(e_plain) > 0.009, (thigh, calf)
+        assert abs(e_measured) < 0.006 and abs(e_measured) < 0.25 * abs(e_plain), (thigh, calf)
+    # measured: +2.57 / -2.34 / -1.01 / +1.02 % -> +0.57 / -0.44 / -0.16 / -0.01 %
+
+
 def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
     """Robot 97 of the drives replay: its body 18 % lighter, its legs 11 % heavier. At the
     plan's body speed it carries less momentum, and its tuck is already the deepest (the trim

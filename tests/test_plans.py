@@ -112,6 +112,10 @@ def test_plan_file_round_trip(tmp_path):
     assert plans.BotpParams.from_dict(json.loads(json.dumps(carried.as_dict()))) == carried
     assert plans.botp_plan(SPEC, carried).tracking_carry == 0.5
     assert "tracking_carry" not in PARAMS.as_dict() and plans.botp_plan(SPEC, PARAMS).tracking_carry == 0.0
+    with_ratio = replace(PARAMS, push_rate_ratio=0.993)  # the nominal robot's body speed per leg rate
+    assert plans.BotpParams.from_dict(json.loads(json.dumps(with_ratio.as_dict()))) == with_ratio
+    assert plans.botp_plan(SPEC, with_ratio).push_rate_ratio == 0.993
+    assert "push_rate_ratio" not in PARAMS.as_dict() and plans.botp_plan(SPEC, PARAMS).push_rate_ratio is None
 
 
 def test_check_params_refuses_what_the_controller_cannot_fly():
@@ -131,6 +135,8 @@ def test_check_params_refuses_what_the_controller_cannot_fly():
         plans.BotpParams.from_dict(PARAMS.as_dict() | {"apex_drift": [0.06, 0.0]})
     with pytest.raises(InputError, match=r"tracking_carry must be in \[0, 1\]"):
         plans.check_params(SPEC, replace(PARAMS, tracking_carry=1.5))
+    with pytest.raises(InputError, match="push_rate_ratio must be in"):
+        plans.check_params(SPEC, replace(PARAMS, push_rate_ratio=0.0))
     assert plans.check_params(SPEC, PARAMS) is PARAMS
 
 

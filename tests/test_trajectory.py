@@ -25,6 +25,7 @@ def _trajectory(**flags) -> Trajectory:
         timestep=DT,
         predicted_apex=0.5386,
         cut_share=0.6861,
+        push_rate_ratio=0.9934,
         measured_weight=75.9,
         **flags,
     )
@@ -41,6 +42,7 @@ def _assert_same(a: Trajectory, b: Trajectory, rtol: float) -> None:
     assert b.fell is a.fell and b.diverged == a.diverged
     assert b.predicted_apex == a.predicted_apex
     assert b.cut_share == a.cut_share and b.measured_weight == a.measured_weight
+    assert b.push_rate_ratio == a.push_rate_ratio
 
 
 def test_phase_constants():

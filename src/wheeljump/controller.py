@@ -151,6 +151,10 @@ class JumpPlan:
     cut_share: float | None = None  # the nominal robot's momentum per unit of body speed in the
     # push (Controller.cut_share): a robot that carries another share pushes on to a body speed
     # scaled by the ratio (the cut on the momentum). None: the cut on the body's speed alone.
+    push_rate_ratio: float | None = None  # the nominal robot's body speed per unit of the leg's
+    # extension rate in the push (estimation.ApexEstimate.push_ratio): a robot with another one
+    # has other links, and its flight's apex predictions scale the leg's motion by the ratio.
+    # None: the spec's links.
     tracking_carry: float = 0.0  # the share of the leg's tracking error (measured less the
     # tuck's reference) the flight's trims expect still there at the apex (laws.SmoothTuckFlight):
     # 1 for an error that stays (a joint's friction), 0 for one the drive's PD takes out in time
@@ -355,6 +359,7 @@ class Controller:
         self._released = False
         self._both_down = False
         self.apex_estimate = ApexEstimate(self.spec)
+        self.apex_estimate.nominal_ratio = plan.push_rate_ratio
         self.predicted_apex = None
         self.apex_track = []
         self.momentum = PushMomentum(self.weight.measured(), self.spec.gravity)

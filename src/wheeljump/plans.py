@@ -159,6 +159,7 @@ class BotpParams:
     cut_share: float | None = None  # the nominal robot's push momentum per body speed (JumpPlan's)
     apex_drift: tuple[tuple[float, float], ...] | None = None  # (s, m): JumpPlan's
     tracking_carry: float = 0.0  # JumpPlan's (robust BOTP searches it; 0: none carried)
+    push_rate_ratio: float | None = None  # the nominal robot's (JumpPlan's)
 
     def as_dict(self) -> dict[str, Any]:
         extra: dict[str, Any] = {} if self.flight_apex is None else {"flight_apex": self.flight_apex}
@@ -170,6 +171,8 @@ class BotpParams:
             extra["apex_drift"] = [list(pair) for pair in self.apex_drift]
         if self.tracking_carry:
             extra["tracking_carry"] = self.tracking_carry
+        if self.push_rate_ratio is not None:
+            extra["push_rate_ratio"] = self.push_rate_ratio
         return {
             "profile": self.profile,
             "takeoff_speed": self.takeoff_speed,
@@ -201,6 +204,7 @@ class BotpParams:
             None if q.get("cut_share") is None else float(q["cut_share"]),
             None if q.get("apex_drift") is None else _drift(q["apex_drift"]),
             float(q.get("tracking_carry", 0.0)),
+            None if q.get("push_rate_ratio") is None else float(q["push_rate_ratio"]),
         )
 
 
@@ -240,6 +244,8 @@ def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
         if any(b <= a for a, b in zip(times[:-1], times[1:], strict=True)):
             raise InputError("plan parameter apex_drift must have increasing times")
     need("tracking_carry", p.tracking_carry, *TRACKING_CARRY_RANGE, "(share of the leg's tracking error)")
+    if p.push_rate_ratio is not None:
+        need("push_rate_ratio", p.push_rate_ratio, 0.1, 10.0, "(body speed per unit of the leg's rate)")
     if p.cut_share is not None:
         need("cut_share", p.cut_share, 0.01, 100.0, "(momentum per unit of body speed)")
     unknown = sorted(set(p.landing) - set(LANDING_KEYS))
@@ -301,6 +307,7 @@ def botp_plan(spec: RobotSpec, p: BotpParams, cfg: ControllerConfig = Controller
         apex_drift=p.apex_drift,
         cut_share=p.cut_share,
         tracking_carry=p.tracking_carry,
+        push_rate_ratio=p.push_rate_ratio,
     )
 
 

@@ -383,6 +383,7 @@ def run(
     tr.events = dict(ctrl.events)
     tr.predicted_apex = ctrl.predicted_apex
     tr.cut_share = ctrl.cut_share
+    tr.push_rate_ratio = ctrl.apex_estimate.push_ratio()
     tr.apex_track = tuple(ctrl.apex_track)
     tr.scene = sim.scene.as_dict() if not sim.scene.flat else {}
     return tr

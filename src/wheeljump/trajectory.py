@@ -73,6 +73,8 @@ class Trajectory:
     diverged: str | None = None  # reason, if the simulation blew up
     predicted_apex: float | None = None  # m, the wheels' apex the controller predicted in flight
     cut_share: float | None = None  # the push's momentum per unit of body speed (Controller's)
+    push_rate_ratio: float | None = None  # the push's body speed per unit of the leg's rate
+    # (estimation.ApexEstimate.push_ratio)
     apex_track: tuple[tuple[float, float], ...] = ()  # (s after lift-off, m): the flight's later
     # predictions of the wheels' apex (Controller.apex_track)
     weight: float = 0.0  # N, the simulated robot's weight (0: not recorded)
@@ -116,6 +118,7 @@ class Trajectory:
             "events": {k: float(v) for k, v in self.events.items()},
             "predicted_apex": self.predicted_apex,
             "cut_share": self.cut_share,
+            "push_rate_ratio": self.push_rate_ratio,
             "apex_track": [list(pair) for pair in self.apex_track],
             "weight": float(self.weight),
             "measured_weight": float(self.measured_weight),
@@ -162,6 +165,7 @@ class Trajectory:
             diverged = meta.get("diverged")
             apex = meta.get("predicted_apex")
             share = meta.get("cut_share")
+            ratio = meta.get("push_rate_ratio")
             return cls(
                 **kw,
                 events=events,
@@ -170,6 +174,7 @@ class Trajectory:
                 diverged=None if diverged is None else str(diverged),
                 predicted_apex=None if apex is None else float(apex),
                 cut_share=None if share is None else float(share),
+                push_rate_ratio=None if ratio is None else float(ratio),
                 apex_track=tuple((float(t), float(a)) for t, a in meta.get("apex_track", [])),
                 weight=float(meta.get("weight", 0.0)),
                 measured_weight=float(meta.get("measured_weight", 0.0)),

@@ -62,7 +62,9 @@ def evaluate(
 
     The returned params carry the nominal jump's predicted wheel apex (``flight_apex``, unless ``p``
     has one): replayed, the plan's flight trims its tuck to it on another robot; and its push's
-    momentum per unit of body speed (``cut_share``): replayed, the push cuts on the momentum.
+    momentum per unit of body speed (``cut_share``): replayed, the push cuts on the momentum;
+    and its push's body speed per unit of the leg's rate (``push_rate_ratio``): replayed, the
+    flight measures the robot's links against it.
 
     With ``robots`` (plant spec, disturbance) pairs, the robust evaluation: the plan
     (made for ``spec``, with the nominal jump's apex) on each robot; the objective is the
@@ -149,6 +151,8 @@ def _evaluate_one(
         p = replace(p, flight_apex=tr.predicted_apex, apex_drift=drift)
     if plant is None and p.cut_share is None and tr.cut_share is not None:
         p = replace(p, cut_share=tr.cut_share)  # a robot's push cuts on the CoM's speed by it
+    if plant is None and p.push_rate_ratio is None and tr.push_rate_ratio is not None:
+        p = replace(p, push_rate_ratio=tr.push_rate_ratio)  # a robot's flight measures its links by it
     m = metrics.jump_metrics(tr, height)
     landing_pitch = metrics.landing_pitch(tr)
     c_land = (landing_pitch - MAX_LANDING_PITCH) if m.landed else 1.0

@@ -205,11 +205,14 @@ def keep_trim_reserve(
     # Flown untrimmed first, for the apex the controller predicts of this tuck: the flight
     # then trims to the apex target the re-solve moves (the clearance is not a smooth
     # function of the take-off speed alone once the drives lag: steps of 0.5 %).
-    untrimmed = replace(p, tuck_length=floor, flight_apex=None, apex_drift=None, cut_share=None)
+    untrimmed = replace(
+        p, tuck_length=floor, flight_apex=None, apex_drift=None, cut_share=None, push_rate_ratio=None
+    )
     own = evaluate(spec, clearance, untrimmed)
     if own.params.flight_apex is None:
         return p, None, 1
-    solved = retime_takeoff(spec, clearance, replace(own.params, cut_share=None), tolerance=RESERVE_TOLERANCE)
+    own_apex = replace(own.params, cut_share=None, push_rate_ratio=None)  # both re-measured at the end
+    solved = retime_takeoff(spec, clearance, own_apex, tolerance=RESERVE_TOLERANCE)
     if solved.params is None:
         return p, None, 1 + solved.sims
     ev = evaluate(spec, height, solved.params, settings.energy_weight)  # records its momentum share
