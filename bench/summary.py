@@ -458,6 +458,11 @@ def _robust_table(heights: list[dict[str, Any]]) -> str:
 # The earlier real-drive runs shown under the latest one: (file in bench/results, caption)
 EARLIER_ROBUSTNESS = (
     (
+        "robustness_retrim.json",
+        "Before the flight measured the links in the push and robust BOTP searched the tracking "
+        "carry from the nominal answer (`{command}` of commit 8d594f9, the re-trims; nominal delay 2 ms):",
+    ),
+    (
         "robustness_reserve.json",
         "Before the flight's re-trims (`{command}` of commit ba749b6, one trim at the brake's end; "
         "nominal delay 2 ms):",
