@@ -58,7 +58,10 @@ from wheeljump.errors import InputError
     help="Early stop after this many trials without improvement (0: never).",
 )
 @click.option(
-    "--robust", is_flag=True, help="Robust BOTP: each trial's objective is the mean over perturbed robots."
+    "--robust",
+    is_flag=True,
+    help="Robust BOTP: each trial's objective is the mean over perturbed robots; it starts from "
+    "the nominal study's answer (run first) and also searches the flight's tracking carry.",
 )
 @click.option(
     "--robust-samples",
@@ -132,7 +135,12 @@ def optimize(
         )
     settings.check()
     storage = storage or botp.DEFAULT_STORAGE
-    name = botp.prepare(spec, height, settings, storage, study, resume, workers, join)
+    with (
+        Console(stderr=True).status("BOTP: the nominal study first (the robust one starts from its answer)")
+        if robust and not resume and not as_json
+        else nullcontext()
+    ):
+        name = botp.prepare(spec, height, settings, storage, study, resume, workers, join)
     bar = Progress(
         TextColumn("[bold]BOTP {task.fields[h]} m"),
         BarColumn(),
