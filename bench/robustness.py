@@ -146,6 +146,7 @@ def line(r: dict) -> str:
         f"worst {100 * r['worst_abs_error']:5.2f} %  landed {100 * (1 - r['fall_rate']):5.1f} %  "
         f"bias {100 * r['mean_error']:+5.2f} %  spread {100 * r['std_error']:5.2f} %  "
         f"energy {r['energy_mean']:5.1f} J"
+        + (f"  knee step {r['worst_torque_step']:.2f} N·m/ms" if "worst_torque_step" in r else "")
     )
 
 

@@ -83,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
                     f"  {name:26s} median {100 * s.median_abs_error:4.2f} %  "
                     f"p95 {100 * s.p95_abs_error:4.2f} %  worst {100 * s.worst_abs_error:4.2f} %  "
                     f"bias {100 * s.mean_error:+5.2f} %  "
-                    f"std {100 * s.std_error:4.2f} %",
+                    f"std {100 * s.std_error:4.2f} %  knee step {s.worst_torque_step:.2f} N·m/ms",
                     flush=True,
                 )
     out = {

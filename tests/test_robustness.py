@@ -187,6 +187,11 @@ def test_summary_math():
     assert s.energy_mean == pytest.approx(10.0) and s.energy_std == pytest.approx(0.0)
     assert s.failures == {"fell": 1, "diverged": 1}
     assert rb.summarize([jm(0.02), jm(-0.04)]).median_abs_error == pytest.approx(0.03)
+    # the knee command's largest step over the episodes that landed
+    from dataclasses import replace
+
+    steps = [replace(jm(0.0), max_torque_step=1.5), replace(jm(0.0, landed=False), max_torque_step=9.0)]
+    assert rb.summarize(steps).worst_torque_step == 1.5
     with pytest.raises(ValueError):
         rb.summarize([])
 

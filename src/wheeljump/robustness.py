@@ -135,6 +135,8 @@ class Summary:
     energy_mean: float  # J
     energy_std: float  # J
     failures: dict[str, int]  # reason -> count
+    worst_torque_step: float = math.nan  # N·m per ms, the knee command's largest step, push to
+    # touchdown (metrics.JumpMetrics.max_torque_step), over the episodes that landed
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -154,6 +156,7 @@ def summarize(ms: Sequence[metrics.JumpMetrics]) -> Summary:
     e = np.array([m.height_error for m in ms], dtype=float)
     e = e[np.isfinite(e)]
     energy = np.array([m.energy for m in ms if m.landed and math.isfinite(m.energy)])
+    steps = [m.max_torque_step for m in ms if m.landed and math.isfinite(m.max_torque_step)]
     failures: dict[str, int] = {}
     for m in ms:
         if not m.landed:
@@ -171,6 +174,7 @@ def summarize(ms: Sequence[metrics.JumpMetrics]) -> Summary:
         energy_mean=float(energy.mean()) if energy.size else nan,
         energy_std=float(energy.std()) if energy.size else nan,
         failures=failures,
+        worst_torque_step=max(steps, default=math.nan),
     )
 
 

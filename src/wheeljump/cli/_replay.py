@@ -161,6 +161,7 @@ def robustness(
         "std height_error (spread)": pct(s.std_error),
         "fall rate": f"{100 * s.fall_rate:.0f} % ({round(s.fall_rate * s.n)}/{s.n})",
         "energy": f"{s.energy_mean:.1f} J +- {s.energy_std:.1f} J (landed)",
+        "worst knee command step": f"{s.worst_torque_step:.2f} N·m/ms (landed, push to touchdown)",
     }
     if rep.open_loop_cut is not None:
         rows["open-loop cut"] = f"{1000 * rep.open_loop_cut:.2f} ms after push start"
