@@ -250,7 +250,7 @@ def test_robust_settings_evaluation_and_study_name():
     assert botp.Settings().robots(SPEC) == []
     ev = botp.evaluate(SPEC, H, PARAMS, robots=robots)
     one = [botp.evaluate(SPEC, H, PARAMS, robots=[r]) for r in robots]
-    assert ev.metrics.height_error == pytest.approx(np.median([o.metrics.height_error for o in one]))
+    assert ev.metrics.height_error == pytest.approx(np.mean([o.metrics.height_error for o in one]))
     assert ev.objective == pytest.approx(np.mean([o.objective for o in one]))
     assert ev.constraints == tuple(max(o.constraints[i] for o in one) for i in range(len(botp.CONSTRAINTS)))
     assert [m.height_error for m in ev.samples] == [o.metrics.height_error for o in one]

@@ -83,10 +83,9 @@ height moves less with the model error wins (the mean square rather than a high
 quantile: with K of 4-8 robots a quantile is one robot's error, the mean square
 uses all K and is smooth in the plan). A trial is feasible when every constraint
 holds on every robot (all K land). The stored ``metrics`` of a robust trial are
-the means over the K robots, but ``height_error`` and ``wheel_clearance`` are their medians,
-so the height polish and the tolerance centre the middle robot, not a mean one robot in a
-tail can move (:func:`mean_metrics`); the per-robot errors are kept beside them. The
-answer is replayed on the nominal robot and on the K robots.
+the means over the K robots (``height_error`` the mean signed error, so the height
+polish and the tolerance act on the mean); the per-robot errors are kept beside
+them. The answer is replayed on the nominal robot and on the K robots.
 
 **Storage**: an Optuna storage URL (any SQLAlchemy URL; a SQLite file by
 default), study names from the robot spec's hash, the profile and the height

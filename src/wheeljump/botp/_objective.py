@@ -89,12 +89,8 @@ def evaluate(
 
 
 def mean_metrics(ms: Sequence[metrics.JumpMetrics]) -> metrics.JumpMetrics:
-    """One summary of several robots' jumps: medians of the clearance and the height error
-    (what the height polish and the tolerance centre: one robot in a tail, say one in
-    twenty that leaves low, would otherwise move the plan by its own miss over K; on the
-    default robot at 0.4 m it moved robust BOTP's answer 1.3 % high on the nominal robot),
-    means of the energies, speeds and times; maxima of the torques, steps, forces and
-    re-contacts; landed if all landed."""
+    """One summary of several robots' jumps: means of the heights, errors, energies,
+    speeds and times; maxima of the torques, steps, forces and re-contacts; landed if all landed."""
 
     def mean(key: str) -> float:
         return float(np.mean([getattr(m, key) for m in ms]))
@@ -102,12 +98,8 @@ def mean_metrics(ms: Sequence[metrics.JumpMetrics]) -> metrics.JumpMetrics:
     def most(key: str) -> float:
         return float(max(getattr(m, key) for m in ms))
 
-    def middle(key: str) -> float:
-        return float(np.median([getattr(m, key) for m in ms]))
-
     failure = next((m.failure for m in ms if m.failure), None)
-    medians = ("wheel_clearance", "height_error")
-    means = ("energy", "pushoff_energy", "takeoff_speed", "flight_time")
+    means = ("wheel_clearance", "height_error", "energy", "pushoff_energy", "takeoff_speed", "flight_time")
     maxima = (
         "peak_knee_torque",
         "max_torque_step",
@@ -116,8 +108,7 @@ def mean_metrics(ms: Sequence[metrics.JumpMetrics]) -> metrics.JumpMetrics:
         "recontact_peak_force",
         "liftoff_push_torque",
     )
-    fields: dict[str, Any] = {k: middle(k) for k in medians} | {k: mean(k) for k in means}
-    fields |= {k: most(k) for k in maxima}
+    fields: dict[str, Any] = {k: mean(k) for k in means} | {k: most(k) for k in maxima}
     return replace(
         ms[0],
         **fields,
