@@ -264,6 +264,23 @@ def test_robust_settings_evaluation_and_study_name():
 
 
 # ---------------------------------------------------------------- CLI
+def test_a_moved_robust_answer_gets_its_robots_mean_put_back():
+    """``recentre``: asked to put the robots' mean error 1 % lower than it is, it re-solves the
+    nominal clearance and lands within a tenth of that on the same robots."""
+    from wheeljump.botp._optimize import recentre
+
+    s = botp.Settings(robust_samples=2, ranges=rb.drive_ranges()).check()
+    ev = botp.evaluate(SPEC, H, PARAMS, robots=s.robots(SPEC))
+    p, robust = ev.params, botp.robust_summary(ev.samples)
+    m = botp.evaluate(SPEC, H, p).metrics
+    goal = robust["mean_error"] - 0.01
+    q, m_q, robust_q, sims = recentre(SPEC, H, p, m, robust, goal, s)
+    assert q != p and 0 < sims <= 12
+    assert abs(robust_q["mean_error"] - goal) < 0.001
+    assert m_q.height_error == pytest.approx(m.height_error - 0.01, abs=0.002)  # the nominal moved too
+    assert recentre(SPEC, H, p, m, robust, robust["mean_error"], s) == (p, m, robust, 0)
+
+
 def test_cli_robustness_json_and_bad_input(tmp_path):
     runner = CliRunner()
     res = runner.invoke(cli, ["robustness", "--height", "0.3", "--samples", "2", "--workers", "1", "--json"])
