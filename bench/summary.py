@@ -458,6 +458,12 @@ def _robust_table(heights: list[dict[str, Any]]) -> str:
 # The earlier real-drive runs shown under the latest one: (file in bench/results, caption)
 EARLIER_ROBUSTNESS = (
     (
+        "robustness_recentre.json",
+        "After the run above, a robust answer moved up to the trim's floor with its robots' mean "
+        "put back (`{command}` of commit 7d47e01, the recentring, which moves only such answers: "
+        "0.4 m; nominal delay 2 ms):",
+    ),
+    (
         "robustness_retrim.json",
         "Before the flight measured the links in the push and robust BOTP searched the tracking "
         "carry from the nominal answer (`{command}` of commit 8d594f9, the re-trims; nominal delay 2 ms):",
