@@ -135,7 +135,7 @@ class Summary:
     energy_mean: float  # J
     energy_std: float  # J
     failures: dict[str, int]  # reason -> count
-    worst_torque_step: float = math.nan  # N·m per ms, the knee command's largest step, push to
+    worst_torque_step: float  # N·m per ms, the knee command's largest step, push to
     # touchdown (metrics.JumpMetrics.max_torque_step), over the episodes that landed
 
     def as_dict(self) -> dict[str, Any]:

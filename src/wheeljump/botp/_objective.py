@@ -88,6 +88,13 @@ def evaluate(
     )
 
 
+def unmeasured(p: plans.BotpParams, apex: bool = False) -> plans.BotpParams:
+    """``p`` without what its nominal jump measures (:func:`evaluate` records them again):
+    the push's momentum share and rate ratio and, with ``apex``, the flight's apex targets."""
+    p = replace(p, cut_share=None, push_rate_ratio=None)
+    return replace(p, flight_apex=None, apex_drift=None) if apex else p
+
+
 def mean_metrics(ms: Sequence[metrics.JumpMetrics]) -> metrics.JumpMetrics:
     """One summary of several robots' jumps: means of the heights, errors, energies,
     speeds and times; maxima of the torques, steps, forces and re-contacts; landed if all landed."""

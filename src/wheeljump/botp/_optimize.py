@@ -12,11 +12,11 @@ from wheeljump import metrics, plans, pool, robot
 from wheeljump.robot import RobotSpec
 
 from ._landing import retime_takeoff
-from ._objective import evaluate, robust_summary
+from ._objective import evaluate, robust_summary, unmeasured
 from ._policy import Progress, best_trial, finished_trials, progress_of, summarize, trial_result
 from ._settings import DEFAULT_STORAGE, Settings
 from ._space import search_space, tuck_floor
-from ._storage import create_or_load, open_storage, study_name
+from ._storage import create_or_load, open_storage, study_exists, study_name
 from ._workers import run_worker, worker_main
 
 
@@ -93,7 +93,8 @@ def prepare(
     search_space(spec, settings.profile, settings.narrowed)  # an empty range: one-line error
     name = name or study_name(spec, height, settings.profile, settings)
     first: tuple[dict[str, float], ...] = ()
-    if settings.robust_samples > 0 and settings.narrowed and not resume:
+    robust_new = settings.robust_samples > 0 and settings.narrowed and not resume
+    if robust_new and not study_exists(storage_url, name):  # a new robust study's first trials
         first = nominal_seeds(spec, height, settings, storage_url, workers)
     create_or_load(
         spec,
@@ -208,8 +209,7 @@ def recentre(
     if abs(shift) <= RESERVE_TOLERANCE:
         return p, m, robust, 0
     target = m.wheel_clearance - shift * height  # m, the nominal clearance for the robots' mean
-    start = replace(p, cut_share=None, push_rate_ratio=None)  # both re-measured at the end
-    solved = retime_takeoff(spec, target, start, tolerance=RESERVE_TOLERANCE)
+    solved = retime_takeoff(spec, target, unmeasured(p), tolerance=RESERVE_TOLERANCE)
     if solved.params is None:
         return p, m, robust, solved.sims
     ev = evaluate(spec, height, solved.params, settings.energy_weight, settings.robots(spec))
@@ -241,14 +241,11 @@ def keep_trim_reserve(
     # Flown untrimmed first, for the apex the controller predicts of this tuck: the flight
     # then trims to the apex target the re-solve moves (the clearance is not a smooth
     # function of the take-off speed alone once the drives lag: steps of 0.5 %).
-    untrimmed = replace(
-        p, tuck_length=floor, flight_apex=None, apex_drift=None, cut_share=None, push_rate_ratio=None
-    )
-    own = evaluate(spec, clearance, untrimmed)
+    own = evaluate(spec, clearance, unmeasured(replace(p, tuck_length=floor), apex=True))
     if own.params.flight_apex is None:
         return p, None, 1
-    own_apex = replace(own.params, cut_share=None, push_rate_ratio=None)  # both re-measured at the end
-    solved = retime_takeoff(spec, clearance, own_apex, tolerance=RESERVE_TOLERANCE)
+    # the momentum share and rate ratio are measured again at the end
+    solved = retime_takeoff(spec, clearance, unmeasured(own.params), tolerance=RESERVE_TOLERANCE)
     if solved.params is None:
         return p, None, 1 + solved.sims
     ev = evaluate(spec, height, solved.params, settings.energy_weight)  # records its momentum share

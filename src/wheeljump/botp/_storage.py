@@ -224,6 +224,17 @@ def storage_url(storage) -> str | None:
 
 
 # ---------------------------------------------------------------- studies
+def study_exists(url: str, name: str) -> bool:
+    """Whether the storage at ``url`` holds a study ``name`` (False if it does not exist yet)."""
+    import optuna
+
+    try:
+        storage = open_storage(url, create=False)
+    except InputError:
+        return False
+    return any(s.study_name == name for s in optuna.get_all_study_summaries(storage))
+
+
 def create_or_load(
     spec: RobotSpec,
     height: float,
