@@ -176,11 +176,12 @@ def test_the_flight_re_trims_to_the_nominal_robots_predictions_on_robots_with_ot
 
 def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_with_other_joints():
     """With ``tracking_carry`` the flight's apex predictions expect that share of the leg's
-    tracking error (measured less the tuck's reference) still there at the apex. A joint's
-    added friction (a lag that stays) is carried whole: the error falls to a tenth; more or less
-    knee damping (a lag the drive's PD takes out in time) is carried by half: it falls by half
-    or more. The nominal robot's trims, recorded with the same carry, hit their targets: its
-    jump is the same to a micrometre per metre."""
+    tracking error (measured less the tuck's reference) still there at the apex, grown over
+    the re-trims (``laws.carry_weight``). Carried whole, a joint's added friction (a lag that
+    stays) leaves a tenth of its error; more or less knee damping (a lag the drive's PD takes
+    out in time, and the later trims see less of) a quarter. The nominal robot's trims,
+    recorded with the same carry, hit their targets: its jump is the same to a micrometre
+    per metre."""
     from dataclasses import replace
 
     from wheeljump import botp
@@ -196,17 +197,16 @@ def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_w
         return metrics.jump_metrics(tr, 0.3).height_error
 
     e_plain = error(plain)
-    for share, robots, most in ((1.0, ((0.3, 1.0), (0.6, 1.0)), 0.15), (0.5, ((0.0, 2.0), (0.0, 0.5)), 0.5)):
-        carried = replace(plain, tracking_carry=share, flight_apex=None, apex_drift=None)
-        carried = botp.evaluate(spec, 0.3, carried).params  # its own targets, with the carry
-        e_carried = error(carried)
-        assert abs(e_carried - e_plain) < 1e-6
-        for friction, damping in robots:  # N·m added, damping factor
-            e0 = error(plain, friction, damping) - e_plain
-            e1 = error(carried, friction, damping) - e_carried
-            assert abs(e0) > 0.003 and abs(e1) < most * abs(e0), (share, friction, damping)
-    # measured: friction +0.3 / +0.6 N·m: -0.38 / -0.78 % -> +0.02 / +0.06 % (carry 1);
-    # damping x2 / x0.5: -1.09 / +0.49 % -> -0.35 / +0.13 % (carry 0.5)
+    carried = replace(plain, tracking_carry=1.0, flight_apex=None, apex_drift=None)
+    carried = botp.evaluate(spec, 0.3, carried).params  # its own targets, with the carry
+    e_carried = error(carried)
+    assert abs(e_carried - e_plain) < 1e-6
+    for friction, damping, most in ((0.3, 1.0, 0.15), (0.6, 1.0, 0.15), (0.0, 2.0, 0.25), (0.0, 0.5, 0.25)):
+        e0 = error(plain, friction, damping) - e_plain  # N·m added, damping factor
+        e1 = error(carried, friction, damping) - e_carried
+        assert abs(e0) > 0.003 and abs(e1) < most * abs(e0), (friction, damping)
+    # measured: friction +0.3 / +0.6 N·m: -0.38 / -0.78 % -> -0.03 / -0.08 %;
+    # damping x2 / x0.5: -1.09 / +0.49 % -> +0.21 / -0.11 %
 
 
 def test_the_flight_measures_the_links_in_the_push_on_robots_with_other_link_lengths():

@@ -52,10 +52,11 @@ wheels down.
   both alike cancels (a robot whose body or legs are 15-20 % heavier or lighter: within
   0.4 % of the nominal jump, against 1.3-1.8 % with one trim; ``tests/test_jump.py``).
   The predictions take the leg to follow the tuck's reference, off it by the plan's
-  ``tracking_carry`` share of its tracking error when the trim is made (robust BOTP
-  tunes it; 0 otherwise): a joint with more friction lags its reference and stays behind
-  it (carried whole, its error falls from -0.8 % to +0.06 %), more knee damping lags
-  while the leg moves fast (carried by half, -1.1 % to -0.35 %).
+  ``tracking_carry`` share of its tracking error when the trim is made, grown from none
+  at the brake's end to all at the last re-trim (:func:`carry_weight`; robust BOTP tunes
+  the share, 0 otherwise): a joint with more friction lags its reference and stays behind
+  it (carried whole, its error falls from -0.8 % to -0.08 %), more knee damping lags
+  while the leg moves fast (-1.1 % to +0.2 %).
 
 The landing law owns the descent from the apex and takes over at touchdown:
 :class:`SoftLanding` matches the wheels' fall and plans the stop (below);
@@ -325,11 +326,13 @@ class SmoothTuckFlight:
     @staticmethod
     def _carry(c: Controller, s: State, tuck: kinematics.Tuck) -> float:
         """The leg's tracking error (m, measured length less the tuck's reference now) the
-        plan expects still there at the apex: its ``tracking_carry`` share."""
+        plan expects still there at the apex: its ``tracking_carry`` share, grown over the
+        re-trims' window (:func:`carry_weight`)."""
         share = c.jump_plan.tracking_carry
         if share == 0.0:
             return 0.0
-        return share * (c.apex_estimate.length - float(tuck.tuck_lengths(np.array([s.t]))[0]))
+        error = c.apex_estimate.length - float(tuck.tuck_lengths(np.array([s.t]))[0])
+        return share * carry_weight(tuck, s.t) * error
 
     def _tucked_to(self, tuck: kinematics.Tuck, end: float) -> kinematics.Tuck:
         """``tuck`` with its length ``end`` (m), kept as the flight's tuck."""
@@ -401,6 +404,23 @@ class SmoothTuckFlight:
             else:
                 hi = mid
         return 0.5 * (lo + hi)
+
+
+def carry_weight(tuck: kinematics.Tuck, t: float) -> float:
+    """How much of the leg's tracking error at ``t`` (s) a trim carries to the apex, from 0
+    at the brake's end to 1 at ``RETRIM_STOP`` before the tuck's end, linear in time.
+
+    Early in the flight the error is mostly what will not last: the brake's lag (the
+    leg still extending, so a joint's friction pulls it the other way than in the tuck)
+    and the tuck's acceleration on legs heavier or lighter than the spec's. Later it is
+    mostly what stays, a joint's friction. Measured on BOTP's 0.2 m answer, 150 robots
+    with 2 ms drives and carry 1: p95 |height error| 1.21 % carried whole at every trim,
+    1.13 % grown; the damping and friction alone 0.61 % -> 0.16 %."""
+    _, t_brake = tuck.brake
+    window = tuck.duration - RETRIM_STOP
+    if window <= 0.0:
+        return 1.0
+    return float(np.clip((t - tuck.t0 - t_brake) / window, 0.0, 1.0))
 
 
 def _carried(tuck: kinematics.Tuck, carry: float) -> Callable[[np.ndarray], np.ndarray]:
