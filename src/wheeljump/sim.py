@@ -181,12 +181,19 @@ class Simulator:
         # Wheel geometry of wheel_bottoms() (m): radius and half width
         self._wheel_radius, self._wheel_half_width = spec.wheel.radius, spec.wheel.width / 2
 
-    def reset(self, length: float) -> None:
-        """Stand still at leg length ``length`` (m), wheels on the floor, body upright."""
+    def reset(self, length: float, held: RobotSpec | None = None) -> None:
+        """Stand still in the posture ``held``'s controller holds at leg length ``length`` (m):
+        its joint angles (by default this robot's own), wheels on the floor, body upright.
+
+        A robot is switched on in the posture its controller holds. Started in its own
+        balanced posture instead, a robot whose links or masses differ from the spec's by a
+        few per cent meets a step in every joint's target at the first command: Upkie's
+        knees (300 N·m/rad on a 5 kg robot) then chatter between their torque limits and it
+        falls in the stance (15 of 20 robots with links 2 % off, 5 of 20 with masses 20 %)."""
         m, d, spec = self.model, self.data, self.spec
         mujoco.mj_resetData(m, d)
-        post = kinematics.inverse(spec, length)
-        pts = kinematics.forward(spec, post.q_hip, post.q_knee)
+        post = kinematics.inverse(spec if held is None else held, length)
+        pts = kinematics.forward(spec, post.q_hip, post.q_knee)  # this robot's links
         d.qpos[2] = spec.wheel.radius - pts.axle[1] - spec.hip_height_above_body_com
         d.qpos[0] = -pts.axle[0]  # axle at x = 0
         if spec.body.com_offset is not None:  # the base frame is the body's CoM, ahead of the hips
@@ -464,7 +471,7 @@ def episode(
 ) -> Trajectory:
     """The episode :func:`jump` runs, sequenced by ``seq`` (its plan, config and run-up)."""
     sim = Simulator(plant if plant is not None else spec, disturbance, scene)
-    sim.reset(seq.cfg.stance_length)
+    sim.reset(seq.cfg.stance_length, held=spec)
     ctrl = Controller(spec, seq.cfg)
     return run(sim, ctrl, seq.horizon, seq, on_step=on_step)
 
