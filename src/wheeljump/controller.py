@@ -45,7 +45,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from wheeljump import balance, kinematics
 from wheeljump.drive import DriveCommand, lag_factor, new_command, torque_command
@@ -310,10 +310,42 @@ def _no_landing(c: Controller, s: State) -> Commands:
     raise RuntimeError("a landing step before any push: start_push() sets the plan's landing law")
 
 
+JOINT_GAINS = (  # the joint PD gains of ControllerConfig: (stiffnesses, dampings)
+    ("hip_kp", "knee_kp", "landing_knee_kp", "smooth_flight_knee_kp"),
+    ("hip_kd", "knee_kd", "landing_knee_kd", "smooth_flight_knee_kd"),
+)
+
+
+def similar_gains(spec: RobotSpec, cfg: ControllerConfig) -> ControllerConfig:
+    """``cfg`` with its joint PD gains, tuned on the default robot, scaled to ``spec`` by
+    dynamic similarity (as the balance's weights, ``balance.lqr_weights``): with the robot's
+    mass ``M`` and leg reach ``L`` against the default robot's ``M0``, ``L0``, a torque
+    scales by ``M L``, a time by ``sqrt(L)``; so a stiffness (N·m/rad) by ``M L / (M0 L0)``
+    and a damping (N·m·s/rad) by that times ``sqrt(L / L0)``. The default robot's gains are
+    unchanged.
+
+    With the default robot's gains on Upkie (5.3 kg, 0.34 m) the drives' PD, run at the
+    physics rate, was within a factor 1.3 of its knee damping from going unstable: robots
+    15-20 % lighter than its spec chattered between the torque limits and fell in the
+    stance (its knee damping 5 N·m·s/rad; scaled 2.4)."""
+    mass = spec.total_mass / _REFERENCE.total_mass
+    length = spec.max_length / _REFERENCE.max_length
+    stiffness, damping = mass * length, mass * length**1.5
+    if stiffness == 1.0 and damping == 1.0:
+        return cfg
+    kps, kds = JOINT_GAINS
+    scaled = {k: stiffness * getattr(cfg, k) for k in kps} | {k: damping * getattr(cfg, k) for k in kds}
+    return replace(cfg, **scaled)
+
+
+_REFERENCE = RobotSpec()  # the default robot: the spec ControllerConfig's joint gains were tuned on
+
+
 class Controller:
     """Balance, height control and the jump phase machine (the context of the laws)."""
 
     def __init__(self, spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> None:
+        cfg = similar_gains(spec, cfg)
         self.spec, self.cfg = spec, cfg
         self.postures = posture_table(spec)
         self.wheels = WheelBalance(spec, cfg)
