@@ -126,18 +126,38 @@ def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
         assert res.metrics is not None and res.metrics.landed
 
 
-# TITA's BOTP plan at 0.208 m (wheeljump optimize --robot tests/data/tita.toml --height 0.208
-# --trials 60, seed 0, with its soft landing), without what its nominal jump records
-TITA_PLAN = plans.BotpParams(
+# TITA's BOTP take-off at 0.208 m (bench/soft_landing.py, seed 0): a fast tuck of heavy legs
+# that still retract after the flight has declared its apex
+TITA_TAKEOFF = plans.BotpParams(
     "sigmoid",
-    0.9289039455473659,
-    0.2614700916177932,
-    0.19783464747358986,
-    0.2975739938581544,
-    {"steepness": 10.0},
-    0.18839665848948065,
-    landing={"matching": 0.0, "retract_time": 0.3028912664076914},
+    0.9424285965765479,
+    0.2019340483697663,
+    0.19467557731741764,
+    0.2019340483697663,
+    {"steepness": 8.377965532639635},
+    0.065,
+    flight_apex=0.17571472621311512,
 )
+
+
+def test_a_landing_that_lowers_the_take_off_is_infeasible():
+    from pathlib import Path
+
+    spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
+    own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, TITA_TAKEOFF)), 0.208)
+    assert abs(own.height_error) <= botp.TOLERANCE
+    # the soft landing the study found before: landed, 2.3 body weights, but 3.9 % low
+    lowered = replace(
+        TITA_TAKEOFF,
+        landing_length=0.2457539075379137,
+        landing={"matching": 0.8471843507429757, "retract_time": 0.2929856571670488},
+    )
+    m = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, lowered)), 0.208)
+    assert m.landed and m.height_error < -0.03
+    res = botp.optimize_landing(spec, 0.208, TITA_TAKEOFF, trials=4, seed=0, start=lowered)
+    assert not res.history[0]["feasible"]  # the continuation start: the lowered landing
+    if res.metrics is not None:
+        assert abs(res.metrics.height_error) <= botp.TOLERANCE
 
 
 def test_a_landing_that_misses_by_more_than_its_take_off_is_infeasible():
@@ -162,23 +182,21 @@ def test_the_controller_measures_a_heavier_robot_standing_and_lands_it_with_its_
 
 
 def test_a_soft_landing_that_moves_the_height_gets_its_take_off_put_back_on_it():
-    # TITA's plan with its take-off 3 % slow: 3.7 % low with its landing. The take-off speed
-    # and the flight's apex target are raised by the miss (the trim, not the speed, sets the
-    # clearance), then secants. (On TITA the landing itself moved the height, 3.9 % low,
-    # before its joint gains were scaled to its size: its legs then still retracted after the
-    # flight had declared its apex.)
+    # The 2.3 body-weight landing above, 3.9 % low: the take-off speed and the flight's apex
+    # target raised by the miss (the trim, not the speed, sets the clearance), then secants.
     from pathlib import Path
 
     from wheeljump.botp._landing import RETIME_STEPS, retime_takeoff
 
     spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
-    slow = replace(TITA_PLAN, takeoff_speed=0.97 * TITA_PLAN.takeoff_speed)
-    recorded = botp.evaluate(spec, 0.208, slow).params
-    missed = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, recorded)), 0.208)
-    assert missed.landed and missed.height_error < -0.03  # measured -3.7 %
-    out = retime_takeoff(spec, 0.208, slow)
+    lowered = replace(
+        TITA_TAKEOFF,
+        landing_length=0.2457539075379137,
+        landing={"matching": 0.8471843507429757, "retract_time": 0.2929856571670488},
+    )
+    out = retime_takeoff(spec, 0.208, lowered)
     q, m, runs = out.params, out.metrics, out.sims
     assert q is not None
     assert runs <= RETIME_STEPS + 1 and abs(m.height_error) <= botp.TOLERANCE
-    assert m.landed and m.landing_bounces == 0 and m.landing_peak_force_bw < 4.5  # measured 3.62
-    assert q.landing == slow.landing and q.takeoff_speed > slow.takeoff_speed
+    assert m.landed and m.landing_bounces == 0 and m.landing_peak_force_bw < 3.0  # measured 2.30
+    assert q.landing == lowered.landing and q.takeoff_speed > lowered.takeoff_speed

@@ -317,20 +317,23 @@ JOINT_GAINS = (  # the joint PD gains of ControllerConfig: (stiffnesses, damping
 
 
 def similar_gains(spec: RobotSpec, cfg: ControllerConfig) -> ControllerConfig:
-    """``cfg`` with its joint PD gains, tuned on the default robot, scaled to ``spec`` by
-    dynamic similarity (as the balance's weights, ``balance.lqr_weights``): with the robot's
-    mass ``M`` and leg reach ``L`` against the default robot's ``M0``, ``L0``, a torque
-    scales by ``M L``, a time by ``sqrt(L)``; so a stiffness (N·m/rad) by ``M L / (M0 L0)``
-    and a damping (N·m·s/rad) by that times ``sqrt(L / L0)``. The default robot's gains are
-    unchanged.
+    """``cfg`` with its joint PD gains, tuned on the default robot, scaled down to a smaller
+    ``spec`` by dynamic similarity (as the balance's weights, ``balance.lqr_weights``): with
+    the robot's mass ``M`` and leg reach ``L`` against the default robot's ``M0``, ``L0``, a
+    torque scales by ``M L``, a time by ``sqrt(L)``; so a stiffness (N·m/rad) by
+    ``M L / (M0 L0)`` and a damping (N·m·s/rad) by that times ``sqrt(L / L0)``, each at most 1.
+    The default robot's gains are unchanged, and so are a larger robot's.
 
     With the default robot's gains on Upkie (5.3 kg, 0.34 m) the drives' PD, run at the
     physics rate, was within a factor 1.3 of its knee damping from going unstable: robots
     15-20 % lighter than its spec chattered between the torque limits and fell in the
-    stance (its knee damping 5 N·m·s/rad; scaled 2.4)."""
+    stance (its knee damping 5 N·m·s/rad; scaled 2.4). Scaled up, TITA's (27.7 kg, 3.1-3.2x)
+    landed stiffer than its motors (60 N·m, not the 113 similarity would give it) could
+    hold: no feasible landing in the first 20 trials at 0.35 m, where the default robot's
+    gains land every height of its library."""
     mass = spec.total_mass / _REFERENCE.total_mass
     length = spec.max_length / _REFERENCE.max_length
-    stiffness, damping = mass * length, mass * length**1.5
+    stiffness, damping = min(1.0, mass * length), min(1.0, mass * length**1.5)
     if stiffness == 1.0 and damping == 1.0:
         return cfg
     kps, kds = JOINT_GAINS
