@@ -459,9 +459,15 @@ def _robust_table(heights: list[dict[str, Any]]) -> str:
 EARLIER_ROBUSTNESS = (
     (
         "robustness_recentre.json",
-        "After the run above, a robust answer moved up to the trim's floor with its robots' mean "
-        "put back (`{command}` of commit 7d47e01, the recentring, which moves only such answers: "
-        "0.4 m; nominal delay 2 ms):",
+        "Before the trims' carry grew over the re-trims and the perturbed robots started in the "
+        "posture their controller holds, with a robust answer moved up to the trim's floor and its "
+        "robots' mean put back (`{command}` of commit 7d47e01, the recentring, which moves only "
+        "such answers: 0.4 m; nominal delay 2 ms):",
+    ),
+    (
+        "robustness_links.json",
+        "Before the recentring, with the links measured in the push and robust BOTP's tracking "
+        "carry (`{command}` of commit bc19e13; nominal delay 2 ms):",
     ),
     (
         "robustness_retrim.json",
