@@ -263,7 +263,6 @@ def test_robust_settings_evaluation_and_study_name():
         botp.Settings(robust_samples=2, perturb=2.0).check()
 
 
-# ---------------------------------------------------------------- CLI
 def test_a_moved_robust_answer_gets_its_robots_mean_put_back():
     """``recentre``: asked to put the robots' mean error 1 % lower than it is, it re-solves the
     nominal clearance and lands within a tenth of that on the same robots."""
@@ -281,6 +280,7 @@ def test_a_moved_robust_answer_gets_its_robots_mean_put_back():
     assert recentre(SPEC, H, p, m, robust, robust["mean_error"], s) == (p, m, robust, 0)
 
 
+# ---------------------------------------------------------------- CLI
 def test_cli_robustness_json_and_bad_input(tmp_path):
     runner = CliRunner()
     res = runner.invoke(cli, ["robustness", "--height", "0.3", "--samples", "2", "--workers", "1", "--json"])

@@ -35,7 +35,7 @@ from functools import lru_cache
 import numpy as np
 
 from wheeljump import kinematics
-from wheeljump.robot import POINT_RADIUS, RobotSpec
+from wheeljump.robot import DEFAULT_ROBOT, POINT_RADIUS, RobotSpec
 
 
 @dataclass(frozen=True)
@@ -172,15 +172,12 @@ def lqr_weights(spec: RobotSpec, cfg: BalanceConfig = BalanceConfig()) -> tuple[
     longer balanced as if its torque were dearer (TITA, 27.7 kg: the slowest closed-loop
     poles go from -0.94 to -1.41 1/s, the default robot's are -1.52).
     """
-    ref = _REFERENCE
+    ref = DEFAULT_ROBOT  # the spec BalanceConfig's weights were tuned on
     m_ratio = ref.total_mass / spec.total_mass
     l_ratio = ref.max_length / spec.max_length  # L0 / L
     qx, qth, qv, qw = cfg.q_weights
     q = np.array([qx * l_ratio**2, qth, qv * l_ratio, qw / l_ratio])
     return q, cfg.r_weight * (m_ratio * l_ratio) ** 2
-
-
-_REFERENCE = RobotSpec()  # the default robot: the spec the weights of BalanceConfig were tuned on
 
 
 def gains(spec: RobotSpec, length: float, cfg: BalanceConfig = BalanceConfig()) -> np.ndarray:

@@ -61,7 +61,7 @@ from wheeljump.laws import (
 from wheeljump.motion import SpeedTrajectory
 from wheeljump.postures import HeightTrajectory, PostureTable, posture_table
 from wheeljump.profiles import PushProfile, cut_threshold, release_duration
-from wheeljump.robot import RobotSpec
+from wheeljump.robot import DEFAULT_ROBOT, RobotSpec
 from wheeljump.trajectory import FLIGHT, LANDING, PHASE_NAMES, PUSH, STANCE
 
 CUT_SHARE_SPEED = 0.5  # of the cut's body speed: where the push's momentum share is measured
@@ -331,17 +331,14 @@ def similar_gains(spec: RobotSpec, cfg: ControllerConfig) -> ControllerConfig:
     landed stiffer than its motors (60 N·m, not the 113 similarity would give it) could
     hold: no feasible landing in the first 20 trials at 0.35 m, where the default robot's
     gains land every height of its library."""
-    mass = spec.total_mass / _REFERENCE.total_mass
-    length = spec.max_length / _REFERENCE.max_length
+    mass = spec.total_mass / DEFAULT_ROBOT.total_mass
+    length = spec.max_length / DEFAULT_ROBOT.max_length
     stiffness, damping = min(1.0, mass * length), min(1.0, mass * length**1.5)
     if stiffness == 1.0 and damping == 1.0:
         return cfg
     kps, kds = JOINT_GAINS
     scaled = {k: stiffness * getattr(cfg, k) for k in kps} | {k: damping * getattr(cfg, k) for k in kds}
     return replace(cfg, **scaled)
-
-
-_REFERENCE = RobotSpec()  # the default robot: the spec ControllerConfig's joint gains were tuned on
 
 
 class Controller:
