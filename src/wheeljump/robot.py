@@ -258,9 +258,6 @@ class RobotSpec:
         return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
-DEFAULT_ROBOT = None  # set below, after validation is defined
-
-
 _SECTIONS: dict[str, type] = {
     "body": Body,
     "leg": Leg,
@@ -358,4 +355,4 @@ def resolve(path: str | Path | None) -> RobotSpec:
     return RobotSpec() if path is None else load(path)
 
 
-DEFAULT_ROBOT = RobotSpec()
+DEFAULT_ROBOT = RobotSpec()  # the paper's robot; ControllerConfig's and BalanceConfig's gains were tuned on it
