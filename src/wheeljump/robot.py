@@ -355,4 +355,4 @@ def resolve(path: str | Path | None) -> RobotSpec:
     return RobotSpec() if path is None else load(path)
 
 
-DEFAULT_ROBOT = RobotSpec()  # the paper's robot; ControllerConfig's and BalanceConfig's gains were tuned on it
+DEFAULT_ROBOT = RobotSpec()  # the paper's robot: ControllerConfig's and BalanceConfig's gains are its
