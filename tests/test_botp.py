@@ -54,10 +54,15 @@ def test_search_space_stays_within_the_spec():
         for x in botp.warm_start(spec, profile):
             assert set(x) == set(space)
             assert all(space[k][0] <= v <= space[k][1] for k, v in x.items())
-        robust = botp.search_space(spec, profile, robust=True)  # a robust study adds the carry
-        assert robust == space | {"tracking_carry": (0.0, 1.0)}
+        # a robust study adds the carry and tucks no deeper than the trim's floor (what it ships)
+        robust = botp.search_space(spec, profile, robust=True)
+        floor = botp.tuck_floor(spec)
+        assert spec.leg.min_length < floor < space["tuck_length"][1]
+        tucks = {"tuck_length": (floor, space["tuck_length"][1])}
+        assert robust == space | tucks | {"tracking_carry": (0.0, 1.0)}
         for x in botp.warm_start(spec, profile, robust=True):
             assert set(x) == set(robust) and 0.0 < x["tracking_carry"] < 1.0
+            assert all(robust[k][0] <= v <= robust[k][1] for k, v in x.items())
             assert botp.to_params(spec, 0.3, profile, x).tracking_carry == x["tracking_carry"]
     # the sigmoid's steepest rise stays within the slew limit of smooth plans
     top = botp.search_space(spec, "sigmoid")["steepness"][1]

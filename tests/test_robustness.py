@@ -263,23 +263,6 @@ def test_robust_settings_evaluation_and_study_name():
         botp.Settings(robust_samples=2, perturb=2.0).check()
 
 
-def test_a_moved_robust_answer_gets_its_robots_mean_put_back():
-    """``recentre``: asked to put the robots' mean error 1 % lower than it is, it re-solves the
-    nominal clearance and lands within a tenth of that on the same robots."""
-    from wheeljump.botp._optimize import recentre
-
-    s = botp.Settings(robust_samples=2, ranges=rb.drive_ranges()).check()
-    ev = botp.evaluate(SPEC, H, PARAMS, robots=s.robots(SPEC))
-    p, robust = ev.params, botp.robust_summary(ev.samples)
-    m = botp.evaluate(SPEC, H, p).metrics
-    goal = robust["mean_error"] - 0.01
-    q, m_q, robust_q, sims = recentre(SPEC, H, p, m, robust, goal, s)
-    assert q != p and 0 < sims <= 12
-    assert abs(robust_q["mean_error"] - goal) < 0.001
-    assert m_q.height_error == pytest.approx(m.height_error - 0.01, abs=0.002)  # the nominal moved too
-    assert recentre(SPEC, H, p, m, robust, robust["mean_error"], s) == (p, m, robust, 0)
-
-
 # ---------------------------------------------------------------- CLI
 def test_cli_robustness_json_and_bad_input(tmp_path):
     runner = CliRunner()
@@ -320,8 +303,8 @@ def test_cli_optimize_robust_names_its_study_and_reports_the_robots(tmp_path):
     doc = json.loads(res.stdout[res.stdout.index("{") :])
     assert doc["study"].endswith("-robust1-p0.2-s0")
     assert doc["robust"]["samples"] == 1 and len(doc["robust"]["errors"]) == 1
-    # It started from the nominal study's answer (run first, in the same storage), with
-    # each tracking carry it seeds
+    # It started from the nominal study's answer (run first, in the same storage), within
+    # its own space (a tuck no deeper than the trim's floor), with each tracking carry it seeds
     import optuna
 
     from wheeljump import botp
@@ -332,8 +315,10 @@ def test_cli_optimize_robust_names_its_study_and_reports_the_robots(tmp_path):
         states=(optuna.trial.TrialState.COMPLETE,)
     )
     assert answer is not None and len(robust) == 2
+    space = botp.search_space(robot.RobotSpec(), "sigmoid", robust=True)
+    within = {k: min(max(v, space[k][0]), space[k][1]) for k, v in answer.params.items()}
     for trial, carry in zip(robust, botp.SEED_CARRIES, strict=False):
-        assert trial.params == answer.params | {"tracking_carry": carry}
+        assert trial.params == within | {"tracking_carry": carry}
 
 
 def test_a_weaker_motor_is_weaker_at_its_peak_too():

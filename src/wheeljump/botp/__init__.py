@@ -85,8 +85,11 @@ uses all K and is smooth in the plan). A trial is feasible when every constraint
 holds on every robot (all K land). The stored ``metrics`` of a robust trial are
 the means over the K robots (``height_error`` the mean signed error, so the height
 polish and the tolerance act on the mean); the per-robot errors are kept beside
-them. The answer is replayed on the nominal robot and on the K robots; one moved up to the
-trim's floor gets its robots' mean error put back where the study had it (``_optimize.recentre``).
+them. Its tucks start at the trim's floor (:func:`tuck_floor`), so its robots fly the plans it
+ships (a nominal answer below the floor is moved up after the study; on the default robot at
+0.4 m with 2 ms of delay, robust answers searched below it and moved up had a p95 |height
+error| of 1.66 % over 500 robots, searched from it 0.96 %). The answer is replayed on the
+nominal robot and on the K robots.
 
 **Storage**: an Optuna storage URL (any SQLAlchemy URL; a SQLite file by
 default), study names from the robot spec's hash, the profile and the height

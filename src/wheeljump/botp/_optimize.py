@@ -129,7 +129,9 @@ def nominal_seeds(
     best = best_trial(study.get_trials(deepcopy=False))
     if best is None:
         return ()
-    return tuple(dict(best.params) | {"tracking_carry": c} for c in SEED_CARRIES)
+    space = search_space(spec, settings.profile, settings.narrowed, robust=True)
+    x = {k: min(max(v, space[k][0]), space[k][1]) for k, v in best.params.items()}  # tuck: the floor
+    return tuple(x | {"tracking_carry": c} for c in SEED_CARRIES)
 
 
 def run(
@@ -166,10 +168,6 @@ def run(
             robust = robust_summary(
                 evaluate(spec, height, params, settings.energy_weight, settings.robots(spec)).samples
             )
-            if moved is not None:  # the moved tuck lifts the robots otherwise: put their mean back
-                answer_mean = float(trial_result(best)["robust"]["mean_error"])
-                params, m, robust, sims = recentre(spec, height, params, m, robust, answer_mean, settings)
-                reserve_sims += sims
     return Result(
         name,
         storage_url,
@@ -190,37 +188,6 @@ def run(
 RESERVE_TOLERANCE = 1e-4  # |relative error| of the moved plan's clearance against the answer's
 
 
-def recentre(
-    spec: RobotSpec,
-    height: float,
-    p: plans.BotpParams,
-    m: metrics.JumpMetrics,
-    robust: dict[str, Any],
-    answer_mean: float,
-    settings: Settings,
-) -> tuple[plans.BotpParams, metrics.JumpMetrics, dict[str, Any], int]:
-    """A robust answer moved up to the trim's floor (:func:`keep_trim_reserve`, which keeps
-    the nominal robot's clearance) with its robots' mean error put back where the study had
-    it, ``answer_mean``: the moved tuck trims the robots otherwise than the nominal robot (on
-    the default robot at 0.4 m with 2 ms of delay their mean moved to +1.07 %). One step: the
-    nominal clearance moved by the robots' shift, the take-off re-solved for it. Kept only if
-    feasible and nearer; returns (plan, nominal metrics, robust summary, simulations)."""
-    shift = float(robust["mean_error"]) - answer_mean
-    if abs(shift) <= RESERVE_TOLERANCE:
-        return p, m, robust, 0
-    target = m.wheel_clearance - shift * height  # m, the nominal clearance for the robots' mean
-    solved = retime_takeoff(spec, target, unmeasured(p), tolerance=RESERVE_TOLERANCE)
-    if solved.params is None:
-        return p, m, robust, solved.sims
-    ev = evaluate(spec, height, solved.params, settings.energy_weight, settings.robots(spec))
-    sims = solved.sims + 1 + settings.robust_samples
-    moved = robust_summary(ev.samples)
-    if not ev.feasible or abs(moved["mean_error"] - answer_mean) >= abs(shift):
-        return p, m, robust, sims
-    nominal = evaluate(spec, height, ev.params, settings.energy_weight)
-    return ev.params, nominal.metrics, moved, sims + 1
-
-
 def keep_trim_reserve(
     spec: RobotSpec, height: float, clearance: float, p: plans.BotpParams, settings: Settings
 ) -> tuple[plans.BotpParams, metrics.JumpMetrics | None, int]:
@@ -229,8 +196,7 @@ def keep_trim_reserve(
     An answer that tucks below the floor (BOTP's optimum at 0.4-0.5 m on the default robot
     tucks to ``min_length``) gets the floor's tuck, and its take-off speed and apex target
     re-solved (:func:`~wheeljump.botp._landing.retime_takeoff`) so that its nominal jump
-    clears ``clearance`` m, the answer's own (within ``RESERVE_TOLERANCE``: a robust answer
-    keeps its offset from the height); replayed on another robot its flight can then tuck
+    clears ``clearance`` m, the answer's own (within ``RESERVE_TOLERANCE``); replayed on another robot its flight can then tuck
     deeper and lift a robot that leaves low. Kept if that plan is feasible,
     else ``p``. Returns (plan, its nominal metrics at ``height`` m or None if ``p`` is kept,
     simulations).

@@ -96,7 +96,9 @@ def search_space(
 
     A robust study (``robust``) also searches the plan's ``tracking_carry``: on the nominal
     robot the flight's trims hit their targets whatever it is (they are its own
-    predictions), so only perturbed robots tell what it should be."""
+    predictions), so only perturbed robots tell what it should be. Its tucks start at
+    :func:`tuck_floor`: its robots then fly the tucks it ships (a tuck below the floor,
+    moved up after the study, trims its robots otherwise than the study measured)."""
     floor, top, _ = leg_range(spec)
     t = fall_time(spec)
     space: dict[str, tuple[float, float]] = {}
@@ -115,7 +117,7 @@ def search_space(
             space[f"knot{i}"] = KNOTS
         space["duration"] = (_mm(PUSH_DURATION[0] * t), _mm(PUSH_DURATION[1] * t))  # s
     space["squat_length"] = (floor, top)
-    space["tuck_length"] = (spec.leg.min_length, top)
+    space["tuck_length"] = (tuck_floor(spec) if robust else spec.leg.min_length, top)
     space["tuck_time"] = _tuck_time_range(spec, top)  # s, after the brake
     if robust:
         space["tracking_carry"] = plans.TRACKING_CARRY_RANGE
@@ -141,7 +143,7 @@ def warm_start(spec: RobotSpec, profile: str, robust: bool = False) -> list[dict
     """Model-derived first trials: the paper's posture (tuck back to the squat), then a
     deeper, slower tuck (a slow tuck costs less flight work: kinetic energy of the legs
     ~ 1/T^2). The take-off speed is the model's (ratio 0). Each value lies in the space."""
-    space = search_space(spec, profile)
+    space = search_space(spec, profile, robust=robust)
     _, _, squat = leg_range(spec)
     t = fall_time(spec)
     if profile == "sigmoid":
@@ -150,7 +152,7 @@ def warm_start(spec: RobotSpec, profile: str, robust: bool = False) -> list[dict
         shape = {f"knot{i + 1}": k for i, k in enumerate(WARM_KNOTS)}
         shape["duration"] = _clip(_mm(WARM_PUSH_DURATION * t), space["duration"])
     fast, slow = (_clip(_mm(f * t), space["tuck_time"]) for f in WARM_TUCK_TIMES)
-    deep = max(spec.leg.min_length, DEEP_TUCK * squat)
+    deep = max(space["tuck_length"][0], DEEP_TUCK * squat)
     carry = {"tracking_carry": WARM_CARRY} if robust else {}
     return [
         {"speed_ratio": 0.0, **shape, "squat_length": squat, "tuck_length": tuck, "tuck_time": t, **carry}
