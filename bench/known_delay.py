@@ -210,6 +210,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--cases", default=DEFAULT_CASES, help="DELAY_MS:LAG_MS,...")
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args(argv)
+    t_all = time.perf_counter()
     cases = [tuple(float(v) for v in c.split(":")) for c in args.cases.split(",")]
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -220,7 +221,9 @@ def main(argv: list[str] | None = None) -> dict:
                 f"case {delay_ms:g} ms / {lag_ms:g} ms done in {time.perf_counter() - t0:.0f} s", flush=True
             )
     methods = balance_methods()
+    words = sys.argv[1:] if argv is None else argv
     doc = {
+        "command": " ".join(["python bench/known_delay.py", *words]),
         "what": "known drive delay: stand, W-JBD and BOTP on the default robot with motor_delay / "
         "torque_time_constant in its spec",
         "trials": args.trials,
@@ -234,6 +237,7 @@ def main(argv: list[str] | None = None) -> dict:
         "balance_methods": methods,
         "balance_methods_cells": "max pitch rad (steady pitch rad) per push, or FELL",
         "all_accepted": all(r["stand_ok"] and r["wjbd_ok"] and r["botp_ok"] for r in rows),
+        "wall_time": time.perf_counter() - t_all,
     }
     args.out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(args.out / "known_delay.json", doc)
