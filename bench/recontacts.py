@@ -124,8 +124,10 @@ def main(argv: list[str] | None = None) -> int:
         else:
             rows = [fn(*args) for fn, args in jobs]
     summ = summary(rows)
+    words = sys.argv[1:] if argv is None else argv
     doc = {
         "bench": "recontacts",
+        "command": " ".join(["python bench/recontacts.py", *words]),
         "python": platform.python_version(),
         "wall_time": time.perf_counter() - t0,
         "summary": summ,
