@@ -31,8 +31,10 @@ DEFAULT_ROBUST_SAMPLES = 6  # K, perturbed robots per trial of a robust study
 # Robots per trial of a robust landing study (at least): a landing's tail comes from its
 # timing (a drive quicker or slower than the spec's moves the touchdown by tens of ms), which
 # 6 robots sample too coarsely (default robot at 0.3 m, 2 ms drives, a replay over 150 robots:
-# p95 / nominal peak force 1.68 with 6, 1.40 with 12).
-LANDING_ROBUST_SAMPLES = 12
+# p95 / nominal peak force 1.68 with 6, 1.40 with 12), and a landing that fails on a few
+# per cent of robots 12 often miss (at 0.2 m with no delay, robust BOTP's deep tuck: its
+# landing found on 12 robots landed 92.4 % of 250, on 24 robots 99.2 %).
+LANDING_ROBUST_SAMPLES = 24
 
 
 @dataclass(frozen=True)
