@@ -248,6 +248,10 @@ def test_robust_settings_evaluation_and_study_name():
     robots = s.robots(SPEC)
     assert robots == s.robots(SPEC) == rb.robots(SPEC, rb.Perturbation(), 2, 1, rb.TRAIN_STREAM)
     assert botp.Settings().robots(SPEC) == []
+    # its landing study lands on more robots, the take-off's first (the same stream and seed)
+    landing = s.landing_robots(SPEC)
+    assert len(landing) == botp.LANDING_ROBUST_SAMPLES > 2 and landing[:2] == robots
+    assert botp.Settings().landing_robots(SPEC) == []
     ev = botp.evaluate(SPEC, H, PARAMS, robots=robots)
     one = [botp.evaluate(SPEC, H, PARAMS, robots=[r]) for r in robots]
     assert ev.metrics.height_error == pytest.approx(np.mean([o.metrics.height_error for o in one]))
@@ -294,6 +298,8 @@ def test_cli_optimize_robust_names_its_study_and_reports_the_robots(tmp_path):
             "--robust",
             "--robust-samples",
             "1",
+            "--landing",
+            "hard",  # the take-off study is what this tests (a robust landing study takes minutes)
             "--storage",
             url,
             "--json",
