@@ -2,7 +2,7 @@
 
     python bench/soft_landing.py [--robots default upkie tita] [--trials 100]
                                  [--landing-trials N] [--drives-samples 0] [--workers 2]
-                                 [--landing-robust-samples 12] [--out bench/results]
+                                 [--landing-robust-samples 24] [--out bench/results]
 
 Per robot and height (the default robot at 0.2, 0.3, 0.4 and 0.5 m; a robot file at 50 %
 of its reachable clearance range): ``botp.optimize`` of the take-off (``--trials``, seed 0),

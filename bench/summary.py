@@ -458,6 +458,12 @@ def _robust_table(heights: list[dict[str, Any]]) -> str:
 # The earlier real-drive runs shown under the latest one: (file in bench/results, caption)
 EARLIER_ROBUSTNESS = (
     (
+        "robustness_carry.json",
+        "Before robust BOTP searched its tucks from the trim's floor and its landings on 24 robots, "
+        "with the trims' carry grown over the re-trims and the perturbed robots started in the "
+        "posture their controller holds (`{command}` of commit d164d86; nominal delay 2 ms):",
+    ),
+    (
         "robustness_recentre.json",
         "Before the trims' carry grew over the re-trims and the perturbed robots started in the "
         "posture their controller holds, with a robust answer moved up to the trim's floor and its "
