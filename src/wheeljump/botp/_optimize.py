@@ -196,10 +196,10 @@ def keep_trim_reserve(
     An answer that tucks below the floor (BOTP's optimum at 0.4-0.5 m on the default robot
     tucks to ``min_length``) gets the floor's tuck, and its take-off speed and apex target
     re-solved (:func:`~wheeljump.botp._landing.retime_takeoff`) so that its nominal jump
-    clears ``clearance`` m, the answer's own (within ``RESERVE_TOLERANCE``); replayed on another robot its flight can then tuck
-    deeper and lift a robot that leaves low. Kept if that plan is feasible,
-    else ``p``. Returns (plan, its nominal metrics at ``height`` m or None if ``p`` is kept,
-    simulations).
+    clears ``clearance`` m, the answer's own (within ``RESERVE_TOLERANCE``); replayed on
+    another robot its flight can then tuck deeper and lift a robot that leaves low. Kept if
+    that plan is feasible, else ``p``. Returns (plan, its nominal metrics at ``height`` m or
+    None if ``p`` is kept, simulations).
     """
     floor = tuck_floor(spec)
     if p.tuck_length >= floor:
