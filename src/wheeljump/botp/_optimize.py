@@ -15,7 +15,7 @@ from ._landing import retime_takeoff
 from ._objective import evaluate, robust_summary, unmeasured
 from ._policy import Progress, best_trial, finished_trials, progress_of, summarize, trial_result
 from ._settings import DEFAULT_STORAGE, Settings
-from ._space import search_space, tuck_floor
+from ._space import clip_to_space, search_space, tuck_floor
 from ._storage import create_or_load, open_storage, study_exists, study_name
 from ._workers import run_worker, worker_main
 
@@ -130,7 +130,7 @@ def nominal_seeds(
     if best is None:
         return ()
     space = search_space(spec, settings.profile, settings.narrowed, robust=True)
-    x = {k: min(max(v, space[k][0]), space[k][1]) for k, v in best.params.items()}  # tuck: the floor
+    x = clip_to_space(space, dict(best.params))  # a tuck below the floor: the floor
     return tuple(x | {"tracking_carry": c} for c in SEED_CARRIES)
 
 

@@ -139,6 +139,11 @@ def _clip(x: float, bounds: tuple[float, float]) -> float:
     return min(max(x, bounds[0]), bounds[1])
 
 
+def clip_to_space(space: dict[str, tuple[float, float]], x: dict[str, float]) -> dict[str, float]:
+    """Searched values ``x`` with each one clipped into its range of ``space``."""
+    return {k: _clip(v, space[k]) for k, v in x.items()}
+
+
 def warm_start(spec: RobotSpec, profile: str, robust: bool = False) -> list[dict[str, float]]:
     """Model-derived first trials: the paper's posture (tuck back to the squat), then a
     deeper, slower tuck (a slow tuck costs less flight work: kinetic energy of the legs
