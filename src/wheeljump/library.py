@@ -191,7 +191,7 @@ class Library:
 
 def model_speed(spec: RobotSpec, height: float, p: plans.BotpParams) -> float:
     """The refined W-JBD take-off speed threshold (m/s) of ``p``'s posture for ``height``."""
-    return wjbd.takeoff_speed_for(
+    return wjbd.solve_takeoff_speed(
         spec,
         lambda v: plans.make_profile(spec, replace(p, takeoff_speed=v)),
         height,

@@ -40,6 +40,7 @@ METHODS = ("wjbd", "velocity", "botp")
 DEFAULT_STIFFNESS = 1036.34  # N/m, the original code's virtual spring (on the paper's robot)
 DEFAULT_REST_LENGTH = 0.40  # m, the original code's spring rest length (on the paper's robot)
 DEFAULT_SQUAT = 0.20  # m, take-off posture of the velocity baseline and BOTP's default
+VELOCITY_SPEED_XTOL = 1e-12  # m/s, the velocity baseline's speed solve (to the float's last digits)
 SMOOTH_TORQUE_RATE = 1500.0  # N·m/s: BOTP knee command slew limit (1.5 N·m per ms)
 
 
@@ -138,7 +139,13 @@ def velocity_plan(
         v = wjbd.paper_takeoff_speed(spec, height, spring(spec)[1], squat_length)
     else:
         v = wjbd.solve_takeoff_speed(
-            spec, lambda th: profiles.Velocity(th, lim), height, squat_length, squat_length, cfg.tuck_time
+            spec,
+            lambda th: profiles.Velocity(th, lim),
+            height,
+            squat_length,
+            squat_length,
+            cfg.tuck_time,
+            xtol=VELOCITY_SPEED_XTOL,
         )
     return JumpPlan(squat_length, squat_length, squat_length, profiles.Velocity(v, lim), config=cfg)
 

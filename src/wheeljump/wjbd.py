@@ -331,27 +331,6 @@ def max_clearance(spec: RobotSpec, tuck_time: float = 0.08) -> float:
     return predict(spec, prof, lg.min_length, lg.min_length, tuck_time).clearance
 
 
-def solve_takeoff_speed(
-    spec: RobotSpec,
-    make_profile: Callable[[float], PushProfile],
-    clearance: float,
-    squat_length: float,
-    tuck_length: float,
-    tuck_time: float,
-    lo: float = 0.3,
-    hi: float = 8.0,
-) -> float:
-    """Speed threshold (m/s) for which the refined model's clearance is ``clearance`` (m).
-
-    ``make_profile(threshold)`` builds the profile for a threshold.
-    """
-
-    def f(v: float) -> float:
-        return predict(spec, make_profile(v), squat_length, tuck_length, tuck_time).clearance
-
-    return _bisect(f, lo, hi, clearance)
-
-
 def solve_spring_squat(
     spec: RobotSpec, clearance: float, stiffness: float, rest_length: float, tuck_time: float
 ) -> float:
@@ -395,7 +374,7 @@ def solve_spring_stiffness(
     return _bisect(f, lo, hi, clearance)
 
 
-def takeoff_speed_for(
+def solve_takeoff_speed(
     spec: RobotSpec,
     make_profile: Callable[[float], PushProfile],
     clearance: float,
@@ -408,11 +387,13 @@ def takeoff_speed_for(
     brake_time: float | None = None,
     guess: float | None = None,
 ) -> float:
-    """Like :func:`solve_takeoff_speed`, by Brent's method (about 8 model runs, not 40).
+    """Speed threshold (m/s) for which the refined model's clearance is ``clearance`` (m).
 
-    Returns the threshold (m/s) whose refined-model clearance is ``clearance``; if no
-    threshold in ``[lo, hi]`` reaches it, the end of the range nearest to it. A ``guess``
-    (m/s) first tries the bracket ``[0.8, 1.25] * guess``.
+    ``make_profile(threshold)`` builds the profile for a threshold; ``brake_time`` (s) is
+    :func:`predict`'s (None: the baselines' quintic tuck, no brake). Brent's method to
+    ``xtol`` (m/s), about 8 model runs. If no threshold in ``[lo, hi]`` reaches the
+    clearance, the end of the range nearest to it. A ``guess`` (m/s) first tries the
+    bracket ``[0.8, 1.25] * guess``.
     """
     from scipy.optimize import brentq
 

@@ -178,7 +178,7 @@ def to_params(
         return replace(base, takeoff_speed=x["takeoff_speed"])
     if guess is None:  # the printed model's speed for this tuck: a bracket, not the answer
         guess = 0.8 * wjbd.paper_takeoff_speed(spec, height, 0.9 * spec.max_length, tuck)
-    v_model = wjbd.takeoff_speed_for(
+    v_model = wjbd.solve_takeoff_speed(
         spec,
         lambda v: plans.make_profile(spec, replace(base, takeoff_speed=v)),
         height,
