@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -35,14 +35,29 @@ def _table(head: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def _made_by(log: dict[str, Any], name: str, data: dict[str, Any] | None) -> str:
+def _command_of(data: dict[str, Any] | None, default: str = "") -> str:
+    """The command a JSON records as having made it (without ``--out DIR``), else ``default``."""
+    words = str((data or {}).get("command") or default).split()
+    keep = [w for i, w in enumerate(words) if w != "--out" and (i == 0 or words[i - 1] != "--out")]
+    return " ".join(keep)
+
+
+def _made_by(log: dict[str, Any], name: str, data: dict[str, Any] | None, default: str = "") -> str:
+    """Which command made a table: the run log's entry (``python -m bench``) while the JSON is
+    the one that run wrote, else the command the JSON records (a bench script run by hand)."""
+    own = _command_of(data, default)
     entry = log.get(name)
-    if entry:
+    plain = own and "(" not in own and ";" not in own  # one command line, not a description
+    if entry and not (plain and own != entry["script"].strip()):
         return (
             f"Made by `{entry['command']}` (runs `{entry['script'].strip()}`) in "
             f"{entry['seconds'] / 60:.1f} min, finished {entry['finished']}."
         )
-    return f"Made by `{data.get('command', '?')}`." if data else ""
+    if not own:
+        return ""
+    seconds = (data or {}).get("wall_time", (data or {}).get("seconds"))
+    took = "" if seconds is None else f" in {seconds / 60:.1f} min"
+    return f"Made by `{own}`{took}."
 
 
 # ---------------------------------------------------------------- the four sections
@@ -396,8 +411,10 @@ def render(results: Path, quick: Path) -> str:
         "",
         "Written by `python -m bench` from the JSON in `bench/results/` (full runs) and "
         "`bench/results/quick/` (`python -m bench --quick`); do not edit by hand. "
-        "Re-run one part with `python -m bench --only NAME`; `--summary` only rewrites "
-        "this file.",
+        "Each section names the command that made its JSON: the first four are run by "
+        "`python -m bench` (one of them: `--only NAME`), the others by their own script. "
+        "`python -m bench --summary` only rewrites this file; `docs/MANIFEST.toml` lists "
+        "every result file with its command.",
         "",
     ]
     parts.append(f"**Machine** (full runs): {_machine(log)}")
@@ -455,57 +472,10 @@ def _robust_table(heights: list[dict[str, Any]]) -> str:
     return _table(["H (m)", "W-JBD", "BOTP", "robust BOTP"], rows)
 
 
-# The earlier real-drive runs shown under the latest one: (file in bench/results, caption)
-EARLIER_ROBUSTNESS = (
-    (
-        "robustness_carry.json",
-        "Before robust BOTP searched its tucks from the trim's floor and its landings on 24 robots, "
-        "with the trims' carry grown over the re-trims and the perturbed robots started in the "
-        "posture their controller holds (`{command}` of commit d164d86; nominal delay 2 ms):",
-    ),
-    (
-        "robustness_recentre.json",
-        "Before the trims' carry grew over the re-trims and the perturbed robots started in the "
-        "posture their controller holds, with a robust answer moved up to the trim's floor and its "
-        "robots' mean put back (`{command}` of commit 7d47e01, the recentring, which moves only "
-        "such answers: 0.4 m; nominal delay 2 ms):",
-    ),
-    (
-        "robustness_links.json",
-        "Before the recentring, with the links measured in the push and robust BOTP's tracking "
-        "carry (`{command}` of commit bc19e13; nominal delay 2 ms):",
-    ),
-    (
-        "robustness_retrim.json",
-        "Before the flight measured the links in the push and robust BOTP searched the tracking "
-        "carry from the nominal answer (`{command}` of commit 8d594f9, the re-trims; nominal delay 2 ms):",
-    ),
-    (
-        "robustness_reserve.json",
-        "Before the flight's re-trims (`{command}` of commit ba749b6, one trim at the brake's end; "
-        "nominal delay 2 ms):",
-    ),
-    (
-        "robustness_cut.json",
-        "Before the answer's tuck kept the trim's reserve (`{command}` of commit ae40dad, the "
-        "momentum cut; nominal delay 2 ms):",
-    ),
-    (
-        "robustness_trim.json",
-        "Before the take-off's momentum cut (`{command}` of commit f522d97, the trimmed tuck and "
-        "the soft landings; nominal delay 2 ms):",
-    ),
-)
-
-
-def robustness(
-    d: dict[str, Any], before: dict[str, Any] | None, earlier: Sequence[tuple[str, dict[str, Any]]] = ()
-) -> str:
-    """The real-drive robustness tables (one per nominal delay), the nominal 2 ms tables of the
-    ``earlier`` runs ((caption, run), newest first) and the one before the real drives
-    (``before``)."""
+def robustness(d: dict[str, Any]) -> str:
+    """The real-drive robustness tables, one per nominal delay."""
     parts = [
-        f"`{d['command']}`: {d['samples']} perturbed robots per height and plan (masses, links, "
+        f"{d['samples']} perturbed robots per height and plan (masses, links, "
         f"damping, friction, torque limit, ground and sensor noise at scale {d['perturb']:g}; "
         f"the plant's command delay within {1000 * d['perturbations']['motor_delay'][1]:g} ms of "
         f"the nominal one, a torque lag of 0-{1000 * d['perturbations']['torque_time_constant'][1]:g} "
@@ -521,17 +491,6 @@ def robustness(
     for block in d["nominal_delays"]:
         parts += ["", f"Nominal delay {1000 * block['nominal_delay']:g} ms:", ""]
         parts.append(_robust_table(block["heights"]))
-    for caption, run in earlier:
-        block = next(b for b in run["nominal_delays"] if abs(b["nominal_delay"] - 0.002) < 1e-9)
-        parts += ["", caption.format(command=run["command"]), "", _robust_table(block["heights"])]
-    if before is not None:
-        parts += [
-            "",
-            f"Before the trimmed tuck and the real-drive ranges (`{before['command']}`, 0-2 ms of "
-            "delay the controller does not know of, no lag):",
-            "",
-            _robust_table(before["heights"]),
-        ]
     return "\n".join(parts)
 
 
@@ -550,7 +509,7 @@ def robustness_sources(d: dict[str, Any]) -> str:
     ]
     head = ["H (m)", "model errors", "abs error median / p95 / worst", "bias", "std"]
     return (
-        f"`{d['command']}` ({d['wall_time'] / 60:.1f} min): BOTP's take-off for 2 ms of delay on "
+        f"BOTP's take-off for 2 ms of delay on "
         f"{d['samples']} robots with every real-drive range (all), then with one group only, "
         "the rest nominal:\n\n" + _table(head, rows)
     )
@@ -583,7 +542,7 @@ def soft_landing(d: dict[str, Any]) -> str:
             ]
         )
     head = ["robot", "H (m)", "hard landing", "soft landing (BOTP)", "acceptance"]
-    text = f"`{d['command']}` ({d['wall_time'] / 60:.1f} min):\n\n" + _table(head, rows)
+    text = _table(head, rows)
     drives = d.get("drives", {})
     if drives.get("rows"):
 
@@ -646,7 +605,7 @@ def rolling(d: dict[str, Any]) -> str:
         [f"{r['speed']:g}", _num(r["speed_rms_error"], ".4f"), _num(r["max_pitch"], ".3f"), str(r["fell"])]
         for r in d["stand"]
     ]
-    text = f"`{d['command']}` ({d['seconds']:.0f} s). Rolling balance (`stand --speed V --duration 5`):\n\n"
+    text = "Rolling balance (`stand --speed V --duration 5`):\n\n"
     text += _table(["V (m/s)", "speed RMS error after 1 s (m/s)", "max pitch (rad)", "fell"], stand)
     steps = [[f"`{r['command']}`", _edge(r)] for r in d["steps"]]
     text += "\n\nJumps while rolling (W-JBD plans, margin 0.03 m; edge = the wheels' lowest point above "
@@ -700,30 +659,210 @@ def rolling(d: dict[str, Any]) -> str:
     return text
 
 
-def extras(results: Path) -> list[str]:
-    """Sections of the benchmarks run on their own (not by ``python -m bench``)."""
-    parts: list[str] = []
-    rob = _load(results / "robustness.json")
-    if rob is not None and "nominal_delays" in rob:
-        parts += [
-            "",
-            "## Robustness on real drives",
-            "",
-            robustness(
-                rob,
-                _load(results / "robustness_before.json"),
-                [(caption, run) for file, caption in EARLIER_ROBUSTNESS if (run := _load(results / file))],
-            ),
+def known_delay(d: dict[str, Any]) -> str:
+    """Stand, W-JBD and BOTP with the drives' delay and lag in the spec (the controller knows
+    them), and W-JBD flown by a controller that does not (L = landed)."""
+
+    def err(m: dict[str, Any] | None, digits: int = 2) -> str:
+        if not m:
+            return "failed"
+        return f"{100 * m['height_error']:+.{digits}f}" + (" L" if m["landed"] else " not landed")
+
+    rows = []
+    for c in d["cases"]:
+        stand = c["stand"]["metrics"] or {}
+        wjbd = " / ".join(err(v["metrics"]) for v in c["wjbd"].values())
+        b = c["botp"]["metrics"]
+        botp = (
+            "failed"
+            if not b
+            else f"{100 * b['height_error']:+.3f} %, " + ("L" if b["landed"] else "not landed")
+        )
+        unaware = " / ".join(f"{100 * m['height_error']:+.2f}" for m in c["unaware"].values()) + " %"
+        rows.append(
+            [
+                f"{1000 * c['motor_delay']:g} ms",
+                f"{1000 * c['torque_time_constant']:g} ms",
+                "fell" if stand.get("fell", True) else _num(stand.get("steady_pitch"), ".4f"),
+                wjbd,
+                botp,
+                unaware,
+            ]
+        )
+    head = [
+        "delay",
+        "lag",
+        "stand: steady pitch (rad)",
+        "W-JBD 0.2 / 0.3 / 0.4 m (%)",
+        f"BOTP 0.3 m ({d['trials']} trials)",
+        "W-JBD, controller unaware of the delay",
+    ]
+    verdict = "every case accepted" if d.get("all_accepted") else "**not every case accepted**"
+    return (
+        f"The default robot with `motor_delay` and `torque_time_constant` in its spec: stand with a "
+        f"1 N·s push, W-JBD jumps, a BOTP study ({verdict}: "
+        + "; ".join(f"{k}: {v}" for k, v in d.get("accepted", {}).items())
+        + "):\n\n"
+        + _table(head, rows)
+    )
+
+
+def real_robots(d: dict[str, Any]) -> str:
+    """W-JBD and BOTP at 25, 50 and 75 % of each robot's reachable range."""
+    robots = {r["robot"]: r for r in d["robots"]}
+    rows, last = [], None
+    for j in d["jumps"]:
+        name = j["robot"]
+        label = "" if name == last else f"{name}, {robots[name]['total_mass']:.2f} kg"
+        last = name
+        w, b = j["wjbd"], j["botp"]
+        wjbd = w.get("error") or (
+            f"{100 * w['height_error']:+.2f} %" + ("" if w["landed"] else ", not landed")
+        )
+        if b is None:
+            botp, ttt = "-", "-"
+        elif "error" in b:
+            botp, ttt = b["error"], "-"
+        else:
+            botp = f"{100 * b['height_error']:+.3f} %" + ("" if b["landed"] else ", not landed")
+            ttt = "-" if b["trials_to_tolerance"] is None else str(b["trials_to_tolerance"])
+        rows.append([label, f"{100 * j['share']:.0f} %", f"{j['height']:.3f}", wjbd, botp, ttt])
+    reach = "; ".join(
+        f"{n} 0.05-{r['reachable_max']:.3f} m" + (", stand fell" if r["stand"]["fell"] else "")
+        for n, r in robots.items()
+    )
+    return (
+        "The default robot, Upkie and TITA "
+        "(`tests/data/*.toml`) and a 15 kg robot of another build, at 25, 50 and 75 % of each one's "
+        f"reachable clearance range ({reach}; every robot also stands with a push of 1 N·s per "
+        "7.8 kg):\n\n" + _table(["robot", "share", "H (m)", "W-JBD", "BOTP", "BOTP trials to 0.5 %"], rows)
+    )
+
+
+def library_dense(d: dict[str, Any]) -> str:
+    """The default robot's library built by continuation and by independent studies, checked
+    every ``step`` m."""
+    names = {
+        "continuation": "continuation (default): top down, each height from the optimum above",
+        "independent": "independent studies (the paper's setting)",
+    }
+    rows = []
+    for mode, m in d["modes"].items():
+        s = m["summary"]
+        rows.append(
+            [
+                names.get(mode, mode),
+                f"{m['mean_trials_per_height']:.1f}",
+                str(m["simulations"]),
+                f"{s['landed']} of {s['heights']}",
+                str(s["recontacts"]),
+                f"{_pct(s['median_abs_error'])} / {_pct(s['p95_abs_error'])} / "
+                f"{_pct(s['worst_abs_error'])} % "
+                f"(worst at {s['worst_height']:g} m)",
+                "yes" if s["energy_monotone"] else f"no (largest fall {_pct(s['energy_drop'], 1)} %)",
+            ]
+        )
+    heights = d["heights"]
+    head = [
+        "build",
+        "trials per height",
+        "simulations (with calibration)",
+        "landed",
+        "re-contacts",
+        "\\|height error\\| median / p95 / worst",
+        "energy monotone",
+    ]
+    return (
+        f"Take-offs only (the plans land hard), built over {heights[0]:.2f}-{heights[-1]:.2f} m "
+        f"({len(heights)} grid heights, "
+        f"{d['trials']} trials each at most) and checked every {1000 * d['step']:g} mm with "
+        "interpolated plans:\n\n" + _table(head, rows)
+    )
+
+
+def recontacts(d: dict[str, Any]) -> str:
+    """Ground contacts between lift-off and landing, per kind of plan."""
+    rows = [
+        [
+            method,
+            str(s["jumps"]),
+            str(s["landed"]),
+            str(s["with_recontact"]),
+            _num(s["max_peak_force"], ".1f"),
+            f"{_pct(s['median_abs_error'])} / {_pct(s['max_abs_error'])} %",
         ]
-    sources = _load(results / "robustness_sources.json")
-    if sources is not None:
-        parts += ["", "### Where the spread comes from", "", robustness_sources(sources)]
-    soft = _load(results / "soft_landing.json")
-    if soft is not None:
-        parts += ["", "## Soft landing", "", soft_landing(soft)]
-    roll = _load(results / "rolling.json")
-    if roll is not None:
-        parts += ["", "## Jumps while rolling", "", rolling(roll)]
+        for method, s in d["summary"].items()
+    ]
+    head = [
+        "plans",
+        "jumps",
+        "landed",
+        "with a re-contact",
+        "largest re-contact force (N)",
+        "\\|error\\| median / max",
+    ]
+    return _table(head, rows)
+
+
+def squat_cycle(d: dict[str, Any]) -> str:
+    """The stance controller's squat from ``high`` to ``low`` leg length and back."""
+    verdict = "fell" if d["fell"] else ("diverged" if d["diverged"] else "no fall")
+    return (
+        f"Squat from {d['high']:.2f} to {d['low']:.2f} m of leg length and back, {d['move_time_s']:g} s "
+        f"each way: {verdict}, largest pitch {d['max_pitch_rad']:.4f} rad, drift "
+        f"{1000 * d['drift_m']:.2f} mm."
+    )
+
+
+# The benchmarks run on their own (not by ``python -m bench``): (JSON in bench/results,
+# heading, renderer, the command that makes it where the JSON records none, intro)
+EXTRAS: list[tuple[str, str, Callable[[dict[str, Any]], str], str, str]] = [
+    (
+        "known_delay.json",
+        "## Real drives: known delay and lag",
+        known_delay,
+        "python bench/known_delay.py",
+        "",
+    ),
+    (
+        "robustness.json",
+        "## Robustness on real drives",
+        robustness,
+        "python bench/robustness.py --workers 2",
+        "",
+    ),
+    ("robustness_sources.json", "### Where the spread comes from", robustness_sources, "", ""),
+    ("soft_landing.json", "## Soft landing", soft_landing, "", ""),
+    (
+        "library_dense.json",
+        "## Jump library, checked densely",
+        library_dense,
+        "python bench/library_dense.py",
+        "The library is BOTP per grid height, interpolated between them (`wheeljump library build`, "
+        "`library check`).",
+    ),
+    (
+        "recontacts.json",
+        "## Re-contacts",
+        recontacts,
+        "python bench/recontacts.py",
+        "Ground contacts between lift-off and landing: the baselines and BOTP at 0.2-0.5 m, and the "
+        "library of `docs/reproduction/library.json` every 2.5 mm.",
+    ),
+    ("real_robots.json", "## Real robots", real_robots, "python bench/real_robots.py --full", ""),
+    ("rolling.json", "## Jumps while rolling", rolling, "", ""),
+    ("squat_cycle.json", "## Squat cycle", squat_cycle, "python bench/squat_cycle.py", ""),
+]
+
+
+def extras(results: Path) -> list[str]:
+    """The sections of the benchmarks run on their own, each from its JSON."""
+    parts: list[str] = []
+    for file, heading, fn, default, intro in EXTRAS:
+        d = _load(results / file)
+        if d is None:
+            continue
+        parts += ["", heading, "", (intro + " " if intro else "") + _made_by({}, "", d, default), "", fn(d)]
     return parts
 
 
