@@ -20,7 +20,7 @@ Measures, on the built-in default robot unless said:
   ``--drives-samples`` robots whose drives differ (delay +-1 ms, a torque lag up to 4 ms:
   ``perturbations.drive_ranges``): the share that lands on the step without a hit and
   the edge clearance's spread; each plan also with a robust take-off
-  (``sim.plan_over(..., robots=...)``, ``jump --robust-takeoff``) planned for
+  (``crossing.plan_over(..., robots=...)``, ``jump --robust-takeoff``) planned for
   ``ROBUST_TAKEOFF_ROBOTS`` other draws of the same ranges, with its apex and nominal edge;
 - ``slow``: the default robot onto 0.16 and 0.30 m steps at 0.5 m/s (the slow end);
 - ``speed_effect``: with ``--library``, its BOTP plans (made in place) jumped while rolling
@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wheeljump import botp, library, metrics, moving, perturbations, plans, reach, robot, scene, sim
+from wheeljump import botp, crossing, library, metrics, moving, perturbations, plans, reach, robot, scene, sim
 from wheeljump import robustness as rb
 from wheeljump.errors import InputError
 from wheeljump.files import write_json_atomic
@@ -90,17 +90,17 @@ def jump_row(spec: robot.RobotSpec, speed: float, sc: scene.Scene, make_run=None
 
 def plan_row(
     spec: robot.RobotSpec, speed: float, sc: scene.Scene, make_run=None, make_plan=None
-) -> sim.Overpass:
+) -> crossing.Overpass:
     """The jump over the scene's first feature, planned (and flown) on the nominal robot."""
     c = moving.first_crossing(sc, speed, MARGIN, spec.gravity, spec.wheel.radius)
     assert c is not None
     make_plan = make_plan or (lambda h: plans.resolve(spec, h, "wjbd"))
-    return sim.plan_over(spec, make_plan, speed, sc, c, reach.reachable_max(spec), make_run)
+    return crossing.plan_over(spec, make_plan, speed, sc, c, reach.reachable_max(spec), make_run)
 
 
 def fly_row(
     spec: robot.RobotSpec,
-    o: sim.Overpass,
+    o: crossing.Overpass,
     sc: scene.Scene,
     plant: robot.RobotSpec | None = None,
     disturbance: sim.Disturbance = sim.Disturbance(),
@@ -109,7 +109,7 @@ def fly_row(
     if plant is None and disturbance == sim.Disturbance():
         tr, run_up = o.trajectory, o.run_up
     else:
-        tr, run_up = sim.fly_over(spec, o, sc, plant, disturbance)
+        tr, run_up = crossing.fly_over(spec, o, sc, plant, disturbance)
     m = metrics.jump_metrics(tr, o.crossing.clearance)
     s = metrics.scene_metrics(tr, spec.wheel.radius)
     ok_edge = 0.0 <= s.edge_clearance <= MARGIN + 0.01
@@ -193,7 +193,7 @@ def drive_rows(samples: int, seed: int, library_path: str | None = None) -> list
             c = moving.first_crossing(sc, 1.0, MARGIN, spec.gravity, spec.wheel.radius)
             assert c is not None
             try:  # planned once for all robots, as `wheeljump jump` plans it
-                o = sim.plan_over(spec, make_plan, 1.0, sc, c, top_m, make_run, robots)
+                o = crossing.plan_over(spec, make_plan, 1.0, sc, c, top_m, make_run, robots)
             except InputError as e:
                 rows.append({"step": s, "method": method, "samples": samples, "refused": str(e)})
                 print(f"drives step {s} ({method}): refused: {e}")

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wheeljump import metrics, motion, moving, plans, reach, robot, scene, sim
+from wheeljump import crossing, metrics, motion, moving, plans, reach, robot, scene, sim
 from wheeljump.errors import InputError
 
 SPEC = robot.DEFAULT_ROBOT
@@ -106,7 +106,7 @@ def test_a_take_off_too_close_to_the_edge_is_refused():
 def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
     sc = scene.parse(("0.15@1.0",))
     c = moving.first_crossing(sc, 1.0, 0.03, SPEC.gravity, R)
-    tr, run, run_up, flown = sim.jump_over(
+    tr, run, run_up, flown = crossing.jump_over(
         SPEC, lambda h: plans.resolve(SPEC, h, "wjbd"), 1.0, sc, c, reach.reachable_max(SPEC)
     )
     m = metrics.jump_metrics(tr, flown.clearance)
@@ -136,13 +136,13 @@ def test_a_robot_whose_flight_is_too_short_at_the_rolls_speed_approaches_faster(
     sc = scene.parse(("0.10@1.0",))
     c = moving.first_crossing(sc, 0.5, 0.03, UPKIE.gravity, UPKIE.wheel.radius)
     top = reach.reachable_max(UPKIE)
-    o = sim.plan_over(UPKIE, lambda h: plans.resolve(UPKIE, h, "wjbd"), 0.5, sc, c, top)
-    plan, run, flown = sim.choose_over(UPKIE, lambda h: plans.resolve(UPKIE, h, "wjbd"), 0.5, c, top)
+    o = crossing.plan_over(UPKIE, lambda h: plans.resolve(UPKIE, h, "wjbd"), 0.5, sc, c, top)
+    plan, run, flown = crossing.choose_over(UPKIE, lambda h: plans.resolve(UPKIE, h, "wjbd"), 0.5, c, top)
     tr_at_speed = sim.rolling_jump(UPKIE, plan, 0.5, sc, flown, run=run)[0]
     assert metrics.scene_metrics(tr_at_speed, UPKIE.wheel.radius).edge_clearance > 0.0  # it passes ...
-    assert not sim.gets_over(tr_at_speed, sc.features[0], UPKIE.wheel.radius)  # ... but does not land
+    assert not crossing.gets_over(tr_at_speed, sc.features[0], UPKIE.wheel.radius)  # ... but does not land
     assert o.approach_speed > 0.5 and o.crossing.approach_speed == o.approach_speed
-    assert sim.gets_over(o.trajectory, sc.features[0], UPKIE.wheel.radius)
+    assert crossing.gets_over(o.trajectory, sc.features[0], UPKIE.wheel.radius)
     s = metrics.scene_metrics(o.trajectory, UPKIE.wheel.radius)
     assert s.landed_on == "step" and not s.hit_obstacle and 0.0 <= s.edge_clearance <= 0.03 + 0.01
     assert s.speed_before == pytest.approx(o.approach_speed, rel=0.1)
@@ -202,11 +202,11 @@ def test_a_robust_take_off_lands_the_robots_it_was_planned_for():
     sc = scene.parse(("0.25@1.0",))
     c = moving.first_crossing(sc, 1.0, 0.03, spec.gravity, R)
     make_plan, top = (lambda h: plans.resolve(spec, h, "wjbd")), reach.reachable_max(spec)
-    nominal = sim.plan_over(spec, make_plan, 1.0, sc, c, top)
-    robust = sim.plan_over(spec, make_plan, 1.0, sc, c, top, robots=robots)
+    nominal = crossing.plan_over(spec, make_plan, 1.0, sc, c, top)
+    robust = crossing.plan_over(spec, make_plan, 1.0, sc, c, top, robots=robots)
     assert robust.crossing.clearance >= nominal.crossing.clearance - 1e-9  # never lower
-    assert sim.gets_over(robust.trajectory, sc.features[0], R)  # the nominal robot still gets there
+    assert crossing.gets_over(robust.trajectory, sc.features[0], R)  # the nominal robot still gets there
     for plant, disturbance in robots:  # and each robot it was planned for, with the margin less tolerance
-        tr, _ = sim.fly_over(spec, robust, sc, plant, disturbance)
-        assert sim.gets_over(tr, sc.features[0], R)
-        assert metrics.scene_metrics(tr, R).edge_clearance >= 0.03 - sim.RAISE_TOLERANCE - 0.002
+        tr, _ = crossing.fly_over(spec, robust, sc, plant, disturbance)
+        assert crossing.gets_over(tr, sc.features[0], R)
+        assert metrics.scene_metrics(tr, R).edge_clearance >= 0.03 - crossing.RAISE_TOLERANCE - 0.002

@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from wheeljump import model, moving, plans, reach, render, report, robot, sim
+from wheeljump import model, moving, plans, reach, render, report, robot
 from wheeljump import scene as scene_mod
+from wheeljump.crossing import jump_over
 from wheeljump.errors import InputError
 
 SPEC = robot.RobotSpec()
@@ -38,7 +39,7 @@ def step_rec():
     top = reach.reachable_max(SPEC)
 
     def episode(on_step):
-        return sim.jump_over(
+        return jump_over(
             SPEC, lambda h: plans.wjbd_plan(SPEC, h), STEP_SPEED, STEP, crossing, top, on_step=on_step
         )[0]
 

@@ -17,7 +17,7 @@ from the push start to the touchdown, measured on a nominal rolling jump on flat
 :func:`best_push_point` slides that path along the ground to the point that keeps the
 wheels' discs farthest from the feature even a little late and lands them beyond it even
 a little early; :func:`path_gap` is then their height over it there (the metrics' edge
-clearance), which :func:`wheeljump.sim.jump_over` raises the apex for when it falls short
+clearance), which :func:`wheeljump.crossing.jump_over` raises the apex for when it falls short
 of the margin. The robot pushes when its wheels' odometry reaches the point
 (:meth:`JumpRun.odometry_at`), moved back when it rolls faster than its run did
 (:class:`RunUp`). :func:`check_run_up` refuses an edge too close for the run-up,
@@ -53,7 +53,7 @@ class Crossing:
     descent_delay: float = 0.0  # s the legs stay tucked after the apex (JumpPlan.descent_delay)
     push_at: float | None = None  # m, the take-off point, when chosen on the jump's path
     approach_speed: float | None = None  # m/s the run-up rolls at to the push, when faster
-    # than the roll's (sim.plan_over); None: the roll's own
+    # than the roll's (crossing.plan_over); None: the roll's own
 
 
 def crossing(feature: Feature, speed: float, margin: float, gravity: float, wheel_radius: float) -> Crossing:

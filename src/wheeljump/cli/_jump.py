@@ -171,6 +171,7 @@ def jump(
         out.update(speed=speed, apex_distance=run.apex_distance)
     else:
         from wheeljump import reach
+        from wheeljump.crossing import jump_over
 
         make_run = None
         top = reach.reachable_max(spec)
@@ -187,7 +188,7 @@ def jump(
 
                 top = min(top, lib.range[1])
         robots = takeoff_settings.robots(spec)
-        tr, run, run_up, crossing = sim.jump_over(
+        tr, run, run_up, crossing = jump_over(
             spec, make_plan, speed, scene, crossing, top, make_run=make_run, robots=robots
         )
         height = crossing.clearance

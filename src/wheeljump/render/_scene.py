@@ -114,7 +114,7 @@ def record(
         episode: runs the episode instead, calling its argument with the MjData after
             every physics step of the episode it returns (one call per trajectory row,
             none in a calibration run before it), e.g. a rolling jump onto a step:
-            ``lambda on_step: sim.jump_over(..., on_step=on_step)[0]``. Its trajectory's
+            ``lambda on_step: crossing.jump_over(..., on_step=on_step)[0]``. Its trajectory's
             ``scene`` is the ground the recording is rendered on.
     """
     from wheeljump import sim
