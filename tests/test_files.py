@@ -138,3 +138,36 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_file(tmp_path, delay):
         proc.stdout.close()
     doc = json.loads(p.read_text())  # whole: one of the two versions
     assert doc["v"] in ("a" * 300_000, "b" * 300_000)
+
+
+HEADER = {"kind": "wheeljump-plan", "version": 1, "robot_hash": "abc"}
+
+
+@pytest.mark.parametrize(
+    ("doc", "expected"),
+    [
+        ([1, 2], "is not a wheeljump plan (expected kind 'wheeljump-plan')"),
+        ({**HEADER, "kind": "wheeljump-library"}, "is not a wheeljump plan"),
+        ({**HEADER, "version": 2}, "has format version 2; this wheeljump reads versions 1 to 1"),
+        ({**HEADER, "version": "1"}, "has format version '1'"),
+        ({**HEADER, "robot_hash": "def"}, "was made for robot def, not this robot (abc); optimize again"),
+    ],
+)
+def test_the_header_check_refuses_another_kind_version_or_robot_in_one_line(doc, expected):
+    with pytest.raises(InputError) as e:
+        files.check_header(doc, "p.json", "wheeljump-plan", 1, "abc", "optimize again for this robot")
+    assert expected in str(e.value) and "\n" not in str(e.value)
+
+
+def test_the_header_check_passes_a_good_header_and_one_without_a_version():
+    for doc in (HEADER, {k: v for k, v in HEADER.items() if k != "version"}):
+        assert files.check_header(doc, "p.json", "wheeljump-plan", 1, "abc", "x") is doc
+
+
+def test_a_file_that_is_not_json_is_one_line(tmp_path):
+    p = tmp_path / "plan.json"
+    p.write_text('{"kind": ')
+    with pytest.raises(
+        InputError, match=r"plan file .* is not valid JSON \(truncated or not a plan\); hint$"
+    ):
+        files.read_json(p, "plan file", "hint")

@@ -136,3 +136,49 @@ def read_text(path: str | Path, what: str) -> str:
         raise InputError(f"{what} not found: {p}") from None
     except OSError as e:
         raise InputError(f"cannot read {what} {p}: {e.strerror or e}") from None
+
+
+def read_json(path: str | Path, what: str, hint: str = "") -> object:
+    """The decoded JSON of a file the user named (``what``, e.g. ``"plan file"``).
+
+    A missing, unreadable, truncated or non-JSON file is one :class:`InputError`; ``hint``
+    (e.g. how to write a good one) follows the message after ``; ``.
+    """
+    p = Path(path)
+    try:
+        return json.loads(read_text(p, what))
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        noun = what.split()[0]
+        raise InputError(
+            f"{what} {p} is not valid JSON (truncated or not a {noun})" + (f"; {hint}" if hint else "")
+        ) from None
+
+
+def check_header(
+    doc: object, path: str | Path, kind: str, version: int, robot_hash: str, remake: str
+) -> dict[str, Any]:
+    """``doc`` (a decoded file) as a dict, once its header says it is a ``kind`` file of a
+    format version this code reads (at most ``version``), made for the robot ``robot_hash``.
+
+    Pure: it reads nothing. ``kind`` is ``"wheeljump-<noun>"`` (the noun names the file in
+    the messages); ``remake`` says how to make one for this robot (e.g. ``"optimize again
+    for this robot"``).
+
+    Raises:
+        InputError: the kind, the version or the robot differ (one line).
+    """
+    noun = kind.removeprefix("wheeljump-")
+    if not isinstance(doc, dict) or doc.get("kind") != kind:
+        raise InputError(f"{path} is not a wheeljump {noun} (expected kind {kind!r})")
+    found = doc.get("version", version)
+    if not isinstance(found, int) or isinstance(found, bool) or not 1 <= found <= version:
+        raise InputError(
+            f"{noun} {path} has format version {found!r}; this wheeljump reads versions 1 to {version} "
+            f"(upgrade wheeljump, or {remake})"
+        )
+    if doc.get("robot_hash") != robot_hash:
+        raise InputError(
+            f"{noun} {path} was made for robot {doc.get('robot_hash')}, not this robot "
+            f"({robot_hash}); {remake} or pass its --robot file"
+        )
+    return doc

@@ -40,7 +40,6 @@ again with the same storage resumes each height's study.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -50,7 +49,7 @@ from typing import Any
 from wheeljump import botp, metrics, motion, moving, plans, pool, profiles, reach, sim, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
-from wheeljump.files import read_text, write_json_atomic
+from wheeljump.files import check_header, read_json, write_json_atomic
 from wheeljump.robot import RobotSpec
 
 KIND = "wheeljump-library"
@@ -210,17 +209,8 @@ def save(path: str | Path, lib: Library) -> None:
 def load(path: str | Path, spec: RobotSpec) -> Library:
     """Read a library; refuse one made for another robot, or a damaged file."""
     p = Path(path)
-    try:
-        doc = json.loads(read_text(p, "library file"))
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        raise InputError(f"library file {p} is not valid JSON (truncated or not a library)") from None
-    if not isinstance(doc, dict) or doc.get("kind") != KIND:
-        raise InputError(f"{p} is not a wheeljump library (expected kind {KIND!r})")
-    if doc.get("robot_hash") != spec.hash():
-        raise InputError(
-            f"library {p} was made for robot {doc.get('robot_hash')}, not this robot "
-            f"({spec.hash()}); build one for this robot or pass its --robot file"
-        )
+    raw = read_json(p, "library file")
+    doc = check_header(raw, p, KIND, VERSION, spec.hash(), "build one for this robot")
     try:
         entries = tuple(
             sorted(

@@ -22,7 +22,6 @@ message names the arguments (and can name them as a caller's options instead).
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
@@ -32,7 +31,7 @@ from typing import Any
 from wheeljump import profiles, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
-from wheeljump.files import read_text, write_json_atomic
+from wheeljump.files import check_header, read_json, write_json_atomic
 from wheeljump.laws import CompliantLanding, SmoothTuckFlight, SoftLanding
 from wheeljump.robot import RobotSpec
 
@@ -324,12 +323,16 @@ def smooth_config(cfg: ControllerConfig = ControllerConfig()) -> ControllerConfi
 
 
 # ---------------------------------------------------------------- plan files
+PLAN_KIND = "wheeljump-plan"
+PLAN_VERSION = 1  # the plan file's format
+
+
 def save_plan(
     path: str | Path, spec: RobotSpec, height: float, p: BotpParams, extra: dict[str, Any] | None = None
 ) -> None:
     doc = {
-        "kind": "wheeljump-plan",
-        "version": 1,
+        "kind": PLAN_KIND,
+        "version": PLAN_VERSION,
         "robot_hash": spec.hash(),
         "desired_height": height,
         "params": p.as_dict(),
@@ -342,20 +345,8 @@ def save_plan(
 def load_plan(path: str | Path, spec: RobotSpec) -> tuple[float, BotpParams]:
     """Read a plan file; refuse one made for another robot."""
     p = Path(path)
-    try:
-        doc = json.loads(read_text(p, "plan file"))
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        raise InputError(
-            f"plan file {p} is not valid JSON (truncated or not a plan); write "
-            f"one with `wheeljump optimize --out PLAN.json`"
-        ) from None
-    if not isinstance(doc, dict) or doc.get("kind") != "wheeljump-plan":
-        raise InputError(f"{p} is not a wheeljump plan (expected kind 'wheeljump-plan')")
-    if doc.get("robot_hash") != spec.hash():
-        raise InputError(
-            f"plan {p} was made for robot {doc.get('robot_hash')}, not this robot "
-            f"({spec.hash()}); optimize again for this robot or pass its --robot file"
-        )
+    raw = read_json(p, "plan file", "write one with `wheeljump optimize --out PLAN.json`")
+    doc = check_header(raw, p, PLAN_KIND, PLAN_VERSION, spec.hash(), "optimize again for this robot")
     try:
         params = BotpParams.from_dict(doc["params"])
         height = float(doc["desired_height"])
