@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -216,13 +217,15 @@ def yaw_gains(spec: RobotSpec, cfg: BalanceConfig = BalanceConfig()) -> tuple[fl
 
 
 @dataclass(frozen=True)
-class GainSchedule:
-    """LQR gains tabulated over leg length, linearly interpolated (pure Python, fast)."""
+class LengthTable:
+    """Rows of numbers (gains, a discrete model, feedforward terms) tabulated over leg
+    length (m), linearly interpolated, held at the ends (pure Python, fast)."""
 
-    lengths: tuple[float, ...]
-    table: tuple[tuple[float, float, float, float], ...]
+    lengths: tuple[float, ...]  # m, increasing
+    table: tuple[tuple[float, ...], ...]  # one row per length
 
-    def at(self, length: float) -> tuple[float, float, float, float]:
+    def at(self, length: float) -> tuple[float, ...]:
+        """The row at leg length ``length`` (m)."""
         ls = self.lengths
         if length <= ls[0]:
             return self.table[0]
@@ -230,13 +233,14 @@ class GainSchedule:
             return self.table[-1]
         i = bisect.bisect_right(ls, length)
         s = (length - ls[i - 1]) / (ls[i] - ls[i - 1])
-        k0, k1 = self.table[i - 1], self.table[i]
-        return (
-            k0[0] + s * (k1[0] - k0[0]),
-            k0[1] + s * (k1[1] - k0[1]),
-            k0[2] + s * (k1[2] - k0[2]),
-            k0[3] + s * (k1[3] - k0[3]),
-        )
+        return tuple(a + s * (b - a) for a, b in zip(self.table[i - 1], self.table[i], strict=True))
+
+
+def _tabulate(spec: RobotSpec, row: Callable[[float], Iterable[float]], n: int = 12) -> LengthTable:
+    """``row(length)`` at ``n`` leg lengths from the tuck length to 99 % of the reach."""
+    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
+    lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
+    return LengthTable(lengths, tuple(tuple(float(v) for v in row(length)) for length in lengths))
 
 
 def discretise(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -301,59 +305,25 @@ def delay_gains(
     return np.linalg.solve(r + ba.T @ p @ ba, ba.T @ p @ aa)
 
 
-@dataclass(frozen=True)
-class DelayGainSchedule:
-    """Delay-aware gains tabulated over leg length, linearly interpolated."""
-
-    lengths: tuple[float, ...]
-    table: tuple[tuple[float, ...], ...]
-
-    def at(self, length: float) -> tuple[float, ...]:
-        ls = self.lengths
-        if length <= ls[0]:
-            return self.table[0]
-        if length >= ls[-1]:
-            return self.table[-1]
-        i = bisect.bisect_right(ls, length)
-        s = (length - ls[i - 1]) / (ls[i] - ls[i - 1])
-        return tuple(a + s * (b - a) for a, b in zip(self.table[i - 1], self.table[i], strict=True))
-
-
 @lru_cache(maxsize=32)
 def delay_schedule(
     spec: RobotSpec, delay_steps: int, alpha: float, cfg: BalanceConfig = BalanceConfig(), n: int = 12
-) -> DelayGainSchedule:
-    """:func:`delay_gains` at ``n`` leg lengths from the tuck length to 99 % of the reach."""
-    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
-    lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
-    table = tuple(
-        tuple(float(v) for v in delay_gains(spec, length, delay_steps, alpha, cfg)[0]) for length in lengths
-    )
-    return DelayGainSchedule(lengths, table)
+) -> LengthTable:
+    """:func:`delay_gains` (a row of ``n`` state gains) over leg length."""
+    return _tabulate(spec, lambda length: delay_gains(spec, length, delay_steps, alpha, cfg)[0], n)
 
 
-@dataclass(frozen=True)
-class ModelSchedule:
-    """The one-step discrete model (A 4x4, B 4x1, row-major, flattened) tabulated over leg
-    length, linearly interpolated: the predictor's."""
-
-    lengths: tuple[float, ...]
-    table: tuple[tuple[float, ...], ...]  # 16 entries of A, then 4 of B
-
-    def at(self, length: float) -> tuple[float, ...]:
-        return DelayGainSchedule(self.lengths, self.table).at(length)
+def _discrete_model(spec: RobotSpec, length: float) -> tuple[float, ...]:
+    """The one-step discrete model at ``length`` (m): A (4x4, row-major), then B (4x1)."""
+    ad, bd = discretise(*linearise(pendulum_params(spec, length)), spec.sim.timestep)
+    return (*ad.ravel(), *bd.ravel())
 
 
 @lru_cache(maxsize=32)
-def model_schedule(spec: RobotSpec, n: int = 12) -> ModelSchedule:
-    """:func:`discretise`'d pendulum at ``n`` leg lengths (the predictor's model)."""
-    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
-    lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
-    rows = []
-    for length in lengths:
-        ad, bd = discretise(*linearise(pendulum_params(spec, length)), spec.sim.timestep)
-        rows.append(tuple(float(v) for v in (*ad.ravel(), *bd.ravel())))
-    return ModelSchedule(lengths, tuple(rows))
+def model_schedule(spec: RobotSpec, n: int = 12) -> LengthTable:
+    """:func:`discretise`'d pendulum over leg length (the predictor's model): rows of 16
+    entries of A, then 4 of B."""
+    return _tabulate(spec, lambda length: _discrete_model(spec, length), n)
 
 
 def predict(
@@ -361,7 +331,7 @@ def predict(
 ) -> list[float]:
     """The state ``[x, theta, x', theta']`` after the ``pending`` commands (N·m, oldest first)
     have acted, from the state ``x`` now and the drives' last torque ``torque`` (N·m);
-    ``model`` is one :class:`ModelSchedule` row, ``alpha`` the lag factor (1: none)."""
+    ``model`` is one :func:`model_schedule` row, ``alpha`` the lag factor (1: none)."""
     a, b = model[:16], model[16:]
     for c in pending:
         torque += alpha * (c - torque)
@@ -373,12 +343,9 @@ def predict(
 
 
 @lru_cache(maxsize=32)
-def schedule(spec: RobotSpec, cfg: BalanceConfig = BalanceConfig(), n: int = 12) -> GainSchedule:
-    """Gains at ``n`` leg lengths from the tuck length to 99 % of the reach."""
-    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
-    lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
-    table = tuple(tuple(float(v) for v in gains(spec, length, cfg)[0]) for length in lengths)
-    return GainSchedule(lengths, table)  # type: ignore[arg-type]
+def schedule(spec: RobotSpec, cfg: BalanceConfig = BalanceConfig(), n: int = 12) -> LengthTable:
+    """:func:`gains` (rows of 4) over leg length."""
+    return _tabulate(spec, lambda length: gains(spec, length, cfg)[0], n)
 
 
 @dataclass(frozen=True)
@@ -412,13 +379,13 @@ def acceleration_feedforward(p: PendulumParams) -> Feedforward:
     return Feedforward(lean, k, r * m11, r * (m12 - m11 * k) * lean)
 
 
+def _feedforward_row(spec: RobotSpec, length: float) -> tuple[float, float, float, float]:
+    f = acceleration_feedforward(pendulum_params(spec, length))
+    return f.lean, f.offset, f.accel_torque, f.snap_torque
+
+
 @lru_cache(maxsize=32)
-def feedforward_schedule(spec: RobotSpec, n: int = 12) -> DelayGainSchedule:
-    """:func:`acceleration_feedforward`'s four numbers at ``n`` leg lengths (as the gains)."""
-    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
-    lengths = tuple(lo + (hi - lo) * i / (n - 1) for i in range(n))
-    table = tuple(
-        (f.lean, f.offset, f.accel_torque, f.snap_torque)
-        for f in (acceleration_feedforward(pendulum_params(spec, length)) for length in lengths)
-    )
-    return DelayGainSchedule(lengths, table)
+def feedforward_schedule(spec: RobotSpec, n: int = 12) -> LengthTable:
+    """:func:`acceleration_feedforward`'s four numbers (lean, offset, accel_torque,
+    snap_torque) over leg length."""
+    return _tabulate(spec, lambda length: _feedforward_row(spec, length), n)
