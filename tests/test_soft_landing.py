@@ -122,8 +122,9 @@ def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
     assert len(res.history) == 3
     assert all("robots_landed" in e for e in res.history)
     assert all(e["robots_landed"] == 1 for e in res.history if e["feasible"])
-    if res.params is not None:
-        assert res.metrics is not None and res.metrics.landed
+    assert any(e["feasible"] for e in res.history)  # the hard landing's take-off lands softly
+    assert res.params is not None and res.params.landing and res.metrics is not None
+    assert res.metrics.landed
 
 
 # TITA's BOTP take-off at 0.208 m (bench/soft_landing.py, seed 0): a fast tuck of heavy legs
@@ -156,8 +157,10 @@ def test_a_landing_that_lowers_the_take_off_is_infeasible():
     assert m.landed and m.height_error < -0.03
     res = botp.optimize_landing(spec, 0.208, TITA_TAKEOFF, trials=4, seed=0, start=lowered)
     assert not res.history[0]["feasible"]  # the continuation start: the lowered landing
-    if res.metrics is not None:
-        assert abs(res.metrics.height_error) <= botp.TOLERANCE
+    # Every trial's soft landing moves the height here; the study's answer is the best of
+    # them with its take-off speed put back on the height (retime_takeoff).
+    assert res.params is not None and res.metrics is not None and res.retimed > 0
+    assert res.metrics.landed and abs(res.metrics.height_error) <= botp.TOLERANCE
 
 
 def test_a_landing_that_misses_by_more_than_its_take_off_is_infeasible():
