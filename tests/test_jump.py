@@ -1,5 +1,8 @@
 """A whole jump in MuJoCo: lift-off, flight, touchdown, landing, metrics."""
 
+import functools
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -71,8 +74,6 @@ def test_recorded_torques_are_the_named_actuators_commands_and_forces():
 def test_the_flight_trims_the_tuck_to_the_plans_nominal_apex():
     """A plan that knows its nominal apex keeps its clearance on a robot whose drives lag;
     on the nominal robot the trim is exactly nothing."""
-    from dataclasses import replace
-
     from wheeljump import botp
     from wheeljump.botp._space import to_params, warm_start
 
@@ -92,55 +93,48 @@ def test_the_flight_trims_the_tuck_to_the_plans_nominal_apex():
     assert abs(e_trim - e_nominal) < 0.25 * abs(e_open - e_nominal)  # the trim takes 3/4 of it away
 
 
-# The 0.4 m BOTP plan of bench/soft_landing.py's drives rows (the default robot with 2 ms of
-# command delay; botp.optimize, 100 trials, seed 0, then its robust landing study)
-PLAN_04 = {
-    "flight_apex": 0.39994268396876836,
-    "landing": {"matching": 0.95, "retract_time": 0.2085435631170798},
-    "landing_length": 0.3249606982035542,
+# Searched values are rounded to five significant digits (the 0.3 m plan's nominal clearance
+# moves by 0.0004 %); what a nominal jump measures for its replays (flight_apex, apex_drift,
+# cut_share) is measured here by botp.evaluate, as BOTP records it.
+NOMINAL_DELAY = 0.002  # s, the command delay of the robot these plans were found on
+
+# Near the 0.4 m BOTP plan of bench/soft_landing.py's drives rows (botp.optimize, 100
+# trials, seed 0, then its robust landing study)
+SEARCHED_04 = {
+    "landing": {"matching": 0.95, "retract_time": 0.20854},
+    "landing_length": 0.32496,
     "profile": "sigmoid",
-    "shape": {"steepness": 4.529949955896543},
-    "squat_length": 0.15547298495794543,
-    "takeoff_speed": 2.299704339679164,
+    "shape": {"steepness": 4.5299},
+    "squat_length": 0.15547,
+    "takeoff_speed": 2.2997,
     "tuck_length": 0.1,
-    "tuck_time": 0.22961599026946594,
+    "tuck_time": 0.22962,
 }
-
-
-# The 0.3 m BOTP plan of the default robot with 2 ms of command delay (botp.optimize, 100 trials,
-# seed 0), with the nominal robot's apex predictions in its tuck (apex_drift)
-PLAN_03 = {
-    "apex_drift": [
-        (0.05800000000000005, 0.0006073805849280967),
-        (0.06800000000000006, 0.002049325377184108),
-        (0.07800000000000007, 0.0040493498637831915),
-        (0.08800000000000008, 0.006139493729289458),
-        (0.09800000000000009, 0.00791386617264661),
-        (0.1080000000000001, 0.009161156226310307),
-        (0.1180000000000001, 0.009851368932255078),
-        (0.1280000000000001, 0.010081414367412223),
-        (0.13800000000000012, 0.009982236836558134),
-        (0.14800000000000013, 0.009688446895485259),
-        (0.15800000000000014, 0.009301936606855743),
-        (0.16800000000000015, 0.00889051227531018),
-        (0.17800000000000016, 0.008495017456541243),
-        (0.18800000000000017, 0.008134735951300986),
-        (0.19800000000000018, 0.007817104203061254),
-        (0.20899999999999974, 0.007515423441213309),
-        (0.21999999999999853, 0.00726219499776759),
-        (0.23099999999999732, 0.007059706157176104),
-        (0.2419999999999961, 0.00691238396899585),
-    ],
-    "cut_share": 1.3434398486022034,
-    "flight_apex": 0.29930201501132264,
-    "landing_length": 0.19334778713784279,
+# Near the 0.3 m BOTP plan (botp.optimize, 100 trials, seed 0)
+SEARCHED_03 = {
+    "landing_length": 0.19335,
     "profile": "sigmoid",
-    "shape": {"steepness": 9.048455554634096},
-    "squat_length": 0.19334778713784279,
-    "takeoff_speed": 1.7523718856545205,
-    "tuck_length": 0.15055796495954596,
-    "tuck_time": 0.2286611099818588,
+    "shape": {"steepness": 9.0485},
+    "squat_length": 0.19335,
+    "takeoff_speed": 1.75237,
+    "tuck_length": 0.15056,
+    "tuck_time": 0.22866,
 }
+
+
+def spec_2ms() -> robot.RobotSpec:
+    base = robot.RobotSpec()
+    return replace(base, actuators=replace(base.actuators, motor_delay=NOMINAL_DELAY))
+
+
+@functools.cache
+def measured_plan(height: float) -> plans.BotpParams:
+    """The plan near BOTP's at ``height`` (m) with its nominal jump's apex, apex predictions
+    (``apex_drift``) and momentum share; the push's rate ratio left out (a test adds it)."""
+    from wheeljump import botp
+
+    searched = plans.BotpParams.from_dict({0.3: SEARCHED_03, 0.4: SEARCHED_04}[height])
+    return replace(botp.evaluate(spec_2ms(), height, searched).params, push_rate_ratio=None)
 
 
 def test_the_flight_re_trims_to_the_nominal_robots_predictions_on_robots_with_other_masses():
@@ -148,11 +142,8 @@ def test_the_flight_re_trims_to_the_nominal_robots_predictions_on_robots_with_ot
     again on the way up, and a robot whose body or legs are 15-20 % heavier or lighter clears
     within 0.5 % of the nominal jump; with one trim at the brake's end it misses by 1-2 %. On
     the nominal robot the re-trims move nothing: its jump is bit-identical."""
-    from dataclasses import replace
-
-    base = robot.RobotSpec()
-    spec = replace(base, actuators=replace(base.actuators, motor_delay=0.002))  # s
-    retrim = plans.BotpParams.from_dict(PLAN_03)
+    spec = spec_2ms()
+    retrim = measured_plan(0.3)
     once = replace(retrim, apex_drift=None)
 
     def error(p: plans.BotpParams, plant: robot.RobotSpec | None = None) -> float:
@@ -171,7 +162,7 @@ def test_the_flight_re_trims_to_the_nominal_robots_predictions_on_robots_with_ot
         e_retrim, e_once = error(retrim, plant) - e_nominal, error(once, plant) - e_nominal
         assert abs(e_once) > 0.01, (body, legs)
         assert abs(e_retrim) < 0.005 and abs(e_retrim) < 0.4 * abs(e_once), (body, legs)
-    # measured: -0.21 / +0.02 / +0.31 / -0.38 % against -1.36 / +1.81 / +1.38 / -1.27 %
+    # measured: -0.20 / +0.02 / +0.31 / -0.38 % against -1.37 / +1.81 / +1.38 / -1.27 %
 
 
 def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_with_other_joints():
@@ -182,13 +173,10 @@ def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_w
     out in time, and the later trims see less of) a quarter. The nominal robot's trims,
     recorded with the same carry, hit their targets: its jump is the same to a micrometre
     per metre."""
-    from dataclasses import replace
-
     from wheeljump import botp
 
-    base = robot.RobotSpec()
-    spec = replace(base, actuators=replace(base.actuators, motor_delay=0.002))  # s
-    plain = plans.BotpParams.from_dict(PLAN_03)
+    spec = spec_2ms()
+    plain = measured_plan(0.3)
     a = spec.actuators
 
     def error(p: plans.BotpParams, friction: float = 0.0, damping: float = 1.0) -> float:
@@ -215,13 +203,10 @@ def test_the_flight_measures_the_links_in_the_push_on_robots_with_other_link_len
     and calf are 3-4 % longer or shorter than the spec's scales the leg's motion in its apex
     predictions, and misses by less than a quarter of what it did (and by 0.6 % at most).
     On the nominal robot the ratio is its own: its jump is bit-identical."""
-    from dataclasses import replace
-
     from wheeljump import botp
 
-    base = robot.RobotSpec()
-    spec = replace(base, actuators=replace(base.actuators, motor_delay=0.002))  # s
-    plain = plans.BotpParams.from_dict(PLAN_03)
+    spec = spec_2ms()
+    plain = measured_plan(0.3)
     measured = botp.evaluate(spec, 0.3, plain).params
     assert plain.push_rate_ratio is None and 0.95 < measured.push_rate_ratio < 1.05
 
@@ -246,18 +231,15 @@ def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
     plan's body speed it carries less momentum, and its tuck is already the deepest (the trim
     cannot lift it): cut on the body's speed it jumps 21 % low. Cut on the momentum (the
     ground's impulse over the weight measured standing, per unit of body speed, against the
-    nominal robot's) it misses by 2.6 %; on the nominal robot the cut is the same."""
-    from dataclasses import replace
-
+    nominal robot's) it misses by 2.7 %; on the nominal robot the cut is the same."""
     from wheeljump import botp
     from wheeljump import robustness as rb
 
-    base = robot.RobotSpec()
-    spec = replace(base, actuators=replace(base.actuators, motor_delay=0.002))  # s
+    spec = spec_2ms()
     pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
     plant, dist = rb.sample(spec, pert, np.random.default_rng((rb.EVAL_STREAM, 0, 97)))
     assert plant.body.mass < 0.85 * spec.body.mass and plant.wheel.mass > 1.05 * spec.wheel.mass
-    body_cut = plans.BotpParams.from_dict(PLAN_04)
+    body_cut = replace(measured_plan(0.4), cut_share=None)
     nominal = sim.jump(spec, plans.botp_plan(spec, body_cut))
     assert nominal.cut_share is not None and 0.3 < nominal.cut_share < 1.5
     com_cut = replace(body_cut, cut_share=nominal.cut_share)
@@ -271,7 +253,7 @@ def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
         sim.jump(spec, plans.botp_plan(spec, com_cut), plant=plant, disturbance=dist), 0.4
     )
     assert e_body.height_error < -0.15
-    # measured: -21.3 % and -2.6 % (what is left: among others, its heavy legs lift less in the tuck)
+    # measured: -21.3 % and -2.7 % (what is left: among others, its heavy legs lift less in the tuck)
     assert abs(e_com.height_error) < 0.2 * abs(e_body.height_error) and e_com.landed
 
 
@@ -305,16 +287,17 @@ def test_a_short_fall_that_lands_before_the_tuck_ends_is_a_landing():
     spec = robot.load(Path(__file__).parent / "data" / "upkie.toml")
     p = plans.BotpParams(
         "sigmoid",
-        1.2112651371996441,
-        0.2517736419008667,
-        0.24905365850684813,
-        0.1898840024804231,
-        {"steepness": 19.993482026351067},
-        0.257459779774254,
-        landing={"matching": 0.9427482017315924, "retract_time": 0.2645354705919554},
+        1.2113,  # m/s
+        0.25177,  # m
+        0.24905,  # m
+        0.18988,  # m
+        {"steepness": 19.993},
+        0.25746,  # s
+        landing={"matching": 0.94275, "retract_time": 0.26454},
     )
     tr = sim.jump(spec, plans.botp_plan(spec, p))
     m = metrics.jump_metrics(tr, 0.055)
+    assert tr.events["touchdown"] < tr.events["liftoff"] + p.tuck_time  # the case: down mid-tuck
     assert m.landed and m.landing_bounces == 0
     # detected at the first ground contact after lift-off (within 3 ms), not after the tuck
     after = tr.time > tr.events["liftoff"] + 0.02
