@@ -21,7 +21,6 @@ Writes ``episode_time.json`` to ``--out`` (bench/results) and prints it.
 from __future__ import annotations
 
 import argparse
-import json
 import multiprocessing as mp
 import os
 import platform
@@ -36,7 +35,7 @@ import numpy as np
 
 from wheeljump import botp, plans, robot, sim
 from wheeljump.controller import ControllerConfig, JumpPlan
-from wheeljump.files import write_json_atomic
+from wheeljump.files import dumps_json, write_json_atomic
 
 HEIGHT = 0.3  # m, desired wheel clearance of the timed jumps
 WINDOW = 10  # episodes per window of the growth test
@@ -196,7 +195,7 @@ def main(argv: list[str] | None = None) -> dict:
     }
     write_json_atomic(args.out / "episode_time.json", out)
     shown = {**out, "growth": {k: v for k, v in out["growth"].items() if k != "wall_ms"}}
-    print(json.dumps(shown, indent=2))
+    print(dumps_json(shown, indent=2))
     return out
 
 

@@ -41,7 +41,6 @@ Writes ``optimizers.json`` (per run and per optimizer and height) and ``optimize
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import platform
@@ -59,7 +58,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core per optimizer, before 
 import numpy as np
 
 from wheeljump import botp, robot
-from wheeljump.files import write_json_atomic, write_text_atomic
+from wheeljump.files import dumps_json, write_json_atomic, write_text_atomic
 
 HEIGHTS = (0.2, 0.3, 0.4)  # m
 PROFILE = "sigmoid"
@@ -391,7 +390,7 @@ def _write(args, command: str, runs: list[dict[str, Any]], load0, total: float) 
     write_json_atomic(args.out / "optimizers.json", out)
     write_text_atomic(
         args.out / "optimizers_trials.json",
-        json.dumps(
+        dumps_json(
             {
                 "columns": list(TRIAL_COLUMNS),
                 "runs": [

@@ -9,14 +9,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 from pathlib import Path
 
 import numpy as np
 
 from wheeljump import robot, sim
 from wheeljump.controller import Controller, ControllerConfig
-from wheeljump.files import write_json_atomic
+from wheeljump.files import dumps_json, write_json_atomic
 
 
 def main() -> None:
@@ -49,7 +48,7 @@ def main() -> None:
         "drift_m": float(abs(tr.axle_x[-1].mean() - tr.axle_x[0].mean())),
     }
     write_json_atomic(Path(__file__).parent / "results" / "squat_cycle.json", out)
-    print(json.dumps(out, indent=2))
+    print(dumps_json(out, indent=2))
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -171,3 +172,45 @@ def test_a_file_that_is_not_json_is_one_line(tmp_path):
         InputError, match=r"plan file .* is not valid JSON \(truncated or not a plan\); hint$"
     ):
         files.read_json(p, "plan file", "hint")
+
+
+def _strict(text: str):
+    """``json.loads`` that refuses NaN and Infinity, as JSON itself does."""
+
+    def refuse(name: str):
+        raise ValueError(f"not JSON: {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_json_output_writes_non_finite_floats_as_null(tmp_path):
+    doc = {"a": float("nan"), "b": [1.5, float("inf"), (np.float64("-inf"), 2)], "c": {"d": np.nan}}
+    expected = {"a": None, "b": [1.5, None, [None, 2]], "c": {"d": None}}
+    assert _strict(files.dumps_json(doc)) == expected
+    files.write_json_atomic(tmp_path / "x.json", doc)
+    assert _strict((tmp_path / "x.json").read_text()) == expected
+    finite = {"z": 0.1 + 0.2, "y": [np.float64(1e-300), 3], "x": "s"}
+    assert files.dumps_json(finite, indent=2) == json.dumps(finite, indent=2)  # the same otherwise
+
+
+def test_the_json_of_a_robot_that_falls_at_once_is_strict_json(tmp_path):
+    """Upkie with drives too weak to hold it falls before its squat ends: the stand's height
+    and speed errors have no samples; its ``--json`` says null, not NaN."""
+    upkie = (Path(__file__).parent / "data" / "upkie.toml").read_text()
+    weak = upkie
+    for spec_line, weak_line in (  # N·m
+        ("wheel_torque_limit = 1.7\n", "wheel_torque_limit = 0.01\n"),
+        ("knee_torque_limit = 16.0\n", "knee_torque_limit = 0.5\n"),
+    ):
+        assert spec_line in weak
+        weak = weak.replace(spec_line, weak_line)
+    (tmp_path / "weak.toml").write_text(weak)
+    done = subprocess.run(
+        [sys.executable, "-m", "wheeljump.cli", "stand", "--robot", str(tmp_path / "weak.toml"), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 3, done.stderr  # it fell
+    doc = _strict(done.stdout)
+    assert doc["fell"] is True and doc["height_rms_error"] is None

@@ -7,11 +7,16 @@ fsynced so the rename itself survives a power cut. A writer that needs a path of
 its own (an encoder, ``savefig``) writes inside :func:`atomic_path`. The final file
 gets the mode a plain ``open()`` would give it (``0o666`` less the umask), not
 ``mkstemp``'s ``0o600``.
+
+What the tool's JSON files share is here too: JSON written without NaN or Infinity
+(:func:`dumps_json`), read with a one-line error (:func:`read_json`), and the header check
+of its plan and library files (:func:`check_header`).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from collections.abc import Iterator
@@ -92,8 +97,29 @@ def write_text_atomic(path: str | Path, text: str) -> None:
     write_bytes_atomic(path, text.encode())
 
 
+def finite_json(obj: Any) -> Any:
+    """``obj`` with every float that is not finite (NaN, an infinity) replaced by None, in
+    dicts, lists and tuples at any depth; anything else as it is. JSON has no NaN or
+    Infinity: written as ``null``, a strict parser reads the file."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: finite_json(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite_json(v) for v in obj]
+    return obj
+
+
+def dumps_json(obj: Any, **kwargs: Any) -> str:
+    """``json.dumps(obj, **kwargs)`` with non-finite floats written as ``null``
+    (:func:`finite_json`); every JSON the tool writes or prints goes through here."""
+    return json.dumps(finite_json(obj), allow_nan=False, **kwargs)
+
+
 def write_json_atomic(path: str | Path, obj: Any) -> None:
-    write_text_atomic(path, json.dumps(obj, indent=2, sort_keys=True) + "\n")
+    """Write ``obj`` as JSON (indented, keys sorted, non-finite floats as ``null``) to
+    ``path`` atomically."""
+    write_text_atomic(path, dumps_json(obj, indent=2, sort_keys=True) + "\n")
 
 
 def check_writable(path: str | Path, option: str = "output") -> Path:

@@ -3,7 +3,6 @@ result, and the options and plan resolution of a command that jumps."""
 
 from __future__ import annotations
 
-import json
 import math
 
 import click
@@ -12,6 +11,7 @@ from rich.table import Table
 
 from wheeljump import robot as robot_mod
 from wheeljump.errors import InputError
+from wheeljump.files import dumps_json
 
 console = Console()
 
@@ -29,7 +29,7 @@ def positive(name: str, value: float, lo: float = 0.0, hi: float = math.inf, uni
 
 def print_result(data: dict, as_json: bool, title: str) -> None:
     if as_json:
-        click.echo(json.dumps(data, indent=2, sort_keys=False))
+        click.echo(dumps_json(data, indent=2, sort_keys=False))
         return
     table = Table(title=title, show_header=True)
     table.add_column("quantity")

@@ -3,7 +3,6 @@ height to height) and check it densely between its grid heights."""
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 
@@ -13,6 +12,7 @@ from rich.table import Table
 
 from wheeljump.cli._common import console, robot_spec
 from wheeljump.errors import InputError
+from wheeljump.files import dumps_json
 
 
 @click.group("library")
@@ -165,7 +165,7 @@ def library_check(library_file, heights, robot_file, as_json):
     rows = library.check(spec, lib, grid)
     s = library.summary(rows)
     if as_json:
-        click.echo(json.dumps({"rows": rows, "summary": s}, indent=2))
+        click.echo(dumps_json({"rows": rows, "summary": s}, indent=2))
         return
     _table(rows, f"interpolated jumps of {library_file}")
     click.echo(

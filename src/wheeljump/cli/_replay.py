@@ -3,7 +3,6 @@ replayed on perturbed robots)."""
 
 from __future__ import annotations
 
-import json
 import sys
 
 import click
@@ -11,6 +10,7 @@ from rich.console import Console
 
 from wheeljump.cli._common import jump_plan, print_result, robot_spec
 from wheeljump.errors import InputError
+from wheeljump.files import dumps_json
 
 
 @click.command()
@@ -136,7 +136,7 @@ def robustness(
     s = rep.summary
     if as_json:
         click.echo(
-            json.dumps(
+            dumps_json(
                 {
                     "height": height,
                     "method": method,

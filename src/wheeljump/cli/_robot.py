@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import json
-
 import click
 
 from wheeljump import robot as robot_mod
 from wheeljump.cli._common import console, positive, print_result, robot_spec
+from wheeljump.files import dumps_json
 
 
 @click.group()
@@ -34,7 +33,7 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
     }
     data["torque_speed"] = torque_speed_curves(spec)
     if as_json:
-        click.echo(json.dumps(data, indent=2, default=str))
+        click.echo(dumps_json(data, indent=2, default=str))
         return
     if robot_file is None:
         console.print("[bold]default robot[/bold] (the paper's 7.8 kg robot)")
