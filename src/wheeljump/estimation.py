@@ -22,7 +22,7 @@ from wheeljump import kinematics
 from wheeljump.robot import RobotSpec
 
 if TYPE_CHECKING:
-    from wheeljump.controller import State
+    from wheeljump.sensors import State
 
 
 class LegLoad:
@@ -170,7 +170,7 @@ class ApexEstimate:
 class WeightEstimate:
     """The robot's weight as measured standing, against the spec's.
 
-    The wheels' ground force (the sensor :attr:`~wheeljump.controller.State.wheel_force`)
+    The wheels' ground force (the sensor :attr:`~wheeljump.sensors.State.wheel_force`)
     summed over the stance before a push: over any interval that starts and ends at rest,
     the ground's impulse is the weight's (the CoM's vertical momentum is back to zero), so
     the mean force is the weight, whatever the squat and the balance did in between. A robot
@@ -230,7 +230,8 @@ class CommandTiming:
 
     A command acts from ``command_delay`` s after it is sent; a torque cut's effect lasts
     ``cut_lead`` s more (the delay and the lag's time constant). The push-off reads the
-    state predicted to then, including the push torques still queued in the drives.
+    state predicted to then, including the push torques still queued in the drives (the
+    push law keeps those it sent, :meth:`push_queue`).
     """
 
     def __init__(self, spec: RobotSpec) -> None:
@@ -238,9 +239,6 @@ class CommandTiming:
         self.dt = spec.sim.timestep  # s, control period
         self.command_delay = spec.delay_steps * self.dt  # s
         self.cut_lead = self.command_delay + spec.actuators.torque_time_constant  # s
-        # N·m, the push torques sent in the last delay + 1 steps, oldest first (the last one
-        # applied, then those still queued in the drives)
-        self.push_sent: deque[float] = deque(maxlen=spec.delay_steps + 1)
         self._prev_vz = 0.0  # m/s, body vertical speed of the last step
 
     def vertical_acceleration(self, s: State) -> float:
@@ -254,14 +252,17 @@ class CommandTiming:
         command will act (``t + command_delay``)."""
         return t + self.command_delay
 
-    def start_push(self, torque: float) -> None:
-        """A push starts from ``torque`` (N·m, the push torque already applied and queued)."""
-        self.push_sent.extend([torque] * (self.spec.delay_steps + 1))
+    def push_queue(self, torque: float) -> deque[float]:
+        """The push torques (N·m) sent in the last delay + 1 steps, oldest first (the last
+        one applied, then those still queued in the drives), for a push that starts from
+        ``torque`` (N·m, the push torque already applied and queued)."""
+        n = self.spec.delay_steps + 1
+        return deque([torque] * n, maxlen=n)
 
-    def queued_speed_gain(self, q_knee: float) -> float:
-        """Body speed (m/s) the push torques queued in the drives add beyond the measured
-        acceleration: their excess over the last applied one, two knees on the lifted mass."""
-        sent = self.push_sent
+    def queued_speed_gain(self, q_knee: float, sent: deque[float]) -> float:
+        """Body speed (m/s) the push torques queued in the drives (``sent``,
+        :meth:`push_queue`) add beyond the measured acceleration: their excess over the last
+        applied one, two knees on the lifted mass."""
         if len(sent) < 2:
             return 0.0
         last = sent[0]
@@ -269,15 +270,16 @@ class CommandTiming:
         jac = -kinematics.dlength_dknee(self.spec, q_knee)  # m/rad
         return 2.0 * excess / (jac * self.spec.lifted_mass) * self.dt
 
-    def push_state(self, s: State, az: float) -> tuple[float, float]:
+    def push_state(self, s: State, az: float, sent: deque[float]) -> tuple[float, float]:
         """(mean knee angle rad, body vertical speed m/s) when a push command acts,
-        ``cut_lead`` s ahead (the measured ones without delay or lag)."""
+        ``cut_lead`` s ahead (the measured ones without delay or lag); ``sent``: the push
+        torques sent (:meth:`push_queue`)."""
         q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
         lead = self.cut_lead
         if not lead:
             return q_knee, s.base_vz
         q_knee += 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * lead
-        return q_knee, s.base_vz + az * lead + self.queued_speed_gain(q_knee)
+        return q_knee, s.base_vz + az * lead + self.queued_speed_gain(q_knee, sent)
 
     def hip_state(self, s: State) -> tuple[float, list[float]]:
         """(pitch rad, knee angles rad) predicted to when a command sent now acts."""

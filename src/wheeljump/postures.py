@@ -94,3 +94,9 @@ class HeightTrajectory:
     def accel(self, t: float) -> float:
         """Length acceleration (m/s^2)."""
         return kinematics.quintic_accel(self.start, self.start_rate, self.end, self.duration, t - self.t0)
+
+    def then(self, end: float, t: float, duration: float) -> HeightTrajectory:
+        """A change from this trajectory's length at ``t`` (s) to ``end`` (m), at rest, over
+        ``duration`` (s) from ``t``."""
+        current, _ = self.at(t)
+        return HeightTrajectory(current, end, t, duration)

@@ -25,8 +25,10 @@ from typing import TYPE_CHECKING
 from wheeljump.trajectory import LANDING, STANCE
 
 if TYPE_CHECKING:
-    from wheeljump.controller import Controller, ControllerConfig, JumpPlan, State
+    from wheeljump.controller import Controller
+    from wheeljump.jump_plan import ControllerConfig, JumpPlan
     from wheeljump.moving import RunUp
+    from wheeljump.sensors import State
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,124 @@
+"""What the controller is given: its config (gains and timings) and the plan of a jump. No MuJoCo.
+
+A :class:`JumpPlan` (made by :mod:`wheeljump.plans`) names the push profile
+(:mod:`wheeljump.profiles`), the flight law (:mod:`wheeljump.flight`) and the landing law
+(:mod:`wheeljump.landing`) of one jump, its postures and what it knows of its nominal robot;
+it carries the :class:`ControllerConfig` the controller runs it with.
+:func:`similar_gains` scales the config's joint gains to a smaller robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
+
+from wheeljump import balance
+from wheeljump.flight import StiffTuckFlight
+from wheeljump.landing import CompliantLanding
+from wheeljump.robot import DEFAULT_ROBOT, RobotSpec
+
+if TYPE_CHECKING:
+    from wheeljump.laws import FlightLaw, LandingLaw
+    from wheeljump.profiles import PushProfile
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Gains and timings of the phase machine and its laws (named, documented constants)."""
+
+    hip_kp: float = 150.0  # N·m/rad
+    hip_kd: float = 3.0  # N·m·s/rad
+    knee_kp: float = 300.0  # N·m/rad
+    knee_kd: float = 5.0  # N·m·s/rad
+    landing_knee_kp: float = 60.0  # N·m/rad, compliant legs at touchdown (overdamped)
+    landing_knee_kd: float = 8.0  # N·m·s/rad
+    stance_length: float = 0.30  # m, leg length when standing
+    squat_time: float = 0.5  # s, duration of a stance height change (minimum jerk)
+    settle_time: float = 0.1  # s, balance before the squat starts
+    hold_time: float = 0.1  # s, hold at the take-off posture before the push
+    tuck_time: float = 0.08  # s, tuck start length -> tuck length (quintic from the
+    # extension rate at the tuck start; longer tucks overshoot into the straight-leg stop)
+    extension_ratio: float = 0.9  # after the push, the knees stay passive until the leg
+    # reaches this fraction of its reach (or stops extending); then the tuck starts
+    extend_time: float = 0.10  # s, tuck length -> landing length, started at the apex
+    landing_hold_time: float = 0.4  # s, compliant hold after touchdown before rising
+    liftoff_force: float = 1.0  # N, both wheels below this: airborne
+    touchdown_force: float = 5.0  # N, either wheel above this after the apex: touchdown
+    knee_torque_rate_limit: float | None = None  # N·m/s, knee command slew of the
+    # slew-limited flight laws (smooth plans), from push start to touchdown; None: no limit
+    smooth_flight_knee_kp: float = 40.0  # N·m/rad, flight knee gains of smooth plans: soft
+    smooth_flight_knee_kd: float = 1.0  # N·m·s/rad  (the feed-forward does the tracking)
+    brake_time: float = 0.05  # s, smooth plans: stop the leg's extension after lift-off
+    flight_spin_time: float = 0.05  # s, time constant of the wheels' spin hold in a rolling flight
+    reach_ratio: float = 0.97  # the braking leg stays within this fraction of its reach
+    balance: balance.BalanceConfig = field(default_factory=balance.BalanceConfig)
+
+
+@dataclass(frozen=True)
+class JumpPlan:
+    """Everything the controller needs to jump (made by :mod:`plans`).
+
+    The profile and the laws keep the state of the jump they drive (reset when
+    their phase starts): run one jump of a plan at a time.
+    """
+
+    squat_length: float  # m, take-off posture
+    tuck_length: float  # m, leg length at the top of the flight
+    landing_length: float  # m, leg length at touchdown
+    profile: PushProfile
+    flight: FlightLaw = field(default_factory=StiffTuckFlight)
+    landing: LandingLaw = field(default_factory=CompliantLanding)
+    tuck_time: float | None = None  # s, flight tuck duration (None: the config's)
+    config: ControllerConfig = field(default_factory=ControllerConfig)  # the controller's
+    flight_apex: float | None = None  # m, the wheels' apex this plan reaches on the nominal robot
+    # (predicted as in flight, flight.SmoothTuckFlight); the tuck is trimmed by a robot's
+    # difference from it. None: the plan's tuck, untrimmed.
+    descent_delay: float = 0.0  # s the legs hold the tuck after the apex before the landing's
+    # descent (a rolling jump over an obstacle: until the wheels are past it; moving.Crossing)
+    apex_drift: tuple[tuple[float, float], ...] | None = None  # (s after lift-off, m): the
+    # nominal robot's predicted apex less ``flight_apex`` at its re-trims (Controller.apex_track);
+    # a robot's flight re-trims to them. None: one trim, at the brake's end.
+    cut_share: float | None = None  # the nominal robot's momentum per unit of body speed in the
+    # push (Controller.cut_share): a robot that carries another share pushes on to a body speed
+    # scaled by the ratio (the cut on the momentum). None: the cut on the body's speed alone.
+    push_rate_ratio: float | None = None  # the nominal robot's body speed per unit of the leg's
+    # extension rate in the push (estimation.ApexEstimate.push_ratio): a robot with another one
+    # has other links, and its flight's apex predictions scale the leg's motion by the ratio.
+    # None: the spec's links.
+    tracking_carry: float = 0.0  # the share of the leg's tracking error (measured less the
+    # tuck's reference) the flight's trims expect still there at the apex (flight.SmoothTuckFlight):
+    # 1 for an error that stays (a joint's friction), 0 for one the drive's PD takes out in time
+
+
+JOINT_GAINS = (  # the joint PD gains of ControllerConfig: (stiffnesses, dampings)
+    ("hip_kp", "knee_kp", "landing_knee_kp", "smooth_flight_knee_kp"),
+    ("hip_kd", "knee_kd", "landing_knee_kd", "smooth_flight_knee_kd"),
+)
+
+
+def similar_gains(spec: RobotSpec, cfg: ControllerConfig) -> ControllerConfig:
+    """``cfg`` with its joint PD gains, tuned on the default robot, scaled down to a smaller
+    ``spec`` by dynamic similarity (as the balance's weights, ``balance.lqr_weights``): with
+    the robot's mass ``M`` and leg reach ``L`` against the default robot's ``M0``, ``L0``, a
+    torque scales by ``M L``, a time by ``sqrt(L)``; so a stiffness (N·m/rad) by
+    ``M L / (M0 L0)`` and a damping (N·m·s/rad) by that times ``sqrt(L / L0)``, each at most 1.
+    The default robot's gains are unchanged, and so are a larger robot's.
+
+    With the default robot's gains on Upkie (5.3 kg, 0.34 m) the drives' PD, run at the
+    physics rate, was within a factor 1.3 of its knee damping from going unstable: robots
+    15-20 % lighter than its spec chattered between the torque limits and fell in the
+    stance (its knee damping 5 N·m·s/rad; scaled 2.4). Scaled up, TITA's (27.7 kg, 3.1-3.2x)
+    landed stiffer than its motors (60 N·m, not the 113 similarity would give it) could
+    hold: no feasible landing in the first 20 trials at 0.35 m, where the default robot's
+    gains land every height of its library."""
+    mass = spec.total_mass / DEFAULT_ROBOT.total_mass
+    length = spec.max_length / DEFAULT_ROBOT.max_length
+    stiffness, damping = min(1.0, mass * length), min(1.0, mass * length**1.5)
+    if stiffness == 1.0 and damping == 1.0:
+        return cfg
+    kps, kds = JOINT_GAINS
+    scaled = {k: stiffness * getattr(cfg, k) for k in kps} | {k: damping * getattr(cfg, k) for k in kds}
+    return replace(cfg, **scaled)
+
+
+__all__ = ["JOINT_GAINS", "ControllerConfig", "JumpPlan", "similar_gains"]

@@ -1,0 +1,34 @@
+"""What the controller sees at one control step: a snapshot of the robot's sensors. No MuJoCo here.
+
+A plant (the simulator, another simulator, a real robot's interface) reads its sensors into a
+:class:`State` every control period; the controller turns it into six drive commands
+(:mod:`wheeljump.commands`). The snapshot holds only what a robot measures: the IMU's pitch and
+yaw and their rates, the body's vertical speed, the joints' encoders and the wheels' contact
+forces.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(slots=True)
+class State:
+    """What the controller sees at one control step (sensor readings, SI)."""
+
+    t: float = 0.0  # s
+    pitch: float = 0.0  # rad, positive tilts the top forward
+    pitch_rate: float = 0.0  # rad/s
+    yaw: float = 0.0  # rad
+    yaw_rate: float = 0.0  # rad/s
+    base_vz: float = 0.0  # m/s, body vertical speed (world)
+    q_hip: tuple[float, float] = (0.0, 0.0)  # rad (left, right)
+    dq_hip: tuple[float, float] = (0.0, 0.0)
+    q_knee: tuple[float, float] = (0.0, 0.0)
+    dq_knee: tuple[float, float] = (0.0, 0.0)
+    q_wheel: tuple[float, float] = (0.0, 0.0)
+    dq_wheel: tuple[float, float] = (0.0, 0.0)
+    wheel_force: tuple[float, float] = (0.0, 0.0)  # N, normal contact force on each wheel
+
+
+__all__ = ["State"]
