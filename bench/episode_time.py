@@ -33,17 +33,19 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from wheeljump import botp, plans, robot, sim
+from wheeljump import plans, robot, sim
+from wheeljump.botp._space import to_params, warm_start
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.files import dumps_json, write_json_atomic
+from wheeljump.mujoco_plant import MujocoPlant
 
 HEIGHT = 0.3  # m, desired wheel clearance of the timed jumps
 WINDOW = 10  # episodes per window of the growth test
 
 
 def _botp_warm_start(spec: robot.RobotSpec, height: float) -> JumpPlan:
-    x = botp.warm_start(spec, "sigmoid")[0]
-    return plans.botp_plan(spec, botp.to_params(spec, height, "sigmoid", x))
+    x = warm_start(spec, "sigmoid")[0]
+    return plans.botp_plan(spec, to_params(spec, height, "sigmoid", x))
 
 
 PLANS: dict[str, Callable[[robot.RobotSpec, float], JumpPlan]] = {
@@ -57,7 +59,7 @@ def replay_ms(
     spec: robot.RobotSpec, cfg: ControllerConfig, inputs: list[np.ndarray], repeats: int
 ) -> tuple[float, float]:
     """Median (wall, CPU) time (ms) of ``mj_step`` alone over the recorded actuator inputs."""
-    s = sim.Simulator(spec)
+    s = MujocoPlant(spec)
     walls, cpus = [], []
     for _ in range(repeats):
         s.reset(cfg.stance_length)

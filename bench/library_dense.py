@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 from wheeljump import botp, library, robot
+from wheeljump.botp._settings import DEFAULT_TRIALS
 from wheeljump.files import write_json_atomic
 
 
@@ -56,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--heights", default="0.20:0.50:0.05")
     ap.add_argument("--step", type=float, default=library.CHECK_STEP)
-    ap.add_argument("--trials", type=int, default=botp.DEFAULT_TRIALS)
+    ap.add_argument("--trials", type=int, default=DEFAULT_TRIALS)
     ap.add_argument("--modes", nargs="+", default=["continuation", "independent"])
     ap.add_argument("--out", default="bench/results")
     a = ap.parse_args(argv)

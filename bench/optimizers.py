@@ -5,7 +5,7 @@
                                [--optimizers botp tpe ...] [--out bench/results]
 
 Every optimizer minimises the same objective on the default robot, sigmoid profile and
-the same budget: the objective of a plan is ``botp.evaluate(spec, h, params).objective``
+the same budget: the objective of a plan is ``botp._objective.evaluate(spec, h, params).objective``
 (squared relative height error plus the weighted knee energy), its feasibility
 ``Evaluation.feasible`` (torque step, landing, knee range). The optimizers
 (:data:`OPTIMIZERS`):
@@ -25,10 +25,10 @@ the same budget: the objective of a plan is ``botp.evaluate(spec, h, params).obj
 - ``tpe``: Optuna's TPESampler (defaults, with the constraints), ``cmaes``: CmaEsSampler
   (defaults; no constraints), ``random``: RandomSampler.
 
-All but ``botp`` search the full raw space ``botp.search_space(spec, profile, narrowed=False)``
+All but ``botp`` search the full raw space ``botp._space.search_space(spec, profile, narrowed=False)``
 with no warm start. Counted per run: the first (feasible) trial with |height error| <= 0.5 %
-and <= 0.2 %, the answer (the rule of ``botp.best_trial``: the feasible trial of least
-objective among those within ``botp.TOLERANCE`` of the height, else among all feasible ones),
+and <= 0.2 %, the answer (the rule of ``botp._policy.best_trial``: the feasible trial of least
+objective among those within ``botp._settings.TOLERANCE`` of the height, else among all feasible ones),
 its height error and knee energy, the wall time, and the optimizer's overhead per trial (wall
 time minus the time inside ``to_params`` + ``evaluate``; for ``botp*`` it also holds the
 SQLite storage and the replay of the answer, as shipped).
@@ -58,6 +58,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core per optimizer, before 
 import numpy as np
 
 from wheeljump import botp, robot
+from wheeljump.botp._objective import Evaluation, evaluate
+from wheeljump.botp._settings import TOLERANCE
+from wheeljump.botp._space import search_space, to_params
+from wheeljump.botp._storage import quiet_optuna
 from wheeljump.files import dumps_json, write_json_atomic, write_text_atomic
 
 HEIGHTS = (0.2, 0.3, 0.4)  # m
@@ -84,17 +88,17 @@ OPTIMIZERS = {
 
 # ---------------------------------------------------------------- the shared objective
 class Evaluator:
-    """The one objective every peer calls: raw searched values -> ``botp.evaluate``."""
+    """The one objective every peer calls: raw searched values -> ``botp._objective.evaluate``."""
 
     def __init__(self, spec: robot.RobotSpec, height: float) -> None:
         self.spec, self.height = spec, height
-        self.space = botp.search_space(spec, PROFILE, narrowed=False)
+        self.space = search_space(spec, PROFILE, narrowed=False)
         self.records: list[dict[str, Any]] = []
         self.eval_s = 0.0
 
-    def __call__(self, x: dict[str, float]) -> botp.Evaluation:
+    def __call__(self, x: dict[str, float]) -> Evaluation:
         t0 = time.perf_counter()
-        ev = botp.evaluate(self.spec, self.height, botp.to_params(self.spec, self.height, PROFILE, x))
+        ev = evaluate(self.spec, self.height, to_params(self.spec, self.height, PROFILE, x))
         self.eval_s += time.perf_counter() - t0
         self.records.append(
             {
@@ -107,8 +111,8 @@ class Evaluator:
         return ev
 
 
-def answer(records: list[dict[str, Any]], tolerance: float = botp.TOLERANCE) -> dict[str, Any] | None:
-    """The record ``botp.best_trial`` would answer with (None without a feasible trial)."""
+def answer(records: list[dict[str, Any]], tolerance: float = TOLERANCE) -> dict[str, Any] | None:
+    """The record ``botp._policy.best_trial`` would answer with (None without a feasible trial)."""
     ok = [r for r in records if r["feasible"]]
     close = [r for r in ok if abs(r["height_error"]) <= tolerance]
     pool = close or ok
@@ -234,7 +238,7 @@ def _run_botp(spec, height: float, seed: int, trials: int, variant: str) -> dict
 def _run_optuna(spec, height: float, seed: int, trials: int, variant: str) -> dict[str, Any]:
     import optuna
 
-    botp.quiet_optuna(optuna)
+    quiet_optuna(optuna)
     ev = Evaluator(spec, height)
     constrained = variant == "tpe"
     if variant == "tpe":

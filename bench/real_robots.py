@@ -58,7 +58,7 @@ OTHER_BUILD: dict[str, dict[str, Any]] = {
     },
 }
 SHARES = (0.25, 0.50, 0.75)  # of the reachable clearance range
-LEAST_CLEARANCE = plans.LEAST_CLEARANCE  # m, the least jump
+LEAST_CLEARANCE = reach.LEAST_CLEARANCE  # m, the least jump
 PUSH_PER_MASS = 1.0 / 7.8  # N·s per kg: 1 N·s on the default 7.8 kg robot
 STAND_TIME = 5.0  # s, as `wheeljump stand`'s default
 WJBD_TOLERANCE = 0.05  # |height error| of an accepted W-JBD jump

@@ -27,7 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from wheeljump import botp, library, metrics, plans, pool, robot, sim
+from wheeljump import botp, library, metrics, planning, plans, pool, robot, sim
+from wheeljump.botp._settings import DEFAULT_TRIALS
 from wheeljump.files import write_json_atomic
 
 HEIGHTS = (0.2, 0.3, 0.4, 0.5)  # m
@@ -49,7 +50,7 @@ def row(method: str, height: float, m: metrics.JumpMetrics, **extra) -> dict:
 
 def baseline(method: str, height: float) -> dict:
     spec = robot.RobotSpec()
-    tr = sim.jump(spec, plans.resolve(spec, height, method))
+    tr = sim.jump(spec, planning.resolve(spec, height, method))
     return row(method, height, metrics.jump_metrics(tr, height))
 
 
@@ -99,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--library", default=str(LIBRARY))
     ap.add_argument("--step", type=float, default=0.0025, help="m between library heights (0: none)")
     ap.add_argument("--botp", choices=("optimize", "library", "none"), default="optimize")
-    ap.add_argument("--trials", type=int, default=botp.DEFAULT_TRIALS)
+    ap.add_argument("--trials", type=int, default=DEFAULT_TRIALS)
     ap.add_argument("--storage", default=None, help="Optuna storage of the BOTP studies")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", default="bench/results")

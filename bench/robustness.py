@@ -52,6 +52,7 @@ import numpy as np
 from wheeljump import botp, metrics, plans, profiles, robot, sim
 from wheeljump import robustness as rb
 from wheeljump.files import write_json_atomic
+from wheeljump.plant import Disturbance
 
 HEIGHTS = (0.2, 0.3, 0.4)  # m
 LOOP_HEIGHT = 0.3  # m, closed vs open loop and the sensitivity fit
@@ -60,7 +61,7 @@ SAMPLES = 500  # perturbed robots per height and plan
 MAX_P95, MAX_MEDIAN, MIN_LANDED, MAX_ROBUST_RATIO = 0.03, 0.01, 0.99, 0.7  # acceptance
 
 
-def draws(spec: robot.RobotSpec, plant: robot.RobotSpec, dist: sim.Disturbance) -> dict:
+def draws(spec: robot.RobotSpec, plant: robot.RobotSpec, dist: Disturbance) -> dict:
     """The perturbation of one robot as numbers (relative changes, log factor, steps, stds)."""
     n, q = spec, plant
     rel = lambda a, b: a / b - 1.0  # noqa: E731
@@ -184,7 +185,7 @@ def at_nominal_delay(spec: robot.RobotSpec, pert: rb.Perturbation, args, url: st
             res = botp.optimize(spec, h, settings, url)
             params, landing = res.params, "hard"
             if args.landing == "soft":  # as `wheeljump optimize` ships (--robust: on its robots)
-                robots = settings.landing_robots(spec)
+                robots = botp.landing_robots(spec, settings)
                 soft = botp.optimize_landing(spec, h, res.params, seed=0, robots=robots)
                 if soft.params is not None:
                     params, landing = soft.params, "soft"

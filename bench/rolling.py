@@ -49,6 +49,8 @@ from wheeljump import botp, crossing, library, metrics, moving, perturbations, p
 from wheeljump import robustness as rb
 from wheeljump.errors import InputError
 from wheeljump.files import write_json_atomic
+from wheeljump.plant import Disturbance
+from wheeljump.rolling import flat_run
 
 MARGIN = moving.DEFAULT_MARGIN  # m
 STAND_SPEEDS = (0.5, 1.0, 1.5)  # m/s
@@ -94,7 +96,7 @@ def plan_row(
     """The jump over the scene's first feature, planned (and flown) on the nominal robot."""
     c = moving.first_crossing(sc, speed, MARGIN, spec.gravity, spec.wheel.radius)
     assert c is not None
-    make_plan = make_plan or (lambda h: plans.resolve(spec, h, "wjbd"))
+    make_plan = make_plan or (lambda h: plans.wjbd_plan(spec, h))
     return crossing.plan_over(spec, make_plan, speed, sc, c, reach.reachable_max(spec), make_run)
 
 
@@ -103,10 +105,10 @@ def fly_row(
     o: crossing.Overpass,
     sc: scene.Scene,
     plant: robot.RobotSpec | None = None,
-    disturbance: sim.Disturbance = sim.Disturbance(),
+    disturbance: Disturbance = Disturbance(),
 ) -> dict:
     """The planned jump ``o`` (its nominal flight, or flown again by ``plant``)."""
-    if plant is None and disturbance == sim.Disturbance():
+    if plant is None and disturbance == Disturbance():
         tr, run_up = o.trajectory, o.run_up
     else:
         tr, run_up = crossing.fly_over(spec, o, sc, plant, disturbance)
@@ -178,12 +180,12 @@ def drive_rows(samples: int, seed: int, library_path: str | None = None) -> list
     pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
     plants = perturbations.robots(spec, pert, samples, seed)
     lib = library.load(library_path, spec) if library_path else None
-    train = botp.Settings(ranges=rb.drive_ranges(), robust_samples=ROBUST_TAKEOFF_ROBOTS).robots(spec)
+    train = botp.robots(spec, botp.Settings(ranges=rb.drive_ranges(), robust_samples=ROBUST_TAKEOFF_ROBOTS))
     rows = []
     for s in STEP_HEIGHTS:
         sc = scene.parse((f"{s}@1.0",))
         top = reach.reachable_max(spec)
-        methods = [("wjbd", lambda h: plans.resolve(spec, h, "wjbd"), None, top, ())]
+        methods = [("wjbd", lambda h: plans.wjbd_plan(spec, h), None, top, ())]
         if lib is not None and lib.runs is not None:
             from_lib = (lambda h, lb=lib: plans.botp_plan(spec, lb.params_at(spec, h)), lib.runs)
             methods.append(("library", *from_lib, min(top, lib.range[1]), ()))
@@ -243,7 +245,7 @@ def speed_effect_rows(path: str) -> list[dict]:
             if v == 0.0:
                 tr = sim.jump(spec, plan)
             else:
-                tr = sim.flat_run(spec, plan, v)[0]
+                tr = flat_run(spec, plan, v)[0]
             m = metrics.jump_metrics(tr, h)
             rows.append(
                 {

@@ -37,11 +37,13 @@ import numpy as np
 
 from wheeljump import botp, plans, reach, robot
 from wheeljump import robustness as rb
+from wheeljump.botp._landing import LANDING_ROBUST_TRIALS
+from wheeljump.botp._settings import LANDING_ROBUST_SAMPLES
 from wheeljump.files import write_json_atomic
 
 DEFAULT_HEIGHTS = (0.2, 0.3, 0.4, 0.5)  # m
 ROBOTS_DIR = Path(__file__).resolve().parents[1] / "tests" / "data"  # upkie.toml, tita.toml
-MIN_HEIGHT = 0.05  # m, the least jump (plans.check_height)
+MIN_HEIGHT = 0.05  # m, the least jump (reach.LEAST_CLEARANCE)
 
 
 def spec_and_heights(name: str) -> tuple[robot.RobotSpec, list[float]]:
@@ -95,7 +97,7 @@ def on_drives(args, url: str) -> list[dict]:
         if res.params is None:
             continue
         k = args.landing_robust_samples
-        training = botp.Settings(robust_samples=k, ranges=rb.drive_ranges(), seed=0).robots(spec)
+        training = botp.robots(spec, botp.Settings(robust_samples=k, ranges=rb.drive_ranges(), seed=0))
         lr = botp.optimize_landing(spec, h, res.params, args.landing_trials, seed=0, robots=training)
         row: dict = {"height": h, "landing_robust_samples": k}
         if lr.params is not None and lr.metrics is not None:
@@ -136,7 +138,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap.add_argument("--landing-trials", type=int, default=None, help="default: botp's for the study")
     ap.add_argument("--drives-samples", type=int, default=0)
     ap.add_argument("--workers", type=int, default=rb.default_workers())
-    ap.add_argument("--landing-robust-samples", type=int, default=botp.LANDING_ROBUST_SAMPLES)
+    ap.add_argument("--landing-robust-samples", type=int, default=LANDING_ROBUST_SAMPLES)
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = ap.parse_args(argv)
     t_all = time.perf_counter()
@@ -188,7 +190,7 @@ def main(argv: list[str] | None = None) -> dict:
         "machine": f"{platform.node()}, Python {platform.python_version()}",
         "trials": args.trials,
         "landing_trials": args.landing_trials or botp.LANDING_TRIALS,
-        "landing_robust_trials": args.landing_trials or botp.LANDING_ROBUST_TRIALS,
+        "landing_robust_trials": args.landing_trials or LANDING_ROBUST_TRIALS,
         "rows": rows,
         "drives": {"samples": args.drives_samples, "rows": drives},
         "wall_time": time.perf_counter() - t_all,

@@ -16,6 +16,7 @@ import numpy as np
 from wheeljump import robot, sim
 from wheeljump.controller import Controller, ControllerConfig
 from wheeljump.files import dumps_json, write_json_atomic
+from wheeljump.mujoco_plant import MujocoPlant
 
 
 def main() -> None:
@@ -25,7 +26,7 @@ def main() -> None:
     ap.add_argument("--move-time", type=float, default=1.0)
     a = ap.parse_args()
     spec = robot.RobotSpec()
-    simulator = sim.Simulator(spec)
+    simulator = MujocoPlant(spec)
     simulator.reset(a.high)
     ctrl = Controller(spec, dataclasses.replace(ControllerConfig(), stance_length=a.high))
     t_down, t_up = 0.5, 1.0 + a.move_time

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import pytest
 
-from wheeljump import botp, plans, profiles, robot
+from wheeljump import botp, plans, profiles, reach, robot
 from wheeljump.errors import EXIT_INPUT, InputError
 
 CLI = [sys.executable, "-m", "wheeljump.cli"]
@@ -571,7 +571,7 @@ SPEC = robot.RobotSpec()
 @pytest.mark.parametrize("height", [float("nan"), float("inf"), -1.0, 0.0, 2.0, "0.3", None])
 def test_check_height_refuses(height):
     with pytest.raises(InputError, match=r"height must be a clearance in \[0\.05, "):
-        plans.check_height(SPEC, height)
+        reach.check_height(SPEC, height)
 
 
 @pytest.mark.parametrize(

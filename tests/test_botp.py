@@ -12,9 +12,14 @@ from pathlib import Path
 import optuna
 import pytest
 
-from wheeljump import botp, plans, robot
+from wheeljump import botp, plans, robot, wjbd
+from wheeljump.botp._objective import evaluate
+from wheeljump.botp._policy import polish_step
+from wheeljump.botp._settings import ENERGY_WEIGHT, MAX_FAILED_IN_A_ROW, MAX_TORQUE_STEP, TOLERANCE
+from wheeljump.botp._space import search_space, to_params, tuck_floor, warm_start
 from wheeljump.botp._storage import storage_lock
 from wheeljump.botp._workers import DUPLICATE_ATTR, SLOTS_ATTR, _claim, _take_slot
+from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
@@ -46,26 +51,26 @@ def _n_complete(url: str, name: str) -> int:
 def test_search_space_stays_within_the_spec():
     spec = RobotSpec()
     for profile in ("sigmoid", "spline"):
-        space = botp.search_space(spec, profile)
+        space = search_space(spec, profile)
         assert space["tuck_length"][0] >= spec.leg.min_length
         assert space["squat_length"][1] < spec.max_length
         for lo, hi in space.values():
             assert lo < hi
-        for x in botp.warm_start(spec, profile):
+        for x in warm_start(spec, profile):
             assert set(x) == set(space)
             assert all(space[k][0] <= v <= space[k][1] for k, v in x.items())
         # a robust study adds the carry and tucks no deeper than the trim's floor (what it ships)
-        robust = botp.search_space(spec, profile, robust=True)
-        floor = botp.tuck_floor(spec)
+        robust = search_space(spec, profile, robust=True)
+        floor = tuck_floor(spec)
         assert spec.leg.min_length < floor < space["tuck_length"][1]
         tucks = {"tuck_length": (floor, space["tuck_length"][1])}
         assert robust == space | tucks | {"tracking_carry": (0.0, 1.0)}
-        for x in botp.warm_start(spec, profile, robust=True):
+        for x in warm_start(spec, profile, robust=True):
             assert set(x) == set(robust) and 0.0 < x["tracking_carry"] < 1.0
             assert all(robust[k][0] <= v <= robust[k][1] for k, v in x.items())
-            assert botp.to_params(spec, 0.3, profile, x).tracking_carry == x["tracking_carry"]
+            assert to_params(spec, 0.3, profile, x).tracking_carry == x["tracking_carry"]
     # the sigmoid's steepest rise stays within the slew limit of smooth plans
-    top = botp.search_space(spec, "sigmoid")["steepness"][1]
+    top = search_space(spec, "sigmoid")["steepness"][1]
     assert spec.actuators.knee_torque_limit * 10 * top / 4 <= plans.SMOOTH_TORQUE_RATE + 1e-9
 
 
@@ -74,19 +79,19 @@ def test_the_default_robot_keeps_the_space_botp_was_tuned_on():
     spec = RobotSpec()
     steep = min(20.0, 0.4 * plans.SMOOTH_TORQUE_RATE / spec.actuators.knee_torque_limit)
     legs = {"squat_length": (0.13, 0.30), "tuck_length": (0.10, 0.30), "tuck_time": (0.06, 0.35)}
-    assert botp.search_space(spec, "sigmoid") == {
+    assert search_space(spec, "sigmoid") == {
         "speed_ratio": (-0.2, 0.2),
         "steepness": (2.0, steep),
         **legs,
     }
-    assert list(botp.search_space(spec, "sigmoid")) == ["speed_ratio", "steepness", *legs]
-    assert botp.search_space(spec, "spline", narrowed=False) == {
+    assert list(search_space(spec, "sigmoid")) == ["speed_ratio", "steepness", *legs]
+    assert search_space(spec, "spline", narrowed=False) == {
         "takeoff_speed": (1.0, 5.0),
         **{f"knot{i}": (0.2, 1.0) for i in range(1, 5)},
         "duration": (0.04, 0.20),
         **legs,
     }
-    assert botp.warm_start(spec, "sigmoid") == [
+    assert warm_start(spec, "sigmoid") == [
         {"speed_ratio": 0.0, "steepness": 8.0, "squat_length": 0.20, "tuck_length": 0.20, "tuck_time": 0.08},
         {
             "speed_ratio": 0.0,
@@ -96,7 +101,7 @@ def test_the_default_robot_keeps_the_space_botp_was_tuned_on():
             "tuck_time": 0.20,
         },
     ]
-    assert botp.warm_start(spec, "spline")[0] == {
+    assert warm_start(spec, "spline")[0] == {
         "speed_ratio": 0.0,
         "knot1": 0.6,
         "knot2": 0.9,
@@ -126,23 +131,23 @@ def test_the_search_space_follows_the_robot(robot_file):
     spec = robot.load(path) if path else _long_legs()
     for profile in ("sigmoid", "spline"):
         for narrowed in (True, False):
-            space = botp.search_space(spec, profile, narrowed)
+            space = search_space(spec, profile, narrowed)
             assert all(lo < hi for lo, hi in space.values()), space
             assert spec.leg.min_length <= space["tuck_length"][0]
             assert space["squat_length"][1] < spec.max_length
-        space = botp.search_space(spec, profile)
-        for x in botp.warm_start(spec, profile):
+        space = search_space(spec, profile)
+        for x in warm_start(spec, profile):
             assert set(x) == set(space)
             assert all(space[k][0] <= v <= space[k][1] for k, v in x.items()), (x, space)
-        height = 0.5 * plans.reachable_max(spec)
-        for x in botp.warm_start(spec, profile):  # plans the controller accepts
-            plans.check_params(spec, botp.to_params(spec, height, profile, x))
-    top = botp.search_space(spec, "sigmoid")["tuck_time"][0]
+        height = 0.5 * wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
+        for x in warm_start(spec, profile):  # plans the controller accepts
+            plans.check_params(spec, to_params(spec, height, profile, x))
+    top = search_space(spec, "sigmoid")["tuck_time"][0]
     speed = spec.actuators.joint_speed_limit
     if speed < float("inf"):  # the fastest tuck keeps the knee within its speed limit
         from wheeljump import kinematics
 
-        lo, hi = botp.search_space(spec, "sigmoid")["tuck_length"]
+        lo, hi = search_space(spec, "sigmoid")["tuck_length"]
         travel = kinematics.knee_angle(spec, lo) - kinematics.knee_angle(spec, hi)
         assert kinematics.MIN_JERK_PEAK * travel / top <= speed * 1.01
 
@@ -163,10 +168,10 @@ def test_a_study_whose_trials_all_fail_stops_with_one_line(tmp_path, monkeypatch
     trials = optuna.load_study(
         study_name=botp.study_name(RobotSpec(), HEIGHT, "sigmoid"), storage=url
     ).get_trials()
-    assert len(trials) == botp.MAX_FAILED_IN_A_ROW
+    assert len(trials) == MAX_FAILED_IN_A_ROW
     assert {t.state for t in trials} == {optuna.trial.TrialState.FAIL}
     err = capsys.readouterr().err
-    assert "Traceback" not in err and len(err.strip().splitlines()) == botp.MAX_FAILED_IN_A_ROW
+    assert "Traceback" not in err and len(err.strip().splitlines()) == MAX_FAILED_IN_A_ROW
 
 
 def _falls_mostly(spec, height, p, energy_weight, robots=()):
@@ -254,24 +259,24 @@ def test_polish_step_is_the_ballistic_newton_step():
         params = {"speed_ratio": 0.02, "steepness": 8.0}
         user_attrs = {"result": {"metrics": {"height_error": 0.0404}}}  # 4.04 % too high
 
-    x = botp.polish_step(T, botp.TOLERANCE)
+    x = polish_step(T, TOLERANCE)
     assert (1 + x["speed_ratio"]) == pytest.approx(1.02 / 1.0404**0.5, rel=1e-12)
     assert x["steepness"] == 8.0
     T.user_attrs = {"result": {"metrics": {"height_error": 0.0001}}}
-    assert botp.polish_step(T, botp.TOLERANCE) is None  # already within tolerance / 2
+    assert polish_step(T, TOLERANCE) is None  # already within tolerance / 2
 
 
 def test_the_model_warm_start_lands_near_the_height():
     """The W-JBD-derived plan (ratio 0) is within 10 % and lands: the model narrows the search."""
     spec = RobotSpec()
-    x = botp.warm_start(spec, "sigmoid")[0]
-    ev = botp.evaluate(spec, HEIGHT, botp.to_params(spec, HEIGHT, "sigmoid", x))
+    x = warm_start(spec, "sigmoid")[0]
+    ev = evaluate(spec, HEIGHT, to_params(spec, HEIGHT, "sigmoid", x))
     assert ev.metrics.landed and ev.feasible
     assert abs(ev.metrics.height_error) < 0.10
-    assert ev.metrics.max_torque_step <= botp.MAX_TORQUE_STEP
+    assert ev.metrics.max_torque_step <= MAX_TORQUE_STEP
     assert ev.objective == pytest.approx(
         ev.metrics.height_error**2
-        + botp.ENERGY_WEIGHT * ev.metrics.energy / (spec.total_mass * spec.gravity * HEIGHT),
+        + ENERGY_WEIGHT * ev.metrics.energy / (spec.total_mass * spec.gravity * HEIGHT),
         rel=1e-12,
     )
 
@@ -285,9 +290,9 @@ def test_an_answer_that_tucks_to_the_shortest_leg_is_moved_up_to_the_trims_floor
 
     spec, height = RobotSpec(), 0.4
     settings = botp.Settings()
-    x = {**botp.warm_start(spec, "sigmoid")[1], "tuck_length": spec.leg.min_length}
-    p = botp.to_params(spec, height, "sigmoid", x)
-    low = botp.evaluate(spec, height, p)
+    x = {**warm_start(spec, "sigmoid")[1], "tuck_length": spec.leg.min_length}
+    p = to_params(spec, height, "sigmoid", x)
+    low = evaluate(spec, height, p)
     assert low.feasible
     q, m, sims = keep_trim_reserve(spec, height, low.metrics.wheel_clearance, low.params, settings)
     floor = tuck_floor(spec)
@@ -297,7 +302,7 @@ def test_an_answer_that_tucks_to_the_shortest_leg_is_moved_up_to_the_trims_floor
     assert q.takeoff_speed > p.takeoff_speed  # a shorter tuck lifts the wheels less: a faster take-off
     assert m.wheel_clearance == pytest.approx(low.metrics.wheel_clearance, rel=RESERVE_TOLERANCE)
     assert m.landed and q.flight_apex is not None and q.cut_share is not None
-    assert botp.evaluate(spec, height, q).feasible
+    assert evaluate(spec, height, q).feasible
     high = replace(low.params, tuck_length=floor + 0.01)
     assert keep_trim_reserve(spec, height, 0.4, high, settings) == (high, None, 0)
 
@@ -305,7 +310,7 @@ def test_an_answer_that_tucks_to_the_shortest_leg_is_moved_up_to_the_trims_floor
 def test_a_broken_simulation_is_a_failed_trial_not_a_crash():
     spec = RobotSpec()
     bad = plans.BotpParams("sigmoid", float("nan"), 0.2, 0.2, 0.2, {"steepness": 8.0}, 0.1)
-    ev = botp.evaluate(spec, HEIGHT, bad)
+    ev = evaluate(spec, HEIGHT, bad)
     assert not ev.feasible
     assert ev.objective > 0.0
 
@@ -498,7 +503,7 @@ def test_an_off_height_trial_of_low_energy_is_worth_a_polish():
 def test_a_robust_study_draws_its_robots_from_the_ranges_it_is_given():
     lag = ("torque_time_constant", 0.003, 0.004)  # s, used as given (not scaled)
     settings = botp.Settings(robust_samples=4, perturb=0.1, ranges=(lag,))
-    lags = [plant.actuators.torque_time_constant for plant, _ in settings.robots(RobotSpec())]
+    lags = [plant.actuators.torque_time_constant for plant, _ in botp.robots(RobotSpec(), settings)]
     assert all(0.003 <= x <= 0.004 for x in lags)
     assert settings.perturbation().body_mass == pytest.approx((-0.1, 0.1))  # the rest scaled
     assert botp.study_name(RobotSpec(), HEIGHT, "sigmoid", settings) != botp.study_name(
@@ -512,8 +517,8 @@ def test_the_landing_study_finds_a_softer_landing_for_the_same_take_off():
     from wheeljump.botp._space import to_params, warm_start
 
     spec = RobotSpec()
-    p = botp.evaluate(spec, HEIGHT, to_params(spec, HEIGHT, "sigmoid", warm_start(spec, "sigmoid")[1])).params
-    hard = botp.evaluate(spec, HEIGHT, p).metrics
+    p = evaluate(spec, HEIGHT, to_params(spec, HEIGHT, "sigmoid", warm_start(spec, "sigmoid")[1])).params
+    hard = evaluate(spec, HEIGHT, p).metrics
     soft = botp.optimize_landing(spec, HEIGHT, p, trials=3, seed=0)
     assert soft.params is not None and soft.metrics is not None and soft.n_trials == 3
     assert soft.params.landing and set(soft.params.landing) == set(plans.LANDING_KEYS)

@@ -18,6 +18,7 @@ import optuna
 import pytest
 
 from wheeljump import botp
+from wheeljump.botp._policy import best_trial, trial_result
 
 URL = os.environ.get("WHEELJUMP_TEST_POSTGRES")
 # CI sets WHEELJUMP_REQUIRE_POSTGRES=1: there a missing server fails the tests, never skips them.
@@ -150,11 +151,11 @@ def test_two_processes_at_once_share_one_fresh_study_exactly(fresh_db):
     assert len(done) == budget  # the budget holds exactly
     assert all(t.state == optuna.trial.TrialState.COMPLETE for t in trials)  # none lost or left
     _assert_unique_params(done)
-    best = botp.best_trial(trials)
+    best = best_trial(trials)
     for out, _ in outs:
         res = json.loads(out)
         assert res["n_trials"] == budget
-        assert res["params"] == botp.trial_result(best)["params"]  # the answer is the best trial
+        assert res["params"] == trial_result(best)["params"]  # the answer is the best trial
 
 
 def test_a_killed_process_loses_at_most_its_trial_in_flight(fresh_db):

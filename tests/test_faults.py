@@ -17,6 +17,8 @@ import mujoco
 import pytest
 
 from wheeljump import botp, metrics, model, plans, reach, sim
+from wheeljump.botp._objective import evaluate
+from wheeljump.mujoco_plant import MUJOCO_WARNINGS
 from wheeljump.robot import RobotSpec
 
 SPEC = RobotSpec()
@@ -122,7 +124,7 @@ def test_mujoco_warnings_go_to_the_fault_not_the_terminal(tmp_path, monkeypatch,
     out, err = capfd.readouterr()
     assert "QACC" not in out + err
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
-    assert "QACC" in sim.MUJOCO_WARNINGS[-1]
+    assert "QACC" in MUJOCO_WARNINGS[-1]
 
 
 def test_a_spec_the_integrator_cannot_follow_diverges_and_is_reported():
@@ -157,7 +159,7 @@ _real_jump = sim.jump
 
 def test_evaluate_turns_a_divergence_into_an_infeasible_trial(monkeypatch):
     monkeypatch.setattr(sim, "jump", _diverging_jump)
-    ev = botp.evaluate(SPEC, HEIGHT, PARAMS)
+    ev = evaluate(SPEC, HEIGHT, PARAMS)
     assert ev.metrics.failure == "non-finite state" and not ev.metrics.landed
     assert not ev.feasible and max(ev.constraints) > 0
     assert math.isfinite(ev.objective) and ev.objective > 0
@@ -171,7 +173,7 @@ def test_evaluate_turns_an_exception_into_an_infeasible_trial(monkeypatch, exc):
         raise exc
 
     monkeypatch.setattr(sim, "jump", raising)
-    ev = botp.evaluate(SPEC, HEIGHT, PARAMS)
+    ev = evaluate(SPEC, HEIGHT, PARAMS)
     assert not ev.feasible and ev.metrics.failure == f"simulation error: {exc}"
     assert math.isfinite(ev.objective)
 

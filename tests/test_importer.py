@@ -136,7 +136,8 @@ def test_bad_input_is_one_line_exit_2(tmp_path: Path, content: str | None, messa
 def test_robot_show_prints_the_derived_quantities() -> None:
     import json
 
-    from wheeljump import plans, reach
+    from wheeljump import plans, reach, wjbd
+    from wheeljump.controller import ControllerConfig
 
     r = subprocess.run(
         [*CLI, "robot", "show", "--robot", str(UPKIE_TOML), "--json"],
@@ -150,8 +151,9 @@ def test_robot_show_prints_the_derived_quantities() -> None:
     assert derived["total_mass"] == pytest.approx(5.339, abs=1e-3)
     assert 0 < derived["com_height_at_stance"] < derived["stance_length"] + spec.body.size[2]
     assert derived["reachable_clearance_min"] == 0.05
-    assert derived["reachable_clearance_max"] == reach.reachable_max(spec) < plans.reachable_max(spec)
-    assert derived["model_clearance_max"] == plans.reachable_max(spec)
+    model_top = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
+    assert derived["reachable_clearance_max"] == reach.reachable_max(spec) < model_top
+    assert derived["model_clearance_max"] == model_top
     assert (derived["wjbd_spring_stiffness"], derived["wjbd_spring_rest_length"]) == pytest.approx(
         plans.spring(spec), rel=1e-9
     )

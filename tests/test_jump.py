@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from wheeljump import metrics, plans, robot, sim
+from wheeljump.mujoco_plant import MujocoPlant
 from wheeljump.trajectory import FLIGHT, LANDING, PUSH
 
 SPEC = robot.RobotSpec()
@@ -56,7 +57,7 @@ def test_recorded_torques_are_the_named_actuators_commands_and_forces():
     tr = sim.jump(
         SPEC, plan, on_step=lambda d: (ctrl.append(d.ctrl.copy()), force.append(d.actuator_force.copy()))
     )
-    m = sim.Simulator(SPEC).model
+    m = MujocoPlant(SPEC).model
     act = {m.actuator(i).name: i for i in range(m.nu)}
     ctrl, force = np.array(ctrl), np.array(force)
     for column, joint, source in (
@@ -74,12 +75,12 @@ def test_recorded_torques_are_the_named_actuators_commands_and_forces():
 def test_the_flight_trims_the_tuck_to_the_plans_nominal_apex():
     """A plan that knows its nominal apex keeps its clearance on a robot whose drives lag;
     on the nominal robot the trim is exactly nothing."""
-    from wheeljump import botp
+    from wheeljump.botp._objective import evaluate
     from wheeljump.botp._space import to_params, warm_start
 
     spec, height = robot.RobotSpec(), 0.3
     p = to_params(spec, height, "sigmoid", warm_start(spec, "sigmoid")[1])
-    nominal = botp.evaluate(spec, height, p)
+    nominal = evaluate(spec, height, p)
     assert nominal.params.flight_apex is not None  # the nominal jump's apex, kept in the plan
     assert nominal.params.cut_share is not None  # and its CoM-to-body speed ratio at the cut
     trimmed, untrimmed = (plans.botp_plan(spec, q) for q in (nominal.params, p))
@@ -131,10 +132,10 @@ def spec_2ms() -> robot.RobotSpec:
 def measured_plan(height: float) -> plans.BotpParams:
     """The plan near BOTP's at ``height`` (m) with its nominal jump's apex, apex predictions
     (``apex_drift``) and momentum share; the push's rate ratio left out (a test adds it)."""
-    from wheeljump import botp
+    from wheeljump.botp._objective import evaluate
 
     searched = plans.BotpParams.from_dict({0.3: SEARCHED_03, 0.4: SEARCHED_04}[height])
-    return replace(botp.evaluate(spec_2ms(), height, searched).params, push_rate_ratio=None)
+    return replace(evaluate(spec_2ms(), height, searched).params, push_rate_ratio=None)
 
 
 def test_the_flight_re_trims_to_the_nominal_robots_predictions_on_robots_with_other_masses():
@@ -173,7 +174,7 @@ def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_w
     out in time, and the later trims see less of) a quarter. The nominal robot's trims,
     recorded with the same carry, hit their targets: its jump is the same to a micrometre
     per metre."""
-    from wheeljump import botp
+    from wheeljump.botp._objective import evaluate
 
     spec = spec_2ms()
     plain = measured_plan(0.3)
@@ -186,7 +187,7 @@ def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_w
 
     e_plain = error(plain)
     carried = replace(plain, tracking_carry=1.0, flight_apex=None, apex_drift=None)
-    carried = botp.evaluate(spec, 0.3, carried).params  # its own targets, with the carry
+    carried = evaluate(spec, 0.3, carried).params  # its own targets, with the carry
     e_carried = error(carried)
     assert abs(e_carried - e_plain) < 1e-6
     for friction, damping, most in ((0.3, 1.0, 0.15), (0.6, 1.0, 0.15), (0.0, 2.0, 0.25), (0.0, 0.5, 0.25)):
@@ -203,11 +204,11 @@ def test_the_flight_measures_the_links_in_the_push_on_robots_with_other_link_len
     and calf are 3-4 % longer or shorter than the spec's scales the leg's motion in its apex
     predictions, and misses by less than a quarter of what it did (and by 0.6 % at most).
     On the nominal robot the ratio is its own: its jump is bit-identical."""
-    from wheeljump import botp
+    from wheeljump.botp._objective import evaluate
 
     spec = spec_2ms()
     plain = measured_plan(0.3)
-    measured = botp.evaluate(spec, 0.3, plain).params
+    measured = evaluate(spec, 0.3, plain).params
     assert plain.push_rate_ratio is None and 0.95 < measured.push_rate_ratio < 1.05
 
     def error(p: plans.BotpParams, plant: robot.RobotSpec | None = None) -> float:

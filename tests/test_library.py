@@ -7,6 +7,7 @@ from dataclasses import replace
 import pytest
 
 from wheeljump import botp, library, plans, reproduce
+from wheeljump.botp._space import search_space
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
@@ -84,7 +85,7 @@ def _trial(number: int, value: float, error: float, squat: float):
 
 def test_keep_posture_moves_only_for_a_clear_gain():
     spec = RobotSpec()
-    space = botp.search_space(spec, "sigmoid")
+    space = search_space(spec, "sigmoid")
     neighbour = _entry(0.3, 0.20, 0.12, 8.0, 0.95)
     near, far = _trial(0, 1.00, 0.0002, 0.20), _trial(1, 0.99, 0.0001, 0.15)  # 1 % better, far
     assert library.keep_posture([near, far], neighbour, space, 0.001) is near

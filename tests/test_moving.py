@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wheeljump import crossing, metrics, motion, moving, plans, reach, robot, scene, sim
+from wheeljump import crossing, metrics, motion, moving, plans, reach, robot, rolling, scene
 from wheeljump.errors import InputError
 
 SPEC = robot.DEFAULT_ROBOT
@@ -107,7 +107,7 @@ def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
     sc = scene.parse(("0.15@1.0",))
     c = moving.first_crossing(sc, 1.0, 0.03, SPEC.gravity, R)
     tr, run, run_up, flown = crossing.jump_over(
-        SPEC, lambda h: plans.resolve(SPEC, h, "wjbd"), 1.0, sc, c, reach.reachable_max(SPEC)
+        SPEC, lambda h: plans.wjbd_plan(SPEC, h), 1.0, sc, c, reach.reachable_max(SPEC)
     )
     m = metrics.jump_metrics(tr, flown.clearance)
     s = metrics.scene_metrics(tr, SPEC.wheel.radius)
@@ -136,9 +136,9 @@ def test_a_robot_whose_flight_is_too_short_at_the_rolls_speed_approaches_faster(
     sc = scene.parse(("0.10@1.0",))
     c = moving.first_crossing(sc, 0.5, 0.03, UPKIE.gravity, UPKIE.wheel.radius)
     top = reach.reachable_max(UPKIE)
-    o = crossing.plan_over(UPKIE, lambda h: plans.resolve(UPKIE, h, "wjbd"), 0.5, sc, c, top)
-    plan, run, flown = crossing.choose_over(UPKIE, lambda h: plans.resolve(UPKIE, h, "wjbd"), 0.5, c, top)
-    tr_at_speed = sim.rolling_jump(UPKIE, plan, 0.5, sc, flown, run=run)[0]
+    o = crossing.plan_over(UPKIE, lambda h: plans.wjbd_plan(UPKIE, h), 0.5, sc, c, top)
+    plan, run, flown = crossing.choose_over(UPKIE, lambda h: plans.wjbd_plan(UPKIE, h), 0.5, c, top)
+    tr_at_speed = rolling.rolling_jump(UPKIE, plan, 0.5, sc, flown, run=run)[0]
     assert metrics.scene_metrics(tr_at_speed, UPKIE.wheel.radius).edge_clearance > 0.0  # it passes ...
     assert not crossing.gets_over(tr_at_speed, sc.features[0], UPKIE.wheel.radius)  # ... but does not land
     assert o.approach_speed > 0.5 and o.crossing.approach_speed == o.approach_speed
@@ -174,7 +174,7 @@ def test_one_jump_per_run_refuses_a_feature_the_robot_would_roll_into():
     from wheeljump.cli._jump import ONE_RUN_ROLL
     from wheeljump.sequencer import JumpTiming
 
-    assert ONE_RUN_ROLL == pytest.approx(JumpTiming().after_touchdown + sim.ROLL_AFTER_LANDING)
+    assert ONE_RUN_ROLL == pytest.approx(JumpTiming().after_touchdown + rolling.ROLL_AFTER_LANDING)
     with pytest.raises(InputError, match="would roll into step 0.2@1.2"):
         moving.check_one_jump(scene.parse(("0.2@1.2",), ("0.05@0.8:0.05",)), 1.0, ONE_RUN_ROLL)
     far = scene.parse((), ("0.05@0.8:0.05", "0.1@6:0.1"))
@@ -198,10 +198,10 @@ def test_a_robust_take_off_lands_the_robots_it_was_planned_for():
     from wheeljump import robustness as rb
 
     spec = replace(SPEC, actuators=replace(SPEC.actuators, motor_delay=0.002))
-    robots = botp.Settings(ranges=rb.drive_ranges(), robust_samples=2).robots(spec)
+    robots = botp.robots(spec, botp.Settings(ranges=rb.drive_ranges(), robust_samples=2))
     sc = scene.parse(("0.25@1.0",))
     c = moving.first_crossing(sc, 1.0, 0.03, spec.gravity, R)
-    make_plan, top = (lambda h: plans.resolve(spec, h, "wjbd")), reach.reachable_max(spec)
+    make_plan, top = (lambda h: plans.wjbd_plan(spec, h)), reach.reachable_max(spec)
     nominal = crossing.plan_over(spec, make_plan, 1.0, sc, c, top)
     robust = crossing.plan_over(spec, make_plan, 1.0, sc, c, top, robots=robots)
     assert robust.crossing.clearance >= nominal.crossing.clearance - 1e-9  # never lower

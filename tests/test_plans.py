@@ -1,5 +1,5 @@
-"""Jump plans without a simulation: the wjbd, velocity and botp plans, plan files, and
-plans.resolve with its argument errors (named for Python, or for a caller's options)."""
+"""Jump plans: the wjbd, velocity and botp plans and plan files (no simulation), and
+planning.resolve with its argument errors (named for Python, or for a caller's options)."""
 
 import json
 import subprocess
@@ -8,7 +8,8 @@ from dataclasses import replace
 
 import pytest
 
-from wheeljump import laws, plans, profiles, robot, wjbd
+import wheeljump
+from wheeljump import laws, planning, plans, profiles, reach, robot, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 
@@ -57,7 +58,7 @@ def test_the_spring_is_the_original_codes_on_the_paper_robot_and_scales_by_simil
 
 
 def test_wjbd_plan_stiffens_the_spring_where_the_deepest_squat_falls_short():
-    top = plans.reachable_max(SPEC)
+    top = wjbd.model_reach_max(SPEC, ControllerConfig.tuck_time)  # the model's highest jump
     p = plans.wjbd_plan(SPEC, top)
     assert p.squat_length == SPEC.leg.min_length
     assert p.profile.stiffness > plans.DEFAULT_STIFFNESS
@@ -142,16 +143,16 @@ def test_check_params_refuses_what_the_controller_cannot_fly():
 
 # ---------------------------------------------------------------- resolve
 def test_resolve_gives_the_plans_of_each_method(tmp_path):
-    assert plans.resolve(SPEC, 0.3) == plans.wjbd_plan(SPEC, 0.3)  # the default method
-    w = plans.resolve(SPEC, 0.3, "wjbd", model="paper", stiffness=1200.0)
+    assert planning.resolve(SPEC, 0.3) == plans.wjbd_plan(SPEC, 0.3)  # the default method
+    w = planning.resolve(SPEC, 0.3, "wjbd", model="paper", stiffness=1200.0)
     assert w == plans.wjbd_plan(SPEC, 0.3, "paper", 1200.0)
-    assert plans.resolve(SPEC, 0.3, "velocity") == plans.velocity_plan(SPEC, 0.3)
+    assert planning.resolve(SPEC, 0.3, "velocity") == plans.velocity_plan(SPEC, 0.3)
     f = tmp_path / "plan.json"
     plans.save_plan(f, SPEC, 0.3, PARAMS)
     for method in ("botp", None):  # a plan file picks botp
-        b = plans.resolve(SPEC, 0.3, method, plan_file=f)
+        b = planning.resolve(SPEC, 0.3, method, plan_file=f)
         assert b == plans.botp_plan(SPEC, PARAMS)
-    assert plans.pick_method(None, study="s") == "botp" and plans.pick_method() == "wjbd"
+    assert planning.pick_method(None, study="s") == "botp" and planning.pick_method() == "wjbd"
 
 
 @pytest.mark.parametrize(
@@ -181,8 +182,8 @@ def test_resolve_gives_the_plans_of_each_method(tmp_path):
     ],
 )
 def test_resolve_names_its_arguments_and_a_caller_can_name_its_options(kwargs, python, cli):
-    with pytest.raises(plans.PlanChoiceError) as e:
-        plans.resolve(SPEC, 0.3, **kwargs)
+    with pytest.raises(planning.PlanChoiceError) as e:
+        planning.resolve(SPEC, 0.3, **kwargs)
     assert python in str(e.value)
     assert cli in e.value.spelled(CLI_NAMES)
     assert isinstance(e.value, InputError)
@@ -191,24 +192,52 @@ def test_resolve_names_its_arguments_and_a_caller_can_name_its_options(kwargs, p
 def test_resolve_refuses_a_plan_for_another_height(tmp_path):
     f = tmp_path / "plan.json"
     plans.save_plan(f, SPEC, 0.4, PARAMS)
-    with pytest.raises(plans.PlanChoiceError, match="is for height 0.4 m, not 0.3 m; pass height=0.4") as e:
-        plans.resolve(SPEC, 0.3, plan_file=f)
+    with pytest.raises(
+        planning.PlanChoiceError, match="is for height 0.4 m, not 0.3 m; pass height=0.4"
+    ) as e:
+        planning.resolve(SPEC, 0.3, plan_file=f)
     assert "pass --height 0.4 or optimize for 0.3 m" in e.value.spelled(CLI_NAMES)
 
 
 def test_resolve_checks_the_height_and_the_model():
     with pytest.raises(InputError, match="height must be a clearance"):
-        plans.resolve(SPEC, 2.0)
+        planning.resolve(SPEC, 2.0)
     with pytest.raises(InputError, match="unknown model 'exact'"):
-        plans.resolve(SPEC, 0.3, model="exact")
+        planning.resolve(SPEC, 0.3, model="exact")
     with pytest.raises(InputError, match="unknown method 'spring'; valid methods: wjbd, velocity, botp"):
-        plans.resolve(SPEC, 0.3, "spring")
+        planning.resolve(SPEC, 0.3, "spring")
 
 
-def test_plans_and_a_baseline_resolve_stay_free_of_the_simulator_and_optimizer():
+def test_resolve_refuses_what_the_simulated_robot_cannot_reach_as_the_cli_does():
+    """One reach: a height the model would take but the simulated robot cannot jump is
+    refused by the Python API with the very line `wheeljump jump` prints."""
+    top, model_top = reach.reachable_max(SPEC), wjbd.model_reach_max(SPEC, ControllerConfig.tuck_time)
+    assert top < 0.9 < model_top
+    with pytest.raises(InputError) as e:
+        planning.resolve(SPEC, 0.9)
+    with pytest.raises(InputError) as api:
+        wheeljump.check_height(wheeljump.DEFAULT_ROBOT, 0.9)
+    assert str(api.value) == str(e.value) and f"[0.05, {top:.3f}] m" in str(e.value)
+    assert wheeljump.reachable_max(wheeljump.DEFAULT_ROBOT) == top
+    r = subprocess.run(
+        [sys.executable, "-m", "wheeljump.cli", "jump", "--height", "0.9"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 2 and r.stderr.strip().splitlines() == [f"error: {api.value}"]
+
+
+def test_a_plan_choice_makes_the_plan_of_any_height_without_checking_it_again():
+    choice = planning.PlanChoice("velocity")
+    assert choice.picked == "velocity" and planning.PlanChoice(study="s").picked == "botp"
+    assert choice.plan(SPEC, 0.3) == planning.resolve(SPEC, 0.3, "velocity") == plans.velocity_plan(SPEC, 0.3)
+
+
+def test_plans_build_a_baseline_free_of_the_simulator_and_optimizer():
     code = (
         "import sys; from wheeljump import plans, robot; "
-        "plans.resolve(robot.RobotSpec(), 0.3, 'velocity'); "
+        "plans.velocity_plan(robot.RobotSpec(), 0.3); "
         "print(sorted(m for m in ('mujoco', 'optuna') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from wheeljump import metrics, plans, reach, robot, sim
+from wheeljump import metrics, reach, robot, sim, wjbd
+from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 
 SPEC = robot.RobotSpec()
@@ -22,8 +23,9 @@ def test_the_simulated_top_is_the_highest_push_flown_and_below_the_model_on_real
         assert top == pytest.approx(m.wheel_clearance, abs=1e-3)  # rounded down to mm
         assert top <= m.wheel_clearance
         # the model leaves out what the hardest push loses (pitch, the wheels' swing): 20-40 %
-        assert 0.6 * plans.reachable_max(spec) < top < 0.8 * plans.reachable_max(spec)
-        assert reach.reachable_max(spec) == min(plans.reachable_max(spec), top)
+        model_top = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
+        assert 0.6 * model_top < top < 0.8 * model_top
+        assert reach.reachable_max(spec) == min(model_top, top)
 
 
 def test_a_lower_push_from_a_shallower_squat_reaches_less():
@@ -36,10 +38,10 @@ def test_a_lower_push_from_a_shallower_squat_reaches_less():
 
 
 def test_heights_between_the_simulated_and_the_model_top_are_refused_in_one_line():
-    top, model_top = reach.reachable_max(SPEC), plans.reachable_max(SPEC)
+    top, model_top = reach.reachable_max(SPEC), wjbd.model_reach_max(SPEC, ControllerConfig.tuck_time)
     assert reach.check_height(SPEC, top) == top
     between = round(0.5 * (top + model_top), 3)
-    plans.check_height(SPEC, between)  # the model alone would take it
+    assert between < model_top  # the model alone would take it
     with pytest.raises(InputError, match=rf"\[0.05, {top:.3f}\] m") as e:
         reach.check_height(SPEC, between)
     assert "\n" not in str(e.value)

@@ -211,7 +211,8 @@ def test_bad_rich_fields_are_one_line_errors(section: str, key: str, value: obje
 def test_the_controller_models_follow_the_rich_fields() -> None:
     """Pure layers (kinematics, balance) and the simulator's reset see the CoM offset, the link
     CoMs and the wheel inertia: the posture puts the model's CoM over the axles, wheels on the floor."""
-    from wheeljump import balance, kinematics, sim
+    from wheeljump import balance, kinematics
+    from wheeljump.mujoco_plant import MujocoPlant
 
     spec = _rich(
         body={"com_offset": (0.01, 0.08)},
@@ -219,7 +220,7 @@ def test_the_controller_models_follow_the_rich_fields() -> None:
         wheel={"inertia": 0.0015},
         actuators={"wheel_armature": 0.0005},
     )
-    s = sim.Simulator(spec)
+    s = MujocoPlant(spec)
     s.reset(0.3)
     m, d = s.model, s.data
     wheel = d.xpos[m.body("left_wheel").id]

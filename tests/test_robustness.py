@@ -10,10 +10,16 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from wheeljump import botp, metrics, plans, profiles, robot, sim
+from wheeljump import botp, metrics, mujoco_plant, plans, profiles, robot, sim
 from wheeljump import robustness as rb
+from wheeljump.botp._objective import evaluate
+from wheeljump.botp._optimize import SEED_CARRIES
+from wheeljump.botp._policy import best_trial
+from wheeljump.botp._settings import CONSTRAINTS, LANDING_ROBUST_SAMPLES
+from wheeljump.botp._space import search_space
 from wheeljump.cli import cli
 from wheeljump.errors import InputError
+from wheeljump.plant import Disturbance
 
 SPEC = robot.RobotSpec()
 H = 0.3
@@ -102,7 +108,7 @@ def test_scale_zero_is_the_nominal_robot_and_scale_widens_the_ranges():
 def test_plant_is_simulated_and_the_controller_keeps_the_nominal_spec(monkeypatch):
     seen = {}
 
-    class Sim(sim.Simulator):
+    class Sim(mujoco_plant.MujocoPlant):
         def __init__(self, spec, *a):
             seen["plant"] = spec
             super().__init__(spec, *a)
@@ -112,7 +118,7 @@ def test_plant_is_simulated_and_the_controller_keeps_the_nominal_spec(monkeypatc
             seen["controller"] = spec
             super().__init__(spec, *a)
 
-    monkeypatch.setattr(sim, "Simulator", Sim)
+    monkeypatch.setattr(sim, "MujocoPlant", Sim)
     monkeypatch.setattr(sim, "Controller", Ctrl)
     plant, _ = rb.robots(SPEC, rb.Perturbation(), 1, seed=0)[0]
     heavy = replace(plant, body=replace(plant.body, mass=6.0))
@@ -122,7 +128,7 @@ def test_plant_is_simulated_and_the_controller_keeps_the_nominal_spec(monkeypatc
 
 
 def test_no_delay_and_no_noise_reproduce_the_nominal_episode_exactly(nominal):
-    tr = sim.jump(SPEC, botp_plan(), plant=SPEC, disturbance=sim.Disturbance(0, 0.0, 0.0, seed=5))
+    tr = sim.jump(SPEC, botp_plan(), plant=SPEC, disturbance=Disturbance(0, 0.0, 0.0, seed=5))
     assert same(tr, nominal)
     m = rb.episode(
         SPEC,
@@ -134,17 +140,17 @@ def test_no_delay_and_no_noise_reproduce_the_nominal_episode_exactly(nominal):
 
 
 def test_motor_delay_and_noise_change_the_episode_and_are_seeded(nominal):
-    late = sim.jump(SPEC, botp_plan(), disturbance=sim.Disturbance(motor_delay_steps=1))
+    late = sim.jump(SPEC, botp_plan(), disturbance=Disturbance(motor_delay_steps=1))
     # the disturbance's delay steps add to the plant's drives' own (the controller knows neither)
     plant = replace(SPEC, actuators=replace(SPEC.actuators, motor_delay=SPEC.sim.timestep))
     assert same(late, sim.jump(SPEC, botp_plan(), plant=plant))
     assert not same(late, nominal)
-    noisy = sim.Disturbance(0, 0.01, 0.002, seed=9)
+    noisy = Disturbance(0, 0.01, 0.002, seed=9)
     a = sim.jump(SPEC, botp_plan(), disturbance=noisy)
     b = sim.jump(SPEC, botp_plan(), disturbance=noisy)
     assert same(a, b) and not same(a, nominal)
     # the recorded body speed is the true one, not the noisy reading (steps of 0.07 m/s)
-    loud = sim.jump(SPEC, botp_plan(), disturbance=sim.Disturbance(0, 0.0, 0.05, seed=1))
+    loud = sim.jump(SPEC, botp_plan(), disturbance=Disturbance(0, 0.0, 0.05, seed=1))
     assert np.abs(np.diff(loud.body_vz[:300])).max() < 0.01
 
 
@@ -245,18 +251,18 @@ def test_toml_ranges_are_read_and_a_number_fixes_a_value(tmp_path):
 # ---------------------------------------------------------------- robust BOTP
 def test_robust_settings_evaluation_and_study_name():
     s = botp.Settings(robust_samples=2, seed=1).check()
-    robots = s.robots(SPEC)
-    assert robots == s.robots(SPEC) == rb.robots(SPEC, rb.Perturbation(), 2, 1, rb.TRAIN_STREAM)
-    assert botp.Settings().robots(SPEC) == []
+    robots = botp.robots(SPEC, s)
+    assert robots == botp.robots(SPEC, s) == rb.robots(SPEC, rb.Perturbation(), 2, 1, rb.TRAIN_STREAM)
+    assert botp.robots(SPEC, botp.Settings()) == []
     # its landing study lands on more robots, the take-off's first (the same stream and seed)
-    landing = s.landing_robots(SPEC)
-    assert len(landing) == botp.LANDING_ROBUST_SAMPLES > 2 and landing[:2] == robots
-    assert botp.Settings().landing_robots(SPEC) == []
-    ev = botp.evaluate(SPEC, H, PARAMS, robots=robots)
-    one = [botp.evaluate(SPEC, H, PARAMS, robots=[r]) for r in robots]
+    landing = botp.landing_robots(SPEC, s)
+    assert len(landing) == LANDING_ROBUST_SAMPLES > 2 and landing[:2] == robots
+    assert botp.landing_robots(SPEC, botp.Settings()) == []
+    ev = evaluate(SPEC, H, PARAMS, robots=robots)
+    one = [evaluate(SPEC, H, PARAMS, robots=[r]) for r in robots]
     assert ev.metrics.height_error == pytest.approx(np.mean([o.metrics.height_error for o in one]))
     assert ev.objective == pytest.approx(np.mean([o.objective for o in one]))
-    assert ev.constraints == tuple(max(o.constraints[i] for o in one) for i in range(len(botp.CONSTRAINTS)))
+    assert ev.constraints == tuple(max(o.constraints[i] for o in one) for i in range(len(CONSTRAINTS)))
     assert [m.height_error for m in ev.samples] == [o.metrics.height_error for o in one]
     assert ev.metrics.landed == all(o.metrics.landed for o in one)
     name = botp.study_name(SPEC, H, "sigmoid", s)
@@ -313,17 +319,15 @@ def test_cli_optimize_robust_names_its_study_and_reports_the_robots(tmp_path):
     # its own space (a tuck no deeper than the trim's floor), with each tracking carry it seeds
     import optuna
 
-    from wheeljump import botp
-
     nominal = optuna.load_study(study_name=doc["study"].split("-robust")[0], storage=url)
-    answer = botp.best_trial(nominal.get_trials())
+    answer = best_trial(nominal.get_trials())
     robust = optuna.load_study(study_name=doc["study"], storage=url).get_trials(
         states=(optuna.trial.TrialState.COMPLETE,)
     )
     assert answer is not None and len(robust) == 2
-    space = botp.search_space(robot.RobotSpec(), "sigmoid", robust=True)
+    space = search_space(robot.RobotSpec(), "sigmoid", robust=True)
     within = {k: min(max(v, space[k][0]), space[k][1]) for k, v in answer.params.items()}
-    for trial, carry in zip(robust, botp.SEED_CARRIES, strict=False):
+    for trial, carry in zip(robust, SEED_CARRIES, strict=False):
         assert trial.params == within | {"tracking_carry": carry}
 
 

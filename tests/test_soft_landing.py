@@ -16,6 +16,8 @@ import pytest
 
 from wheeljump import botp, metrics, plans, robot, sim
 from wheeljump import robustness as rb
+from wheeljump.botp._settings import TOLERANCE
+from wheeljump.plant import Disturbance
 
 HEIGHT = 0.3  # m
 NOMINAL_DELAY = 0.002  # s, the spec's motor_delay (bench/soft_landing.py)
@@ -52,7 +54,7 @@ def spec_2ms() -> robot.RobotSpec:
     return replace(base, actuators=replace(base.actuators, motor_delay=NOMINAL_DELAY))
 
 
-def perturbed(spec: robot.RobotSpec, i: int) -> tuple[robot.RobotSpec, sim.Disturbance]:
+def perturbed(spec: robot.RobotSpec, i: int) -> tuple[robot.RobotSpec, Disturbance]:
     """Robot ``i`` of the bench's drives replay (seed 0, the evaluation stream)."""
     pert = botp.Settings(ranges=rb.drive_ranges()).perturbation()
     return rb.sample(spec, pert, np.random.default_rng((rb.EVAL_STREAM, 0, i)))
@@ -116,7 +118,7 @@ def test_the_robust_landing_on_the_nominal_robot_meets_the_issue_bounds():
 
 def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
     spec = spec_2ms()
-    training = botp.Settings(robust_samples=1, ranges=rb.drive_ranges(), seed=0).robots(spec)
+    training = botp.robots(spec, botp.Settings(robust_samples=1, ranges=rb.drive_ranges(), seed=0))
     p = plans.BotpParams.from_dict(TAKEOFF | HARD_LANDING)
     res = botp.optimize_landing(spec, HEIGHT, p, trials=3, seed=0, robots=training)
     assert len(res.history) == 3
@@ -146,7 +148,7 @@ def test_a_landing_that_lowers_the_take_off_is_infeasible():
 
     spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
     own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, TITA_TAKEOFF)), 0.208)
-    assert abs(own.height_error) <= botp.TOLERANCE
+    assert abs(own.height_error) <= TOLERANCE
     # the soft landing the study found before: landed, 2.3 body weights, but 3.9 % low
     lowered = replace(
         TITA_TAKEOFF,
@@ -160,16 +162,16 @@ def test_a_landing_that_lowers_the_take_off_is_infeasible():
     # Every trial's soft landing moves the height here; the study's answer is the best of
     # them with its take-off speed put back on the height (retime_takeoff).
     assert res.params is not None and res.metrics is not None and res.retimed > 0
-    assert res.metrics.landed and abs(res.metrics.height_error) <= botp.TOLERANCE
+    assert res.metrics.landed and abs(res.metrics.height_error) <= TOLERANCE
 
 
 def test_a_landing_that_misses_by_more_than_its_take_off_is_infeasible():
     from wheeljump.botp._landing import takeoff_violation
 
-    bound = max(abs(-0.0004), botp.TOLERANCE)  # a take-off within BOTP's tolerance
+    bound = max(abs(-0.0004), TOLERANCE)  # a take-off within BOTP's tolerance
     assert takeoff_violation(-0.039, bound) > 0.0  # the 3.9 % low landing above
     assert takeoff_violation(0.0009, bound) <= 0.0
-    assert takeoff_violation(0.004, max(0.005, botp.TOLERANCE)) <= 0.0  # a take-off that misses more
+    assert takeoff_violation(0.004, max(0.005, TOLERANCE)) <= 0.0  # a take-off that misses more
 
 
 def test_the_controller_measures_a_heavier_robot_standing_and_lands_it_with_its_own_force():
@@ -200,6 +202,6 @@ def test_a_soft_landing_that_moves_the_height_gets_its_take_off_put_back_on_it()
     out = retime_takeoff(spec, 0.208, lowered)
     q, m, runs = out.params, out.metrics, out.sims
     assert q is not None
-    assert runs <= RETIME_STEPS + 1 and abs(m.height_error) <= botp.TOLERANCE
+    assert runs <= RETIME_STEPS + 1 and abs(m.height_error) <= TOLERANCE
     assert m.landed and m.landing_bounces == 0 and m.landing_peak_force_bw < 3.0  # measured 2.30
     assert q.landing == lowered.landing and q.takeoff_speed > lowered.takeoff_speed

@@ -7,6 +7,7 @@ import pytest
 
 from wheeljump import metrics, robot, sim
 from wheeljump.controller import ControllerConfig
+from wheeljump.mujoco_plant import MujocoPlant
 
 CFG = ControllerConfig()
 
@@ -48,7 +49,7 @@ def test_squat_from_040_to_020_and_back_within_a_second_each_way():
     from wheeljump.controller import Controller
 
     spec = robot.RobotSpec()
-    simulator = sim.Simulator(spec)
+    simulator = MujocoPlant(spec)
     simulator.reset(0.4)
     ctrl = Controller(spec, dataclasses.replace(CFG, stance_length=0.4))
 

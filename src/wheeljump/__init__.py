@@ -10,9 +10,11 @@ The names a script needs, in the order of the pipeline::
     print(wj.jump_metrics(trajectory, 0.3).height_error)
 
 The spec, plans, metrics and trajectories are pure Python and load at once. The names
-that need MuJoCo (:func:`jump`, :func:`stand`), Optuna (:func:`optimize`, the library) or
-matplotlib (:func:`plot_trajectory`) load their module on first use, so ``import
-wheeljump`` stays light.
+that need MuJoCo (:func:`jump`, :func:`stand`, and :func:`check_height`,
+:func:`reachable_max` and :func:`resolve_plan`, which check a height against what the
+simulated robot reaches), Optuna (:func:`optimize`, the library) or matplotlib
+(:func:`plot_trajectory`) load their module on first use, so ``import wheeljump`` stays
+light.
 """
 
 from __future__ import annotations
@@ -23,17 +25,7 @@ from typing import TYPE_CHECKING, Any
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
 from wheeljump.metrics import JumpMetrics, StandMetrics, jump_metrics, stand_metrics
-from wheeljump.plans import (
-    BotpParams,
-    botp_plan,
-    check_height,
-    load_plan,
-    reachable_max,
-    save_plan,
-    velocity_plan,
-    wjbd_plan,
-)
-from wheeljump.plans import resolve as resolve_plan
+from wheeljump.plans import BotpParams, botp_plan, load_plan, save_plan, velocity_plan, wjbd_plan
 from wheeljump.robot import DEFAULT_ROBOT, Actuators, Body, Ground, Leg, RobotSpec, Sim, Wheel
 from wheeljump.robot import load as load_robot
 from wheeljump.trajectory import PHASE_NAMES, Trajectory
@@ -45,6 +37,8 @@ if TYPE_CHECKING:
     from wheeljump.library import Library
     from wheeljump.library import build as build_library
     from wheeljump.library import load as load_library
+    from wheeljump.planning import resolve as resolve_plan
+    from wheeljump.reach import check_height, reachable_max
     from wheeljump.report import plot_trajectory
     from wheeljump.robustness import Perturbation
     from wheeljump.robustness import evaluate as robustness_replay
@@ -63,6 +57,9 @@ _LAZY: dict[str, tuple[str, str]] = {
     "Library": ("wheeljump.library", "Library"),
     "build_library": ("wheeljump.library", "build"),
     "load_library": ("wheeljump.library", "load"),
+    "resolve_plan": ("wheeljump.planning", "resolve"),
+    "check_height": ("wheeljump.reach", "check_height"),
+    "reachable_max": ("wheeljump.reach", "reachable_max"),
     "Perturbation": ("wheeljump.robustness", "Perturbation"),
     "robustness_replay": ("wheeljump.robustness", "evaluate"),
     "plot_trajectory": ("wheeljump.report", "plot_trajectory"),

@@ -1,7 +1,7 @@
 """Planning a rolling jump over a feature: its take-off point, its apex, its approach speed.
 
 A jump onto a step or over an obstacle is planned on the nominal robot's rolling jumps on
-flat ground (:mod:`wheeljump.sim`'s rolling episodes): :func:`choose_over` picks the take-off
+flat ground (:mod:`wheeljump.rolling`): :func:`choose_over` picks the take-off
 point on the plan's own wheel path and raises the apex until the wheels clear the feature's
 edge by the crossing's margin (for perturbed robots too, with ``robots``); :func:`plan_over`
 flies it in the scene and rolls faster to the push when the robot would not get there;
@@ -16,14 +16,14 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
-import mujoco
-
 from wheeljump import metrics, motion, moving
 from wheeljump.controller import JumpPlan
 from wheeljump.errors import InputError
+from wheeljump.mujoco_plant import OnStep
+from wheeljump.plant import Disturbance
 from wheeljump.robot import RobotSpec
+from wheeljump.rolling import flat_run, flat_run_at, robot_paths, rolling_jump
 from wheeljump.scene import Feature, Scene, Step
-from wheeljump.sim import Disturbance, flat_run, flat_run_at, robot_paths, rolling_jump
 from wheeljump.trajectory import Trajectory
 
 MAX_RAISES = 6  # times jump_over may raise the apex of a jump over an obstacle
@@ -219,7 +219,7 @@ def fly_over(
     scene: Scene,
     plant: RobotSpec | None = None,
     disturbance: Disturbance = Disturbance(),
-    on_step: Callable[[mujoco.MjData], None] | None = None,
+    on_step: OnStep | None = None,
 ) -> tuple[Trajectory, moving.RunUp]:
     """The planned jump ``o`` flown again, by ``plant`` (the robot ``spec`` plans for, by
     default) with ``disturbance``, calling ``on_step`` (a renderer's)."""
@@ -247,7 +247,7 @@ def jump_over(
     top: float,
     plant: RobotSpec | None = None,
     disturbance: Disturbance = Disturbance(),
-    on_step: Callable[[mujoco.MjData], None] | None = None,
+    on_step: OnStep | None = None,
     make_run: Callable[[float, JumpPlan], moving.JumpRun] | None = None,
     robots: Sequence[tuple[RobotSpec, Disturbance]] = (),
 ) -> tuple[Trajectory, moving.JumpRun, moving.RunUp, moving.Crossing]:

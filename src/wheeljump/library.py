@@ -46,7 +46,10 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from wheeljump import botp, metrics, motion, moving, plans, pool, profiles, reach, sim, wjbd
+from wheeljump import botp, metrics, motion, moving, plans, pool, profiles, reach, rolling, sim, wjbd
+from wheeljump.botp._policy import finished_trials, is_feasible, trial_result  # a study's trials
+from wheeljump.botp._settings import SPEED_BAND
+from wheeljump.botp._space import search_space
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 from wheeljump.files import check_header, read_json, write_json_atomic
@@ -298,7 +301,7 @@ def continuation_order(heights: list[float]) -> list[tuple[float, float | None]]
 def searched_values(e: Entry) -> dict[str, float]:
     """The neighbour's optimum in the search's coordinates (its speed ratio to the model)."""
     p = e.params
-    ratio = min(max(e.speed_ratio - 1.0, -botp.SPEED_BAND), botp.SPEED_BAND)
+    ratio = min(max(e.speed_ratio - 1.0, -SPEED_BAND), SPEED_BAND)
     return {
         "speed_ratio": ratio,
         **p.shape,
@@ -324,8 +327,8 @@ def keep_posture(trials, neighbour: Entry, space: dict[str, tuple[float, float]]
     closest in posture and shape to ``neighbour``'s (None if none is within tolerance)."""
     ok = [
         t
-        for t in botp.finished_trials(trials)
-        if botp.is_feasible(t) and abs(botp.trial_result(t)["metrics"]["height_error"]) <= tolerance
+        for t in finished_trials(trials)
+        if is_feasible(t) and abs(trial_result(t)["metrics"]["height_error"]) <= tolerance
     ]
     if not ok:
         return None
@@ -334,7 +337,7 @@ def keep_posture(trials, neighbour: Entry, space: dict[str, tuple[float, float]]
     mine = _flat(neighbour.params.as_dict())
     return min(
         near,
-        key=lambda t: (posture_distance(space, _flat(botp.trial_result(t)["params"]), mine), t.number),
+        key=lambda t: (posture_distance(space, _flat(trial_result(t)["params"]), mine), t.number),
     )
 
 
@@ -344,7 +347,7 @@ def _entry(spec: RobotSpec, height: float, res: botp.Result, trial=None) -> Entr
         assert p is not None and m is not None, "only a study with an answer makes an entry"
         stored = m.as_dict()
     else:
-        result = botp.trial_result(trial)
+        result = trial_result(trial)
         p, stored = plans.BotpParams.from_dict(result["params"]), dict(result["metrics"])
     return Entry(height, p, p.takeoff_speed / model_speed(spec, height, p), stored, res.study, res.n_trials)
 
@@ -386,7 +389,7 @@ def build(
     settings.check()
     pool.check_workers(workers)
     storage = botp.open_storage(storage_url)
-    space = botp.search_space(spec, settings.profile, settings.narrowed)
+    space = search_space(spec, settings.profile, settings.narrowed)
     order = continuation_order(heights) if continuation else [(h, None) for h in sorted(heights)]
     names = {h: botp.study_name(spec, h, settings.profile) for h in heights}
     done: dict[float, Entry] = {}
@@ -401,7 +404,7 @@ def build(
                 trials = optuna.load_study(study_name=name, storage=storage).get_trials(deepcopy=False)
             except KeyError:  # not created yet
                 continue
-            n += min(settings.trials, len(botp.finished_trials(trials)))
+            n += min(settings.trials, len(finished_trials(trials)))
         on_progress(BuildProgress(len(done), len(heights), n, settings.trials * len(heights)))
 
     def library_now(calibration=(), simulations: int = 0) -> Library:
@@ -417,7 +420,7 @@ def build(
             if neighbour is not None and abs(neighbour.metrics["height_error"]) > settings.tolerance:
                 neighbour = None  # a plan that missed its own height is no start for the next
             first = (searched_values(neighbour),) if neighbour is not None and settings.narrowed else ()
-            botp.create_or_load(spec, h, settings, storage, names[h], resume=False, join=True, first=first)
+            botp.prepare(spec, h, settings, storage_url, names[h], False, workers, join=True, first=first)
             res = botp.run(spec, h, settings, storage_url, names[h], workers, on_trial=lambda _p: report())
             interrupted |= res.interrupted
             if res.params is None or res.interrupted:
@@ -443,7 +446,7 @@ def build(
 
 CALIBRATION_TOLERANCE = 2e-4  # |height error| a calibrated knot is put within
 CALIBRATION_STEPS = 5  # simulations per knot at most
-REFINE_TOLERANCE = botp.TOLERANCE  # |height error| at an interval's midpoint that splits it
+REFINE_TOLERANCE = botp.Settings.tolerance  # |height error| at an interval's midpoint that splits it
 CALIBRATION_RESOLUTION = 0.0005  # m: intervals shorter than twice this are not split
 REACH_TOLERANCE = 0.01  # |height error| left after calibrating beyond which a height is out
 # of reach (measured: a step of the simulated height straddled by the secant leaves <= 0.9 %)
@@ -506,14 +509,14 @@ def calibrate(spec: RobotSpec, lib: Library) -> tuple[Library, int]:
 
 def build_runs(spec: RobotSpec, lib: Library, speeds: list[float]) -> tuple[Library, int]:
     """``lib`` with the runs of its plans rolling at ``speeds`` (m/s) at every grid height
-    (:func:`sim.flat_run`: the take-off paths of moving jumps, interpolated at jump time);
+    (:func:`rolling.flat_run`: the take-off paths of moving jumps, interpolated at jump time);
     (the library, the simulations it took)."""
     for v in speeds:
         motion.check_speed(v, "--speeds")
     rows = []
     for h in lib.heights:
         plan = plans.botp_plan(spec, lib.params_at(spec, h))
-        rows.append(tuple(moving.resample(sim.flat_run(spec, plan, v)[1]) for v in speeds))
+        rows.append(tuple(moving.resample(rolling.flat_run(spec, plan, v)[1]) for v in speeds))
     grid = moving.RunGrid(tuple(lib.heights), tuple(speeds), tuple(rows))
     n = len(lib.heights) * len(speeds)
     return replace(lib, runs=grid, simulations=lib.simulations + n), n

@@ -13,7 +13,7 @@ puts the wheels' apex where the wheels must be highest (:func:`crossing`):
 
 The take-off point follows from the jump's own run (:class:`JumpRun`): the wheels' path
 from the push start to the touchdown, measured on a nominal rolling jump on flat ground
-(:func:`wheeljump.sim.flat_run`) or interpolated from a library's (:class:`RunGrid`).
+(:func:`wheeljump.rolling.flat_run`) or interpolated from a library's (:class:`RunGrid`).
 :func:`best_push_point` slides that path along the ground to the point that keeps the
 wheels' discs farthest from the feature even a little late and lands them beyond it even
 a little early; :func:`path_gap` is then their height over it there (the metrics' edge

@@ -2,7 +2,7 @@
 
 A :class:`Perturbation` holds the ranges of the model errors, one named field
 each; :func:`sample` draws one perturbed robot from them (a plant
-:class:`~wheeljump.robot.RobotSpec` and a :class:`~wheeljump.sim.Disturbance`)
+:class:`~wheeljump.robot.RobotSpec` and a :class:`~wheeljump.plant.Disturbance`)
 with an explicit numpy Generator; :func:`robots` draws N of them.
 
 **Ranges** are given at the reference scale ``REFERENCE_SCALE = 0.2`` (the
@@ -39,8 +39,8 @@ import numpy as np
 
 from wheeljump.errors import InputError
 from wheeljump.files import read_text
+from wheeljump.plant import Disturbance
 from wheeljump.robot import RobotSpec
-from wheeljump.sim import Disturbance
 
 REFERENCE_SCALE = 0.2  # the scale the default (and TOML) ranges are given at
 DEFAULT_SCALE = 0.2

@@ -14,16 +14,13 @@ the flight tuck depth and the squat depth; the smooth flight law
 (:class:`laws.SmoothTuckFlight`), knee commands slew-limited.
 
 Each plan carries its controller config (``JumpPlan.config``), so
-``sim.jump(spec, plan)`` flies it as made. :func:`resolve` turns a method name
-or a stored plan (a plan file, a study's best trial, a library) into a plan;
-a wrong combination of its arguments raises :class:`PlanChoiceError`, whose
-message names the arguments (and can name them as a caller's options instead).
+``sim.jump(spec, plan)`` flies it as made. Choosing among them for a height (a method
+name, a plan file, a study's best trial, a library) is :mod:`wheeljump.planning`'s.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -43,36 +40,6 @@ VELOCITY_SPEED_XTOL = 1e-12  # m/s, the velocity baseline's speed solve (to the 
 SMOOTH_TORQUE_RATE = 1500.0  # N·m/s: BOTP knee command slew limit (1.5 N·m per ms)
 
 
-LEAST_CLEARANCE = 0.05  # m, the lowest jump asked for (below it the wheels barely leave the ground)
-
-
-def check_height(
-    spec: RobotSpec, height: float, cfg: ControllerConfig = ControllerConfig(), top: float | None = None
-) -> float:
-    """Validate a desired wheel clearance (m) against the robot's reachable range, up to
-    ``top`` (m; default the model's :func:`reachable_max`; :mod:`wheeljump.reach` caps it by
-    the simulated robot's)."""
-    top = reachable_max(spec, cfg) if top is None else top
-    lo = LEAST_CLEARANCE
-    if top < lo:
-        raise InputError(
-            f"this robot cannot jump: its highest wheel clearance at full knee "
-            f"torque is {top:.3f} m, below the least jump of {lo:.2f} m; raise [actuators] "
-            f"knee_torque_limit ({spec.actuators.knee_torque_limit:g} N·m) or lighten the robot"
-        )
-    if (
-        isinstance(height, bool)
-        or not isinstance(height, int | float)
-        or not math.isfinite(height)
-        or not (lo <= height <= top)
-    ):
-        raise InputError(
-            f"height must be a clearance in [{lo:.2f}, {top:.3f}] m for this robot "
-            f"(its reachable range), got {height!r}"
-        )
-    return float(height)
-
-
 def spring(spec: RobotSpec) -> tuple[float, float]:
     """The W-JBD virtual spring (K_s N/m, L_0 m) for ``spec``: the original code's spring,
     scaled to the robot by dynamic similarity. Its rest length keeps its share of the
@@ -85,17 +52,6 @@ def spring(spec: RobotSpec) -> tuple[float, float]:
     weight_per_length = spec.lifted_mass * spec.gravity / rest
     paper_weight_per_length = paper.lifted_mass * paper.gravity / DEFAULT_REST_LENGTH
     return DEFAULT_STIFFNESS * weight_per_length / paper_weight_per_length, rest
-
-
-_REACH: dict[str, float] = {}
-
-
-def reachable_max(spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> float:
-    """Highest clearance (m) the refined W-JBD predicts within the limits, rounded down to mm."""
-    key = spec.hash()
-    if key not in _REACH:
-        _REACH[key] = math.floor(wjbd.max_clearance(spec, cfg.tuck_time) * 1000) / 1000
-    return _REACH[key]
 
 
 def wjbd_plan(
@@ -360,136 +316,3 @@ def load_plan(path: str | Path, spec: RobotSpec) -> tuple[float, BotpParams]:
         raise InputError(f"plan {p} has a malformed field: {e}") from None
     check_params(spec, params)
     return height, params
-
-
-# ---------------------------------------------------------------- resolving a choice
-Spelling = Callable[[str, "str | None"], str]
-
-
-def python_spelling(name: str, value: str | None = None) -> str:
-    """How :func:`resolve`'s messages name its arguments: ``name`` or ``name=value``."""
-    return name if value is None else f"{name}={value}"
-
-
-class PlanChoiceError(InputError):
-    """A wrong combination of :func:`resolve`'s arguments.
-
-    The message names the arguments (``plan_file``, ``method=botp``); a caller with
-    other names for them (a command line's options) spells it its own way with
-    :meth:`spelled`.
-    """
-
-    def __init__(self, build: Callable[[Spelling], str]) -> None:
-        self._build = build
-        super().__init__(build(python_spelling))
-
-    def spelled(self, names: Mapping[str, str]) -> str:
-        """The message with each argument named by ``names`` (argument -> option), as
-        ``--option value``."""
-
-        def spell(name: str, value: str | None = None) -> str:
-            flag = names.get(name, name)
-            return flag if value is None else f"{flag} {value}"
-
-        return self._build(spell)
-
-
-def pick_method(
-    method: str | None = None,
-    plan_file: str | Path | None = None,
-    study: str | None = None,
-    library: str | Path | None = None,
-) -> str:
-    """The method a choice stands for: ``method``, else botp for a stored plan, else wjbd."""
-    if method is not None:
-        return method
-    return "botp" if plan_file is not None or study is not None or library is not None else "wjbd"
-
-
-def resolve(
-    spec: RobotSpec,
-    height: float,
-    method: str | None = None,
-    *,
-    model: str = "refined",
-    stiffness: float | None = None,
-    plan_file: str | Path | None = None,
-    study: str | None = None,
-    storage: str | None = None,
-    library: str | Path | None = None,
-) -> JumpPlan:
-    """The jump plan for clearance ``height`` (m) a choice of method or stored plan gives.
-
-    Args:
-        spec: the robot.
-        height: desired wheel clearance (m); a stored plan must be for this height.
-        method: ``wjbd``, ``velocity`` or ``botp``; None picks botp when a plan file, a
-            study or a library is given, else wjbd (see :func:`pick_method`).
-        model: the W-JBD model (``refined`` or ``paper``) that plans the baselines.
-        stiffness: the virtual spring K_s (N/m) of the wjbd method (None: :func:`spring`'s).
-        plan_file: a plan JSON (from ``wheeljump optimize --out``) for botp.
-        study: a stored study whose best trial is the botp plan.
-        storage: the storage URL of ``study`` (default: ``botp.DEFAULT_STORAGE``).
-        library: a jump parameter library: a botp plan for any height in its range.
-
-    Raises:
-        PlanChoiceError: a wrong combination of the arguments.
-        InputError: a bad height, model, file or study.
-    """
-    check_height(spec, height)
-    wjbd.check_model(model)
-    method = pick_method(method, plan_file, study, library)
-    if method not in METHODS:
-        raise InputError(f"unknown method {method!r}; valid methods: {', '.join(METHODS)}")
-    if library is not None:
-        if method != "botp":
-            raise PlanChoiceError(
-                lambda a: f"{a('library', None)} gives a BOTP plan, not {a('method', method)}; drop one"
-            )
-        if plan_file is not None or study is not None:
-            raise PlanChoiceError(
-                lambda a: (
-                    f"give one of {a('library', None)}, "
-                    f"{a('plan_file', None)}, {a('study', None)}, "
-                    f"not several"
-                )
-            )
-        from wheeljump import library as library_mod  # MuJoCo and Optuna: only for a library
-
-        return botp_plan(spec, library_mod.load(library, spec).params_at(spec, height))
-    if method != "botp" and (plan_file is not None or study is not None):
-        raise PlanChoiceError(
-            lambda a: (
-                f"{a('plan_file', None)} and {a('study', None)} take an optimized plan for "
-                f"{a('method', 'botp')}, not {a('method', method)}; add "
-                f"{a('method', 'botp')} or drop them"
-            )
-        )
-    if method == "wjbd":
-        return wjbd_plan(spec, height, model, stiffness)
-    if method == "velocity":
-        return velocity_plan(spec, height, model)
-    if plan_file is None and study is None:
-        raise PlanChoiceError(
-            lambda a: (
-                f"{a('method', 'botp')} needs {a('plan_file', 'PLAN.json')}"
-                f" or {a('study', 'NAME')} (from `wheeljump optimize`)"
-            )
-        )
-    if plan_file is not None:
-        planned, params = load_plan(plan_file, spec)
-        source = f"plan {plan_file}"
-    else:
-        from wheeljump import botp  # Optuna: only for a study
-
-        planned, params = botp.load_study_plan(spec, storage or botp.DEFAULT_STORAGE, str(study))
-        source = f"study {study!r}"
-    if abs(planned - height) > 1e-9:
-        raise PlanChoiceError(
-            lambda a: (
-                f"{source} is for height {planned:g} m, not {height:g} m; "
-                f"pass {a('height', f'{planned:g}')} or optimize for "
-                f"{height:g} m"
-            )
-        )
-    return botp_plan(spec, params)

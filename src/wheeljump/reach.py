@@ -1,21 +1,24 @@
 """The robot's reachable clearance range, as the simulated robot reaches it.
 
-The W-JBD model's top (:func:`plans.reachable_max`: full knee torque from the deepest
+The W-JBD model's top (:func:`wjbd.model_reach_max`: full knee torque from the deepest
 squat until lift-off) leaves out what the highest pushes lose: the body pitches in a push
 that long and that hard, and the flight loses height to it and to the wheels' swing. On
 the paper's robot the model says 1.064 m and the simulated robot reaches 0.707 m with
-that push; on Upkie 0.250 m against 0.187 m. So the range every command checks a
-height against is capped by one simulation of that very push (the same controller, the
-robot's own drives), cached per robot.
+that push; on Upkie 0.250 m against 0.187 m. So the range every command and the Python
+API check a height against (:func:`check_height`) is capped by one simulation of that very
+push (the same controller, the robot's own drives), cached per robot.
 """
 
 from __future__ import annotations
 
 import math
 
-from wheeljump import metrics, plans, profiles, sim
+from wheeljump import metrics, profiles, sim, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
+from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
+
+LEAST_CLEARANCE = 0.05  # m, the lowest jump asked for (below it the wheels barely leave the ground)
 
 _SIMULATED: dict[str, float] = {}
 
@@ -42,19 +45,39 @@ def simulated_max(spec: RobotSpec) -> float:
         if tr.diverged is not None and "apex" not in tr.events:
             _SIMULATED[key] = math.inf
         else:
-            clearance = metrics.jump_metrics(tr, plans.LEAST_CLEARANCE).wheel_clearance
+            clearance = metrics.jump_metrics(tr, LEAST_CLEARANCE).wheel_clearance
             _SIMULATED[key] = math.floor(max(clearance, 0.0) * 1000) / 1000
     return _SIMULATED[key]
 
 
 def reachable_max(spec: RobotSpec) -> float:
-    """Highest clearance (m) a command accepts for ``spec``: the W-JBD model's top, or the
-    simulated robot's where that is lower."""
-    return min(plans.reachable_max(spec), simulated_max(spec))
+    """Highest wheel clearance (m) a jump may ask of ``spec``: the W-JBD model's top, or the
+    simulated robot's where that is lower. A robot the model already gives less than the
+    least jump is not simulated (its model top is returned)."""
+    model_top = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
+    if model_top < LEAST_CLEARANCE:
+        return model_top
+    return min(model_top, simulated_max(spec))
 
 
 def check_height(spec: RobotSpec, height: float) -> float:
-    """Validate a desired wheel clearance (m) against :func:`reachable_max`'s range; a value
-    outside the model's range is refused before any simulation."""
-    plans.check_height(spec, height)
-    return plans.check_height(spec, height, top=reachable_max(spec))
+    """A desired wheel clearance (m) within ``[LEAST_CLEARANCE, reachable_max(spec)]``, as a
+    float, or a one-line :class:`InputError` that says the valid range."""
+    lo, top = LEAST_CLEARANCE, reachable_max(spec)
+    if top < lo:
+        raise InputError(
+            f"this robot cannot jump: its highest wheel clearance at full knee "
+            f"torque is {top:.3f} m, below the least jump of {lo:.2f} m; raise [actuators] "
+            f"knee_torque_limit ({spec.actuators.knee_torque_limit:g} N·m) or lighten the robot"
+        )
+    if (
+        isinstance(height, bool)
+        or not isinstance(height, int | float)
+        or not math.isfinite(height)
+        or not (lo <= height <= top)
+    ):
+        raise InputError(
+            f"height must be a clearance in [{lo:.2f}, {top:.3f}] m for this robot "
+            f"(its reachable range), got {height!r}"
+        )
+    return float(height)

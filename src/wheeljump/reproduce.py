@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from wheeljump import botp, library, metrics, plans, robot, sim
+from wheeljump.botp._policy import finished_trials, is_feasible, summarize, trial_result  # a study's trials
 from wheeljump.files import write_json_atomic, write_text_atomic
 from wheeljump.robot import RobotSpec
 from wheeljump.trajectory import LANDING, Trajectory
@@ -282,7 +283,7 @@ def reproduce(
         rows.append(Row(h, "wjbd", metrics.jump_metrics(tr_w, h)))
         entry = next(e for e in lib.entries if abs(e.height - h) < 1e-9)
         tr_b = sim.jump(spec, plans.botp_plan(spec, entry.params))
-        of_best, to_tol, _ = botp.summarize(studies[h])
+        of_best, to_tol, _ = summarize(studies[h])
         rows.append(Row(h, "botp", metrics.jump_metrics(tr_b, h), entry.n_trials, of_best, to_tol))
         trajectories[h] = (tr_w, tr_b, entry)
     head = headline(rows)
@@ -356,7 +357,7 @@ def _figures(
     save(fig, "fig_trajectory.png", f"Jump trajectory at {h0:.2f} m, W-JBD and BOTP")
     # 2. objective against trial
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
-    _, _, hist = botp.summarize(studies[h0])
+    _, _, hist = summarize(studies[h0])
     j = np.array([r["objective"] for r in hist])
     n = np.arange(1, len(j) + 1)
     ax.semilogy(n, j, ".", color="0.6", label="trial")
@@ -368,9 +369,9 @@ def _figures(
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
     means, stds = [], []
     for h in hs:
-        ok = [t for t in botp.finished_trials(studies[h]) if botp.is_feasible(t)]
+        ok = [t for t in finished_trials(studies[h]) if is_feasible(t)]
         top = sorted(ok, key=lambda t: t.value)[:10]
-        v = [botp.trial_result(t)["metrics"]["takeoff_speed"] for t in top]
+        v = [trial_result(t)["metrics"]["takeoff_speed"] for t in top]
         means.append(np.mean(v))
         stds.append(np.std(v))
     best_v = [next(r.m.takeoff_speed for r in rows if r.method == "botp" and r.height == h) for h in hs]

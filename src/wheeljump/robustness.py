@@ -38,8 +38,8 @@ from wheeljump.perturbations import (
     robots,
     sample,
 )
+from wheeljump.plant import Disturbance
 from wheeljump.robot import RobotSpec
-from wheeljump.sim import Disturbance
 
 DEFAULT_SAMPLES = 100
 MISSED_ERROR = 1.0  # |height_error| counted for an episode with no finite error

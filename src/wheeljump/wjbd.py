@@ -331,6 +331,22 @@ def max_clearance(spec: RobotSpec, tuck_time: float = 0.08) -> float:
     return predict(spec, prof, lg.min_length, lg.min_length, tuck_time).clearance
 
 
+_MODEL_REACH: dict[tuple[str, float], float] = {}
+
+
+def model_reach_max(spec: RobotSpec, tuck_time: float = 0.08) -> float:
+    """The model's reach: :func:`max_clearance` rounded down to mm (m), cached per robot.
+
+    This is what the refined model predicts, not what the robot does: the highest push
+    pitches the body and swings the wheels, which the model leaves out. The range a height
+    is checked against is the simulated robot's, :func:`wheeljump.reach.reachable_max`.
+    """
+    key = (spec.hash(), tuck_time)
+    if key not in _MODEL_REACH:
+        _MODEL_REACH[key] = math.floor(max_clearance(spec, tuck_time) * 1000) / 1000
+    return _MODEL_REACH[key]
+
+
 def solve_spring_squat(
     spec: RobotSpec, clearance: float, stiffness: float, rest_length: float, tuck_time: float
 ) -> float:

@@ -4,7 +4,7 @@ The sampler is Optuna's ``GPSampler`` (a Gaussian process with log-EI, and
 q-batch log-EI while other workers' trials are running); the simulation is
 deterministic, so it is told so.
 
-**Search space** (:func:`search_space`, derived from the spec: see
+**Search space** (``_space.search_space``, derived from the spec: see
 :mod:`wheeljump.botp._space`). The paper searched the push only; we
 also search what it left fixed:
 
@@ -32,7 +32,7 @@ a 0.5 % height error near the optimum.
 touchdown - MAX_LANDING_PITCH``, 1 if the robot did not land) and the knee range
 (the leg must not slam into its straight stop) and a clean take-off (no wheel
 touches the ground between the first lift-off and the landing: ``recontacts`` = 0,
-:func:`recontact_constraint`). Optuna's GP models their
+``_objective.recontact_constraint``). Optuna's GP models their
 maximum as one constraint (one GP, not four: less suggest time); each
 is kept in the trial. Torque limits and the torque step hold by construction
 (profiles, slew limiter, motor clamp); the check stays as a guard. A simulation that diverges,
@@ -75,7 +75,7 @@ flight the trims expect still there at the apex (a joint's friction leaves all o
 knee's damping the drive's PD takes out in time). On the nominal robot the trims hit their
 targets whatever it is, so only perturbed robots can tell; nominal studies fly with 0, as
 plans did before it. Its first trials are the nominal study's answer (run first, or
-continued, in the same storage: :func:`nominal_seeds`) with each of ``SEED_CARRIES``, so it
+continued, in the same storage: ``_optimize.nominal_seeds``) with each of ``SEED_CARRIES``, so it
 starts from the plan that is exact on the nominal robot. The objective is the
 mean of ``J`` over the K robots, ``mean(e_k^2) + w mean(E_k) / (M g h)``: the
 squared bias of the height plus its variance over the robots, so a plan whose
@@ -85,7 +85,7 @@ uses all K and is smooth in the plan). A trial is feasible when every constraint
 holds on every robot (all K land). The stored ``metrics`` of a robust trial are
 the means over the K robots (``height_error`` the mean signed error, so the height
 polish and the tolerance act on the mean); the per-robot errors are kept beside
-them. Its tucks start at the trim's floor (:func:`tuck_floor`), so its robots fly the plans it
+them. Its tucks start at the trim's floor (``_space.tuck_floor``), so its robots fly the plans it
 ships (a nominal answer below the floor is moved up after the study; on the default robot at
 0.4 m with 2 ms of delay, robust answers searched below it and moved up had a p95 |height
 error| of 1.66 % over 500 robots, searched from it 0.96 %). The answer is replayed on the
@@ -102,118 +102,44 @@ retried once. A study whose trials raise ``MAX_FAILED_IN_A_ROW`` times in a row 
 with a one-line error.
 
 Layout (Optuna-style: this module is the public face, the modules behind it are private):
-``_settings`` (constants, :class:`Settings`), ``_space`` (search space, warm start,
-:func:`to_params`), ``_objective`` (:func:`evaluate`, the trial objective), ``_policy``
-(the answer, polish, progress, early stop), ``_storage`` (storages, study names, locks),
-``_workers`` (the worker that claims trials), ``_optimize`` (:func:`optimize`). Importing
-this package imports neither Optuna nor PyTorch; :func:`optimize` does, and sets
-``OMP_NUM_THREADS=1`` first unless it is set.
+``_settings`` (constants, :class:`Settings`: data), ``_space`` (search space, warm start,
+``to_params``), ``_objective`` (``evaluate``, the trial objective, the robust study's
+:func:`robots`), ``_policy`` (the answer, polish, progress, early stop), ``_storage``
+(storages, study names, the sampler, locks), ``_workers`` (the worker that claims trials),
+``_landing`` (:func:`optimize_landing`), ``_optimize`` (:func:`optimize`). Code that needs
+an internal (a test, a bench, the library's continuation) imports it from its private
+module by name. Importing this package imports neither Optuna nor PyTorch;
+:func:`optimize` does, and sets ``OMP_NUM_THREADS=1`` first unless it is set.
+
+The face: :func:`optimize` (checks the height, then :func:`prepare` and :func:`run`, for a
+caller that shows the stages or continues a study from its own first trials), its
+:class:`Settings`, :class:`Result` and :class:`Progress`; the robust study's
+:func:`robots` and :func:`landing_robots`; :func:`optimize_landing` and its
+``LANDING_TRIALS``; the storage: ``DEFAULT_STORAGE``, :func:`open_storage`,
+:func:`study_name`, :func:`load_study_plan`.
 """
 
-from ._landing import LANDING_ROBUST_TRIALS, LANDING_TRIALS, LandingResult, optimize_landing
-from ._objective import (
-    Evaluation,
-    evaluate,
-    mean_metrics,
-    objective_value,
-    recontact_constraint,
-    robust_summary,
-)
-from ._optimize import SEED_CARRIES, Result, keep_trim_reserve, nominal_seeds, optimize, prepare, run
-from ._policy import (
-    Progress,
-    best_trial,
-    finished_trials,
-    is_feasible,
-    polish_step,
-    progress_of,
-    should_stop,
-    summarize,
-    trial_result,
-)
-from ._settings import (
-    CONSTRAINTS,
-    DEFAULT_ROBUST_SAMPLES,
-    DEFAULT_STORAGE,
-    DEFAULT_TRIALS,
-    ENERGY_WEIGHT,
-    HEARTBEAT_S,
-    KNEE_MARGIN,
-    LANDING_ROBUST_SAMPLES,
-    MAX_FAILED_IN_A_ROW,
-    MAX_LANDING_PITCH,
-    MAX_POLISH,
-    MAX_TORQUE_STEP,
-    MIN_IMPROVEMENT,
-    PATIENCE,
-    RECONTACT_FORCE_SCALE,
-    SPEED_BAND,
-    STALE_AFTER_S,
-    TOLERANCE,
-    TRIALS_TOLERANCE,
-    Settings,
-)
-from ._space import SPEED_XTOL, TRIM_RESERVE, check_space, search_space, to_params, tuck_floor, warm_start
-from ._storage import create_or_load, load_study_plan, open_storage, quiet_optuna, storage_lock, study_name
+from ._landing import LANDING_TRIALS, optimize_landing
+from ._objective import landing_robots, robots
+from ._optimize import Result, optimize, prepare, run
+from ._policy import Progress
+from ._settings import DEFAULT_ROBUST_SAMPLES, DEFAULT_STORAGE, Settings
+from ._storage import load_study_plan, open_storage, study_name
 
 __all__ = [
-    "LANDING_ROBUST_TRIALS",
-    "LANDING_TRIALS",
-    "LandingResult",
-    "optimize_landing",
-    "CONSTRAINTS",
     "DEFAULT_ROBUST_SAMPLES",
-    "LANDING_ROBUST_SAMPLES",
     "DEFAULT_STORAGE",
-    "DEFAULT_TRIALS",
-    "ENERGY_WEIGHT",
-    "HEARTBEAT_S",
-    "KNEE_MARGIN",
-    "MAX_FAILED_IN_A_ROW",
-    "MAX_LANDING_PITCH",
-    "MAX_POLISH",
-    "MAX_TORQUE_STEP",
-    "MIN_IMPROVEMENT",
-    "PATIENCE",
-    "RECONTACT_FORCE_SCALE",
-    "SPEED_BAND",
-    "SPEED_XTOL",
-    "STALE_AFTER_S",
-    "TOLERANCE",
-    "TRIALS_TOLERANCE",
-    "Evaluation",
+    "LANDING_TRIALS",
     "Progress",
     "Result",
     "Settings",
-    "SEED_CARRIES",
-    "best_trial",
-    "check_space",
-    "create_or_load",
-    "evaluate",
-    "finished_trials",
-    "is_feasible",
+    "landing_robots",
     "load_study_plan",
-    "mean_metrics",
-    "objective_value",
     "open_storage",
-    "nominal_seeds",
     "optimize",
-    "polish_step",
-    "keep_trim_reserve",
-    "tuck_floor",
-    "TRIM_RESERVE",
+    "optimize_landing",
     "prepare",
-    "progress_of",
-    "quiet_optuna",
-    "recontact_constraint",
-    "robust_summary",
+    "robots",
     "run",
-    "search_space",
-    "should_stop",
-    "storage_lock",
     "study_name",
-    "summarize",
-    "to_params",
-    "trial_result",
-    "warm_start",
 ]

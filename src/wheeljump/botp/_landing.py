@@ -7,8 +7,8 @@ is the landing's peak ground force in body weights plus ``SETTLE_WEIGHT`` per se
 settling; a trial is infeasible unless the robot landed upright with no wheel leaving the
 ground again, its knees off their fold stop and its pitch within ``MAX_LANDING_PITCH``.
 
-With ``robots`` (plant spec, disturbance pairs, e.g. ``Settings(robust_samples=K,
-ranges=drive_ranges()).robots(spec)``), a robust study: every trial also lands on those
+With ``robots`` (plant spec, disturbance pairs, e.g. ``botp.robots(spec,
+Settings(robust_samples=K, ranges=drive_ranges()))``), a robust study: every trial also lands on those
 robots (the same ones for every trial: common random numbers); its objective is the worst
 over the nominal robot and them (what a landing is judged on there is its tail: the p95 peak
 force over the perturbed robots), and it is infeasible unless the nominal landing is feasible
@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from wheeljump import metrics, plans, sim
+from wheeljump.plant import Disturbance
 from wheeljump.pool import limit_threads
 from wheeljump.robot import RobotSpec
 from wheeljump.trajectory import LANDING, Trajectory
@@ -168,7 +169,7 @@ def optimize_landing(
     p: plans.BotpParams,
     trials: int | None = None,
     seed: int = 0,
-    robots: Sequence[tuple[RobotSpec, sim.Disturbance]] = (),
+    robots: Sequence[tuple[RobotSpec, Disturbance]] = (),
     start: plans.BotpParams | None = None,
     takeoffs: Sequence[tuple[float, plans.BotpParams]] = (),
 ) -> LandingResult:

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from wheeljump import metrics, plans, sim
+from wheeljump import metrics, perturbations, plans, sim
 from wheeljump.metrics import JumpMetrics
 from wheeljump.robot import RobotSpec
 
@@ -18,6 +18,7 @@ from ._settings import (
     CONSTRAINTS,
     ENERGY_WEIGHT,
     KNEE_MARGIN,
+    LANDING_ROBUST_SAMPLES,
     MAX_LANDING_PITCH,
     MAX_TORQUE_STEP,
     RECONTACT_FORCE_SCALE,
@@ -184,13 +185,34 @@ def recontact_constraint(m: JumpMetrics) -> float:
     return 0.1 + m.recontact_peak_force / RECONTACT_FORCE_SCALE
 
 
+def robots(spec: RobotSpec, settings: Settings) -> list[tuple[RobotSpec, sim.Disturbance]]:
+    """The K perturbed robots of a robust study (``settings.robust_samples``, drawn from
+    ``settings.perturbation()`` on the training stream with ``settings.seed``); none for a
+    nominal study."""
+    if settings.robust_samples <= 0:
+        return []
+    return perturbations.robots(
+        spec, settings.perturbation(), settings.robust_samples, settings.seed, perturbations.TRAIN_STREAM
+    )
+
+
+def landing_robots(spec: RobotSpec, settings: Settings) -> list[tuple[RobotSpec, sim.Disturbance]]:
+    """The perturbed robots of a robust study's landing: at least ``LANDING_ROBUST_SAMPLES``
+    (the take-off's K first), none for a nominal study."""
+    if settings.robust_samples <= 0:
+        return []
+    return robots(
+        spec, replace(settings, robust_samples=max(settings.robust_samples, LANDING_ROBUST_SAMPLES))
+    )
+
+
 class Objective:
     """The trial objective of one study: suggest, simulate, store the result in the trial."""
 
     def __init__(self, spec: RobotSpec, height: float, settings: Settings) -> None:
         self.spec, self.height, self.settings = spec, height, settings
         self.space = search_space(spec, settings.profile, settings.narrowed, settings.robust_samples > 0)
-        self.robots = settings.robots(spec)  # the same K robots for every trial
+        self.robots = robots(spec, settings)  # the same K robots for every trial
         self.sim_seconds = 0.0
 
     def __call__(self, trial) -> float:

@@ -12,7 +12,7 @@ from wheeljump import metrics, plans, pool, robot
 from wheeljump.robot import RobotSpec
 
 from ._landing import retime_takeoff
-from ._objective import evaluate, robust_summary, unmeasured
+from ._objective import evaluate, robots, robust_summary, unmeasured
 from ._policy import Progress, best_trial, finished_trials, progress_of, summarize, trial_result
 from ._settings import DEFAULT_STORAGE, Settings
 from ._space import clip_to_space, search_space, tuck_floor
@@ -54,7 +54,8 @@ def optimize(
 
     Args:
         spec: the robot.
-        height: desired wheel clearance (m).
+        height: desired wheel clearance (m), within the robot's reachable range
+            (:func:`wheeljump.reach.check_height`).
         settings: what to search and how.
         storage_url: an Optuna storage (SQLAlchemy URL).
         name: the study (default: :func:`study_name`).
@@ -70,6 +71,9 @@ def optimize(
         The replayed answer and the study's history. The first call in a process sets
         ``OMP_NUM_THREADS=1`` unless it is set (PyTorch behind the GP sampler is faster so).
     """
+    from wheeljump import reach  # MuJoCo: one simulation of the robot's highest push
+
+    reach.check_height(spec, height)
     name = prepare(spec, height, settings, storage_url, name, resume, workers, join)
     return run(spec, height, settings, storage_url, name, workers, on_trial)
 
@@ -83,19 +87,20 @@ def prepare(
     resume: bool,
     workers: int = 1,
     join: bool = False,
+    first: tuple[dict[str, float], ...] = (),
 ) -> str:
-    """Check the inputs and create (or, with ``resume`` or ``join``, find) the study; its name."""
-    from wheeljump import reach  # MuJoCo: one simulation of the robot's highest push
-
+    """Check the settings and create (or, with ``resume`` or ``join``, find) the study; its
+    name. The height is the caller's to check (:func:`optimize` does). A new robust study
+    runs (or continues) the nominal study first and starts from its answer
+    (:func:`nominal_seeds`); ``first``: searched values enqueued before the warm start when
+    the study is created (e.g. a neighbouring height's optimum)."""
     settings.check()
-    reach.check_height(spec, height)
     pool.check_workers(workers)
     search_space(spec, settings.profile, settings.narrowed)  # an empty range: one-line error
     name = name or study_name(spec, height, settings.profile, settings)
-    first: tuple[dict[str, float], ...] = ()
     robust_new = settings.robust_samples > 0 and settings.narrowed and not resume
     if robust_new and not study_exists(storage_url, name):  # a new robust study's first trials
-        first = nominal_seeds(spec, height, settings, storage_url, workers)
+        first = (*first, *nominal_seeds(spec, height, settings, storage_url, workers))
     create_or_load(
         spec,
         height,
@@ -124,14 +129,33 @@ def nominal_seeds(
     import optuna
 
     nominal = replace(settings, robust_samples=0)
-    res = optimize(spec, height, nominal, storage_url, workers=workers, join=True)
-    study = optuna.load_study(study_name=res.study, storage=open_storage(storage_url))
-    best = best_trial(study.get_trials(deepcopy=False))
+    name = study_name(spec, height, nominal.profile, nominal)
+    storage = open_storage(storage_url)
+    create_or_load(spec, height, nominal, storage, name, resume=False, join=True)
+    run_workers(spec, height, nominal, storage_url, name, workers)
+    best = best_trial(optuna.load_study(study_name=name, storage=storage).get_trials(deepcopy=False))
     if best is None:
         return ()
     space = search_space(spec, settings.profile, settings.narrowed, robust=True)
     x = clip_to_space(space, dict(best.params))  # a tuck below the floor: the floor
     return tuple(x | {"tracking_carry": c} for c in SEED_CARRIES)
+
+
+def run_workers(
+    spec: RobotSpec,
+    height: float,
+    settings: Settings,
+    storage_url: str,
+    name: str,
+    workers: int = 1,
+    on_trial: Callable[[Progress], None] | None = None,
+) -> tuple[bool, float]:
+    """The study ``name``'s trials, by ``workers`` processes (this one for 1) up to its
+    budget; (interrupted, s of simulation in this process)."""
+    pool.limit_threads()
+    if workers == 1:
+        return run_worker(spec, height, settings, storage_url, name, on_trial)
+    return _run_pool(spec, height, settings, storage_url, name, workers, on_trial)
 
 
 def run(
@@ -143,17 +167,12 @@ def run(
     workers: int = 1,
     on_trial: Callable[[Progress], None] | None = None,
 ) -> Result:
-    """Optimize the prepared study ``name`` (see :func:`optimize`)."""
-    pool.limit_threads()
+    """Optimize the prepared study ``name`` (see :func:`optimize`) and replay its answer."""
     import optuna
 
     t0 = time.perf_counter()
-    storage = open_storage(storage_url)
-    if workers == 1:
-        interrupted, sim_s = run_worker(spec, height, settings, storage_url, name, on_trial)
-    else:
-        interrupted, sim_s = _run_pool(spec, height, settings, storage_url, name, workers, storage, on_trial)
-    study = optuna.load_study(study_name=name, storage=storage)
+    interrupted, sim_s = run_workers(spec, height, settings, storage_url, name, workers, on_trial)
+    study = optuna.load_study(study_name=name, storage=open_storage(storage_url))
     trials = study.get_trials(deepcopy=False)
     of_best, to_tol, history = summarize(trials)
     best = best_trial(trials)
@@ -166,7 +185,7 @@ def run(
         m = m if moved is None else moved
         if settings.robust_samples > 0:
             robust = robust_summary(
-                evaluate(spec, height, params, settings.energy_weight, settings.robots(spec)).samples
+                evaluate(spec, height, params, settings.energy_weight, robots(spec, settings)).samples
             )
     return Result(
         name,
@@ -218,11 +237,11 @@ def keep_trim_reserve(
     return (ev.params, ev.metrics, solved.sims + 2) if ev.feasible else (p, None, solved.sims + 2)
 
 
-def _run_pool(spec, height, settings, storage_url, name, workers, storage, on_trial) -> tuple[bool, float]:
+def _run_pool(spec, height, settings, storage_url, name, workers, on_trial) -> tuple[bool, float]:
     """Several worker processes on one study; the parent shows progress and waits."""
     import optuna
 
-    study = optuna.load_study(study_name=name, storage=storage)
+    study = optuna.load_study(study_name=name, storage=open_storage(storage_url))
 
     def poll() -> None:
         if on_trial is not None:

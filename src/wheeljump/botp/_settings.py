@@ -1,4 +1,5 @@
-"""The constants of BOTP and :class:`Settings`, what one run searches and how."""
+"""The constants of BOTP and :class:`Settings`, what one run searches and how (data: the
+robots a robust study draws from them are :func:`~wheeljump.botp._objective.robots`)."""
 
 from __future__ import annotations
 
@@ -6,9 +7,8 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from wheeljump import profiles, robustness, sim
+from wheeljump import perturbations, profiles
 from wheeljump.errors import InputError
-from wheeljump.robot import RobotSpec
 
 ENERGY_WEIGHT = 5e-4  # weight of E / (M g h) against the squared relative height error
 SPEED_BAND = 0.20  # +- relative band of the take-off speed around the W-JBD model's
@@ -51,7 +51,7 @@ class Settings:
     n_startup_trials: int = 4  # random trials after the warm start, before the GP
     polish: bool = True  # the height polish (off: the plain sampler, for benchmarks)
     robust_samples: int = 0  # K > 0: robust BOTP over K perturbed robots per trial
-    perturb: float = robustness.DEFAULT_SCALE  # perturbation scale of those robots
+    perturb: float = perturbations.DEFAULT_SCALE  # perturbation scale of those robots
     ranges: tuple[tuple[str, float, float], ...] = ()  # (name, low, high): perturbation
     # ranges used as given (unscaled) instead of the scaled defaults, e.g. the drives' delay
 
@@ -79,30 +79,15 @@ class Settings:
                 f"--robust-samples must be an integer in [1, 1000] (robots per "
                 f"trial; 0 in Settings: a nominal study), got {self.robust_samples!r}"
             )
-        robustness.check_scale(self.perturb)
+        perturbations.check_scale(self.perturb)
         self.perturbation()
         return self
 
-    def perturbation(self) -> robustness.Perturbation:
+    def perturbation(self) -> perturbations.Perturbation:
         """The ranges the robust study's robots are drawn from."""
-        pert = robustness.Perturbation().scaled(self.perturb)
+        pert = perturbations.Perturbation().scaled(self.perturb)
         names = {f.name for f in fields(pert)}
         for name, _, _ in self.ranges:
             if name not in names:
                 raise InputError(f"unknown perturbation range {name!r} (valid: {', '.join(sorted(names))})")
         return replace(pert, **{name: (lo, hi) for name, lo, hi in self.ranges})
-
-    def robots(self, spec: RobotSpec) -> list[tuple[RobotSpec, sim.Disturbance]]:
-        """The K perturbed robots of a robust study (none for a nominal one)."""
-        if self.robust_samples <= 0:
-            return []
-        return robustness.robots(
-            spec, self.perturbation(), self.robust_samples, self.seed, robustness.TRAIN_STREAM
-        )
-
-    def landing_robots(self, spec: RobotSpec) -> list[tuple[RobotSpec, sim.Disturbance]]:
-        """The perturbed robots of a robust study's landing: at least ``LANDING_ROBUST_SAMPLES``
-        (the take-off's K first), none for a nominal study."""
-        if self.robust_samples <= 0:
-            return []
-        return replace(self, robust_samples=max(self.robust_samples, LANDING_ROBUST_SAMPLES)).robots(spec)

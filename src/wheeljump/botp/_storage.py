@@ -22,6 +22,7 @@ from typing import Any
 
 from wheeljump import plans, robot
 from wheeljump.errors import InputError
+from wheeljump.pool import limit_threads
 from wheeljump.robot import RobotSpec
 
 from ._policy import best_trial, trial_result
@@ -224,6 +225,26 @@ def storage_url(storage) -> str | None:
 
 
 # ---------------------------------------------------------------- studies
+def sampler(spec: RobotSpec, settings: Settings, seed: int):
+    """GP-BO; the constraints are the trials' own (``Trial.set_constraint``).
+
+    Sets ``OMP_NUM_THREADS=1`` (unless set) before PyTorch is first imported.
+    """
+    limit_threads()
+    import optuna
+
+    quiet_optuna(optuna)
+    # The GP's note that its acquisition search is cut short once the study has converged
+    # is no warning to the user (it printed amid the progress bar).
+    optuna.logging.get_logger("optuna._gp.optim_mixed").setLevel(optuna.logging.ERROR)
+    return optuna.samplers.GPSampler(
+        seed=seed,
+        deterministic_objective=True,
+        n_startup_trials=settings.n_startup_trials
+        + (len(warm_start(spec, settings.profile)) if settings.narrowed else 0),
+    )
+
+
 def study_exists(url: str, name: str) -> bool:
     """Whether the storage at ``url`` holds a study ``name`` (False if it does not exist yet)."""
     import optuna
@@ -255,8 +276,6 @@ def create_or_load(
     the study's lock, so the warm start is enqueued once.
     """
     import optuna
-
-    from ._workers import sampler
 
     with storage_lock(storage_url(storage), f"study:{name}"):
         existing = {s.study_name: s for s in optuna.get_all_study_summaries(storage)}

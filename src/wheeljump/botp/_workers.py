@@ -29,7 +29,7 @@ import numpy as np
 
 from wheeljump import robot
 from wheeljump.errors import EXIT_FAILED, InputError
-from wheeljump.pool import StopFlag, limit_threads
+from wheeljump.pool import StopFlag
 from wheeljump.robot import RobotSpec
 
 from ._objective import Objective
@@ -46,8 +46,7 @@ from ._policy import (
     should_stop,
 )
 from ._settings import MAX_FAILED_IN_A_ROW, MAX_POLISH, Settings
-from ._space import warm_start
-from ._storage import open_storage, quiet_optuna, storage_lock
+from ._storage import open_storage, sampler, storage_lock
 
 CLAIM_POLL_S = 0.5  # s between looks at a study whose budget other workers hold
 WORKER_ATTR = "wheeljump:worker"  # trial system attribute: [host, pid] of its worker
@@ -59,26 +58,6 @@ class StudyFailed(InputError):
     """A study stopped because its trials fail (one line: why, and what to change)."""
 
     exit_code = EXIT_FAILED
-
-
-def sampler(spec: RobotSpec, settings: Settings, seed: int):
-    """GP-BO; the constraints are the trials' own (``Trial.set_constraint``).
-
-    Sets ``OMP_NUM_THREADS=1`` (unless set) before PyTorch is first imported.
-    """
-    limit_threads()
-    import optuna
-
-    quiet_optuna(optuna)
-    # The GP's note that its acquisition search is cut short once the study has converged
-    # is no warning to the user (it printed amid the progress bar).
-    optuna.logging.get_logger("optuna._gp.optim_mixed").setLevel(optuna.logging.ERROR)
-    return optuna.samplers.GPSampler(
-        seed=seed,
-        deterministic_objective=True,
-        n_startup_trials=settings.n_startup_trials
-        + (len(warm_start(spec, settings.profile)) if settings.narrowed else 0),
-    )
 
 
 def _alive(pid: int) -> bool:

@@ -111,7 +111,7 @@ def scene_options(f):
     return f
 
 
-# plans.resolve's arguments -> the options that give them
+# planning.PlanChoice's fields -> the options that give them
 _PLAN_FLAGS = {
     "method": "--method",
     "model": "--model",
@@ -127,20 +127,12 @@ _PLAN_FLAGS = {
 def jump_plan(
     spec, height, method, model, stiffness, plan_file=None, study=None, storage=None, library_file=None
 ):
-    """plans.resolve, its argument errors worded with this command's options."""
-    from wheeljump import plans
+    """The plan of this command's plan options for ``height`` (m, checked by the command:
+    :func:`wheeljump.reach.check_height`), its argument errors worded with the options."""
+    from wheeljump import planning
 
+    choice = planning.PlanChoice(method, model, stiffness, plan_file, study, storage, library_file)
     try:
-        return plans.resolve(
-            spec,
-            height,
-            method,
-            model=model,
-            stiffness=stiffness,
-            plan_file=plan_file,
-            study=study,
-            storage=storage,
-            library=library_file,
-        )
-    except plans.PlanChoiceError as e:
+        return choice.plan(spec, height)
+    except planning.PlanChoiceError as e:
         raise InputError(e.spelled(_PLAN_FLAGS)) from None

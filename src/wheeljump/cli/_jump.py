@@ -11,7 +11,7 @@ from wheeljump.cli._common import jump_plan, plan_options, positive, print_resul
 from wheeljump.errors import InputError
 
 # s a rolling jump's run may last after its first feature: the sequencer's longest landing
-# (JumpTiming.after_touchdown) and the roll after it (sim.ROLL_AFTER_LANDING), written out
+# (JumpTiming.after_touchdown) and the roll after it (rolling.ROLL_AFTER_LANDING), written out
 # so that parsing a command line does not import the simulation stack
 ONE_RUN_ROLL = 2.0 + 1.2
 
@@ -139,6 +139,7 @@ def jump(
     rolling, onto a --step or over an --obstacle."""
     from wheeljump import botp, metrics, sim
     from wheeljump.files import check_writable
+    from wheeljump.rolling import rolling_jump
 
     if save_trajectory:
         check_writable(save_trajectory, "--save-trajectory")
@@ -167,7 +168,7 @@ def jump(
     if speed == 0.0 and scene.flat:
         tr = sim.jump(spec, make_plan(height))
     elif crossing is None:
-        tr, run, run_up = sim.rolling_jump(spec, make_plan(height), speed)
+        tr, run, run_up = rolling_jump(spec, make_plan(height), speed)
         out.update(speed=speed, apex_distance=run.apex_distance)
     else:
         from wheeljump import reach
@@ -187,7 +188,7 @@ def jump(
                     return grid.at(h, speed)
 
                 top = min(top, lib.range[1])
-        robots = takeoff_settings.robots(spec)
+        robots = botp.robots(spec, takeoff_settings)
         tr, run, run_up, crossing = jump_over(
             spec, make_plan, speed, scene, crossing, top, make_run=make_run, robots=robots
         )
@@ -232,7 +233,7 @@ def jump(
 
 def rolling_target(spec, height, speed, steps, obstacles, margin):
     """(scene, crossing, desired clearance m) of a jump command's options, checked."""
-    from wheeljump import motion, moving, plans, reach
+    from wheeljump import motion, moving, reach
     from wheeljump import scene as scene_mod
     from wheeljump.controller import ControllerConfig
 
@@ -252,7 +253,6 @@ def rolling_target(spec, height, speed, steps, obstacles, margin):
     if not (math.isfinite(margin) and 0.0 <= margin <= moving.MAX_MARGIN):
         raise InputError(f"--margin must be a clearance in [0, {moving.MAX_MARGIN:g}] m, got {margin}")
     start_clearance = spec.wheel.radius + spec.body.size[0] / 2  # m from the start to an edge
-    scene_mod.check(sc, start_clearance, plans.reachable_max(spec) - margin)  # before any simulation
     top = reach.reachable_max(spec)
     scene_mod.check(sc, start_clearance, top - margin)
     moving.check_one_jump(sc, speed, ONE_RUN_ROLL)

@@ -184,7 +184,7 @@ def optimize(
             else nullcontext()
         ):
             # a robust study's landing lands on its robots too (the worst of them and the nominal)
-            robots = settings.landing_robots(spec)
+            robots = botp.landing_robots(spec, settings)
             soft = botp.optimize_landing(spec, height, params, seed=seed, robots=robots)
         if soft.params is None or soft.metrics is None:
             click.echo(
@@ -212,7 +212,7 @@ def optimize(
         "study": res.study,
         "storage": storage,
     }
-    if res.reserve_sims:  # the answer's tuck moved up to the trim's floor (botp.keep_trim_reserve)
+    if res.reserve_sims:  # the answer's tuck moved up to the trim's floor (see botp.Result)
         out["reserve_sims"] = res.reserve_sims
     if landing_out is not None:
         out["landing"] = landing_out

@@ -41,13 +41,14 @@ def _episode(
 ) -> Episode | None:
     """The episode `jump` would run for these options, with an ``on_step`` argument (a
     :data:`render.Episode`), or None for a jump in place (:func:`sim.jump`)."""
-    from wheeljump import reach, sim
+    from wheeljump import reach
     from wheeljump.crossing import jump_over
+    from wheeljump.rolling import rolling_jump
 
     if speed == 0.0 and scene.flat:
         return None
     if crossing is None:
-        return lambda on_step: sim.rolling_jump(spec, make_plan(height), speed, on_step=on_step)[0]
+        return lambda on_step: rolling_jump(spec, make_plan(height), speed, on_step=on_step)[0]
     top = reach.reachable_max(spec)
     return lambda on_step: jump_over(spec, make_plan, speed, scene, crossing, top, on_step=on_step)[0]
 

@@ -102,7 +102,7 @@ def robustness(
     """Replay a plan on randomly perturbed robots: the spread of its height error."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from wheeljump import plans, reach
+    from wheeljump import planning, reach
     from wheeljump import robustness as rb
 
     spec = robot_spec(robot_file)
@@ -111,7 +111,7 @@ def robustness(
     if workers is None:
         workers = rb.default_workers()
     plan = jump_plan(spec, height, method, "refined", None, plan_file, study, storage, library_file)
-    method = plans.pick_method(method, plan_file, study, library_file)
+    method = planning.pick_method(method, plan_file, study, library_file)
     bar = Progress(
         TextColumn(f"[bold]robustness {height:g} m {method}"),
         BarColumn(),

@@ -60,7 +60,7 @@ def torque_speed_curves(spec: robot_mod.RobotSpec) -> dict[str, dict[str, float]
 def derived_quantities(spec: robot_mod.RobotSpec) -> dict[str, float]:
     """Stance length (m), the CoM height above the axles there (m), the reachable
     clearance range (m) and the W-JBD spring (N/m, m): what a user checks a robot by."""
-    from wheeljump import kinematics, plans, reach
+    from wheeljump import kinematics, plans, reach, wjbd
     from wheeljump.controller import ControllerConfig
 
     cfg = ControllerConfig()
@@ -69,9 +69,9 @@ def derived_quantities(spec: robot_mod.RobotSpec) -> dict[str, float]:
     return {
         "stance_length": stance,
         "com_height_at_stance": kinematics.com_height(spec, stance),
-        "reachable_clearance_min": plans.LEAST_CLEARANCE,
+        "reachable_clearance_min": reach.LEAST_CLEARANCE,
         "reachable_clearance_max": reach.reachable_max(spec),
-        "model_clearance_max": plans.reachable_max(spec, cfg),
+        "model_clearance_max": wjbd.model_reach_max(spec, cfg.tuck_time),
         "wjbd_spring_stiffness": stiffness,
         "wjbd_spring_rest_length": rest_length,
     }
