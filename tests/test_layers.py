@@ -70,9 +70,9 @@ LAYERS: list[tuple[str, list[str]]] = [
     ("plans", ["plans"]),
     ("plant protocol", ["plant"]),
     ("simulation", ["model", "mujoco_plant", "recorder", "sim", "rolling", "importer", "importer.*"]),
-    ("search and replay", ["reach", "botp", "botp.*", "library", "perturbations", "robustness"]),
-    ("planning", ["planning", "crossing"]),
-    ("outputs", ["render", "render.*", "report", "reproduce"]),
+    ("search and replay", ["reach", "botp", "botp.*", "library", "library.*", "perturbations", "robustness"]),
+    ("planning", ["planning", "crossing", "scenario"]),
+    ("outputs", ["render", "render.*", "report", "reproduce", "reproduce.*"]),
     ("interfaces", ["cli", "cli.*", "__init__"]),
 ]
 PURE_UP_TO = "plant protocol"  # this layer and the ones below import no heavy package
