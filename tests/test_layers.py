@@ -44,12 +44,15 @@ LAYERS: list[tuple[str, list[str]]] = [
             "moving",
             "trajectory",
             "metrics",
+            "family",
         ],
     ),
     (
         "control",
         [
             "controller",
+            "closed_loop",
+            "hip_design",
             "laws",
             "flight",
             "landing",
@@ -274,7 +277,7 @@ def test_the_reader_sees_imports_inside_functions_and_relative_ones():
     targets = {i.target for i in IMPORTS["metrics"]}
     assert "scene" in targets  # `from wheeljump.scene import wheel_gaps` inside a function
     assert "botp._settings" in {i.target for i in IMPORTS["botp._objective"]}  # `from ._settings`
-    assert "botp" in {i.target for i in IMPORTS["library"]}  # `from wheeljump import botp`
+    assert "botp" in {i.target for i in IMPORTS["library._build"]}  # `from wheeljump import botp`
     graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
     assert _cycles(graph) == [["a", "b", "c"]]
 
