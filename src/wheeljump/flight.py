@@ -34,14 +34,14 @@ wheels down.
   against the rest, times the reference acceleration) plus a soft PD. Its knee
   commands, from push start to touchdown, are slew-limited to the config's
   ``knee_torque_rate_limit``. The tuck closes the loop on the outcome
-  (:meth:`SmoothTuckFlight.trimmed_tuck`): at the brake's end it predicts the
-  wheels' apex from the CoM's measured flight (:class:`~wheeljump.estimation.ApexEstimate`)
+  (:func:`brake_end_trim`, :func:`trimmed_tuck`): at the brake's end it predicts the wheels'
+  apex from the CoM's measured flight (:class:`~wheeljump.estimation.ApexEstimate`)
   and, for a plan that knows the apex it reaches on the nominal robot
   (``JumpPlan.flight_apex``), tucks so much deeper or shallower that the apex is
   that one: a robot that left a little faster or slower than the plan (heavier
   wheels, a longer drive delay, a torque lag) still clears the planned height.
-  It trims again every ``RETRIM_PERIOD`` until ``RETRIM_STOP`` before the tuck's end,
-  for a plan that knows how the nominal robot's own prediction moved in its tuck
+  It trims again (:func:`retrim`) every ``RETRIM_PERIOD`` until ``RETRIM_STOP`` before the
+  tuck's end, for a plan that knows how the nominal robot's own prediction moved in its tuck
   (``JumpPlan.apex_drift``): the prediction made early in the flight leans on the
   spec's masses for the lift the tuck gives, and one made later sees more of this
   robot's own flight. Each re-trim puts this robot's prediction where the nominal
@@ -192,7 +192,8 @@ class StiffTuckFlight:
 
 @dataclass
 class SmoothTuckFlight:
-    """BOTP flight: brake and tuck (:class:`kinematics.Tuck`), inertial feed-forward, soft PD."""
+    """BOTP flight: brake and tuck (:class:`kinematics.Tuck`, trimmed by :func:`brake_end_trim`
+    and :func:`retrim`), inertial feed-forward, soft PD."""
 
     slew_limited: ClassVar[bool] = True
     _tuck: kinematics.Tuck | None = field(default=None, init=False, repr=False)
@@ -238,10 +239,17 @@ class SmoothTuckFlight:
         t_ref = c.reference(s.t)
         predicted: float | None = None
         track: tuple[float, float] | None = None
+        end: float | None = None  # m, a trimmed tuck's length
         if self._trim_pending:
-            tuck, predicted = self._trim(c, s, t_ref, tuck)
+            if t_ref >= tuck.t0 + tuck.brake[1]:  # the brake has ended: the tuck starts
+                self._trim_pending = False
+                self._next_trim = s.t + RETRIM_PERIOD
+                end, predicted = brake_end_trim(c, tuck, s.t)
         elif self._extend is None and self._apex is None and s.t >= self._next_trim:
-            tuck, track = self._retrim(c, s, tuck)
+            self._next_trim = s.t + RETRIM_PERIOD
+            end, track = retrim(c, tuck, s.t)
+        if end is not None and end != tuck.end:  # the trimmed tuck is the flight's from now on
+            tuck = self._tuck = replace(tuck, end=end)
         events: tuple[tuple[str, float], ...] = ()
         if self._apex is None and s.base_vz <= 0.0 and s.t >= tuck.end_time:
             self._apex = s.t
@@ -262,103 +270,6 @@ class SmoothTuckFlight:
         hips = blended_hips(c, length, rate, self._hips, t_ref)
         commands = pack_commands(hips, knees, c.wheels.spin(s))
         return LawOutput(commands, events, leg_length=length, predicted_apex=predicted, apex_track=track)
-
-    def _trim(
-        self, c: LawContext, s: State, t_ref: float, tuck: kinematics.Tuck
-    ) -> tuple[kinematics.Tuck, float | None]:
-        """At the brake's end, set the tuck's length from the controller's apex estimate:
-        (the tuck, the wheels' apex predicted for the untrimmed one m, None before)."""
-        if t_ref < tuck.t0 + tuck.brake[1]:
-            return tuck, None  # still braking: the tuck has not started
-        self._trim_pending = False
-        self._next_trim = s.t + RETRIM_PERIOD
-        carry = self._carry(c, s, tuck)
-        predicted = c.apex_estimate.wheel_apex(s.t, _carried(tuck, carry))
-        return self._tucked_to(tuck, self.trimmed_tuck(c, tuck, s.t, predicted, carry=carry)), predicted
-
-    @staticmethod
-    def _carry(c: LawContext, s: State, tuck: kinematics.Tuck) -> float:
-        """The leg's tracking error (m, measured length less the tuck's reference now) the
-        plan expects still there at the apex: its ``tracking_carry`` share, grown over the
-        re-trims' window (:func:`carry_weight`)."""
-        share = c.jump_plan.tracking_carry
-        if share == 0.0:
-            return 0.0
-        error = c.apex_estimate.length - float(tuck.tuck_lengths(np.array([s.t]))[0])
-        return share * carry_weight(tuck, s.t) * error
-
-    def _tucked_to(self, tuck: kinematics.Tuck, end: float) -> kinematics.Tuck:
-        """``tuck`` with its length ``end`` (m), kept as the flight's tuck."""
-        if end != tuck.end:
-            tuck = self._tuck = replace(tuck, end=end)
-        return tuck
-
-    def _retrim(
-        self, c: LawContext, s: State, tuck: kinematics.Tuck
-    ) -> tuple[kinematics.Tuck, tuple[float, float] | None]:
-        """A later trim: (the tuck, a point of the apex track or None). A plan without a
-        nominal apex records its prediction now (the controller's ``apex_track``); one with
-        ``apex_drift`` re-solves the tuck's length for the nominal robot's prediction at this
-        time after lift-off."""
-        self._next_trim = s.t + RETRIM_PERIOD
-        if s.t >= tuck.end_time - RETRIM_STOP:
-            return tuck, None
-        plan = c.jump_plan
-        after = s.t - c.events["liftoff"]  # s
-        carry = self._carry(c, s, tuck)
-        predicted = c.apex_estimate.wheel_apex(s.t, _carried(tuck, carry))
-        if predicted is None:
-            return tuck, None
-        if plan.flight_apex is None:
-            return tuck, (after, predicted)
-        if not plan.apex_drift:
-            return tuck, None
-        times, drifts = zip(*plan.apex_drift, strict=True)
-        if not times[0] <= after <= times[-1]:
-            return tuck, None
-        goal = plan.flight_apex + float(np.interp(after, times, drifts))
-        if abs(predicted - goal) <= TRIM_DEADBAND:
-            return tuck, None
-        return self._tucked_to(tuck, self.trimmed_tuck(c, tuck, s.t, predicted, goal, carry)), None
-
-    @staticmethod
-    def trimmed_tuck(
-        c: LawContext,
-        tuck: kinematics.Tuck,
-        t: float,
-        predicted: float | None,
-        goal: float | None = None,
-        carry: float = 0.0,
-    ) -> float:
-        """The tuck length (m) that puts the wheels' apex, predicted at ``t`` (s), at ``goal``
-        (m; by default where the plan's nominal jump puts it, ``plan.flight_apex``;
-        ``predicted`` is the apex of ``tuck``), within the leg's shortest length and
-        ``TRIM_TOP`` of its stroke (bisection: a longer tuck lowers the wheels); the leg
-        expected ``carry`` m off its reference (:meth:`_carry`)."""
-        plan, spec = c.jump_plan, c.spec
-        if goal is None:
-            goal = plan.flight_apex
-        if goal is None or predicted is None or predicted == goal:
-            return plan.tuck_length
-        lo = min(plan.tuck_length, spec.leg.min_length)
-        hi = max(plan.tuck_length, spec.leg.min_length + TRIM_TOP * (spec.max_length - spec.leg.min_length))
-
-        def apex(end: float) -> float:
-            value = c.apex_estimate.wheel_apex(t, _carried(replace(tuck, end=end), carry))
-            assert value is not None, "the estimate has an airborne step"
-            return value
-
-        if apex(lo) <= goal:
-            return lo
-        if apex(hi) >= goal:
-            return hi
-        for _ in range(30):  # 0.3 m / 2^30: far below a micrometre
-            mid = 0.5 * (lo + hi)
-            if apex(mid) > goal:
-                lo = mid
-            else:
-                hi = mid
-        return 0.5 * (lo + hi)
 
 
 def carry_weight(tuck: kinematics.Tuck, t: float) -> float:
@@ -385,6 +296,91 @@ def _carried(tuck: kinematics.Tuck, carry: float) -> Callable[[np.ndarray], np.n
     return lambda times: tuck.tuck_lengths(times) + carry
 
 
+def carried_error(c: LawContext, tuck: kinematics.Tuck, t: float) -> float:
+    """The leg's tracking error (m, measured length less ``tuck``'s reference at ``t`` s) the
+    plan expects still there at the apex: its ``tracking_carry`` share, grown over the
+    re-trims' window (:func:`carry_weight`)."""
+    share = c.jump_plan.tracking_carry
+    if share == 0.0:
+        return 0.0
+    error = c.apex_estimate.length - float(tuck.tuck_lengths(np.array([t]))[0])
+    return share * carry_weight(tuck, t) * error
+
+
+def brake_end_trim(c: LawContext, tuck: kinematics.Tuck, t: float) -> tuple[float, float | None]:
+    """The first trim, at the brake's end (``t`` s), from the controller's apex estimate:
+    (the tuck's length m, the wheels' apex predicted for the untrimmed ``tuck`` m or None)."""
+    carry = carried_error(c, tuck, t)
+    predicted = c.apex_estimate.wheel_apex(t, _carried(tuck, carry))
+    return trimmed_tuck(c, tuck, t, predicted, carry=carry), predicted
+
+
+def retrim(c: LawContext, tuck: kinematics.Tuck, t: float) -> tuple[float | None, tuple[float, float] | None]:
+    """A later trim at ``t`` (s): (the tuck's new length m or None, a point of the apex track
+    or None). A plan without a nominal apex records its prediction now (the controller's
+    ``apex_track``); one with ``apex_drift`` re-solves the tuck's length for the nominal
+    robot's prediction at this time after lift-off. None of them ``RETRIM_STOP`` before the
+    tuck's end or later."""
+    if t >= tuck.end_time - RETRIM_STOP:
+        return None, None
+    plan = c.jump_plan
+    after = t - c.events["liftoff"]  # s
+    carry = carried_error(c, tuck, t)
+    predicted = c.apex_estimate.wheel_apex(t, _carried(tuck, carry))
+    if predicted is None:
+        return None, None
+    if plan.flight_apex is None:
+        return None, (after, predicted)
+    if not plan.apex_drift:
+        return None, None
+    times, drifts = zip(*plan.apex_drift, strict=True)
+    if not times[0] <= after <= times[-1]:
+        return None, None
+    goal = plan.flight_apex + float(np.interp(after, times, drifts))
+    if abs(predicted - goal) <= TRIM_DEADBAND:
+        return None, None
+    return trimmed_tuck(c, tuck, t, predicted, goal, carry), None
+
+
+def trimmed_tuck(
+    c: LawContext,
+    tuck: kinematics.Tuck,
+    t: float,
+    predicted: float | None,
+    goal: float | None = None,
+    carry: float = 0.0,
+) -> float:
+    """The tuck length (m) that puts the wheels' apex, predicted at ``t`` (s), at ``goal``
+    (m; by default where the plan's nominal jump puts it, ``plan.flight_apex``;
+    ``predicted`` is the apex of ``tuck``), within the leg's shortest length and
+    ``TRIM_TOP`` of its stroke (bisection: a longer tuck lowers the wheels); the leg
+    expected ``carry`` m off its reference (:func:`carried_error`)."""
+    plan, spec = c.jump_plan, c.spec
+    if goal is None:
+        goal = plan.flight_apex
+    if goal is None or predicted is None or predicted == goal:
+        return plan.tuck_length
+    lo = min(plan.tuck_length, spec.leg.min_length)
+    hi = max(plan.tuck_length, spec.leg.min_length + TRIM_TOP * (spec.max_length - spec.leg.min_length))
+
+    def apex(end: float) -> float:
+        value = c.apex_estimate.wheel_apex(t, _carried(replace(tuck, end=end), carry))
+        assert value is not None, "the estimate has an airborne step"
+        return value
+
+    if apex(lo) <= goal:
+        return lo
+    if apex(hi) >= goal:
+        return hi
+    for _ in range(30):  # 0.3 m / 2^30: far below a micrometre
+        mid = 0.5 * (lo + hi)
+        if apex(mid) > goal:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
 __all__ = [
     "NO_BLEND",
     "HipBlend",
@@ -392,7 +388,11 @@ __all__ = [
     "StiffTuckFlight",
     "airborne",
     "blended_hips",
+    "brake_end_trim",
+    "carried_error",
     "carry_weight",
     "flight_knee_offset",
     "hip_blend",
+    "retrim",
+    "trimmed_tuck",
 ]

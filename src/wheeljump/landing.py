@@ -10,8 +10,9 @@ reads the controller through :class:`~wheeljump.laws.LawContext` and keeps only 
 - :class:`CompliantLanding`: compliant knees for ``landing_hold_time``, then back up to the
   stance length.
 - :class:`SoftLanding`: a velocity-matched touchdown (the leg glides so that the wheels meet
-  the ground slowly) and a planned stop within the leg's stroke
-  (:mod:`wheeljump.landing_paths`).
+  the ground slowly; its path from the apex planned by
+  :class:`~wheeljump.landing_paths.DescentPlanner`) and a planned stop within the leg's
+  stroke (:class:`~wheeljump.landing_paths.Stroke`).
 """
 
 from __future__ import annotations
@@ -21,16 +22,12 @@ from collections import deque
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
-import numpy as np
-
-from wheeljump import kinematics
 from wheeljump.commands import LawOutput
-from wheeljump.landing_paths import Approach, Glide, Stroke
+from wheeljump.landing_paths import STROKE_SHARE, DescentPlanner, Stroke, knee_deceleration, landing_floor
 from wheeljump.postures import HeightTrajectory
 
 if TYPE_CHECKING:
     from wheeljump.laws import LawContext, LegTrajectory
-    from wheeljump.robot import RobotSpec
     from wheeljump.sensors import State
 
 
@@ -58,56 +55,12 @@ class CompliantLanding:
         return LawOutput(c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd))
 
 
-LANDING_FLOOR = 0.15  # of the leg stroke above min_length: the shortest leg a soft landing plans
-STROKE_SHARE = 0.8  # of the stroke from touchdown to LANDING_FLOOR the planned stop uses
-MIN_EXTEND_SHARE = 0.4  # of extend_time: the shortest extension before an approach's touchdown
-MIN_RETRACT_SHARE = 0.25  # of the plan's retract_time: the shortest retraction (else none)
-GLIDE_TORQUE_SHARE = 0.8  # of the knee torque limit: the most the glide's inertial feed-forward asks
-GLIDE_SLEW_SHARE = 0.8  # of the plan's knee torque slew limit: the steepest that feed-forward gets
-GLIDE_BISECTIONS = 7  # halvings of the degradation searched, if the plan's glide cannot be flown
-EARLY_TOUCHDOWN = 0.010  # s, how much earlier than predicted a touchdown may come (the leg's lag)
-TOUCHDOWN_MARGIN = 0.015  # s, the matched retraction before the predicted touchdown (it may come early)
-OVERRUN_TIME = 0.03  # s, the matched retraction goes on past the predicted touchdown (it may come late)
-STROKE_DECEL_SHARE = 0.6  # of the knees' deceleration: the most a degraded touchdown's stroke asks
-GLIDE_QUICKER = (1.0, 0.8, 0.64, 0.5)  # glide durations tried, shares of the longest, if it passes the reach
-
-
-def landing_floor(spec: RobotSpec) -> float:
-    """The shortest leg (m) a soft landing plans: ``LANDING_FLOOR`` of the stroke above
-    ``min_length``."""
-    return spec.leg.min_length + LANDING_FLOOR * (spec.max_length - spec.leg.min_length)
-
-
-def knee_deceleration(spec: RobotSpec, weight_torque: float) -> float:
-    """The body's deceleration (m/s^2) the knees' torque limit holds beyond the weight they
-    carry (``weight_torque`` N·m per knee); negative if they cannot carry it."""
-    return spec.gravity * (spec.actuators.knee_torque_limit / max(weight_torque, 1e-9) - 1.0)
-
-
-def touchdown_at(c: LawContext, t: float, l_td: float, matching: float) -> tuple[float, float] | None:
-    """(s from ``t`` to the touchdown, the leg's rate then m/s) if the leg is at ``l_td`` (m)
-    when the wheels reach the ground on the CoM's measured parabola (the descending root),
-    retracting so that the wheels fall at ``1 - matching`` of its speed (< 0); None if the
-    wheels would not come down there. The caller checks that the estimate has a flight."""
-    spec, est = c.spec, c.apex_estimate
-    share, v_now = est.share(), est.com_speed(t)
-    assert share is not None and v_now is not None, "descent() checks the estimate"
-    g, lift = spec.gravity, share * float(est.com_height(l_td) - est.com_height(est.length))
-    drop = est.axle_height - spec.wheel.radius - lift  # m, the wheels' fall with the leg at l_td
-    disc = v_now * v_now + 2.0 * g * drop
-    if drop <= 0.0 or disc <= 0.0:
-        return None
-    tau = (v_now + math.sqrt(disc)) / g  # s from t
-    v_td = v_now - g * tau  # m/s, the CoM's speed at touchdown (< 0)
-    slope = share * est.spec_slope(l_td)  # the measured d com_height / d length there
-    return tau, matching * v_td / max(slope, 1e-6)
-
-
 @dataclass
 class SoftLanding:
     """A velocity-matched touchdown and a planned stop.
 
-    From the apex the leg glides (:class:`Glide`, the least-jerk path) so that at the
+    From the apex the leg glides (:class:`~wheeljump.landing_paths.Glide`, the least-jerk
+    path, planned by :class:`~wheeljump.landing_paths.DescentPlanner`) so that at the
     touchdown the controller predicts (the CoM's measured parabola,
     :class:`~wheeljump.estimation.ApexEstimate`) the wheels fall at only ``1 - matching``
     of the body's speed: the unsprung wheels and axles, whose impact no leg force can
@@ -115,12 +68,13 @@ class SoftLanding:
     their torque and slew limits, so the leg follows it and the touchdown comes when it was
     predicted; a robot that cannot glide the plan's way degrades continuously (less
     matching, a shorter leg, as far as its stroke can still stop the body). After
-    touchdown the leg compresses along :class:`Stroke` from the measured speed, the knees
-    carrying the weight plus the planned deceleration (their gravity feed-forward scaled
-    by ``1 + a / g``) on a soft PD, every knee command slew-limited, the hips on the leg as
-    it is; then a hold and the rise to the stance length. When no glide fits the knees'
-    limits, the plan's extension, hold and matched retraction (:class:`Approach`); when
-    the fall does not fit those either, the compliant descent.
+    touchdown the leg compresses along :class:`~wheeljump.landing_paths.Stroke` from the
+    measured speed, the knees carrying the weight plus the planned deceleration (their
+    gravity feed-forward scaled by ``1 + a / g``) on a soft PD, every knee command
+    slew-limited, the hips on the leg as it is; then a hold and the rise to the stance
+    length. When no glide fits the knees' limits, the plan's extension, hold and matched
+    retraction (:class:`~wheeljump.landing_paths.Approach`); when the fall does not fit
+    those either, the compliant descent.
     """
 
     matching: float = 0.5  # share of the fall speed the retraction takes off the wheels
@@ -134,122 +88,8 @@ class SoftLanding:
     _speeds: deque[float] = field(default_factory=deque, init=False, repr=False)  # m/s, body vz
 
     def descent(self, c: LawContext, t: float, length: float) -> LegTrajectory:
-        plan, spec, est = c.jump_plan, c.spec, c.apex_estimate
-        fallback = HeightTrajectory(length, plan.landing_length, t, c.cfg.extend_time)
-        v_now = est.com_speed(t)
-        if est.share() is None or v_now is None or self.matching <= 0.0:
-            return fallback
-        glide = self.glide(c, t, length, plan.landing_length, self.matching)
-        if glide is not None:
-            return glide
-        # A robot whose fall is shorter than the plan's (a deeper trimmed tuck, a lower jump)
-        # cannot glide the plan's way within the knees' torque and slew: it degrades along
-        # one line, continuously with its state, towards the easiest safe glide: unmatched,
-        # onto the shortest leg whose stroke still stops the body within STROKE_DECEL_SHARE
-        # of what the knees can do (at the fall speed from the apex to the ground). The leg
-        # then follows its reference, so the touchdown comes when it was predicted.
-        floor = landing_floor(spec)
-        height = est.axle_height - spec.wheel.radius + max(v_now, 0.0) ** 2 / (2.0 * spec.gravity)
-        v_fall = math.sqrt(2.0 * spec.gravity * max(height, 0.0))  # m/s, at most
-        weight_torque = abs(c.gravity_knee_torque(c.postures.at(plan.landing_length)[1])) * c.weight.ratio()
-        a_max = max(knee_deceleration(spec, weight_torque), spec.gravity * 1e-3)
-        stroke = v_fall * v_fall / (2.0 * STROKE_DECEL_SHARE * a_max)  # m
-        l_safe = min(max(floor + stroke / STROKE_SHARE, length, floor), plan.landing_length)
-
-        def along(x: float) -> Glide | None:
-            l_td = plan.landing_length + x * (l_safe - plan.landing_length)
-            return self.glide(c, t, length, l_td, (1.0 - x) * self.matching)
-
-        best = along(1.0)
-        if best is not None:
-            lo, hi = 0.0, 1.0  # along(lo) does not glide, along(hi) does
-            for _ in range(GLIDE_BISECTIONS):
-                mid = 0.5 * (lo + hi)
-                glide = along(mid)
-                if glide is None:
-                    lo = mid
-                else:
-                    hi, best = mid, glide
-            return best
-        return self.approach(c, t, length, fallback)
-
-    def approach(self, c: LawContext, t: float, length: float, fallback: LegTrajectory) -> LegTrajectory:
-        """When no glide fits the knees' limits (a heavy leg, a short fall): the plan's
-        extension, hold and matched retraction (:class:`Approach`), as far as the fall fits
-        them, else ``fallback``."""
-        plan, spec, est = c.jump_plan, c.spec, c.apex_estimate
-        l_td = plan.landing_length
-        predicted = touchdown_at(c, t, l_td, self.matching)
-        if predicted is None:
-            return fallback
-        tau, rate = predicted
-        t_td = t + tau
-        t_ext_min = MIN_EXTEND_SHARE * c.cfg.extend_time  # s
-        retract = min(self.retract_time, tau - t_ext_min)  # s
-        reach = c.cfg.reach_ratio * spec.max_length
-        if retract < MIN_RETRACT_SHARE * self.retract_time or reach <= l_td:
-            return fallback
-        rate = max(rate, -2.0 * (reach - l_td) / retract)
-        l_a = l_td - 0.5 * rate * retract  # the natural quintic's displacement
-        t_ext = t_td - retract - t  # s, the time left for the extension
-        extension = HeightTrajectory(length, l_a, t, min(c.cfg.extend_time, t_ext))
-        approach = Approach(extension, l_td, rate, t_td, retract)
-        # The wheels must stay off the ground until the planned touchdown.
-        times = np.arange(0.0, max(tau - 2 * c.dt, 0.0), c.dt)
-        lengths = np.array([approach.at(t + u)[0] for u in times])
-        heights = est.wheel_heights(t, times, lengths)
-        if heights is None or (heights.size and float(np.min(heights)) <= 0.0):
-            return fallback
-        return approach
-
-    def glide(self, c: LawContext, t: float, length: float, l_td: float, matching: float) -> Glide | None:
-        """The :class:`Glide` from ``length`` (m, at rest at ``t`` s) to a touchdown on a leg of
-        ``l_td`` m that takes ``matching`` of the fall speed off the wheels, over the plan's
-        ``retract_time`` (at most the time to the touchdown the controller predicts, less
-        ``TOUCHDOWN_MARGIN``), quicker if it would pass the reach. None if the wheels would
-        meet the ground before that touchdown, or if no such glide keeps the
-        knees' inertial feed-forward within ``GLIDE_TORQUE_SHARE`` of their torque limit and
-        ``GLIDE_SLEW_SHARE`` of the slew limit, its braking torque reversible by the slew limit
-        before the earliest touchdown (``EARLY_TOUCHDOWN``)."""
-        spec, est, cfg = c.spec, c.apex_estimate, c.cfg
-        predicted = touchdown_at(c, t, l_td, matching)
-        if predicted is None:
-            return None
-        tau, rate = predicted
-        t_td = t + tau
-        reach = cfg.reach_ratio * spec.max_length
-        torque_cap = GLIDE_TORQUE_SHARE * spec.actuators.knee_torque_limit  # N·m
-        slew_cap = GLIDE_SLEW_SHARE * (cfg.knee_torque_rate_limit or math.inf)  # N·m/s
-        # The glide ends TOUCHDOWN_MARGIN before the predicted touchdown, the leg then
-        # retracting at the matched rate: a ground that comes early meets a leg that no
-        # longer accelerates (no inertial torque left to reverse through the slew limit).
-        margin = TOUCHDOWN_MARGIN
-        t_end, l_end = t_td - margin, l_td - rate * margin
-        if t_end - t <= 2 * c.dt:
-            return None
-        times = np.arange(0.0, max(tau - 2 * c.dt, 0.0), c.dt)  # s after t, before the touchdown
-        longest = min(self.retract_time, t_end - t)
-        for duration in (share_ * longest for share_ in GLIDE_QUICKER):
-            glide = Glide(length, l_end, rate, t_end, duration, margin + OVERRUN_TIME)
-            x, _, acc = glide.profile(t + times)
-            if x.size and float(np.max(x)) > reach:
-                continue
-            jac = np.array([kinematics.dlength_dknee(spec, kinematics.knee_angle(spec, xi)) for xi in x])
-            torque = c.leg_reduced_mass * acc * jac  # N·m, the feed-forward of the step
-            # The torque that brakes the extension (and retracts the leg), positive, must be
-            # one the slew limit takes back to zero before the earliest touchdown: the stroke
-            # after it pushes the other way.
-            left = np.maximum(tau - times - EARLY_TOUCHDOWN, 0.0)  # s
-            late = math.isfinite(slew_cap) and bool(np.any(torque > slew_cap * left))
-            if x.size and (float(np.max(np.abs(torque))) > torque_cap or late):
-                return None  # quicker glides ask more still
-            if x.size > 1 and float(np.max(np.abs(np.diff(torque)))) / c.dt > slew_cap:
-                return None
-            heights = est.wheel_heights(t, times, x)
-            if heights is None or (heights.size and float(np.min(heights)) <= 0.0):
-                return None
-            return glide
-        return None
+        """The leg's path from the apex to the touchdown (:class:`DescentPlanner`)."""
+        return DescentPlanner(self.matching, self.retract_time).path(c, t, length)
 
     def touchdown(self, c: LawContext, s: State, length: float) -> LawOutput:
         spec = c.spec
@@ -342,10 +182,4 @@ class SoftLanding:
         return LawOutput(c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd, 0.0, rate_limit), height=rise)
 
 
-__all__ = [
-    "CompliantLanding",
-    "SoftLanding",
-    "knee_deceleration",
-    "landing_floor",
-    "touchdown_at",
-]
+__all__ = ["CompliantLanding", "SoftLanding"]

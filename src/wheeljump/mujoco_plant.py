@@ -15,6 +15,10 @@ The simulated robot may differ from the robot the controller was made for: the p
 built from its own spec (its masses, links, drives, delay and lag) and may add a
 :class:`~wheeljump.plant.Disturbance` (seeded sensor noise, extra command delay steps).
 
+Each step's ground truth (the recorded columns the controller does not give) is read from the
+data by :class:`TruthReader`: the true poses, torques and contact forces, and the sensors' last
+read without noise.
+
 Faults are caught within the step they happen (:class:`FaultCheck`): a non-finite or
 exploding state, runaway wheel penetration, or MuJoCo's bad-acceleration warning.
 MuJoCo's own warning printer (stdout and a ``MUJOCO_LOG.TXT`` in the working directory)
@@ -148,6 +152,78 @@ class Sensors:
         return st
 
 
+class TruthReader:
+    """The ground truth of a MuJoCo model's step, read by name from its data: the body's and
+    the wheels' poses, the joints' torques (the drives' demanded and the actuators' own), the
+    sensors' last read without noise, and the contact forces of the scene's sides and edges."""
+
+    def __init__(
+        self, m: mujoco.MjModel, d: mujoco.MjData, spec: RobotSpec, scene: Scene, sensors: Sensors
+    ) -> None:
+        self.model, self.data, self.sensors = m, d, sensors
+        self._terrain = {m.geom(f"{model.TERRAIN_PREFIX}{i}").id for i in range(len(scene.features))}
+        self._force6 = np.zeros(6)
+        # Readers of an actuator list (ctrl order) -> (left, right) of a joint group
+        self._knees, self._hips, self._wheels = (
+            operator.itemgetter(m.actuator(f"left_{j}").id, m.actuator(f"right_{j}").id)
+            for j in ("knee", "hip", "wheel")
+        )
+        # Views into the MjData buffers (they live as long as the data)
+        self._xpos, self._xmat, self._actuator_force = d.xpos, d.xmat, d.actuator_force
+        self._wheel_body = [m.body(f"{side}_wheel").id for side in model.SIDES]
+        self._base = m.body("base").id
+        self._wheel_radius, self._wheel_half_width = spec.wheel.radius, spec.wheel.width / 2  # m
+
+    def read(self, commanded: Sequence[float], wheel_bottoms: tuple[float, float]) -> Truth:
+        """The ground truth now, with the drives' ``commanded`` torques (N·m, ctrl order) and
+        ``wheel_bottoms`` (m, as the fault check saw them)."""
+        xpos, st, f = self._xpos, self.sensors.state, self._actuator_force.tolist()
+        b, (wl, wr) = self._base, self._wheel_body
+        return new_truth(
+            (
+                self.data.time,
+                xpos[b, 2],  # body_height
+                self.sensors.base_vz,  # body_vz
+                xpos[b, 0],  # body_x
+                st.pitch,
+                wheel_bottoms,  # wheel_bottom
+                (xpos[wl, 0], xpos[wr, 0]),  # axle_x
+                st.q_hip,  # hip_angle
+                st.q_knee,  # knee_angle
+                st.dq_knee,  # knee_speed
+                self._knees(commanded),  # knee_torque_cmd
+                self._knees(f),  # knee_torque
+                self._hips(f),  # hip_torque
+                self._wheels(f),  # wheel_torque
+                st.wheel_force,  # ground_force
+                self.scene_force() if self._terrain else 0.0,  # scene_force
+            )
+        )
+
+    def scene_force(self) -> float:
+        """Normal force (N) of the robot's contacts with a step's or obstacle's side or edge
+        (any contact with a terrain geom whose normal is not near vertical)."""
+        if not self._terrain:
+            return 0.0
+        m, d, total = self.model, self.data, 0.0
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if (c.geom1 in self._terrain or c.geom2 in self._terrain) and abs(c.frame[2]) < TOP_NORMAL:
+                mujoco.mj_contactForce(m, d, i, self._force6)
+                total += abs(float(self._force6[0]))
+        return total
+
+    def wheel_bottoms(self) -> tuple[float, float]:
+        """Height (m) of each wheel's lowest point: the cylinder's rim or edge, whichever is lower."""
+        xpos, xmat = self._xpos, self._xmat
+        r, hw = self._wheel_radius, self._wheel_half_width
+        out = []
+        for b in self._wheel_body:
+            az = xmat.item(b, 7)  # z component of the wheel axis (its local y)
+            out.append(xpos.item(b, 2) - r * math.sqrt(max(0.0, 1.0 - az * az)) - hw * abs(az))
+        return out[0], out[1]
+
+
 class MujocoPlant:
     """One MuJoCo model and data for a spec: a :class:`~wheeljump.plant.Plant`.
 
@@ -172,17 +248,10 @@ class MujocoPlant:
         self.timestep = float(m.opt.timestep)  # s, one control period: one physics step
         self.sensors = Sensors(m, d, disturbance)
         self.read: Callable[[], State] = self.sensors.read  # the controller's view now
-        self._terrain = {m.geom(f"{model.TERRAIN_PREFIX}{i}").id for i in range(len(scene.features))}
-        self._force6 = np.zeros(6)
         names = tuple(m.actuator(i).name for i in range(m.nu))
         if names != ACTUATORS:  # the controller's commands are applied in this order
             raise ValueError(f"model actuators {names} are not the controller's {ACTUATORS}")
         self.actuator = {name: i for i, name in enumerate(names)}  # name -> ctrl index
-        # Readers of an actuator list (ctrl order) -> (left, right) of a joint group
-        self._knees, self._hips, self._wheels = (
-            operator.itemgetter(self.actuator[f"left_{j}"], self.actuator[f"right_{j}"])
-            for j in ("knee", "hip", "wheel")
-        )
         # Each actuator's joint: its sensors as readers of a sensordata list (actuator
         # "left_knee": "left_knee_pos", ...) and its dof as a reader of a qvel list
         s = self.sensors.address
@@ -194,14 +263,14 @@ class MujocoPlant:
         self.drives = for_robot(spec, groups, disturbance.motor_delay_steps)
         self._no_envelope = not self.drives.derates  # drive() needs no joint speeds
         self.faults = FaultCheck(m, d)
+        self.truth_reader = TruthReader(m, d, spec, scene, self.sensors)
+        # The truth's readings now: m, each wheel's lowest point; N, on the scene's sides and edges
+        self.wheel_bottoms: Callable[[], tuple[float, float]] = self.truth_reader.wheel_bottoms
+        self.scene_force: Callable[[], float] = self.truth_reader.scene_force
         self._bottoms = (0.0, 0.0)  # m, the wheel bottoms of the last fault check
         # Views into the MjData buffers (they live as long as the data): read every step.
-        self._ctrl, self._xfrc = d.ctrl, d.xfrc_applied
-        self._sensordata, self._qvel, self._xpos, self._xmat = d.sensordata, d.qvel, d.xpos, d.xmat
-        self._actuator_force = d.actuator_force
-        self._wheel_body = [m.body(f"{side}_wheel").id for side in model.SIDES]
+        self._ctrl, self._xfrc, self._sensordata, self._qvel = d.ctrl, d.xfrc_applied, d.sensordata, d.qvel
         self._base = m.body("base").id
-        self._wheel_radius, self._wheel_half_width = spec.wheel.radius, spec.wheel.width / 2  # m
         self.step: Callable[[], None] = functools.partial(mujoco.mj_step, m, d)  # one physics step
         if on_step is not None:
             mj_step = self.step
@@ -256,54 +325,11 @@ class MujocoPlant:
 
     def fault(self) -> str | None:
         """Why the simulation can no longer be trusted (:class:`FaultCheck`), or None."""
-        self._bottoms = bottoms = self.wheel_bottoms()
+        self._bottoms = bottoms = self.truth_reader.wheel_bottoms()
         return self.faults.check(bottoms)
 
     def truth(self) -> Truth:
-        """The ground truth of the step just taken (after :meth:`fault`, whose wheel bottoms
-        it reports; the sensors' columns are the last read's, without noise)."""
-        xpos, st, f = self._xpos, self.sensors.state, self._actuator_force.tolist()
-        b, (wl, wr) = self._base, self._wheel_body
-        return new_truth(
-            (
-                self.data.time,
-                xpos[b, 2],  # body_height
-                self.sensors.base_vz,  # body_vz
-                xpos[b, 0],  # body_x
-                st.pitch,
-                self._bottoms,  # wheel_bottom
-                (xpos[wl, 0], xpos[wr, 0]),  # axle_x
-                st.q_hip,  # hip_angle
-                st.q_knee,  # knee_angle
-                st.dq_knee,  # knee_speed
-                self._knees(self.drives.commanded),  # knee_torque_cmd
-                self._knees(f),  # knee_torque
-                self._hips(f),  # hip_torque
-                self._wheels(f),  # wheel_torque
-                st.wheel_force,  # ground_force
-                self.scene_force() if self._terrain else 0.0,  # scene_force
-            )
-        )
-
-    def scene_force(self) -> float:
-        """Normal force (N) of the robot's contacts with a step's or obstacle's side or edge
-        (any contact with a terrain geom whose normal is not near vertical)."""
-        if not self._terrain:
-            return 0.0
-        m, d, total = self.model, self.data, 0.0
-        for i in range(d.ncon):
-            c = d.contact[i]
-            if (c.geom1 in self._terrain or c.geom2 in self._terrain) and abs(c.frame[2]) < TOP_NORMAL:
-                mujoco.mj_contactForce(m, d, i, self._force6)
-                total += abs(float(self._force6[0]))
-        return total
-
-    def wheel_bottoms(self) -> tuple[float, float]:
-        """Height (m) of each wheel's lowest point: the cylinder's rim or edge, whichever is lower."""
-        xpos, xmat = self._xpos, self._xmat
-        r, hw = self._wheel_radius, self._wheel_half_width
-        out = []
-        for b in self._wheel_body:
-            az = xmat.item(b, 7)  # z component of the wheel axis (its local y)
-            out.append(xpos.item(b, 2) - r * math.sqrt(max(0.0, 1.0 - az * az)) - hw * abs(az))
-        return out[0], out[1]
+        """The ground truth of the step just taken (:class:`TruthReader`; after :meth:`fault`,
+        whose wheel bottoms it reports; the sensors' columns are the last read's, without
+        noise)."""
+        return self.truth_reader.read(self.drives.commanded, self._bottoms)
