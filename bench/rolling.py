@@ -45,12 +45,25 @@ from pathlib import Path
 
 import numpy as np
 
-from wheeljump import botp, crossing, library, metrics, moving, perturbations, plans, reach, robot, scene, sim
+from wheeljump import (
+    botp,
+    crossing,
+    library,
+    metrics,
+    moving,
+    perturbations,
+    plans,
+    reach,
+    robot,
+    scenario,
+    scene,
+    sim,
+)
 from wheeljump import robustness as rb
 from wheeljump.errors import InputError
 from wheeljump.files import write_json_atomic
 from wheeljump.plant import Disturbance
-from wheeljump.rolling import flat_run
+from wheeljump.trajectory import Trajectory
 
 MARGIN = moving.DEFAULT_MARGIN  # m
 STAND_SPEEDS = (0.5, 1.0, 1.5)  # m/s
@@ -85,19 +98,17 @@ def stand_rows(spec: robot.RobotSpec) -> list[dict]:
     return rows
 
 
-def jump_row(spec: robot.RobotSpec, speed: float, sc: scene.Scene, make_run=None, make_plan=None) -> dict:
-    """One jump over the scene's first feature (as ``wheeljump jump`` plans and flies it)."""
-    return fly_row(spec, plan_row(spec, speed, sc, make_run, make_plan), sc)
-
-
-def plan_row(
-    spec: robot.RobotSpec, speed: float, sc: scene.Scene, make_run=None, make_plan=None
-) -> crossing.Overpass:
-    """The jump over the scene's first feature, planned (and flown) on the nominal robot."""
+def jump_row(
+    spec: robot.RobotSpec, speed: float, sc: scene.Scene, make_plan=None, lib: library.Library | None = None
+) -> dict:
+    """One jump over the scene's first feature, as ``wheeljump jump`` plans and flies it
+    (:func:`wheeljump.scenario.run`; W-JBD plans unless ``make_plan``, the take-off paths of
+    ``lib`` if it has them)."""
     c = moving.first_crossing(sc, speed, MARGIN, spec.gravity, spec.wheel.radius)
     assert c is not None
     make_plan = make_plan or (lambda h: plans.wjbd_plan(spec, h))
-    return crossing.plan_over(spec, make_plan, speed, sc, c, reach.reachable_max(spec), make_run)
+    f = scenario.run(scenario.Scenario(spec, make_plan, c.clearance, speed, sc, c, library=lib))
+    return _row(spec, f.trajectory, f.height, f.speed, f.approach_speed, f.takeoff_x, sc)
 
 
 def fly_row(
@@ -112,20 +123,35 @@ def fly_row(
         tr, run_up = o.trajectory, o.run_up
     else:
         tr, run_up = crossing.fly_over(spec, o, sc, plant, disturbance)
-    m = metrics.jump_metrics(tr, o.crossing.clearance)
+    takeoff_x = None if run_up.push_at is None else o.run.x_at(run_up.push_at)
+    return _row(spec, tr, o.crossing.clearance, o.speed, o.approach_speed, takeoff_x, sc)
+
+
+def _row(
+    spec: robot.RobotSpec,
+    tr: Trajectory,
+    height: float,
+    speed: float,
+    approach_speed: float,
+    takeoff_x: float | None,
+    sc: scene.Scene,
+) -> dict:
+    """A jump's row: its apex ``height`` (m), the roll's and the approach's speeds (m/s), the
+    take-off point (m) and the metrics of its trajectory in the scene."""
+    m = metrics.jump_metrics(tr, height)
     s = metrics.scene_metrics(tr, spec.wheel.radius)
     ok_edge = 0.0 <= s.edge_clearance <= MARGIN + 0.01
     return {
-        "speed": o.speed,
-        "approach_speed": o.approach_speed,
+        "speed": speed,
+        "approach_speed": approach_speed,
         "scene": sc.as_dict(),
-        "desired_height": o.crossing.clearance,
+        "desired_height": height,
         "landed": m.landed,
         "height_error": m.height_error,
         **s.as_dict(),
         "edge_within_margin": bool(ok_edge),
-        "speed_after_within_10pct": bool(abs(s.speed_after - o.speed) <= 0.1 * o.speed),
-        "takeoff_x": None if run_up.push_at is None else o.run.x_at(run_up.push_at),
+        "speed_after_within_10pct": bool(abs(s.speed_after - speed) <= 0.1 * speed),
+        "takeoff_x": takeoff_x,
     }
 
 
@@ -239,13 +265,13 @@ def speed_effect_rows(path: str) -> list[dict]:
     spec = robot.RobotSpec()
     lib = library.load(path, spec)
     rows = []
+
+    def make_plan(h: float):
+        return plans.botp_plan(spec, lib.params_at(spec, h))
+
     for h in SPEED_EFFECT_HEIGHTS:
-        plan = plans.botp_plan(spec, lib.params_at(spec, h))
-        for v in SPEED_EFFECT_SPEEDS:
-            if v == 0.0:
-                tr = sim.jump(spec, plan)
-            else:
-                tr = flat_run(spec, plan, v)[0]
+        for v in SPEED_EFFECT_SPEEDS:  # in place at 0, else the rolling jump on flat ground
+            tr = scenario.run(scenario.Scenario(spec, make_plan, h, v)).trajectory
             m = metrics.jump_metrics(tr, h)
             rows.append(
                 {
@@ -275,6 +301,10 @@ def library_rows(path: str, pairs: int, seed: int) -> dict:
     spec = robot.RobotSpec()
     lib = library.load(path, spec)
     assert lib.runs is not None, "build the library with --speeds"
+
+    def make_plan(h: float):
+        return plans.botp_plan(spec, lib.params_at(spec, h))
+
     rng = np.random.default_rng(seed)
     rows = []
     for _ in range(pairs):
@@ -282,15 +312,8 @@ def library_rows(path: str, pairs: int, seed: int) -> dict:
         v = round(float(rng.uniform(*PAIR_SPEEDS)), 3)
         d = round(1.0 + 0.5 * v, 2)  # m: room for the run-up at any of these speeds
         sc = scene.parse((f"{s}@{d}",))
-        grid = lib.runs
-
-        def make_plan(h: float):
-            return plans.botp_plan(spec, lib.params_at(spec, min(h, lib.range[1])))
-
-        try:
-            r = jump_row(
-                spec, v, sc, lambda h, _p, g=grid, v=v: g.at(min(h, lib.range[1]), v), make_plan=make_plan
-            )
+        try:  # as `jump --library`: its plans and take-off paths, its apex within its range
+            r = jump_row(spec, v, sc, make_plan, lib)
         except InputError as e:  # the planner refuses: no take-off point clears the edge
             rows.append({"step": s, "distance": d, "speed": v, "refused": str(e)})
             print(f"library step {s}@{d} at {v} m/s: refused: {e}")

@@ -1,5 +1,5 @@
 """What the commands share: the console, reading the robot, checking a number, printing a
-result, and the options and plan resolution of a command that jumps."""
+result, and the options, plan resolution and scenario of a command that jumps."""
 
 from __future__ import annotations
 
@@ -78,6 +78,26 @@ def plan_options(f):
     return f
 
 
+_STORED_PLAN_OPTIONS = (
+    click.option("--study", type=str, default=None, help="Stored study for --method botp (its best)."),
+    click.option("--storage", type=str, default=None, help="Storage URL of --study."),
+    click.option(
+        "--library",
+        "library_file",
+        type=str,
+        default=None,
+        help="Jump parameter library (any height in its range, no new search).",
+    ),
+)
+
+
+def stored_plan_options(f):
+    """--study, --storage, --library: where a command's BOTP plan is stored."""
+    for option in reversed(_STORED_PLAN_OPTIONS):
+        f = option(f)
+    return f
+
+
 # moving.DEFAULT_MARGIN, written out for the same reason (tests/test_moving.py checks it)
 DEFAULT_MARGIN = 0.03  # m
 _SCENE_OPTIONS = (
@@ -111,6 +131,33 @@ def scene_options(f):
     return f
 
 
+_TAKEOFF_OPTIONS = (
+    click.option(
+        "--robust-takeoff",
+        "robust_takeoff",
+        type=int,
+        default=0,
+        show_default=True,
+        help="Over a --step or --obstacle: choose the take-off point and apex for this many "
+        "perturbed robots too (the margin for the lowest of them; seed 0).",
+    ),
+    click.option(
+        "--perturb",
+        type=float,
+        default=None,
+        help="Perturbation scale of the --robust-takeoff robots (default 0.2: masses, links, "
+        "friction, drives ...).",
+    ),
+)
+
+
+def takeoff_options(f):
+    """--robust-takeoff, --perturb: a jump over a feature planned for perturbed robots too."""
+    for option in reversed(_TAKEOFF_OPTIONS):
+        f = option(f)
+    return f
+
+
 # planning.PlanChoice's fields -> the options that give them
 _PLAN_FLAGS = {
     "method": "--method",
@@ -136,3 +183,42 @@ def jump_plan(
         return choice.plan(spec, height)
     except planning.PlanChoiceError as e:
         raise InputError(e.spelled(_PLAN_FLAGS)) from None
+
+
+# scenario.Scenario's fields -> the options that give them
+_SCENARIO_FLAGS = {
+    "robust_takeoff": "--robust-takeoff",
+    "perturb": "--perturb",
+    "feature": "a --step or an --obstacle",
+}
+
+
+def check_takeoff(robust_takeoff: int, perturb: float | None) -> None:
+    """--robust-takeoff and --perturb checked (:func:`wheeljump.scenario.takeoff_settings`),
+    before the robot is read."""
+    from wheeljump import scenario
+
+    try:
+        scenario.takeoff_settings(robust_takeoff, perturb)
+    except scenario.ScenarioError as e:
+        raise InputError(e.spelled(_SCENARIO_FLAGS)) from None
+
+
+def jump_scenario(spec, make_plan, height, speed, scene, crossing, library_file, robust_takeoff, perturb):
+    """The :class:`wheeljump.scenario.Scenario` of a command's options (``height`` m, ``speed``
+    m/s, the scene and crossing from :func:`wheeljump.cli._jump.rolling_target`), its errors
+    worded with the options."""
+    from wheeljump import scenario
+
+    try:
+        return scenario.Scenario(
+            spec, make_plan, height, speed, scene, crossing, library_file, robust_takeoff, perturb
+        )
+    except scenario.ScenarioError as e:
+        raise InputError(e.spelled(_SCENARIO_FLAGS)) from None
+
+
+def library_method(method: str, library_file: str | None) -> str:
+    """The --method a command jumps with: botp with a --library (it gives a BOTP plan,
+    whatever --method says), else --method."""
+    return "botp" if library_file is not None else method

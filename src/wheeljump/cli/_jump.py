@@ -7,16 +7,25 @@ import sys
 
 import click
 
-from wheeljump.cli._common import jump_plan, plan_options, positive, print_result, robot_spec, scene_options
+from wheeljump.cli._common import (
+    check_takeoff,
+    jump_plan,
+    jump_scenario,
+    library_method,
+    plan_options,
+    positive,
+    print_result,
+    robot_spec,
+    scene_options,
+    stored_plan_options,
+    takeoff_options,
+)
 from wheeljump.errors import InputError
 
 # s a rolling jump's run may last after its first feature: the sequencer's longest landing
 # (JumpTiming.after_touchdown) and the roll after it (rolling.ROLL_AFTER_LANDING), written out
 # so that parsing a command line does not import the simulation stack
 ONE_RUN_ROLL = 2.0 + 1.2
-
-
-MAX_ROBUST_TAKEOFF = 100  # perturbed robots a --robust-takeoff plan may fly
 
 
 @click.command()
@@ -82,32 +91,9 @@ def _diverged(tr) -> None:
     help="Desired wheel clearance (m); with --step or --obstacle the planner's.",
 )
 @plan_options
-@click.option("--study", type=str, default=None, help="Stored study for --method botp (its best).")
-@click.option("--storage", type=str, default=None, help="Storage URL of --study.")
-@click.option(
-    "--library",
-    "library_file",
-    type=str,
-    default=None,
-    help="Jump parameter library (any height in its range, no new search).",
-)
+@stored_plan_options
 @scene_options
-@click.option(
-    "--robust-takeoff",
-    "robust_takeoff",
-    type=int,
-    default=0,
-    show_default=True,
-    help="Over a --step or --obstacle: choose the take-off point and apex for this many "
-    "perturbed robots too (the margin for the lowest of them; seed 0).",
-)
-@click.option(
-    "--perturb",
-    type=float,
-    default=None,
-    help="Perturbation scale of the --robust-takeoff robots (default 0.2: masses, links, "
-    "friction, drives ...).",
-)
+@takeoff_options
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option(
     "--save-trajectory",
@@ -137,66 +123,27 @@ def jump(
 ):
     """Jump to a wheel clearance with a baseline or an optimized plan; with --speed while
     rolling, onto a --step or over an --obstacle."""
-    from wheeljump import botp, metrics, sim
+    from wheeljump import metrics, scenario
     from wheeljump.files import check_writable
-    from wheeljump.rolling import rolling_jump
 
     if save_trajectory:
         check_writable(save_trajectory, "--save-trajectory")
-    if not 0 <= robust_takeoff <= MAX_ROBUST_TAKEOFF:
-        raise InputError(
-            f"--robust-takeoff must be a number of robots in [0, {MAX_ROBUST_TAKEOFF}], got {robust_takeoff}"
-        )
-    if perturb is not None and not robust_takeoff:
-        raise InputError("--perturb sets up the --robust-takeoff robots; add --robust-takeoff K")
-    scale = botp.Settings().perturb if perturb is None else perturb
-    takeoff_settings = botp.Settings(robust_samples=robust_takeoff, perturb=scale)
-    takeoff_settings.check()
+    check_takeoff(robust_takeoff, perturb)
     spec = robot_spec(robot_file)
     scene, crossing, height = rolling_target(spec, height, speed, steps, obstacles, margin)
-    if robust_takeoff and crossing is None:
-        raise InputError("--robust-takeoff plans a jump over a feature: give a --step or an --obstacle")
-    if stiffness is not None:
-        positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
-    if library_file is not None:  # a library gives a BOTP plan, whatever --method says
-        method = "botp"
+    method = library_method(method, library_file)
 
     def make_plan(h: float):
         return jump_plan(spec, h, method, model, stiffness, plan_file, study, storage, library_file)
 
-    out: dict = {"method": method, "model": model if method != "botp" else None}
-    if speed == 0.0 and scene.flat:
-        tr = sim.jump(spec, make_plan(height))
-    elif crossing is None:
-        tr, run, run_up = rolling_jump(spec, make_plan(height), speed)
-        out.update(speed=speed, apex_distance=run.apex_distance)
-    else:
-        from wheeljump import reach
-        from wheeljump.crossing import jump_over
-
-        make_run = None
-        top = reach.reachable_max(spec)
-        if library_file is not None:  # the library's take-off paths, if it has speeds
-            from wheeljump import library
-
-            lib = library.load(library_file, spec)
-            grid = lib.runs
-            if grid is not None:
-                grid.at(crossing.clearance, speed)  # out of its grid: one line, no simulation
-
-                def make_run(h, _plan):
-                    return grid.at(h, speed)
-
-                top = min(top, lib.range[1])
-        robots = botp.robots(spec, takeoff_settings)
-        tr, run, run_up, crossing = jump_over(
-            spec, make_plan, speed, scene, crossing, top, make_run=make_run, robots=robots
-        )
-        height = crossing.clearance
-        takeoff_x = None if run_up.push_at is None else run.x_at(run_up.push_at)
-        approach = crossing.approach_speed or speed  # m/s, faster than --speed when the roll's fails
-        out.update(speed=speed, approach_speed=approach, takeoff_x=takeoff_x, apex_distance=run.apex_distance)
-        out.update(robust_takeoff=robust_takeoff)
+    asked = jump_scenario(
+        spec, make_plan, height, speed, scene, crossing, library_file, robust_takeoff, perturb
+    )
+    if stiffness is not None:
+        positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
+    flown = scenario.run(asked)
+    tr, height = flown.trajectory, flown.height
+    out: dict = {"method": method, "model": model if method != "botp" else None, **flown.as_dict()}
     m = metrics.jump_metrics(tr, height)
     out.update(m.as_dict())
     sm = None

@@ -3,21 +3,23 @@ as a figure."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import click
 
-from wheeljump.cli._common import jump_plan, plan_options, positive, robot_spec, scene_options
+from wheeljump.cli._common import (
+    check_takeoff,
+    jump_plan,
+    jump_scenario,
+    library_method,
+    plan_options,
+    positive,
+    robot_spec,
+    scene_options,
+    stored_plan_options,
+    takeoff_options,
+)
 from wheeljump.errors import InputError
-
-if TYPE_CHECKING:
-    from wheeljump.controller import JumpPlan
-    from wheeljump.moving import Crossing
-    from wheeljump.render import Episode
-    from wheeljump.robot import RobotSpec
-    from wheeljump.scene import Scene
 
 RENDER_SUFFIXES = (".mp4", ".gif", ".png")
 
@@ -31,28 +33,6 @@ def _size(text: str | None, default: tuple[int, int]) -> tuple[int, int]:
     return int(w), int(h)
 
 
-def _episode(
-    spec: RobotSpec,
-    make_plan: Callable[[float], JumpPlan],
-    height: float,
-    speed: float,
-    scene: Scene,
-    crossing: Crossing | None,
-) -> Episode | None:
-    """The episode `jump` would run for these options, with an ``on_step`` argument (a
-    :data:`render.Episode`), or None for a jump in place (:func:`sim.jump`)."""
-    from wheeljump import reach
-    from wheeljump.crossing import jump_over
-    from wheeljump.rolling import rolling_jump
-
-    if speed == 0.0 and scene.flat:
-        return None
-    if crossing is None:
-        return lambda on_step: rolling_jump(spec, make_plan(height), speed, on_step=on_step)[0]
-    top = reach.reachable_max(spec)
-    return lambda on_step: jump_over(spec, make_plan, speed, scene, crossing, top, on_step=on_step)[0]
-
-
 @click.command()
 @click.option(
     "--height",
@@ -61,7 +41,9 @@ def _episode(
     help="Desired wheel clearance (m); with --step or --obstacle the planner's.",
 )
 @plan_options
+@stored_plan_options
 @scene_options
+@takeoff_options
 @click.option("--robot", "robot_file", type=str, default=None)
 @click.option(
     "--out",
@@ -97,10 +79,15 @@ def render(
     model,
     stiffness,
     plan_file,
+    study,
+    storage,
+    library_file,
     speed,
     steps,
     obstacles,
     margin,
+    robust_takeoff,
+    perturb,
     robot_file,
     out,
     fps,
@@ -110,7 +97,8 @@ def render(
     spread,
 ):
     """Render a jump headless: a video (.mp4, .gif) or a stroboscopic afterimage (.png);
-    with --speed while rolling, onto a --step or over an --obstacle, as `jump` does."""
+    with --speed while rolling, onto a --step or over an --obstacle: the episode `jump`
+    runs for the same options."""
     import functools
     import time
 
@@ -125,19 +113,30 @@ def render(
     check_writable(out, "--out")
     _size(size, (0, 0))
     render_mod.gl_backend()  # no OpenGL backend (or a bad MUJOCO_GL) fails here, in one line
-    from wheeljump import plans  # noqa: F401  (imports mujoco, which rejects a bad MUJOCO_GL with a traceback)
+    from wheeljump import (
+        plans,  # noqa: F401  (imports mujoco, which rejects a bad MUJOCO_GL with a traceback)
+        scenario,
+    )
 
+    check_takeoff(robust_takeoff, perturb)
     spec = robot_spec(robot_file)
     scene, crossing, height = rolling_target(spec, height, speed, steps, obstacles, margin)
-    if stiffness is not None:
-        positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
+    method = library_method(method, library_file)
 
     @functools.cache
     def make_plan(h: float):
-        return jump_plan(spec, h, method, model, stiffness, plan_file)
+        return jump_plan(spec, h, method, model, stiffness, plan_file, study, storage, library_file)
+
+    asked = jump_scenario(
+        spec, make_plan, height, speed, scene, crossing, library_file, robust_takeoff, perturb
+    )
+    if stiffness is not None:
+        positive("--stiffness", stiffness, 0.0, 1e6, "N/m")
+
+    def episode(on_step):
+        return scenario.run(asked, on_step).trajectory
 
     plan = make_plan(height)
-    episode = _episode(spec, make_plan, height, speed, scene, crossing)
     t0 = time.perf_counter()
     if suffix == ".png":
         w, h = _size(size, (1600, 800))
