@@ -1,4 +1,4 @@
-"""Rolling balance and jumps while rolling: onto steps and over an obstacle (issue 17's figures).
+"""Rolling balance and jumps while rolling: onto steps and over an obstacle.
 
     python bench/rolling.py [--library docs/rolling/library.json] [--pairs 10] [--seed 0]
                             [--drives-samples 20] [--drives-library docs/rolling/library-2ms.json]

@@ -1,4 +1,4 @@
-"""The reproduction's landing comparison (issue 15, "Report"): one BOTP take-off landing hard
+"""The reproduction's landing comparison: one BOTP take-off landing hard
 (as planned: compliant) and soft (``botp.optimize_landing`` on a small budget), the
 constant-force bound ``1 + h/D``, the figure and the table."""
 

@@ -1,4 +1,4 @@
-"""The soft landing on robots whose drives differ from the spec's (issue 15, robustness).
+"""The soft landing on robots whose drives differ from the spec's (robustness).
 
 The robots are those of ``bench/soft_landing.py --drives-samples N``: the default robot
 designed for a nominal 2 ms command delay, replayed on perturbed robots (the default model

@@ -17,7 +17,7 @@ Headline ratios, defined as the paper's: height error reduction
 to converge: the mean over heights of ``trials_to_tolerance`` (first trial within
 0.5 %) and of the trial that found the answer.
 
-The landing (issue 15): at the heights of :data:`LANDING_HEIGHTS` among the run's, each
+The landing: at the heights of :data:`LANDING_HEIGHTS` among the run's, each
 BOTP plan lands as planned (hard: the compliant landing) and with the soft landing
 (:class:`~wheeljump.laws.SoftLanding`) ``botp.optimize_landing`` finds for its take-off
 (:data:`LANDING_TRIALS` trials, seed :data:`LANDING_SEED`: what ``wheeljump optimize
