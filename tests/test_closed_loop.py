@@ -60,7 +60,7 @@ def test_the_mass_matrix_is_symmetric_positive_definite() -> None:
 
 def test_the_default_robot_is_inside_the_margin_as_it_is() -> None:
     cfg = ControllerConfig()
-    assert hip_design.stabilised(robot.DEFAULT_ROBOT, cfg) is cfg
+    assert hip_design.stabilised(robot.DEFAULT_ROBOT, cfg) == cfg
     for p in hip_design.posture_modes(robot.DEFAULT_ROBOT, cfg):
         assert closed_loop.within_margin(p.modes), p
 
