@@ -40,6 +40,30 @@ per unit of body speed (``JumpPlan.cut_share``) scales the body speed by this
 robot's over the nominal one's (:mod:`push_off`); the flight trims its tuck to the
 plan's nominal apex; the soft landing's stop carries the weight measured standing.
 
+Contact events (:class:`ContactEvents`): each step's wheel forces extend the wheels' contact
+spells (:class:`~wheeljump.flight.ContactSpells`), and the lift-off, the touchdown and a hop
+are read from them together with the leg's and the body's state, never from the forces of
+one instant alone:
+
+- lift-off: the flight law calls it (:class:`~wheeljump.flight.TakeOff`: the wheels off the
+  ground since an instant in the push, the body rising, the leg longer than at the push
+  start) at that first instant, and the flight starts in the step it is seen: a push still
+  extending the leg after the wheels left would drive them back into the ground. One called
+  at the first instant of the wheels' spell off the ground is then confirmed over
+  ``contact_dwell_time`` from that instant, the flight law flying meanwhile: a wheel back on
+  the ground within it (a bounce in the push) withdraws the lift-off (its event removed) and
+  the push goes on in that step, its profile where its time since the push start puts it.
+  A clean take-off's wheels stay off far longer: its lift-off and its flight are unchanged.
+- touchdown: a wheel's force above ``touchdown_force`` while the body comes down onto it is
+  the touchdown at once (its instant; a bounce after it is the landing law's); after the
+  apex with the body not coming down, the force must stay above it for
+  ``contact_dwell_time`` (the flight law flying on meanwhile), the touchdown being the
+  spell's first instant since the apex.
+- hop: both wheels off the ground for ``contact_dwell_time`` before the push, after they
+  were on it (in the stance, or in a spell the push started in), is the event ``hop`` at
+  the spell's first instant; the commands do not change (the sequencer pushes no more and
+  ends the episode, :mod:`sequencer`), and the hop is no lift-off.
+
 Sign conventions (see :mod:`kinematics`): pushing the ground away takes a
 negative knee torque.
 """
@@ -48,7 +72,7 @@ from __future__ import annotations
 
 from wheeljump.commands import ACTUATORS, Commands, LawOutput, pack_commands
 from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad, WeightEstimate
-from wheeljump.flight import airborne
+from wheeljump.flight import ContactSpells, airborne
 from wheeljump.jump_plan import ControllerConfig, JumpPlan, similar_gains
 from wheeljump.leg_commands import LegCommands
 from wheeljump.postures import HeightTrajectory, posture_table
@@ -96,6 +120,7 @@ class Controller:
         self._push = PushOff()  # the push-off law of the plan's profile
         self._apex_seen = False  # the apex passed: a wheel on the ground is the touchdown
         self._both_down = False  # both wheels on the ground since the touchdown (a bounce after)
+        self.contact = ContactEvents()  # the lift-off's confirmation, the touchdown, a hop
 
     # ---- commands -----------------------------------------------------------
     def set_height(self, length: float, t: float, duration: float | None = None) -> None:
@@ -135,6 +160,7 @@ class Controller:
 
     def _step(self, s: State) -> Commands:
         az = self.timing.vertical_acceleration(s)
+        self.contact.update(self.cfg, s, self.phase, self.push_start, self.events)
         if self.phase == STANCE:
             if self.plan is None:
                 self.weight.add(s, self.dt)
@@ -144,27 +170,31 @@ class Controller:
             return self.stance(s, length, rate, self.cfg.knee_kp, self.cfg.knee_kd)
         if self.phase in (PUSH, FLIGHT):
             self.apex_estimate.add(s, self.leg_length(s), self.leg_rate(s), not airborne(self, s))
+        if self.phase == FLIGHT and self.contact.withdrawn(self.cfg, s):  # a bounce in the push
+            self.phase = PUSH
+            del self.events["liftoff"]
         if self.phase == PUSH:
             out = self._apply(self._push.step(self, s, az))
             liftoff = out.liftoff
             if liftoff is None:
                 return out.commands
             self.phase = FLIGHT
+            self.contact.lifted(self.cfg, s, liftoff.time)
             self.jump_plan.flight.start(self, s, liftoff.length, liftoff.rate, liftoff.time)
         if self.phase == FLIGHT:
             return self._flight(s)
         return self._landing(s)
 
     def _flight(self, s: State) -> Commands:
-        plan, force = self.jump_plan, self.cfg.touchdown_force
+        plan = self.jump_plan
         out = self._apply(plan.flight.step(self, s))
-        # A wheel on the ground once the apex passed, or while the body comes down (whatever
-        # the tuck), is the landing, not a strike just after lift-off.
-        if (s.wheel_force[0] > force or s.wheel_force[1] > force) and (self._apex_seen or s.base_vz < 0.0):
+        apex = self.events["apex"] if self._apex_seen else None  # s
+        t_touchdown = self.contact.touchdown(self.cfg, s, apex)
+        if t_touchdown is not None:
             if not self._apex_seen:  # a short fall: the ground came before the tuck ended
                 self._apex_seen = True
                 self.events.setdefault("apex", s.t)
-            self.events["touchdown"] = s.t
+            self.events["touchdown"] = t_touchdown
             self.phase = LANDING
             self.wheels.anchor(s)
             assert out.leg_length is not None, "a flight step gives its leg reference"
@@ -201,11 +231,71 @@ class Controller:
         return out
 
 
+TIME_TOLERANCE = 1e-9  # s: a spell this close to the dwell has lasted it (sums of control periods)
+
+
+def lasted(since: float | None, t: float, dwell: float) -> bool:
+    """A spell begun at ``since`` (s; None: no spell) has lasted ``dwell`` s by ``t`` (s)."""
+    return since is not None and t - since >= dwell - TIME_TOLERANCE
+
+
+class ContactEvents:
+    """The controller's reading of the wheels' contact (the module's text): their spells, the
+    lift-off it still confirms, the touchdown and a hop before the push."""
+
+    def __init__(self) -> None:
+        self.spells = ContactSpells()
+        self.unconfirmed: float | None = None  # s, a lift-off the wheels' forces still confirm
+
+    def update(self, cfg: ControllerConfig, s: State, phase: int, push_start: float, events: dict) -> None:
+        """Take the forces of ``s``; record the ``hop`` event in ``events`` (at its spell's first
+        instant) once the wheels have been off the ground for ``contact_dwell_time`` in a spell
+        begun before the push (or at its start, s)."""
+        self.spells.update(cfg, s)
+        since = self.spells.off_since
+        before = phase == STANCE or (phase == PUSH and since is not None and since <= push_start)
+        if before and "hop" not in events and lasted(since, s.t, cfg.contact_dwell_time):
+            events["hop"] = since
+
+    def lifted(self, cfg: ControllerConfig, s: State, t: float) -> None:
+        """A lift-off at ``t`` (s), called at ``s``: one at the first instant of the wheels' spell
+        off the ground is theirs, confirmed over the dwell (:meth:`withdrawn`) unless that has
+        passed already; the leg's is final."""
+        theirs = t == self.spells.off_since and not lasted(t, s.t, cfg.contact_dwell_time)
+        self.unconfirmed = t if theirs else None
+
+    def withdrawn(self, cfg: ControllerConfig, s: State) -> bool:
+        """Whether the unconfirmed lift-off is withdrawn at ``s``: a wheel back on the ground
+        (above ``touchdown_force``; a lighter touch only brushes it) within ``contact_dwell_time``
+        of it. Past the dwell it is confirmed."""
+        if self.unconfirmed is None:
+            return False
+        back = self.spells.on_since is not None
+        if back or lasted(self.unconfirmed, s.t, cfg.contact_dwell_time):
+            self.unconfirmed = None
+        return back
+
+    def touchdown(self, cfg: ControllerConfig, s: State, apex: float | None) -> float | None:
+        """The touchdown's time (s) if it is confirmed at ``s``, the apex passed at ``apex`` (s;
+        None: not yet), else None: a wheel on the ground while the body comes down (whatever
+        the tuck) at once, or once the apex passed for the dwell; not a strike just after
+        lift-off."""
+        on = self.spells.on_since
+        if on is None or (apex is None and s.base_vz >= 0.0):
+            return None
+        if s.base_vz < 0.0:  # the body comes down onto the wheel
+            return s.t
+        assert apex is not None
+        since = max(on, apex)
+        return since if lasted(since, s.t, cfg.contact_dwell_time) else None
+
+
 # ACTUATORS, Commands, ControllerConfig, JumpPlan, State and similar_gains live in commands,
 # jump_plan and sensors; they are imported here for the modules that still read them here.
 __all__ = [
     "ACTUATORS",
     "Commands",
+    "ContactEvents",
     "Controller",
     "ControllerConfig",
     "JumpPlan",

@@ -10,13 +10,17 @@ reset by ``start``.
 
 A clean take-off: once both wheels have left the ground they must not touch it
 again before the landing (``metrics.JumpMetrics.recontacts``). So both laws end
-the push as soon as both wheels' measured forces fall below ``liftoff_force``
-(:func:`airborne`; a push still extending the leg then would drive the wheels
-back into the ground), and both start the flight's hip reference from the
-hips' measured angle and speed (:class:`HipBlend`): the push holds the legs
-vertical in the world, the flight posture is relative to the body, and a step of
-the body's pitch into the hip reference would saturate the hips and swing the
-wheels down.
+the push as soon as the wheels have left the ground (a push still extending the
+leg then would drive the wheels back into the ground), and both start the flight's
+hip reference from the hips' measured angle and speed (:class:`HipBlend`): the
+push holds the legs vertical in the world, the flight posture is relative to the
+body, and a step of the body's pitch into the hip reference would saturate the
+hips and swing the wheels down.
+
+The wheels have left the ground (:class:`TakeOff`) when both forces have been below
+``liftoff_force`` since an instant after a wheel was on the ground in the push (off it at the
+push start, they hop), the body rising and the leg longer than at the push start: the lift-off
+is that instant, called in the step it is seen, confirmed by the controller (:mod:`controller`).
 
 - :class:`StiffTuckFlight`, for the baselines (the W-JBD spring, the velocity
   cut): flight starts when the wheels leave the ground, or the leg is nearly
@@ -71,6 +75,7 @@ from wheeljump.drive import DriveCommand, new_command
 from wheeljump.postures import HeightTrajectory
 
 if TYPE_CHECKING:
+    from wheeljump.jump_plan import ControllerConfig
     from wheeljump.laws import LawContext, LegTrajectory
     from wheeljump.sensors import State
 
@@ -110,9 +115,50 @@ NO_BLEND = HipBlend((0.0, 0.0), (0.0, 0.0), 0.0, 0.0)
 
 
 def airborne(c: LawContext, s: State) -> bool:
-    """Both wheels' measured normal forces below the config's ``liftoff_force``."""
+    """Both wheels' measured normal forces below the config's ``liftoff_force`` at this instant."""
     f = c.cfg.liftoff_force
     return s.wheel_force[0] < f and s.wheel_force[1] < f
+
+
+@dataclass
+class ContactSpells:
+    """The wheels' current spells by their first instants (None: not in one): both off the
+    ground (both forces below ``liftoff_force``), a wheel on it (one above ``touchdown_force``).
+    One off the ground begins only after they were on it: a robot set down on the floor reads
+    no force for its first steps, before its contacts form, and has left nothing."""
+
+    off_since: float | None = None  # s, first instant of the current spell with both wheels off
+    on_since: float | None = None  # s, first instant of the current spell with a wheel loaded
+    grounded: bool = False  # a wheel was on the ground (not airborne) at an instant so far
+
+    def update(self, cfg: ControllerConfig, s: State) -> None:
+        """Take the forces of ``s``: a spell goes on, begins or ends."""
+        f0, f1 = s.wheel_force
+        off = f0 < cfg.liftoff_force and f1 < cfg.liftoff_force
+        self.grounded = self.grounded or not off
+        since = s.t if self.off_since is None else self.off_since
+        self.off_since = since if off and self.grounded else None
+        on = f0 > cfg.touchdown_force or f1 > cfg.touchdown_force
+        self.on_since = (s.t if self.on_since is None else self.on_since) if on else None
+
+
+@dataclass
+class TakeOff:
+    """A push's lift-off (the module's text): :meth:`time` every push step, ``t = 0`` anew."""
+
+    contact: ContactSpells = field(default_factory=ContactSpells)  # since the push start
+    start_length: float = 0.0  # m, the leg at the push start
+
+    def time(self, c: LawContext, s: State, t: float) -> float | None:
+        """The lift-off's time (s, the wheels' spell's first instant) if it is called at ``s``,
+        ``t`` s after the push start; else None."""
+        if t <= 0.0:
+            self.contact, self.start_length = ContactSpells(), c.leg_length(s)
+        self.contact.update(c.cfg, s)
+        since = self.contact.off_since
+        if since is None or s.base_vz <= 0.0 or c.leg_length(s) <= self.start_length:
+            return None  # on the ground, or the body not thrown up by the leg: no take-off
+        return since
 
 
 def hip_blend(c: LawContext, s: State, length: float, rate: float, t0: float, duration: float) -> HipBlend:
@@ -153,13 +199,15 @@ class StiffTuckFlight:
     _hips: HipBlend = field(default=NO_BLEND, init=False, repr=False)
     _apex: float | None = field(default=None, init=False, repr=False)  # s, when the apex passed
     _descending: bool = field(default=False, init=False, repr=False)
+    _takeoff: TakeOff = field(default_factory=TakeOff, init=False, repr=False)
 
     def liftoff(
         self, c: LawContext, s: State, t: float, length: float, rate: float, released: bool
     ) -> float | None:
-        if length >= c.reach or (released and rate <= 0.0) or airborne(c, s):
+        left = self._takeoff.time(c, s, t)  # every push step: the record of the wheels' forces
+        if length >= c.reach or (released and rate <= 0.0):
             return s.t
-        return None
+        return left
 
     def start(self, c: LawContext, s: State, length: float, rate: float, t0: float) -> None:
         plan = c.jump_plan
@@ -202,15 +250,17 @@ class SmoothTuckFlight:
     _apex: float | None = field(default=None, init=False, repr=False)  # s, when the apex passed
     _trim_pending: bool = field(default=False, init=False, repr=False)
     _next_trim: float = field(default=math.inf, init=False, repr=False)  # s, the next re-trim
+    _takeoff: TakeOff = field(default_factory=TakeOff, init=False, repr=False)
 
     def liftoff(
         self, c: LawContext, s: State, t: float, length: float, rate: float, released: bool
     ) -> float | None:
+        left = self._takeoff.time(c, s, t)  # every push step: the record of the wheels' forces
         end = c.jump_plan.profile.release_end()
         if end is not None and t >= end:  # the release ramp ended within the last step
             return c.push_start + end
-        if end is not None and airborne(c, s):  # the wheels left before the ramp ended
-            return s.t
+        if end is not None and left is not None:  # the wheels left before the ramp ended
+            return left
         if length >= c.reach or (released and rate <= 0.0 and end is None):  # the reach first
             return s.t
         return None
@@ -383,9 +433,11 @@ def trimmed_tuck(
 
 __all__ = [
     "NO_BLEND",
+    "ContactSpells",
     "HipBlend",
     "SmoothTuckFlight",
     "StiffTuckFlight",
+    "TakeOff",
     "airborne",
     "blended_hips",
     "brake_end_trim",

@@ -42,8 +42,13 @@ class ControllerConfig:
     # reaches this fraction of its reach (or stops extending); then the tuck starts
     extend_time: float = 0.10  # s, tuck length -> landing length, started at the apex
     landing_hold_time: float = 0.4  # s, compliant hold after touchdown before rising
-    liftoff_force: float = 1.0  # N, both wheels below this: airborne
-    touchdown_force: float = 5.0  # N, either wheel above this after the apex: touchdown
+    liftoff_force: float = 1.0  # N, both wheels below this: off the ground (flight.airborne)
+    touchdown_force: float = 5.0  # N, either wheel above this: on the ground (flight.ContactSpells)
+    contact_dwell_time: float = 0.005  # s a change of the wheels' contact must last: a lift-off
+    # seen from the wheels' forces is withdrawn if a wheel is back on the ground within it (the
+    # flight flying meanwhile), a touchdown with the body not coming down waits for it, the
+    # wheels off the ground for it before the push are a hop (controller.Controller); a clean
+    # take-off or landing is not delayed by it
     knee_torque_rate_limit: float | None = None  # N·m/s, knee command slew of the
     # slew-limited flight laws (smooth plans), from push start to touchdown; None: no limit
     smooth_flight_knee_kp: float = 40.0  # N·m/rad, flight knee gains of smooth plans: soft

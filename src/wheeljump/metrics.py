@@ -12,6 +12,10 @@ highest body sample from there until the controller's touchdown (or the end),
 and the *landing contact* the first sample after the apex with a wheel touching.
 A *re-contact* is a spell of samples with a wheel touching between the lift-off
 and the landing contact: the wheels struck the ground again after leaving it.
+A *hop* is a spell of at least :data:`HOP_TIME` with neither wheel touching before
+the push (after a wheel first touched: a robot set down on the floor touches
+nothing for its first samples): the robot left the ground in its stance or squat,
+which is a fault of the jump, not its lift-off (:func:`squat_hop`).
 """
 
 from __future__ import annotations
@@ -124,6 +128,46 @@ def contacts(tr: Trajectory, contact_force: float = CONTACT_FORCE) -> Contacts:
     return Contacts(i_lift, i_apex, i_land, len(starts), peak)
 
 
+HOP_TIME = 0.005  # s: both wheels off the ground this long before the push hop (contact_dwell_time)
+SAMPLE_TOLERANCE = 1e-9  # s: a spell this close to HOP_TIME lasts it (sums of timesteps)
+
+
+@dataclass(frozen=True)
+class Hop:
+    """The wheels' first hop before the push (see the module doc)."""
+
+    time: float  # s, when the wheels were first read off the ground
+    height: float  # m, the lower wheel's highest bottom point in the spell
+    duration: float  # s, from the spell's first sample to its last
+
+    def failure(self) -> str:
+        """The hop as a jump's failure reason."""
+        hop = f"a hop of {self.height:.3g} m at {self.time:.3f} s"
+        return f"the wheels left the ground before the push ({hop})"
+
+
+def squat_hop(tr: Trajectory, contact_force: float = CONTACT_FORCE, hop_time: float = HOP_TIME) -> Hop | None:
+    """The first spell before the push (before the first push sample, or in the whole episode
+    without one) with neither wheel touching that lasts ``hop_time`` s, after a wheel first
+    touched; None without one. A sample's force is read at its period's start, one timestep
+    before its ``time``."""
+    pushing = np.flatnonzero(tr.phase == PUSH)
+    n = int(pushing[0]) if len(pushing) else len(tr.time)
+    touching = np.max(tr.ground_force[:n], axis=1) > contact_force
+    first = np.flatnonzero(touching)
+    if not len(first):
+        return None
+    off = ~touching
+    off[: first[0]] = False
+    edges = np.diff(off.astype(np.int8), prepend=np.int8(0), append=np.int8(0))
+    for i, j in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+        duration = (j - 1 - i) * tr.timestep
+        if duration >= hop_time - SAMPLE_TOLERANCE:
+            height = float(np.max(np.min(tr.wheel_bottom[i:j], axis=1)))
+            return Hop(float(tr.time[i] - tr.timestep), height, float(duration))
+    return None
+
+
 def liftoff_push_torque(tr: Trajectory, cont: Contacts | None = None) -> float:
     """The knee push (N·m, >= 0: the mean of both knees' extending command) still commanded
     at the first lift-off sample (0 without a lift-off). A push that has not ended when the
@@ -162,6 +206,8 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
     flying = np.flatnonzero(tr.phase == FLIGHT)
     landing = np.flatnonzero(tr.phase == LANDING)
     i_push = int(pushing[0]) if len(pushing) else n
+    if len(pushing) and len(flying):  # the flight after the last push step (a withdrawn lift-off
+        flying = flying[flying > pushing[-1]]  # flies a few steps and pushes on)
     i_lift = int(flying[0]) if len(flying) else n
     i_touch = int(landing[0]) if len(landing) else n
     clearance = wheel_clearance(tr)
@@ -176,7 +222,8 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
     peak = float(np.max(np.sum(tr.ground_force[i_touch:], axis=1))) if i_touch < n else 0.0
     landed = has_landed(tr)
     settle = tr.events["landed"] - tr.events["touchdown"] if landed and "touchdown" in tr.events else math.nan
-    failure = tr.diverged
+    hop = squat_hop(tr)  # the fault came first: the push did not start from the ground
+    failure = hop.failure() if hop is not None else tr.diverged
     if failure is None and tr.fell:
         failure = "fell"
     elif failure is None and not len(flying):

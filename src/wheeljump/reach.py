@@ -7,11 +7,17 @@ the paper's robot the model says 1.064 m and the simulated robot reaches 0.707 m
 that push; on Upkie 0.250 m against 0.187 m. So the range every command and the Python
 API check a height against (:func:`check_height`) is capped by one simulation of that very
 push (the same controller, the robot's own drives), cached per robot.
+
+A robot whose wheels leave the ground before that push (a hop in the stance or the squat,
+:func:`metrics.squat_hop`, e.g. a heavy body oscillating against its legs as it squats)
+does not jump at all, whatever its hop's height: its simulated top is 0 and
+:func:`check_height` says why.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 from wheeljump import metrics, profiles, sim, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
@@ -20,7 +26,15 @@ from wheeljump.robot import RobotSpec
 
 LEAST_CLEARANCE = 0.05  # m, the lowest jump asked for (below it the wheels barely leave the ground)
 
-_SIMULATED: dict[str, float] = {}
+
+class SimulatedTop(NamedTuple):
+    """The top push flown in simulation (:func:`simulated_top`)."""
+
+    clearance: float  # m, its wheel clearance rounded down to mm (see :func:`simulated_max`)
+    hop: str | None  # the hop before the push that makes it no jump (metrics.Hop.failure), or None
+
+
+_SIMULATED: dict[str, SimulatedTop] = {}
 
 
 def top_push_plan(spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> JumpPlan:
@@ -33,21 +47,30 @@ def top_push_plan(spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -
     )
 
 
-def simulated_max(spec: RobotSpec) -> float:
-    """Wheel clearance (m) of :func:`top_push_plan` flown in simulation, rounded down to mm
-    (0 when it does not lift off; ``inf`` when the simulation fails before the apex, so the
-    model's range stands and the jump asked for reports that fault; a fault in the landing,
-    which a push this hard can cause, leaves the clearance measured). One episode per robot,
-    cached."""
+def simulated_top(spec: RobotSpec) -> SimulatedTop:
+    """:func:`top_push_plan` flown in simulation: its clearance (:func:`simulated_max`) and the
+    hop before its push, if the wheels left the ground then. One episode per robot, cached."""
     key = spec.hash()
     if key not in _SIMULATED:
         tr = sim.jump(spec, top_push_plan(spec))
-        if tr.diverged is not None and "apex" not in tr.events:
-            _SIMULATED[key] = math.inf
+        hop = metrics.squat_hop(tr)
+        if hop is not None:  # no jump: the wheels left the ground before the push
+            _SIMULATED[key] = SimulatedTop(0.0, hop.failure())
+        elif tr.diverged is not None and "apex" not in tr.events:
+            _SIMULATED[key] = SimulatedTop(math.inf, None)
         else:
             clearance = metrics.jump_metrics(tr, LEAST_CLEARANCE).wheel_clearance
-            _SIMULATED[key] = math.floor(max(clearance, 0.0) * 1000) / 1000
+            _SIMULATED[key] = SimulatedTop(math.floor(max(clearance, 0.0) * 1000) / 1000, None)
     return _SIMULATED[key]
+
+
+def simulated_max(spec: RobotSpec) -> float:
+    """Wheel clearance (m) of :func:`top_push_plan` flown in simulation, rounded down to mm
+    (0 when it does not lift off, or when the wheels leave the ground before the push: a hop,
+    no jump; ``inf`` when the simulation fails before the apex, so the model's range stands
+    and the jump asked for reports that fault; a fault in the landing, which a push this
+    hard can cause, leaves the clearance measured). One episode per robot, cached."""
+    return simulated_top(spec).clearance
 
 
 def reachable_max(spec: RobotSpec) -> float:
@@ -64,6 +87,13 @@ def check_height(spec: RobotSpec, height: float) -> float:
     """A desired wheel clearance (m) within ``[LEAST_CLEARANCE, reachable_max(spec)]``, as a
     float, or a one-line :class:`InputError` that says the valid range."""
     lo, top = LEAST_CLEARANCE, reachable_max(spec)
+    simulated = top < lo and wjbd.model_reach_max(spec, ControllerConfig.tuck_time) >= lo
+    hop = simulated_top(spec).hop if simulated else None  # cached by reachable_max
+    if hop is not None:
+        raise InputError(
+            f"this robot cannot jump: {hop} in the squat of its highest push, so no push starts "
+            "from the ground (its balance does not keep the wheels on it as it squats)"
+        )
     if top < lo:
         raise InputError(
             f"this robot cannot jump: its highest wheel clearance at full knee "

@@ -9,6 +9,14 @@ records the ``landed`` event once the robot has been calm on both wheels for
 flight or the landing take too long or the robot has landed. Its thresholds
 are the named fields of :class:`JumpTiming`.
 
+The push starts only with a wheel on the ground (not both of them below the config's
+``liftoff_force``): wheels off the ground at the push time are a hop in the squat, not
+the push's to lift. A hop before the push (the controller's ``hop`` event: both wheels off
+the ground for the config's ``contact_dwell_time``, :mod:`controller`) is a fault: no push
+follows, and the episode ends at the first step from the push time on with a wheel on the
+ground: the whole hop is recorded (:func:`wheeljump.metrics.squat_hop`), and what the stance
+does after it (a fall, a recovery) until the push would have started.
+
 A rolling jump (a :class:`~wheeljump.moving.RunUp`) speeds up along its speed change
 from ``settle_time`` and squats meanwhile (from ``settle_time``, as in place); it pushes
 once squatted, held and at the end speed or, with a take-off point (``push_at``), from
@@ -111,7 +119,7 @@ class JumpSequencer:
             planned = run_up.speed.end if run_up.lead_speed is None else run_up.lead_speed
             lead = (c.wheels.axle_speed(st) - planned) * run_up.speed_lead
             at_point = self._travel(c, st) + lead >= run_up.push_at
-        if st.t >= self._push_after and at_point:
+        if st.t >= self._push_after and at_point and not self.off_the_ground(st) and "hop" not in c.events:
             c.start_push(self.plan, st)
         if "push_start" in c.events and self.push_travel is None and run_up is not None:
             self.push_travel = self._travel(c, st)
@@ -125,6 +133,8 @@ class JumpSequencer:
                 self.ramp_end_travel = travel
         self._start(c, st)
         ev, tm = c.events, self.timing
+        if "hop" in ev and "push_start" not in ev:  # a fault: no push, then the end
+            return st.t >= self._push_after and not self.off_the_ground(st)
         roll_on = None if self.run_up is None else self.run_up.roll_on
         if roll_on is not None and "touchdown" in ev and not self.rolled_on:
             # back to the roll's speed after a faster approach, from the touchdown's anchor on
@@ -144,6 +154,11 @@ class JumpSequencer:
         else:
             self.calm_since = None
         return st.t > ev["touchdown"] + tm.after_touchdown
+
+    def off_the_ground(self, st: State) -> bool:
+        """Both wheels' measured forces below the config's ``liftoff_force``."""
+        f = self.cfg.liftoff_force
+        return st.wheel_force[0] < f and st.wheel_force[1] < f
 
     def calm(self, st: State) -> bool:
         """Upright, nearly still in pitch, both wheels loaded."""
