@@ -83,3 +83,46 @@ def test_a_robot_no_damping_can_stabilise_is_refused_in_one_line() -> None:
         hip_design.stabilised(weak, ControllerConfig())
     msg = str(err.value)
     assert "\n" not in msg and "mode" in msg and "hip_torque_limit" in msg
+
+
+def test_the_cli_refuses_a_robot_it_cannot_stabilise_in_one_line(tmp_path) -> None:
+    """Upkie on 1 N·m knees: `stand` and `robot check` say which mode fails and which spec
+    fields would help, exit 2, no traceback."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    upkie = (Path(__file__).parent / "data" / "upkie.toml").read_text()
+    assert "knee_torque_limit = 16.0\n" in upkie
+    (tmp_path / "weak.toml").write_text(
+        upkie.replace("knee_torque_limit = 16.0\n", "knee_torque_limit = 1.0\n")
+    )
+    for command in (["stand"], ["robot", "check"]):
+        done = subprocess.run(
+            [sys.executable, "-m", "wheeljump.cli", *command, "--robot", str(tmp_path / "weak.toml")],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert done.returncode == 2, (command, done.stdout, done.stderr)
+        lines = done.stderr.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in done.stderr
+        assert "cannot be stabilised" in lines[0] and "mode" in lines[0] and "knee_torque_limit" in lines[0]
+
+
+def test_robot_check_reports_every_posture_of_the_default_robot_inside_the_margin() -> None:
+    import json
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "wheeljump.cli", "robot", "check", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    doc = json.loads(done.stdout)
+    assert [p["posture"] for p in doc["postures"]] == ["deepest squat", "stance", "take-off"]
+    assert all(p["margin"] > 0.0 for p in doc["postures"]) and not doc["damping_raised"]
+    assert doc["gains"]["hip"]["kp"] == 150.0 and doc["gains"]["knee"]["kd"] == 5.0

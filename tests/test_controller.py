@@ -319,27 +319,22 @@ def test_a_glide_meets_the_touchdown_length_and_rate_continuously():
     assert jerk.max() < 0.8 * np.max(np.abs(np.gradient(aq, t)[50:-50]))
 
 
-def test_joint_gains_are_scaled_down_to_a_smaller_robot_and_it_stands_lighter_than_its_spec():
-    """``similar_gains``: the default robot's and a larger robot's (TITA) gains as tuned;
-    Upkie's stiffness by ``M L / (M0 L0)`` = 0.53 and damping by that times ``sqrt(L / L0)``.
-    With them a 20 % lighter Upkie lands its W-JBD jump (with the default robot's knee
-    damping its drives' PD chattered between the torque limits and it fell in the stance)."""
+def test_the_controller_runs_the_gains_designed_for_its_robot_and_a_lighter_upkie_lands():
+    """The controller's joint gains are :mod:`joint_gains`' (then :mod:`hip_design`'s): the
+    default robot's as tuned, Upkie's from its own inertia. With them a 20 % lighter Upkie
+    lands its W-JBD jump (with the default robot's knee damping its drives' PD chattered
+    between the torque limits and it fell in the stance)."""
     from pathlib import Path
 
-    from wheeljump import metrics, sim
-    from wheeljump.controller import similar_gains
+    from wheeljump import hip_design, joint_gains, metrics, sim
+    from wheeljump.controller import Controller
 
     data = Path(__file__).parent / "data"
     cfg = ControllerConfig()
-    assert similar_gains(robot.RobotSpec(), cfg) is cfg
-    assert similar_gains(robot.load(data / "tita.toml"), cfg) is cfg
+    assert Controller(robot.RobotSpec(), cfg).cfg == cfg
     upkie = robot.load(data / "upkie.toml")
-    ref = robot.RobotSpec()
-    mass, length = upkie.total_mass / ref.total_mass, upkie.max_length / ref.max_length
-    scaled = similar_gains(upkie, cfg)
-    assert scaled.knee_kp == pytest.approx(cfg.knee_kp * mass * length, rel=1e-12)
-    assert scaled.knee_kd == pytest.approx(cfg.knee_kd * mass * length**1.5, rel=1e-12)
-    assert scaled.hip_kd < cfg.hip_kd and scaled.landing_knee_kd < cfg.landing_knee_kd
+    assert Controller(upkie, cfg).cfg == hip_design.stabilised(upkie, joint_gains.designed(upkie, cfg))
+    assert Controller(upkie, cfg).cfg.knee_kd < cfg.knee_kd
     light = replace(
         upkie,
         body=replace(upkie.body, mass=0.8 * upkie.body.mass),

@@ -128,9 +128,11 @@ def test_mujoco_warnings_go_to_the_fault_not_the_terminal(tmp_path, monkeypatch,
 
 
 def test_a_spec_the_integrator_cannot_follow_diverges_and_is_reported():
-    feather = dataclasses.replace(SPEC, body=dataclasses.replace(SPEC.body, mass=1e-3))  # 1 g
+    # 1 g wheels under the balance's torques: an acceleration no 1 ms step can follow (a 1 g
+    # body no longer is one: the joints' gains follow its inertia, within the drive's period)
+    feather = dataclasses.replace(SPEC, wheel=dataclasses.replace(SPEC.wheel, mass=1e-3, axle_mass=1e-3))
     tr = sim.jump(feather, plans.wjbd_plan(feather, 0.2))
-    assert tr.diverged is not None and tr.diverged.startswith("exploding velocity")
+    assert tr.diverged is not None and tr.diverged.startswith("exploding")
     assert len(tr.time) < 50  # caught within a few ms, not at the end of the horizon
     assert metrics.jump_metrics(tr, 0.2).failure == tr.diverged
     st = sim.stand(feather, 0.3, 2.5)
@@ -188,7 +190,7 @@ def test_a_study_of_diverging_trials_finishes_without_an_answer(monkeypatch, tmp
 
 # ---------------------------------------------------------------- the CLI
 def test_the_cli_reports_a_diverged_jump_in_one_line_and_exit_3(tmp_path):
-    (tmp_path / "feather.toml").write_text("[body]\nmass = 0.001\n")
+    (tmp_path / "feather.toml").write_text("[wheel]\nmass = 0.001\naxle_mass = 0.001\n")  # 1 g wheels
     res = subprocess.run(
         [
             sys.executable,
@@ -210,8 +212,8 @@ def test_the_cli_reports_a_diverged_jump_in_one_line_and_exit_3(tmp_path):
     lines = res.stderr.splitlines()
     assert len(lines) == 1 and "Traceback" not in res.stderr
     assert lines[0].startswith("error: the simulation diverged at t = ")
-    assert "exploding velocity" in lines[0]
+    assert "exploding" in lines[0]
     import json
 
-    assert json.loads(res.stdout)["failure"].startswith("exploding velocity")
+    assert json.loads(res.stdout)["failure"].startswith("exploding")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["feather.toml"]  # no MUJOCO_LOG.TXT

@@ -194,16 +194,11 @@ def test_json_output_writes_non_finite_floats_as_null(tmp_path):
 
 
 def test_the_json_of_a_robot_that_falls_at_once_is_strict_json(tmp_path):
-    """Upkie with drives too weak to hold it falls before its squat ends: the stand's height
-    and speed errors have no samples; its ``--json`` says null, not NaN."""
+    """Upkie on ice (ground friction 0.001) slips and falls before its squat ends: the
+    stand's height and speed errors have no samples; its ``--json`` says null, not NaN."""
     upkie = (Path(__file__).parent / "data" / "upkie.toml").read_text()
-    weak = upkie
-    for spec_line, weak_line in (  # N·m
-        ("wheel_torque_limit = 1.7\n", "wheel_torque_limit = 0.01\n"),
-        ("knee_torque_limit = 16.0\n", "knee_torque_limit = 0.5\n"),
-    ):
-        assert spec_line in weak
-        weak = weak.replace(spec_line, weak_line)
+    assert "[ground]" not in upkie
+    weak = upkie + "\n[ground]\nfriction = 0.001\n"
     (tmp_path / "weak.toml").write_text(weak)
     done = subprocess.run(
         [sys.executable, "-m", "wheeljump.cli", "stand", "--robot", str(tmp_path / "weak.toml"), "--json"],

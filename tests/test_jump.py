@@ -259,15 +259,15 @@ def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
 
 
 def test_a_jump_that_falls_exits_3_with_one_line():
-    """TITA's W-JBD jump to 0.311 m (75 % of its range) falls at touchdown: the command says
-    so and fails."""
+    """TITA's W-JBD jump to 0.36 m (near the top of its 0.05-0.37 m range) falls: the
+    command says so and fails."""
     import subprocess
     import sys
     from pathlib import Path
 
     tita = Path(__file__).parent / "data" / "tita.toml"
     done = subprocess.run(
-        [sys.executable, "-m", "wheeljump.cli", "jump", "--robot", str(tita), "--height", "0.311", "--json"],
+        [sys.executable, "-m", "wheeljump.cli", "jump", "--robot", str(tita), "--height", "0.36", "--json"],
         capture_output=True,
         text=True,
         timeout=120,

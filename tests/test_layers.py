@@ -53,6 +53,7 @@ LAYERS: list[tuple[str, list[str]]] = [
             "controller",
             "closed_loop",
             "hip_design",
+            "joint_gains",
             "laws",
             "flight",
             "landing",

@@ -130,10 +130,10 @@ UPKIE = robot.resolve(str(Path(__file__).parent / "data" / "upkie.toml"))
 
 @pytest.mark.slow  # four approaches of a few episodes each: ~20 s
 def test_a_robot_whose_flight_is_too_short_at_the_rolls_speed_approaches_faster():
-    # Upkie at 0.5 m/s onto 0.10 m: its wheels pass the edge, but come down 3 cm beyond it
+    # Upkie at 0.5 m/s onto 0.09 m: its wheels pass the edge, but come down just beyond it
     # with the CoM behind them, and the balance rolls them back off it (a fall). From a faster
     # approach it lands on the step and rolls on at 0.5 m/s.
-    sc = scene.parse(("0.10@1.0",))
+    sc = scene.parse(("0.09@1.0",))
     c = moving.first_crossing(sc, 0.5, 0.03, UPKIE.gravity, UPKIE.wheel.radius)
     top = reach.reachable_max(UPKIE)
     o = crossing.plan_over(UPKIE, lambda h: plans.wjbd_plan(UPKIE, h), 0.5, sc, c, top)

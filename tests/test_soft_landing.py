@@ -129,8 +129,12 @@ def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
     assert res.metrics.landed
 
 
-# TITA's BOTP take-off at 0.208 m (bench/soft_landing.py, seed 0): a fast tuck of heavy legs
-# that still retract after the flight has declared its apex
+# A fast-tuck TITA take-off at 0.208 m: heavy legs that still retract after the flight has
+# declared its apex. A BOTP take-off (bench/soft_landing.py, seed 0) with its flight's apex
+# target set to 0.1675 m, where it clears 0.208 m within TOLERANCE (-0.06 %). BOTP's own
+# take-off there (``botp.optimize(tita, 0.208, botp.Settings(trials=100, seed=0))``) tucks
+# slowly to 0.112 m: no landing moves its height, and no soft landing of botp's landing space
+# lands it (each point of a 6x6x6 grid fell or ran its wheels into the ground).
 TITA_TAKEOFF = plans.BotpParams(
     "sigmoid",
     0.9424285965765479,
@@ -139,7 +143,14 @@ TITA_TAKEOFF = plans.BotpParams(
     0.2019340483697663,
     {"steepness": 8.377965532639635},
     0.065,
-    flight_apex=0.17571472621311512,
+    flight_apex=0.1675,
+)
+# Its soft landing with the glide started at the declared apex: lands, 2.5 body weights, but
+# 2.1 % low (the shortest glide and a long leg of botp's landing space lower it the most).
+TITA_LOWERED = replace(
+    TITA_TAKEOFF,
+    landing_length=0.295756,
+    landing={"matching": 0.57, "retract_time": 0.030289126640769132},
 )
 
 
@@ -149,14 +160,9 @@ def test_a_landing_that_lowers_the_take_off_is_infeasible():
     spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
     own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, TITA_TAKEOFF)), 0.208)
     assert abs(own.height_error) <= TOLERANCE
-    # the soft landing the study found before: landed, 2.3 body weights, but 3.9 % low
-    lowered = replace(
-        TITA_TAKEOFF,
-        landing_length=0.2457539075379137,
-        landing={"matching": 0.8471843507429757, "retract_time": 0.2929856571670488},
-    )
+    lowered = TITA_LOWERED  # landed, 2.5 body weights, but 2.1 % low
     m = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, lowered)), 0.208)
-    assert m.landed and m.height_error < -0.03
+    assert m.landed and m.height_error < -0.02
     res = botp.optimize_landing(spec, 0.208, TITA_TAKEOFF, trials=4, seed=0, start=lowered)
     assert not res.history[0]["feasible"]  # the continuation start: the lowered landing
     # Every trial's soft landing moves the height here; the study's answer is the best of
@@ -168,8 +174,8 @@ def test_a_landing_that_lowers_the_take_off_is_infeasible():
 def test_a_landing_that_misses_by_more_than_its_take_off_is_infeasible():
     from wheeljump.botp._landing import takeoff_violation
 
-    bound = max(abs(-0.0004), TOLERANCE)  # a take-off within BOTP's tolerance
-    assert takeoff_violation(-0.039, bound) > 0.0  # the 3.9 % low landing above
+    bound = max(abs(-0.0006), TOLERANCE)  # a take-off within BOTP's tolerance
+    assert takeoff_violation(-0.021, bound) > 0.0  # the 2.1 % low landing above
     assert takeoff_violation(0.0009, bound) <= 0.0
     assert takeoff_violation(0.004, max(0.005, TOLERANCE)) <= 0.0  # a take-off that misses more
 
@@ -187,21 +193,17 @@ def test_the_controller_measures_a_heavier_robot_standing_and_lands_it_with_its_
 
 
 def test_a_soft_landing_that_moves_the_height_gets_its_take_off_put_back_on_it():
-    # The 2.3 body-weight landing above, 3.9 % low: the take-off speed and the flight's apex
+    # The 2.5 body-weight landing above, 2.1 % low: the take-off speed and the flight's apex
     # target raised by the miss (the trim, not the speed, sets the clearance), then secants.
     from pathlib import Path
 
     from wheeljump.botp._landing import RETIME_STEPS, retime_takeoff
 
     spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
-    lowered = replace(
-        TITA_TAKEOFF,
-        landing_length=0.2457539075379137,
-        landing={"matching": 0.8471843507429757, "retract_time": 0.2929856571670488},
-    )
+    lowered = TITA_LOWERED
     out = retime_takeoff(spec, 0.208, lowered)
     q, m, runs = out.params, out.metrics, out.sims
     assert q is not None
     assert runs <= RETIME_STEPS + 1 and abs(m.height_error) <= TOLERANCE
-    assert m.landed and m.landing_bounces == 0 and m.landing_peak_force_bw < 3.0  # measured 2.30
+    assert m.landed and m.landing_bounces == 0 and m.landing_peak_force_bw < 3.0  # measured 2.52
     assert q.landing == lowered.landing and q.takeoff_speed > lowered.takeoff_speed

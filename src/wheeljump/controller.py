@@ -70,10 +70,11 @@ negative knee torque.
 
 from __future__ import annotations
 
+from wheeljump import hip_design, joint_gains
 from wheeljump.commands import ACTUATORS, Commands, LawOutput, pack_commands
 from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad, WeightEstimate
 from wheeljump.flight import ContactSpells, airborne
-from wheeljump.jump_plan import ControllerConfig, JumpPlan, similar_gains
+from wheeljump.jump_plan import ControllerConfig, JumpPlan
 from wheeljump.leg_commands import LegCommands
 from wheeljump.postures import HeightTrajectory, posture_table
 from wheeljump.push_off import PushOff
@@ -92,7 +93,7 @@ class Controller:
     """
 
     def __init__(self, spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> None:
-        cfg = similar_gains(spec, cfg)
+        cfg = hip_design.stabilised(spec, joint_gains.designed(spec, cfg))  # from the robot's inertia
         self.spec, self.cfg = spec, cfg
         self.postures = posture_table(spec)
         self.wheels = WheelBalance(spec, cfg)
@@ -290,7 +291,7 @@ class ContactEvents:
         return since if lasted(since, s.t, cfg.contact_dwell_time) else None
 
 
-# ACTUATORS, Commands, ControllerConfig, JumpPlan, State and similar_gains live in commands,
+# ACTUATORS, Commands, ControllerConfig, JumpPlan and State live in commands,
 # jump_plan and sensors; they are imported here for the modules that still read them here.
 __all__ = [
     "ACTUATORS",
@@ -300,5 +301,4 @@ __all__ = [
     "ControllerConfig",
     "JumpPlan",
     "State",
-    "similar_gains",
 ]

@@ -2,10 +2,10 @@
 
 The hips' and knees' PD gains of a :class:`~wheeljump.jump_plan.ControllerConfig` are
 checked on the balance's closed loop with the joints in it (:mod:`closed_loop`) at the
-postures the robot stands in: the deepest squat, the stance and the longest leg it balances
-on. Where a mode is outside the margin (:func:`closed_loop.within_margin`), typically a
-heavy body pitching against its legs on joints too soft for the balance's pitch-rate
-feedback, the hips' and the knees' damping are raised together along
+postures the robot balances in: the deepest squat, the stance and the take-off. Where a
+mode is outside the margin (:func:`closed_loop.within_margin`), typically a heavy body
+pitching against its legs on joints too soft for the balance's pitch-rate feedback, the
+hips' and the knees' damping are raised together along
 :data:`DAMPING_STEPS` to the first that puts every mode inside it, each up to what its
 drive can run: the damping's time constant on the inertia it moves (the body's about the
 hip axis, the mass above the knee along the leg) no shorter than :data:`MIN_DAMPING_STEPS`
@@ -38,7 +38,7 @@ class UnstableRobot(InputError):
 class PostureModes:
     """The closed loop's modes at one leg length."""
 
-    label: str  # "deepest squat", "stance", "longest leg"
+    label: str  # "deepest squat", "stance", "take-off"
     length: float  # m
     modes: tuple[closed_loop.Mode, ...]  # least damped first
 
@@ -52,10 +52,11 @@ def body_inertia_about_hip(spec: RobotSpec) -> float:
 
 
 def design_lengths(spec: RobotSpec, cfg: ControllerConfig) -> tuple[tuple[str, float], ...]:
-    """(label, leg length m) of the postures the design checks."""
-    lo, hi = spec.leg.min_length, 0.97 * spec.max_length
+    """(label, leg length m) of the postures the design checks: the deepest squat, the
+    stance and the take-off (the leg as the push ends, ``extension_ratio`` of its reach)."""
+    lo, hi = spec.leg.min_length, cfg.extension_ratio * spec.max_length
     stance = min(max(cfg.stance_length, lo), hi)
-    return (("deepest squat", lo), ("stance", stance), ("longest leg", hi))
+    return (("deepest squat", lo), ("stance", stance), ("take-off", hi))
 
 
 def posture_modes(spec: RobotSpec, cfg: ControllerConfig) -> tuple[PostureModes, ...]:

@@ -4,18 +4,17 @@ A :class:`JumpPlan` (made by :mod:`wheeljump.plans`) names the push profile
 (:mod:`wheeljump.profiles`), the flight law (:mod:`wheeljump.flight`) and the landing law
 (:mod:`wheeljump.landing`) of one jump, its postures and what it knows of its nominal robot;
 it carries the :class:`ControllerConfig` the controller runs it with.
-:func:`similar_gains` scales the config's joint gains to a smaller robot.
+:mod:`joint_gains` designs the config's joint gains for each robot.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from wheeljump import balance
 from wheeljump.flight import StiffTuckFlight
 from wheeljump.landing import CompliantLanding
-from wheeljump.robot import DEFAULT_ROBOT, RobotSpec
 
 if TYPE_CHECKING:
     from wheeljump.laws import FlightLaw, LandingLaw
@@ -95,35 +94,4 @@ class JumpPlan:
     # 1 for an error that stays (a joint's friction), 0 for one the drive's PD takes out in time
 
 
-JOINT_GAINS = (  # the joint PD gains of ControllerConfig: (stiffnesses, dampings)
-    ("hip_kp", "knee_kp", "landing_knee_kp", "smooth_flight_knee_kp"),
-    ("hip_kd", "knee_kd", "landing_knee_kd", "smooth_flight_knee_kd"),
-)
-
-
-def similar_gains(spec: RobotSpec, cfg: ControllerConfig) -> ControllerConfig:
-    """``cfg`` with its joint PD gains, tuned on the default robot, scaled down to a smaller
-    ``spec`` by dynamic similarity (as the balance's weights, ``balance.lqr_weights``): with
-    the robot's mass ``M`` and leg reach ``L`` against the default robot's ``M0``, ``L0``, a
-    torque scales by ``M L``, a time by ``sqrt(L)``; so a stiffness (N·m/rad) by
-    ``M L / (M0 L0)`` and a damping (N·m·s/rad) by that times ``sqrt(L / L0)``, each at most 1.
-    The default robot's gains are unchanged, and so are a larger robot's.
-
-    With the default robot's gains on Upkie (5.3 kg, 0.34 m) the drives' PD, run at the
-    physics rate, was within a factor 1.3 of its knee damping from going unstable: robots
-    15-20 % lighter than its spec chattered between the torque limits and fell in the
-    stance (its knee damping 5 N·m·s/rad; scaled 2.4). Scaled up, TITA's (27.7 kg, 3.1-3.2x)
-    landed stiffer than its motors (60 N·m, not the 113 similarity would give it) could
-    hold: no feasible landing in the first 20 trials at 0.35 m, where the default robot's
-    gains land every height of its library."""
-    mass = spec.total_mass / DEFAULT_ROBOT.total_mass
-    length = spec.max_length / DEFAULT_ROBOT.max_length
-    stiffness, damping = min(1.0, mass * length), min(1.0, mass * length**1.5)
-    if stiffness == 1.0 and damping == 1.0:
-        return cfg
-    kps, kds = JOINT_GAINS
-    scaled = {k: stiffness * getattr(cfg, k) for k in kps} | {k: damping * getattr(cfg, k) for k in kds}
-    return replace(cfg, **scaled)
-
-
-__all__ = ["JOINT_GAINS", "ControllerConfig", "JumpPlan", "similar_gains"]
+__all__ = ["ControllerConfig", "JumpPlan"]

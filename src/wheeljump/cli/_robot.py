@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import click
 
 from wheeljump import robot as robot_mod
@@ -39,6 +42,74 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
         console.print("[bold]default robot[/bold] (the paper's 7.8 kg robot)")
     for section, content in data.items():
         print_result(content, False, f"[{section}]")
+
+
+@robot.command("check")
+@click.option("--robot", "robot_file", type=str, default=None, help="Robot TOML (default: built-in).")
+@click.option("--json", "as_json", is_flag=True, help="Print JSON.")
+def robot_check(robot_file: str | None, as_json: bool) -> None:
+    """Design the joints' gains for the robot and check the balance's closed loop: the
+    least-damped modes at the deepest squat, the stance and the take-off, and the margin."""
+    from wheeljump import closed_loop, hip_design, joint_gains
+    from wheeljump.controller import ControllerConfig
+
+    spec = robot_spec(robot_file)
+    cfg = joint_gains.designed(spec, ControllerConfig())
+    final = hip_design.stabilised(spec, cfg)  # refuses an unstable robot in one line
+    gains = {}
+    for name, d in joint_gains.design(spec, ControllerConfig()).items():
+        kp_name, kd_name, _ = joint_gains.PAIRS[name]
+        gains[name] = {
+            "kp": getattr(final, kp_name),
+            "kd": getattr(final, kd_name),
+            "inertia": d.inertia,
+            "target_hz": d.target.frequency / (2 * math.pi),
+            "target_damping": d.target.damping,
+            "frequency_hz": d.frequency / (2 * math.pi),
+            "bound": d.bound,
+        }
+    postures: list[dict[str, Any]] = []
+    for pm in hip_design.posture_modes(spec, final):
+        postures.append(
+            {
+                "posture": pm.label,
+                "length": pm.length,
+                "margin": closed_loop.margin(pm.modes),
+                "modes": [
+                    {"moves": m.moves, "frequency_hz": m.frequency, "damping": m.damping, "decay": -m.real}
+                    for m in pm.modes[:MODES_SHOWN]
+                ],
+            }
+        )
+    raised = final is not cfg
+    out = {"gains": gains, "damping_raised": raised, "postures": postures}
+    if as_json:
+        click.echo(dumps_json(out, indent=2))
+        return
+    console.print("[bold]joint gains[/bold] (per joint; designed from the inertia each moves)")
+    for name, g in gains.items():
+        bound = f", bounded by the drive's {g['bound']}" if g["bound"] else ""
+        console.print(
+            f"  {name:<19} kp {g['kp']:8.2f} N·m/rad  kd {g['kd']:6.3f} N·m·s/rad  "
+            f"on {g['inertia']:.4g} kg m²: {g['frequency_hz']:.1f} Hz "
+            f"at damping {g['target_damping']:.2f}{bound}"
+        )
+    if raised:
+        console.print("  (hip and knee damping raised until every balance mode is within the margin)")
+    console.print(
+        f"[bold]balance modes[/bold] (margin: damping >= {closed_loop.MIN_DAMPING}, "
+        f"decay >= {closed_loop.MIN_DECAY} 1/s)"
+    )
+    for p in postures:
+        console.print(f"  {p['posture']} ({p['length']:.3f} m): margin {p['margin']:+.2f}")
+        for m in p["modes"]:
+            osc = f"{m['frequency_hz']:6.2f} Hz" if m["frequency_hz"] > 0 else "  real   "
+            console.print(
+                f"    {m['moves']:<11} {osc}  damping {m['damping']:+.2f}  decay {m['decay']:7.2f} 1/s"
+            )
+
+
+MODES_SHOWN = 3  # least-damped modes printed per posture
 
 
 def torque_speed_curves(spec: robot_mod.RobotSpec) -> dict[str, dict[str, float]]:
