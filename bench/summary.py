@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -739,6 +740,42 @@ def real_robots(d: dict[str, Any]) -> str:
     )
 
 
+FAMILY_SHARES = (  # (key of the bench's shares, label)
+    ("stood", "stand 5 s with the push"),
+    ("reach", "reach 0.05 m or more"),
+    ("wjbd_landed", "land W-JBD at 50 % of the range"),
+    ("wjbd_within_tolerance", "... within 5 %"),
+    ("botp_landed", "land BOTP (every fourth robot)"),
+    ("botp_within_tolerance", "... within 0.1 %"),
+    ("no_failure", "no failure at all"),
+)
+
+
+def robot_family(d: dict[str, Any]) -> str:
+    """The shares of a seeded family of robots that stand, reach, land; the failures by kind."""
+    sh, rows = d["shares"], d["rows"]
+    refused = sum(1 for r in rows if r.get("reasons") and "UnstableRobot" in r["reasons"][0])
+    table = [[label, f"{100 * sh[key]:.0f} %"] for key, label in FAMILY_SHARES]
+    table.append(["refused up front (balance cannot be stabilised)", f"{100 * refused / len(rows):.0f} %"])
+    kinds: dict[str, int] = {}
+    for r in rows:
+        first = (r.get("reasons") or ["ok"])[0]
+        if "UnstableRobot" in first:
+            first = "refused: the balance cannot be stabilised"
+        kind = re.sub(r"[-+]?\d[\d.e+-]*", "#", first.split(";")[0]).split(" at t = ")[0][:70]
+        kind = kind.replace("|", "\\|")  # a table cell
+        kinds[kind] = kinds.get(kind, 0) + 1
+    top = sorted(kinds.items(), key=lambda kv: -kv[1])
+    st = d["settings"]
+    return (
+        f"{sh['robots']} robots of `wheeljump.family.generate(n, seed={st['seed']})` (3-40 kg, ...; "
+        f"BOTP on {sh['botp_robots']} of them):\n\n"
+        + _table(["share of the family that", "share"], table)
+        + "\n\nEach robot's first failure, by kind:\n\n"
+        + _table(["first failure", "robots"], [[k, str(n)] for k, n in top])
+    )
+
+
 def library_dense(d: dict[str, Any]) -> str:
     """The default robot's library built by continuation and by independent studies, checked
     every ``step`` m."""
@@ -850,6 +887,13 @@ EXTRAS: list[tuple[str, str, Callable[[dict[str, Any]], str], str, str]] = [
         "library of `docs/reproduction/library.json` every 2.5 mm.",
     ),
     ("real_robots.json", "## Real robots", real_robots, "python bench/real_robots.py --full", ""),
+    (
+        "robot_family.json",
+        "## A family of robots",
+        robot_family,
+        "python bench/robot_family.py --robots 100 --seed 0",
+        "",
+    ),
     ("rolling.json", "## Jumps while rolling", rolling, "", ""),
     ("squat_cycle.json", "## Squat cycle", squat_cycle, "python bench/squat_cycle.py", ""),
 ]
