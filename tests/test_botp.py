@@ -241,6 +241,8 @@ def test_the_failure_of_a_trial_names_its_kind():
     assert failure_of(T(0, failure="no lift-off"))[0] == "no lift-off"
     assert failure_of(T(0, failure="simulation error: boom"))[0] == "simulation error"
     assert failure_of(T(0, failure="non-finite state")) == ("diverged", "non-finite state")
+    hop = "the wheels left the ground before the push (a hop of 0.003 m at 0.698 s)"
+    assert failure_of(T(0, failure=hop)) == ("hop", hop)
     assert failure_of(T(0, constraints=bad_knee))[0] == "knee_range"  # before torque_step
     assert failure_of(T(0, TrialState.FAIL, error="ValueError: x")) == ("raised", "ValueError: x")
     older = {"torque_step": -1.0, "landing": 0.3, "knee_range": -1.0}  # before the recontact constraint

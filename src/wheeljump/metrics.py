@@ -128,6 +128,7 @@ def contacts(tr: Trajectory, contact_force: float = CONTACT_FORCE) -> Contacts:
     return Contacts(i_lift, i_apex, i_land, len(starts), peak)
 
 
+HOP_FAILURE = "the wheels left the ground before the push"  # how a hop's failure reason begins
 HOP_TIME = 0.005  # s: both wheels off the ground this long before the push hop (contact_dwell_time)
 SAMPLE_TOLERANCE = 1e-9  # s: a spell this close to HOP_TIME lasts it (sums of timesteps)
 
@@ -143,7 +144,7 @@ class Hop:
     def failure(self) -> str:
         """The hop as a jump's failure reason."""
         hop = f"a hop of {self.height:.3g} m at {self.time:.3f} s"
-        return f"the wheels left the ground before the push ({hop})"
+        return f"{HOP_FAILURE} ({hop})"
 
 
 def squat_hop(tr: Trajectory, contact_force: float = CONTACT_FORCE, hop_time: float = HOP_TIME) -> Hop | None:

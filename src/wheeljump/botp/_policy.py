@@ -8,6 +8,8 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
+from wheeljump import metrics
+
 from ._settings import MIN_IMPROVEMENT, SPEED_BAND, TOLERANCE, TRIALS_TOLERANCE, Settings
 
 
@@ -197,6 +199,8 @@ FAILURE_HINTS = {
     "knee_range": "the legs reach the knee's straight stop; try a lower --height, or give the "
     "real stop as [leg] knee_range",
     "torque_step": "the knee torque steps beyond the slew limit; try --profile spline or a lower --height",
+    "hop": "the wheels leave the ground in the squat (the robot shakes on its contacts); check the "
+    "balance with `wheeljump robot check`, or try a shallower squat (a lower --height)",
 }
 
 
@@ -215,6 +219,8 @@ def failure_of(trial) -> tuple[str, str] | None:
     failure = r["metrics"].get("failure")
     if failure in JUMP_FAILURES:
         return failure, f"the jump {failure}" if failure == "fell" else failure
+    if failure and failure.startswith(metrics.HOP_FAILURE):
+        return "hop", failure
     if failure:
         return ("simulation error" if failure.startswith("simulation error") else "diverged"), failure
     c = r["constraints"]  # a study older than a constraint has no value for it
