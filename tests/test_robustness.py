@@ -192,6 +192,11 @@ def test_summary_math():
     assert s.fall_rate == pytest.approx(2 / 20)
     assert s.energy_mean == pytest.approx(10.0) and s.energy_std == pytest.approx(0.0)
     assert s.failures == {"fell": 1, "diverged": 1}
+    hops = [
+        jm(math.nan, landed=False, failure=f"{metrics.HOP_FAILURE} (a hop of {h} m at 0.7 s)")
+        for h in (0.001, 0.002)
+    ]
+    assert rb.summarize(ms[:2] + hops).failures == {"fell": 1, "diverged": 1, metrics.HOP_FAILURE: 2}
     assert rb.summarize([jm(0.02), jm(-0.04)]).median_abs_error == pytest.approx(0.03)
     # the knee command's largest step over the episodes that landed
     from dataclasses import replace

@@ -161,6 +161,8 @@ def summarize(ms: Sequence[metrics.JumpMetrics]) -> Summary:
     for m in ms:
         if not m.landed:
             reason = m.failure or "not calm after touchdown"
+            if reason.startswith(metrics.HOP_FAILURE):  # one kind, whatever each hop's size
+                reason = metrics.HOP_FAILURE
             failures[reason] = failures.get(reason, 0) + 1
     nan = math.nan
     return Summary(
