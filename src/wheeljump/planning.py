@@ -14,44 +14,22 @@ This module sits above the plans it chooses from (:mod:`plans`, :mod:`library`,
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 from wheeljump import botp, library, plans, reach, wjbd
 from wheeljump.controller import JumpPlan
-from wheeljump.errors import InputError
+from wheeljump.errors import InputError, SpelledError
 from wheeljump.robot import RobotSpec
 
-Spelling = Callable[[str, "str | None"], str]
 
-
-def python_spelling(name: str, value: str | None = None) -> str:
-    """How :func:`resolve`'s messages name its arguments: ``name`` or ``name=value``."""
-    return name if value is None else f"{name}={value}"
-
-
-class PlanChoiceError(InputError):
+class PlanChoiceError(SpelledError):
     """A wrong combination of :func:`resolve`'s arguments.
 
     The message names the arguments (``plan_file``, ``method=botp``); a caller with
     other names for them (a command line's options) spells it its own way with
     :meth:`spelled`.
     """
-
-    def __init__(self, build: Callable[[Spelling], str]) -> None:
-        self._build = build
-        super().__init__(build(python_spelling))
-
-    def spelled(self, names: Mapping[str, str]) -> str:
-        """The message with each argument named by ``names`` (argument -> option), as
-        ``--option value``."""
-
-        def spell(name: str, value: str | None = None) -> str:
-            flag = names.get(name, name)
-            return flag if value is None else f"{flag} {value}"
-
-        return self._build(spell)
 
 
 def pick_method(

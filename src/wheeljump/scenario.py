@@ -20,7 +20,7 @@ the episodes and plans it chooses from (:mod:`sim`, :mod:`rolling`, :mod:`crossi
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -28,9 +28,8 @@ from wheeljump import botp, moving, reach, sim
 from wheeljump import library as library_mod
 from wheeljump.controller import JumpPlan
 from wheeljump.crossing import jump_over
-from wheeljump.errors import InputError
+from wheeljump.errors import SpelledError
 from wheeljump.mujoco_plant import OnStep
-from wheeljump.planning import Spelling, python_spelling
 from wheeljump.robot import RobotSpec
 from wheeljump.rolling import rolling_jump
 from wheeljump.scene import FLAT, Scene
@@ -41,34 +40,15 @@ if TYPE_CHECKING:
 
 MAX_ROBUST_TAKEOFF = 100  # perturbed robots a robust take-off may be planned for
 
-# How the messages name what is not one field in Python
-_PYTHON_NAMES = {"feature": "a scene with a step or an obstacle and the crossing of it"}
 
-
-def _python_spelling(name: str, value: str | None = None) -> str:
-    return python_spelling(_PYTHON_NAMES.get(name, name), value)
-
-
-class ScenarioError(InputError):
+class ScenarioError(SpelledError):
     """A wrong combination of a :class:`Scenario`'s fields.
 
     The message names the fields (``robust_takeoff``, ``perturb``); a caller with other
     names for them (a command line's options) spells it its own way with :meth:`spelled`.
     """
 
-    def __init__(self, build: Callable[[Spelling], str]) -> None:
-        self._build = build
-        super().__init__(build(_python_spelling))
-
-    def spelled(self, names: Mapping[str, str]) -> str:
-        """The message with each field named by ``names`` (field -> option), as
-        ``--option value``."""
-
-        def spell(name: str, value: str | None = None) -> str:
-            flag = names.get(name, name)
-            return flag if value is None else f"{flag} {value}"
-
-        return self._build(spell)
+    python_names = {"feature": "a scene with a step or an obstacle and the crossing of it"}
 
 
 def takeoff_settings(robust_takeoff: int = 0, perturb: float | None = None) -> botp.Settings:
