@@ -71,11 +71,16 @@ _PLAN_OPTIONS = (
 )
 
 
-def plan_options(f):
-    """--method, --model, --stiffness, --plan: how a command picks its jump plan."""
-    for option in reversed(_PLAN_OPTIONS):
+def _with(options, f):
+    """``f`` decorated with ``options``, the first one listed first in its --help."""
+    for option in reversed(options):
         f = option(f)
     return f
+
+
+def plan_options(f):
+    """--method, --model, --stiffness, --plan: how a command picks its jump plan."""
+    return _with(_PLAN_OPTIONS, f)
 
 
 _STORED_PLAN_OPTIONS = (
@@ -93,9 +98,7 @@ _STORED_PLAN_OPTIONS = (
 
 def stored_plan_options(f):
     """--study, --storage, --library: where a command's BOTP plan is stored."""
-    for option in reversed(_STORED_PLAN_OPTIONS):
-        f = option(f)
-    return f
+    return _with(_STORED_PLAN_OPTIONS, f)
 
 
 # moving.DEFAULT_MARGIN, written out for the same reason (tests/test_moving.py checks it)
@@ -126,9 +129,7 @@ _SCENE_OPTIONS = (
 
 def scene_options(f):
     """--speed, --step, --obstacle, --margin: how a command jumps while rolling."""
-    for option in reversed(_SCENE_OPTIONS):
-        f = option(f)
-    return f
+    return _with(_SCENE_OPTIONS, f)
 
 
 _TAKEOFF_OPTIONS = (
@@ -153,9 +154,7 @@ _TAKEOFF_OPTIONS = (
 
 def takeoff_options(f):
     """--robust-takeoff, --perturb: a jump over a feature planned for perturbed robots too."""
-    for option in reversed(_TAKEOFF_OPTIONS):
-        f = option(f)
-    return f
+    return _with(_TAKEOFF_OPTIONS, f)
 
 
 # planning.PlanChoice's fields -> the options that give them
