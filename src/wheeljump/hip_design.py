@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
-from wheeljump import closed_loop, kinematics
+from wheeljump import closed_loop, joint_gains
 from wheeljump.errors import InputError
 from wheeljump.jump_plan import ControllerConfig
 from wheeljump.robot import RobotSpec
@@ -43,14 +43,6 @@ class PostureModes:
     modes: tuple[closed_loop.Mode, ...]  # least damped first
 
 
-def body_inertia_about_hip(spec: RobotSpec) -> float:
-    """The body's pitch inertia about the hip axis (kg m^2): about its CoM plus its mass
-    times the CoM's distance from the axis squared."""
-    b = spec.body
-    bx, bz = kinematics.body_com_offset(spec)
-    return b.mass * (b.size[0] ** 2 + b.size[2] ** 2) / 12 + b.mass * (bx * bx + bz * bz)
-
-
 def design_lengths(spec: RobotSpec, cfg: ControllerConfig) -> tuple[tuple[str, float], ...]:
     """(label, leg length m) of the postures the design checks: the deepest squat, the
     stance and the take-off (the leg as the push ends, ``extension_ratio`` of its reach)."""
@@ -66,16 +58,6 @@ def posture_modes(spec: RobotSpec, cfg: ControllerConfig) -> tuple[PostureModes,
     )
 
 
-def knee_inertia(spec: RobotSpec, length: float) -> float:
-    """The inertia one knee moves (kg m^2) at leg length ``length`` (m): the mass above it
-    (half the robot less the leg below the knee) along the leg, ``m (dL/dq)^2``, plus its
-    rotor."""
-    lg, wh = spec.leg, spec.wheel
-    upper = spec.total_mass / 2 - (lg.calf_mass + wh.mass + wh.axle_mass)
-    lever = kinematics.dlength_dknee(spec, kinematics.knee_angle(spec, length))
-    return upper * lever * lever + spec.actuators.knee_armature
-
-
 def max_damping(spec: RobotSpec, cfg: ControllerConfig) -> tuple[float, float]:
     """The largest (hip, knee) damping (N·m·s/rad, each joint) the drives can run: its time
     constant on the inertia it moves at least :data:`MIN_DAMPING_STEPS` control periods
@@ -84,8 +66,8 @@ def max_damping(spec: RobotSpec, cfg: ControllerConfig) -> tuple[float, float]:
     period = MIN_DAMPING_STEPS * spec.sim.timestep
     stance = design_lengths(spec, cfg)[1][1]
     act = spec.actuators
-    hip = min(0.5 * body_inertia_about_hip(spec) / period, act.hip_torque_limit / REFERENCE_RATE)
-    knee = min(knee_inertia(spec, stance) / period, act.knee_torque_limit / REFERENCE_RATE)
+    hip = min(0.5 * joint_gains.body_inertia_about_hip(spec) / period, act.hip_torque_limit / REFERENCE_RATE)
+    knee = min(joint_gains.knee_inertia(spec, stance) / period, act.knee_torque_limit / REFERENCE_RATE)
     return hip, knee
 
 
@@ -120,9 +102,7 @@ __all__ = [
     "DAMPING_STEPS",
     "PostureModes",
     "UnstableRobot",
-    "body_inertia_about_hip",
     "design_lengths",
-    "knee_inertia",
     "max_damping",
     "posture_modes",
     "stabilised",

@@ -87,15 +87,32 @@ def design_length(spec: RobotSpec) -> float:
     return 0.5 * (spec.leg.min_length + spec.max_length)
 
 
+def body_inertia_about_hip(spec: RobotSpec) -> float:
+    """The body's pitch inertia about the hip axis (kg m^2): about its CoM plus its mass
+    times the CoM's distance from the axis squared."""
+    b = spec.body
+    bx, bz = kinematics.body_com_offset(spec)
+    return b.mass * (b.size[0] ** 2 + b.size[2] ** 2) / 12 + b.mass * (bx * bx + bz * bz)
+
+
+def knee_inertia(spec: RobotSpec, length: float) -> float:
+    """The inertia one knee moves on the ground (kg m^2) at leg length ``length`` (m): the
+    mass above it (half the robot less the leg below the knee) along the leg,
+    ``m (dL/dq)^2``, plus its rotor."""
+    lg, wh = spec.leg, spec.wheel
+    upper = spec.total_mass / 2 - (lg.calf_mass + wh.mass + wh.axle_mass)
+    lever = kinematics.dlength_dknee(spec, kinematics.knee_angle(spec, length))
+    return upper * lever * lever + spec.actuators.knee_armature
+
+
 def loads(spec: RobotSpec) -> dict[str, float]:
     """The inertia (kg m^2) one joint of each gain pair moves (the module's list)."""
-    lg, wh, b, act = spec.leg, spec.wheel, spec.body, spec.actuators
-    bx, bz = kinematics.body_com_offset(spec)
-    body = b.mass * (b.size[0] ** 2 + b.size[2] ** 2) / 12 + b.mass * (bx * bx + bz * bz)
+    lg, wh, act = spec.leg, spec.wheel, spec.actuators
+    body = body_inertia_about_hip(spec)
     lower = lg.calf_mass + wh.mass + wh.axle_mass  # kg below each knee
     upper = spec.total_mass / 2 - lower  # kg above it
     lever = kinematics.dlength_dknee(spec, kinematics.knee_angle(spec, design_length(spec)))  # m/rad
-    knee = upper * lever * lever + act.knee_armature
+    knee = knee_inertia(spec, design_length(spec))
     flight = upper * lower / (upper + lower) * lever * lever + act.knee_armature
     return {
         "hip": body / 2 + act.hip_armature,
@@ -164,10 +181,12 @@ __all__ = [
     "REFERENCE",
     "Designed",
     "Target",
+    "body_inertia_about_hip",
     "design",
     "design_length",
     "designed",
     "hip_holding_stiffness",
+    "knee_inertia",
     "loads",
     "targets",
 ]
