@@ -5,8 +5,11 @@
 The robots are ``wheeljump.family.generate(N, S)`` (every one a valid spec; see
 :mod:`wheeljump.family` for the ranges). For each robot (:func:`robot_row`):
 
-- **stand** at the stance length (``wheeljump robot show``'s: the controller's, or just short
-  of the straight leg) for :data:`STAND_TIME` s, with a push of 1 N·s per 7.8 kg (the default
+- **check**: ``reach.refusal``, what ``wheeljump robot check`` says up front: a robot whose
+  balance cannot be stabilised or that cannot jump is *refused* in one line and goes no
+  further (the shares below are over the robots not refused; ``refused`` is their share);
+- **stand** at the robot's stance (``leg_range.stance_length``, as ``wheeljump stand`` with
+  no --height) for :data:`STAND_TIME` s, with a push of 1 N·s per 7.8 kg (the default
   robot's mass) of the robot's mass at mid-time (``sim.stand``, as ``wheeljump stand --push``
   and bench/real_robots.py): it *stood* when it ran to the end without a fall or a fault
   (``|pitch| < sim.FALL_PITCH``) and was calm over the last :data:`CALM_WINDOW` s (``|pitch|``
@@ -15,7 +18,7 @@ The robots are ``wheeljump.family.generate(N, S)`` (every one a valid spec; see
   the highest push); a robot that cannot clear ``reach.LEAST_CLEARANCE`` has no reach and
   is not jumped (when the simulated push is what caps it, it is flown once more to say how it
   ended);
-- **W-JBD** at :data:`SHARE` of the reachable clearance range (``planning.resolve`` with
+- **W-JBD** at ``reach.default_height`` (the middle of the reachable range; ``planning.resolve`` with
   the wjbd method, ``sim.jump``, ``metrics.jump_metrics``): height error and landed;
 - **BOTP** on every :data:`BOTP_EVERY`-th robot (index 0, 4, 8, ...) at the same height:
   ``botp.optimize`` with ``--trials`` trials (early stop on), seed ``--seed``, into a
@@ -27,9 +30,10 @@ stage is caught on its own, so one robot's crash stops neither its other stages 
 bench). Robots run in ``--workers`` spawned processes (``wheeljump.pool``). ``--quick``: 6
 robots (unless ``--robots``), no BOTP. Writes ``bench/results/robot_family.json`` (the
 settings, the family's refused draws, one row per robot with its spec, the shares) and prints
-a table and the shares: of all robots, those that stood, reach, landed the W-JBD jump and
+a table and the shares: the refused share of all robots; of the others, those that stood,
+reach, landed the W-JBD jump and
 landed it within :data:`WJBD_TOLERANCE`; of the robots BOTP ran on, those whose answer landed
-and landed within :data:`BOTP_TOLERANCE`; of all, those without any failure.
+and landed within :data:`BOTP_TOLERANCE`; of the others, those without any failure.
 
 Time per robot (measured on the 2-core VM, Python 3.11, seed 0, 2 workers): without BOTP
 0.05-7 s, median about 1.5 s (a robot that falls at once is the quickest; the first robot
@@ -53,7 +57,7 @@ from typing import Any
 
 import numpy as np
 
-from wheeljump import botp, family, metrics, planning, pool, reach, robot, sim, trajectory, wjbd
+from wheeljump import botp, family, leg_range, metrics, planning, pool, reach, robot, sim, trajectory, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 from wheeljump.files import write_json_atomic
@@ -64,7 +68,6 @@ QUICK_ROBOTS = 6
 STAND_TIME = 5.0  # s, as `wheeljump stand`'s default
 PUSH_PER_MASS = 1.0 / robot.DEFAULT_ROBOT.total_mass  # N·s per kg: 1 N·s on the default 7.8 kg robot
 CALM_WINDOW = 0.5  # s at the end of the stand that must be calm
-SHARE = 0.5  # of the reachable clearance range: the jump's height
 BOTP_EVERY = 4  # BOTP on robots 0, 4, 8, ...
 TRIALS = 100
 WJBD_TOLERANCE = 0.05  # |height error| of a W-JBD jump that hits (as bench/real_robots.py)
@@ -88,15 +91,9 @@ def one_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text[0] if text else ''}"
 
 
-def stance_length(spec: robot.RobotSpec) -> float:
-    """The leg (m) the robot stands at: `wheeljump robot show`'s stance length (the
-    controller's, or 1 mm short of the straight leg)."""
-    return min(ControllerConfig().stance_length, spec.max_length - 1e-3)
-
-
 def stand_part(spec: robot.RobotSpec, stand_time: float) -> tuple[dict[str, Any], str | None]:
     """(the stand's figures, why it did not stand or None)."""
-    stance = stance_length(spec)
+    stance = leg_range.stance_length(spec)
     push = PUSH_PER_MASS * spec.total_mass
     tr = sim.stand(spec, stance, stand_time, push)
     m = metrics.stand_metrics(tr, stance, spec)
@@ -204,6 +201,7 @@ def robot_row(index: int, spec: robot.RobotSpec, options: Options) -> dict[str, 
         "describe": family.describe(spec),
         "hash": spec.hash(),
         "total_mass": spec.total_mass,
+        "refused": None,
         "stood": False,
         "stand": None,
         "reach": None,
@@ -224,15 +222,18 @@ def robot_row(index: int, spec: robot.RobotSpec, options: Options) -> dict[str, 
             reasons.append(reason)
         return part
 
-    row["stand"] = stage("stand", stand_part, spec, options.stand_time)
-    row["stood"] = bool(row["stand"] and row["stand"]["stood"])
-    if options.jump:
+    row["refused"] = reach.refusal(spec) if options.jump else None
+    if row["refused"] is not None:
+        reasons.append(f"refused: {row['refused']}")
+    else:
+        row["stand"] = stage("stand", stand_part, spec, options.stand_time)
+        row["stood"] = bool(row["stand"] and row["stand"]["stood"])
+    if options.jump and row["refused"] is None:
         part = stage("reach", reach_part, spec)
         if part is not None:
             row["reach"], row["model_reach"] = part["reach"], part["model_reach"]
             if part["reach"] >= reach.LEAST_CLEARANCE:
-                top = part["reach"]
-                row["height"] = round(reach.LEAST_CLEARANCE + SHARE * (top - reach.LEAST_CLEARANCE), 3)
+                row["height"] = reach.default_height(spec)
     if row["height"] is not None:
         missed = {"height_error": None, "landed": False}  # a jump that raised
         row["wjbd"] = stage("W-JBD", wjbd_part, spec, row["height"], failed=missed)
@@ -258,24 +259,27 @@ def _landed_within(part: dict[str, Any] | None, tolerance: float) -> bool:
 
 def shares(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """Shares of the robots that stood, reach, landed and hit (BOTP's over its robots)."""
-    n = len(rows)
-    botp_rows = [r for r in rows if r["botp"] is not None]
+    kept = [r for r in rows if r["refused"] is None]
+    n = len(kept)
+    botp_rows = [r for r in kept if r["botp"] is not None]
 
     def share(count: int, of: int) -> float | None:
         return count / of if of else None
 
     return {
-        "robots": n,
-        "stood": share(sum(r["stood"] for r in rows), n),
-        "reach": share(sum(r["height"] is not None for r in rows), n),
-        "wjbd_landed": share(sum(bool(r["wjbd"] and r["wjbd"]["landed"]) for r in rows), n),
-        "wjbd_within_tolerance": share(sum(_landed_within(r["wjbd"], WJBD_TOLERANCE) for r in rows), n),
+        "robots": len(rows),
+        "refused": share(len(rows) - n, len(rows)),
+        "checked": n,
+        "stood": share(sum(r["stood"] for r in kept), n),
+        "reach": share(sum(r["height"] is not None for r in kept), n),
+        "wjbd_landed": share(sum(bool(r["wjbd"] and r["wjbd"]["landed"]) for r in kept), n),
+        "wjbd_within_tolerance": share(sum(_landed_within(r["wjbd"], WJBD_TOLERANCE) for r in kept), n),
         "botp_robots": len(botp_rows),
         "botp_landed": share(sum(bool(r["botp"]["landed"]) for r in botp_rows), len(botp_rows)),
         "botp_within_tolerance": share(
             sum(_landed_within(r["botp"], BOTP_TOLERANCE) for r in botp_rows), len(botp_rows)
         ),
-        "no_failure": share(sum(not r["reasons"] for r in rows), n),
+        "no_failure": share(sum(not r["reasons"] for r in kept), n),
     }
 
 
@@ -353,7 +357,7 @@ def main(argv: list[str] | None = None) -> dict:
             "stand_time": options.stand_time,
             "push_per_mass": PUSH_PER_MASS,
             "calm_window": CALM_WINDOW,
-            "share": SHARE,
+            "share": reach.DEFAULT_SHARE,
             "botp": options.botp,
             "botp_every": BOTP_EVERY,
             "trials": options.trials,

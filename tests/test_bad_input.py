@@ -103,7 +103,7 @@ CASES = [
     c("jump-height-nan", "jump --height nan", "height", "[0.05, ", "got nan"),
     c("jump-height-inf", "jump --height inf", "height", "[0.05, ", "got inf"),
     c("jump-height-beyond-reach", "jump --height 2.0", "height", "reachable range", "got 2.0"),
-    c("jump-height-missing", "jump", "--height is required", "--step or --obstacle"),
+    c("jump-no-height-cannot-jump", "jump --robot {d}/weak-knees.toml", "cannot jump", "knee_torque_limit"),
     # ---- rolling jumps and scenes
     c("jump-speed-nan", "jump --height 0.3 --speed nan", "--speed", "[-3, 3] m/s", "got nan"),
     c("jump-speed-too-fast", "jump --height 0.3 --speed 9", "--speed", "[-3, 3] m/s"),
@@ -395,7 +395,13 @@ CASES = [
         "got 'abc'",
         absent=("x.png",),
     ),
-    c("render-height-missing", "render --out {d}/x.png", "--height is required", "--step or --obstacle"),
+    c(
+        "render-no-height-cannot-jump",
+        "render --robot {d}/weak-knees.toml --out {d}/x.png",
+        "cannot jump",
+        "knee_torque_limit",
+        absent=("x.png",),
+    ),
     c(
         "render-step-with-height",
         "render --height 0.3 --speed 1 --step 0.15@1 --out {d}/x.png",

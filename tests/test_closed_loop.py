@@ -86,28 +86,39 @@ def test_a_robot_no_damping_can_stabilise_is_refused_in_one_line() -> None:
 
 
 def test_the_cli_refuses_a_robot_it_cannot_stabilise_in_one_line(tmp_path) -> None:
-    """Upkie on 1 N·m knees: `stand` and `robot check` say which mode fails and which spec
-    fields would help, exit 2, no traceback."""
+    """Upkie on 0.5 N·m hips: `stand` and `robot check` say which mode fails and which spec
+    fields would help, exit 2, no traceback; on 1 N·m knees they say the knees cannot carry it."""
     import subprocess
     import sys
     from pathlib import Path
 
     upkie = (Path(__file__).parent / "data" / "upkie.toml").read_text()
-    assert "knee_torque_limit = 16.0\n" in upkie
-    (tmp_path / "weak.toml").write_text(
-        upkie.replace("knee_torque_limit = 16.0\n", "knee_torque_limit = 1.0\n")
-    )
-    for command in (["stand"], ["robot", "check"]):
-        done = subprocess.run(
-            [sys.executable, "-m", "wheeljump.cli", *command, "--robot", str(tmp_path / "weak.toml")],
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        assert done.returncode == 2, (command, done.stdout, done.stderr)
-        lines = done.stderr.strip().splitlines()
-        assert len(lines) == 1 and "Traceback" not in done.stderr
-        assert "cannot be stabilised" in lines[0] and "mode" in lines[0] and "knee_torque_limit" in lines[0]
+    assert "knee_torque_limit = 16.0\n" in upkie and "hip_torque_limit = 16.0\n" in upkie
+    cases = {
+        "weak_hips": (
+            upkie.replace("hip_torque_limit = 16.0\n", "hip_torque_limit = 0.5\n"),
+            "cannot be stabilised",
+        ),
+        "weak_knees": (
+            upkie.replace("knee_torque_limit = 16.0\n", "knee_torque_limit = 1.0\n"),
+            "cannot carry it",
+        ),
+    }
+    for name, (text, why) in cases.items():
+        (tmp_path / f"{name}.toml").write_text(text)
+        for command in (["stand"], ["robot", "check"]):
+            done = subprocess.run(
+                [sys.executable, "-m", "wheeljump.cli", *command, "--robot", str(tmp_path / f"{name}.toml")],
+                capture_output=True,
+                text=True,
+                timeout=120,
+            )
+            assert done.returncode == 2, (command, done.stdout, done.stderr)
+            lines = done.stderr.strip().splitlines()
+            assert len(lines) == 1 and "Traceback" not in done.stderr
+            assert why in lines[0], lines[0]
+        field = "hip_torque_limit" if name == "weak_hips" else "knee_torque_limit"
+        assert field in lines[0]
 
 
 def test_robot_check_reports_every_posture_of_the_default_robot_inside_the_margin() -> None:

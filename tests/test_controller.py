@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 
 import pytest
 
-from wheeljump import kinematics, laws, plans, profiles, robot
+from wheeljump import kinematics, laws, leg_range, plans, profiles, robot
 from wheeljump.controller import Controller, ControllerConfig, JumpPlan, State
 from wheeljump.drive import Drives
 from wheeljump.trajectory import FLIGHT, LANDING, PUSH, STANCE
@@ -100,7 +100,7 @@ def test_plans_pick_their_laws_and_carry_their_config():
 # ---------------------------------------------------------------- stance
 def test_standing_still_on_the_posture_carries_the_weight_with_the_knees_only():
     ctrl = Controller(SPEC)
-    plant = MockPlant(ControllerConfig().stance_length)
+    plant = MockPlant(leg_range.stance_length(SPEC))
     tau = torques(ctrl, plant.state(0.0))
     qk = plant.post.q_knee
     weight_torque = ctrl.gravity_knee_torque(qk)  # N·m, negative: pushes the ground away
@@ -140,7 +140,7 @@ def test_smooth_plans_slew_limit_the_knee_command_and_baselines_step(smooth):
     flight = laws.SmoothTuckFlight() if smooth else laws.StiffTuckFlight()
     plan = JumpPlan(0.2, 0.2, 0.2, Step(lim), flight=flight, config=plans.smooth_config())
     ctrl = Controller(SPEC, plan.config)
-    plant = MockPlant(ControllerConfig().stance_length)  # on the stance reference
+    plant = MockPlant(leg_range.stance_length(SPEC))  # on the stance reference
     drv = drives()
     torques(ctrl, plant.state(0.0), drv)
     before = knee(torques(ctrl, plant.state(DT), drv))  # stance: about the weight

@@ -1,12 +1,14 @@
 """wheeljump.family: a seeded family of valid robots over its ranges; the bench's per-robot run."""
 
+import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
-from wheeljump import family, kinematics, robot, spec_checks
-from wheeljump.controller import ControllerConfig
+from wheeljump import family, kinematics, leg_range, reach, robot, spec_checks
 
 N = 200  # robots of the coverage checks
 FAMILY = family.draw_family(N, 0)
@@ -48,7 +50,6 @@ def test_the_ranges_are_the_ones_asked():
     assert family.BODY_PITCH_INERTIA == (0.005, 0.3) and family.LINK_LENGTH == (0.08, 0.45)
     assert family.WHEEL_RADIUS == (0.04, 0.15) and family.WHEEL_MASS == (0.1, 2.0)
     assert family.LEG_TORQUE == (5.0, 120.0) and family.WHEEL_TORQUE == (1.0, 20.0)
-    assert family.STANCE_LENGTH == ControllerConfig().stance_length  # the tight stops keep it
 
 
 def test_the_same_seed_gives_the_same_robots_and_another_seed_others():
@@ -92,7 +93,7 @@ def test_min_length_is_a_share_of_the_reach_above_its_floors():
         assert lg.min_length >= family.WHEEL_CLEARANCE * spec.wheel.radius - 1e-12
         assert lg.min_length > abs(lg.thigh_length - lg.calf_length)
         assert lg.min_length >= kinematics.leg_length(spec, lg.knee_stops[1]) - 1e-12
-        assert family.longest_leg(spec) - lg.min_length >= 0.05
+        assert leg_range.knee_allowed_longest(spec) - lg.min_length >= 0.05
 
 
 def test_the_options_are_all_drawn():
@@ -112,12 +113,11 @@ def test_the_box_gives_the_drawn_inertia_at_a_plausible_shape():
         assert family.GYRATION_RADIUS[0] - 1e-9 <= k <= family.GYRATION_RADIUS[1] + 1e-9
 
 
-def test_tight_stops_hold_the_stance_and_the_squat():
-    tight = [s for s in ROBOTS if s.leg.knee_range is not None and s.leg.knee_range[0] > 0.1]
-    assert tight
-    for spec in tight:
-        stance = min(family.STANCE_LENGTH, spec.max_length - 1e-3)
-        assert family.longest_leg(spec) >= stance
+def test_every_robot_stands_inside_its_stroke_well_clear_of_its_ends():
+    for spec in ROBOTS:
+        lo, hi = leg_range.stroke(spec)
+        assert hi - lo >= 0.05
+        assert lo + 0.5 * (hi - lo) < leg_range.stance_length(spec) < hi - 0.3 * (hi - lo)
 
 
 def test_stops_allow_names_a_stop_that_blocks():
@@ -148,3 +148,44 @@ def test_the_bench_runs_a_robot_standing_only():
         assert isinstance(row["stood"], bool) and isinstance(row["reasons"], list)
         assert (row["reason"] is None) == (not row["reasons"]) == row["stood"]
         assert row["stand"] is None or row["stand"]["push"] == pytest.approx(spec.total_mass / 7.8)
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "wheeljump.cli", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+@pytest.mark.slow  # a few robots checked, two flown through the CLI: ~60 s
+def test_robots_the_check_passes_stand_jump_and_optimize_with_no_height_and_the_others_are_refused(
+    tmp_path,
+):
+    passed, refused = [], []
+    for i, spec in enumerate(ROBOTS[:12]):
+        (refused if reach.refusal(spec) is not None else passed).append(i)
+    assert len(passed) >= 2 and refused  # the first twelve of seed 0 hold both
+    for i in passed[:2]:
+        spec = ROBOTS[i]
+        path = tmp_path / f"robot{i}.toml"
+        path.write_text(robot.dumps(spec))
+        stand = _cli("stand", "--robot", str(path), "--duration", "2", "--json")
+        assert stand.returncode == 0, stand.stderr
+        assert json.loads(stand.stdout)["height_target"] == pytest.approx(
+            leg_range.stance_length(spec), abs=1e-9
+        )
+        jump = _cli("jump", "--robot", str(path), "--method", "wjbd", "--json")
+        assert jump.returncode in (0, 3), jump.stderr  # 3: it ran and fell (the bench counts those)
+        assert json.loads(jump.stdout)["desired_height"] == pytest.approx(reach.default_height(spec))
+        study = tmp_path / f"studies{i}.db"
+        opt = _cli(
+            "optimize", "--robot", str(path), "--trials", "3", "--storage", f"sqlite:///{study}", "--json"
+        )
+        assert "Traceback" not in opt.stderr and opt.returncode in (0, 2, 3), opt.stderr
+        assert opt.returncode != 2 or len(opt.stderr.strip().splitlines()) == 1
+    i = refused[0]
+    path = tmp_path / f"refused{i}.toml"
+    path.write_text(robot.dumps(ROBOTS[i]))
+    check = _cli("robot", "check", "--robot", str(path))
+    lines = check.stderr.strip().splitlines()
+    assert check.returncode == 2 and len(lines) == 1 and "Traceback" not in check.stderr
+    assert lines[0].removeprefix("error: ") == reach.refusal(ROBOTS[i])

@@ -36,6 +36,7 @@ LAYERS: list[tuple[str, list[str]]] = [
         "analytic models and data",
         [
             "kinematics",
+            "leg_range",
             "balance",
             "wjbd",
             "profiles",
@@ -44,7 +45,6 @@ LAYERS: list[tuple[str, list[str]]] = [
             "moving",
             "trajectory",
             "metrics",
-            "family",
         ],
     ),
     (
@@ -65,6 +65,8 @@ LAYERS: list[tuple[str, list[str]]] = [
             "jump_plan",
             "sequencer",
             "estimation",
+            "robot_limits",
+            "family",
             "postures",
             "commands",
             "sensors",

@@ -9,7 +9,7 @@ from dataclasses import replace
 import pytest
 
 import wheeljump
-from wheeljump import laws, planning, plans, profiles, reach, robot, wjbd
+from wheeljump import laws, leg_range, planning, plans, profiles, reach, robot, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 
@@ -66,7 +66,7 @@ def test_wjbd_plan_stiffens_the_spring_where_the_deepest_squat_falls_short():
 
 def test_velocity_plan_cuts_at_the_models_take_off_speed():
     p = plans.velocity_plan(SPEC, 0.3)
-    assert isinstance(p.profile, profiles.Velocity) and p.squat_length == plans.DEFAULT_SQUAT
+    assert isinstance(p.profile, profiles.Velocity) and p.squat_length == leg_range.squat_length(SPEC)
     # higher jumps need a faster take-off
     assert plans.velocity_plan(SPEC, 0.4).profile.takeoff_speed > p.profile.takeoff_speed > 1.0
 

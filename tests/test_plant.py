@@ -13,6 +13,7 @@ import pytest
 from wheeljump import kinematics, recorder, robot, sim
 from wheeljump.controller import Controller, ControllerConfig, State
 from wheeljump.drive import DriveCommand
+from wheeljump.jump_plan import stance_of
 from wheeljump.mujoco_plant import MujocoPlant
 from wheeljump.plant import Plant, Truth, new_truth
 from wheeljump.scene import FLAT
@@ -128,7 +129,8 @@ def test_the_loop_drives_any_plant_with_the_real_controller():
     assert len(tr.time) == n and tr.time[-1] == pytest.approx(duration + SPEC.sim.timestep)
     assert tr.timestep == SPEC.sim.timestep and tr.weight == pytest.approx(SPEC.total_mass * SPEC.gravity)
     # the controller squatted the joints from the stance to 0.25 m, the recorder kept them
-    assert tr.knee_angle[0, 0] == pytest.approx(kinematics.inverse(SPEC, cfg.stance_length).q_knee, abs=1e-3)
+    stance = stance_of(SPEC, cfg)
+    assert tr.knee_angle[0, 0] == pytest.approx(kinematics.inverse(SPEC, stance).q_knee, abs=1e-3)
     assert tr.knee_angle[-1] == pytest.approx([kinematics.inverse(SPEC, 0.25).q_knee] * 2, abs=1e-3)
     # the push reached the plant: the body's speed after it is the impulse over the mass
     speed_after = (tr.body_x[-1] - tr.body_x[-2]) / SPEC.sim.timestep

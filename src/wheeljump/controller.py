@@ -70,11 +70,11 @@ negative knee torque.
 
 from __future__ import annotations
 
-from wheeljump import hip_design, joint_gains
+from wheeljump import hip_design, joint_gains, robot_limits
 from wheeljump.commands import ACTUATORS, Commands, LawOutput, pack_commands
 from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad, WeightEstimate
 from wheeljump.flight import ContactSpells, airborne
-from wheeljump.jump_plan import ControllerConfig, JumpPlan
+from wheeljump.jump_plan import ControllerConfig, JumpPlan, stance_of
 from wheeljump.leg_commands import LegCommands
 from wheeljump.postures import HeightTrajectory, posture_table
 from wheeljump.push_off import PushOff
@@ -93,6 +93,7 @@ class Controller:
     """
 
     def __init__(self, spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> None:
+        robot_limits.check(spec)  # its drives carry it standing and hold it leaning
         cfg = hip_design.stabilised(spec, joint_gains.designed(spec, cfg))  # from the robot's inertia
         self.spec, self.cfg = spec, cfg
         self.postures = posture_table(spec)
@@ -110,7 +111,8 @@ class Controller:
         self.leg_length, self.leg_rate = self.legs.leg_length, self.legs.leg_rate  # m, m/s
         self.joint_commands, self.stance = self.legs.joint_commands, self.legs.stance
         self.phase = STANCE
-        self.height = HeightTrajectory(cfg.stance_length, cfg.stance_length, 0.0, 1.0)
+        self.stance_length = stance_of(spec, cfg)  # m
+        self.height = HeightTrajectory(self.stance_length, self.stance_length, 0.0, 1.0)
         self.plan: JumpPlan | None = None  # set at push start
         self.events: dict[str, float] = {}  # s: push_start, speed_cut, liftoff, apex, ...
         self.push_start = 0.0  # s

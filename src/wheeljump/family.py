@@ -12,8 +12,9 @@ redrawn from the same stream (so deterministically), and counted.
 **Ranges** (each quantity drawn independently of the others unless said; log-uniform where
 the range spans about a decade or more, uniform otherwise). They bracket the robots we know
 (the paper's 7.8 kg robot, Upkie 5.3 kg, TITA 27.7 kg) with room on both sides; torques are
-drawn apart from the masses on purpose, so the family holds robots too weak to stand or jump
-as well as strong ones (the control must say so, not the generator hide them):
+drawn apart from the masses on purpose, so the family holds robots too weak to jump as well
+as strong ones (the control must say so, not the generator hide them); a draw whose drives
+cannot carry it standing is no robot and is redrawn (the last item below):
 
 - total mass :data:`TOTAL_MASS` 3-40 kg, log: from a 3 kg toy to a 40 kg service robot.
 - body share :data:`BODY_SHARE` 0.3-0.8 of it, uniform: light-bodied (Upkie's knees carry
@@ -44,13 +45,14 @@ as well as strong ones (the control must say so, not the generator hide them):
   ``loose`` (wide stops, as a robot whose joints turn far) or ``tight`` (close around what
   the robot uses). The knee's tight range spans from the bend of ``min_length`` plus
   :data:`KNEE_MARGIN` to the bend of the longest leg, :data:`STRAIGHT_SHARE` 0.93-0.995 of the
-  reach (TITA's knee stops at 0.94) and never short of :data:`STANCE_LENGTH` plus
-  :data:`STANCE_MARGIN` (the controller stands there); the hip's tight range spans the hip
+  reach (TITA's knee stops at 0.94); the hip's tight range spans the hip
   angles of the squat postures (:func:`wheeljump.kinematics.inverse`: body upright, CoM over
   the axle) over those legs, plus :data:`HIP_MARGIN_TIGHT` each side for the body's pitch in
   balance. A loose or absent knee stop raises ``min_length`` to the leg it folds to. Every
   robot is checked (:func:`stops_allow`): the stops allow every leg from ``min_length`` to the
-  longest with the body upright.
+  longest with the body upright; and its drives must carry it standing and hold it leaning
+  (:func:`wheeljump.robot_limits.check`: a robot whose knees or wheels cannot is no wheeled
+  biped, and the draw is redrawn, counted with its reason).
 - knee direction: forward or backward, equally likely (a backward robot's hip range and body
   CoM offset are written in its own frame; the model mirrors them).
 - the richer contract's fields, each set with probability :data:`RICH_SHARE`: ``thigh_com``
@@ -71,7 +73,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from wheeljump import kinematics
+from wheeljump import kinematics, leg_range, robot_limits
 from wheeljump.errors import InputError
 from wheeljump.robot import KNEE_RANGE, Actuators, Body, Leg, RobotSpec, Wheel
 
@@ -98,9 +100,6 @@ LEG_TORQUE: Range = (5.0, 120.0)  # N·m, hip and knee limits, log-uniform
 WHEEL_TORQUE: Range = (1.0, 20.0)  # N·m, log-uniform
 STOP_MODES = ("none", "loose", "tight")
 STRAIGHT_SHARE: Range = (0.93, 0.995)  # tight knee stop: its longest leg / reach
-STANCE_LENGTH = 0.30  # m, the leg the controller stands at (jump_plan.ControllerConfig)
-STANCE_MARGIN = 0.02  # m the tight knee stop leaves beyond STANCE_LENGTH (when the reach has it)
-STRAIGHTEST_SHARE = 0.999  # of the reach: the longest leg a tight stop must allow at most
 KNEE_MARGIN: Range = (0.03, 0.25)  # rad, tight knee stop beyond the bend of min_length
 LOOSE_KNEE_LOW: Range = (0.0, 0.1)  # rad of bend, a loose knee's straight stop
 LOOSE_KNEE_HIGH: Range = (2.4, 3.0)  # rad of bend, a loose knee's folded stop
@@ -135,30 +134,18 @@ def _postures(spec: RobotSpec, lo: float, hi: float) -> list[kinematics.Posture]
     return [kinematics.inverse(spec, float(x)) for x in np.linspace(lo, hi, POSTURE_SAMPLES)]
 
 
-def longest_leg(spec: RobotSpec) -> float:
-    """The longest hip-to-axle distance (m) the knee's straight stop allows."""
-    return kinematics.leg_length(spec, spec.leg.knee_stops[0])
-
-
-def model_hip_range(spec: RobotSpec) -> Range | None:
-    """The hip stops in the model's frame (knees forward): a backward robot's, mirrored."""
-    r = spec.leg.hip_range
-    if r is None or spec.leg.knee_direction == "forward":
-        return r
-    return -r[1], -r[0]
-
-
 def stops_allow(spec: RobotSpec) -> str | None:
     """None when the joint stops allow every squat posture from ``min_length`` to the
     longest leg the knee allows (body upright, CoM over the axle); else what they block."""
     lg = spec.leg
-    top = longest_leg(spec)
+    top = leg_range.knee_allowed_longest(spec)
     if top - lg.min_length < 0.05:
         return f"the knee's stops leave {top - lg.min_length:.3f} m of squat (< 0.05 m)"
     knee_lo, knee_hi = lg.knee_stops
-    hip = model_hip_range(spec)
+    hip = leg_range.model_hip_range(spec)
     for p in _postures(spec, lg.min_length, top):
-        if not knee_lo - 1e-9 <= p.q_knee <= knee_hi + 1e-9:
+        # (no stated knee stops: the legs run to straight, the model's stop within microns of it)
+        if lg.knee_range is not None and not knee_lo - 1e-9 <= p.q_knee <= knee_hi + 1e-9:
             return f"the knee stop blocks the {p.length:.3f} m leg"
         if hip is not None and not hip[0] <= p.q_hip <= hip[1]:
             return f"the hip stop blocks the {p.length:.3f} m leg"
@@ -172,8 +159,7 @@ def _knee_range(rng: np.random.Generator, mode: str, l1: float, l2: float, min_l
     if mode == "loose":
         return _uniform(rng, LOOSE_KNEE_LOW), _uniform(rng, LOOSE_KNEE_HIGH)
     reach = l1 + l2
-    straightest = max(_uniform(rng, STRAIGHT_SHARE) * reach, min(STANCE_LENGTH + STANCE_MARGIN, reach))
-    straightest = min(straightest, STRAIGHTEST_SHARE * reach)
+    straightest = _uniform(rng, STRAIGHT_SHARE) * reach
     probe = RobotSpec(leg=Leg(thigh_length=l1, calf_length=l2, min_length=0.5 * reach))
     low = kinematics.knee_angle(probe, straightest)
     high = min(kinematics.knee_angle(probe, min_length) + _uniform(rng, KNEE_MARGIN), math.pi)
@@ -185,7 +171,7 @@ def _hip_range(rng: np.random.Generator, mode: str, spec: RobotSpec) -> Range | 
     if mode == "none":
         return None
     margin = HIP_MARGIN_TIGHT if mode == "tight" else HIP_MARGIN_LOOSE
-    q = [p.q_hip for p in _postures(spec, spec.leg.min_length, longest_leg(spec))]
+    q = [p.q_hip for p in _postures(spec, spec.leg.min_length, leg_range.knee_allowed_longest(spec))]
     lo, hi = min(q) - _uniform(rng, margin), max(q) + _uniform(rng, margin)
     return (lo, hi) if spec.leg.knee_direction == "forward" else (-hi, -lo)
 
@@ -270,7 +256,7 @@ def _draw_once(rng: np.random.Generator) -> RobotSpec:
     blocked = stops_allow(spec)
     if blocked is not None:
         raise ValueError(blocked)
-    return spec
+    return robot_limits.check(spec)
 
 
 @dataclass(frozen=True)

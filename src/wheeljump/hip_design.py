@@ -22,7 +22,7 @@ from functools import lru_cache
 
 from wheeljump import closed_loop, joint_gains
 from wheeljump.errors import InputError
-from wheeljump.jump_plan import ControllerConfig
+from wheeljump.jump_plan import ControllerConfig, stance_of
 from wheeljump.robot import RobotSpec
 
 DAMPING_STEPS = (1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0)  # hip kd multipliers tried
@@ -47,7 +47,7 @@ def design_lengths(spec: RobotSpec, cfg: ControllerConfig) -> tuple[tuple[str, f
     """(label, leg length m) of the postures the design checks: the deepest squat, the
     stance and the take-off (the leg as the push ends, ``extension_ratio`` of its reach)."""
     lo, hi = spec.leg.min_length, cfg.extension_ratio * spec.max_length
-    stance = min(max(cfg.stance_length, lo), hi)
+    stance = min(max(stance_of(spec, cfg), lo), hi)
     return (("deepest squat", lo), ("stance", stance), ("take-off", hi))
 
 

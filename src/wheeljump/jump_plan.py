@@ -12,13 +12,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from wheeljump import balance
+from wheeljump import balance, leg_range
 from wheeljump.flight import StiffTuckFlight
 from wheeljump.landing import CompliantLanding
 
 if TYPE_CHECKING:
     from wheeljump.laws import FlightLaw, LandingLaw
     from wheeljump.profiles import PushProfile
+    from wheeljump.robot import RobotSpec
 
 
 @dataclass(frozen=True)
@@ -31,7 +32,8 @@ class ControllerConfig:
     knee_kd: float = 5.0  # N·m·s/rad
     landing_knee_kp: float = 60.0  # N·m/rad, compliant legs at touchdown (overdamped)
     landing_knee_kd: float = 8.0  # N·m·s/rad
-    stance_length: float = 0.30  # m, leg length when standing
+    stance_length: float | None = None  # m, leg length when standing; None: the robot's
+    # (leg_range.stance_length, a share of its stroke)
     squat_time: float = 0.5  # s, duration of a stance height change (minimum jerk)
     settle_time: float = 0.1  # s, balance before the squat starts
     hold_time: float = 0.1  # s, hold at the take-off posture before the push
@@ -94,4 +96,9 @@ class JumpPlan:
     # 1 for an error that stays (a joint's friction), 0 for one the drive's PD takes out in time
 
 
-__all__ = ["ControllerConfig", "JumpPlan"]
+def stance_of(spec: RobotSpec, cfg: ControllerConfig) -> float:
+    """The leg (m) ``spec`` stands at under ``cfg``: the config's, else the robot's own."""
+    return leg_range.stance_length(spec) if cfg.stance_length is None else cfg.stance_length
+
+
+__all__ = ["ControllerConfig", "JumpPlan", "stance_of"]

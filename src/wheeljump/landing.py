@@ -43,7 +43,7 @@ class CompliantLanding:
     def touchdown(self, c: LawContext, s: State, length: float) -> LawOutput:
         cfg = c.cfg
         hold = HeightTrajectory(length, length, s.t, 1.0)
-        height = hold.then(cfg.stance_length, s.t + cfg.landing_hold_time, cfg.squat_time)
+        height = hold.then(c.stance_length, s.t + cfg.landing_hold_time, cfg.squat_time)
         return LawOutput(c.stance(s, length, 0.0, cfg.landing_knee_kp, cfg.landing_knee_kd), height=height)
 
     def step(self, c: LawContext, s: State) -> LawOutput:
@@ -177,7 +177,7 @@ class SoftLanding:
             rate = max(c.leg_rate(s), 0.0)
             hold = cfg.landing_hold_time
             held = HeightTrajectory(end, end + 0.5 * rate * hold, t_ref, hold, rate)
-            height = rise = held.then(cfg.stance_length, t_ref + hold, cfg.squat_time)
+            height = rise = held.then(c.stance_length, t_ref + hold, cfg.squat_time)
         length, rate = height.at(t_ref)
         return LawOutput(c.stance(s, length, rate, cfg.knee_kp, cfg.knee_kd, 0.0, rate_limit), height=rise)
 

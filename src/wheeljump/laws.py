@@ -67,6 +67,8 @@ class LawContext(Protocol):
     @property
     def cut_lead(self) -> float: ...  # s, a command's delay plus the torque lag's time constant
     @property
+    def stance_length(self) -> float: ...  # m, the leg the robot stands at
+    @property
     def reach(self) -> float: ...  # m, the push ends at this leg length at the latest
     @property
     def push_start(self) -> float: ...  # s

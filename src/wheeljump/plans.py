@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from wheeljump import profiles, wjbd
+from wheeljump import leg_range, profiles, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
 from wheeljump.files import check_header, read_json, write_json_atomic
@@ -35,7 +35,6 @@ from wheeljump.robot import RobotSpec
 METHODS = ("wjbd", "velocity", "botp")
 DEFAULT_STIFFNESS = 1036.34  # N/m, the original code's virtual spring (on the paper's robot)
 DEFAULT_REST_LENGTH = 0.40  # m, the original code's spring rest length (on the paper's robot)
-DEFAULT_SQUAT = 0.20  # m, take-off posture of the velocity baseline and BOTP's default
 VELOCITY_SPEED_XTOL = 1e-12  # m/s, the velocity baseline's speed solve (to the float's last digits)
 SMOOTH_TORQUE_RATE = 1500.0  # N·m/s: BOTP knee command slew limit (1.5 N·m per ms)
 
@@ -85,11 +84,13 @@ def velocity_plan(
     spec: RobotSpec,
     height: float,
     model: str = "refined",
-    squat_length: float = DEFAULT_SQUAT,
+    squat_length: float | None = None,
     cfg: ControllerConfig = ControllerConfig(),
 ) -> JumpPlan:
-    """The original code's fallback: torque limit until the model's take-off speed."""
+    """The original code's fallback: torque limit until the model's take-off speed, from
+    ``squat_length`` (m; by default the robot's, :func:`wheeljump.leg_range.squat_length`)."""
     lim = spec.actuators.knee_torque_limit
+    squat_length = leg_range.squat_length(spec) if squat_length is None else squat_length
     if model == "paper":
         v = wjbd.paper_takeoff_speed(spec, height, spring(spec)[1], squat_length)
     else:

@@ -19,12 +19,13 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from wheeljump import metrics, profiles, sim, wjbd
+from wheeljump import hip_design, joint_gains, metrics, profiles, robot_limits, sim, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
 LEAST_CLEARANCE = 0.05  # m, the lowest jump asked for (below it the wheels barely leave the ground)
+DEFAULT_SHARE = 0.5  # of the reachable range: the jump asked when no height is given
 
 
 class SimulatedTop(NamedTuple):
@@ -81,6 +82,30 @@ def reachable_max(spec: RobotSpec) -> float:
     if model_top < LEAST_CLEARANCE:
         return model_top
     return min(model_top, simulated_max(spec))
+
+
+def refusal(spec: RobotSpec) -> str | None:
+    """Why ``spec`` is refused up front (``wheeljump robot check``'s one line), or None: its
+    drives cannot carry it standing (:func:`wheeljump.robot_limits.check`), its balance
+    cannot be stabilised (:func:`wheeljump.hip_design.stabilised`), or it cannot jump (no
+    clearance of at least :data:`LEAST_CLEARANCE` is reachable)."""
+    try:
+        robot_limits.check(spec)
+        hip_design.stabilised(spec, joint_gains.designed(spec, ControllerConfig()))
+        default_height(spec)
+    except InputError as e:
+        return str(e)
+    return None
+
+
+def default_height(spec: RobotSpec) -> float:
+    """The wheel clearance (m) a jump asks of ``spec`` when none is given: the middle of its
+    reachable range (:data:`DEFAULT_SHARE` of it), rounded down to mm (a one-line
+    :class:`InputError` where it has none)."""
+    top = reachable_max(spec)
+    check_height(spec, top)
+    middle = LEAST_CLEARANCE + DEFAULT_SHARE * (top - LEAST_CLEARANCE)
+    return check_height(spec, math.floor(1000 * middle) / 1000)
 
 
 def check_height(spec: RobotSpec, height: float) -> float:

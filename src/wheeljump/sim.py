@@ -124,8 +124,8 @@ def stand_on(
     speed: float = 0.0,
 ) -> Trajectory:
     """:func:`stand` on ``plant``, driven by the controller of ``spec``."""
-    plant.reset(cfg.stance_length, held=spec)
     ctrl = Controller(spec, cfg)
+    plant.reset(ctrl.stance_length, held=spec)
     started = False
     ramp = motion.speed_change(spec, 0.0, speed, cfg.settle_time)
 
@@ -191,6 +191,6 @@ def episode(
 def episode_on(plant: Plant, spec: RobotSpec, seq: JumpSequencer) -> Trajectory:
     """The episode sequenced by ``seq`` on ``plant``, driven by the controller of ``spec``:
     started in the posture that controller holds at the stance length."""
-    plant.reset(seq.cfg.stance_length, held=spec)
     ctrl = Controller(spec, seq.cfg)
+    plant.reset(ctrl.stance_length, held=spec)
     return run(plant, ctrl, seq.horizon, seq)

@@ -27,13 +27,13 @@ from dataclasses import replace
 from wheeljump import kinematics, plans, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
+from wheeljump.leg_range import at_share, squat_length, stance_length
 from wheeljump.robot import RobotSpec
 
 from ._settings import SPEED_BAND
 
 SQUAT_FLOOR = 0.088  # of the leg stroke above min_length: the deepest take-off posture searched
 TRIM_RESERVE = 0.06  # of the stroke: the answer's tuck keeps this much above min_length
-LEG_TOP = 0.588  # of the stroke: the longest squat or tuck searched (the rest is the push)
 TUCK_TIME = (0.283, 1.653)  # tuck duration, in fall times sqrt(max_length / g)
 PUSH_DURATION = (0.189, 0.944)  # spline push to its last knot, in fall times
 RAW_SPEED = (0.481, 2.407)  # raw take-off speed, in units of sqrt(g max_length)
@@ -60,10 +60,8 @@ def fall_time(spec: RobotSpec) -> float:
 
 def leg_range(spec: RobotSpec) -> tuple[float, float, float]:
     """(deepest squat, longest squat or tuck, warm-start squat) in m."""
-    lg = spec.leg
-    stroke = spec.max_length - lg.min_length
-    top = _mm(lg.min_length + LEG_TOP * stroke)
-    return _mm(lg.min_length + SQUAT_FLOOR * stroke), top, _mm(0.5 * (lg.min_length + top))
+    top = _mm(stance_length(spec))  # the rest of the stroke is the push's
+    return _mm(at_share(spec, SQUAT_FLOOR)), top, _mm(squat_length(spec))
 
 
 def tuck_floor(spec: RobotSpec) -> float:
@@ -75,8 +73,7 @@ def tuck_floor(spec: RobotSpec) -> float:
     search, and at 0.2 m on the default robot BOTP then found a deeper, cheaper tuck whose
     short descent the soft landing could not glide: 4.8 against 2.9 body weights); an
     answer below the floor is moved up to it (:func:`~wheeljump.botp.optimize`)."""
-    lg = spec.leg
-    return _mm(lg.min_length + TRIM_RESERVE * (spec.max_length - lg.min_length))
+    return _mm(at_share(spec, TRIM_RESERVE))
 
 
 def _tuck_time_range(spec: RobotSpec, top: float) -> tuple[float, float]:

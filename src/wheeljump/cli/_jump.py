@@ -47,13 +47,14 @@ def stand(
     height: float | None, duration: float, speed: float, push: float, robot_file: str | None, as_json: bool
 ) -> None:
     """Balance, squat smoothly to a leg height and hold; with --speed, while rolling."""
-    from wheeljump import metrics, motion, sim
+    from wheeljump import leg_range, metrics, motion, sim
     from wheeljump.controller import ControllerConfig
 
     spec = robot_spec(robot_file)
     motion.check_speed(speed)
-    height = ControllerConfig().stance_length if height is None else height
-    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
+    height = leg_range.stance_length(spec) if height is None else height
+    lo, longest = leg_range.stroke(spec)
+    hi = min(longest, 0.99 * spec.max_length)
     if not math.isfinite(height) or not (lo <= height <= hi):
         raise InputError(
             f"--height must be a leg length in [{lo:.3f}, {hi:.3f}] m for this robot, got {height}"
@@ -88,7 +89,8 @@ def _diverged(tr) -> None:
     "--height",
     type=float,
     default=None,
-    help="Desired wheel clearance (m); with --step or --obstacle the planner's.",
+    help="Desired wheel clearance (m) [default: the middle of the robot's reachable range]; "
+    "with --step or --obstacle the planner's.",
 )
 @plan_options
 @stored_plan_options
@@ -188,11 +190,8 @@ def rolling_target(spec, height, speed, steps, obstacles, margin):
     sc = scene_mod.parse(steps, obstacles)
     if sc.flat:
         if height is None:
-            raise InputError(
-                "--height is required (the wheel clearance in m), or give a --step or --obstacle"
-            )
-        reach.check_height(spec, height)
-        return sc, None, height
+            return sc, None, reach.default_height(spec)
+        return sc, None, reach.check_height(spec, height)
     if height is not None:
         raise InputError(
             "--height is the planner's with --step or --obstacle (the top plus --margin); leave it out"

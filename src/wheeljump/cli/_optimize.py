@@ -13,7 +13,12 @@ from wheeljump.errors import InputError
 
 
 @click.command()
-@click.option("--height", type=float, required=True, help="Desired wheel clearance (m).")
+@click.option(
+    "--height",
+    type=float,
+    default=None,
+    help="Desired wheel clearance (m) [default: the middle of the robot's reachable range].",
+)
 @click.option(
     "--trials",
     type=int,
@@ -112,7 +117,7 @@ def optimize(
     if out_file:
         check_writable(out_file, "--out")
     spec = robot_spec(robot_file)
-    reach.check_height(spec, height)
+    height = reach.default_height(spec) if height is None else reach.check_height(spec, height)
     profiles.check_name(profile)
     settings = botp.Settings(profile=profile, trials=trials, seed=seed)
     if patience is not None:

@@ -48,14 +48,17 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
 @click.option("--robot", "robot_file", type=str, default=None, help="Robot TOML (default: built-in).")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 def robot_check(robot_file: str | None, as_json: bool) -> None:
-    """Design the joints' gains for the robot and check the balance's closed loop: the
-    least-damped modes at the deepest squat, the stance and the take-off, and the margin."""
-    from wheeljump import closed_loop, hip_design, joint_gains
+    """Check the robot can be controlled and can jump, or refuse it in one line: its drives
+    carry it standing, the joints' gains designed for it put every balance mode within the
+    margin (the least-damped modes at the deepest squat, the stance and the take-off), and
+    its reachable clearance range is not empty."""
+    from wheeljump import closed_loop, hip_design, joint_gains, leg_range, reach, robot_limits
     from wheeljump.controller import ControllerConfig
 
-    spec = robot_spec(robot_file)
+    spec = robot_limits.check(robot_spec(robot_file))  # refuses weak drives in one line
     cfg = joint_gains.designed(spec, ControllerConfig())
     final = hip_design.stabilised(spec, cfg)  # refuses an unstable robot in one line
+    default_height = reach.default_height(spec)  # refuses a robot that cannot jump in one line
     gains = {}
     for name, d in joint_gains.design(spec, ControllerConfig()).items():
         kp_name, kd_name, _ = joint_gains.PAIRS[name]
@@ -82,10 +85,22 @@ def robot_check(robot_file: str | None, as_json: bool) -> None:
             }
         )
     raised = final is not cfg
-    out = {"gains": gains, "damping_raised": raised, "postures": postures}
+    shortest, longest = leg_range.stroke(spec)
+    legs = {
+        "stroke": [shortest, longest],
+        "stance_length": leg_range.stance_length(spec),
+        "reachable_clearance": [reach.LEAST_CLEARANCE, reach.reachable_max(spec)],
+        "default_height": default_height,
+    }
+    out = {"legs": legs, "gains": gains, "damping_raised": raised, "postures": postures}
     if as_json:
         click.echo(dumps_json(out, indent=2))
         return
+    console.print(
+        f"[bold]legs[/bold] stroke {shortest:.3f}-{longest:.3f} m, stance {legs['stance_length']:.3f} m; "
+        f"reachable clearance {reach.LEAST_CLEARANCE:.2f}-{reach.reachable_max(spec):.3f} m "
+        f"(a jump without --height asks {default_height:.3f} m)"
+    )
     console.print("[bold]joint gains[/bold] (per joint; designed from the inertia each moves)")
     for name, g in gains.items():
         bound = f", bounded by the drive's {g['bound']}" if g["bound"] else ""
@@ -131,11 +146,11 @@ def torque_speed_curves(spec: robot_mod.RobotSpec) -> dict[str, dict[str, float]
 def derived_quantities(spec: robot_mod.RobotSpec) -> dict[str, float]:
     """Stance length (m), the CoM height above the axles there (m), the reachable
     clearance range (m) and the W-JBD spring (N/m, m): what a user checks a robot by."""
-    from wheeljump import kinematics, plans, reach, wjbd
+    from wheeljump import kinematics, leg_range, plans, reach, wjbd
     from wheeljump.controller import ControllerConfig
 
     cfg = ControllerConfig()
-    stance = min(cfg.stance_length, spec.max_length - 1e-3)
+    stance = leg_range.stance_length(spec)
     stiffness, rest_length = plans.spring(spec)
     return {
         "stance_length": stance,
