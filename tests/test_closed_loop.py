@@ -134,6 +134,6 @@ def test_robot_check_reports_every_posture_of_the_default_robot_inside_the_margi
     )
     assert done.returncode == 0, done.stderr
     doc = json.loads(done.stdout)
-    assert [p["posture"] for p in doc["postures"]] == ["deepest squat", "stance", "take-off"]
+    assert [p["posture"] for p in doc["postures"]] == ["deepest squat", "take-off", "stance"]
     assert all(p["margin"] > 0.0 for p in doc["postures"]) and not doc["damping_raised"]
     assert doc["gains"]["hip"]["kp"] == 150.0 and doc["gains"]["knee"]["kd"] == 5.0

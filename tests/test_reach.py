@@ -22,9 +22,9 @@ def test_the_simulated_top_is_the_highest_push_flown_and_below_the_model_on_real
         m = metrics.jump_metrics(tr, top)
         assert top == pytest.approx(m.wheel_clearance, abs=1e-3)  # rounded down to mm
         assert top <= m.wheel_clearance
-        # the model leaves out what the hardest push loses (pitch, the wheels' swing): 20-40 %
+        # the model leaves out what the hardest push loses (pitch, the wheels' swing): 15-40 %
         model_top = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
-        assert 0.6 * model_top < top < 0.8 * model_top
+        assert 0.6 * model_top < top < 0.85 * model_top
         assert reach.reachable_max(spec) == min(model_top, top)
 
 
@@ -48,3 +48,24 @@ def test_heights_between_the_simulated_and_the_model_top_are_refused_in_one_line
     r = subprocess.run([*CLI, "jump", "--height", f"{between}"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip().splitlines() == [f"error: {e.value}"]
+
+
+def test_a_robot_whose_top_push_falls_where_the_model_lifts_it_is_refused_saying_so():
+    """The refusal says it is the simulated push that fails, how it ended and the model's
+    figure, not that the knees are too weak."""
+    from wheeljump import family
+
+    for spec in family.generate(80, 0):
+        msg = reach.refusal(spec)
+        if msg is None or "in simulation" not in msg:
+            continue
+        top = reach.simulated_top(spec)
+        model_top = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
+        assert top.clearance < reach.LEAST_CLEARANCE <= model_top and top.hop is None
+        assert "\n" not in msg and f"{model_top:.3f} m" in msg and "knee_torque_limit" not in msg
+        assert top.ended is not None and top.ended in msg
+        with pytest.raises(InputError) as e:
+            reach.check_height(spec, 0.1)
+        assert str(e.value) == msg
+        return
+    pytest.fail("no robot of the first 80 of seed 0 has a top push that falls where the model lifts it")

@@ -41,7 +41,7 @@ def test_the_known_robots_pass_with_room(name):
     assert robot_limits.check(spec) is spec
     knee = spec.actuators.knee_torque_limit
     assert robot_limits.knee_hold_torque(spec) < 0.5 * robot_limits.KNEE_HOLD_SHARE * knee
-    assert robot_limits.wheel_lean_limit(spec) > 5 * robot_limits.LEAST_LEAN
+    assert robot_limits.wheel_lean_limit(spec) > 1.8 * robot_limits.LEAST_LEAN
 
 
 def test_weak_knees_are_refused_naming_the_field_and_the_torque_that_would_do():

@@ -2,7 +2,12 @@
 
 The hips' and knees' PD gains of a :class:`~wheeljump.jump_plan.ControllerConfig` are
 checked on the balance's closed loop with the joints in it (:mod:`closed_loop`) at the
-postures the robot balances in: the deepest squat, the stance and the take-off. Where a
+postures the robot balances in: the deepest squat (its landings compress towards it), the
+default take-off posture (:func:`wheeljump.leg_range.squat_length`, where it holds before a
+push) and the stance. A leg longer than the stance is only passed through in the push and
+the flight, where the wheels are free and the balance is off, so it is not a balance
+posture (the model is also pessimistic there: TITA at its longest leg shows a 14 Hz mode at
+damping -0.04, and stands there in MuJoCo with a push). Where a
 mode is outside the margin (:func:`closed_loop.within_margin`), typically a heavy body
 pitching against its legs on joints too soft for the balance's pitch-rate feedback, the
 hips' and the knees' damping are raised together along
@@ -20,7 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
-from wheeljump import closed_loop, joint_gains
+from wheeljump import closed_loop, joint_gains, leg_range
 from wheeljump.errors import InputError
 from wheeljump.jump_plan import ControllerConfig, stance_of
 from wheeljump.robot import RobotSpec
@@ -38,17 +43,21 @@ class UnstableRobot(InputError):
 class PostureModes:
     """The closed loop's modes at one leg length."""
 
-    label: str  # "deepest squat", "stance", "take-off"
+    label: str  # "deepest squat", "take-off", "stance"
     length: float  # m
     modes: tuple[closed_loop.Mode, ...]  # least damped first
 
 
 def design_lengths(spec: RobotSpec, cfg: ControllerConfig) -> tuple[tuple[str, float], ...]:
     """(label, leg length m) of the postures the design checks: the deepest squat, the
-    stance and the take-off (the leg as the push ends, ``extension_ratio`` of its reach)."""
-    lo, hi = spec.leg.min_length, cfg.extension_ratio * spec.max_length
+    default take-off posture and the stance (the module's text)."""
+    lo, hi = leg_range.stroke(spec)
     stance = min(max(stance_of(spec, cfg), lo), hi)
-    return (("deepest squat", lo), ("stance", stance), ("take-off", hi))
+    return (
+        ("deepest squat", lo),
+        ("take-off", min(leg_range.squat_length(spec), stance)),
+        ("stance", stance),
+    )
 
 
 def posture_modes(spec: RobotSpec, cfg: ControllerConfig) -> tuple[PostureModes, ...]:
@@ -64,7 +73,7 @@ def max_damping(spec: RobotSpec, cfg: ControllerConfig) -> tuple[float, float]:
     (the hip: half the body's inertia about the hip axis; the knee: at the stance), its
     torque at :data:`REFERENCE_RATE` within the joint's torque limit."""
     period = MIN_DAMPING_STEPS * spec.sim.timestep
-    stance = design_lengths(spec, cfg)[1][1]
+    stance = design_lengths(spec, cfg)[2][1]
     act = spec.actuators
     hip = min(0.5 * joint_gains.body_inertia_about_hip(spec) / period, act.hip_torque_limit / REFERENCE_RATE)
     knee = min(joint_gains.knee_inertia(spec, stance) / period, act.knee_torque_limit / REFERENCE_RATE)

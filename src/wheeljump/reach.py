@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from wheeljump import hip_design, joint_gains, metrics, profiles, robot_limits, sim, wjbd
+from wheeljump import hip_design, joint_gains, metrics, profiles, robot_limits, sim, trajectory, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
@@ -33,6 +33,7 @@ class SimulatedTop(NamedTuple):
 
     clearance: float  # m, its wheel clearance rounded down to mm (see :func:`simulated_max`)
     hop: str | None  # the hop before the push that makes it no jump (metrics.Hop.failure), or None
+    ended: str | None = None  # how it ended when it fell or faulted ("fell in push at 0.81 s"), or None
 
 
 _SIMULATED: dict[str, SimulatedTop] = {}
@@ -55,13 +56,17 @@ def simulated_top(spec: RobotSpec) -> SimulatedTop:
     if key not in _SIMULATED:
         tr = sim.jump(spec, top_push_plan(spec))
         hop = metrics.squat_hop(tr)
+        ended = None
+        if tr.fell or tr.diverged is not None:
+            phase = trajectory.PHASE_NAMES[int(tr.phase[-1])]
+            ended = f"{'fell' if tr.fell else tr.diverged} in {phase} at {tr.time[-1]:.2f} s"
         if hop is not None:  # no jump: the wheels left the ground before the push
-            _SIMULATED[key] = SimulatedTop(0.0, hop.failure())
+            _SIMULATED[key] = SimulatedTop(0.0, hop.failure(), ended)
         elif tr.diverged is not None and "apex" not in tr.events:
-            _SIMULATED[key] = SimulatedTop(math.inf, None)
+            _SIMULATED[key] = SimulatedTop(math.inf, None, ended)
         else:
             clearance = metrics.jump_metrics(tr, LEAST_CLEARANCE).wheel_clearance
-            _SIMULATED[key] = SimulatedTop(math.floor(max(clearance, 0.0) * 1000) / 1000, None)
+            _SIMULATED[key] = SimulatedTop(math.floor(max(clearance, 0.0) * 1000) / 1000, None, ended)
     return _SIMULATED[key]
 
 
@@ -118,6 +123,15 @@ def check_height(spec: RobotSpec, height: float) -> float:
         raise InputError(
             f"this robot cannot jump: {hop} in the squat of its highest push, so no push starts "
             "from the ground (its balance does not keep the wheels on it as it squats)"
+        )
+    if simulated and top < lo:
+        model = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
+        how = simulated_top(spec).ended or "it did not lift off"
+        raise InputError(
+            f"this robot cannot jump: its highest push (full knee torque from the deepest squat) "
+            f"clears {top:.3f} m in simulation, below the least jump of {lo:.2f} m, where the model "
+            f"gives {model:.3f} m ({how}): the push does not yet keep this robot's body upright "
+            "(docs/known-limits.md)"
         )
     if top < lo:
         raise InputError(

@@ -14,8 +14,11 @@ would do; every command that balances a robot calls it (``wheeljump robot check`
   holds the leg's height against the robot's bounce as the wheels accelerate it.
 - **Wheels.** Both wheels' torque, pushing the axles under the CoM, tilts the robot back
   from a lean up to ``asin(2 tau_w / (m g h))`` (``h`` the CoM's height above the axles at
-  the stance). That lean must be at least :data:`LEAST_LEAN`: a robot whose wheels cannot
-  tilt it back from a few degrees falls at a touch.
+  the stance). That lean must be at least :data:`LEAST_LEAN`: a landing or a push tilts a
+  robot by several degrees, and wheels that cannot tilt it back from that saturate and let it
+  fall (measured on the family of seed 0: of 14 robots below 10 degrees, 11 fell in the
+  landing or the flight of their W-JBD jump). The robots we know hold 19-38 degrees (Upkie
+  19, the paper's 28, TITA 38).
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from wheeljump.estimation import LegLoad
 from wheeljump.robot import RobotSpec
 
 KNEE_HOLD_SHARE = 2.0 / 3.0  # of the knee's torque limit: the most the standing weight may take
-LEAST_LEAN = math.radians(3.0)  # rad, the least lean the wheels' torque must tilt the robot back from
+LEAST_LEAN = math.radians(10.0)  # rad, the least lean the wheels' torque must tilt the robot back from
 
 
 def knee_hold_torque(spec: RobotSpec) -> float:
