@@ -72,7 +72,7 @@ BOTP_EVERY = 4  # BOTP on robots 0, 4, 8, ...
 TRIALS = 100
 WJBD_TOLERANCE = 0.05  # |height error| of a W-JBD jump that hits (as bench/real_robots.py)
 BOTP_TOLERANCE = 0.001  # |height error| of a BOTP jump that hits (as bench/real_robots.py)
-RESULT = "robot_family.json"
+RESULT = "robot_family.json"  # seed 0's; another seed S writes robot_family_seedS.json
 
 
 @dataclass(frozen=True)
@@ -372,7 +372,7 @@ def main(argv: list[str] | None = None) -> dict:
         },
         "rows": rows,
     }
-    path = args.out / RESULT
+    path = args.out / (RESULT if args.seed == 0 else f"robot_family_seed{args.seed}.json")
     write_json_atomic(path, out)
     print(f"\n{wall:.0f} s -> {path}")
     return out

@@ -740,7 +740,7 @@ def real_robots(d: dict[str, Any]) -> str:
     )
 
 
-FAMILY_SHARES = (  # (key of the bench's shares, label)
+FAMILY_SHARES = (  # (key of the bench's shares over the robots not refused, label)
     ("stood", "stand 5 s with the push"),
     ("reach", "reach 0.05 m or more"),
     ("wjbd_landed", "land W-JBD at 50 % of the range"),
@@ -754,22 +754,27 @@ FAMILY_SHARES = (  # (key of the bench's shares, label)
 def robot_family(d: dict[str, Any]) -> str:
     """The shares of a seeded family of robots that stand, reach, land; the failures by kind."""
     sh, rows = d["shares"], d["rows"]
-    refused = sum(1 for r in rows if r.get("reasons") and "UnstableRobot" in r["reasons"][0])
-    table = [[label, f"{100 * sh[key]:.0f} %"] for key, label in FAMILY_SHARES]
-    table.append(["refused up front (balance cannot be stabilised)", f"{100 * refused / len(rows):.0f} %"])
+
+    def pct(x: float | None) -> str:
+        return "-" if x is None else f"{100 * x:.0f} %"
+
+    table = [["are refused up front by `robot check` (of all)", pct(sh["refused"])]]
+    table += [[f"{label} (of those not refused)", pct(sh[key])] for key, label in FAMILY_SHARES]
     kinds: dict[str, int] = {}
     for r in rows:
         first = (r.get("reasons") or ["ok"])[0]
-        if "UnstableRobot" in first:
-            first = "refused: the balance cannot be stabilised"
-        kind = re.sub(r"[-+]?\d[\d.e+-]*", "#", first.split(";")[0]).split(" at t = ")[0][:70]
-        kind = kind.replace("|", "\\|")  # a table cell
+        kind = re.sub(r"[-+]?\d[\d.e+-]*", "#", first.split(";")[0]).split(" at t = ")[0]
+        kind = kind.split(" (")[0].split(": its ")[0][:80].replace("|", "\\|")  # a table cell
         kinds[kind] = kinds.get(kind, 0) + 1
     top = sorted(kinds.items(), key=lambda kv: -kv[1])
-    st = d["settings"]
+    st, fam = d["settings"], d["family"]
+    redrawn = ", ".join(
+        f"{n} {reason.rstrip(': ')}" for reason, n in sorted(fam["reasons"].items(), key=lambda kv: -kv[1])
+    )
     return (
         f"{sh['robots']} robots of `wheeljump.family.generate(n, seed={st['seed']})` (3-40 kg, ...; "
-        f"BOTP on {sh['botp_robots']} of them):\n\n"
+        f"{sh['checked']} not refused, BOTP on {sh['botp_robots']} of them). Draws the spec or the "
+        f"robot's limits refuse are redrawn: {fam['redraws']} ({redrawn}).\n\n"
         + _table(["share of the family that", "share"], table)
         + "\n\nEach robot's first failure, by kind:\n\n"
         + _table(["first failure", "robots"], [[k, str(n)] for k, n in top])
@@ -891,7 +896,14 @@ EXTRAS: list[tuple[str, str, Callable[[dict[str, Any]], str], str, str]] = [
         "robot_family.json",
         "## A family of robots",
         robot_family,
-        "python bench/robot_family.py --robots 100 --seed 0",
+        "python bench/robot_family.py --robots 100 --seed 0 --workers 2",
+        "",
+    ),
+    (
+        "robot_family_seed1.json",
+        "### The same with seed 1",
+        robot_family,
+        "python bench/robot_family.py --robots 100 --seed 1 --workers 2",
         "",
     ),
     ("rolling.json", "## Jumps while rolling", rolling, "", ""),

@@ -130,24 +130,22 @@ UPKIE = robot.resolve(str(Path(__file__).parent / "data" / "upkie.toml"))
 
 @pytest.mark.slow  # four approaches of a few episodes each: ~20 s
 def test_a_robot_whose_flight_is_too_short_at_the_rolls_speed_approaches_faster():
-    # Upkie at 0.5 m/s onto 0.09 m: its wheels pass the edge, but come down just beyond it
-    # with the CoM behind them, and the balance rolls them back off it (a fall). From a faster
-    # approach it lands on the step and rolls on at 0.5 m/s.
+    # Upkie at 0.5 m/s onto 0.09 m: no take-off point carries its wheels over the edge at that
+    # speed (their flight, raised to its reach, still meets the step), and the refusal says to
+    # roll faster. From a faster approach it lands on the step and rolls on at 0.5 m/s.
     sc = scene.parse(("0.09@1.0",))
     c = moving.first_crossing(sc, 0.5, 0.03, UPKIE.gravity, UPKIE.wheel.radius)
     top = reach.reachable_max(UPKIE)
+    with pytest.raises(InputError, match="no take-off point carries the wheels over .* roll faster"):
+        crossing.choose_over(UPKIE, lambda h: plans.wjbd_plan(UPKIE, h), 0.5, c, top)
     o = crossing.plan_over(UPKIE, lambda h: plans.wjbd_plan(UPKIE, h), 0.5, sc, c, top)
-    plan, run, flown = crossing.choose_over(UPKIE, lambda h: plans.wjbd_plan(UPKIE, h), 0.5, c, top)
-    tr_at_speed = rolling.rolling_jump(UPKIE, plan, 0.5, sc, flown, run=run)[0]
-    assert metrics.scene_metrics(tr_at_speed, UPKIE.wheel.radius).edge_clearance > 0.0  # it passes ...
-    assert not crossing.gets_over(tr_at_speed, sc.features[0], UPKIE.wheel.radius)  # ... but does not land
     assert o.approach_speed > 0.5 and o.crossing.approach_speed == o.approach_speed
     assert crossing.gets_over(o.trajectory, sc.features[0], UPKIE.wheel.radius)
     s = metrics.scene_metrics(o.trajectory, UPKIE.wheel.radius)
     assert s.landed_on == "step" and not s.hit_obstacle and 0.0 <= s.edge_clearance <= 0.03 + 0.01
     assert s.speed_before == pytest.approx(o.approach_speed, rel=0.1)
     # rolls on at the roll's speed (within 15 %: SPEED_AFTER after landing the balance is still
-    # taking out the landing's surge, 0.55 m/s at Upkie's 0.252 m stance)
+    # taking out the landing's surge)
     assert s.speed_after == pytest.approx(0.5, rel=0.15)
 
 

@@ -95,6 +95,30 @@ def body_inertia_about_hip(spec: RobotSpec) -> float:
     return b.mass * (b.size[0] ** 2 + b.size[2] ** 2) / 12 + b.mass * (bx * bx + bz * bz)
 
 
+def legs_inertia_about_hip(spec: RobotSpec, length: float) -> float:
+    """Both legs' pitch inertia about the hip axis (kg m^2) at leg length ``length`` (m): each
+    part at its place (the thigh at its CoM, the knee motor at the knee, the calf at its CoM,
+    wheel and axle at the axle) plus the links' own inertias where the spec gives them."""
+    lg, wh = spec.leg, spec.wheel
+    l1, l2 = lg.thigh_length, lg.calf_length
+    cos_q = math.cos(kinematics.knee_angle(spec, length))
+
+    def from_hip(along_calf: float) -> float:  # m^2: a point that far down the calf, from the hip
+        return l1 * l1 + along_calf * along_calf + 2 * l1 * along_calf * cos_q
+
+    thigh_com = 0.0 if lg.thigh_com is None else lg.thigh_com
+    calf_com = l2 if lg.calf_com is None else lg.calf_com
+    one = (
+        lg.thigh_mass * thigh_com * thigh_com
+        + (lg.thigh_inertia or 0.0)
+        + lg.knee_motor_mass * l1 * l1
+        + lg.calf_mass * from_hip(calf_com)
+        + (lg.calf_inertia or 0.0)
+        + (wh.mass + wh.axle_mass) * length * length
+    )
+    return 2 * one
+
+
 def knee_inertia(spec: RobotSpec, length: float) -> float:
     """The inertia one knee moves on the ground (kg m^2) at leg length ``length`` (m): the
     mass above it (half the robot less the leg below the knee) along the leg,

@@ -20,9 +20,10 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
-from wheeljump import kinematics
+from wheeljump import joint_gains, kinematics
 from wheeljump.commands import FREE_WHEELS, LawOutput, Liftoff, pack_commands, slewed
 from wheeljump.drive import new_command, torque_command
 from wheeljump.estimation import PushMomentum
@@ -30,9 +31,28 @@ from wheeljump.profiles import cut_threshold, release_duration
 
 if TYPE_CHECKING:
     from wheeljump.laws import LawContext
+    from wheeljump.robot import RobotSpec
     from wheeljump.sensors import State
 
 CUT_SHARE_SPEED = 0.5  # of the cut's body speed: where the push's momentum share is measured
+
+
+@lru_cache(maxsize=64)
+def leg_angle_share(spec: RobotSpec) -> float:
+    """The share of the body's pitch the push's hips turn the legs back by (0..1).
+
+    With the wheels free nothing but the hips acts on the body in the push. Turning the legs
+    back by the body's whole pitch keeps the hip->axle line at its angle in the world (the
+    share 1, the law of the reference robot, whose body is heavy against its legs); what the
+    hips do to the legs they do to the body too, so where the legs are heavy against the body
+    that swings it over. So the share is this robot's ratio of the body's pitch inertia about
+    the hips to both legs' at the deepest squat, over the reference robot's, at most 1: a
+    light body on heavy legs keeps the legs on its posture instead."""
+
+    def ratio(s: RobotSpec) -> float:
+        return joint_gains.body_inertia_about_hip(s) / joint_gains.legs_inertia_about_hip(s, s.leg.min_length)
+
+    return min(1.0, ratio(spec) / ratio(joint_gains.REFERENCE))
 
 
 class PushOff:
@@ -102,11 +122,12 @@ class PushOff:
                 self._cut_seen = True
                 events = (("speed_cut", c.push_start + t_cut),)
         # Hips hold the hip->axle line under the CoM for the measured knee angle (predicted
-        # to when the command acts).
+        # to when the command acts), turned back by the robot's share of the body's pitch.
         hip_kp, hip_kd = c.cfg.hip_kp, c.cfg.hip_kd
         pitch, knee_angles = c.timing.hip_state(s)
+        back = leg_angle_share(c.spec) * pitch  # rad (the whole pitch on the reference robot)
         hips = [
-            new_command((c.postures.upright_hip(qk) - pitch, 0.0, 0.0, hip_kp, hip_kd, math.inf, 0.0))
+            new_command((c.postures.upright_hip(qk) - back, 0.0, 0.0, hip_kp, hip_kd, math.inf, 0.0))
             for qk in knee_angles
         ]
         knee = torque_command(-push)
