@@ -768,9 +768,8 @@ def robot_family(d: dict[str, Any]) -> str:
         kinds[kind] = kinds.get(kind, 0) + 1
     top = sorted(kinds.items(), key=lambda kv: -kv[1])
     st, fam = d["settings"], d["family"]
-    redrawn = ", ".join(
-        f"{n} {reason.rstrip(': ')}" for reason, n in sorted(fam["reasons"].items(), key=lambda kv: -kv[1])
-    )
+    by_count = sorted(fam["reasons"].items(), key=lambda kv: -kv[1])
+    redrawn = ", ".join(f"{n}: {reason.split(':')[0].strip()}" for reason, n in by_count)
     return (
         f"{sh['robots']} robots of `wheeljump.family.generate(n, seed={st['seed']})` (3-40 kg, ...; "
         f"{sh['checked']} not refused, BOTP on {sh['botp_robots']} of them). Draws the spec or the "
@@ -779,6 +778,24 @@ def robot_family(d: dict[str, Any]) -> str:
         + "\n\nEach robot's first failure, by kind:\n\n"
         + _table(["first failure", "robots"], [[k, str(n)] for k, n in top])
     )
+
+
+def family_cli(d: dict[str, Any]) -> str:
+    """The CLI with no --height on the family: how many robots each command ran on."""
+    c = d["counts"]
+    kept = c["robots"] - c["refused"]
+    rows = [
+        [
+            "`robot check` refuses (in one line)",
+            f"{c['refused']} of {c['robots']} ({c['refused_in_one_line']} in one line)",
+        ],
+        *[
+            [f"`{cmd}` ran (exit 0, or 3: it ran and fell)", f"{c[f'{cmd}_ran']} of {kept}"]
+            for cmd in ("stand", "jump", "optimize")
+        ],
+        ["tracebacks", str(c["tracebacks"])],
+    ]
+    return _table(["", "robots"], rows)
 
 
 def library_dense(d: dict[str, Any]) -> str:
@@ -905,6 +922,14 @@ EXTRAS: list[tuple[str, str, Callable[[dict[str, Any]], str], str, str]] = [
         robot_family,
         "python bench/robot_family.py --robots 100 --seed 1 --workers 2",
         "",
+    ),
+    (
+        "family_cli.json",
+        "### The commands with no --height on the family",
+        family_cli,
+        "python bench/family_cli.py --robots 100 --seed 0 --trials 3 --workers 1",
+        "`stand --duration 2`, `jump --method wjbd` and `optimize --trials 3 --landing hard` on "
+        "each robot of seed 0 that `robot check` passes, each with the robot's own defaults.",
     ),
     ("rolling.json", "## Jumps while rolling", rolling, "", ""),
     ("squat_cycle.json", "## Squat cycle", squat_cycle, "python bench/squat_cycle.py", ""),
