@@ -8,10 +8,11 @@ and is not run further. Every other robot runs ``wheeljump stand --duration 2``,
 jump --method wjbd`` and ``wheeljump optimize --trials T --landing hard`` (a short study and
 no landing study: this checks that the commands run with the robot's own defaults, not what
 BOTP finds), each with no
-``--height`` and ``--json``. A command *ran* when it exited 0 (done) or 3 (it ran and the
-robot fell: the robot family bench counts those) with a JSON result on stdout; exit 2 is a
-refusal, which must be one line. Writes ``bench/results/family_cli.json`` (per robot each
-command's exit code and its stderr's last line) and prints the counts.
+``--height`` and ``--json``. A command *ran* when it exited 0 (done, its JSON result on stdout)
+or 3 (it ran and failed: the robot fell, which the robot family bench counts, or a study found
+nothing feasible in its few trials); exit 2 is a refusal, which must be one line. Writes
+``bench/results/family_cli.json`` (per robot each command's exit code and its stderr's last
+line) and prints the counts.
 """
 
 from __future__ import annotations
@@ -71,8 +72,10 @@ def robot_commands(index: int, spec: robot.RobotSpec, trials: int) -> dict[str, 
 
 
 def ran(part: dict[str, Any]) -> bool:
-    """It ran: done (0) or ran and fell (3), with its JSON result and no traceback."""
-    return part["code"] in (0, 3) and part["json"] and not part["traceback"]
+    """It ran: done (0, with its JSON result) or ran and failed (3: the robot fell, or a study
+    found nothing feasible in its trials), with no traceback."""
+    done = part["code"] == 0 and part["json"]
+    return (done or part["code"] == 3) and not part["traceback"]
 
 
 def refused_in_one_line(part: dict[str, Any]) -> bool:

@@ -790,7 +790,7 @@ def family_cli(d: dict[str, Any]) -> str:
             f"{c['refused']} of {c['robots']} ({c['refused_in_one_line']} in one line)",
         ],
         *[
-            [f"`{cmd}` ran (exit 0, or 3: it ran and fell)", f"{c[f'{cmd}_ran']} of {kept}"]
+            [f"`{cmd}` ran (exit 0, or 3: it ran and failed)", f"{c[f'{cmd}_ran']} of {kept}"]
             for cmd in ("stand", "jump", "optimize")
         ],
         ["tracebacks", str(c["tracebacks"])],
@@ -927,7 +927,7 @@ EXTRAS: list[tuple[str, str, Callable[[dict[str, Any]], str], str, str]] = [
         "family_cli.json",
         "### The commands with no --height on the family",
         family_cli,
-        "python bench/family_cli.py --robots 100 --seed 0 --trials 3 --workers 1",
+        "python bench/family_cli.py --robots 100 --seed 0 --trials 3 --workers 2",
         "`stand --duration 2`, `jump --method wjbd` and `optimize --trials 3 --landing hard` on "
         "each robot of seed 0 that `robot check` passes, each with the robot's own defaults.",
     ),
