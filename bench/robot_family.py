@@ -15,9 +15,8 @@ The robots are ``wheeljump.family.generate(N, S)`` (every one a valid spec; see
   (``|pitch| < sim.FALL_PITCH``) and was calm over the last :data:`CALM_WINDOW` s (``|pitch|``
   and its rate below the sequencer's ``calm_pitch``, ``calm_pitch_rate``);
 - **reach**: ``reach.reachable_max`` (the W-JBD model's top, capped by one simulation of
-  the highest push); a robot that cannot clear ``reach.LEAST_CLEARANCE`` has no reach and
-  is not jumped (when the simulated push is what caps it, it is flown once more to say how it
-  ended);
+  the highest push) and the model's top; a robot that cannot clear ``reach.LEAST_CLEARANCE``
+  was refused by the check (which says how its top push ended);
 - **W-JBD** at ``reach.default_height`` (the middle of the reachable range; ``planning.resolve`` with
   the wjbd method, ``sim.jump``, ``metrics.jump_metrics``): height error and landed;
 - **BOTP** on every :data:`BOTP_EVERY`-th robot (index 0, 4, 8, ...) at the same height:
@@ -134,21 +133,11 @@ def where_it_fell(tr: trajectory.Trajectory) -> str:
     return f"{'fell' if tr.fell else tr.diverged} in {phase} at t = {t:.2f} s{since}"
 
 
-def reach_part(spec: robot.RobotSpec) -> tuple[dict[str, Any], str | None]:
-    """(the reachable clearance and the W-JBD model's, m; why there is no reach or None).
-    Where the simulated top push is what leaves no reach, it is flown again to say how it
-    ended (one more episode)."""
+def reach_part(spec: robot.RobotSpec) -> tuple[dict[str, Any], None]:
+    """(the reachable clearance and the W-JBD model's, m; no failure: a robot without a reach
+    is refused by the check before it)."""
     top = reach.reachable_max(spec)
-    model_top = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
-    part = {"reach": top, "model_reach": model_top}
-    if top >= reach.LEAST_CLEARANCE:
-        return part, None
-    why = f"no reach: highest clearance {top:.3f} m < {reach.LEAST_CLEARANCE:.2f} m"
-    if model_top < reach.LEAST_CLEARANCE:
-        return part, f"{why} (the W-JBD model's at full knee torque)"
-    tr = sim.jump(spec, reach.top_push_plan(spec))
-    ended = where_it_fell(tr) if tr.fell or tr.diverged is not None else "did not lift off"
-    return part, f"{why} (the model's {model_top:.3f} m; its top push {ended})"
+    return {"reach": top, "model_reach": wjbd.model_reach_max(spec, ControllerConfig.tuck_time)}, None
 
 
 def wjbd_part(spec: robot.RobotSpec, height: float) -> tuple[dict[str, Any], str | None]:
@@ -232,8 +221,7 @@ def robot_row(index: int, spec: robot.RobotSpec, options: Options) -> dict[str, 
         part = stage("reach", reach_part, spec)
         if part is not None:
             row["reach"], row["model_reach"] = part["reach"], part["model_reach"]
-            if part["reach"] >= reach.LEAST_CLEARANCE:
-                row["height"] = reach.default_height(spec)
+            row["height"] = reach.default_height(spec)
     if row["height"] is not None:
         missed = {"height_error": None, "landed": False}  # a jump that raised
         row["wjbd"] = stage("W-JBD", wjbd_part, spec, row["height"], failed=missed)

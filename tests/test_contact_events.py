@@ -75,14 +75,14 @@ def steps(t0: float, t1: float) -> list[float]:
     return [t0 + k * DT for k in range(int(round((t1 - t0) / DT)))]
 
 
-def pushing(script) -> tuple[Controller, list[tuple[float, int]]]:
-    """A controller standing on the mock squat until PUSH_AT, then pushing (a constant torque,
-    the baseline's flight law) on the snapshots ``script(t)`` until PUSH_AT + 0.1 s; the
-    controller and its (t, phase) after each step."""
+def pushing(script, standing=snapshot) -> tuple[Controller, list[tuple[float, int]]]:
+    """A controller standing on the mock squat on the snapshots ``standing(t)`` until PUSH_AT,
+    then pushing (a constant torque, the baseline's flight law) on the snapshots ``script(t)``
+    until PUSH_AT + 0.1 s; the controller and its (t, phase) after each step."""
     plan = JumpPlan(SQUAT, SQUAT, SQUAT, Hold(), flight=StiffTuckFlight(), config=CFG)
     ctrl = Controller(SPEC, replace(CFG, stance_length=SQUAT))
     for t in steps(0.0, PUSH_AT):
-        ctrl.step(snapshot(t))
+        ctrl.step(standing(t))
     ctrl.start_push(plan, script(PUSH_AT))
     seen = []
     for t in steps(PUSH_AT, PUSH_AT + 0.1):
@@ -157,15 +157,7 @@ def test_wheels_off_the_ground_at_the_push_start_are_a_hop_never_a_lift_off():
         down = t < t_hop - 1e-9 or t_back - 1e-9 <= t < t_off - 1e-9
         return rising(t, 80.0 if down else 0.0)
 
-    plan = JumpPlan(SQUAT, SQUAT, SQUAT, Hold(), flight=StiffTuckFlight(), config=CFG)
-    ctrl = Controller(SPEC, replace(CFG, stance_length=SQUAT))
-    for t in steps(0.0, PUSH_AT):
-        ctrl.step(script(t))
-    ctrl.start_push(plan, script(PUSH_AT))
-    seen = []
-    for t in steps(PUSH_AT, PUSH_AT + 0.1):
-        ctrl.step(script(t))
-        seen.append((t, ctrl.phase))
+    ctrl, seen = pushing(script, standing=script)
     assert ctrl.events["hop"] == pytest.approx(t_hop)
     assert all(p == PUSH for t, p in seen if t < t_off - 1e-9)  # never flying on the hop
     assert ctrl.events["liftoff"] == pytest.approx(t_off)

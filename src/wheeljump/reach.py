@@ -117,15 +117,15 @@ def check_height(spec: RobotSpec, height: float) -> float:
     """A desired wheel clearance (m) within ``[LEAST_CLEARANCE, reachable_max(spec)]``, as a
     float, or a one-line :class:`InputError` that says the valid range."""
     lo, top = LEAST_CLEARANCE, reachable_max(spec)
-    simulated = top < lo and wjbd.model_reach_max(spec, ControllerConfig.tuck_time) >= lo
+    model = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
+    simulated = top < lo <= model  # the model lifts it, its simulated top push does not
     hop = simulated_top(spec).hop if simulated else None  # cached by reachable_max
     if hop is not None:
         raise InputError(
             f"this robot cannot jump: {hop} in the squat of its highest push, so no push starts "
             "from the ground (its balance does not keep the wheels on it as it squats)"
         )
-    if simulated and top < lo:
-        model = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
+    if simulated:
         how = simulated_top(spec).ended or "it did not lift off"
         raise InputError(
             f"this robot cannot jump: its highest push (full knee torque from the deepest squat) "

@@ -40,10 +40,15 @@ def knee_hold_torque(spec: RobotSpec) -> float:
     return abs(LegLoad(spec).gravity_knee_torque(q_knee))
 
 
+def tipping_moment(spec: RobotSpec) -> float:
+    """The weight's moment about the axles (N·m) at the stance with the robot lying flat:
+    ``m g h``, ``h`` the CoM's height above the axles there."""
+    return spec.total_mass * spec.gravity * kinematics.com_height(spec, leg_range.stance_length(spec))
+
+
 def wheel_lean_limit(spec: RobotSpec) -> float:
     """The largest lean (rad) both wheels' torque tilts the robot back from, at its stance."""
-    h = kinematics.com_height(spec, leg_range.stance_length(spec))
-    ratio = 2.0 * spec.actuators.wheel_torque_limit / (spec.total_mass * spec.gravity * h)
+    ratio = 2.0 * spec.actuators.wheel_torque_limit / tipping_moment(spec)
     return math.pi / 2 if ratio >= 1.0 else math.asin(ratio)
 
 
@@ -60,8 +65,7 @@ def check(spec: RobotSpec) -> RobotSpec:
         )
     lean = wheel_lean_limit(spec)
     if lean < LEAST_LEAN:
-        h = kinematics.com_height(spec, leg_range.stance_length(spec))
-        need = 0.5 * spec.total_mass * spec.gravity * h * math.sin(LEAST_LEAN)
+        need = 0.5 * tipping_moment(spec) * math.sin(LEAST_LEAN)
         raise InputError(
             f"this robot's wheels cannot hold it leaning: their torque tilts it back from "
             f"{math.degrees(lean):.1f} deg at most (< {math.degrees(LEAST_LEAN):.0f} deg); give "
@@ -70,4 +74,4 @@ def check(spec: RobotSpec) -> RobotSpec:
     return spec
 
 
-__all__ = ["KNEE_HOLD_SHARE", "LEAST_LEAN", "check", "knee_hold_torque", "wheel_lean_limit"]
+__all__ = ["KNEE_HOLD_SHARE", "LEAST_LEAN", "check", "knee_hold_torque", "tipping_moment", "wheel_lean_limit"]

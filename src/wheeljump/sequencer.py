@@ -30,6 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
+from wheeljump.flight import airborne
 from wheeljump.trajectory import LANDING, STANCE
 
 if TYPE_CHECKING:
@@ -119,7 +120,7 @@ class JumpSequencer:
             planned = run_up.speed.end if run_up.lead_speed is None else run_up.lead_speed
             lead = (c.wheels.axle_speed(st) - planned) * run_up.speed_lead
             at_point = self._travel(c, st) + lead >= run_up.push_at
-        if st.t >= self._push_after and at_point and not self.off_the_ground(st) and "hop" not in c.events:
+        if st.t >= self._push_after and at_point and not airborne(c, st) and "hop" not in c.events:
             c.start_push(self.plan, st)
         if "push_start" in c.events and self.push_travel is None and run_up is not None:
             self.push_travel = self._travel(c, st)
@@ -134,7 +135,7 @@ class JumpSequencer:
         self._start(c, st)
         ev, tm = c.events, self.timing
         if "hop" in ev and "push_start" not in ev:  # a fault: no push, then the end
-            return st.t >= self._push_after and not self.off_the_ground(st)
+            return st.t >= self._push_after and not airborne(c, st)
         roll_on = None if self.run_up is None else self.run_up.roll_on
         if roll_on is not None and "touchdown" in ev and not self.rolled_on:
             # back to the roll's speed after a faster approach, from the touchdown's anchor on
@@ -154,11 +155,6 @@ class JumpSequencer:
         else:
             self.calm_since = None
         return st.t > ev["touchdown"] + tm.after_touchdown
-
-    def off_the_ground(self, st: State) -> bool:
-        """Both wheels' measured forces below the config's ``liftoff_force``."""
-        f = self.cfg.liftoff_force
-        return st.wheel_force[0] < f and st.wheel_force[1] < f
 
     def calm(self, st: State) -> bool:
         """Upright, nearly still in pitch, both wheels loaded."""

@@ -191,8 +191,8 @@ def optimize_landing(
     moves the height gets its take-off speed put back on the height (:func:`retime_takeoff`;
     the result's ``retimed`` counts those simulations). A glide that starts before the
     wheels' apex (the flight declares the apex on the body's speed after its tuck, which a
-    fast tuck of heavy legs makes early) lowers the clearance: on TITA at 0.208 m, a 2.5
-    body-weight landing cost 2.1 % (tests/test_soft_landing.py). (Waiting for the wheels'
+    fast tuck of heavy legs makes early) lowers the clearance: on TITA at 0.208 m, a 3.0
+    body-weight landing cost 1.9 % (tests/test_soft_landing.py). (Waiting for the wheels'
     apex instead lets BOTP's take-off tuck deeper, which its soft landing then cannot land
     softly from: default robot at 0.2 m, 4.8 body weights, not 2.9.)"""
     import optuna

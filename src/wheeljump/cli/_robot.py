@@ -9,6 +9,7 @@ import click
 
 from wheeljump import robot as robot_mod
 from wheeljump.cli._common import console, positive, print_result, robot_spec
+from wheeljump.errors import InputError
 from wheeljump.files import dumps_json
 
 
@@ -48,17 +49,19 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
 @click.option("--robot", "robot_file", type=str, default=None, help="Robot TOML (default: built-in).")
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 def robot_check(robot_file: str | None, as_json: bool) -> None:
-    """Check the robot can be controlled and can jump, or refuse it in one line: its drives
-    carry it standing, the joints' gains designed for it put every balance mode within the
-    margin (the least-damped modes at the deepest squat, the stance and the take-off), and
-    its reachable clearance range is not empty."""
-    from wheeljump import closed_loop, hip_design, joint_gains, leg_range, reach, robot_limits
+    """Check the robot can be controlled and can jump, or refuse it in one line
+    (``reach.refusal``): its drives carry it standing, the joints' gains designed for it put
+    every balance mode within the margin (the least-damped modes at the deepest squat, the
+    default take-off posture and the stance), and its reachable clearance range is not empty."""
+    from wheeljump import closed_loop, hip_design, joint_gains, leg_range, reach
     from wheeljump.controller import ControllerConfig
 
-    spec = robot_limits.check(robot_spec(robot_file))  # refuses weak drives in one line
+    spec = robot_spec(robot_file)
+    why = reach.refusal(spec)
+    if why is not None:
+        raise InputError(why)
     cfg = joint_gains.designed(spec, ControllerConfig())
-    final = hip_design.stabilised(spec, cfg)  # refuses an unstable robot in one line
-    default_height = reach.default_height(spec)  # refuses a robot that cannot jump in one line
+    final = hip_design.stabilised(spec, cfg)
     gains = {}
     for name, d in joint_gains.design(spec, ControllerConfig()).items():
         kp_name, kd_name, _ = joint_gains.PAIRS[name]
@@ -84,13 +87,14 @@ def robot_check(robot_file: str | None, as_json: bool) -> None:
                 ],
             }
         )
-    raised = final is not cfg
+    raised = final != cfg
     shortest, longest = leg_range.stroke(spec)
+    top = reach.reachable_max(spec)
     legs = {
         "stroke": [shortest, longest],
         "stance_length": leg_range.stance_length(spec),
-        "reachable_clearance": [reach.LEAST_CLEARANCE, reach.reachable_max(spec)],
-        "default_height": default_height,
+        "reachable_clearance": [reach.LEAST_CLEARANCE, top],
+        "default_height": reach.default_height(spec),
     }
     out = {"legs": legs, "gains": gains, "damping_raised": raised, "postures": postures}
     if as_json:
@@ -98,8 +102,8 @@ def robot_check(robot_file: str | None, as_json: bool) -> None:
         return
     console.print(
         f"[bold]legs[/bold] stroke {shortest:.3f}-{longest:.3f} m, stance {legs['stance_length']:.3f} m; "
-        f"reachable clearance {reach.LEAST_CLEARANCE:.2f}-{reach.reachable_max(spec):.3f} m "
-        f"(a jump without --height asks {default_height:.3f} m)"
+        f"reachable clearance {reach.LEAST_CLEARANCE:.2f}-{top:.3f} m "
+        f"(a jump without --height asks {legs['default_height']:.3f} m)"
     )
     console.print("[bold]joint gains[/bold] (per joint; designed from the inertia each moves)")
     for name, g in gains.items():
@@ -197,7 +201,6 @@ def robot_import(
 ) -> None:
     """Lump a URDF or MJCF (MODEL_FILE) into a robot TOML; print what was lumped, locked and dropped."""
     from wheeljump import importer, kinematics
-    from wheeljump.errors import InputError
     from wheeljump.files import check_writable, write_text_atomic
 
     mapping: dict[str, str] = {}
