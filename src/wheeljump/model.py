@@ -172,6 +172,7 @@ def mjcf(
     sensors = [
         '    <framequat name="base_quat" objtype="body" objname="base"/>',
         '    <gyro name="base_gyro" site="imu"/>',
+        '    <accelerometer name="base_accel" site="imu"/>',
         '    <framepos name="base_pos" objtype="body" objname="base"/>',
         '    <framelinvel name="base_linvel" objtype="body" objname="base"/>',
     ]
@@ -179,6 +180,7 @@ def mjcf(
         for j in JOINTS:
             sensors.append(f'    <jointpos name="{side}_{j}_pos" joint="{side}_{j}"/>')
             sensors.append(f'    <jointvel name="{side}_{j}_vel" joint="{side}_{j}"/>')
+            sensors.append(f'    <actuatorfrc name="{side}_{j}_torque" actuator="{side}_{j}"/>')
         sensors.append(f'    <touch name="{side}_wheel_force" site="{side}_wheel_touch"/>')
         sensors.append(f'    <framepos name="{side}_axle_pos" objtype="body" objname="{side}_wheel"/>')
     nl = "\n"

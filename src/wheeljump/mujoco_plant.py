@@ -108,7 +108,11 @@ def _left_right(adr: dict[str, int], name: str) -> Callable[[list[float]], tuple
 
 class Sensors:
     """The robot's sensors in a MuJoCo model, read by name into the controller's
-    :class:`~wheeljump.controller.State` (with the disturbance's noise)."""
+    :class:`~wheeljump.controller.State` (with the disturbance's noise).
+
+    Every reading comes from the physics step's forward pass, before its integration: the
+    IMU's accelerometer (``base_accel``) and the drives' torques (``actuatorfrc``, what the
+    motors applied over that step) describe the same instant as the encoders and the gyro."""
 
     def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, disturbance: Disturbance) -> None:
         self.disturbance = disturbance
@@ -125,6 +129,8 @@ class Sensors:
         self._knee_pos, self._knee_vel = _left_right(s, "knee_pos"), _left_right(s, "knee_vel")
         self._wheel_pos, self._wheel_vel = _left_right(s, "wheel_pos"), _left_right(s, "wheel_vel")
         self._wheel_force = _left_right(s, "wheel_force")
+        self._hip_torque, self._knee_torque = _left_right(s, "hip_torque"), _left_right(s, "knee_torque")
+        self._accel = s["base_accel"]
         # Body orientation, pitch and yaw rate, vertical speed
         self._quat = s["base_quat"]
         self._gyro_pitch, self._gyro_yaw = s["base_gyro"] + 1, s["base_gyro"] + 2
@@ -149,6 +155,8 @@ class Sensors:
         st.q_knee, st.dq_knee = self._knee_pos(sd), self._knee_vel(sd)
         st.q_wheel, st.dq_wheel = self._wheel_pos(sd), self._wheel_vel(sd)
         st.wheel_force = self._wheel_force(sd)
+        st.imu_acceleration = (sd[self._accel], sd[self._accel + 1], sd[self._accel + 2])
+        st.hip_torque, st.knee_torque = self._hip_torque(sd), self._knee_torque(sd)
         return st
 
 

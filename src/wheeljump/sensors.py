@@ -2,9 +2,10 @@
 
 A plant (the simulator, another simulator, a real robot's interface) reads its sensors into a
 :class:`State` every control period; the controller turns it into six drive commands
-(:mod:`wheeljump.commands`). The snapshot holds only what a robot measures: the IMU's pitch and
-yaw and their rates, the body's vertical speed, the joints' encoders and the wheels' contact
-forces.
+(:mod:`wheeljump.commands`). The snapshot holds the IMU's pitch and yaw, their rates and its
+accelerometer, the joints' encoders, the hip and knee drives' measured torques, and two
+signals a robot has no sensor for: the body's vertical speed and the wheels' contact forces
+(:mod:`wheeljump.state_estimation` estimates both from the others).
 """
 
 from __future__ import annotations
@@ -29,6 +30,13 @@ class State:
     q_wheel: tuple[float, float] = (0.0, 0.0)
     dq_wheel: tuple[float, float] = (0.0, 0.0)
     wheel_force: tuple[float, float] = (0.0, 0.0)  # N, normal contact force on each wheel
+    # m/s^2, the accelerometer's specific force in the IMU (body) frame (x forward, y left,
+    # z up): the acceleration minus gravity, so it reads (0, 0, +g) standing still and ~0 in
+    # free fall
+    imu_acceleration: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    # N·m, the torque each drive applied over the last control period (left, right)
+    hip_torque: tuple[float, float] = (0.0, 0.0)
+    knee_torque: tuple[float, float] = (0.0, 0.0)
 
 
 __all__ = ["State"]
