@@ -65,6 +65,7 @@ LAYERS: list[tuple[str, list[str]]] = [
             "jump_plan",
             "sequencer",
             "estimation",
+            "state_estimation",
             "robot_limits",
             "family",
             "postures",

@@ -1,0 +1,260 @@
+"""The body's vertical velocity and the wheels' contact from what a robot measures. No MuJoCo.
+
+A robot has no sensor for the body's world vertical velocity or for the wheels' ground
+force; it has an IMU (orientation, gyro, accelerometer), joint encoders and its drives'
+torques. The two estimators here read only those fields of a
+:class:`~wheeljump.sensors.State`, once per control period, in the sagittal plane (roll
+taken as zero; the gyro's pitch rate as the pitch's rate).
+
+**Contact** (:class:`ContactEstimator`). The vertical ground force on both wheels is the
+rate of the whole robot's vertical momentum plus its weight. The momentum is the body's
+(the IMU's) plus each link's relative to the body, which the encoders and the gyro give
+(:func:`relative_momentum`); its rate is the accelerometer's specific force times the total
+mass plus the finite difference of the relative momentum over one period::
+
+    F_ground = M * f_z + d/dt sum_i m_i * vz_i,rel
+
+with ``f_z`` the specific force turned to the world's vertical by the pitch. The finite
+difference needs the next period's encoders, so the force is known one period late. Neither
+the body's own specific force nor the knee torques tell flight from stance: tucking the
+legs in flight pulls on the body as hard as the push does (up to 9 g on the default robot),
+and the legs' axial force the knee torques give through the leg Jacobian
+(``tau_knee / dL/dq_knee``, :func:`leg_axial_force`) then reaches 6.7 times the weight,
+for it ignores the legs' inertia; the momentum balance reads zero in flight whatever the
+legs do. The axial force is kept (:attr:`ContactEstimator.leg_force`) as the static reading
+of the load the legs carry standing. Lift-off: the estimated ground force
+below :data:`LIFTOFF_WEIGHT_SHARE` of the weight for :data:`CONTACT_DWELL_TIME`;
+touchdown: above :data:`TOUCHDOWN_WEIGHT_SHARE` for as long (hysteresis and dwell against
+a force that hovers near a threshold).
+
+**Vertical velocity** (:class:`VerticalVelocity`). With a wheel on the floor the body's
+height is the wheel radius plus the axle-to-body extent of the legs, whose rate the encoders
+and the gyro give (:func:`legs_vertical_velocity`); the accelerometer's vertical specific
+force minus gravity, integrated, gives the same velocity with no reference. A
+complementary filter blends them on the ground: the integrated accelerometer at high
+frequency, the kinematics at low frequency, with one tunable, the time constant
+:data:`VELOCITY_TIME_CONSTANT` (a Kalman filter would need noise models the robot spec does
+not give). The kinematics is trusted at low frequency only because it errs in transients:
+the contact's compliance (the wheel rises out of the soft floor as the push's force falls,
+up to 0.1 m/s on the default robot in MuJoCo's contact, 4 % of its take-off speed) and a
+wheel leaving the floor before the contact estimator knows. The accelerometer errs slowly:
+a bias ``b`` integrated becomes a steady velocity error ``b * time_constant`` (0.01 m/s for
+0.05 m/s^2 at 0.2 s), while 0.2 s averages the push's compliance transient (0.1 s) down
+to a few tenths of a per cent of the take-off speed. While the estimated ground force is below
+the lift-off share the kinematics are not used at all, so the flight starts from the
+velocity of the last loaded instant and integrates the accelerometer alone.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from wheeljump import kinematics
+from wheeljump.robot import RobotSpec
+from wheeljump.sensors import State
+
+LIFTOFF_WEIGHT_SHARE = 0.25  # of the weight: a ground force below it is the wheels leaving
+TOUCHDOWN_WEIGHT_SHARE = 0.5  # of the weight: a ground force above it is a wheel landing
+CONTACT_DWELL_TIME = 0.002  # s, a new contact state must hold this long to be declared
+VELOCITY_TIME_CONSTANT = 0.2  # s, the complementary filter's crossover (1 / (2 pi 0.8 Hz))
+
+
+def vertical_specific_force(st: State) -> float:
+    """m/s^2, the accelerometer's specific force along the world's vertical (roll taken as 0):
+    +g standing still, 0 in free fall."""
+    ax, _, az = st.imu_acceleration
+    return -math.sin(st.pitch) * ax + math.cos(st.pitch) * az
+
+
+@dataclass(frozen=True)
+class LinkMasses:
+    """The masses (kg) a leg moves relative to the body, lumped at points along the leg, per side.
+
+    ``thigh`` sits ``thigh_share`` of the way from the hip to the knee, ``knee`` at the knee,
+    ``calf`` ``calf_share`` of the way from the knee to the axle, ``axle`` (axle and wheel)
+    at the axle; ``total`` is the whole robot's, body included.
+    """
+
+    thigh: float
+    thigh_share: float
+    knee: float
+    calf: float
+    calf_share: float
+    axle: float
+    total: float
+
+    @classmethod
+    def of(cls, spec: RobotSpec) -> LinkMasses:
+        """The lumping of the MuJoCo model of ``spec`` (:mod:`wheeljump.model`)."""
+        lg = spec.leg
+        return cls(
+            thigh=lg.thigh_mass,
+            thigh_share=0.0 if lg.thigh_com is None else lg.thigh_com / lg.thigh_length,
+            knee=lg.knee_motor_mass,
+            calf=lg.calf_mass,
+            calf_share=1.0 if lg.calf_com is None else lg.calf_com / lg.calf_length,
+            axle=spec.wheel.mass + spec.wheel.axle_mass,
+            total=spec.total_mass,
+        )
+
+
+@dataclass(frozen=True)
+class LegRates:
+    """World vertical velocities (m/s) of one leg's points relative to the body's origin (the IMU)."""
+
+    hip: float
+    knee: float
+    axle: float
+
+
+def leg_rates(spec: RobotSpec, st: State, side: int) -> LegRates:
+    """The vertical velocities of leg ``side`` (0 left, 1 right) relative to the body's origin,
+    from the encoders and the gyro (:func:`kinematics.forward`'s conventions)."""
+    l1, l2 = spec.leg.thigh_length, spec.leg.calf_length
+    bx, bz = kinematics.body_com_offset(spec)  # body origin from the hip, body frame
+    pitch, rate = st.pitch, st.pitch_rate
+    phi1, phi1_rate = pitch + st.q_hip[side], rate + st.dq_hip[side]
+    phi2, phi2_rate = phi1 + st.q_knee[side], phi1_rate + st.dq_knee[side]
+    # The hip sits at (-bx, -bz) in the body frame: world z = sin(pitch) bx - cos(pitch) bz
+    hip = (math.cos(pitch) * bx + math.sin(pitch) * bz) * rate
+    knee = hip + l1 * math.sin(phi1) * phi1_rate  # d/dt of -l1 cos(phi1)
+    return LegRates(hip, knee, knee + l2 * math.sin(phi2) * phi2_rate)
+
+
+def legs_vertical_velocity(spec: RobotSpec, st: State) -> float:
+    """m/s, the body's vertical velocity if both wheels roll on level ground: minus each
+    axle's velocity relative to the body, averaged over the legs."""
+    return -0.5 * (leg_rates(spec, st, 0).axle + leg_rates(spec, st, 1).axle)
+
+
+def relative_momentum(masses: LinkMasses, spec: RobotSpec, st: State) -> float:
+    """kg m/s, the legs' vertical momentum relative to the body's origin (both sides)."""
+    total = 0.0
+    for side in (0, 1):
+        r = leg_rates(spec, st, side)
+        total += (
+            masses.thigh * (r.hip + masses.thigh_share * (r.knee - r.hip))
+            + masses.knee * r.knee
+            + masses.calf * (r.knee + masses.calf_share * (r.axle - r.knee))
+            + masses.axle * r.axle
+        )
+    return total
+
+
+def leg_axial_force(spec: RobotSpec, st: State) -> float:
+    """N, the legs' axial (compressive) force the knee torques hold, summed over both legs,
+    by virtual work through the leg Jacobian: ``tau_knee / (dL/dq_knee)``. A static reading:
+    it ignores the legs' own inertia."""
+    return sum(st.knee_torque[i] / kinematics.dlength_dknee(spec, st.q_knee[i]) for i in (0, 1))
+
+
+class ContactEstimator:
+    """Both wheels on the ground or not, from the whole robot's vertical momentum balance
+    (module docstring), with hysteresis and a minimum dwell.
+
+    Args:
+        spec: the robot (its masses, links and weight ``total_mass * gravity``).
+        liftoff_share, touchdown_share: the thresholds, shares of the weight.
+        dwell_time: s, how long a new state must hold before it is declared.
+    """
+
+    def __init__(
+        self,
+        spec: RobotSpec,
+        liftoff_share: float = LIFTOFF_WEIGHT_SHARE,
+        touchdown_share: float = TOUCHDOWN_WEIGHT_SHARE,
+        dwell_time: float = CONTACT_DWELL_TIME,
+    ) -> None:
+        self.spec, self.masses = spec, LinkMasses.of(spec)
+        weight = spec.total_mass * spec.gravity  # N
+        self.liftoff_force, self.touchdown_force = liftoff_share * weight, touchdown_share * weight
+        self.dwell_time = dwell_time
+        self.on_ground = True  # the declared state (a robot starts standing)
+        self.loaded = True  # the last known ground force is above the lift-off threshold
+        self.ground_force = weight  # N, the estimate, one period late
+        self.force_time: float | None = None  # s, the instant the estimate is of
+        self.leg_force = 0.0  # N, the knee torques' axial force (leg_axial_force)
+        self.changed_at: float | None = None  # s, the first instant of the last declared change
+        self._since: float | None = None  # s, first instant of the pending opposite state
+        self._last: tuple[float, float, float] | None = None  # t, M f_z, relative momentum
+
+    def update(self, st: State) -> bool:
+        """Read one period's sensors; True while the wheels are declared on the ground."""
+        momentum = relative_momentum(self.masses, self.spec, st)
+        self.leg_force = leg_axial_force(self.spec, st)
+        last, self._last = self._last, (st.t, self.masses.total * vertical_specific_force(st), momentum)
+        if last is None or st.t <= last[0]:
+            return self.on_ground
+        t0, force_from_imu, momentum0 = last
+        self.ground_force = force_from_imu + (momentum - momentum0) / (st.t - t0)
+        self.force_time = t0
+        if self.loaded and self.ground_force < self.liftoff_force:
+            self.loaded = False
+        elif not self.loaded and self.ground_force > self.liftoff_force:
+            self.loaded = True
+        self._dwell(t0)
+        return self.on_ground
+
+    def _dwell(self, t: float) -> None:
+        """Declare the opposite state once its force has held since ``_since`` for the dwell."""
+        f = self.ground_force
+        opposite = f < self.liftoff_force if self.on_ground else f > self.touchdown_force
+        if not opposite:
+            self._since = None
+            return
+        if self._since is None:
+            self._since = t
+        if t - self._since >= self.dwell_time - 1e-9:
+            self.on_ground, self.changed_at, self._since = not self.on_ground, self._since, None
+
+
+class VerticalVelocity:
+    """The body's world vertical velocity (m/s): a complementary filter of the integrated
+    accelerometer and the legs' kinematics on the ground, the accelerometer alone off it
+    (module docstring).
+
+    Args:
+        spec: the robot (its links, gravity).
+        time_constant: s, the filter's crossover: the kinematics' weight per second.
+    """
+
+    def __init__(self, spec: RobotSpec, time_constant: float = VELOCITY_TIME_CONSTANT) -> None:
+        self.spec, self.time_constant = spec, time_constant
+        self.velocity = 0.0  # m/s, the estimate
+        self._last: tuple[float, float] | None = None  # t, vertical acceleration (m/s^2)
+
+    def update(self, st: State, wheels_loaded: bool) -> float:
+        """The estimate after one period's sensors; ``wheels_loaded``: a wheel carries load
+        (:attr:`ContactEstimator.loaded`), so the legs' kinematics hold."""
+        acceleration = vertical_specific_force(st) - self.spec.gravity
+        last, self._last = self._last, (st.t, acceleration)
+        if last is None:  # the first reading: the legs', if they stand
+            self.velocity = legs_vertical_velocity(self.spec, st) if wheels_loaded else 0.0
+            return self.velocity
+        dt = st.t - last[0]
+        if dt <= 0.0:
+            return self.velocity
+        # The accelerometer's reading of the last period moved the velocity to this one's
+        self.velocity += last[1] * dt
+        if wheels_loaded:
+            gain = min(1.0, dt / self.time_constant)
+            self.velocity += gain * (legs_vertical_velocity(self.spec, st) - self.velocity)
+        return self.velocity
+
+
+__all__ = [
+    "CONTACT_DWELL_TIME",
+    "LIFTOFF_WEIGHT_SHARE",
+    "TOUCHDOWN_WEIGHT_SHARE",
+    "VELOCITY_TIME_CONSTANT",
+    "ContactEstimator",
+    "LegRates",
+    "LinkMasses",
+    "VerticalVelocity",
+    "leg_axial_force",
+    "leg_rates",
+    "legs_vertical_velocity",
+    "relative_momentum",
+    "vertical_specific_force",
+]

@@ -1,0 +1,202 @@
+"""The estimators on a robot's own sensors: on synthetic readings, and against MuJoCo's truth
+over whole jumps (the default robot at 0.3 m, Upkie at 0.12 m, W-JBD).
+
+The jumps are run with the controller as it is (it reads the touch sensors); the estimators
+only watch the recorded :class:`State` sequence. Row ``k`` of a trajectory holds the
+sensors' read ``k`` (``body_vz``, ``ground_force``), so the estimate after read ``k`` is
+compared with row ``k``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wheeljump import kinematics, planning, robot, sim
+from wheeljump import state_estimation as se
+from wheeljump.mujoco_plant import MujocoPlant
+from wheeljump.sensors import State
+from wheeljump.sequencer import JumpSequencer, JumpTiming
+
+SPEC = robot.DEFAULT_ROBOT
+DT = SPEC.sim.timestep  # s
+UPKIE = Path(__file__).parent / "data" / "upkie.toml"
+JUMPS = {"default": (SPEC, 0.3), "upkie": (UPKIE, 0.12)}  # robot, jump height (m)
+# s: a lift-off or touchdown is declared this soon after the truth's: the force estimate's
+# one period of latency, the dwell and one period of margin
+DETECTION_DELAY = se.CONTACT_DWELL_TIME + 2 * DT
+LIFTOFF_SPEED_ERROR = 0.02  # of the true vertical speed at lift-off
+FLIGHT_SPEED_ERROR = 0.03  # m/s, anywhere in the flight
+EPISODE_SPEED_ERROR = 0.06  # m/s, anywhere after the first 0.05 s (the landing's impact included)
+
+
+def record_jump(spec: robot.RobotSpec, height: float) -> tuple[sim.Trajectory, list[State]]:
+    """A W-JBD jump on the MuJoCo plant and a copy of every State its controller read."""
+    plan = planning.resolve(spec, height, "wjbd")
+    plant = MujocoPlant(spec)
+    states: list[State] = []
+    read = plant.read
+
+    def read_and_keep() -> State:
+        st = read()
+        states.append(replace(st))  # the plant reuses its State
+        return st
+
+    plant.read = read_and_keep
+    tr = sim.episode_on(plant, spec, JumpSequencer(plan, plan.config, JumpTiming(), None))
+    return tr, states[: len(tr.time)]
+
+
+@pytest.fixture(scope="module", params=sorted(JUMPS))
+def jump(request):
+    spec, height = JUMPS[request.param]
+    spec = robot.load(spec) if isinstance(spec, Path) else spec
+    tr, states = record_jump(spec, height)
+    contact, velocity = se.ContactEstimator(spec), se.VerticalVelocity(spec)
+    flags, forces, speeds = [], [], []
+    for st in states:
+        flags.append(contact.update(st))
+        forces.append(contact.ground_force)
+        speeds.append(velocity.update(st, contact.loaded))
+    return spec, tr, states, np.array(flags), np.array(forces), np.array(speeds)
+
+
+def truth_changes(tr) -> tuple[int, int]:
+    """Rows of the truth's lift-off (both wheels' force zero) and touchdown (a force again)."""
+    loaded = tr.ground_force.sum(axis=1) > 0.0
+    after_push = tr.time >= tr.events["push_start"]
+    liftoff = int(np.argmax(after_push & ~loaded))
+    return liftoff, liftoff + int(np.argmax(loaded[liftoff:]))
+
+
+# --------------------------------------------------------------------------- against the truth
+def test_lift_off_and_touchdown_are_detected_within_a_few_ms(jump):
+    spec, tr, states, flags, _, _ = jump
+    liftoff, touchdown = truth_changes(tr)
+    changes = np.flatnonzero(np.diff(flags.astype(int))) + 1
+    assert len(changes) == 2, [states[k].t for k in changes]  # one flight, no chatter
+    for truth_row, row in zip((liftoff, touchdown), changes, strict=True):
+        delay = states[row].t - states[truth_row].t
+        assert 0.0 <= delay <= DETECTION_DELAY + 1e-9, delay
+    assert not flags[changes[0]] and flags[changes[1]]
+
+
+def test_the_ground_force_estimate_follows_the_truth(jump):
+    spec, tr, _, _, forces, _ = jump
+    weight = spec.total_mass * spec.gravity
+    err = np.abs(forces[1:] - tr.ground_force.sum(axis=1)[:-1])  # the estimate is one read late
+    assert np.median(err) < 0.01 * weight
+    liftoff, touchdown = truth_changes(tr)
+    # The flight never reads as loaded (the estimate errs most, 0.15 W, as the legs start to
+    # tuck: MuJoCo integrates the joints' damping implicitly, not as the accelerometer sees it)
+    assert np.all(np.abs(forces[liftoff + 1 : touchdown]) < se.LIFTOFF_WEIGHT_SHARE * weight)
+
+
+def test_the_vertical_velocity_follows_the_truth(jump):
+    _, tr, _, _, _, speeds = jump
+    liftoff, touchdown = truth_changes(tr)
+    truth = tr.body_vz
+    assert abs(speeds[liftoff] - truth[liftoff]) < LIFTOFF_SPEED_ERROR * abs(truth[liftoff])
+    assert np.abs(speeds[liftoff:touchdown] - truth[liftoff:touchdown]).max() < FLIGHT_SPEED_ERROR
+    settled = tr.time > 0.05
+    assert np.abs(speeds[settled] - truth[settled]).max() < EPISODE_SPEED_ERROR
+
+
+def test_the_plant_reads_the_accelerometer_and_the_drives_torques(jump):
+    spec, tr, states, _, _, _ = jump
+    # Over the stance and squat (at rest at both ends) the body's acceleration averages to 0:
+    # the accelerometer to +g along the body's z (the pitch stays within 0.01 rad)
+    stance = [st.imu_acceleration for st in states if 0.05 <= st.t < tr.events["push_start"]]
+    assert np.allclose(np.mean(stance, axis=0), (0.0, 0.0, spec.gravity), atol=0.01 * spec.gravity)
+    standing = states[int(round(tr.events["push_start"] / spec.sim.timestep)) - 1]
+    # The torques a read reports are the ones the step before it applied (the truth's row)
+    knee = np.array([st.knee_torque for st in states[1:]])
+    hip = np.array([st.hip_torque for st in states[1:]])
+    assert np.array_equal(knee, tr.knee_torque[:-1]) and np.array_equal(hip, tr.hip_torque[:-1])
+    weight = spec.total_mass * spec.gravity
+    assert 0.3 * weight < se.leg_axial_force(spec, standing) < weight  # the knees hold the body
+
+
+# --------------------------------------------------------------------------- synthetic readings
+def test_in_free_fall_the_velocity_falls_at_g():
+    est = se.VerticalVelocity(SPEC)
+    st = State(imu_acceleration=(0.0, 0.0, 0.0))
+    est.update(st, wheels_loaded=False)
+    est.velocity = 1.0
+    n = 100
+    for k in range(1, n + 1):
+        st.t = k * DT
+        est.update(st, wheels_loaded=False)
+    assert est.velocity == pytest.approx(1.0 - SPEC.gravity * n * DT, abs=1e-12)
+
+
+def test_on_the_ground_the_filter_follows_the_kinematics_at_its_time_constant():
+    tau = 0.05  # s
+    est = se.VerticalVelocity(SPEC, time_constant=tau)
+    post = kinematics.inverse(SPEC, 0.3)
+    # Standing still on the IMU (specific force g), the knees extending: the legs say v_leg
+    st = State(q_hip=(post.q_hip,) * 2, q_knee=(post.q_knee,) * 2, imu_acceleration=(0.0, 0.0, SPEC.gravity))
+    est.update(st, wheels_loaded=True)
+    est.velocity = 0.0
+    st.dq_knee = (-1.0, -1.0)
+    v_leg = se.legs_vertical_velocity(SPEC, st)
+    assert v_leg > 0.0  # extending knees raise the body
+    n = int(round(tau / DT))
+    for k in range(1, n + 1):
+        st.t = k * DT
+        est.update(st, wheels_loaded=True)
+    assert est.velocity / v_leg == pytest.approx(1.0 - math.exp(-1.0), abs=0.01)
+
+
+@pytest.mark.parametrize("pitch", [0.0, 0.3, -0.2])
+def test_the_legs_velocity_is_the_rate_of_the_body_height_above_the_axles(pitch):
+    bx, bz = kinematics.body_com_offset(SPEC)
+    q_hip, q_knee, rates = -0.6, 1.1, (0.7, -2.0, 0.4)  # rad, rad; (hip, knee, pitch) rad/s
+
+    def height(h: float) -> float:  # body origin above the axle after h s at the rates
+        qh, qk, th = q_hip + rates[0] * h, q_knee + rates[1] * h, pitch + rates[2] * h
+        axle = kinematics.forward(SPEC, qh, qk, th).axle[1]
+        return -axle - (math.sin(th) * bx - math.cos(th) * bz)
+
+    h = 1e-6
+    st = State(
+        pitch=pitch, pitch_rate=rates[2], q_hip=(q_hip,) * 2, q_knee=(q_knee,) * 2,
+        dq_hip=(rates[0],) * 2, dq_knee=(rates[1],) * 2,
+    )  # fmt: skip
+    numeric = (height(h) - height(-h)) / (2 * h)
+    assert se.legs_vertical_velocity(SPEC, st) == pytest.approx(numeric, rel=1e-6)
+
+
+def test_contact_needs_the_dwell_and_keeps_its_state_between_the_thresholds():
+    post = kinematics.inverse(SPEC, 0.3)
+    weight = SPEC.total_mass * SPEC.gravity
+    contact = se.ContactEstimator(SPEC)
+    st = State(q_hip=(post.q_hip,) * 2, q_knee=(post.q_knee,) * 2)
+
+    def feed(share: float, n: int) -> list[bool]:
+        """n reads, the robot still, the IMU reading ``share`` of g (ground force share * W)."""
+        out = []
+        for _ in range(n):
+            st.imu_acceleration = (0.0, 0.0, share * SPEC.gravity)
+            out.append(contact.update(st))
+            st.t += DT
+        return out
+
+    assert all(feed(1.0, 5)) and contact.ground_force == pytest.approx(weight)
+    # Between the thresholds: no change either way
+    mid = 0.5 * (se.LIFTOFF_WEIGHT_SHARE + se.TOUCHDOWN_WEIGHT_SHARE)
+    assert all(feed(mid, 20))
+    # Free fall: declared once it has lasted the dwell (the estimate is one read late)
+    flags = feed(0.0, 10)
+    first_off = flags.index(False)
+    assert first_off == int(round(se.CONTACT_DWELL_TIME / DT)) + 1
+    assert not any(flags[first_off:]) and not contact.loaded
+    assert not any(feed(mid, 20))  # still in the air between the thresholds
+    assert feed(1.0, 10).index(True) == first_off  # the touchdown takes the same dwell
+    # A spike shorter than the dwell is not a touchdown
+    feed(0.0, 10)
+    assert not any(feed(1.0, 1) + feed(0.0, 10))
