@@ -51,6 +51,7 @@ def _welded_model(spec: RobotSpec, length: float) -> mujoco.MjModel:
             ms.delete(ms.actuator(name))
             ms.delete(ms.sensor(f"{name}_pos"))
             ms.delete(ms.sensor(f"{name}_vel"))
+            ms.delete(ms.sensor(f"{name}_torque"))
             ms.delete(ms.joint(name))
             ms.body(f"{side}_{body}").quat = [math.cos(q / 2), 0.0, math.sin(q / 2), 0.0]
     return ms.compile()
