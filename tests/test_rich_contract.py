@@ -20,12 +20,13 @@ from wheeljump.errors import InputError
 from wheeljump.robot import KNEE_RANGE, POINT_RADIUS
 
 DATA = Path(__file__).parent / "data"
-# sha256 of the MJCF text (model name aside: it carries the spec's hash) before the richer
-# contract existed, for the default robot and the two real ones.
+# sha256 of the MJCF text (model name aside: it carries the spec's hash) of the lumped contract
+# (its sensors since the IMU's accelerometer and the drives' torques), for the default robot and
+# the two real ones.
 GOLDEN = {
-    "default": "38ccbd729cb8435f9f8ff97b088a5b3ce2160096ff2095ceddd06005291f29f2",
-    "upkie": "2e6929569d1de47c1a86a5ac0cfe5822461dd50747843623884a0b99aa5afc24",
-    "tita": "2cde941946396b86eebb33834356076bcd5aa0e16a9af82c6414a070a43bbb29",
+    "default": "b4ef0ac5648609085bcdd0f165c667aacb9e2b29c0a526a28f9d7cb8f7dd96f8",
+    "upkie": "4a9b1863b0a35067193b3f80409fd6e5dbc49e59ef47d20389953d7effebbe22",
+    "tita": "e0f525b9deefc581b48978e1bcfdbeb984bcba4348865334d351463d0e6a0b54",
 }
 RICH_KEYS = {
     "body": {"com_offset"},
