@@ -40,3 +40,28 @@ def test_the_legs_inertia_about_the_hip_is_their_parts_at_their_places():
             lg.knee_motor_mass * lg.thigh_length**2 + (lg.calf_mass + wh.mass + wh.axle_mass) * length**2
         )
         assert joint_gains.legs_inertia_about_hip(spec, length) == pytest.approx(expect, rel=1e-12)
+
+
+def test_the_push_hips_velocity_reference_is_their_posture_rate(monkeypatch):
+    """The push's hip posture moves as the knees extend: its rate is the hips' velocity
+    reference (a zero reference would damp the legs back against the posture)."""
+    import numpy as np
+
+    from wheeljump import planning, sim
+
+    seen: list[tuple[float, float, float]] = []  # (s, hip position ref rad, velocity ref rad/s)
+    step = push_off.PushOff.step
+
+    def recording(self, c, s, az):
+        out = step(self, c, s, az)
+        seen.append((s.t, out.commands[0].position, out.commands[0].velocity))
+        return out
+
+    monkeypatch.setattr(push_off.PushOff, "step", recording)
+    sim.jump(UPKIE, planning.resolve(UPKIE, 0.12, "wjbd"))
+    t, position, velocity = np.array(seen).T
+    rate = np.gradient(position, t)
+    moving = np.abs(rate) > 1.0  # rad/s: the posture's fast part
+    assert moving.sum() > 20
+    # within 10 % of the posture's own rate, the pitch term included
+    assert np.median(np.abs(velocity[moving] - rate[moving]) / np.abs(rate[moving])) < 0.1

@@ -17,6 +17,9 @@ from wheeljump import kinematics
 from wheeljump.robot import RobotSpec
 
 
+SLOPE_STEP = 1e-4  # rad, the knee-angle step of upright_hip_slope's difference
+
+
 class PostureTable:
     """Squat-constraint postures tabulated over leg length (fast interpolation)."""
 
@@ -56,6 +59,12 @@ class PostureTable:
         spec = self.spec
         balanced = self.leg_angle_at(kinematics.leg_length(spec, q_knee))
         return kinematics.hip_angle_for_leg_angle(spec, q_knee, balanced, 0.0)
+
+    def upright_hip_slope(self, q_knee: float) -> float:
+        """d(upright_hip)/d(q_knee) at ``q_knee`` (rad/rad), a central difference over
+        :data:`SLOPE_STEP` (the table is piecewise linear in leg length)."""
+        up = self.upright_hip
+        return (up(q_knee + SLOPE_STEP) - up(q_knee - SLOPE_STEP)) / (2.0 * SLOPE_STEP)
 
     def at(self, length: float) -> tuple[float, float, float, float]:
         """(q_hip, q_knee, dq_hip/dL, dq_knee/dL) at ``length`` (clamped to the table)."""

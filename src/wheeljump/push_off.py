@@ -4,7 +4,7 @@ Each step, :class:`PushOff` reads the state its command will meet (``cut_lead`` 
 the drives' known delay and lag, :class:`~wheeljump.estimation.CommandTiming`), asks the
 plan's :class:`~wheeljump.profiles.PushProfile` for the knee torque, holds the hips so that
 the hip->axle line stays vertical under the CoM with the body upright (the squat constraint,
-as a function of the knee angle), leaves the wheels free, and asks the plan's flight law
+as a function of the knee angle, with its rate as the hips' velocity reference), leaves the wheels free, and asks the plan's flight law
 whether the push ends. It returns the commands and what it observed (the speed cut, the
 push's momentum share, the lift-off) as a :class:`~wheeljump.commands.LawOutput`; the
 profile and the push's own record (the torques it sent, the CoM's momentum) are its state.
@@ -123,12 +123,16 @@ class PushOff:
                 events = (("speed_cut", c.push_start + t_cut),)
         # Hips hold the hip->axle line under the CoM for the measured knee angle (predicted
         # to when the command acts), turned back by the robot's share of the body's pitch.
+        # That posture moves at several rad/s as the knees extend: its rate is the hips'
+        # velocity reference, or their damping would hold the legs back against it.
         hip_kp, hip_kd = c.cfg.hip_kp, c.cfg.hip_kd
         pitch, knee_angles = c.timing.hip_state(s)
-        back = leg_angle_share(c.spec) * pitch  # rad (the whole pitch on the reference robot)
+        share = leg_angle_share(c.spec)
+        back, back_rate = share * pitch, share * s.pitch_rate  # rad, rad/s
+        up, slope = c.postures.upright_hip, c.postures.upright_hip_slope
         hips = [
-            new_command((c.postures.upright_hip(qk) - back, 0.0, 0.0, hip_kp, hip_kd, math.inf, 0.0))
-            for qk in knee_angles
+            new_command((up(qk) - back, slope(qk) * dqk - back_rate, 0.0, hip_kp, hip_kd, math.inf, 0.0))
+            for qk, dqk in zip(knee_angles, s.dq_knee, strict=True)
         ]
         knee = torque_command(-push)
         knees = slewed([knee, knee], self._knee_rate)
