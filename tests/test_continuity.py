@@ -10,11 +10,11 @@ import numpy as np
 from wheeljump import metrics, plans, robot, sim
 from wheeljump.sequencer import JumpTiming
 
-# A BOTP plan for 0.3 m (sigmoid; the library's optimum before the clean take-off; it clears
-# 0.3 m within 0.2 % now)
+# A BOTP plan for 0.3 m (sigmoid; the library's optimum before the clean take-off, its take-off
+# speed set to the one that clears 0.3 m)
 PLAN = plans.BotpParams(
     profile="sigmoid",
-    takeoff_speed=1.3629283690045388,  # m/s, at the cut
+    takeoff_speed=1.3224904889912357,  # m/s, at the cut
     squat_length=0.29074592699000545,
     tuck_length=0.21345483846143043,
     landing_length=0.29074592699000545,
