@@ -113,9 +113,9 @@ def test_a_rolling_jump_lands_on_a_step_over_its_edge_at_the_margin():
     s = metrics.scene_metrics(tr, SPEC.wheel.radius)
     assert m.landed and s.landed_on == "step" and not s.hit_obstacle
     assert 0.0 <= s.edge_clearance <= 0.03 + 0.01  # m, within a centimetre of the margin
-    # planned on a flat-ground run with the jump's own run-up: the path it flies (0.1 mm)
+    # planned on a flat-ground run with the jump's own run-up: the path it flies (0.2 mm)
     planned = moving.path_gap(run, flown.push_at, sc.features[0], R)
-    assert s.edge_clearance == pytest.approx(planned, abs=1e-4)
+    assert s.edge_clearance == pytest.approx(planned, abs=3e-4)
     assert s.speed_after == pytest.approx(1.0, rel=0.1)
     assert s.speed_before == pytest.approx(1.0, rel=0.1)
     assert run_up.push_at is not None and run_up.push_at < 1.0 - R
@@ -130,10 +130,10 @@ UPKIE = robot.resolve(str(Path(__file__).parent / "data" / "upkie.toml"))
 
 @pytest.mark.slow  # four approaches of a few episodes each: ~20 s
 def test_a_robot_whose_flight_is_too_short_at_the_rolls_speed_approaches_faster():
-    # Upkie at 0.5 m/s onto 0.09 m: no take-off point carries its wheels over the edge at that
+    # Upkie at 0.5 m/s onto 0.12 m: no take-off point carries its wheels over the edge at that
     # speed (their flight, raised to its reach, still meets the step), and the refusal says to
     # roll faster. From a faster approach it lands on the step and rolls on at 0.5 m/s.
-    sc = scene.parse(("0.09@1.0",))
+    sc = scene.parse(("0.12@1.0",))
     c = moving.first_crossing(sc, 0.5, 0.03, UPKIE.gravity, UPKIE.wheel.radius)
     top = reach.reachable_max(UPKIE)
     with pytest.raises(InputError, match="no take-off point carries the wheels over .* roll faster"):

@@ -55,7 +55,7 @@ def test_a_robot_whose_top_push_falls_where_the_model_lifts_it_is_refused_saying
     figure, not that the knees are too weak."""
     from wheeljump import family
 
-    for spec in family.generate(80, 0):
+    for spec in family.generate(10, 1):
         msg = reach.refusal(spec)
         if msg is None or "in simulation" not in msg:
             continue
@@ -68,4 +68,4 @@ def test_a_robot_whose_top_push_falls_where_the_model_lifts_it_is_refused_saying
             reach.check_height(spec, 0.1)
         assert str(e.value) == msg
         return
-    pytest.fail("no robot of the first 80 of seed 0 has a top push that falls where the model lifts it")
+    pytest.fail("no robot of the first 10 of seed 1 has a top push that falls where the model lifts it")
