@@ -131,7 +131,7 @@ def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
 
 # A fast-tuck TITA take-off at 0.208 m: heavy legs that still retract after the flight has
 # declared its apex. A BOTP take-off (bench/soft_landing.py, seed 0) with its flight's apex
-# target set to 0.1675 m, where it clears 0.208 m within TOLERANCE (-0.06 %). BOTP's own
+# target set to 0.1668 m, where it clears 0.208 m within TOLERANCE. BOTP's own
 # take-off there (``botp.optimize(tita, 0.208, botp.Settings(trials=100, seed=0))``) tucks
 # slowly to 0.112 m: no landing moves its height, and no soft landing of botp's landing space
 # lands it (each point of a 6x6x6 grid fell or ran its wheels into the ground).
@@ -143,7 +143,7 @@ TITA_TAKEOFF = plans.BotpParams(
     0.2019340483697663,
     {"steepness": 8.377965532639635},
     0.065,
-    flight_apex=0.1675,
+    flight_apex=0.1668,
 )
 # Its soft landing with the glide started at the declared apex: lands, 3.0 body weights, but
 # 1.9 % low (the shortest glide and a long leg of botp's landing space lower it the most).
