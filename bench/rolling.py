@@ -77,15 +77,12 @@ SPEED_EFFECT_SPEEDS = (0.0, 0.5, 1.0, 1.5)  # m/s
 PAIR_STEPS = (0.15, 0.35)  # m, the library check's step heights (uniform)
 PAIR_SPEEDS = (0.6, 1.5)  # m/s, its speeds (uniform; below ~0.6 m/s the default robot's flight
 # barely carries its wheels over an edge: bench/rolling.py's 0.5 m/s rows)
-UPKIE = Path(__file__).resolve().parents[2] / "shared" / "robots" / "upkie.toml"
+UPKIE = Path(__file__).resolve().parents[1] / "tests" / "data" / "upkie.toml"  # Upkie's robot file
 UPKIE_RUNS = ((0.5, 1.0), (0.8, 1.2), (1.0, 1.5))  # (speed m/s, step edge m) of Upkie's 0.10 m step
 
 
-def _upkie() -> robot.RobotSpec | None:
-    for p in (UPKIE, Path("../shared/robots/upkie.toml")):
-        if p.is_file():
-            return robot.resolve(str(p))
-    return None
+def _upkie() -> robot.RobotSpec:
+    return robot.resolve(str(UPKIE))
 
 
 def stand_rows(spec: robot.RobotSpec) -> list[dict]:
@@ -184,17 +181,16 @@ def step_rows(spec: robot.RobotSpec) -> list[dict]:
     rows.append({"robot": "default", "command": "jump --speed 1.5 --obstacle 0.10@1.5:0.10", **r})
     _show(rows[-1]["command"], r)
     upkie = _upkie()
-    if upkie is not None:
-        for v, d in UPKIE_RUNS:
-            cmd = f"jump --speed {v} --step 0.10@{d} --robot ../shared/robots/upkie.toml"
-            try:
-                r = jump_row(upkie, v, scene.parse((f"0.10@{d}",)))
-            except InputError as e:  # the planner refuses: no take-off point clears the edge
-                rows.append({"robot": "upkie", "command": cmd, "speed": v, "refused": str(e)})
-                print(f"{cmd}: refused: {e}")
-                continue
-            rows.append({"robot": "upkie", "command": cmd, **r})
-            _show(cmd, r)
+    for v, d in UPKIE_RUNS:
+        cmd = f"jump --speed {v} --step 0.10@{d} --robot tests/data/upkie.toml"
+        try:
+            r = jump_row(upkie, v, scene.parse((f"0.10@{d}",)))
+        except InputError as e:  # the planner refuses: no take-off point clears the edge
+            rows.append({"robot": "upkie", "command": cmd, "speed": v, "refused": str(e)})
+            print(f"{cmd}: refused: {e}")
+            continue
+        rows.append({"robot": "upkie", "command": cmd, **r})
+        _show(cmd, r)
     return rows
 
 
