@@ -117,7 +117,7 @@ SEARCHED_03 = {
     "profile": "sigmoid",
     "shape": {"steepness": 9.0485},
     "squat_length": 0.19335,
-    "takeoff_speed": 1.76847,  # m/s, set to clear 0.3 m (BOTP found 1.75237 before the push's hips had a rate)
+    "takeoff_speed": 1.76847,  # m/s, set to clear 0.3 m (BOTP's was 1.75237 before the hips' rate)
     "tuck_length": 0.15056,
     "tuck_time": 0.22866,
 }

@@ -16,7 +16,6 @@ from functools import lru_cache
 from wheeljump import kinematics
 from wheeljump.robot import RobotSpec
 
-
 SLOPE_STEP = 1e-4  # rad, the knee-angle step of upright_hip_slope's difference
 
 

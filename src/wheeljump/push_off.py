@@ -4,10 +4,11 @@ Each step, :class:`PushOff` reads the state its command will meet (``cut_lead`` 
 the drives' known delay and lag, :class:`~wheeljump.estimation.CommandTiming`), asks the
 plan's :class:`~wheeljump.profiles.PushProfile` for the knee torque, holds the hips so that
 the hip->axle line stays vertical under the CoM with the body upright (the squat constraint,
-as a function of the knee angle, with its rate as the hips' velocity reference), leaves the wheels free, and asks the plan's flight law
-whether the push ends. It returns the commands and what it observed (the speed cut, the
-push's momentum share, the lift-off) as a :class:`~wheeljump.commands.LawOutput`; the
-profile and the push's own record (the torques it sent, the CoM's momentum) are its state.
+as a function of the knee angle, with its rate as the hips' velocity reference), leaves the
+wheels free, and asks the plan's flight law whether the push ends. It returns the commands
+and what it observed (the speed cut, the push's momentum share, the lift-off) as a
+:class:`~wheeljump.commands.LawOutput`; the profile and the push's own record (the torques it
+sent, the CoM's momentum) are its state.
 
 Model error: the take-off cut of a plan that knows its nominal robot's momentum per unit
 of body speed (``JumpPlan.cut_share``) scales the body speed by this robot's over the
