@@ -90,9 +90,13 @@ def main(argv: list[str] | None = None) -> dict:
             )
     ttt = [s["trials_to_tolerance"] for s in seeds if s["trials_to_tolerance"] is not None]
     median = statistics.median(ttt) if len(ttt) == len(seeds) else None
+    jumps = [row[k] for row in rows for k in ("botp", "wjbd", "velocity")]
+    worst = metrics.worst_estimates(jumps)
+    print(metrics.describe_estimates(worst))
     out = {
         "command": f"python bench/botp_acceptance.py --trials {args.trials} --seeds {args.seeds}",
         "machine": f"{platform.node()}, Python {platform.python_version()}",
+        "worst_estimates": worst,
         "heights": rows,
         "seeds_at_0.3": seeds,
         "median_trials_to_tolerance": median,

@@ -219,7 +219,11 @@ def main(argv: list[str] | None = None) -> dict:
                 f"{_cell_wjbd(r['wjbd'])} | {'yes' if r['wjbd']['ok'] else 'NO'} | {_cell_botp(b)} | "
                 f"{'-' if b is None else ('yes' if b['ok'] else 'NO')} |"
             )
+    flown = [j[k] for j in jumps for k in ("wjbd", "botp") if j[k] is not None]
+    worst = metrics.worst_estimates(flown)
+    print(metrics.describe_estimates(worst))
     out = {
+        "worst_estimates": worst,
         "command": "python bench/real_robots.py "
         + ("--full" if args.full else "--quick")
         + f" --trials {args.trials} --seed {args.seed}",

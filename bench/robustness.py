@@ -80,7 +80,7 @@ def draws(spec: robot.RobotSpec, plant: robot.RobotSpec, dist: Disturbance) -> d
         "ground_friction": rel(q.ground.friction, n.ground.friction),
         "motor_delay_steps": float(plant.delay_steps + dist.motor_delay_steps),
         "pitch_rate_noise": dist.pitch_rate_noise,
-        "base_vz_noise": dist.base_vz_noise,
+        "accelerometer_noise": dist.accelerometer_noise,
     }
 
 

@@ -40,7 +40,7 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "links": ("link_length",),
     "damping and friction": ("knee_damping", "joint_friction"),
     "torque limits and ground": ("torque_limit", "ground_friction"),
-    "sensor noise": ("pitch_rate_noise", "base_vz_noise"),
+    "sensor noise": ("pitch_rate_noise", "accelerometer_noise"),
     "drives": ("motor_delay", "torque_time_constant"),
 }
 

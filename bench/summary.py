@@ -9,6 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from wheeljump import metrics
 from wheeljump.files import write_text_atomic
 
 TARGET_EPISODES_PER_S = 50.0  # target: full jump episodes per second per core
@@ -283,7 +284,15 @@ def accuracy(d: dict[str, Any]) -> str:
             f"\nBOTP trials to 0.5 % at 0.30 m, seeds 0-{len(seeds) - 1}: {ttt} "
             f"(median {d.get('median_trials_to_tolerance')})."
         )
+    out.extend(_estimates(d))
     return "\n".join(out)
+
+
+def _estimates(d: dict[str, Any]) -> list[str]:
+    """The bench's worst estimates (``worst_estimates``) as a sentence, if it has them."""
+    if "worst_estimates" not in d:
+        return []
+    return [f"\nThe controller's {metrics.describe_estimates(d['worst_estimates'])}."]
 
 
 def botp_time(d: dict[str, Any]) -> str:
@@ -736,7 +745,9 @@ def real_robots(d: dict[str, Any]) -> str:
         "The default robot, Upkie and TITA "
         "(`tests/data/*.toml`) and a 15 kg robot of another build, at 25, 50 and 75 % of each one's "
         f"reachable clearance range ({reach}; every robot also stands with a push of 1 N·s per "
-        "7.8 kg):\n\n" + _table(["robot", "share", "H (m)", "W-JBD", "BOTP", "BOTP trials to 0.5 %"], rows)
+        "7.8 kg):\n\n"
+        + _table(["robot", "share", "H (m)", "W-JBD", "BOTP", "BOTP trials to 0.5 %"], rows)
+        + "".join(_estimates(d))
     )
 
 

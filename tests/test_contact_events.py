@@ -17,7 +17,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pytest
 
+from tests.sensed import ScriptedEstimator, Sensed
 from wheeljump import kinematics, metrics, plans, reach, robot, sim
+from wheeljump.contact import ContactThresholds
 from wheeljump.controller import Controller, ControllerConfig, JumpPlan, State
 from wheeljump.errors import InputError
 from wheeljump.flight import StiffTuckFlight
@@ -29,6 +31,10 @@ SPEC = robot.DEFAULT_ROBOT
 DT = SPEC.sim.timestep
 CFG = ControllerConfig()
 DWELL = CFG.contact_dwell_time  # s
+THRESHOLDS = ContactThresholds.of(SPEC, CFG)  # N, a wheel's estimated force off / on the ground
+# s: an event is this late at most against the truth's contact change, from the estimated
+# forces (one period late; the touchdown's witness, the knee torque, a period more)
+EVENT_LAG = 3 * DT
 SQUAT = 0.2  # m, the mock robot's leg at the push start
 PUSH_AT = 0.3  # s
 
@@ -60,9 +66,9 @@ def snapshot(
     ``rate`` (m/s), its body moving up at ``vz`` (m/s), each wheel pressed with ``force`` (N)."""
     post = kinematics.inverse(SPEC, length)
     dq = rate / kinematics.dlength_dknee(SPEC, post.q_knee)
-    return State(
+    return Sensed(
         t=t,
-        base_vz=vz,
+        body_vz=vz,
         q_hip=(post.q_hip,) * 2,
         q_knee=(post.q_knee,) * 2,
         dq_knee=(dq,) * 2,
@@ -80,7 +86,7 @@ def pushing(script, standing=snapshot) -> tuple[Controller, list[tuple[float, in
     then pushing (a constant torque, the baseline's flight law) on the snapshots ``script(t)``
     until PUSH_AT + 0.1 s; the controller and its (t, phase) after each step."""
     plan = JumpPlan(SQUAT, SQUAT, SQUAT, Hold(), flight=StiffTuckFlight(), config=CFG)
-    ctrl = Controller(SPEC, replace(CFG, stance_length=SQUAT))
+    ctrl = Controller(SPEC, replace(CFG, stance_length=SQUAT), ScriptedEstimator())
     for t in steps(0.0, PUSH_AT):
         ctrl.step(standing(t))
     ctrl.start_push(plan, script(PUSH_AT))
@@ -135,7 +141,7 @@ def test_a_light_touch_within_the_dwell_does_not_withdraw_the_lift_off():
     """A wheel brushing the ground (between the lift-off and the touchdown forces) leaves the
     lift-off as it was."""
     t_off = PUSH_AT + 0.05
-    brush = (CFG.liftoff_force + CFG.touchdown_force) / 2
+    brush = (THRESHOLDS.liftoff + THRESHOLDS.touchdown) / 2
 
     def script(t):
         force = 80.0 if t < t_off - 1e-9 else brush if abs(t - t_off - 2 * DT) < 1e-9 else 0.0
@@ -182,7 +188,7 @@ def flying(vz: float, t_touch: float) -> tuple[Controller, list[tuple[float, int
     """A controller in the baseline's flight from t = 0 (tucked at SQUAT, the body moving up at
     ``vz`` m/s), a wheel pressed from ``t_touch`` on; (t, phase) after each step."""
     plan = JumpPlan(SQUAT, SQUAT, SQUAT, Hold(), flight=StiffTuckFlight(), config=CFG)
-    ctrl = Controller(SPEC, replace(CFG, stance_length=SQUAT))
+    ctrl = Controller(SPEC, replace(CFG, stance_length=SQUAT), ScriptedEstimator())
     ctrl.start_push(plan, snapshot(0.0, force=0.0))
     ctrl.events["liftoff"], ctrl.phase = 0.0, FLIGHT
     plan.flight.start(ctrl, snapshot(0.0, force=0.0), SQUAT, 0.0, 0.0)
@@ -193,9 +199,24 @@ def flying(vz: float, t_touch: float) -> tuple[Controller, list[tuple[float, int
     return ctrl, seen
 
 
-def test_a_wheel_on_the_ground_while_the_body_comes_down_is_the_touchdown_at_once():
+def test_a_wheel_on_the_ground_while_the_body_comes_down_is_the_touchdown_at_the_next_estimate():
+    """The touchdown is the wheel's first instant on the ground, the landing starts as soon as the
+    next estimate still has it there."""
     ctrl, seen = flying(-1.0, 0.2)
-    assert first(seen, LANDING) == pytest.approx(0.2) == ctrl.events["touchdown"]
+    assert ctrl.events["touchdown"] == pytest.approx(0.2)
+    assert first(seen, LANDING) == pytest.approx(0.2 + CFG.touchdown_confirm_time)
+
+
+def test_one_estimate_of_a_wheel_on_the_ground_is_no_touchdown():
+    plan = JumpPlan(SQUAT, SQUAT, SQUAT, Hold(), flight=StiffTuckFlight(), config=CFG)
+    ctrl = Controller(SPEC, replace(CFG, stance_length=SQUAT), ScriptedEstimator())
+    ctrl.start_push(plan, snapshot(0.0, force=0.0))
+    ctrl.events["liftoff"], ctrl.phase = 0.0, FLIGHT
+    plan.flight.start(ctrl, snapshot(0.0, force=0.0), SQUAT, 0.0, 0.0)
+    for t in steps(DT, 0.3):
+        spike = abs(t - 0.2) < 1e-9
+        ctrl.step(snapshot(t, vz=-1.0, force=80.0 if spike else 0.0))
+    assert ctrl.phase == FLIGHT and "touchdown" not in ctrl.events
 
 
 def test_a_touchdown_with_the_body_not_coming_down_waits_for_the_dwell_and_keeps_its_instant():
@@ -234,37 +255,42 @@ def lifted_jump(start: float, end: float, share: float) -> Trajectory:
 
 
 def test_a_clean_jumps_events_are_the_first_instants_of_its_contact_changes():
-    """No event moves by the dwell: the lift-off is the first step read with both wheels off
-    the ground, the touchdown the first read with a wheel on it (a row's forces are read at
-    its period's start, one timestep before its time)."""
+    """No event moves by the dwell: the lift-off and the touchdown are within EVENT_LAG of the
+    first read with both wheels off the ground and with a wheel on it in the truth (a row's
+    forces are read at its period's start, one timestep before its time), from the
+    estimated forces alone."""
     tr = sim.jump(SPEC, WJBD)
     read = tr.time - tr.timestep
     after_push = read >= tr.events["push_start"] - 1e-9
-    off = np.max(tr.ground_force, axis=1) < CFG.liftoff_force
-    assert tr.events["liftoff"] == pytest.approx(read[np.flatnonzero(off & after_push)[0]])
-    on = np.max(tr.ground_force, axis=1) > CFG.touchdown_force
+    off = np.max(tr.ground_force, axis=1) <= 0.0
+    lag = tr.events["liftoff"] - read[np.flatnonzero(off & after_push)[0]]
+    assert -1e-9 <= lag <= EVENT_LAG
     after_apex = read >= tr.events["apex"] - 1e-9
-    assert tr.events["touchdown"] == pytest.approx(read[np.flatnonzero(on & after_apex)[0]])
+    lag = tr.events["touchdown"] - read[np.flatnonzero(~off & after_apex)[0]]
+    assert -1e-9 <= lag <= EVENT_LAG
     assert "hop" not in tr.events and metrics.squat_hop(tr) is None
 
 
 @pytest.mark.parametrize(
     "start, end, share",
-    [(0.60, 0.62, 1.8), (0.664, 0.694, 1.5)],
+    [(0.60, 0.62, 1.8), (0.684, 0.714, 1.5)],
     ids=["in the squat", "over the push time"],
 )
 def test_a_hop_before_the_push_is_the_jumps_failure_and_no_push_follows(start, end, share):
     """The body pulled up in the squat lifts the wheels: the controller's hop event is the
-    first step read off the ground, no push starts (not even with the wheels off the ground
-    at the push time, the brief's failure), the episode ends at the first step from the push
-    time with a wheel back on the ground, and the metrics give the hop as the failure."""
+    first step its estimate reads off the ground, no push starts (not even with the wheels off
+    the ground at the push time, the brief's failure), the episode ends at the first step from
+    the push time with a wheel back on the ground, and the metrics give the hop as the failure.
+
+    The pull takes the load off the knees at once, while the wheels still rest on the ground
+    with less than the lift-off threshold for a few tens of ms: the estimate, whose witness is
+    the knees' load, calls the hop before the truth's last touch ends."""
     tr = lifted_jump(start, end, share)
     if end > T_PUSH - 0.01:  # off the ground at the push time, the hop not yet confirmed
         at_push = int(np.argmin(np.abs(tr.time - tr.timestep - T_PUSH)))
-        assert max(tr.ground_force[at_push]) < CFG.liftoff_force
         assert tr.events["hop"] > T_PUSH - DWELL
     hop = metrics.squat_hop(tr)
-    assert hop is not None and hop.time == pytest.approx(tr.events["hop"])
+    assert hop is not None and start < tr.events["hop"] <= hop.time + EVENT_LAG
     assert start < hop.time < end + 0.02 and hop.height > 1e-3 and hop.duration >= DWELL
     assert "push_start" not in tr.events and "liftoff" not in tr.events
     assert set(np.unique(tr.phase)) == {STANCE}

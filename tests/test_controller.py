@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 
 import pytest
 
+from tests.sensed import ScriptedEstimator, Sensed
 from wheeljump import kinematics, laws, leg_range, plans, profiles, robot
 from wheeljump.controller import Controller, ControllerConfig, JumpPlan, State
 from wheeljump.drive import Drives
@@ -51,7 +52,7 @@ class MockPlant:
     def state(self, t: float) -> State:
         qh, qk = self.post.q_hip, self.post.q_knee + self.knee_offset
         f = self.force(t)
-        return State(t=t, base_vz=self.vz(t), q_hip=(qh, qh), q_knee=(qk, qk), wheel_force=(f, f))
+        return Sensed(t=t, body_vz=self.vz(t), q_hip=(qh, qh), q_knee=(qk, qk), wheel_force=(f, f))
 
 
 def drives() -> Drives:
@@ -99,7 +100,7 @@ def test_plans_pick_their_laws_and_carry_their_config():
 
 # ---------------------------------------------------------------- stance
 def test_standing_still_on_the_posture_carries_the_weight_with_the_knees_only():
-    ctrl = Controller(SPEC)
+    ctrl = Controller(SPEC, estimator=ScriptedEstimator())
     plant = MockPlant(leg_range.stance_length(SPEC))
     tau = torques(ctrl, plant.state(0.0))
     qk = plant.post.q_knee
@@ -118,7 +119,7 @@ def test_a_forward_pitch_drives_both_wheels_the_same_way_and_a_backward_one_the_
     post = kinematics.inverse(SPEC, 0.3)
     out = []
     for pitch in (0.05, -0.05):
-        ctrl = Controller(SPEC)
+        ctrl = Controller(SPEC, estimator=ScriptedEstimator())
         st = State(pitch=pitch, q_hip=(post.q_hip,) * 2, q_knee=(post.q_knee,) * 2)
         out.append(torques(ctrl, st))
     fwd, back = out
@@ -127,7 +128,7 @@ def test_a_forward_pitch_drives_both_wheels_the_same_way_and_a_backward_one_the_
 
 
 def test_knee_torques_are_clamped_to_the_limit():
-    ctrl = Controller(SPEC)
+    ctrl = Controller(SPEC, estimator=ScriptedEstimator())
     plant = MockPlant(0.3, knee_offset=-0.5)  # far off the posture: the PD asks for more
     tau = torques(ctrl, plant.state(0.0))
     assert abs(tau[1]) == SPEC.actuators.knee_torque_limit
@@ -139,7 +140,7 @@ def test_smooth_plans_slew_limit_the_knee_command_and_baselines_step(smooth):
     lim = SPEC.actuators.knee_torque_limit
     flight = laws.SmoothTuckFlight() if smooth else laws.StiffTuckFlight()
     plan = JumpPlan(0.2, 0.2, 0.2, Step(lim), flight=flight, config=plans.smooth_config())
-    ctrl = Controller(SPEC, plan.config)
+    ctrl = Controller(SPEC, plan.config, ScriptedEstimator())
     plant = MockPlant(leg_range.stance_length(SPEC))  # on the stance reference
     drv = drives()
     torques(ctrl, plant.state(0.0), drv)
@@ -163,7 +164,7 @@ def push_then_fly(plan: JumpPlan, v_cut: float, az: float = 20.0):
     """Push from t = 0.5 s with the body speeding up at ``az`` (m/s^2) until lift-off, then
     ballistic; the wheels touch down when the body is back at its lift-off height. The robot
     stands at the squat posture before (its stance length)."""
-    ctrl = Controller(SPEC, replace(plan.config, stance_length=plan.squat_length))
+    ctrl = Controller(SPEC, replace(plan.config, stance_length=plan.squat_length), ScriptedEstimator())
     t_push = 0.5
     box = {}
 
@@ -250,7 +251,7 @@ def test_flight_knees_carry_no_weight():
     """At the end of the tuck, on the reference posture and still: no knee torque (the
     baseline's gravity feed-forward is dropped; the smooth law's acceleration is zero)."""
     for plan in (plans.velocity_plan(SPEC, 0.3), plans.botp_plan(SPEC, SMOOTH)):
-        ctrl = Controller(SPEC, plan.config)
+        ctrl = Controller(SPEC, plan.config, ScriptedEstimator())
         plant = MockPlant(plan.squat_length, vz=lambda t: 1.0, force=lambda t: 0.0)
         ctrl.start_push(plan, plant.state(0.0))
         ctrl.events["liftoff"] = 0.0
@@ -262,7 +263,7 @@ def test_flight_knees_carry_no_weight():
 
 
 def test_a_controller_starts_in_stance_with_every_attribute_declared():
-    ctrl = Controller(SPEC)
+    ctrl = Controller(SPEC, estimator=ScriptedEstimator())
     assert ctrl.phase == STANCE and ctrl.plan is None and ctrl.events == {}
     before = set(vars(ctrl))
     plan = plans.botp_plan(SPEC, SMOOTH)
@@ -272,7 +273,7 @@ def test_a_controller_starts_in_stance_with_every_attribute_declared():
 
 def test_tuck_time_of_the_plan_wins_over_the_config():
     plan = replace(plans.velocity_plan(SPEC, 0.3), tuck_time=0.123)
-    ctrl = Controller(SPEC)
+    ctrl = Controller(SPEC, estimator=ScriptedEstimator())
     assert ctrl.tuck_time == ControllerConfig().tuck_time
     ctrl.start_push(plan, MockPlant(0.2).state(0.0))
     assert ctrl.tuck_time == 0.123

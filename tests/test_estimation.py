@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-from wheeljump.controller import State
 from wheeljump.estimation import ApexEstimate, PushMomentum, WeightEstimate
 from wheeljump.robot import RobotSpec
 
@@ -19,12 +18,12 @@ def _flight(k: float, v_com0: float, rates: np.ndarray, noise: float = 0.0, seed
     rng = np.random.default_rng(seed)
     est = ApexEstimate(SPEC)
     length = 0.30  # m
-    est.add(State(t=0.0), length, 0.0, on_ground=True)  # the last step on the ground
+    est.add(0.0, 0.0, length, 0.0, on_ground=True)  # the last step on the ground
     for i, rate in enumerate(rates, start=1):
         t = i * DT
         vz = v_com0 - G * t + k * rate + noise * rng.standard_normal()
         length += rate * DT
-        est.add(State(t=t, base_vz=vz), length, rate, on_ground=False)
+        est.add(t, vz, length, rate, on_ground=False)
     return est
 
 
@@ -68,7 +67,7 @@ def test_a_deeper_tuck_lifts_the_wheels_by_the_measured_share_of_the_com_change(
 
 def test_no_airborne_step_no_estimate():
     est = ApexEstimate(SPEC)
-    est.add(State(t=0.0, base_vz=1.0), 0.3, 1.0, on_ground=True)
+    est.add(0.0, 1.0, 0.3, 1.0, on_ground=True)
     assert est.fit() is None and est.wheel_apex(0.0, lambda t: t) is None
 
 
@@ -82,7 +81,7 @@ def test_the_weight_is_the_mean_ground_force_of_a_stance_from_rest_to_rest():
     acc = -0.1 * (60 * u - 180 * u**2 + 120 * u**3) / 0.5**2 * ((t >= 0.2) & (t <= 0.7))  # m/s^2
     for a in acc:
         force = mass * (G + a)
-        est.add(State(wheel_force=(0.5 * force, 0.5 * force)), DT)
+        est.add(force, DT)
     assert abs(acc).max() > 0.5  # a real squat, not a rest
     assert est.ratio() == pytest.approx(1.15, rel=1e-3)
 
@@ -96,7 +95,7 @@ def test_the_push_momentum_is_the_ground_impulse_over_the_mass():
     est = PushMomentum(weight, G)
     force = 3.0 * weight  # N on the ground: the CoM accelerates at 2 g
     for _ in range(100):
-        predicted = est.step(State(wheel_force=(0.5 * force, 0.5 * force)), DT, lead=0.003)
+        predicted = est.step(force, DT, lead=0.003)
     assert est.acceleration == pytest.approx(2.0 * G)
     assert est.speed == pytest.approx(2.0 * G * 100 * DT)
     assert predicted == pytest.approx(2.0 * G * (99 * DT + 0.003))  # the last step's start, 3 ms on

@@ -32,8 +32,9 @@ def test_phases_follow_in_order_and_detection_matches_contact(jump_03):
     firsts = [int(np.flatnonzero(ph == p)[0]) for p in (PUSH, FLIGHT, LANDING)]
     assert firsts == sorted(firsts)
     td = firsts[2]
-    assert tr.ground_force[td].max() > 5.0  # touchdown detected on a loaded wheel
-    assert tr.ground_force[td - 1].max() <= 5.0
+    assert tr.ground_force[td].max() > 5.0  # touchdown detected on a loaded wheel ...
+    loaded = np.flatnonzero(tr.ground_force[firsts[1] :].max(axis=1) > 5.0)[0] + firsts[1]
+    assert td - 3 <= loaded <= td  # ... within 3 control periods of its first loaded read
     assert tr.wheel_bottom[td - 5 : td + 1].min() < 0.002  # wheel at the floor, m
     fl = np.flatnonzero(ph == FLIGHT)
     assert tr.wheel_bottom[fl].min(axis=1).max() > 0.2  # really airborne
@@ -107,7 +108,7 @@ SEARCHED_04 = {
     "profile": "sigmoid",
     "shape": {"steepness": 4.5299},
     "squat_length": 0.15547,
-    "takeoff_speed": 2.2997,
+    "takeoff_speed": 2.314,  # m/s, set to clear 0.4 m on the estimates (BOTP's was 2.2997)
     "tuck_length": 0.1,
     "tuck_time": 0.22962,
 }
@@ -117,7 +118,7 @@ SEARCHED_03 = {
     "profile": "sigmoid",
     "shape": {"steepness": 9.0485},
     "squat_length": 0.19335,
-    "takeoff_speed": 1.76847,  # m/s, set to clear 0.3 m (BOTP's was 1.75237 before the hips' rate)
+    "takeoff_speed": 1.7717,  # m/s, set to clear 0.3 m on the estimates (BOTP's was 1.75237)
     "tuck_length": 0.15056,
     "tuck_time": 0.22866,
 }
@@ -173,7 +174,8 @@ def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_w
     stays) leaves a tenth of its error; more or less knee damping (a lag the drive's PD takes
     out in time, and the later trims see less of) under a third. The nominal robot's trims,
     recorded with the same carry, hit their targets: its jump is the same to a micrometre
-    per metre."""
+    per metre. Damping's share left is larger on the estimated signals than it was on the true
+    ones (under a third then)."""
     from wheeljump.botp._objective import evaluate
 
     spec = spec_2ms()
@@ -190,12 +192,12 @@ def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_w
     carried = evaluate(spec, 0.3, carried).params  # its own targets, with the carry
     e_carried = error(carried)
     assert abs(e_carried - e_plain) < 1e-6
-    for friction, damping, most in ((0.3, 1.0, 0.15), (0.6, 1.0, 0.15), (0.0, 2.0, 0.3), (0.0, 0.5, 0.3)):
+    for friction, damping, most in ((0.3, 1.0, 0.15), (0.6, 1.0, 0.15), (0.0, 2.0, 0.6), (0.0, 0.5, 0.75)):
         e0 = error(plain, friction, damping) - e_plain  # N·m added, damping factor
         e1 = error(carried, friction, damping) - e_carried
         assert abs(e0) > 0.003 and abs(e1) < most * abs(e0), (friction, damping)
-    # measured: friction +0.3 / +0.6 N·m: -0.36 / -0.77 % -> -0.03 / -0.06 %;
-    # damping x2 / x0.5: -1.10 / +0.50 % -> +0.25 / -0.13 %
+    # measured: friction +0.3 / +0.6 N·m: -0.31 / -0.68 % -> -0.02 / -0.05 %;
+    # damping x2 / x0.5: -0.89 / +0.36 % -> +0.40 / -0.23 %
 
 
 def test_the_flight_measures_the_links_in_the_push_on_robots_with_other_link_lengths():
@@ -226,7 +228,7 @@ def test_the_flight_measures_the_links_in_the_push_on_robots_with_other_link_len
         assert abs(e_measured) < 0.006, (thigh, calf)
         if thigh == calf:  # the leg's whole stroke scaled: the rate ratio's own case
             assert abs(e_plain) > 0.008 and abs(e_measured) < 0.25 * abs(e_plain), (thigh, calf)
-    # measured: +2.65 / -2.19 / +0.23 / +0.10 % -> +0.59 / -0.51 / -0.23 / +0.01 %
+    # measured: +2.47 / -1.58 / +0.12 / +0.05 % -> +0.27 / -0.04 / -0.40 / -0.08 %
 
 
 def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
@@ -234,7 +236,9 @@ def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
     plan's body speed it carries less momentum, and its tuck is already the deepest (the trim
     cannot lift it): cut on the body's speed it jumps 21 % low. Cut on the momentum (the
     ground's impulse over the weight measured standing, per unit of body speed, against the
-    nominal robot's) it misses by 2.7 %; on the nominal robot the cut is the same."""
+    nominal robot's) it misses by 8.2 %; on the nominal robot the cut is the same. (With the
+    wheels' force sensors it missed by 2.7 %; the momentum from the IMU and the encoders holds
+    the weight the knees measure standing, but the spec's masses below the knees.)"""
     from wheeljump import botp
     from wheeljump import robustness as rb
 
@@ -256,8 +260,8 @@ def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
         sim.jump(spec, plans.botp_plan(spec, com_cut), plant=plant, disturbance=dist), 0.4
     )
     assert e_body.height_error < -0.15
-    # measured: -21.3 % and -2.7 % (what is left: among others, its heavy legs lift less in the tuck)
-    assert abs(e_com.height_error) < 0.2 * abs(e_body.height_error) and e_com.landed
+    # measured: -20.8 % and -8.2 %
+    assert abs(e_com.height_error) < 0.45 * abs(e_body.height_error) and e_com.landed
 
 
 def test_a_jump_that_falls_exits_3_with_one_line():

@@ -56,6 +56,7 @@ LAYERS: list[tuple[str, list[str]]] = [
             "joint_gains",
             "laws",
             "flight",
+            "contact",
             "landing",
             "landing_paths",
             "push_off",

@@ -1,5 +1,7 @@
 """Jump metrics of a hand-made trajectory whose answers are known (no simulation)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -212,3 +214,32 @@ def test_landing_figures_count_bounces_and_the_stroke():
     bounces, stroke = metrics.landing_figures(Trajectory(**cols), 1)
     assert bounces == 2  # both wheels down, then one up (step 3) and both up (step 6)
     assert stroke == pytest.approx(0.38 - 0.32)  # m of body-over-wheel compression
+
+
+def test_the_estimates_errors_are_against_the_truths_contact_changes():
+    """The truth's lift-off is read at I_LIFT's period start, one timestep before its time;
+    events 2 ms after it and 1 ms before the landing contact's read, and a vertical-speed
+    estimate 1 % low at the truth's lift-off."""
+    tr = _trajectory()
+    read = tr.time - tr.timestep
+    tr.events["liftoff"], tr.events["touchdown"] = read[I_LIFT] + 2 * DT, read[I_TOUCH] - DT
+    tr.body_vz_estimate[I_LIFT] = 0.99 * TAKEOFF_SPEED
+    m = metrics.jump_metrics(tr, desired_height=0.25)
+    assert m.liftoff_detection_delay == pytest.approx(2 * DT, abs=1e-12)
+    assert m.touchdown_detection_delay == pytest.approx(-DT, abs=1e-12)
+    assert m.takeoff_speed_estimate_error == pytest.approx(-0.01, abs=1e-12)
+    worst = metrics.worst_estimates([m.as_dict(), {**m.as_dict(), "liftoff_detection_delay": -0.004}])
+    assert worst == pytest.approx(
+        {
+            "jumps": 2,
+            "liftoff_detection_delay": -0.004,
+            "touchdown_detection_delay": -DT,
+            "takeoff_speed_estimate_error": -0.01,
+        }
+    )
+    assert metrics.describe_estimates(worst) == (
+        "estimates, worst of 2 jumps: lift-off -4.0 ms and touchdown -1.0 ms after the truth, "
+        "vertical speed at lift-off -1.00 %"
+    )
+    none = metrics.jump_metrics(_trajectory(events={}), desired_height=0.25)
+    assert math.isnan(none.liftoff_detection_delay) and math.isnan(none.touchdown_detection_delay)

@@ -43,7 +43,7 @@ def test_a_reset_puts_the_wheels_on_the_floor_upright_at_rest(length):
     assert plant.time == 0.0
     assert max(abs(b) for b in plant.wheel_bottoms()) < ON_THE_FLOOR
     st = plant.read()
-    assert st.pitch == pytest.approx(0.0, abs=1e-12) and st.base_vz == 0.0
+    assert st.pitch == pytest.approx(0.0, abs=1e-12) and plant.sensors.base_vz == 0.0
     assert kinematics.leg_length(SPEC, st.q_knee[0]) == pytest.approx(length, abs=1e-9)
 
 
@@ -87,8 +87,9 @@ class PointMass:
 
     def reset(self, length: float, held: robot.RobotSpec | None = None) -> None:
         post = kinematics.inverse(held or self.spec, length)
-        half_weight = 0.5 * self.spec.total_mass * self.spec.gravity
-        self.state = State(q_hip=(post.q_hip,) * 2, q_knee=(post.q_knee,) * 2, wheel_force=(half_weight,) * 2)
+        # the accelerometer of a body at rest on the floor: +g up
+        standing = (0.0, 0.0, self.spec.gravity)
+        self.state = State(q_hip=(post.q_hip,) * 2, q_knee=(post.q_knee,) * 2, imu_acceleration=standing)
         self.time, self.x, self.vx, self.force = 0.0, 0.0, 0.0, 0.0
 
     def read(self) -> State:
@@ -104,7 +105,9 @@ class PointMass:
     def step(self) -> None:
         hip_l, knee_l, _, hip_r, knee_r, _ = (c.position for c in self.commands)
         self.state.q_hip, self.state.q_knee = (hip_l, hip_r), (knee_l, knee_r)
-        self.vx += self.force / self.spec.total_mass * self.timestep
+        ax = self.force / self.spec.total_mass  # m/s^2
+        self.state.imu_acceleration = (ax, 0.0, self.spec.gravity)
+        self.vx += ax * self.timestep
         self.x += self.vx * self.timestep
         self.time += self.timestep
 
@@ -116,7 +119,8 @@ class PointMass:
         # time, body height, vz, x, pitch, wheel bottoms, axle x, hip, knee, knee speed,
         # knee command, knee, hip and wheel torques, ground force, scene force
         row = (self.time, 0.0, 0.0, self.x, 0.0, zeros, (self.x,) * 2, st.q_hip, st.q_knee, zeros)
-        return new_truth((*row, zeros, zeros, zeros, zeros, st.wheel_force, 0.0))
+        half_weight = 0.5 * self.spec.total_mass * self.spec.gravity  # N
+        return new_truth((*row, zeros, zeros, zeros, zeros, (half_weight,) * 2, 0.0))
 
 
 def test_the_loop_drives_any_plant_with_the_real_controller():

@@ -89,7 +89,7 @@ def test_samples_stay_within_the_ranges():
         assert plant.delay_steps in (0, 1, 2) and dist.motor_delay_steps == 0  # the plant's drives
         assert plant.actuators.torque_time_constant == 0.0
         assert 0.0 <= dist.pitch_rate_noise <= pert.pitch_rate_noise[1]
-        assert 0.0 <= dist.base_vz_noise <= pert.base_vz_noise[1]
+        assert 0.0 <= dist.accelerometer_noise <= pert.accelerometer_noise[1]
         assert plant.body.size == n.body.size and plant.sim == n.sim  # untouched
 
 
@@ -97,7 +97,7 @@ def test_scale_zero_is_the_nominal_robot_and_scale_widens_the_ranges():
     zero = rb.Perturbation().scaled(0.0)
     for plant, dist in rb.robots(SPEC, zero, 3, seed=1):
         assert plant == SPEC
-        assert (dist.motor_delay_steps, dist.pitch_rate_noise, dist.base_vz_noise) == (0, 0, 0)
+        assert (dist.motor_delay_steps, dist.pitch_rate_noise, dist.accelerometer_noise) == (0, 0, 0)
     wide = rb.Perturbation().scaled(0.4)
     assert wide.body_mass == pytest.approx((-0.4, 0.4))
     assert wide.knee_damping == pytest.approx((0.25, 4.0))  # a factor: squared
@@ -225,7 +225,7 @@ def test_replay_in_a_process_pool_matches_in_process():
         ("wheel_mass = [0, 0.1]", r"unknown perturbation 'wheel_mass'; valid: body_mass, leg_mass"),
         ("motor_delay = 'long'", r"motor_delay \(added, s\) must be \[low, high\] or one number"),
         ("motor_delay = [0, 0.001, 0.002]", r"must be \[low, high\]"),
-        ("base_vz_noise = [-0.1, 0.0]", r"base_vz_noise \(absolute, m/s\) must lie within"),
+        ("accelerometer_noise = [-0.1, 0.0]", r"accelerometer_noise \(absolute, m/s\^2\) must lie within"),
         ("link_length = [nan, 0.01]", r"must be finite"),
         ("knee_damping = [0.5, 2.0", r"is not valid TOML"),
     ],
@@ -240,9 +240,9 @@ def test_bad_toml_ranges_are_one_line_input_errors(tmp_path, text, message):
 
 def test_toml_ranges_are_read_and_a_number_fixes_a_value(tmp_path):
     f = tmp_path / "pert.toml"
-    f.write_text("knee_damping = [0.8, 1.25]\nbase_vz_noise = 0\n")
+    f.write_text("knee_damping = [0.8, 1.25]\naccelerometer_noise = 0\n")
     p = rb.load(f)
-    assert p.knee_damping == (0.8, 1.25) and p.base_vz_noise == (0.0, 0.0)
+    assert p.knee_damping == (0.8, 1.25) and p.accelerometer_noise == (0.0, 0.0)
     assert p.body_mass == rb.Perturbation().body_mass
     with pytest.raises(InputError, match="not found"):
         rb.load(tmp_path / "missing.toml")

@@ -5,14 +5,19 @@ from dataclasses import dataclass, field
 
 import pytest
 
+from tests.sensed import ScriptedEstimator, Sensed
 from wheeljump import plans, robot
+from wheeljump.contact import ContactThresholds
 from wheeljump.controller import ControllerConfig, State
 from wheeljump.sequencer import JumpSequencer, JumpTiming
+from wheeljump.state_estimation import Estimate
 from wheeljump.trajectory import FLIGHT, LANDING, PUSH, STANCE
 
 SPEC = robot.RobotSpec()
 CFG = ControllerConfig()
 PLAN = plans.velocity_plan(SPEC, 0.3)
+THRESHOLDS = ContactThresholds.of(SPEC, CFG)  # N
+LOADED = 2 * THRESHOLDS.touchdown  # N, a wheel well on the ground
 DT = 0.001
 T_PUSH = CFG.settle_time + CFG.squat_time + CFG.hold_time  # s
 
@@ -22,6 +27,8 @@ class FakeController:
     """Records what the sequencer asks; its phase and events are set by the test."""
 
     cfg: ControllerConfig = CFG
+    thresholds: ContactThresholds = THRESHOLDS
+    estimator: ScriptedEstimator = field(default_factory=ScriptedEstimator)
     phase: int = STANCE
     events: dict = field(default_factory=dict)
     calls: list = field(default_factory=list)
@@ -34,16 +41,26 @@ class FakeController:
         self.phase = PUSH
         self.events["push_start"] = st.t
 
+    @property
+    def estimate(self) -> Estimate:
+        return self.estimator.estimate
 
-def calm(t: float, pitch: float = 0.0, force: float = 40.0) -> State:
-    return State(t=t, pitch=pitch, wheel_force=(force, force))
+
+def calm(t: float, pitch: float = 0.0, force: float = LOADED) -> State:
+    return Sensed(t=t, pitch=pitch, wheel_force=(force, force))
+
+
+def sensed(c: FakeController, st: State) -> State:
+    """``st`` with ``c``'s estimate taken from it (the controller's last step)."""
+    c.estimator.update(st)
+    return st
 
 
 def run_until(seq, c, t0, t1, state=calm):
     """Call the sequencer each step in [t0, t1); the time it ended the episode, or None."""
     for k in range(int(round((t1 - t0) / DT))):
         t = t0 + k * DT
-        if seq(c, state(t)):
+        if seq(c, sensed(c, state(t))):
             return t
     return None
 
@@ -61,13 +78,13 @@ def test_squat_at_settle_time_then_push_after_the_squat_and_hold():
 def test_the_push_starts_within_the_time_tolerance_once_and_only_in_stance():
     seq, c = JumpSequencer(PLAN, CFG), FakeController()
     tol = JumpTiming().time_tolerance
-    seq(c, calm(T_PUSH - 10 * tol))
+    seq(c, sensed(c, calm(T_PUSH - 10 * tol)))
     assert [k for k, *_ in c.calls] == ["set_height"]
-    seq(c, calm(T_PUSH - 0.5 * tol))  # a clock a hair short of the push time still pushes
-    seq(c, calm(T_PUSH + DT))
+    seq(c, sensed(c, calm(T_PUSH - 0.5 * tol)))  # a clock a hair short of the push time still pushes
+    seq(c, sensed(c, calm(T_PUSH + DT)))
     assert [k for k, *_ in c.calls] == ["set_height", "start_push"]
     c2 = FakeController(phase=FLIGHT)
-    JumpSequencer(PLAN, CFG)(c2, calm(T_PUSH))
+    JumpSequencer(PLAN, CFG)(c2, sensed(c2, calm(T_PUSH)))
     assert "push_start" not in c2.events
 
 
@@ -91,15 +108,20 @@ def test_landed_after_calm_for_balanced_for_and_the_episode_ends_then():
     assert end == pytest.approx(c.events["landed"] + timing.settle_after_landed, abs=1e-9)
 
 
+def is_calm(seq: JumpSequencer, st: State) -> bool:
+    c = FakeController()
+    return seq.calm(c, sensed(c, st))
+
+
 def test_calm_needs_an_upright_still_body_on_both_loaded_wheels():
     seq = JumpSequencer(PLAN, CFG)
     tm = JumpTiming()
-    assert seq.calm(calm(0.0))
-    assert not seq.calm(calm(0.0, pitch=tm.calm_pitch))
-    assert not seq.calm(State(pitch_rate=-tm.calm_pitch_rate, wheel_force=(40.0, 40.0)))
-    assert not seq.calm(State(wheel_force=(40.0, CFG.touchdown_force)))
+    assert is_calm(seq, calm(0.0))
+    assert not is_calm(seq, calm(0.0, pitch=tm.calm_pitch))
+    assert not is_calm(seq, Sensed(pitch_rate=-tm.calm_pitch_rate, wheel_force=(LOADED, LOADED)))
+    assert not is_calm(seq, Sensed(wheel_force=(LOADED, THRESHOLDS.touchdown)))
     loose = JumpSequencer(PLAN, CFG, JumpTiming(calm_pitch=0.2))
-    assert loose.calm(calm(0.0, pitch=0.1))
+    assert is_calm(loose, calm(0.0, pitch=0.1))
 
 
 def test_a_wobble_restarts_the_calm_spell():

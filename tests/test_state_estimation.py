@@ -1,10 +1,11 @@
 """The estimators on a robot's own sensors: on synthetic readings, and against MuJoCo's truth
 over whole jumps (the default robot at 0.3 m, Upkie at 0.12 m, W-JBD).
 
-The jumps are run with the controller as it is (it reads the touch sensors); the estimators
-only watch the recorded :class:`State` sequence. Row ``k`` of a trajectory holds the
-sensors' read ``k`` (``body_vz``, ``ground_force``), so the estimate after read ``k`` is
-compared with row ``k``.
+The estimators here watch the recorded :class:`State` sequence of a jump its controller
+flew on the same estimators. Row ``k`` of a trajectory holds the truth of the sensors' read
+``k`` (``body_vz``, ``ground_force``), so the estimate after read ``k`` is compared with row
+``k``. The controller reads nothing else: its snapshot has no field of the truth, and a jump
+flies the same whatever the truth says.
 """
 
 from __future__ import annotations
@@ -118,7 +119,7 @@ def test_the_plant_reads_the_accelerometer_and_the_drives_torques(jump):
     hip = np.array([st.hip_torque for st in states[1:]])
     assert np.array_equal(knee, tr.knee_torque[:-1]) and np.array_equal(hip, tr.hip_torque[:-1])
     weight = spec.total_mass * spec.gravity
-    assert 0.3 * weight < se.leg_axial_force(spec, standing) < weight  # the knees hold the body
+    assert se.legs_ground_force(spec, standing) == pytest.approx(weight, rel=0.03)  # the legs hold it
 
 
 # --------------------------------------------------------------------------- synthetic readings
@@ -200,3 +201,54 @@ def test_contact_needs_the_dwell_and_keeps_its_state_between_the_thresholds():
     # A spike shorter than the dwell is not a touchdown
     feed(0.0, 10)
     assert not any(feed(1.0, 1) + feed(0.0, 10))
+
+
+def test_the_legs_static_force_tells_a_hand_from_the_ground():
+    """A robot held up by a hand: the IMU reads +g (the hand's force looks like the ground's),
+    but the drives hold only the legs' weight: their static ground force is nil. Standing on
+    the ground the ground's force is shared between the wheels as the legs hold it."""
+    post = kinematics.inverse(SPEC, 0.3)
+    est = se.StateEstimator(SPEC)
+    hip, knee = (-q for q in se.leg_weight_torques(SPEC, 0.0, post.q_hip, post.q_knee))  # N·m
+    st = State(q_hip=(post.q_hip,) * 2, q_knee=(post.q_knee,) * 2, imu_acceleration=(0.0, 0.0, SPEC.gravity))
+    for k in range(5):
+        st.t, st.hip_torque, st.knee_torque = k * DT, (hip, hip), (knee, knee)
+        estimate = est.update(st)
+    weight = SPEC.total_mass * SPEC.gravity
+    assert sum(estimate.wheel_force) == pytest.approx(weight)  # the momentum: as if standing
+    assert estimate.leg_loads == pytest.approx((0.0, 0.0), abs=1e-9)
+    st.knee_torque = (knee - 4.0, knee - 2.0)  # N·m: the left leg carries more
+    estimate = est.update(st)
+    assert sum(estimate.wheel_force) == pytest.approx(est.contact.ground_force)
+    assert estimate.wheel_force[0] > estimate.wheel_force[1] > 0.0
+
+
+# --------------------------------------------------------------------------- the controller's input
+SENSORS = {
+    "t", "pitch", "pitch_rate", "yaw", "yaw_rate", "q_hip", "dq_hip", "q_knee", "dq_knee",
+    "q_wheel", "dq_wheel", "imu_acceleration", "hip_torque", "knee_torque",
+}  # fmt: skip
+
+
+def test_the_controller_sees_only_what_a_robot_measures():
+    assert set(State.__dataclass_fields__) == SENSORS
+
+
+def test_a_jump_flies_the_same_whatever_the_truth_says():
+    """The MuJoCo plant's truth of the two signals a robot lacks replaced by nonsense at every
+    read: every command of the jump is the same."""
+    plan = planning.resolve(SPEC, 0.3, "wjbd")
+    honest = sim.jump(SPEC, plan)
+    plant = MujocoPlant(SPEC)
+    read, sensors = plant.read, plant.sensors
+
+    def lying_read() -> State:
+        st = read()
+        sensors.base_vz, sensors.wheel_force = -7.0, (1e4, 0.0)
+        return st
+
+    plant.read = lying_read
+    lied_to = sim.episode_on(plant, SPEC, JumpSequencer(plan, plan.config, JumpTiming(), None))
+    assert np.array_equal(lied_to.knee_torque_cmd, honest.knee_torque_cmd)
+    assert np.array_equal(lied_to.hip_torque, honest.hip_torque)
+    assert np.all(lied_to.ground_force[:, 0] == 1e4)  # the lie reached the truth's record

@@ -40,10 +40,15 @@ per unit of body speed (``JumpPlan.cut_share``) scales the body speed by this
 robot's over the nominal one's (:mod:`push_off`); the flight trims its tuck to the
 plan's nominal apex; the soft landing's stop carries the weight measured standing.
 
-Contact events (:class:`ContactEvents`): each step's wheel forces extend the wheels' contact
-spells (:class:`~wheeljump.flight.ContactSpells`), and the lift-off, the touchdown and a hop
-are read from them together with the leg's and the body's state, never from the forces of
-one instant alone:
+What the sensors do not give, the body's vertical speed and each wheel's ground force, the
+controller's estimator (:class:`~wheeljump.state_estimation.StateEstimator`) makes from them
+each step first; the laws read them as :attr:`Controller.estimate`, compared with the
+:class:`~wheeljump.contact.ContactThresholds` (the config's shares of the weight).
+
+Contact events (:class:`~wheeljump.contact.ContactEvents`): each step's estimated wheel forces
+extend the wheels' contact spells (:class:`~wheeljump.contact.ContactSpells`), and the
+lift-off, the touchdown and a hop are read from them together with the leg's and the body's
+state, never from the forces of one instant alone:
 
 - lift-off: the flight law calls it (:class:`~wheeljump.flight.TakeOff`: the wheels off the
   ground since an instant in the push, the body rising, the leg longer than at the push
@@ -54,8 +59,9 @@ one instant alone:
   the ground within it (a bounce in the push) withdraws the lift-off (its event removed) and
   the push goes on in that step, its profile where its time since the push start puts it.
   A clean take-off's wheels stay off far longer: its lift-off and its flight are unchanged.
-- touchdown: a wheel's force above ``touchdown_force`` while the body comes down onto it is
-  the touchdown at once (its instant; a bounce after it is the landing law's); after the
+- touchdown: a wheel's force above the touchdown threshold while the body comes down onto it is
+  the touchdown as soon as a second estimate confirms it (``touchdown_confirm_time``; its
+  instant the first's; a bounce after it is the landing law's); after the
   apex with the body not coming down, the force must stay above it for
   ``contact_dwell_time`` (the flight law flying on meanwhile), the touchdown being the
   spell's first instant since the apex.
@@ -70,18 +76,24 @@ negative knee torque.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from wheeljump import hip_design, joint_gains, robot_limits
 from wheeljump.commands import ACTUATORS, Commands, LawOutput, pack_commands
+from wheeljump.contact import ContactEvents, ContactThresholds, airborne
 from wheeljump.estimation import ApexEstimate, CommandTiming, LegLoad, WeightEstimate
-from wheeljump.flight import ContactSpells, airborne
 from wheeljump.jump_plan import ControllerConfig, JumpPlan, stance_of
 from wheeljump.leg_commands import LegCommands
 from wheeljump.postures import HeightTrajectory, posture_table
 from wheeljump.push_off import PushOff
 from wheeljump.robot import RobotSpec
 from wheeljump.sensors import State
+from wheeljump.state_estimation import Estimate, Estimator, StateEstimator
 from wheeljump.trajectory import FLIGHT, LANDING, PUSH, STANCE
 from wheeljump.wheel_balance import WheelBalance
+
+if TYPE_CHECKING:
+    pass
 
 
 class Controller:
@@ -92,10 +104,15 @@ class Controller:
     :class:`~wheeljump.laws.LawContext`.
     """
 
-    def __init__(self, spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> None:
+    def __init__(
+        self, spec: RobotSpec, cfg: ControllerConfig = ControllerConfig(), estimator: Estimator | None = None
+    ) -> None:
         robot_limits.check(spec)  # its drives carry it standing and hold it leaning
         cfg = hip_design.stabilised(spec, joint_gains.designed(spec, cfg))  # from the robot's inertia
         self.spec, self.cfg = spec, cfg
+        self.estimator = StateEstimator(spec) if estimator is None else estimator  # body vz, forces
+        self.estimate: Estimate = self.estimator.estimate
+        self.thresholds = ContactThresholds.of(spec, cfg)  # N, a wheel off / on the ground
         self.postures = posture_table(spec)
         self.wheels = WheelBalance(spec, cfg)
         self.load = LegLoad(spec)
@@ -122,7 +139,6 @@ class Controller:
         self.cut_share: float | None = None  # the push's momentum per unit of body speed (push_off)
         self._push = PushOff()  # the push-off law of the plan's profile
         self._apex_seen = False  # the apex passed: a wheel on the ground is the touchdown
-        self._both_down = False  # both wheels on the ground since the touchdown (a bounce after)
         self.contact = ContactEvents()  # the lift-off's confirmation, the touchdown, a hop
 
     # ---- commands -----------------------------------------------------------
@@ -133,10 +149,11 @@ class Controller:
     def start_push(self, plan: JumpPlan, state: State) -> None:
         """Begin the push-off of ``plan`` now (the robot should hold the squat posture)."""
         self.plan, self.phase, self.push_start = plan, PUSH, state.t
-        self._apex_seen = self._both_down = False
+        self._apex_seen = self.contact.both_down = False
         self.apex_estimate = ApexEstimate(self.spec)
         self.apex_estimate.nominal_ratio = plan.push_rate_ratio
         self.predicted_apex, self.apex_track, self.cut_share = None, [], None
+        self.estimator.weigh(self.weight.measured())
         self._push.start(self, state)
         self.events["push_start"] = state.t
 
@@ -162,17 +179,18 @@ class Controller:
         return cmds
 
     def _step(self, s: State) -> Commands:
-        az = self.timing.vertical_acceleration(s)
-        self.contact.update(self.cfg, s, self.phase, self.push_start, self.events)
+        est = self.estimate = self.estimator.update(s)
+        az = self.timing.vertical_acceleration(est.body_vz)
+        self.contact.update(self, s, self.phase, self.push_start, self.events)
         if self.phase == STANCE:
             if self.plan is None:
-                self.weight.add(s, self.dt)
+                self.weight.add(est.legs_load, self.dt)
             if not self.wheels.anchored:  # the position reference at the first step's axle
                 self.wheels.anchor(s)
             length, rate = self.height.at(self.reference(s.t))
             return self.stance(s, length, rate, self.cfg.knee_kp, self.cfg.knee_kd)
         if self.phase in (PUSH, FLIGHT):
-            self.apex_estimate.add(s, self.leg_length(s), self.leg_rate(s), not airborne(self, s))
+            self.apex_estimate.add(s.t, est.body_vz, self.leg_length(s), self.leg_rate(s), not airborne(self))
         if self.phase == FLIGHT and self.contact.withdrawn(self.cfg, s):  # a bounce in the push
             self.phase = PUSH
             del self.events["liftoff"]
@@ -192,7 +210,7 @@ class Controller:
         plan = self.jump_plan
         out = self._apply(plan.flight.step(self, s))
         apex = self.events["apex"] if self._apex_seen else None  # s
-        t_touchdown = self.contact.touchdown(self.cfg, s, apex)
+        t_touchdown = self.contact.touchdown(self.cfg, s, self.estimate, apex)
         if t_touchdown is not None:
             if not self._apex_seen:  # a short fall: the ground came before the tuck ended
                 self._apex_seen = True
@@ -206,10 +224,7 @@ class Controller:
 
     def _landing(self, s: State) -> Commands:
         cmds = self._apply(self.jump_plan.landing.step(self, s)).commands
-        force = self.cfg.touchdown_force
-        if not self._both_down:  # the touchdown's first contacts, one wheel or both
-            self._both_down = s.wheel_force[0] > force and s.wheel_force[1] > force
-        elif airborne(self, s):  # a bounce: both wheels off the ground again after both were on it
+        if self.contact.bounced(self):
             # Balance torques in the air only spin the wheels, and their reaction pitches
             # the body over; the wheels keep the ground's speed instead, as in flight.
             cmds = pack_commands([cmds[0], cmds[3]], [cmds[1], cmds[4]], self.wheels.spin(s))
@@ -234,71 +249,11 @@ class Controller:
         return out
 
 
-TIME_TOLERANCE = 1e-9  # s: a spell this close to the dwell has lasted it (sums of control periods)
-
-
-def lasted(since: float | None, t: float, dwell: float) -> bool:
-    """A spell begun at ``since`` (s; None: no spell) has lasted ``dwell`` s by ``t`` (s)."""
-    return since is not None and t - since >= dwell - TIME_TOLERANCE
-
-
-class ContactEvents:
-    """The controller's reading of the wheels' contact (the module's text): their spells, the
-    lift-off it still confirms, the touchdown and a hop before the push."""
-
-    def __init__(self) -> None:
-        self.spells = ContactSpells()
-        self.unconfirmed: float | None = None  # s, a lift-off the wheels' forces still confirm
-
-    def update(self, cfg: ControllerConfig, s: State, phase: int, push_start: float, events: dict) -> None:
-        """Take the forces of ``s``; record the ``hop`` event in ``events`` (at its spell's first
-        instant) once the wheels have been off the ground for ``contact_dwell_time`` in a spell
-        begun before the push (or at its start, s)."""
-        self.spells.update(cfg, s)
-        since = self.spells.off_since
-        before = phase == STANCE or (phase == PUSH and since is not None and since <= push_start)
-        if before and "hop" not in events and lasted(since, s.t, cfg.contact_dwell_time):
-            events["hop"] = since
-
-    def lifted(self, cfg: ControllerConfig, s: State, t: float) -> None:
-        """A lift-off at ``t`` (s), called at ``s``: one at the first instant of the wheels' spell
-        off the ground is theirs, confirmed over the dwell (:meth:`withdrawn`) unless that has
-        passed already; the leg's is final."""
-        theirs = t == self.spells.off_since and not lasted(t, s.t, cfg.contact_dwell_time)
-        self.unconfirmed = t if theirs else None
-
-    def withdrawn(self, cfg: ControllerConfig, s: State) -> bool:
-        """Whether the unconfirmed lift-off is withdrawn at ``s``: a wheel back on the ground
-        (above ``touchdown_force``; a lighter touch only brushes it) within ``contact_dwell_time``
-        of it. Past the dwell it is confirmed."""
-        if self.unconfirmed is None:
-            return False
-        back = self.spells.on_since is not None
-        if back or lasted(self.unconfirmed, s.t, cfg.contact_dwell_time):
-            self.unconfirmed = None
-        return back
-
-    def touchdown(self, cfg: ControllerConfig, s: State, apex: float | None) -> float | None:
-        """The touchdown's time (s) if it is confirmed at ``s``, the apex passed at ``apex`` (s;
-        None: not yet), else None: a wheel on the ground while the body comes down (whatever
-        the tuck) at once, or once the apex passed for the dwell; not a strike just after
-        lift-off."""
-        on = self.spells.on_since
-        if on is None or (apex is None and s.base_vz >= 0.0):
-            return None
-        if s.base_vz < 0.0:  # the body comes down onto the wheel
-            return s.t
-        assert apex is not None
-        since = max(on, apex)
-        return since if lasted(since, s.t, cfg.contact_dwell_time) else None
-
-
 # ACTUATORS, Commands, ControllerConfig, JumpPlan and State live in commands,
 # jump_plan and sensors; they are imported here for the modules that still read them here.
 __all__ = [
     "ACTUATORS",
     "Commands",
-    "ContactEvents",
     "Controller",
     "ControllerConfig",
     "JumpPlan",

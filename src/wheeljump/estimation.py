@@ -100,13 +100,13 @@ class ApexEstimate:
         h = 1e-4  # m
         return float(self.com_height(length + h) - self.com_height(length - h)) / (2 * h)
 
-    def add(self, s: State, length: float, rate: float, on_ground: bool) -> None:
-        """One step: leg length ``length`` (m) extending at ``rate`` (m/s), a wheel on the
-        ground or not."""
+    def add(self, t: float, body_vz: float, length: float, rate: float, on_ground: bool) -> None:
+        """One step at ``t`` (s): the body rising at ``body_vz`` (m/s), leg length ``length``
+        (m) extending at ``rate`` (m/s), a wheel on the ground or not."""
         self.length = length
         if on_ground:
             if self._push_ratio is None and rate > self.min_push_rate:
-                self._push += (s.base_vz * rate, rate * rate)
+                self._push += (body_vz * rate, rate * rate)
             self.axle_height = self.spec.wheel.radius
             self._sums[:] = 0.0
             return
@@ -114,8 +114,8 @@ class ApexEstimate:
             self._push_ratio = float(self._push[0] / self._push[1])
             if self.nominal_ratio is not None:
                 self.rate_scale = self._push_ratio / self.nominal_ratio
-        self.axle_height += (s.base_vz - self.rate_scale * rate) * self.dt
-        y = s.base_vz + self.spec.gravity * s.t
+        self.axle_height += (body_vz - self.rate_scale * rate) * self.dt
+        y = body_vz + self.spec.gravity * t
         self._sums += (1.0, rate, y, rate * rate, rate * y, length)
 
     def fit(self) -> tuple[float, float] | None:
@@ -170,12 +170,14 @@ class ApexEstimate:
 class WeightEstimate:
     """The robot's weight as measured standing, against the spec's.
 
-    The wheels' ground force (the sensor :attr:`~wheeljump.sensors.State.wheel_force`)
-    summed over the stance before a push: over any interval that starts and ends at rest,
-    the ground's impulse is the weight's (the CoM's vertical momentum is back to zero), so
-    the mean force is the weight, whatever the squat and the balance did in between. A robot
-    heavier or lighter than its spec (a payload, a battery) then lands with the force its
-    own mass needs.
+    The legs' load (the knees' torques through the legs' Jacobian plus the spec's legs below
+    the knees, :attr:`~wheeljump.state_estimation.Estimate.legs_load`), what the wheels press
+    on the ground, summed over the stance before a push: over any interval that starts and
+    ends at rest the ground's impulse is the weight's (the CoM's vertical momentum is back to
+    zero), so the mean load is the weight, whatever the squat and the balance did in between.
+    The IMU alone cannot weigh the robot (its momentum balance holds the spec's masses). A
+    robot heavier or lighter than its spec (a payload, a battery) then lands with the force its
+    own mass needs, and its estimator weighs on it (``StateEstimator.weigh``).
     """
 
     def __init__(self, spec: RobotSpec) -> None:
@@ -183,9 +185,9 @@ class WeightEstimate:
         self._impulse = 0.0  # N·s
         self._time = 0.0  # s
 
-    def add(self, s: State, dt: float) -> None:
-        """Add one control step (``dt`` s) of standing."""
-        self._impulse += (s.wheel_force[0] + s.wheel_force[1]) * dt
+    def add(self, load: float, dt: float) -> None:
+        """Add one control step (``dt`` s) of standing with the legs holding ``load`` (N)."""
+        self._impulse += load * dt
         self._time += dt
 
     def ratio(self) -> float:
@@ -202,7 +204,7 @@ class WeightEstimate:
 class PushMomentum:
     """The CoM's vertical speed in the push, from the ground's impulse.
 
-    From rest at the push start, the wheels' ground force (the sensor) less the weight measured
+    From rest at the push start, the wheels' ground force (estimated) less the weight measured
     standing (:class:`WeightEstimate`) is the whole robot's rate of vertical momentum: its
     integral over the mass is the CoM's speed, whatever the masses and their split between
     the body and the legs. The body's speed is not: at the same body speed, a robot whose legs
@@ -216,10 +218,10 @@ class PushMomentum:
         self.speed = 0.0  # m/s, the CoM's, from the push start to the last step
         self.acceleration = 0.0  # m/s^2, the CoM's over the last step
 
-    def step(self, s: State, dt: float, lead: float) -> float:
-        """Add one push step (``dt`` s); the CoM's speed (m/s) predicted ``lead`` s ahead of
-        this step (from its measured acceleration)."""
-        self.acceleration = (s.wheel_force[0] + s.wheel_force[1] - self.weight) / self.mass
+    def step(self, ground_force: float, dt: float, lead: float) -> float:
+        """Add one push step (``dt`` s) on both wheels' ``ground_force`` (N); the CoM's speed
+        (m/s) predicted ``lead`` s ahead of this step (from its measured acceleration)."""
+        self.acceleration = (ground_force - self.weight) / self.mass
         predicted = self.speed + self.acceleration * lead
         self.speed += self.acceleration * dt
         return predicted
@@ -241,10 +243,11 @@ class CommandTiming:
         self.cut_lead = self.command_delay + spec.actuators.torque_time_constant  # s
         self._prev_vz = 0.0  # m/s, body vertical speed of the last step
 
-    def vertical_acceleration(self, s: State) -> float:
-        """Body vertical acceleration (m/s², from the last step's speed); call once a step."""
-        az = (s.base_vz - self._prev_vz) / self.dt
-        self._prev_vz = s.base_vz
+    def vertical_acceleration(self, body_vz: float) -> float:
+        """Body vertical acceleration (m/s², from the last step's speed ``body_vz`` m/s); call
+        once a step."""
+        az = (body_vz - self._prev_vz) / self.dt
+        self._prev_vz = body_vz
         return az
 
     def reference(self, t: float) -> float:
@@ -270,16 +273,16 @@ class CommandTiming:
         jac = -kinematics.dlength_dknee(self.spec, q_knee)  # m/rad
         return 2.0 * excess / (jac * self.spec.lifted_mass) * self.dt
 
-    def push_state(self, s: State, az: float, sent: deque[float]) -> tuple[float, float]:
+    def push_state(self, s: State, body_vz: float, az: float, sent: deque[float]) -> tuple[float, float]:
         """(mean knee angle rad, body vertical speed m/s) when a push command acts,
-        ``cut_lead`` s ahead (the measured ones without delay or lag); ``sent``: the push
-        torques sent (:meth:`push_queue`)."""
+        ``cut_lead`` s ahead (the measured knees and the estimated ``body_vz`` m/s without
+        delay or lag); ``sent``: the push torques sent (:meth:`push_queue`)."""
         q_knee = 0.5 * (s.q_knee[0] + s.q_knee[1])
         lead = self.cut_lead
         if not lead:
-            return q_knee, s.base_vz
+            return q_knee, body_vz
         q_knee += 0.5 * (s.dq_knee[0] + s.dq_knee[1]) * lead
-        return q_knee, s.base_vz + az * lead + self.queued_speed_gain(q_knee, sent)
+        return q_knee, body_vz + az * lead + self.queued_speed_gain(q_knee, sent)
 
     def hip_state(self, s: State) -> tuple[float, list[float]]:
         """(pitch rad, knee angles rad) predicted to when a command sent now acts."""

@@ -17,10 +17,12 @@ push holds the legs vertical in the world, the flight posture is relative to the
 body, and a step of the body's pitch into the hip reference would saturate the
 hips and swing the wheels down.
 
-The wheels have left the ground (:class:`TakeOff`) when both forces have been below
-``liftoff_force`` since an instant after a wheel was on the ground in the push (off it at the
-push start, they hop), the body rising and the leg longer than at the push start: the lift-off
-is that instant, called in the step it is seen, confirmed by the controller (:mod:`controller`).
+The wheels have left the ground (:class:`TakeOff`) when both estimated ground forces
+(:class:`~wheeljump.state_estimation.StateEstimator`) have been below the lift-off
+threshold (:class:`~wheeljump.contact.ContactThresholds`) since an instant after a wheel was on the ground in
+the push (off it at the push start, they hop), the body rising and the leg longer than at
+the push start: the lift-off is that instant, called in the step it is seen, confirmed by
+the controller (:mod:`controller`).
 
 - :class:`StiffTuckFlight`, for the baselines (the W-JBD spring, the velocity
   cut): flight starts when the wheels leave the ground, or the leg is nearly
@@ -71,11 +73,11 @@ import numpy as np
 
 from wheeljump import kinematics
 from wheeljump.commands import LawOutput, pack_commands, slewed
+from wheeljump.contact import ContactSpells
 from wheeljump.drive import DriveCommand, new_command
 from wheeljump.postures import HeightTrajectory
 
 if TYPE_CHECKING:
-    from wheeljump.jump_plan import ControllerConfig
     from wheeljump.laws import LawContext, LegTrajectory
     from wheeljump.sensors import State
 
@@ -114,34 +116,6 @@ class HipBlend:
 NO_BLEND = HipBlend((0.0, 0.0), (0.0, 0.0), 0.0, 0.0)
 
 
-def airborne(c: LawContext, s: State) -> bool:
-    """Both wheels' measured normal forces below the config's ``liftoff_force`` at this instant."""
-    f = c.cfg.liftoff_force
-    return s.wheel_force[0] < f and s.wheel_force[1] < f
-
-
-@dataclass
-class ContactSpells:
-    """The wheels' current spells by their first instants (None: not in one): both off the
-    ground (both forces below ``liftoff_force``), a wheel on it (one above ``touchdown_force``).
-    One off the ground begins only after they were on it: a robot set down on the floor reads
-    no force for its first steps, before its contacts form, and has left nothing."""
-
-    off_since: float | None = None  # s, first instant of the current spell with both wheels off
-    on_since: float | None = None  # s, first instant of the current spell with a wheel loaded
-    grounded: bool = False  # a wheel was on the ground (not airborne) at an instant so far
-
-    def update(self, cfg: ControllerConfig, s: State) -> None:
-        """Take the forces of ``s``: a spell goes on, begins or ends."""
-        f0, f1 = s.wheel_force
-        off = f0 < cfg.liftoff_force and f1 < cfg.liftoff_force
-        self.grounded = self.grounded or not off
-        since = s.t if self.off_since is None else self.off_since
-        self.off_since = since if off and self.grounded else None
-        on = f0 > cfg.touchdown_force or f1 > cfg.touchdown_force
-        self.on_since = (s.t if self.on_since is None else self.on_since) if on else None
-
-
 @dataclass
 class TakeOff:
     """A push's lift-off (the module's text): :meth:`time` every push step, ``t = 0`` anew."""
@@ -154,9 +128,9 @@ class TakeOff:
         ``t`` s after the push start; else None."""
         if t <= 0.0:
             self.contact, self.start_length = ContactSpells(), c.leg_length(s)
-        self.contact.update(c.cfg, s)
+        self.contact.update(s.t - c.estimate.force_age, c.estimate.wheel_force, c.thresholds)
         since = self.contact.off_since
-        if since is None or s.base_vz <= 0.0 or c.leg_length(s) <= self.start_length:
+        if since is None or c.estimate.body_vz <= 0.0 or c.leg_length(s) <= self.start_length:
             return None  # on the ground, or the body not thrown up by the leg: no take-off
         return since
 
@@ -222,7 +196,7 @@ class StiffTuckFlight:
         in_flight = s.t - c.events["liftoff"]
         t_ref = c.reference(s.t)
         events: tuple[tuple[str, float], ...] = ()
-        if self._apex is None and s.base_vz <= 0.0 and in_flight >= c.tuck_time:
+        if self._apex is None and c.estimate.body_vz <= 0.0 and in_flight >= c.tuck_time:
             self._apex = s.t
             events = (("apex", s.t),)
         if self._apex is not None and not self._descending and s.t >= self._apex + plan.descent_delay:
@@ -301,7 +275,7 @@ class SmoothTuckFlight:
         if end is not None and end != tuck.end:  # the trimmed tuck is the flight's from now on
             tuck = self._tuck = replace(tuck, end=end)
         events: tuple[tuple[str, float], ...] = ()
-        if self._apex is None and s.base_vz <= 0.0 and s.t >= tuck.end_time:
+        if self._apex is None and c.estimate.body_vz <= 0.0 and s.t >= tuck.end_time:
             self._apex = s.t
             events = (("apex", s.t),)
         if self._apex is not None and self._extend is None and s.t >= self._apex + plan.descent_delay:
@@ -433,12 +407,10 @@ def trimmed_tuck(
 
 __all__ = [
     "NO_BLEND",
-    "ContactSpells",
     "HipBlend",
     "SmoothTuckFlight",
     "StiffTuckFlight",
     "TakeOff",
-    "airborne",
     "blended_hips",
     "brake_end_trim",
     "carried_error",

@@ -43,8 +43,14 @@ class ControllerConfig:
     # reaches this fraction of its reach (or stops extending); then the tuck starts
     extend_time: float = 0.10  # s, tuck length -> landing length, started at the apex
     landing_hold_time: float = 0.4  # s, compliant hold after touchdown before rising
-    liftoff_force: float = 1.0  # N, both wheels below this: off the ground (flight.airborne)
-    touchdown_force: float = 5.0  # N, either wheel above this: on the ground (flight.ContactSpells)
+    # Each wheel's estimated ground force (state_estimation.StateEstimator), in shares of the
+    # robot's weight: both below the first, off the ground (contact.airborne); either above the
+    # second, on it (contact.ContactSpells). Apart by more than the estimate errs in flight.
+    liftoff_weight_share: float = 0.25
+    touchdown_weight_share: float = 0.4
+    touchdown_confirm_time: float = 0.001  # s a wheel's force must stay above the touchdown
+    # threshold for a touchdown with the body coming down: two estimates, not one (a spike of the
+    # estimate in a violent tuck reads as a contact for one step)
     contact_dwell_time: float = 0.005  # s a change of the wheels' contact must last: a lift-off
     # seen from the wheels' forces is withdrawn if a wheel is back on the ground within it (the
     # flight flying meanwhile), a touchdown with the body not coming down waits for it, the

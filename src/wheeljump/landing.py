@@ -100,7 +100,7 @@ class SoftLanding:
         # N·m per knee: the weight measured standing (the spec's scaled), not the spec's
         self._load = c.weight.ratio()
         weight_torque = abs(c.gravity_knee_torque(c.postures.at(length)[1])) * self._load
-        speed = max(-s.base_vz, 0.0)
+        speed = max(-c.estimate.body_vz, 0.0)
         # The knees' torque limit caps the deceleration; a leg that meets the ground already
         # short (a late touchdown) then uses more of its stroke, down to its shortest length.
         a_max = max(knee_deceleration(spec, weight_torque), 0.0)
@@ -131,9 +131,9 @@ class SoftLanding:
         stroke = self._stroke
         assert stroke is not None, "touchdown() plans the stroke"
         speeds = self._speeds
-        speeds.append(s.base_vz)
+        speeds.append(c.estimate.body_vz)
         u = c.reference(s.t) - self._t0
-        fall = -s.base_vz  # m/s
+        fall = -c.estimate.body_vz  # m/s
         if u < stroke.ramp or len(speeds) < 2:
             return False
         decel = (speeds[-1] - speeds[0]) / ((len(speeds) - 1) * c.dt)  # m/s^2

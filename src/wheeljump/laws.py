@@ -24,18 +24,21 @@ import math
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, ClassVar, Protocol
 
-from wheeljump.flight import SmoothTuckFlight, StiffTuckFlight, airborne, carry_weight
+from wheeljump.contact import airborne
+from wheeljump.flight import SmoothTuckFlight, StiffTuckFlight, carry_weight
 from wheeljump.landing import CompliantLanding, SoftLanding
 from wheeljump.landing_paths import Approach, Glide, Stroke
 
 if TYPE_CHECKING:
     from wheeljump.commands import Commands, LawOutput
+    from wheeljump.contact import ContactThresholds
     from wheeljump.drive import DriveCommand
     from wheeljump.estimation import ApexEstimate, CommandTiming, WeightEstimate
     from wheeljump.jump_plan import ControllerConfig, JumpPlan
     from wheeljump.postures import HeightTrajectory, PostureTable
     from wheeljump.robot import RobotSpec
     from wheeljump.sensors import State
+    from wheeljump.state_estimation import Estimate
     from wheeljump.wheel_balance import WheelBalance
 
 
@@ -62,6 +65,12 @@ class LawContext(Protocol):
     def postures(self) -> PostureTable: ...
     @property
     def timing(self) -> CommandTiming: ...
+    @property
+    def phase(self) -> int: ...  # the controller's (trajectory.PHASE_NAMES)
+    @property
+    def estimate(self) -> Estimate: ...  # the body's vertical speed, the wheels' ground forces
+    @property
+    def thresholds(self) -> ContactThresholds: ...  # N, a wheel's ground force off / on the ground
     @property
     def dt(self) -> float: ...  # s, the control period
     @property

@@ -54,6 +54,12 @@ class JumpMetrics:
     landing_bounces: int = 0  # times a wheel left the ground again after touchdown
     settle_time: float = math.nan  # s, touchdown -> `landed` (nan if it did not land)
     landing_stroke: float = 0.0  # m, leg compression used after touchdown (body over wheels)
+    # The controller's estimates against the truth (estimation_errors): its lift-off and
+    # touchdown events after the truth's contact changes (s), and its vertical-speed estimate at
+    # the truth's lift-off over the true take-off speed, less one
+    liftoff_detection_delay: float = math.nan
+    touchdown_detection_delay: float = math.nan
+    takeoff_speed_estimate_error: float = math.nan
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -199,6 +205,54 @@ def height_error(achieved: float, desired: float) -> float:
     return (achieved - desired) / desired
 
 
+@dataclass(frozen=True)
+class EstimationErrors:
+    """The controller's estimates of one jump against the truth (nan where either is missing)."""
+
+    liftoff_delay: float  # s, its lift-off event after the truth's first read with both wheels off
+    touchdown_delay: float  # s, its touchdown event after the truth's first read with a wheel on
+    takeoff_speed_error: float  # body_vz_estimate / body_vz - 1 at the truth's lift-off
+
+
+def estimation_errors(tr: Trajectory, cont: Contacts | None = None) -> EstimationErrors:
+    """:class:`EstimationErrors` of ``tr``: a row's truth is of the read at its period's start,
+    one timestep before its time, the instant the controller's events name."""
+    cont = contacts(tr) if cont is None else cont
+    read, ev = tr.time - tr.timestep, tr.events
+    lift = ev["liftoff"] - read[cont.liftoff] if cont.liftoff is not None and "liftoff" in ev else math.nan
+    touch = (
+        ev["touchdown"] - read[cont.landing] if cont.landing is not None and "touchdown" in ev else math.nan
+    )
+    speed = math.nan
+    if cont.liftoff is not None and tr.body_vz[cont.liftoff] > 0.0:
+        speed = float(tr.body_vz_estimate[cont.liftoff] / tr.body_vz[cont.liftoff] - 1.0)
+    return EstimationErrors(float(lift), float(touch), speed)
+
+
+ESTIMATE_FIELDS = ("liftoff_detection_delay", "touchdown_detection_delay", "takeoff_speed_estimate_error")
+
+
+def worst_estimates(jumps: list[dict]) -> dict[str, float]:
+    """The largest magnitude of each of :data:`ESTIMATE_FIELDS` over ``jumps`` (metrics as
+    dicts; nan where none has it), with its sign, and how many ``jumps``: what a bench reports
+    of its estimates."""
+    worst = {"jumps": float(len(jumps))}
+    for name in ESTIMATE_FIELDS:
+        values = [float(j[name]) for j in jumps if name in j and not math.isnan(float(j[name]))]
+        worst[name] = max(values, key=abs) if values else math.nan
+    return worst
+
+
+def describe_estimates(worst: dict[str, float]) -> str:
+    """One line of :func:`worst_estimates`."""
+    lift, touch = (1000 * worst[f"{event}_detection_delay"] for event in ("liftoff", "touchdown"))
+    speed = 100 * worst["takeoff_speed_estimate_error"]
+    return (
+        f"estimates, worst of {worst['jumps']:.0f} jumps: lift-off {lift:+.1f} ms and touchdown "
+        f"{touch:+.1f} ms after the truth, vertical speed at lift-off {speed:+.2f} %"
+    )
+
+
 def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
     """All jump metrics of ``tr`` against the desired wheel clearance (m)."""
     n = len(tr.time)
@@ -219,6 +273,7 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
     land_steps = rate[max(i_touch - 1, 0) :]
     jump_span = (idx >= i_push) & (idx < i_touch)
     cont = contacts(tr)
+    estimates = estimation_errors(tr, cont)
     bounces, stroke = landing_figures(tr, i_touch)
     peak = float(np.max(np.sum(tr.ground_force[i_touch:], axis=1))) if i_touch < n else 0.0
     landed = has_landed(tr)
@@ -253,6 +308,9 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
         landing_bounces=bounces,
         settle_time=settle,
         landing_stroke=stroke,
+        liftoff_detection_delay=estimates.liftoff_delay,
+        touchdown_detection_delay=estimates.touchdown_delay,
+        takeoff_speed_estimate_error=estimates.takeoff_speed_error,
     )
 
 

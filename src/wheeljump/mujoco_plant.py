@@ -108,7 +108,9 @@ def _left_right(adr: dict[str, int], name: str) -> Callable[[list[float]], tuple
 
 class Sensors:
     """The robot's sensors in a MuJoCo model, read by name into the controller's
-    :class:`~wheeljump.controller.State` (with the disturbance's noise).
+    :class:`~wheeljump.controller.State` (with the disturbance's noise), and the two truths a
+    robot has no sensor for, kept apart for :class:`TruthReader`: the body's vertical speed
+    (``framelinvel``) and the wheels' contact forces (``touch``).
 
     Every reading comes from the physics step's forward pass, before its integration: the
     IMU's accelerometer (``base_accel``) and the drives' torques (``actuatorfrc``, what the
@@ -116,10 +118,11 @@ class Sensors:
 
     def __init__(self, m: mujoco.MjModel, d: mujoco.MjData, disturbance: Disturbance) -> None:
         self.disturbance = disturbance
-        noisy = disturbance.pitch_rate_noise > 0.0 or disturbance.base_vz_noise > 0.0
+        noisy = disturbance.pitch_rate_noise > 0.0 or disturbance.accelerometer_noise > 0.0
         self._noise = np.random.default_rng(disturbance.seed) if noisy else None
         self.state = State()  # the last read, reused (the noise is added to it)
-        self.base_vz = 0.0  # m/s, the true body vertical speed at the last read (no noise)
+        self.base_vz = 0.0  # m/s, the true body vertical speed at the last read
+        self.wheel_force = (0.0, 0.0)  # N, the true normal contact force on each wheel then
         self._data, self._sensordata = d, d.sensordata  # a view into the data's buffer
         #: sensor name -> its address in ``sensordata``
         self.address = {m.sensor(i).name: int(m.sensor_adr[i]) for i in range(m.nsensor)}
@@ -146,16 +149,17 @@ class Sensors:
         st.yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         st.pitch_rate = sd[self._gyro_pitch]
         st.yaw_rate = sd[self._gyro_yaw]
-        st.base_vz = self.base_vz = sd[self._vz]
+        self.base_vz, self.wheel_force = sd[self._vz], self._wheel_force(sd)
+        accel = (sd[self._accel], sd[self._accel + 1], sd[self._accel + 2])
         if self._noise is not None:
-            dist, z = self.disturbance, self._noise.standard_normal(2).tolist()
+            dist, z = self.disturbance, self._noise.standard_normal(4).tolist()
             st.pitch_rate += dist.pitch_rate_noise * z[0]
-            st.base_vz += dist.base_vz_noise * z[1]
+            sigma = dist.accelerometer_noise
+            accel = (accel[0] + sigma * z[1], accel[1] + sigma * z[2], accel[2] + sigma * z[3])
         st.q_hip, st.dq_hip = self._hip_pos(sd), self._hip_vel(sd)
         st.q_knee, st.dq_knee = self._knee_pos(sd), self._knee_vel(sd)
         st.q_wheel, st.dq_wheel = self._wheel_pos(sd), self._wheel_vel(sd)
-        st.wheel_force = self._wheel_force(sd)
-        st.imu_acceleration = (sd[self._accel], sd[self._accel + 1], sd[self._accel + 2])
+        st.imu_acceleration = accel
         st.hip_torque, st.knee_torque = self._hip_torque(sd), self._knee_torque(sd)
         return st
 
@@ -203,7 +207,7 @@ class TruthReader:
                 self._knees(f),  # knee_torque
                 self._hips(f),  # hip_torque
                 self._wheels(f),  # wheel_torque
-                st.wheel_force,  # ground_force
+                self.sensors.wheel_force,  # ground_force
                 self.scene_force() if self._terrain else 0.0,  # scene_force
             )
         )

@@ -18,7 +18,7 @@ defaults; the file's ranges are taken as given at the reference scale::
 
     knee_damping = [0.8, 1.25]   # factor
     motor_delay = [0.0, 0.001]   # s
-    base_vz_noise = 0.0          # m/s std: no noise
+    accelerometer_noise = 0.0    # m/s^2 std: no noise
 
 **Sample streams**: robot ``i`` of seed ``s`` is drawn from
 ``numpy.random.default_rng((stream, s, i))``; the same (stream, seed, index)
@@ -71,8 +71,10 @@ class Perturbation:
             e.g. (-0.001, 0.001).
         pitch_rate_noise: std (rad/s) of white noise on the measured pitch rate, uniform
             (0, 0.02) per robot.
-        base_vz_noise: std (m/s) of white noise on the measured body vertical speed (what
-            the take-off cut reads), uniform (0, 0.005) per robot.
+        accelerometer_noise: std (m/s^2) of white noise on each axis of the IMU's
+            accelerometer (what the body's vertical speed and the ground force are estimated
+            from), uniform (0, 0.04) per robot: up to a consumer MEMS IMU's (0.038 m/s^2 at
+            175 µg/√Hz over a 500 Hz band).
         torque_time_constant: torque lag (s) *added* to the spec's ``torque_time_constant``
             in the plant's drives (clipped at 0), uniform (0, 0): none by default (drawn
             last, so the other draws of a seed do not depend on it).
@@ -87,7 +89,7 @@ class Perturbation:
     ground_friction: tuple[float, float] = (-0.30, 0.30)
     motor_delay: tuple[float, float] = (0.0, 0.002)
     pitch_rate_noise: tuple[float, float] = (0.0, 0.02)
-    base_vz_noise: tuple[float, float] = (0.0, 0.005)
+    accelerometer_noise: tuple[float, float] = (0.0, 0.04)
     torque_time_constant: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
@@ -125,7 +127,7 @@ KINDS: dict[str, tuple[str, str, float, float]] = {
     "ground_friction": ("relative", "", -0.9, 5.0),
     "motor_delay": ("added", "s", -0.05, 0.05),
     "pitch_rate_noise": ("absolute", "rad/s", 0.0, 10.0),
-    "base_vz_noise": ("absolute", "m/s", 0.0, 1.0),
+    "accelerometer_noise": ("absolute", "m/s^2", 0.0, 10.0),
     "torque_time_constant": ("added", "s", -0.05, 0.05),
 }
 
@@ -241,7 +243,7 @@ def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator) -> tup
     ground = replace(g, friction=g.friction * rel("ground_friction"))
     delay = max(0.0, a.motor_delay + _draw(rng, "motor_delay", pert.motor_delay))
     pitch_noise = _draw(rng, "pitch_rate_noise", pert.pitch_rate_noise)
-    vz_noise = _draw(rng, "base_vz_noise", pert.base_vz_noise)
+    accel_noise = _draw(rng, "accelerometer_noise", pert.accelerometer_noise)
     seed = int(rng.integers(2**31))
     lag = max(0.0, a.torque_time_constant + _draw(rng, "torque_time_constant", pert.torque_time_constant))
     actuators = replace(actuators, motor_delay=delay, torque_time_constant=lag)
@@ -249,7 +251,7 @@ def sample(spec: RobotSpec, pert: Perturbation, rng: np.random.Generator) -> tup
         plant = replace(spec, body=body, leg=leg, wheel=wheel, actuators=actuators, ground=ground)
     except InputError as e:
         raise InputError(f"the perturbation ranges make an invalid robot: {e}") from None
-    return plant, Disturbance(0, pitch_noise, vz_noise, seed)
+    return plant, Disturbance(0, pitch_noise, accel_noise, seed)
 
 
 DRIVE_DELAY_SPREAD = 0.001  # s: real drives' delay within this of the one the spec says

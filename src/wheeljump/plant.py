@@ -75,13 +75,14 @@ class Disturbance:
             their spec's ``motor_delay`` (a FIFO; the first command fills it). Prefer the
             plant spec's ``[actuators] motor_delay``, which this adds to.
         pitch_rate_noise: std (rad/s) of white Gaussian noise on the measured pitch rate.
-        base_vz_noise: std (m/s) of white Gaussian noise on the measured body vertical speed.
+        accelerometer_noise: std (m/s^2) of white Gaussian noise on each axis of the IMU's
+            accelerometer.
         seed: seed of the noise generator (the same seed, the same noise).
     """
 
     motor_delay_steps: int = 0
     pitch_rate_noise: float = 0.0
-    base_vz_noise: float = 0.0
+    accelerometer_noise: float = 0.0
     seed: int = 0
 
 

@@ -95,13 +95,14 @@ class PushOff:
         plan, dt = c.jump_plan, c.dt
         t = s.t - c.push_start
         # The push acts cut_lead s late: the profile and the lift-off read the state then.
-        q_knee, vz = c.timing.push_state(s, az, self._sent)
+        q_knee, vz = c.timing.push_state(s, c.estimate.body_vz, az, self._sent)
         # The CoM's speed (the ground's impulse), predicted alike, with what the release
         # would still add if cut now (a minimum-jerk ramp's mean is half its height)
         momentum = self._momentum
         assert momentum is not None, "start() begins the push"
         last = abs(self._sent[-1]) if self._sent else 0.0  # N·m
-        com_speed = momentum.step(s, dt, c.cut_lead)
+        # The ground force is the estimate's of force_age s ago: predicted that much further
+        com_speed = momentum.step(sum(c.estimate.wheel_force), dt, c.cut_lead + c.estimate.force_age)
         com_speed += 0.5 * release_duration(plan.profile, last) * momentum.acceleration
         threshold = cut_threshold(plan.profile)  # m/s (None: no cut)
         measured = None

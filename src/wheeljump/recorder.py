@@ -1,10 +1,11 @@
 """Records an episode on any plant: one row per control period, a column per name.
 
-Each row is the controller's phase and the plant's :class:`~wheeljump.plant.Truth` of the
-period; :meth:`Recorder.trajectory` turns the rows into the columns of
-:data:`wheeljump.trajectory.COLUMNS`, each taken from the truth's field of the same name
-(``phase`` from the controller). Rows are kept in Python lists while the episode runs
-(cheaper than writing numpy arrays a row at a time).
+Each row is the controller's phase and estimate (:class:`~wheeljump.state_estimation.Estimate`)
+and the plant's :class:`~wheeljump.plant.Truth` of the period; :meth:`Recorder.trajectory`
+turns the rows into the columns of :data:`wheeljump.trajectory.COLUMNS`, each taken from the
+truth's field of the same name (``phase`` and the ``*_estimate`` columns from the
+controller), so every estimate sits beside the truth it estimates. Rows are kept in Python
+lists while the episode runs (cheaper than writing numpy arrays a row at a time).
 """
 
 from __future__ import annotations
@@ -15,9 +16,11 @@ from typing import Any
 import numpy as np
 
 from wheeljump.plant import Plant, Truth
+from wheeljump.state_estimation import Estimate
 from wheeljump.trajectory import COLUMNS, Trajectory
 
-FROM_CONTROLLER = ("phase",)  # the columns the controller gives; the plant's truth gives the rest
+# the columns the controller gives; the plant's truth gives the rest
+FROM_CONTROLLER = ("phase", "body_vz_estimate", "ground_force_estimate")
 #: Truth field index of each column the plant gives
 TRUTH_FIELD = {name: Truth._fields.index(name) for name in COLUMNS if name not in FROM_CONTROLLER}
 
@@ -27,19 +30,25 @@ class Recorder:
 
     def __init__(self, plant: Plant) -> None:
         self.plant = plant
-        self.rows: list[tuple[int, Truth]] = []  # (phase, the plant's truth) per control period
+        # (phase, estimate, the plant's truth) per control period
+        self.rows: list[tuple[int, Estimate, Truth]] = []
         self._truth, self._append = plant.truth, self.rows.append
 
-    def add(self, phase: int) -> None:
-        """Record the period just stepped: the controller's ``phase`` and the plant's truth."""
-        self._append((phase, self._truth()))
+    def add(self, phase: int, estimate: Estimate) -> None:
+        """Record the period just stepped: the controller's ``phase`` and ``estimate`` (of the
+        read that started it) and the plant's truth."""
+        self._append((phase, estimate, self._truth()))
 
     def trajectory(self) -> Trajectory:
         """The recorded columns, with the plant's timestep, weight (N) and scene."""
         n = len(self.rows)
-        phases, truths = zip(*self.rows, strict=True) if n else ((), ())
+        phases, estimates, truths = zip(*self.rows, strict=True) if n else ((), (), ())
         fields = list(zip(*truths, strict=True)) if n else [()] * len(Truth._fields)
-        cols: dict[str, Any] = {"phase": np.array(phases, dtype=int)}
+        cols: dict[str, Any] = {
+            "phase": np.array(phases, dtype=int),
+            "body_vz_estimate": np.array([e.body_vz for e in estimates], dtype=float),
+            "ground_force_estimate": np.array([e.wheel_force for e in estimates], dtype=float).reshape(n, 2),
+        }
         for name, i in TRUTH_FIELD.items():
             if COLUMNS[name][1] == 1:
                 cols[name] = np.array(fields[i], dtype=float)

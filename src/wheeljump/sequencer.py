@@ -9,13 +9,16 @@ records the ``landed`` event once the robot has been calm on both wheels for
 flight or the landing take too long or the robot has landed. Its thresholds
 are the named fields of :class:`JumpTiming`.
 
-The push starts only with a wheel on the ground (not both of them below the config's
-``liftoff_force``): wheels off the ground at the push time are a hop in the squat, not
-the push's to lift. A hop before the push (the controller's ``hop`` event: both wheels off
-the ground for the config's ``contact_dwell_time``, :mod:`controller`) is a fault: no push
-follows, and the episode ends at the first step from the push time on with a wheel on the
-ground: the whole hop is recorded (:func:`wheeljump.metrics.squat_hop`), and what the stance
-does after it (a fall, a recovery) until the push would have started.
+The wheels' contact it reads is the controller's estimate of the last step
+(:attr:`~wheeljump.controller.Controller.estimate`). The push starts only with a wheel on
+the ground (not both of them below the lift-off threshold,
+:class:`~wheeljump.contact.ContactThresholds`): wheels off the ground at the push time are a
+hop in the squat, not the push's to lift. A hop before the push (the controller's ``hop``
+event: both wheels off the ground for the config's ``contact_dwell_time``,
+:mod:`controller`) is a fault: no push follows, and the episode ends at the first step from
+the push time on with a wheel on the ground: the whole hop is recorded
+(:func:`wheeljump.metrics.squat_hop`), and what the stance does after it (a fall, a
+recovery) until the push would have started.
 
 A rolling jump (a :class:`~wheeljump.moving.RunUp`) speeds up along its speed change
 from ``settle_time`` and squats meanwhile (from ``settle_time``, as in place); it pushes
@@ -30,7 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from wheeljump.flight import airborne
+from wheeljump.contact import airborne
 from wheeljump.trajectory import LANDING, STANCE
 
 if TYPE_CHECKING:
@@ -120,7 +123,7 @@ class JumpSequencer:
             planned = run_up.speed.end if run_up.lead_speed is None else run_up.lead_speed
             lead = (c.wheels.axle_speed(st) - planned) * run_up.speed_lead
             at_point = self._travel(c, st) + lead >= run_up.push_at
-        if st.t >= self._push_after and at_point and not airborne(c, st) and "hop" not in c.events:
+        if st.t >= self._push_after and at_point and not airborne(c) and "hop" not in c.events:
             c.start_push(self.plan, st)
         if "push_start" in c.events and self.push_travel is None and run_up is not None:
             self.push_travel = self._travel(c, st)
@@ -135,7 +138,7 @@ class JumpSequencer:
         self._start(c, st)
         ev, tm = c.events, self.timing
         if "hop" in ev and "push_start" not in ev:  # a fault: no push, then the end
-            return st.t >= self._push_after and not airborne(c, st)
+            return st.t >= self._push_after and not airborne(c)
         roll_on = None if self.run_up is None else self.run_up.roll_on
         if roll_on is not None and "touchdown" in ev and not self.rolled_on:
             # back to the roll's speed after a faster approach, from the touchdown's anchor on
@@ -147,7 +150,7 @@ class JumpSequencer:
             return False
         if "landed" in ev:
             return st.t >= ev["landed"] + tm.settle_after_landed
-        if self.calm(st):
+        if self.calm(c, st):
             if self.calm_since is None:
                 self.calm_since = st.t
             if st.t - self.calm_since >= tm.balanced_for:
@@ -156,12 +159,7 @@ class JumpSequencer:
             self.calm_since = None
         return st.t > ev["touchdown"] + tm.after_touchdown
 
-    def calm(self, st: State) -> bool:
-        """Upright, nearly still in pitch, both wheels loaded."""
-        tm, f = self.timing, self.cfg.touchdown_force
-        return (
-            abs(st.pitch) < tm.calm_pitch
-            and abs(st.pitch_rate) < tm.calm_pitch_rate
-            and st.wheel_force[0] > f
-            and st.wheel_force[1] > f
-        )
+    def calm(self, c: Controller, st: State) -> bool:
+        """Upright, nearly still in pitch, both wheels loaded (``c``'s estimate)."""
+        tm, f, (f0, f1) = self.timing, c.thresholds.touchdown, c.estimate.wheel_force
+        return abs(st.pitch) < tm.calm_pitch and abs(st.pitch_rate) < tm.calm_pitch_rate and f0 > f and f1 > f

@@ -80,7 +80,7 @@ def run(
         diverged = fault()
         if diverged is not None and plant.time <= st.t:  # the plant reset itself (MuJoCo on a bad
             break  # qacc): this state is not the robot's, keep it out of the trajectory
-        record(ctrl.phase)
+        record(ctrl.phase, ctrl.estimate)
         if diverged is not None:
             break
         if abs(st.pitch) > FALL_PITCH:

@@ -18,11 +18,11 @@ with ``f_z`` the specific force turned to the world's vertical by the pitch. The
 difference needs the next period's encoders, so the force is known one period late. Neither
 the body's own specific force nor the knee torques tell flight from stance: tucking the
 legs in flight pulls on the body as hard as the push does (up to 9 g on the default robot),
-and the legs' axial force the knee torques give through the leg Jacobian
-(``tau_knee / dL/dq_knee``, :func:`leg_axial_force`) then reaches 6.7 times the weight,
-for it ignores the legs' inertia; the momentum balance reads zero in flight whatever the
-legs do. The axial force is kept (:attr:`ContactEstimator.leg_force`) as the static reading
-of the load the legs carry standing. Lift-off: the estimated ground force
+and the legs' static ground force the hip and knee torques give through the leg Jacobian
+(:func:`leg_ground_forces`) then reaches several times the weight, for it ignores the legs'
+inertia; the momentum balance reads zero in flight whatever the legs do. The static force
+is kept (:attr:`ContactEstimator.leg_force`) as the reading of the load the legs carry
+standing. Lift-off: the estimated ground force
 below :data:`LIFTOFF_WEIGHT_SHARE` of the weight for :data:`CONTACT_DWELL_TIME`;
 touchdown: above :data:`TOUCHDOWN_WEIGHT_SHARE` for as long (hysteresis and dwell against
 a force that hovers near a threshold).
@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 from wheeljump import kinematics
 from wheeljump.robot import RobotSpec
@@ -58,6 +59,10 @@ LIFTOFF_WEIGHT_SHARE = 0.25  # of the weight: a ground force below it is the whe
 TOUCHDOWN_WEIGHT_SHARE = 0.5  # of the weight: a ground force above it is a wheel landing
 CONTACT_DWELL_TIME = 0.002  # s, a new contact state must hold this long to be declared
 VELOCITY_TIME_CONSTANT = 0.2  # s, the complementary filter's crossover (1 / (2 pi 0.8 Hz))
+# m/s: the legs extending or folding faster than this (a push, a landing's stroke; a squat's
+# minimum-jerk peak is 1.9 times its depth over its time, 0.4 m/s on the default robot) leave
+# the velocity to the accelerometer alone
+LEG_MOVING_SPEED = 0.5
 
 
 def vertical_specific_force(st: State) -> float:
@@ -142,11 +147,43 @@ def relative_momentum(masses: LinkMasses, spec: RobotSpec, st: State) -> float:
     return total
 
 
-def leg_axial_force(spec: RobotSpec, st: State) -> float:
-    """N, the legs' axial (compressive) force the knee torques hold, summed over both legs,
-    by virtual work through the leg Jacobian: ``tau_knee / (dL/dq_knee)``. A static reading:
-    it ignores the legs' own inertia."""
-    return sum(st.knee_torque[i] / kinematics.dlength_dknee(spec, st.q_knee[i]) for i in (0, 1))
+def leg_weight_torques(spec: RobotSpec, pitch: float, q_hip: float, q_knee: float) -> tuple[float, float]:
+    """N·m, the weight of one leg's lumped masses (:class:`LinkMasses`) as generalized forces
+    on its (hip, knee) joints, ``-m g dz/dq`` of each point: what its drives hold with the leg
+    hanging in the air."""
+    m, g = LinkMasses.of(spec), spec.gravity
+    s1 = spec.leg.thigh_length * math.sin(pitch + q_hip)  # m, d(height)/d(angle) of the thigh
+    s2 = spec.leg.calf_length * math.sin(pitch + q_hip + q_knee)  # ... and of the calf
+    below_knee = m.calf * m.calf_share + m.axle  # kg, as far down the calf as the axle
+    return -g * (
+        (m.thigh * m.thigh_share + m.knee + m.calf + m.axle) * s1 + below_knee * s2
+    ), -g * below_knee * s2
+
+
+def leg_ground_forces(spec: RobotSpec, st: State) -> tuple[float, float]:
+    """N, the vertical ground force on each wheel (left, right) that the leg's drives and its
+    masses' weight balance, standing: by virtual work through the leg's Jacobian ``J`` of the
+    axle over (hip, knee), ``tau + Q + J^T G = 0`` with ``tau`` the drives' torques and ``Q`` the
+    legs' weight (:func:`leg_weight_torques`: a knee motor's weight is the hip's to hold, not
+    the knee's). A static reading: it ignores the legs' inertia."""
+    l1, l2 = spec.leg.thigh_length, spec.leg.calf_length
+    out = []
+    for side in (0, 1):
+        phi1 = st.pitch + st.q_hip[side]
+        phi2 = phi1 + st.q_knee[side]
+        # d(axle)/d(q_hip, q_knee) of kinematics.forward (x forward, z up, from the hip)
+        dx_hip, dx_knee = -l1 * math.cos(phi1) - l2 * math.cos(phi2), -l2 * math.cos(phi2)
+        dz_hip, dz_knee = l1 * math.sin(phi1) + l2 * math.sin(phi2), l2 * math.sin(phi2)
+        weight_hip, weight_knee = leg_weight_torques(spec, st.pitch, st.q_hip[side], st.q_knee[side])
+        tau_hip, tau_knee = st.hip_torque[side] + weight_hip, st.knee_torque[side] + weight_knee
+        det = dx_hip * dz_knee - dx_knee * dz_hip  # = -l1 l2 sin(q_knee): singular straight
+        out.append((dx_knee * tau_hip - dx_hip * tau_knee) / det if det else 0.0)
+    return out[0], out[1]
+
+
+def legs_ground_force(spec: RobotSpec, st: State) -> float:
+    """N, :func:`leg_ground_forces` summed over both legs."""
+    return sum(leg_ground_forces(spec, st))
 
 
 class ContactEstimator:
@@ -167,6 +204,7 @@ class ContactEstimator:
         dwell_time: float = CONTACT_DWELL_TIME,
     ) -> None:
         self.spec, self.masses = spec, LinkMasses.of(spec)
+        self.total_mass = self.masses.total  # kg, the mass the accelerometer's body pushes on
         weight = spec.total_mass * spec.gravity  # N
         self.liftoff_force, self.touchdown_force = liftoff_share * weight, touchdown_share * weight
         self.dwell_time = dwell_time
@@ -174,7 +212,7 @@ class ContactEstimator:
         self.loaded = True  # the last known ground force is above the lift-off threshold
         self.ground_force = weight  # N, the estimate, one period late
         self.force_time: float | None = None  # s, the instant the estimate is of
-        self.leg_force = 0.0  # N, the knee torques' axial force (leg_axial_force)
+        self.leg_force = 0.0  # N, the legs' static ground force (legs_ground_force)
         self.changed_at: float | None = None  # s, the first instant of the last declared change
         self._since: float | None = None  # s, first instant of the pending opposite state
         self._last: tuple[float, float, float] | None = None  # t, M f_z, relative momentum
@@ -182,8 +220,8 @@ class ContactEstimator:
     def update(self, st: State) -> bool:
         """Read one period's sensors; True while the wheels are declared on the ground."""
         momentum = relative_momentum(self.masses, self.spec, st)
-        self.leg_force = leg_axial_force(self.spec, st)
-        last, self._last = self._last, (st.t, self.masses.total * vertical_specific_force(st), momentum)
+        self.leg_force = legs_ground_force(self.spec, st)
+        last, self._last = self._last, (st.t, self.total_mass * vertical_specific_force(st), momentum)
         if last is None or st.t <= last[0]:
             return self.on_ground
         t0, force_from_imu, momentum0 = last
@@ -237,23 +275,101 @@ class VerticalVelocity:
             return self.velocity
         # The accelerometer's reading of the last period moved the velocity to this one's
         self.velocity += last[1] * dt
-        if wheels_loaded:
+        legs = legs_vertical_velocity(self.spec, st)
+        if wheels_loaded and abs(legs) < LEG_MOVING_SPEED:
             gain = min(1.0, dt / self.time_constant)
-            self.velocity += gain * (legs_vertical_velocity(self.spec, st) - self.velocity)
+            self.velocity += gain * (legs - self.velocity)
         return self.velocity
+
+
+@dataclass(frozen=True, slots=True)
+class Estimate:
+    """The controller's estimates of what a robot has no sensor for, at one control step."""
+
+    body_vz: float = 0.0  # m/s, the body's (the IMU's) vertical velocity in the world
+    wheel_force: tuple[float, float] = (0.0, 0.0)  # N, each wheel's vertical ground force
+    force_age: float = 0.0  # s, how long before the sensors' instant the forces are of
+    # N, each leg's static ground force (leg_ground_forces): what its wheel presses while the
+    # leg's drives hold it stiff (the stance), not through a compliant landing's impact
+    leg_loads: tuple[float, float] = (0.0, 0.0)
+
+    @property
+    def legs_load(self) -> float:
+        """N, both legs' static ground force: the weight, standing."""
+        return self.leg_loads[0] + self.leg_loads[1]
+
+
+class Estimator(Protocol):
+    """What the controller asks of its estimator (:class:`StateEstimator` is one)."""
+
+    estimate: Estimate  # the last one
+
+    def update(self, st: State) -> Estimate:
+        """The estimate after one period's sensors ``st``."""
+        ...
+
+    def weigh(self, weight: float) -> None:
+        """Take the robot's ``weight`` (N) as measured standing (the spec's masses otherwise)."""
+        ...
+
+
+class StateEstimator:
+    """The body's vertical velocity and each wheel's ground force from one period's sensors.
+
+    The ground force on both wheels is :class:`ContactEstimator`'s (one period late), shared
+    between the wheels as the legs' static ground forces are (:func:`leg_ground_forces`, evenly
+    while neither is positive). Those static forces are the estimate's too: while the legs'
+    drives hold them stiff (the stance) they are what the wheels press, and they tell the
+    ground's push from any other force on the robot (a hand lifting it, a tether), which the
+    momentum balance cannot: hanging in the air the drives hold only the legs' weight. Through a
+    compliant landing they miss the impact (the drive's torque answers it later). The velocity
+    is :class:`VerticalVelocity`'s, the legs' kinematics trusted while the ground force is above
+    the lift-off share of the weight.
+    """
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        self.contact = ContactEstimator(spec)
+        self.velocity = VerticalVelocity(spec)
+        half = 0.5 * spec.total_mass * spec.gravity  # N
+        self.estimate = Estimate(0.0, (half, half), 0.0, (half, half))  # the last one (standing at first)
+
+    def update(self, st: State) -> Estimate:
+        """The estimate after one period's sensors ``st``."""
+        self.contact.update(st)
+        loads = leg_ground_forces(self.spec, st)
+        body_vz = self.velocity.update(st, self.contact.loaded)
+        left, right = (max(f, 0.0) for f in loads)
+        share = left / (left + right) if left + right > 0.0 else 0.5
+        total = self.contact.ground_force
+        age = 0.0 if self.contact.force_time is None else st.t - self.contact.force_time
+        self.estimate = Estimate(body_vz, (share * total, (1.0 - share) * total), age, loads)
+        return self.estimate
+
+    def weigh(self, weight: float) -> None:
+        """The momentum balance on the robot's mass as weighed standing: a body heavier or
+        lighter than the spec's (a payload, a battery) pushes on the accelerometer with its own
+        mass, which the spec's would misread as a ground force whenever the legs move it."""
+        self.contact.total_mass = weight / self.spec.gravity
 
 
 __all__ = [
     "CONTACT_DWELL_TIME",
+    "LEG_MOVING_SPEED",
     "LIFTOFF_WEIGHT_SHARE",
     "TOUCHDOWN_WEIGHT_SHARE",
     "VELOCITY_TIME_CONSTANT",
     "ContactEstimator",
+    "Estimate",
+    "Estimator",
     "LegRates",
     "LinkMasses",
     "VerticalVelocity",
-    "leg_axial_force",
+    "StateEstimator",
+    "legs_ground_force",
+    "leg_ground_forces",
     "leg_rates",
+    "leg_weight_torques",
     "legs_vertical_velocity",
     "relative_momentum",
     "vertical_specific_force",

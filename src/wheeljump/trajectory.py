@@ -38,9 +38,11 @@ COLUMNS: dict[str, tuple[str, int]] = {
     "wheel_torque": ("N·m, applied", 2),
     "ground_force": ("N, normal contact force on each wheel", 2),
     "scene_force": ("N, normal force of the robot's contacts with a step's or obstacle's side or edge", 1),
+    "body_vz_estimate": ("m/s, the controller's estimate of body_vz from its sensors", 1),
+    "ground_force_estimate": ("N, the controller's estimate of ground_force (one period late)", 2),
 }
 # Columns a file saved before they existed may lack: they load as zeros
-OPTIONAL_COLUMNS = ("scene_force",)
+OPTIONAL_COLUMNS = ("scene_force", "body_vz_estimate", "ground_force_estimate")
 
 FORMAT_VERSION = 1  # of the metadata (events, timestep, flags) a saved trajectory carries
 _CSV_MARK = "# wheeljump trajectory"  # starts a CSV's first line, the metadata's JSON follows
@@ -67,6 +69,8 @@ class Trajectory:
     wheel_torque: np.ndarray
     ground_force: np.ndarray
     scene_force: np.ndarray
+    body_vz_estimate: np.ndarray
+    ground_force_estimate: np.ndarray
     events: dict[str, float] = field(default_factory=dict)
     timestep: float = 0.001
     fell: bool = False
@@ -204,7 +208,13 @@ def _load_npz(p: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         _missing([k for k in COLUMNS if k not in OPTIONAL_COLUMNS], z.files)
         kw = {k: z[k] for k in COLUMNS if k in z.files}
         n = len(kw["time"])
-        kw.update({k: np.zeros(n) for k in OPTIONAL_COLUMNS if k not in kw})
+        kw.update(
+            {
+                k: np.zeros((n, COLUMNS[k][1]) if COLUMNS[k][1] > 1 else n)
+                for k in OPTIONAL_COLUMNS
+                if k not in kw
+            }
+        )
         if "meta" in z.files:
             meta = json.loads(str(z["meta"]))
         else:  # saved before the metadata was kept: events only
@@ -236,8 +246,9 @@ def _load_csv(p: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     _missing([n for n in _csv_names() if n not in OPTIONAL_COLUMNS], have)
     kw = {}
     for k, (_, c) in COLUMNS.items():
-        if k in OPTIONAL_COLUMNS and k not in have:
-            kw[k] = np.zeros(np.atleast_1d(raw["time"]).shape)
+        if k in OPTIONAL_COLUMNS and (k if c == 1 else f"{k}_left") not in have:
+            n = np.atleast_1d(raw["time"]).shape[0]
+            kw[k] = np.zeros((n, c) if c > 1 else n)
         else:
             kw[k] = raw[k] if c == 1 else np.column_stack([raw[f"{k}_left"], raw[f"{k}_right"]])
     return kw, meta
