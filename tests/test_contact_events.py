@@ -273,7 +273,7 @@ def test_a_clean_jumps_events_are_the_first_instants_of_its_contact_changes():
 
 @pytest.mark.parametrize(
     "start, end, share",
-    [(0.60, 0.62, 1.8), (0.684, 0.714, 1.5)],
+    [(0.60, 0.62, 1.8), (0.69, 0.72, 1.5)],
     ids=["in the squat", "over the push time"],
 )
 def test_a_hop_before_the_push_is_the_jumps_failure_and_no_push_follows(start, end, share):

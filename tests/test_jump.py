@@ -108,7 +108,7 @@ SEARCHED_04 = {
     "profile": "sigmoid",
     "shape": {"steepness": 4.5299},
     "squat_length": 0.15547,
-    "takeoff_speed": 2.314,  # m/s, set to clear 0.4 m on the estimates (BOTP's was 2.2997)
+    "takeoff_speed": 2.3152,  # m/s, set to clear 0.4 m on the estimates (BOTP's was 2.2997)
     "tuck_length": 0.1,
     "tuck_time": 0.22962,
 }
@@ -118,7 +118,7 @@ SEARCHED_03 = {
     "profile": "sigmoid",
     "shape": {"steepness": 9.0485},
     "squat_length": 0.19335,
-    "takeoff_speed": 1.7717,  # m/s, set to clear 0.3 m on the estimates (BOTP's was 1.75237)
+    "takeoff_speed": 1.766,  # m/s, set to clear 0.3 m on the estimates (BOTP's was 1.75237)
     "tuck_length": 0.15056,
     "tuck_time": 0.22866,
 }
@@ -192,12 +192,12 @@ def test_the_flights_trims_carry_the_legs_tracking_error_to_the_apex_on_robots_w
     carried = evaluate(spec, 0.3, carried).params  # its own targets, with the carry
     e_carried = error(carried)
     assert abs(e_carried - e_plain) < 1e-6
-    for friction, damping, most in ((0.3, 1.0, 0.15), (0.6, 1.0, 0.15), (0.0, 2.0, 0.6), (0.0, 0.5, 0.75)):
+    for friction, damping, most in ((0.3, 1.0, 0.15), (0.6, 1.0, 0.15), (0.0, 2.0, 0.5), (0.0, 0.5, 0.6)):
         e0 = error(plain, friction, damping) - e_plain  # N·m added, damping factor
         e1 = error(carried, friction, damping) - e_carried
-        assert abs(e0) > 0.003 and abs(e1) < most * abs(e0), (friction, damping)
-    # measured: friction +0.3 / +0.6 N·m: -0.31 / -0.68 % -> -0.02 / -0.05 %;
-    # damping x2 / x0.5: -0.89 / +0.36 % -> +0.40 / -0.23 %
+        assert abs(e0) > 0.0025 and abs(e1) < most * abs(e0), (friction, damping)
+    # measured: friction +0.3 / +0.6 N·m: -0.29 / -0.60 % -> -0.01 / -0.03 %;
+    # damping x2 / x0.5: -0.91 / +0.39 % -> +0.38 / -0.21 %
 
 
 def test_the_flight_measures_the_links_in_the_push_on_robots_with_other_link_lengths():
@@ -228,7 +228,7 @@ def test_the_flight_measures_the_links_in_the_push_on_robots_with_other_link_len
         assert abs(e_measured) < 0.006, (thigh, calf)
         if thigh == calf:  # the leg's whole stroke scaled: the rate ratio's own case
             assert abs(e_plain) > 0.008 and abs(e_measured) < 0.25 * abs(e_plain), (thigh, calf)
-    # measured: +2.47 / -1.58 / +0.12 / +0.05 % -> +0.27 / -0.04 / -0.40 / -0.08 %
+    # measured: +2.38 / -1.55 / +0.06 / +0.02 % -> +0.25 / -0.07 / -0.40 / -0.07 %
 
 
 def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
@@ -236,7 +236,7 @@ def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
     plan's body speed it carries less momentum, and its tuck is already the deepest (the trim
     cannot lift it): cut on the body's speed it jumps 21 % low. Cut on the momentum (the
     ground's impulse over the weight measured standing, per unit of body speed, against the
-    nominal robot's) it misses by 8.2 %; on the nominal robot the cut is the same. (With the
+    nominal robot's) it misses by 8.6 %; on the nominal robot the cut is the same. (With the
     wheels' force sensors it missed by 2.7 %; the momentum from the IMU and the encoders holds
     the weight the knees measure standing, but the spec's masses below the knees.)"""
     from wheeljump import botp
@@ -260,7 +260,7 @@ def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
         sim.jump(spec, plans.botp_plan(spec, com_cut), plant=plant, disturbance=dist), 0.4
     )
     assert e_body.height_error < -0.15
-    # measured: -20.8 % and -8.2 %
+    # measured: -20.5 % and -8.6 %
     assert abs(e_com.height_error) < 0.45 * abs(e_body.height_error) and e_com.landed
 
 

@@ -29,12 +29,12 @@ MAX_BOUNCES = 1  # wheel lift-offs after touchdown on a perturbed robot (measure
 # seed 0, on the 2 ms robot) ...
 TAKEOFF = {
     "profile": "sigmoid",
-    "takeoff_speed": 1.7522744037152296,
+    "takeoff_speed": 1.766,  # m/s, BOTP's 1.75227 set to clear 0.3 m on the estimates
     "squat_length": 0.19335088037436587,
     "tuck_length": 0.1505261596910882,
     "tuck_time": 0.22864684066700885,
     "shape": {"steepness": 9.047769233371042},
-    "flight_apex": 0.2993029354258417,
+    "flight_apex": 0.30233835340308285,  # its nominal jump's (botp.evaluate)
 }
 HARD_LANDING = {"landing_length": 0.19335088037436587}  # the take-off's own (compliant)
 # ... with the landing a nominal landing study found for it (30 trials, seed 0) ...
@@ -137,16 +137,16 @@ def test_a_robust_landing_study_lands_every_trial_it_keeps_on_its_robots():
 # lands it (each point of a 6x6x6 grid fell or ran its wheels into the ground).
 TITA_TAKEOFF = plans.BotpParams(
     "sigmoid",
-    0.9424285965765479,
+    0.8925,  # m/s, set to clear 0.208 m on the estimates (BOTP's was 0.94243)
     0.2019340483697663,
     0.19467557731741764,
     0.2019340483697663,
     {"steepness": 8.377965532639635},
     0.065,
-    flight_apex=0.1668,
+    flight_apex=0.16063966355361234,  # its nominal jump's (botp.evaluate)
 )
-# Its soft landing with the glide started at the declared apex: lands, 3.0 body weights, but
-# 1.9 % low (the shortest glide and a long leg of botp's landing space lower it the most).
+# Its soft landing with the glide started at the declared apex: lands, 2.7 body weights, but
+# 1.7 % low (the shortest glide and a long leg of botp's landing space lower it the most).
 TITA_LOWERED = replace(
     TITA_TAKEOFF,
     landing_length=0.295756,
@@ -160,7 +160,7 @@ def test_a_landing_that_lowers_the_take_off_is_infeasible():
     spec = robot.load(Path(__file__).parent / "data" / "tita.toml")
     own = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, TITA_TAKEOFF)), 0.208)
     assert abs(own.height_error) <= TOLERANCE
-    lowered = TITA_LOWERED  # landed, 3.0 body weights, but 1.9 % low
+    lowered = TITA_LOWERED  # landed, 2.7 body weights, but 1.7 % low
     m = metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, lowered)), 0.208)
     assert m.landed and m.height_error < -10 * TOLERANCE  # far outside the take-off's tolerance
     res = botp.optimize_landing(spec, 0.208, TITA_TAKEOFF, trials=4, seed=0, start=lowered)
@@ -181,19 +181,22 @@ def test_a_landing_that_misses_by_more_than_its_take_off_is_infeasible():
 
 
 def test_the_controller_measures_a_heavier_robot_standing_and_lands_it_with_its_own_force():
-    # Robot 71 of the replay is 9.15 kg (the spec's 7.8): the controller's mean ground
-    # force over the stance before the push is its weight.
+    # Robot 71 of the replay is 9.15 kg (the spec's 7.8): the legs' static ground force over
+    # the stance before the push, from the drives' torques, is its weight within 8 % (measured
+    # 7.2 % light: its joints' 0.14 N·m of friction, which the spec does not know, holds some
+    # of it as it squats).
     spec = spec_2ms()
     plant, dist = perturbed(spec, 71)
     p = plans.BotpParams.from_dict(TAKEOFF | ROBUST_LANDING)
     tr = sim.jump(spec, plans.botp_plan(spec, p), plant=plant, disturbance=dist)
     assert plant.total_mass / spec.total_mass > 1.15
-    assert tr.measured_weight == pytest.approx(tr.weight, rel=0.005)
+    assert tr.measured_weight == pytest.approx(tr.weight, rel=0.08)
+    assert tr.measured_weight > 1.05 * spec.total_mass * spec.gravity  # heavier than the spec
     assert metrics.jump_metrics(tr, HEIGHT).landed
 
 
 def test_a_soft_landing_that_moves_the_height_gets_its_take_off_put_back_on_it():
-    # The 3.0 body-weight landing above, 1.9 % low: the take-off speed and the flight's apex
+    # The 2.7 body-weight landing above, 1.7 % low: the take-off speed and the flight's apex
     # target raised by the miss (the trim, not the speed, sets the clearance), then secants.
     from pathlib import Path
 

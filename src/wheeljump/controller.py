@@ -99,9 +99,8 @@ if TYPE_CHECKING:
 class Controller:
     """Balance, height control and the jump phase machine; the context its laws read.
 
-    Its public attributes are its state; each step runs the law of the phase and applies
-    what the law returns (:meth:`_apply`). Everything a law may read is listed by
-    :class:`~wheeljump.laws.LawContext`.
+    Its public attributes are its state; each step runs the law of the phase and applies what
+    the law returns (:meth:`_apply`). What a law may read is :class:`~wheeljump.laws.LawContext`.
     """
 
     def __init__(

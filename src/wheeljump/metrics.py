@@ -220,9 +220,8 @@ def estimation_errors(tr: Trajectory, cont: Contacts | None = None) -> Estimatio
     cont = contacts(tr) if cont is None else cont
     read, ev = tr.time - tr.timestep, tr.events
     lift = ev["liftoff"] - read[cont.liftoff] if cont.liftoff is not None and "liftoff" in ev else math.nan
-    touch = (
-        ev["touchdown"] - read[cont.landing] if cont.landing is not None and "touchdown" in ev else math.nan
-    )
+    landed = cont.landing is not None and "touchdown" in ev
+    touch = ev["touchdown"] - read[cont.landing] if landed else math.nan
     speed = math.nan
     if cont.liftoff is not None and tr.body_vz[cont.liftoff] > 0.0:
         speed = float(tr.body_vz_estimate[cont.liftoff] / tr.body_vz[cont.liftoff] - 1.0)
