@@ -212,7 +212,9 @@ def test_replay_in_a_process_pool_matches_in_process():
     plan = plans.wjbd_plan(SPEC, H)
     done = []
     pool = rb.replay(SPEC, plan, H, robots, workers=2, on_episode=done.append)
-    assert pool == rb.replay(SPEC, plan, H, robots, workers=1)
+    alone = rb.replay(SPEC, plan, H, robots, workers=1)
+    # the same figures, nan where either has none (a jump that fell has no settle time)
+    assert [repr(m) for m in pool] == [repr(m) for m in alone]
     assert done == [1, 2]
 
 

@@ -98,11 +98,14 @@ def landing_case(
 
 def landing_force_bw(tr: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     """(time from touchdown in ms, both wheels' vertical ground force in body weights) from
-    the touchdown sample (the first of the landing phase) to ``landed`` (or the end)."""
+    the touchdown sample (the row read at the ``touchdown`` event, which the landing phase
+    follows once a second estimate confirms it) to ``landed`` (or the end)."""
     landing = np.flatnonzero(tr.phase == LANDING)
     if not len(landing) or tr.weight <= 0:
         return np.zeros(0), np.zeros(0)
     i0 = int(landing[0])
+    if "touchdown" in tr.events:  # a row's sensors are read one timestep before its time
+        i0 = min(i0, int(np.searchsorted(tr.time - tr.timestep, tr.events["touchdown"] - 1e-9)))
     i1 = int(np.searchsorted(tr.time, tr.events["landed"])) + 1 if "landed" in tr.events else len(tr.time)
     t_ms = (tr.time[i0:i1] - tr.time[i0]) * 1000.0
     return t_ms, np.sum(tr.ground_force[i0:i1], axis=1) / tr.weight
