@@ -287,7 +287,6 @@ def test_a_hop_before_the_push_is_the_jumps_failure_and_no_push_follows(start, e
     the knees' load, calls the hop before the truth's last touch ends."""
     tr = lifted_jump(start, end, share)
     if end > T_PUSH - 0.01:  # off the ground at the push time, the hop not yet confirmed
-        at_push = int(np.argmin(np.abs(tr.time - tr.timestep - T_PUSH)))
         assert tr.events["hop"] > T_PUSH - DWELL
     hop = metrics.squat_hop(tr)
     assert hop is not None and start < tr.events["hop"] <= hop.time + EVENT_LAG

@@ -21,9 +21,9 @@ legs in flight pulls on the body as hard as the push does (up to 9 g on the defa
 and the legs' static ground force the hip and knee torques give through the leg Jacobian
 (:func:`leg_ground_forces`) then reaches several times the weight, for it ignores the legs'
 inertia; the momentum balance reads zero in flight whatever the legs do. The static force
-is kept (:attr:`ContactEstimator.leg_force`) as the reading of the load the legs carry
-standing. Lift-off: the estimated ground force
-below :data:`LIFTOFF_WEIGHT_SHARE` of the weight for :data:`CONTACT_DWELL_TIME`;
+is the reading of the load the legs carry standing (:class:`StateEstimator`). Lift-off: the
+estimated ground force below :data:`LIFTOFF_WEIGHT_SHARE` of the weight for
+:data:`CONTACT_DWELL_TIME`;
 touchdown: above :data:`TOUCHDOWN_WEIGHT_SHARE` for as long (hysteresis and dwell against
 a force that hovers near a threshold).
 
@@ -47,6 +47,7 @@ velocity of the last loaded instant and integrates the accelerometer alone.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Protocol
@@ -104,6 +105,12 @@ class LinkMasses:
         )
 
 
+@functools.lru_cache(maxsize=16)
+def link_masses(spec: RobotSpec) -> LinkMasses:
+    """:meth:`LinkMasses.of` ``spec``, made once per robot (read every control period)."""
+    return LinkMasses.of(spec)
+
+
 @dataclass(frozen=True)
 class LegRates:
     """World vertical velocities (m/s) of one leg's points relative to the body's origin (the IMU)."""
@@ -151,7 +158,7 @@ def leg_weight_torques(spec: RobotSpec, pitch: float, q_hip: float, q_knee: floa
     """N·m, the weight of one leg's lumped masses (:class:`LinkMasses`) as generalized forces
     on its (hip, knee) joints, ``-m g dz/dq`` of each point: what its drives hold with the leg
     hanging in the air."""
-    m, g = LinkMasses.of(spec), spec.gravity
+    m, g = link_masses(spec), spec.gravity
     s1 = spec.leg.thigh_length * math.sin(pitch + q_hip)  # m, d(height)/d(angle) of the thigh
     s2 = spec.leg.calf_length * math.sin(pitch + q_hip + q_knee)  # ... and of the calf
     below_knee = m.calf * m.calf_share + m.axle  # kg, as far down the calf as the axle
@@ -203,7 +210,7 @@ class ContactEstimator:
         touchdown_share: float = TOUCHDOWN_WEIGHT_SHARE,
         dwell_time: float = CONTACT_DWELL_TIME,
     ) -> None:
-        self.spec, self.masses = spec, LinkMasses.of(spec)
+        self.spec, self.masses = spec, link_masses(spec)
         self.total_mass = self.masses.total  # kg, the mass the accelerometer's body pushes on
         weight = spec.total_mass * spec.gravity  # N
         self.liftoff_force, self.touchdown_force = liftoff_share * weight, touchdown_share * weight
@@ -212,7 +219,6 @@ class ContactEstimator:
         self.loaded = True  # the last known ground force is above the lift-off threshold
         self.ground_force = weight  # N, the estimate, one period late
         self.force_time: float | None = None  # s, the instant the estimate is of
-        self.leg_force = 0.0  # N, the legs' static ground force (legs_ground_force)
         self.changed_at: float | None = None  # s, the first instant of the last declared change
         self._since: float | None = None  # s, first instant of the pending opposite state
         self._last: tuple[float, float, float] | None = None  # t, M f_z, relative momentum
@@ -220,7 +226,6 @@ class ContactEstimator:
     def update(self, st: State) -> bool:
         """Read one period's sensors; True while the wheels are declared on the ground."""
         momentum = relative_momentum(self.masses, self.spec, st)
-        self.leg_force = legs_ground_force(self.spec, st)
         last, self._last = self._last, (st.t, self.total_mass * vertical_specific_force(st), momentum)
         if last is None or st.t <= last[0]:
             return self.on_ground
@@ -370,6 +375,7 @@ __all__ = [
     "leg_ground_forces",
     "leg_rates",
     "leg_weight_torques",
+    "link_masses",
     "legs_vertical_velocity",
     "relative_momentum",
     "vertical_specific_force",
