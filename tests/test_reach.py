@@ -1,4 +1,4 @@
-"""The reachable range: the W-JBD model's top, capped by the simulated robot's highest push."""
+"""The reachable range: the W-JBD model's top, capped by the highest jump the simulated robot lands."""
 
 import subprocess
 import sys
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from wheeljump import metrics, reach, robot, sim, wjbd
+from wheeljump import metrics, plans, reach, robot, sim, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
 
@@ -15,17 +15,26 @@ UPKIE = robot.load(Path(__file__).parent / "data" / "upkie.toml")
 CLI = [sys.executable, "-m", "wheeljump.cli"]
 
 
-def test_the_simulated_top_is_the_highest_push_flown_and_below_the_model_on_real_robots():
+def test_the_simulated_top_is_the_highest_landed_w_jbd_jump_where_the_top_push_does_not_land():
     for spec in (SPEC, UPKIE):
-        top = reach.simulated_max(spec)
+        top = reach.simulated_top(spec)
         tr = sim.jump(spec, reach.top_push_plan(spec))
-        m = metrics.jump_metrics(tr, top)
-        assert top == pytest.approx(m.wheel_clearance, abs=1e-3)  # rounded down to mm
-        assert top <= m.wheel_clearance
-        # the model leaves out what the hardest push loses (pitch, the wheels' swing): 15-40 %
+        push = metrics.jump_metrics(tr, top.clearance).wheel_clearance  # m
+        # on both, the hardest push clears more than any jump lands: its landing fails
+        assert not metrics.has_landed(tr) and not top.push_landed and top.ended is not None
+        assert reach.LEAST_CLEARANCE < top.clearance < push
+        landed = sim.jump(spec, plans.wjbd_plan(spec, top.clearance))
+        assert metrics.has_landed(landed)
+        # W-JBD's own error near the top: +6 % on the paper's robot
+        assert metrics.jump_metrics(landed, top.clearance).wheel_clearance == pytest.approx(top.clearance, rel=0.1)
         model_top = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
-        assert 0.6 * model_top < top < 0.85 * model_top
-        assert reach.reachable_max(spec) == min(model_top, top)
+        assert reach.reachable_max(spec) == min(model_top, top.clearance) == reach.simulated_max(spec)
+
+
+def test_a_jump_well_above_the_landed_top_does_not_land():
+    top = reach.simulated_max(SPEC)
+    above = sim.jump(SPEC, plans.wjbd_plan(SPEC, top + 0.1))  # m
+    assert not metrics.has_landed(above)
 
 
 def test_a_lower_push_from_a_shallower_squat_reaches_less():
@@ -63,7 +72,7 @@ def test_a_robot_whose_top_push_falls_where_the_model_lifts_it_is_refused_saying
         model_top = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
         assert top.clearance < reach.LEAST_CLEARANCE <= model_top and top.hop is None
         assert "\n" not in msg and f"{model_top:.3f} m" in msg and "knee_torque_limit" not in msg
-        assert top.ended is not None and top.ended in msg
+        assert (top.ended or "it did not lift off") in msg
         with pytest.raises(InputError) as e:
             reach.check_height(spec, 0.1)
         assert str(e.value) == msg

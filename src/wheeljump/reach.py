@@ -8,6 +8,13 @@ that push; on Upkie 0.250 m against 0.187 m. So the range every command and the 
 API check a height against (:func:`check_height`) is capped by one simulation of that very
 push (the same controller, the robot's own drives), cached per robot.
 
+A jump the robot cannot land is no jump either. Where that push does not land (a landing
+that hard runs the wheels into the ground or throws the body over), the top is the highest
+clearance whose W-JBD plan (:func:`plans.wjbd_plan`, the baseline every jump starts from)
+lands, halved down to :data:`LANDED_TOLERANCE` between one that lands and the push's
+clearance. On the paper's robot the push clears 1.035 m and runs its wheels into the
+ground after touchdown; W-JBD lands up to about 0.65 m.
+
 A robot whose wheels leave the ground before that push (a hop in the stance or the squat,
 :func:`metrics.squat_hop`, e.g. a heavy body oscillating against its legs as it squats)
 does not jump at all, whatever its hop's height: its simulated top is 0 and
@@ -19,13 +26,14 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from wheeljump import hip_design, joint_gains, metrics, profiles, robot_limits, sim, trajectory, wjbd
+from wheeljump import hip_design, joint_gains, metrics, plans, profiles, robot_limits, sim, trajectory, wjbd
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
 LEAST_CLEARANCE = 0.05  # m, the lowest jump asked for (below it the wheels barely leave the ground)
 DEFAULT_SHARE = 0.5  # of the reachable range: the jump asked when no height is given
+LANDED_TOLERANCE = 0.01  # m, the landed top's bisection ends within it
 
 
 class SimulatedTop(NamedTuple):
@@ -34,6 +42,7 @@ class SimulatedTop(NamedTuple):
     clearance: float  # m, its wheel clearance rounded down to mm (see :func:`simulated_max`)
     hop: str | None  # the hop before the push that makes it no jump (metrics.Hop.failure), or None
     ended: str | None = None  # how it ended when it fell or faulted ("fell in push at 0.81 s"), or None
+    push_landed: bool = True  # the push landed (else the clearance is the highest landed W-JBD jump's)
 
 
 _SIMULATED: dict[str, SimulatedTop] = {}
@@ -49,24 +58,51 @@ def top_push_plan(spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -
     )
 
 
+def _ended(tr: trajectory.Trajectory) -> str | None:
+    """How an episode ended when it fell or faulted ("fell in landing at 1.57 s"), or None."""
+    if not (tr.fell or tr.diverged is not None):
+        return None
+    phase = trajectory.PHASE_NAMES[int(tr.phase[-1])]
+    return f"{'fell' if tr.fell else tr.diverged} in {phase} at {tr.time[-1]:.2f} s"
+
+
+def _clearance(tr: trajectory.Trajectory) -> float:
+    """m, an episode's wheel clearance rounded down to mm (0 for none)."""
+    return math.floor(max(metrics.jump_metrics(tr, LEAST_CLEARANCE).wheel_clearance, 0.0) * 1000) / 1000
+
+
+def _landed_top(spec: RobotSpec, push_clearance: float, ended: str | None) -> SimulatedTop:
+    """The highest clearance (m, to mm) up to ``push_clearance`` whose W-JBD jump lands (the
+    module's text), 0 when none from :data:`LEAST_CLEARANCE` up does."""
+    lands, falls = 0.0, push_clearance  # m
+    height = LEAST_CLEARANCE
+    while falls - lands > LANDED_TOLERANCE:
+        if metrics.has_landed(sim.jump(spec, plans.wjbd_plan(spec, height))):
+            lands = height
+        elif lands == 0.0:  # not even the least jump lands
+            break
+        else:
+            falls = height
+        height = math.floor(500 * (lands + falls)) / 1000  # m, the midpoint to mm: the top is one flown
+    return SimulatedTop(lands, None, ended, push_landed=False)
+
+
 def simulated_top(spec: RobotSpec) -> SimulatedTop:
     """:func:`top_push_plan` flown in simulation: its clearance (:func:`simulated_max`) and the
-    hop before its push, if the wheels left the ground then. One episode per robot, cached."""
+    hop before its push, if the wheels left the ground then; where it does not land, the
+    highest push that does (the module's text). Cached per robot."""
     key = spec.hash()
     if key not in _SIMULATED:
         tr = sim.jump(spec, top_push_plan(spec))
-        hop = metrics.squat_hop(tr)
-        ended = None
-        if tr.fell or tr.diverged is not None:
-            phase = trajectory.PHASE_NAMES[int(tr.phase[-1])]
-            ended = f"{'fell' if tr.fell else tr.diverged} in {phase} at {tr.time[-1]:.2f} s"
+        hop, ended = metrics.squat_hop(tr), _ended(tr)
         if hop is not None:  # no jump: the wheels left the ground before the push
             _SIMULATED[key] = SimulatedTop(0.0, hop.failure(), ended)
         elif tr.diverged is not None and "apex" not in tr.events:
             _SIMULATED[key] = SimulatedTop(math.inf, None, ended)
+        elif metrics.has_landed(tr) or _clearance(tr) < LEAST_CLEARANCE:
+            _SIMULATED[key] = SimulatedTop(_clearance(tr), None, ended)
         else:
-            clearance = metrics.jump_metrics(tr, LEAST_CLEARANCE).wheel_clearance
-            _SIMULATED[key] = SimulatedTop(math.floor(max(clearance, 0.0) * 1000) / 1000, None, ended)
+            _SIMULATED[key] = _landed_top(spec, _clearance(tr), ended)
     return _SIMULATED[key]
 
 
@@ -74,8 +110,8 @@ def simulated_max(spec: RobotSpec) -> float:
     """Wheel clearance (m) of :func:`top_push_plan` flown in simulation, rounded down to mm
     (0 when it does not lift off, or when the wheels leave the ground before the push: a hop,
     no jump; ``inf`` when the simulation fails before the apex, so the model's range stands
-    and the jump asked for reports that fault; a fault in the landing, which a push this
-    hard can cause, leaves the clearance measured). One episode per robot, cached."""
+    and the jump asked for reports that fault; where the full push does not land, the
+    highest push that does). Cached per robot."""
     return simulated_top(spec).clearance
 
 
@@ -124,6 +160,12 @@ def check_height(spec: RobotSpec, height: float) -> float:
         raise InputError(
             f"this robot cannot jump: {hop} in the squat of its highest push, so no push starts "
             "from the ground (its balance does not keep the wheels on it as it squats)"
+        )
+    if simulated and not simulated_top(spec).push_landed:
+        raise InputError(
+            f"this robot cannot jump: no W-JBD jump of the least clearance ({lo:.2f} m) or more "
+            f"lands in simulation, where the model gives {model:.3f} m (its highest push "
+            f"{simulated_top(spec).ended}): the landing does not yet hold this robot (docs/known-limits.md)"
         )
     if simulated:
         how = simulated_top(spec).ended or "it did not lift off"
