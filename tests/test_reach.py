@@ -26,7 +26,9 @@ def test_the_simulated_top_is_the_highest_landed_w_jbd_jump_where_the_top_push_d
         landed = sim.jump(spec, plans.wjbd_plan(spec, top.clearance))
         assert metrics.has_landed(landed)
         # W-JBD's own error near the top: +6 % on the paper's robot
-        assert metrics.jump_metrics(landed, top.clearance).wheel_clearance == pytest.approx(top.clearance, rel=0.1)
+        assert metrics.jump_metrics(landed, top.clearance).wheel_clearance == pytest.approx(
+            top.clearance, rel=0.1
+        )
         model_top = wjbd.model_reach_max(spec, ControllerConfig.tuck_time)
         assert reach.reachable_max(spec) == min(model_top, top.clearance) == reach.simulated_max(spec)
 
