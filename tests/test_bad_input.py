@@ -8,7 +8,8 @@ simulation: a guard (a ``sitecustomize`` on the children's path) makes
 ``wheeljump.sim.run`` end the process with exit code 99, so a command that would
 simulate or optimize before validating fails here. The one exception is the episode
 :mod:`wheeljump.reach` flies to measure the robot's reachable range: it validates a
-height (one episode per robot, a fraction of a second).
+height (a few episodes per robot, flown once here before the commands start and read from
+the session's cache by them).
 
 The commands run as real processes, all launched at once on a thread pool when the
 module's fixture first runs (only the selected cases); each test reads its own result.
@@ -526,6 +527,7 @@ def results(request, fixture_dir, tmp_path_factory):
         for item in request.session.items
         if hasattr(item, "callspec") and "case" in item.callspec.params
     }
+    reach.reachable_max(robot.RobotSpec())  # the default robot's range, cached for the commands
     before = set(os.listdir(fixture_dir))
     with ThreadPoolExecutor(max_workers=2 * (os.cpu_count() or 2)) as pool:
         futures: dict[str, Future] = {

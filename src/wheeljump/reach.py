@@ -26,7 +26,18 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from wheeljump import hip_design, joint_gains, metrics, plans, profiles, robot_limits, sim, trajectory, wjbd
+from wheeljump import (
+    disk_cache,
+    hip_design,
+    joint_gains,
+    metrics,
+    plans,
+    profiles,
+    robot_limits,
+    sim,
+    trajectory,
+    wjbd,
+)
 from wheeljump.controller import ControllerConfig, JumpPlan
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
@@ -90,20 +101,33 @@ def _landed_top(spec: RobotSpec, push_clearance: float, ended: str | None) -> Si
 def simulated_top(spec: RobotSpec) -> SimulatedTop:
     """:func:`top_push_plan` flown in simulation: its clearance (:func:`simulated_max`) and the
     hop before its push, if the wheels left the ground then; where it does not land, the
-    highest push that does (the module's text). Cached per robot."""
+    highest W-JBD jump that does (the module's text). Cached per robot, in the process and on
+    disk (:mod:`wheeljump.disk_cache`: the same code gives the same episodes)."""
     key = spec.hash()
     if key not in _SIMULATED:
-        tr = sim.jump(spec, top_push_plan(spec))
-        hop, ended = metrics.squat_hop(tr), _ended(tr)
-        if hop is not None:  # no jump: the wheels left the ground before the push
-            _SIMULATED[key] = SimulatedTop(0.0, hop.failure(), ended)
-        elif tr.diverged is not None and "apex" not in tr.events:
-            _SIMULATED[key] = SimulatedTop(math.inf, None, ended)
-        elif metrics.has_landed(tr) or _clearance(tr) < LEAST_CLEARANCE:
-            _SIMULATED[key] = SimulatedTop(_clearance(tr), None, ended)
-        else:
-            _SIMULATED[key] = _landed_top(spec, _clearance(tr), ended)
+        stored = disk_cache.load("reach", key)
+        try:
+            top = SimulatedTop(**stored) if stored is not None else None
+        except TypeError:  # a result of other fields: flown again
+            top = None
+        if top is None:
+            top = _fly_top(spec)
+            disk_cache.store("reach", key, top._asdict())
+        # JSON keeps an unbounded clearance (a push that faults before its apex) as null
+        _SIMULATED[key] = top._replace(clearance=math.inf if top.clearance is None else top.clearance)
     return _SIMULATED[key]
+
+
+def _fly_top(spec: RobotSpec) -> SimulatedTop:
+    tr = sim.jump(spec, top_push_plan(spec))
+    hop, ended = metrics.squat_hop(tr), _ended(tr)
+    if hop is not None:  # no jump: the wheels left the ground before the push
+        return SimulatedTop(0.0, hop.failure(), ended)
+    if tr.diverged is not None and "apex" not in tr.events:
+        return SimulatedTop(math.inf, None, ended)
+    if metrics.has_landed(tr) or _clearance(tr) < LEAST_CLEARANCE:
+        return SimulatedTop(_clearance(tr), None, ended)
+    return _landed_top(spec, _clearance(tr), ended)
 
 
 def simulated_max(spec: RobotSpec) -> float:
