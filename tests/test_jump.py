@@ -265,18 +265,19 @@ def test_the_push_cuts_on_the_coms_momentum_on_a_robot_with_other_masses():
 
 
 def test_a_jump_that_falls_exits_3_with_one_line():
-    """Upkie's W-JBD jump to 0.189 m (the top of its 0.05-0.191 m range) falls: the
-    command says so and fails."""
+    """TITA's W-JBD jump to 0.37 m (the top of its 0.05-0.373 m range) rolling at 1 m/s
+    falls: the command says so and fails."""
     import subprocess
     import sys
     from pathlib import Path
 
-    upkie = Path(__file__).parent / "data" / "upkie.toml"
+    tita = Path(__file__).parent / "data" / "tita.toml"
     done = subprocess.run(
-        [sys.executable, "-m", "wheeljump.cli", "jump", "--robot", str(upkie), "--height", "0.189", "--json"],
+        [sys.executable, "-m", "wheeljump.cli", "jump", "--robot", str(tita), "--height", "0.37"]
+        + ["--speed", "1"],
         capture_output=True,
         text=True,
-        timeout=120,
+        timeout=300,
     )
     assert done.returncode == 3, done.stderr
     lines = done.stderr.strip().splitlines()

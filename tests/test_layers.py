@@ -30,7 +30,7 @@ import wheeljump
 
 # Lowest first. A module may import its own layer's modules and lower layers' ones.
 LAYERS: list[tuple[str, list[str]]] = [
-    ("foundation", ["errors", "files", "pool"]),
+    ("foundation", ["errors", "files", "disk_cache", "pool"]),
     ("robot spec", ["robot", "spec_checks"]),
     (
         "analytic models and data",
