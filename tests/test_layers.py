@@ -77,7 +77,10 @@ LAYERS: list[tuple[str, list[str]]] = [
     ),
     ("plans", ["plans"]),
     ("plant protocol", ["plant"]),
-    ("simulation", ["model", "mujoco_plant", "recorder", "sim", "rolling", "importer", "importer.*"]),
+    (
+        "simulation",
+        ["model", "mujoco_plant", "upkie_plant", "recorder", "sim", "rolling", "importer", "importer.*"],
+    ),
     ("search and replay", ["reach", "botp", "botp.*", "library", "library.*", "perturbations", "robustness"]),
     ("planning", ["planning", "crossing", "scenario"]),
     ("outputs", ["render", "render.*", "report", "reproduce", "reproduce.*"]),
