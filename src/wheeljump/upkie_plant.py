@@ -330,6 +330,18 @@ class UpkiePlant:
                     f"Upkie's IMU is turned {np.round(imu, 4).tolist()} in the base, not {IMU_IN_BASE}"
                 )
             self.tyre_radius, self.tyre_width = tyre_size(self.env.model.urdf_path)  # m
+        # Each servo's command bounds, the env's own (Upkie's URDF limits): (position, velocity,
+        # feed-forward torque) ranges, in Upkie's convention
+        limits = {joint.name: joint.limit for joint in self.env.model.joints}
+        self._bounds = [
+            (
+                (limits[name].lower, limits[name].upper),
+                (-limits[name].velocity, limits[name].velocity),
+                (-limits[name].effort, limits[name].effort),
+            )
+            for name in ACTUATORS
+        ]
+        self.clamped_commands = 0  # control periods at which a command left the env's bounds
         self.non_wheel_contacts = 0  # control periods at which a link but a wheel touched the floor
         self.joint_stop_steps = 0  # control periods at which a hip or knee was at its URDF stop
         self._steps = 0
@@ -380,7 +392,7 @@ class UpkiePlant:
         _, info = self.env.reset()
         self._spine = info["spine_observation"]
         self._steps = 0
-        self.non_wheel_contacts = self.joint_stop_steps = 0
+        self.non_wheel_contacts = self.joint_stop_steps = self.clamped_commands = 0
         self._demand = [0.0] * len(ACTUATORS)
         for name, limit in zip(ACTUATORS, self.maximum_torque, strict=True):
             self._action[name].update(
@@ -465,6 +477,10 @@ class UpkiePlant:
         ``kp`` is 0: the servo's position loop off), velocity, feed-forward torque (``torque +
         torque_offset``), the gains as scales of the servo's own, and the spec's torque limit.
 
+        Commands beyond the env's bounds (Upkie's URDF joint range, speed and effort limits)
+        are clamped to them here, as the env would (without its warning each time), and the
+        periods counted in :attr:`clamped_commands` (a hip sent past its stop, say).
+
         A slew-limited command (finite ``torque_rate_limit``: the servo has no slew limit) is
         computed here instead, as the MuJoCo plant's drives do: its PD torque on the last
         read's encoders, slewed from the last period's demand, sent as a pure feed-forward.
@@ -476,6 +492,7 @@ class UpkiePlant:
         st = self._state
         q = (st.q_hip[0], st.q_knee[0], st.q_wheel[0], st.q_hip[1], st.q_knee[1], st.q_wheel[1])
         dq = (st.dq_hip[0], st.dq_knee[0], st.dq_wheel[0], st.dq_hip[1], st.dq_knee[1], st.dq_wheel[1])
+        clamped = False
         for i, (name, cmd) in enumerate(zip(ACTUATORS, commands, strict=True)):
             position, velocity, torque, kp, kd, rate, offset = cmd
             action, s = self._action[name], self.signs[i]
@@ -493,10 +510,18 @@ class UpkiePlant:
                         f"{name}: {gain} {value:.4g} is beyond the servo's {self.max_gain_scale:g} x "
                         f"{servo:g} = {self.max_gain_scale * servo:.4g}"
                     )
-            action["position"] = s * position if kp else math.nan
-            action["velocity"] = s * velocity
-            action["feedforward_torque"] = s * (torque + offset)
+            values = (s * position if kp else math.nan, s * velocity, s * (torque + offset))
+            bounded = [
+                min(max(v, lo), hi) if v == v else v
+                for v, (lo, hi) in zip(values, self._bounds[i], strict=True)
+            ]
+            clamped = clamped or any(
+                b != v for b, v in zip(bounded, values, strict=True) if v == v
+            )  # NaN: no position
+            action["position"], action["velocity"], action["feedforward_torque"] = bounded
             action["kp_scale"], action["kd_scale"] = kp_scale, kd_scale
+        if clamped:
+            self.clamped_commands += 1
 
     def push(self, force: float) -> None:
         """Push the body along +x with ``force`` (N) from now until changed, at the torso's

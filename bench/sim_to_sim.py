@@ -1,0 +1,210 @@
+"""Sim to sim: wheeljump's controller on Upkie's own simulator (upkie 13.1.0, PyBullet), beside MuJoCo.
+
+    python bench/sim_to_sim.py      (needs the extra: pip install 'wheeljump[upkie]')
+
+The robot is ``tests/data/upkie.toml`` (the spec imported from upkie_description's URDF with
+``wheeljump robot import`` stands as well, but its reachable range is 0: the importer's knees
+lose all torque at the URDF's 28.8 rad/s, so there is no jump to plan for it). The same
+controller runs on our MuJoCo model of the spec (:class:`~wheeljump.mujoco_plant.MujocoPlant`)
+and on Upkie's env (:class:`~wheeljump.upkie_plant.UpkiePlant`, Upkie's URDF in PyBullet, at
+:data:`FREQUENCY`):
+
+- ``stand``: :data:`STAND_TIME` s at a leg length with a :data:`PUSH` N·s push at mid-time;
+- ``jump``: one W-JBD jump planned by wheeljump at :data:`SHARE` of Upkie's reachable range
+  (``reach.reachable_max``): clearance error (PyBullet's wheel bottoms on the Upkie plant),
+  landed, max |pitch|, the failure;
+
+each from the robot's own stance (``wheeljump robot show``'s) and from
+:data:`CLEAR_STANCE`, where the ankles' collision boxes clear the floor; on the Upkie plant
+also ``non_wheel_contacts`` (periods at which a link but a tyre touched the floor),
+``joint_stop_steps`` (periods with a hip or knee within 0.01 rad of its URDF stop) and
+``clamped_commands`` (periods with a command beyond the env's bounds). ``floor_clearance``
+is how far the lowest link but the tyres is above the tyres' bottom in the posture of each
+stance and of the jump's squat (negative: the robot stands on it). A last, diagnostic jump
+switches the ankles' floor collisions off in PyBullet (not Upkie's model: it separates the
+ankles' part of a failure from the hips' stops). Writes ``bench/results/sim_to_sim.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from wheeljump import kinematics, metrics, plans, reach, robot, sim, trajectory
+from wheeljump.controller import ControllerConfig
+from wheeljump.files import write_json_atomic
+from wheeljump.jump_plan import stance_of
+from wheeljump.mujoco_plant import MujocoPlant
+from wheeljump.plant import Plant
+from wheeljump.sequencer import JumpSequencer
+from wheeljump.upkie_plant import UpkiePlant
+
+SPEC_FILE = Path(__file__).resolve().parents[1] / "tests" / "data" / "upkie.toml"
+FREQUENCY = 1000.0  # Hz, the control and physics rate of both plants
+STAND_TIME = 10.0  # s
+PUSH = 0.7  # N·s, at mid-stand (1 N·s per 7.8 kg, as bench/real_robots.py, on 5.3 kg)
+SHARE = 0.5  # of the reachable clearance range
+CLEAR_STANCE = 0.30  # m: at this leg the ankle boxes clear the floor by 4 mm
+DIAGNOSTIC = "upkie, ankle collisions off (diagnostic)"
+ANKLE_LINKS = ("ankle_base", "ankle_plate", "ankle_mj5208_stator")  # each side's, URDF names
+
+
+def where_it_failed(tr: trajectory.Trajectory) -> str | None:
+    """The phase and time (s) of a fall or a fault."""
+    if not (tr.fell or tr.diverged):
+        return None
+    phase = trajectory.PHASE_NAMES[int(tr.phase[-1])]
+    return f"{'fell' if tr.fell else tr.diverged} in {phase} at t = {float(tr.time[-1]):.3f} s"
+
+
+def counters(plant: Plant) -> dict[str, int]:
+    if not isinstance(plant, UpkiePlant):
+        return {}
+    return {
+        "non_wheel_contacts": plant.non_wheel_contacts,
+        "joint_stop_steps": plant.joint_stop_steps,
+        "clamped_commands": plant.clamped_commands,
+    }
+
+
+def stand_row(plant: Plant, spec: robot.RobotSpec, length: float) -> dict[str, Any]:
+    t0 = time.perf_counter()
+    cfg = ControllerConfig(stance_length=length)
+    tr = sim.stand_on(plant, spec, length, STAND_TIME, PUSH, cfg)
+    m = metrics.stand_metrics(tr, length, spec) if tr.time[-1] >= cfg.settle_time + cfg.squat_time else None
+    return {
+        "leg_length": length,
+        "push": PUSH,
+        "duration": float(tr.time[-1]),
+        "fell": bool(tr.fell or tr.diverged is not None),
+        "max_pitch": float(np.max(np.abs(tr.pitch))),
+        "drift": None if m is None else m.drift,
+        "failure": where_it_failed(tr),
+        **counters(plant),
+        "wall_time": time.perf_counter() - t0,
+    }
+
+
+def jump_row(plant: Plant, spec: robot.RobotSpec, height: float, stance: float) -> dict[str, Any]:
+    t0 = time.perf_counter()
+    plan = plans.wjbd_plan(spec, height, cfg=ControllerConfig(stance_length=stance))
+    tr = sim.episode_on(plant, spec, JumpSequencer(plan, plan.config))
+    m = metrics.jump_metrics(tr, height)
+    return {
+        "stance": stance,
+        "height": height,
+        "height_error": m.height_error,
+        "wheel_clearance": m.wheel_clearance,
+        "landed": m.landed,
+        "max_pitch": float(np.max(np.abs(tr.pitch))),
+        "events": dict(tr.events),
+        "failure": m.failure or where_it_failed(tr),
+        "min_hip_angle": float(tr.hip_angle.min()),
+        "max_knee_angle": float(tr.knee_angle.max()),
+        **counters(plant),
+        "wall_time": time.perf_counter() - t0,
+    }
+
+
+def squat_length(spec: robot.RobotSpec, height: float, stance: float) -> float:
+    """m, the leg at push start of the jump on MuJoCo (the W-JBD plan's squat)."""
+    plan = plans.wjbd_plan(spec, height, cfg=ControllerConfig(stance_length=stance))
+    tr = sim.jump(spec, plan)
+    i = int(np.searchsorted(tr.time, tr.events["push_start"]))
+    return kinematics.leg_length(spec, float(tr.knee_angle[i].mean()))
+
+
+def ankles_off(plant: UpkiePlant) -> None:
+    """Switch the floor collisions of the ankles' links off (a diagnostic, not Upkie's model)."""
+    m = plant.model
+    assert m is not None
+    for side in ("left", "right"):
+        for name in ANKLE_LINKS:
+            plant._pybullet.setCollisionFilterPair(
+                m.robot, m.floor, m.link[f"{side}_{name}"], -1, 0, physicsClientId=m.client
+            )
+
+
+def _cell(row: dict[str, Any]) -> str:
+    if "height_error" in row:
+        text = f"error {100 * row['height_error']:+.1f} %, {'landed' if row['landed'] else 'not landed'}"
+    else:
+        text = "fell" if row["fell"] else f"no fall, drift {row['drift']:.3f} m"
+    text += f", max |pitch| {row['max_pitch']:.3f} rad"
+    if "non_wheel_contacts" in row:
+        text += (
+            f", non-wheel contacts {row['non_wheel_contacts']}, stop steps {row['joint_stop_steps']}, "
+            f"clamped {row['clamped_commands']}"
+        )
+    return text + (f" ({row['failure']})" if row["failure"] else "")
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    args = ap.parse_args(argv)
+    t_start = time.perf_counter()
+    spec = robot.load(SPEC_FILE)
+    assert spec.sim.timestep * FREQUENCY == 1.0
+    top = reach.reachable_max(spec)
+    height = round(reach.LEAST_CLEARANCE + SHARE * (top - reach.LEAST_CLEARANCE), 3)
+    own = stance_of(spec, ControllerConfig())
+    stances = {"own stance": own, "clear stance": CLEAR_STANCE}
+    upkie = UpkiePlant(spec, FREQUENCY)
+    clearance = {}
+    for name, length in stances.items():
+        squat = squat_length(spec, height, length)
+        (c_stance, link), (c_squat, _) = upkie.floor_clearance(length), upkie.floor_clearance(squat)
+        clearance[name] = {"leg_length": length, "stance": c_stance, "squat_length": squat, "squat": c_squat}
+        print(
+            f"{name} {length:.3f} m: the lowest link but the tyres ({link}) is {1000 * c_stance:+.1f} mm "
+            f"above the tyres; at the squat ({squat:.3f} m) {1000 * c_squat:+.1f} mm",
+            flush=True,
+        )
+    print(f"Upkie ({SPEC_FILE.name}): reachable {reach.LEAST_CLEARANCE:.2f}-{top:.3f} m, jump {height:.3f} m")
+    rows = []
+    for name, length in stances.items():
+        for plant_name, plant in (("mujoco", MujocoPlant(spec)), ("upkie", upkie)):
+            st = stand_row(plant, spec, length)
+            rows.append({"stance": name, "plant": plant_name, "test": "stand", **st})
+            print(f"  {name} {plant_name:6s} stand {STAND_TIME:g} s, push {PUSH} N·s: {_cell(st)}")
+            jp = jump_row(plant, spec, height, length)
+            rows.append({"stance": name, "plant": plant_name, "test": "jump", **jp})
+            print(f"  {name} {plant_name:6s} W-JBD {height:.3f} m: {_cell(jp)}", flush=True)
+    ankles_off(upkie)
+    for name, length in stances.items():
+        jp = jump_row(upkie, spec, height, length)
+        rows.append({"stance": name, "plant": DIAGNOSTIC, "test": "jump", **jp})
+        print(f"  {name} upkie, ankles off: W-JBD {height:.3f} m: {_cell(jp)}", flush=True)
+    upkie.close()
+    out = {
+        "command": "python bench/sim_to_sim.py",
+        "machine": f"{platform.node()}, Python {platform.python_version()}",
+        "versions": {"upkie": _version("upkie"), "pybullet": _version("pybullet")},
+        "spec": str(SPEC_FILE.relative_to(SPEC_FILE.parents[2])),
+        "frequency": FREQUENCY,
+        "reachable_max": top,
+        "height": height,
+        "floor_clearance": clearance,
+        "rows": rows,
+        "wall_time": time.perf_counter() - t_start,
+    }
+    path = args.out / "sim_to_sim.json"
+    write_json_atomic(path, out)
+    print(f"\n{time.perf_counter() - t_start:.0f} s -> {path}")
+    return out
+
+
+def _version(package: str) -> str:
+    from importlib.metadata import version
+
+    return version(package)
+
+
+if __name__ == "__main__":
+    main()
