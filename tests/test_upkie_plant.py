@@ -23,7 +23,7 @@ import pytest
 from wheeljump import robot, sim
 from wheeljump.commands import ACTUATORS
 from wheeljump.controller import ControllerConfig
-from wheeljump.drive import torque_command
+from wheeljump.drive import DriveCommand, torque_command
 from wheeljump.errors import InputError
 from wheeljump.plant import Plant
 from wheeljump.robot import Sim
@@ -146,6 +146,61 @@ def test_the_imu_reads_our_pitch_rate_and_specific_force(plant):
     assert st.pitch_rate == pytest.approx(rate, abs=RATE_TOLERANCE)
     assert abs(st.yaw) < PITCH_TOLERANCE
     assert max(map(abs, st.imu_acceleration)) < FREE_FALL_ACCEL
+
+
+def test_a_command_becomes_the_servos_action_with_upkies_signs_and_gain_scales(plant):
+    plant.reset(0.28)
+    plant.read()
+    hip = DriveCommand(position=-0.9, velocity=0.2, torque=0.5, kp=40.0, kd=2.0, torque_offset=0.1)
+    wheel = torque_command(0.3)
+    plant.drive([hip, torque_command(0.0), wheel, hip, torque_command(0.0), wheel])
+    left, right = plant._action["left_hip"], plant._action["right_hip"]
+    servo_kp, servo_kd = plant.backend.torque_control_kp, plant.backend.torque_control_kd
+    for action, sign in ((left, -1.0), (right, 1.0)):  # Upkie's left hip is mirrored
+        assert action["position"] == sign * -0.9 and action["velocity"] == sign * 0.2
+        assert action["feedforward_torque"] == pytest.approx(sign * 0.6)
+        assert action["kp_scale"] == 40.0 / servo_kp and action["kd_scale"] == 2.0 / servo_kd
+        assert action["maximum_torque"] == UPKIE.actuators.hip_torque_limit
+    # a pure torque: the servo's position loop off (NaN), no feedback
+    assert math.isnan(plant._action["left_wheel"]["position"])
+    assert plant._action["left_wheel"]["kp_scale"] == plant._action["left_wheel"]["kd_scale"] == 0.0
+    assert plant._action["left_wheel"]["feedforward_torque"] == 0.3
+    assert plant._action["right_wheel"]["feedforward_torque"] == -0.3  # Upkie's right wheel is mirrored
+    assert plant.clamped_commands == 0
+
+
+def test_a_slew_limited_command_is_slewed_by_the_plant_as_a_feed_forward(plant):
+    """The servo has no slew limit: the plant slews the demand itself, period by period."""
+    plant.reset(0.28)
+    rate = 1000.0  # N·m/s: 1 N·m per 1 ms period
+    knee = DriveCommand(torque=-5.0, torque_rate_limit=rate)
+    sent = []
+    for _ in range(3):
+        plant.read()
+        plant.drive(
+            [torque_command(0.0), knee, torque_command(0.0), torque_command(0.0), knee, torque_command(0.0)]
+        )
+        sent.append(
+            (
+                plant._action["left_knee"]["feedforward_torque"],
+                plant._action["right_knee"]["feedforward_torque"],
+            )
+        )
+        plant.step()
+    # our -1, -2, -3 N·m; Upkie's left knee mirrored
+    assert sent == [pytest.approx((k, -k)) for k in (1.0, 2.0, 3.0)]
+    assert plant._action["left_knee"]["kp_scale"] == 0.0
+
+
+def test_a_hip_sent_past_its_stop_is_clamped_and_counted(plant):
+    plant.reset(0.28)
+    plant.read()
+    hip = DriveCommand(position=-1.4, kp=40.0, kd=1.0)  # beyond Upkie's 1.26 rad stop
+    plant.drive(
+        [hip, torque_command(0.0), torque_command(0.0), hip, torque_command(0.0), torque_command(0.0)]
+    )
+    assert plant._action["left_hip"]["position"] == 1.26 and plant._action["right_hip"]["position"] == -1.26
+    assert plant.clamped_commands == 1
 
 
 def test_a_gain_the_servo_cannot_express_names_the_joint_and_gain(plant):

@@ -525,12 +525,19 @@ class UpkiePlant:
 
     def push(self, force: float) -> None:
         """Push the body along +x with ``force`` (N) from now until changed, at the torso's
-        CoM (PyBullet; other backends take no push)."""
-        if self.model is None:
+        CoM, through the backend's external forces (applied at every physics substep).
+
+        Raises:
+            InputError: a push (not 0) on a backend that takes no external force (a real robot).
+        """
+        set_forces = getattr(self.backend, "set_external_forces", None)
+        if set_forces is None:
+            if force:
+                raise InputError("the Upkie plant pushes the body only on a simulated backend (PyBullet)")
             return
         from upkie.utils.external_force import ExternalForce
 
-        self.backend.set_external_forces({PUSH_LINK: ExternalForce([float(force), 0.0, 0.0])})
+        set_forces({PUSH_LINK: ExternalForce([float(force), 0.0, 0.0])})
 
     def step(self) -> None:
         """One env step (one control period), then the counters of floor contacts and stops."""
