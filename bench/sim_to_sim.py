@@ -22,7 +22,9 @@ also ``non_wheel_contacts`` (periods at which a link but a tyre touched the floo
 is how far the lowest link but the tyres is above the tyres' bottom in the posture of each
 stance and of the jump's squat (negative: the robot stands on it). A last, diagnostic jump
 switches the ankles' floor collisions off in PyBullet (not Upkie's model: it separates the
-ankles' part of a failure from the hips' stops). Writes ``bench/results/sim_to_sim.json``.
+ankles' part of a failure from the hips' stops), and a second one also moves the hips' stops
+to :data:`WIDE_HIPS`. ``joint_stop_steps`` counts against the URDF's stops throughout. Writes
+``bench/results/sim_to_sim.json``.
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from wheeljump import kinematics, metrics, plans, reach, robot, sim, trajectory
+from wheeljump.commands import ACTUATORS
 from wheeljump.controller import ControllerConfig
 from wheeljump.files import write_json_atomic
 from wheeljump.jump_plan import stance_of
@@ -51,6 +54,8 @@ PUSH = 0.7  # N·s, at mid-stand (1 N·s per 7.8 kg, as bench/real_robots.py, on
 SHARE = 0.5  # of the reachable clearance range
 CLEAR_STANCE = 0.30  # m: at this leg the ankle boxes clear the floor by 4 mm
 DIAGNOSTIC = "upkie, ankle collisions off (diagnostic)"
+WIDE_HIPS = 1.6  # rad, the hips' stops of the second diagnostic (the URDF's: 1.26)
+DIAGNOSTIC_HIPS = f"upkie, ankle collisions off, hip stops at +-{WIDE_HIPS} rad (diagnostic)"
 ANKLE_LINKS = ("ankle_base", "ankle_plate", "ankle_mj5208_stator")  # each side's, URDF names
 
 
@@ -130,6 +135,46 @@ def ankles_off(plant: UpkiePlant) -> None:
             )
 
 
+def hips_widened(plant: UpkiePlant, limit: float) -> None:
+    """Move the hips' stops to +-``limit`` (rad) in PyBullet and in the commands' bounds (the
+    plant's and the env's own): a diagnostic, not Upkie's robot."""
+    m = plant.model
+    assert m is not None
+    for i, name in enumerate(ACTUATORS):
+        if name.endswith("_hip"):
+            plant._pybullet.changeDynamics(
+                m.robot,
+                m.joint[name],
+                jointLowerLimit=-limit,
+                jointUpperLimit=limit,
+                physicsClientId=m.client,
+            )
+            _, speed, torque = plant._bounds[i]
+            plant._bounds[i] = ((-limit, limit), speed, torque)
+            plant.env._min_action[name]["position"], plant.env._max_action[name]["position"] = -limit, limit
+
+
+#: The plants each stance runs on, and what runs on each; every episode on a fresh plant
+PLANTS = {
+    "mujoco": ("stand", "jump"),
+    "upkie": ("stand", "jump"),
+    DIAGNOSTIC: ("jump",),
+    DIAGNOSTIC_HIPS: ("jump",),
+}
+
+
+def make_plant(name: str, spec: robot.RobotSpec) -> Plant:
+    """A fresh plant of :data:`PLANTS` (a new PyBullet client: no state from an earlier episode)."""
+    if name == "mujoco":
+        return MujocoPlant(spec)
+    plant = UpkiePlant(spec, FREQUENCY)
+    if name in (DIAGNOSTIC, DIAGNOSTIC_HIPS):
+        ankles_off(plant)
+    if name == DIAGNOSTIC_HIPS:
+        hips_widened(plant, WIDE_HIPS)
+    return plant
+
+
 def _cell(row: dict[str, Any]) -> str:
     if "height_error" in row:
         text = f"error {100 * row['height_error']:+.1f} %, {'landed' if row['landed'] else 'not landed'}"
@@ -166,22 +211,25 @@ def main(argv: list[str] | None = None) -> dict:
             f"above the tyres; at the squat ({squat:.3f} m) {1000 * c_squat:+.1f} mm",
             flush=True,
         )
+    upkie.close()
     print(f"Upkie ({SPEC_FILE.name}): reachable {reach.LEAST_CLEARANCE:.2f}-{top:.3f} m, jump {height:.3f} m")
     rows = []
     for name, length in stances.items():
-        for plant_name, plant in (("mujoco", MujocoPlant(spec)), ("upkie", upkie)):
-            st = stand_row(plant, spec, length)
-            rows.append({"stance": name, "plant": plant_name, "test": "stand", **st})
-            print(f"  {name} {plant_name:6s} stand {STAND_TIME:g} s, push {PUSH} N·s: {_cell(st)}")
-            jp = jump_row(plant, spec, height, length)
-            rows.append({"stance": name, "plant": plant_name, "test": "jump", **jp})
-            print(f"  {name} {plant_name:6s} W-JBD {height:.3f} m: {_cell(jp)}", flush=True)
-    ankles_off(upkie)
-    for name, length in stances.items():
-        jp = jump_row(upkie, spec, height, length)
-        rows.append({"stance": name, "plant": DIAGNOSTIC, "test": "jump", **jp})
-        print(f"  {name} upkie, ankles off: W-JBD {height:.3f} m: {_cell(jp)}", flush=True)
-    upkie.close()
+        for plant_name, tests in PLANTS.items():
+            for test in tests:
+                plant = make_plant(plant_name, spec)
+                try:
+                    if test == "stand":
+                        row = stand_row(plant, spec, length)
+                        what = f"stand {STAND_TIME:g} s, push {PUSH} N·s"
+                    else:
+                        row = jump_row(plant, spec, height, length)
+                        what = f"W-JBD {height:.3f} m"
+                finally:
+                    if isinstance(plant, UpkiePlant):
+                        plant.close()
+                rows.append({"stance": name, "plant": plant_name, "test": test, **row})
+                print(f"  {name}, {plant_name}: {what}: {_cell(row)}", flush=True)
     out = {
         "command": "python bench/sim_to_sim.py",
         "machine": f"{platform.node()}, Python {platform.python_version()}",

@@ -192,6 +192,18 @@ def test_a_slew_limited_command_is_slewed_by_the_plant_as_a_feed_forward(plant):
     assert plant._action["left_knee"]["kp_scale"] == 0.0
 
 
+def test_a_reset_forgets_the_last_episodes_torques(plant):
+    """The backend's reset keeps reporting its last step's servo torques: the plant reads none."""
+    plant.reset(0.28)
+    plant.read()
+    plant.drive([torque_command(1.0)] * len(ACTUATORS))
+    plant.step()
+    assert plant.read().knee_torque == (1.0, 1.0)
+    plant.reset(0.28)
+    st = plant.read()
+    assert st.hip_torque == st.knee_torque == (0.0, 0.0)
+
+
 def test_a_hip_sent_past_its_stop_is_clamped_and_counted(plant):
     plant.reset(0.28)
     plant.read()

@@ -381,7 +381,12 @@ class UpkiePlant:
         physics step); the plant sets that state first. On PyBullet the base height and x
         that put the tyres on the floor come from the URDF's own forward kinematics in the
         posture (the robot's links, not the spec's). Other backends (a real robot) ignore
-        the initial state: the robot is where it is."""
+        the initial state: the robot is where it is.
+
+        PyBullet keeps some solver state across the env's reset: an episode on a plant that
+        ran episodes before may differ slightly from one on a fresh plant (measured on
+        bench/sim_to_sim.py's diagnostic jumps: a clearance error of -50.70 % instead of
+        -50.67 %); for reproducible figures, one fresh plant an episode."""
         from upkie.utils.robot_state import RobotState
 
         q = self.posture(length, held)
@@ -464,13 +469,22 @@ class UpkiePlant:
         servo = obs["servo"]
         pos = [s * servo[name]["position"] for s, name in zip(signs, ACTUATORS, strict=True)]
         vel = [s * servo[name]["velocity"] for s, name in zip(signs, ACTUATORS, strict=True)]
-        tau = [s * servo[name]["torque"] for s, name in zip(signs, ACTUATORS, strict=True)]
+        tau = self._servo_torques()
         st.q_hip, st.q_knee, st.q_wheel = (pos[0], pos[3]), (pos[1], pos[4]), (pos[2], pos[5])
         st.dq_hip, st.dq_knee, st.dq_wheel = (vel[0], vel[3]), (vel[1], vel[4]), (vel[2], vel[5])
         st.hip_torque, st.knee_torque = (tau[0], tau[3]), (tau[1], tau[4])
         if self.model is not None:
             self._read_truth = self._truth_at_read()
         return st
+
+    def _servo_torques(self) -> list[float]:
+        """N·m, each servo's torque over the last period (our signs, :data:`ACTUATORS` order):
+        zero before the first step after a reset (the backend's reset keeps reporting the
+        torques of the previous episode's last step, which no servo applies since)."""
+        if self._steps == 0:
+            return [0.0] * len(ACTUATORS)
+        servo = self._spine["servo"]
+        return [s * servo[name]["torque"] for s, name in zip(self.signs, ACTUATORS, strict=True)]
 
     def drive(self, commands: Sequence[DriveCommand]) -> None:
         """Set each servo's command for the coming period (Upkie's signs): position (NaN where
@@ -614,8 +628,7 @@ class UpkiePlant:
         pitch, hip, knee, knee_speed, force, vz = self._read_truth
         com, _ = self.model.body_com()
         axle_x = tuple(float(self.model.link_frame(j)[0][0]) for j in self.model.axle_links)
-        servo, s = self._spine["servo"], self.signs
-        tau = [si * servo[name]["torque"] for si, name in zip(s, ACTUATORS, strict=True)]
+        tau = self._servo_torques()
         knee_tau = (tau[1], tau[4])
         return new_truth(
             (
