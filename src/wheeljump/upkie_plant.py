@@ -34,7 +34,10 @@ and the metrics), so it needs the PyBullet backend; a plant on another backend (
 robot's spine) has no truth. The counters :attr:`UpkiePlant.non_wheel_contacts` and
 :attr:`UpkiePlant.joint_stop_steps` count the control periods at which a link other than a
 wheel touched the floor, and at which a hip or knee was within :data:`JOINT_STOP_MARGIN` of
-its URDF limit.
+its URDF limit; :attr:`UpkiePlant.clamped_commands` those at which a command was beyond the
+env's bounds. (Upkie's PyBullet backend loads the URDF's tyre cylinders as PyBullet makes
+them by default, convex meshes, with the URDF's soft tyre contact: the tyres sit about 1 mm
+into the floor.)
 """
 
 from __future__ import annotations
