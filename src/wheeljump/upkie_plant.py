@@ -36,8 +36,7 @@ robot's spine) has no truth. The counters :attr:`UpkiePlant.non_wheel_contacts` 
 wheel touched the floor, and at which a hip or knee was within :data:`JOINT_STOP_MARGIN` of
 its URDF limit; :attr:`UpkiePlant.clamped_commands` those at which a command was beyond the
 env's bounds. (Upkie's PyBullet backend loads the URDF's tyre cylinders as PyBullet makes
-them by default, convex meshes, with the URDF's soft tyre contact: the tyres sit about 1 mm
-into the floor.)
+them by default, convex meshes, with the URDF's soft tyre contact: 30000 N/m, 1000 N·s/m.)
 """
 
 from __future__ import annotations
