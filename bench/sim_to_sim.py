@@ -101,7 +101,7 @@ def jump_row(plant: Plant, spec: robot.RobotSpec, height: float, stance: float) 
     tr = sim.episode_on(plant, spec, JumpSequencer(plan, plan.config))
     m = metrics.jump_metrics(tr, height)
     return {
-        "stance": stance,
+        "stance_length": stance,
         "height": height,
         "height_error": m.height_error,
         "wheel_clearance": m.wheel_clearance,
