@@ -751,6 +751,30 @@ def real_robots(d: dict[str, Any]) -> str:
     )
 
 
+def sim_to_sim(d: dict[str, Any]) -> str:
+    """Upkie on our MuJoCo model and on Upkie's own env (PyBullet): the stand and the jump."""
+    rows = []
+    for r in d["rows"]:
+        if r["test"] == "stand":
+            result = r["failure"] or f"no fall, max pitch {r['max_pitch']:.3f} rad"
+        else:
+            error = f"{100 * r['height_error']:+.1f} %"
+            result = r["failure"] or (error + (", landed" if r["landed"] else ", not landed"))
+        contacts = str(r.get("non_wheel_contacts", "-"))
+        stops = str(r.get("joint_stop_steps", "-"))
+        length = r.get("leg_length", r.get("stance_length"))
+        rows.append([r["plant"], f"{r['stance']} ({length:.3f} m)", r["test"], result, contacts, stops])
+    return (
+        f"Upkie (`{d['spec']}`) at {d['frequency']:.0f} Hz: a 10 s stand with a 0.7 N·s push and the "
+        f"W-JBD jump planned in MuJoCo at 50 % of its range ({d['height']:.3f} m), flown on our MuJoCo "
+        "model and on Upkie's own env (`upkie.envs.UpkieServos`, PyBullet backend, Upkie's URDF), the "
+        "controller on the env's observation only. Non-wheel contacts and joint-stop steps count the "
+        "control periods with a link other than a tyre on the floor and with a hip or knee at its "
+        "URDF stop.\n\n"
+        + _table(["plant", "stance", "test", "result", "non-wheel contacts", "joint-stop steps"], rows)
+    )
+
+
 FAMILY_SHARES = (  # (key of the bench's shares over the robots not refused, label)
     ("stood", "stand 5 s with the push"),
     ("reach", "reach 0.05 m or more"),
@@ -944,6 +968,7 @@ EXTRAS: list[tuple[str, str, Callable[[dict[str, Any]], str], str, str]] = [
     ),
     ("rolling.json", "## Jumps while rolling", rolling, "", ""),
     ("squat_cycle.json", "## Squat cycle", squat_cycle, "python bench/squat_cycle.py", ""),
+    ("sim_to_sim.json", "## Upkie on its own simulator", sim_to_sim, "python bench/sim_to_sim.py", ""),
 ]
 
 
