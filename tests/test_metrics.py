@@ -219,8 +219,9 @@ def test_landing_figures_count_bounces_and_the_stroke():
 def test_the_estimates_errors_are_against_the_truths_contact_changes():
     """The truth's lift-off is read at I_LIFT's period start, one timestep before its time;
     events 2 ms after it and 1 ms before the landing contact's read, and a vertical-speed
-    estimate 1 % low at the truth's lift-off."""
+    estimate 1 % low at the truth's lift-off, a weight measured 2 % heavy."""
     tr = _trajectory()
+    tr.weight, tr.measured_weight = 76.5, 1.02 * 76.5  # N
     read = tr.time - tr.timestep
     tr.events["liftoff"], tr.events["touchdown"] = read[I_LIFT] + 2 * DT, read[I_TOUCH] - DT
     tr.body_vz_estimate[I_LIFT] = 0.99 * TAKEOFF_SPEED
@@ -235,11 +236,15 @@ def test_the_estimates_errors_are_against_the_truths_contact_changes():
             "liftoff_detection_delay": -0.004,
             "touchdown_detection_delay": -DT,
             "takeoff_speed_estimate_error": -0.01,
+            "weighing_error": 0.02,
         }
     )
     assert metrics.describe_estimates(worst) == (
         "estimates, worst of 2 jumps: lift-off -4.0 ms and touchdown -1.0 ms after the truth, "
-        "vertical speed at lift-off -1.00 %"
+        "vertical speed at lift-off -1.00 %, weight measured standing +2.00 %"
     )
+    del worst["weighing_error"]  # a bench's figures from before the weighing was reported
+    assert metrics.describe_estimates(worst).endswith("vertical speed at lift-off -1.00 %")
     none = metrics.jump_metrics(_trajectory(events={}), desired_height=0.25)
     assert math.isnan(none.liftoff_detection_delay) and math.isnan(none.touchdown_detection_delay)
+    assert math.isnan(none.weighing_error)  # no weight recorded

@@ -56,10 +56,12 @@ class JumpMetrics:
     landing_stroke: float = 0.0  # m, leg compression used after touchdown (body over wheels)
     # The controller's estimates against the truth (estimation_errors): its lift-off and
     # touchdown events after the truth's contact changes (s), and its vertical-speed estimate at
-    # the truth's lift-off over the true take-off speed, less one
+    # the truth's lift-off over the true take-off speed, less one; the weight it measured
+    # standing over the true weight, less one
     liftoff_detection_delay: float = math.nan
     touchdown_detection_delay: float = math.nan
     takeoff_speed_estimate_error: float = math.nan
+    weighing_error: float = math.nan
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -212,6 +214,7 @@ class EstimationErrors:
     liftoff_delay: float  # s, its lift-off event after the truth's first read with both wheels off
     touchdown_delay: float  # s, its touchdown event after the truth's first read with a wheel on
     takeoff_speed_error: float  # body_vz_estimate / body_vz - 1 at the truth's lift-off
+    weighing_error: float = math.nan  # the weight the controller measured standing / the true one - 1
 
 
 def estimation_errors(tr: Trajectory, cont: Contacts | None = None) -> EstimationErrors:
@@ -225,10 +228,17 @@ def estimation_errors(tr: Trajectory, cont: Contacts | None = None) -> Estimatio
     speed = math.nan
     if cont.liftoff is not None and tr.body_vz[cont.liftoff] > 0.0:
         speed = float(tr.body_vz_estimate[cont.liftoff] / tr.body_vz[cont.liftoff] - 1.0)
-    return EstimationErrors(float(lift), float(touch), speed)
+    weighed = tr.weight > 0.0 and tr.measured_weight > 0.0  # N, both recorded
+    weighing = tr.measured_weight / tr.weight - 1.0 if weighed else math.nan
+    return EstimationErrors(float(lift), float(touch), speed, float(weighing))
 
 
-ESTIMATE_FIELDS = ("liftoff_detection_delay", "touchdown_detection_delay", "takeoff_speed_estimate_error")
+ESTIMATE_FIELDS = (
+    "liftoff_detection_delay",
+    "touchdown_detection_delay",
+    "takeoff_speed_estimate_error",
+    "weighing_error",
+)
 
 
 def worst_estimates(jumps: list[dict]) -> dict[str, float]:
@@ -246,9 +256,11 @@ def describe_estimates(worst: dict[str, float]) -> str:
     """One line of :func:`worst_estimates`."""
     lift, touch = (1000 * worst[f"{event}_detection_delay"] for event in ("liftoff", "touchdown"))
     speed = 100 * worst["takeoff_speed_estimate_error"]
+    weight = 100 * worst.get("weighing_error", math.nan)  # benches before it have none
     return (
         f"estimates, worst of {worst['jumps']:.0f} jumps: lift-off {lift:+.1f} ms and touchdown "
         f"{touch:+.1f} ms after the truth, vertical speed at lift-off {speed:+.2f} %"
+        + ("" if math.isnan(weight) else f", weight measured standing {weight:+.2f} %")
     )
 
 
@@ -310,6 +322,7 @@ def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
         liftoff_detection_delay=estimates.liftoff_delay,
         touchdown_detection_delay=estimates.touchdown_delay,
         takeoff_speed_estimate_error=estimates.takeoff_speed_error,
+        weighing_error=estimates.weighing_error,
     )
 
 
