@@ -47,6 +47,8 @@ def test_missing_keys_take_defaults(tmp_path):
             "[actuators] torque_time_constant must be in [0, 0.1) s",
         ),
         ("[actuators]\ntorque_time_constant = inf\n", "[actuators] torque_time_constant must be finite"),
+        ("[body]\nimu_position = [0.0, 0.2]\n", "[body] imu_position must lie within the body's box"),
+        ("[body]\nimu_position = [0.1]\n", "[body] imu_position must be [a, b]"),
     ],
 )
 def test_invalid_specs_name_the_key(tmp_path, text, fragment):
@@ -76,3 +78,12 @@ def test_the_hash_of_a_robot_without_delay_is_unchanged():
     assert robot.RobotSpec().hash() == "9b98cb845f4f"
     exported = robot.to_dict(robot.RobotSpec())["actuators"]
     assert exported["motor_delay"] == 0.0 and exported["torque_time_constant"] == 0.0
+
+
+def test_the_imu_position_round_trips_and_leaves_the_hash_of_a_robot_without_it(tmp_path):
+    spec = robot.RobotSpec()
+    with_imu = dataclasses.replace(spec, body=dataclasses.replace(spec.body, imu_position=(0.05, -0.02)))
+    p = tmp_path / "imu.toml"
+    p.write_text(robot.dumps(with_imu))
+    assert robot.load(p) == with_imu and with_imu.hash() != spec.hash() == "9b98cb845f4f"
+    assert "imu_position" not in robot.dumps(spec)

@@ -252,3 +252,23 @@ def test_a_jump_flies_the_same_whatever_the_truth_says():
     assert np.array_equal(lied_to.knee_torque_cmd, honest.knee_torque_cmd)
     assert np.array_equal(lied_to.hip_torque, honest.hip_torque)
     assert np.all(lied_to.ground_force[:, 0] == 1e4)  # the lie reached the truth's record
+
+
+def test_an_imu_away_from_the_cog_is_read_as_if_at_it():
+    """The IMU 6 cm ahead of and 10 cm above the body's CoM: its offset turning with the
+    pitch (up to 0.3 m/s at the push's pitch rates) is taken out, so the library's BOTP jump
+    at 0.3 m reads its take-off speed within 0.3 % and clears within 0.1 % of the jump with
+    the IMU at the CoM; a controller told the IMU is at the CoM misreads it by over 1 %."""
+    from wheeljump import library, metrics, plans
+
+    offset = replace(SPEC, body=replace(SPEC.body, imu_position=(0.06, 0.1)))  # m
+    params = library.load(Path(__file__).parent.parent / "docs/reproduction/library.json", SPEC)
+    p = params.params_at(SPEC, 0.3)
+
+    def fly(spec, plant=None):
+        return metrics.jump_metrics(sim.jump(spec, plans.botp_plan(spec, p), plant=plant), 0.3)
+
+    centred, known, unknown = fly(SPEC), fly(offset), fly(SPEC, plant=offset)
+    assert known.landed and abs(known.takeoff_speed_estimate_error) < 0.003
+    assert known.height_error == pytest.approx(centred.height_error, abs=0.001)
+    assert abs(unknown.takeoff_speed_estimate_error) > 0.01

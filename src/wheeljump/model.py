@@ -121,6 +121,7 @@ def mjcf(
     solref, solimp = contact
     b, lg, wh, act = spec.body, spec.leg, spec.wheel, spec.actuators
     sx, sy, sz = (s / 2 for s in b.size)
+    imu = (0.0, 0.0) if b.imu_position is None else b.imu_position  # m, from the body's CoM
     z0 = lg.thigh_length + lg.calf_length + wh.radius + sz  # base height with straight legs
     fr = act.joint_friction
     # The richer contract (each left out: the lumped model as before, same MJCF text).
@@ -204,7 +205,7 @@ def mjcf(
     <body name="base" pos="0 0 {_f(z0)}">
       <freejoint name="root"/>
       <geom name="body" type="box" size="{_f(sx)} {_f(sy)} {_f(sz)}" mass="{_f(b.mass)}" class="collide" rgba="0.2 0.45 0.8 1"/>
-      <site name="imu" pos="0 0 0" size="0.01"/>
+      <site name="imu" pos="{_f(imu[0])} 0 {_f(imu[1])}" size="0.01"/>
       <camera name="side" pos="0 -1.6 0.35" xyaxes="1 0 0 0 0 1" mode="trackcom"/>{"".join(legs)}
     </body>
   </worldbody>

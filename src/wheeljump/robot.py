@@ -24,6 +24,7 @@ Optional keys of the richer contract (left out: the model above, unchanged; writ
 only when set)::
 
     [body]      com_offset = [x, z]          body CoM from the hip axis, m
+                imu_position = [x, z]        the IMU from the body's CoM (body frame), m
     [leg]       thigh_com, calf_com           link CoM along the link, m (from hip, knee)
                 thigh_inertia, calf_inertia   pitch inertia about that CoM, kg m^2
                 hip_range, knee_range         stops, rad ([low, high]; knee: of bend)
@@ -77,6 +78,9 @@ class Body:
     # m, [x, z] of the body's CoM relative to the hip axis (midway between the hips); None:
     # [0, size z / 2] (the hips at the bottom face, under the CoM)
     com_offset: tuple[float, float] | None = None
+    # m, [x, z] of the IMU (its accelerometer) from the body's CoM in the body frame (x
+    # forward, z up); None: at the CoM
+    imu_position: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)

@@ -38,7 +38,7 @@ MAX_DRIVE_TIME = 0.1  # s, motor_delay and torque_time_constant must be below th
 # Fields of the richer contract: optional, written only when they differ from their default,
 # so a spec without them has the same dict, hash and model as before they existed.
 OPTIONAL: dict[str, set[str]] = {
-    "body": {"com_offset"},
+    "body": {"com_offset", "imu_position"},
     "leg": {
         "thigh_com",
         "thigh_inertia",
@@ -56,7 +56,7 @@ OPTIONAL: dict[str, set[str]] = {
         for curve in ("peak_torque", "derate_speed", "no_load_speed")
     },
 }
-PAIRS = {"com_offset", "hip_range", "knee_range"}  # [a, b] lists in TOML
+PAIRS = {"com_offset", "imu_position", "hip_range", "knee_range"}  # [a, b] lists in TOML
 NONNEGATIVE |= {
     "hip_armature",
     "knee_armature",
@@ -92,7 +92,7 @@ def check_optional(section: str, key: str, value: Any) -> Any:
             if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
                 raise InputError(f"{name} must be two finite numbers, got {value!r}")
             pair.append(float(v))
-        if key != "com_offset" and not pair[0] < pair[1]:
+        if key in ("hip_range", "knee_range") and not pair[0] < pair[1]:
             raise InputError(f"{name} must be [low, high] with low < high (rad), got {value!r}")
         if key == "knee_range" and not (0 <= pair[0] and pair[1] <= math.pi):
             raise InputError(f"{name} must lie within [0, pi] rad of bend, got {value!r}")
@@ -193,6 +193,12 @@ def validate_rich(spec: RobotSpec) -> None:
         )
     for group in ("hip", "knee", "wheel"):
         check_torque_speed(spec, group)
+    imu, half = spec.body.imu_position, (0.5 * spec.body.size[0], 0.5 * spec.body.size[2])  # m
+    if imu is not None and not (abs(imu[0]) <= half[0] and abs(imu[1]) <= half[1]):
+        raise InputError(
+            f"[body] imu_position must lie within the body's box, |x| <= {half[0]:g} m and "
+            f"|z| <= {half[1]:g} m from its CoM, got [{imu[0]:g}, {imu[1]:g}]"
+        )
     if spec.body.com_offset is not None and spec.body.com_offset[1] <= 0:
         raise InputError(
             "[body] com_offset z must be > 0 m (the body's CoM above the hip axis), "

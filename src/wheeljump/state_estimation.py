@@ -14,7 +14,10 @@ mass plus the finite difference of the relative momentum over one period::
 
     F_ground = M * f_z + d/dt sum_i m_i * vz_i,rel
 
-with ``f_z`` the specific force turned to the world's vertical by the pitch. The finite
+with ``f_z`` the specific force turned to the world's vertical by the pitch. An IMU away from
+the body's CoM (``[body] imu_position``) also reads its offset's turning: the IMU's velocity
+relative to the CoM (:func:`imu_offset_rate`) joins the relative momentum with the whole mass,
+negated, so that its rate takes the turning's tangential and centripetal terms out. The finite
 difference needs the next period's encoders, so the force is known one period late. Neither
 the body's own specific force nor the knee torques tell flight from stance: tucking the
 legs in flight pulls on the body as hard as the push does (up to 9 g on the default robot),
@@ -64,6 +67,15 @@ VELOCITY_TIME_CONSTANT = 0.2  # s, the complementary filter's crossover (1 / (2 
 # minimum-jerk peak is 1.9 times its depth over its time, 0.4 m/s on the default robot) leave
 # the velocity to the accelerometer alone
 LEG_MOVING_SPEED = 0.5
+
+
+def imu_offset_rate(spec: RobotSpec, st: State) -> float:
+    """m/s, the IMU's vertical velocity relative to the body's CoM: its offset
+    (``[body] imu_position``, body frame) turning with the pitch; 0 for an IMU at the CoM."""
+    if spec.body.imu_position is None:
+        return 0.0
+    x, z = spec.body.imu_position  # m
+    return (-math.cos(st.pitch) * x - math.sin(st.pitch) * z) * st.pitch_rate
 
 
 def vertical_specific_force(st: State) -> float:
@@ -221,16 +233,20 @@ class ContactEstimator:
         self.force_time: float | None = None  # s, the instant the estimate is of
         self.changed_at: float | None = None  # s, the first instant of the last declared change
         self._since: float | None = None  # s, first instant of the pending opposite state
-        self._last: tuple[float, float, float] | None = None  # t, M f_z, relative momentum
+        # t, M f_z, relative momentum, the IMU's speed relative to the CoM
+        self._last: tuple[float, float, float, float] | None = None
 
     def update(self, st: State) -> bool:
         """Read one period's sensors; True while the wheels are declared on the ground."""
-        momentum = relative_momentum(self.masses, self.spec, st)
-        last, self._last = self._last, (st.t, self.total_mass * vertical_specific_force(st), momentum)
+        momentum, offset = relative_momentum(self.masses, self.spec, st), imu_offset_rate(self.spec, st)
+        last = self._last
+        self._last = (st.t, self.total_mass * vertical_specific_force(st), momentum, offset)
         if last is None or st.t <= last[0]:
             return self.on_ground
-        t0, force_from_imu, momentum0 = last
+        t0, force_from_imu, momentum0, offset0 = last
         self.ground_force = force_from_imu + (momentum - momentum0) / (st.t - t0)
+        if self.spec.body.imu_position is not None:  # the IMU's turning about the CoM taken out
+            self.ground_force -= self.total_mass * (offset - offset0) / (st.t - t0)
         self.force_time = t0
         if self.loaded and self.ground_force < self.liftoff_force:
             self.loaded = False
@@ -265,13 +281,15 @@ class VerticalVelocity:
     def __init__(self, spec: RobotSpec, time_constant: float = VELOCITY_TIME_CONSTANT) -> None:
         self.spec, self.time_constant = spec, time_constant
         self.velocity = 0.0  # m/s, the estimate
-        self._last: tuple[float, float] | None = None  # t, vertical acceleration (m/s^2)
+        # t, the IMU's vertical acceleration (m/s^2), its speed relative to the CoM (m/s)
+        self._last: tuple[float, float, float] | None = None
 
     def update(self, st: State, wheels_loaded: bool) -> float:
         """The estimate after one period's sensors; ``wheels_loaded``: a wheel carries load
         (:attr:`ContactEstimator.loaded`), so the legs' kinematics hold."""
         acceleration = vertical_specific_force(st) - self.spec.gravity
-        last, self._last = self._last, (st.t, acceleration)
+        offset = imu_offset_rate(self.spec, st)
+        last, self._last = self._last, (st.t, acceleration, offset)
         if last is None:  # the first reading: the legs', if they stand
             self.velocity = legs_vertical_velocity(self.spec, st) if wheels_loaded else 0.0
             return self.velocity
@@ -280,6 +298,8 @@ class VerticalVelocity:
             return self.velocity
         # The accelerometer's reading of the last period moved the velocity to this one's
         self.velocity += last[1] * dt
+        if self.spec.body.imu_position is not None:  # the IMU's, less its turning about the CoM
+            self.velocity -= offset - last[2]
         legs = legs_vertical_velocity(self.spec, st)
         if wheels_loaded and abs(legs) < LEG_MOVING_SPEED:
             gain = min(1.0, dt / self.time_constant)
@@ -291,7 +311,7 @@ class VerticalVelocity:
 class Estimate:
     """The controller's estimates of what a robot has no sensor for, at one control step."""
 
-    body_vz: float = 0.0  # m/s, the body's (the IMU's) vertical velocity in the world
+    body_vz: float = 0.0  # m/s, the body's CoM's vertical velocity in the world
     wheel_force: tuple[float, float] = (0.0, 0.0)  # N, each wheel's vertical ground force
     force_age: float = 0.0  # s, how long before the sensors' instant the forces are of
     # N, each leg's static ground force (leg_ground_forces): what its wheel presses while the
@@ -375,6 +395,7 @@ __all__ = [
     "leg_ground_forces",
     "leg_rates",
     "leg_weight_torques",
+    "imu_offset_rate",
     "link_masses",
     "legs_vertical_velocity",
     "relative_momentum",
