@@ -27,9 +27,7 @@ SPEC = robot.DEFAULT_ROBOT
 DT = SPEC.sim.timestep  # s
 UPKIE = Path(__file__).parent / "data" / "upkie.toml"
 JUMPS = {"default": (SPEC, 0.3), "upkie": (UPKIE, 0.12)}  # robot, jump height (m)
-# s: a lift-off or touchdown is declared this soon after the truth's: the force estimate's
-# one period of latency, the dwell and one period of margin
-DETECTION_DELAY = se.CONTACT_DWELL_TIME + 2 * DT
+DETECTION_DELAY = 0.003  # s, the controller's lift-off and touchdown events within it of the truth's
 LIFTOFF_SPEED_ERROR = 0.02  # of the true vertical speed at lift-off
 FLIGHT_SPEED_ERROR = 0.03  # m/s, anywhere in the flight
 EPISODE_SPEED_ERROR = 0.06  # m/s, anywhere after the first 0.05 s (the landing's impact included)
@@ -60,8 +58,8 @@ def jump(request):
     contact, velocity = se.ContactEstimator(spec), se.VerticalVelocity(spec)
     flags, forces, speeds = [], [], []
     for st in states:
-        flags.append(contact.update(st))
-        forces.append(contact.ground_force)
+        forces.append(contact.update(st))
+        flags.append(contact.loaded)
         speeds.append(velocity.update(st, contact.loaded))
     return spec, tr, states, np.array(flags), np.array(forces), np.array(speeds)
 
@@ -76,14 +74,22 @@ def truth_changes(tr) -> tuple[int, int]:
 
 # --------------------------------------------------------------------------- against the truth
 def test_lift_off_and_touchdown_are_detected_within_a_few_ms(jump):
+    """The load the estimate reads changes twice, one read after the truth (the force is one
+    period late), and the controller's events are within 3 ms of the truth's."""
+    from wheeljump import metrics
+
     spec, tr, states, flags, _, _ = jump
     liftoff, touchdown = truth_changes(tr)
     changes = np.flatnonzero(np.diff(flags.astype(int))) + 1
+    # a robot set down on the floor reads no force for its first reads, before its contacts form
+    changes = changes[[states[k].t > tr.events["push_start"] for k in changes]]
     assert len(changes) == 2, [states[k].t for k in changes]  # one flight, no chatter
     for truth_row, row in zip((liftoff, touchdown), changes, strict=True):
-        delay = states[row].t - states[truth_row].t
-        assert 0.0 <= delay <= DETECTION_DELAY + 1e-9, delay
+        assert row == truth_row + 1, (states[row].t, states[truth_row].t)
     assert not flags[changes[0]] and flags[changes[1]]
+    errors = metrics.estimation_errors(tr)
+    assert abs(errors.liftoff_delay) <= DETECTION_DELAY + 1e-9
+    assert abs(errors.touchdown_delay) <= DETECTION_DELAY + 1e-9
 
 
 def test_the_ground_force_estimate_follows_the_truth(jump):
@@ -172,7 +178,10 @@ def test_the_legs_velocity_is_the_rate_of_the_body_height_above_the_axles(pitch)
     assert se.legs_vertical_velocity(SPEC, st) == pytest.approx(numeric, rel=1e-6)
 
 
-def test_contact_needs_the_dwell_and_keeps_its_state_between_the_thresholds():
+def test_the_load_follows_the_force_one_read_late():
+    """Standing, the accelerometer at g: the force is the weight and the wheels are loaded; in
+    free fall both drop at the next read (the force is of the previous read), and come back
+    with the weight."""
     post = kinematics.inverse(SPEC, 0.3)
     weight = SPEC.total_mass * SPEC.gravity
     contact = se.ContactEstimator(SPEC)
@@ -183,24 +192,16 @@ def test_contact_needs_the_dwell_and_keeps_its_state_between_the_thresholds():
         out = []
         for _ in range(n):
             st.imu_acceleration = (0.0, 0.0, share * SPEC.gravity)
-            out.append(contact.update(st))
+            contact.update(st)
+            out.append(contact.loaded)
             st.t += DT
         return out
 
     assert all(feed(1.0, 5)) and contact.ground_force == pytest.approx(weight)
-    # Between the thresholds: no change either way
-    mid = 0.5 * (se.LIFTOFF_WEIGHT_SHARE + se.TOUCHDOWN_WEIGHT_SHARE)
-    assert all(feed(mid, 20))
-    # Free fall: declared once it has lasted the dwell (the estimate is one read late)
-    flags = feed(0.0, 10)
-    first_off = flags.index(False)
-    assert first_off == int(round(se.CONTACT_DWELL_TIME / DT)) + 1
-    assert not any(flags[first_off:]) and not contact.loaded
-    assert not any(feed(mid, 20))  # still in the air between the thresholds
-    assert feed(1.0, 10).index(True) == first_off  # the touchdown takes the same dwell
-    # A spike shorter than the dwell is not a touchdown
-    feed(0.0, 10)
-    assert not any(feed(1.0, 1) + feed(0.0, 10))
+    assert feed(0.0, 5) == [True, False, False, False, False]
+    assert contact.ground_force == pytest.approx(0.0, abs=1e-9)
+    assert feed(1.0, 3) == [False, True, True]
+    assert feed(0.5 * se.LIFTOFF_WEIGHT_SHARE, 2) == [True, False]  # below the share: no load
 
 
 def test_the_legs_static_force_tells_a_hand_from_the_ground():

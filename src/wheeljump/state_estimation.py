@@ -24,11 +24,10 @@ legs in flight pulls on the body as hard as the push does (up to 9 g on the defa
 and the legs' static ground force the hip and knee torques give through the leg Jacobian
 (:func:`leg_ground_forces`) then reaches several times the weight, for it ignores the legs'
 inertia; the momentum balance reads zero in flight whatever the legs do. The static force
-is the reading of the load the legs carry standing (:class:`StateEstimator`). Lift-off: the
-estimated ground force below :data:`LIFTOFF_WEIGHT_SHARE` of the weight for
-:data:`CONTACT_DWELL_TIME`;
-touchdown: above :data:`TOUCHDOWN_WEIGHT_SHARE` for as long (hysteresis and dwell against
-a force that hovers near a threshold).
+is the reading of the load the legs carry standing (:class:`StateEstimator`). The controller
+reads the lift-off, the touchdown and a hop from the estimated force (:mod:`wheeljump.contact`,
+its thresholds and dwell); here the force above :data:`LIFTOFF_WEIGHT_SHARE` of the weight
+only tells the velocity filter that the wheels carry load (:attr:`ContactEstimator.loaded`).
 
 **Vertical velocity** (:class:`VerticalVelocity`). With a wheel on the floor the body's
 height is the wheel radius plus the axle-to-body extent of the legs, whose rate the encoders
@@ -59,9 +58,7 @@ from wheeljump import kinematics
 from wheeljump.robot import RobotSpec
 from wheeljump.sensors import State
 
-LIFTOFF_WEIGHT_SHARE = 0.25  # of the weight: a ground force below it is the wheels leaving
-TOUCHDOWN_WEIGHT_SHARE = 0.5  # of the weight: a ground force above it is a wheel landing
-CONTACT_DWELL_TIME = 0.002  # s, a new contact state must hold this long to be declared
+LIFTOFF_WEIGHT_SHARE = 0.25  # of the weight: a ground force below it is the wheels off the ground
 VELOCITY_TIME_CONSTANT = 0.2  # s, the complementary filter's crossover (1 / (2 pi 0.8 Hz))
 # m/s: the legs extending or folding faster than this (a push, a landing's stroke; a squat's
 # minimum-jerk peak is 1.9 times its depth over its time, 0.4 m/s on the default robot) leave
@@ -206,66 +203,39 @@ def legs_ground_force(spec: RobotSpec, st: State) -> float:
 
 
 class ContactEstimator:
-    """Both wheels on the ground or not, from the whole robot's vertical momentum balance
-    (module docstring), with hysteresis and a minimum dwell.
+    """Both wheels' vertical ground force from the whole robot's vertical momentum balance
+    (module docstring), one period late, and whether it carries load.
 
     Args:
         spec: the robot (its masses, links and weight ``total_mass * gravity``).
-        liftoff_share, touchdown_share: the thresholds, shares of the weight.
-        dwell_time: s, how long a new state must hold before it is declared.
+        liftoff_share: of the weight, the force below which the wheels carry no load.
     """
 
-    def __init__(
-        self,
-        spec: RobotSpec,
-        liftoff_share: float = LIFTOFF_WEIGHT_SHARE,
-        touchdown_share: float = TOUCHDOWN_WEIGHT_SHARE,
-        dwell_time: float = CONTACT_DWELL_TIME,
-    ) -> None:
+    def __init__(self, spec: RobotSpec, liftoff_share: float = LIFTOFF_WEIGHT_SHARE) -> None:
         self.spec, self.masses = spec, link_masses(spec)
         self.total_mass = self.masses.total  # kg, the mass the accelerometer's body pushes on
         weight = spec.total_mass * spec.gravity  # N
-        self.liftoff_force, self.touchdown_force = liftoff_share * weight, touchdown_share * weight
-        self.dwell_time = dwell_time
-        self.on_ground = True  # the declared state (a robot starts standing)
-        self.loaded = True  # the last known ground force is above the lift-off threshold
+        self.liftoff_force = liftoff_share * weight  # N
+        self.loaded = True  # the last known ground force is above the lift-off share (standing at first)
         self.ground_force = weight  # N, the estimate, one period late
         self.force_time: float | None = None  # s, the instant the estimate is of
-        self.changed_at: float | None = None  # s, the first instant of the last declared change
-        self._since: float | None = None  # s, first instant of the pending opposite state
         # t, M f_z, relative momentum, the IMU's speed relative to the CoM
         self._last: tuple[float, float, float, float] | None = None
 
-    def update(self, st: State) -> bool:
-        """Read one period's sensors; True while the wheels are declared on the ground."""
+    def update(self, st: State) -> float:
+        """Read one period's sensors; the ground force estimate (N, of the previous read)."""
         momentum, offset = relative_momentum(self.masses, self.spec, st), imu_offset_rate(self.spec, st)
         last = self._last
         self._last = (st.t, self.total_mass * vertical_specific_force(st), momentum, offset)
         if last is None or st.t <= last[0]:
-            return self.on_ground
+            return self.ground_force
         t0, force_from_imu, momentum0, offset0 = last
         self.ground_force = force_from_imu + (momentum - momentum0) / (st.t - t0)
         if self.spec.body.imu_position is not None:  # the IMU's turning about the CoM taken out
             self.ground_force -= self.total_mass * (offset - offset0) / (st.t - t0)
         self.force_time = t0
-        if self.loaded and self.ground_force < self.liftoff_force:
-            self.loaded = False
-        elif not self.loaded and self.ground_force > self.liftoff_force:
-            self.loaded = True
-        self._dwell(t0)
-        return self.on_ground
-
-    def _dwell(self, t: float) -> None:
-        """Declare the opposite state once its force has held since ``_since`` for the dwell."""
-        f = self.ground_force
-        opposite = f < self.liftoff_force if self.on_ground else f > self.touchdown_force
-        if not opposite:
-            self._since = None
-            return
-        if self._since is None:
-            self._since = t
-        if t - self._since >= self.dwell_time - 1e-9:
-            self.on_ground, self.changed_at, self._since = not self.on_ground, self._since, None
+        self.loaded = self.ground_force >= self.liftoff_force
+        return self.ground_force
 
 
 class VerticalVelocity:
@@ -379,10 +349,8 @@ class StateEstimator:
 
 
 __all__ = [
-    "CONTACT_DWELL_TIME",
     "LEG_MOVING_SPEED",
     "LIFTOFF_WEIGHT_SHARE",
-    "TOUCHDOWN_WEIGHT_SHARE",
     "VELOCITY_TIME_CONSTANT",
     "ContactEstimator",
     "Estimate",
