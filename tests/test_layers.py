@@ -36,6 +36,7 @@ LAYERS: list[tuple[str, list[str]]] = [
         "analytic models and data",
         [
             "kinematics",
+            "envelope",
             "leg_range",
             "balance",
             "wjbd",

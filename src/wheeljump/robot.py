@@ -28,6 +28,8 @@ only when set)::
                 thigh_inertia, calf_inertia   pitch inertia about that CoM, kg m^2
                 hip_range, knee_range         stops, rad ([low, high]; knee: of bend)
                 knee_direction                "forward" or "backward"
+                thigh_envelope, calf_envelope the link's collision envelope: [[along, forward,
+                                              radius], ...], m (see :class:`Leg`)
     [wheel]     inertia                       spin inertia, kg m^2
     [actuators] hip_armature, knee_armature, wheel_armature   rotor inertia, kg m^2
                 <group>_peak_torque           N·m, >= <group>_torque_limit
@@ -52,6 +54,7 @@ import tomli_w
 from wheeljump.errors import InputError
 from wheeljump.files import read_text
 from wheeljump.spec_checks import (
+    ENVELOPES,
     HASH_OPTIONAL,
     OPTIONAL,
     PAIRS,
@@ -102,6 +105,15 @@ class Leg:
     # so a backward-knee robot is modelled as its mirror image (knees forward, body CoM offset
     # and hip range mirrored in x); its "forward" is then the world's -x.
     knee_direction: str = "forward"
+    # The collision envelope of the parts of each link that can reach the floor (the wheel's
+    # excepted): points [along, forward, radius] (m) in the link's sagittal plane, ``along``
+    # from the link's proximal joint (hip, knee) towards its distal one (knee, axle),
+    # ``forward`` across it, positive to the robot's front when the link hangs straight down;
+    # each point is a sphere of ``radius`` (>= 0). A box gives its corners with radius 0, a
+    # sphere its centre and radius, a capsule its two ends and radius, a mesh its hull's
+    # vertices. Empty: the link never reaches the floor.
+    thigh_envelope: tuple[tuple[float, float, float], ...] = ()
+    calf_envelope: tuple[tuple[float, float, float], ...] = ()
 
     @property
     def knee_stops(self) -> tuple[float, float]:
@@ -285,6 +297,8 @@ def to_dict(spec: RobotSpec) -> dict[str, Any]:
                 del d[key]
             elif key in PAIRS:
                 d[key] = list(d[key])
+            elif key in ENVELOPES:
+                d[key] = [list(point) for point in d[key]]
         if "size" in d:
             d["size"] = list(d["size"])
         out[section] = d

@@ -47,6 +47,8 @@ OPTIONAL: dict[str, set[str]] = {
         "hip_range",
         "knee_range",
         "knee_direction",
+        "thigh_envelope",
+        "calf_envelope",
     },
     "wheel": {"inertia"},
     "actuators": {"hip_armature", "knee_armature", "wheel_armature"}
@@ -57,6 +59,8 @@ OPTIONAL: dict[str, set[str]] = {
     },
 }
 PAIRS = {"com_offset", "hip_range", "knee_range"}  # [a, b] lists in TOML
+ENVELOPES = {"thigh_envelope", "calf_envelope"}  # [[along, forward, radius], ...] lists in TOML
+MAX_ENVELOPE_POINTS = 1000  # per link: a mesh's hull, projected on the sagittal plane, has far fewer
 NONNEGATIVE |= {
     "hip_armature",
     "knee_armature",
@@ -84,6 +88,8 @@ def check_optional(section: str, key: str, value: Any) -> Any:
         if value not in KNEE_DIRECTIONS:
             raise InputError(f"{name} must be one of {', '.join(KNEE_DIRECTIONS)}, got {value!r}")
         return value
+    if key in ENVELOPES:
+        return check_envelope(name, value)
     if key in PAIRS:
         if not isinstance(value, tuple | list) or len(value) != 2:
             raise InputError(f"{name} must be [a, b], got {value!r}")
@@ -98,6 +104,26 @@ def check_optional(section: str, key: str, value: Any) -> Any:
             raise InputError(f"{name} must lie within [0, pi] rad of bend, got {value!r}")
         return tuple(pair)
     return check_number(section, key, value)
+
+
+def check_envelope(name: str, value: Any) -> tuple[tuple[float, float, float], ...]:
+    """A link's collision envelope: a list of [along, forward, radius] points (m, radius >= 0)."""
+    form = "a list of [along, forward, radius] points in m"
+    if not isinstance(value, tuple | list):
+        raise InputError(f"{name} must be {form}, got {value!r}")
+    if len(value) > MAX_ENVELOPE_POINTS:
+        raise InputError(f"{name} must have at most {MAX_ENVELOPE_POINTS} points, got {len(value)}")
+    points = []
+    for i, point in enumerate(value):
+        if not isinstance(point, tuple | list) or len(point) != 3:
+            raise InputError(f"{name} point {i} must be [along, forward, radius] in m, got {point!r}")
+        for v in point:
+            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+                raise InputError(f"{name} point {i} must be three finite numbers (m), got {point!r}")
+        if point[2] < 0:
+            raise InputError(f"{name} point {i} must have a radius >= 0 m, got {point[2]!r}")
+        points.append((float(point[0]), float(point[1]), float(point[2])))
+    return tuple(points)
 
 
 def check_number(section: str, key: str, value: Any) -> float:
