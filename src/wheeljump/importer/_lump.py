@@ -11,6 +11,7 @@ import numpy as np
 from wheeljump.errors import InputError
 from wheeljump.robot import KNEE_RANGE
 
+from ._envelope import link_envelope, merged
 from ._joints import ROLES
 from ._model import _group, _pitch_inertia, _subtree, _xz
 from ._report import LegImport
@@ -142,6 +143,8 @@ def _leg(
             calf_link,
             knee_parts,
             float(sum(m.body_mass[b] for b in at_axle)),
+            tuple(link_envelope(m, d, thigh, p_hip, p_knee)),
+            tuple(link_envelope(m, d, calf, p_knee, p_axle)),
         ),
         leg_bodies,
     )
@@ -234,6 +237,10 @@ def _rich_fields(
             out["leg"]["knee_range"] = [_r(rng[0]), _r(rng[1])]
     if hip_rng is not None:
         out["leg"]["hip_range"] = [_r(hip_rng[0]), _r(hip_rng[1])]
+    for part in ("thigh", "calf"):
+        envelope = merged([list(getattr(leg, f"{part}_envelope")) for leg in imp_legs.values()])
+        if envelope:
+            out["leg"][f"{part}_envelope"] = [list(point) for point in envelope]
     if full:
         for part in ("thigh", "calf"):
             mass, com, inertia = (

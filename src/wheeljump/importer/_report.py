@@ -34,6 +34,9 @@ class LegImport:
     calf_link: tuple[float, float, float] = (0.0, 0.0, 0.0)
     knee_parts: float = 0.0
     axle_parts: float = 0.0
+    # The links' collision envelopes ([along, forward, radius] m, :mod:`._envelope`)
+    thigh_envelope: tuple[tuple[float, float, float], ...] = ()
+    calf_envelope: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass(frozen=True)
