@@ -32,7 +32,7 @@ def test_a_knee_stop_short_of_straight_ends_the_stroke_there():
     assert lo < leg_range.stance_length(spec) < hi
 
 
-def test_a_hip_stop_ends_the_stroke_below_the_first_posture_it_blocks():
+def test_a_hip_stop_ends_the_stroke_below_the_first_posture_it_comes_within_its_margin_of():
     q = {x: kinematics.inverse(DEFAULT, x).q_hip for x in (0.25, 0.35)}
     assert q[0.25] != q[0.35]
     lo_q, hi_q = sorted(q.values())
@@ -42,9 +42,10 @@ def test_a_hip_stop_ends_the_stroke_below_the_first_posture_it_blocks():
     _, hi = leg_range.stroke(spec)
     assert 0.25 < hi < 0.35
     step = (DEFAULT.max_length - 0.1) / (leg_range.POSTURE_SAMPLES - 1)
-    assert stop[0] <= kinematics.inverse(spec, hi).q_hip <= stop[1]  # held at its end
+    margin = leg_range.HIP_STOP_MARGIN
+    assert stop[0] + margin <= kinematics.inverse(spec, hi).q_hip <= stop[1] - margin  # held at its end
     beyond = kinematics.inverse(spec, hi + step).q_hip
-    assert not stop[0] <= beyond <= stop[1]  # and blocked one sample on
+    assert not stop[0] + margin <= beyond <= stop[1] - margin  # and blocked one sample on
 
 
 def test_a_backward_knee_robot_has_its_hip_stops_mirrored():
