@@ -71,7 +71,7 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from wheeljump import kinematics
+from wheeljump import kinematics, leg_range
 from wheeljump.commands import LawOutput, pack_commands, slewed
 from wheeljump.contact import ContactSpells
 from wheeljump.drive import DriveCommand, new_command
@@ -84,7 +84,7 @@ if TYPE_CHECKING:
 RETRIM_PERIOD = 0.01  # s between the flight's re-trims (the first one at the brake's end)
 RETRIM_STOP = 0.03  # s before the tuck's end: no re-trim later (the tuck is nearly done)
 TRIM_DEADBAND = 1e-9  # m: a re-trim whose prediction is this close to its target moves nothing
-TRIM_TOP = 0.6  # of the leg stroke above min_length: the longest trimmed tuck (the longest searched)
+TRIM_TOP = 0.6  # of the legs above the stroke's shortest: the longest trimmed tuck (the longest searched)
 
 
 @dataclass(frozen=True)
@@ -384,8 +384,9 @@ def trimmed_tuck(
         goal = plan.flight_apex
     if goal is None or predicted is None or predicted == goal:
         return plan.tuck_length
-    lo = min(plan.tuck_length, spec.leg.min_length)
-    hi = max(plan.tuck_length, spec.leg.min_length + TRIM_TOP * (spec.max_length - spec.leg.min_length))
+    shortest = leg_range.shortest_leg(spec)
+    lo = min(plan.tuck_length, shortest)
+    hi = max(plan.tuck_length, shortest + TRIM_TOP * (spec.max_length - shortest))
 
     def apex(end: float) -> float:
         value = c.apex_estimate.wheel_apex(t, _carried(replace(tuck, end=end), carry))

@@ -22,6 +22,7 @@ from collections import deque
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
+from wheeljump import leg_range
 from wheeljump.commands import LawOutput
 from wheeljump.landing_paths import STROKE_SHARE, DescentPlanner, Stroke, knee_deceleration, landing_floor
 from wheeljump.postures import HeightTrajectory
@@ -110,7 +111,7 @@ class SoftLanding:
             ramp = 0.0 if rate == math.inf else weight_torque * (1.0 + a / spec.gravity) / rate
         if Stroke(speed, distance, ramp).deceleration > a_max > 0.0:
             needed = speed * speed / (2.0 * a_max) + 0.5 * speed * ramp  # m, the stop at a_max
-            distance = min(needed, max(length - spec.leg.min_length, distance))
+            distance = min(needed, max(length - leg_range.shortest_leg(spec), distance))
         self._stroke = Stroke(speed, distance, ramp)
         self._start, self._t0, self._risen = length, s.t, False
         self._speeds = deque(maxlen=max(2, round(ramp / c.dt) + 1))

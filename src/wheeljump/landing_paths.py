@@ -22,14 +22,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from wheeljump import kinematics
+from wheeljump import kinematics, leg_range
 from wheeljump.postures import HeightTrajectory
 
 if TYPE_CHECKING:
     from wheeljump.laws import LawContext, LegTrajectory
     from wheeljump.robot import RobotSpec
 
-LANDING_FLOOR = 0.15  # of the leg stroke above min_length: the shortest leg a soft landing plans
+LANDING_FLOOR = 0.15  # of the legs above the stroke's shortest: the shortest leg a soft landing plans
 STROKE_SHARE = 0.8  # of the stroke from touchdown to LANDING_FLOOR the planned stop uses
 MIN_EXTEND_SHARE = 0.4  # of extend_time: the shortest extension before an approach's touchdown
 MIN_RETRACT_SHARE = 0.25  # of the plan's retract_time: the shortest retraction (else none)
@@ -188,9 +188,10 @@ class Glide:
 
 
 def landing_floor(spec: RobotSpec) -> float:
-    """The shortest leg (m) a soft landing plans: ``LANDING_FLOOR`` of the stroke above
-    ``min_length``."""
-    return spec.leg.min_length + LANDING_FLOOR * (spec.max_length - spec.leg.min_length)
+    """The shortest leg (m) a soft landing plans: ``LANDING_FLOOR`` of the legs from the
+    stroke's shortest to the straight leg, above the shortest."""
+    shortest = leg_range.shortest_leg(spec)
+    return shortest + LANDING_FLOOR * (spec.max_length - shortest)
 
 
 def knee_deceleration(spec: RobotSpec, weight_torque: float) -> float:

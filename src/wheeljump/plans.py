@@ -64,18 +64,19 @@ def wjbd_plan(
     """The W-JBD virtual-spring baseline for desired clearance ``height`` (m); the spring
     (``stiffness`` N/m, ``rest_length`` m) defaults to the robot's :func:`spring`."""
     default_stiffness, default_rest = spring(spec)
+    deepest = leg_range.shortest_leg(spec)  # m, the stroke's shortest leg
     stiffness = default_stiffness if stiffness is None else stiffness
     rest_length = default_rest if rest_length is None else rest_length
     if model == "paper":
         squat = rest_length - wjbd.paper_squat_depth(spec, height, stiffness, rest_length)
     else:
         squat = wjbd.solve_spring_squat(spec, height, stiffness, rest_length, cfg.tuck_time)
-        if squat <= spec.leg.min_length + 1e-3:  # the spring cannot reach it: stiffen it
-            squat = spec.leg.min_length
+        if squat <= deepest + 1e-3:  # the spring cannot reach it: stiffen it
+            squat = deepest
             stiffness = max(
                 stiffness, wjbd.solve_spring_stiffness(spec, height, squat, rest_length, cfg.tuck_time)
             )
-    squat = max(squat, spec.leg.min_length)
+    squat = max(squat, deepest)
     prof = profiles.Spring(stiffness, rest_length, spec.actuators.knee_torque_limit)
     return JumpPlan(squat, squat, squat, prof, config=cfg)
 
@@ -187,7 +188,7 @@ SHAPE_KEYS = {"sigmoid": ("steepness",), "spline": ("knot1", "knot2", "knot3", "
 def check_params(spec: RobotSpec, p: BotpParams) -> BotpParams:
     """Refuse plan parameters the controller cannot fly (one-line :class:`InputError`)."""
     profiles.check_name(p.profile)
-    lo, hi = spec.leg.min_length, 0.99 * spec.max_length
+    lo, hi = leg_range.shortest_leg(spec), 0.99 * spec.max_length
 
     def need(name: str, v: float, a: float, b: float, unit: str) -> None:
         if not (isinstance(v, float) and math.isfinite(v) and a <= v <= b):

@@ -30,6 +30,7 @@ from wheeljump import (
     disk_cache,
     hip_design,
     joint_gains,
+    leg_range,
     metrics,
     plans,
     profiles,
@@ -61,9 +62,9 @@ _SIMULATED: dict[str, SimulatedTop] = {}
 
 def top_push_plan(spec: RobotSpec, cfg: ControllerConfig = ControllerConfig()) -> JumpPlan:
     """The model's highest jump, the one :func:`wjbd.max_clearance` predicts: full knee
-    torque from the deepest squat (``min_length``) until lift-off, tucked back to it in
-    flight."""
-    deepest = spec.leg.min_length
+    torque from the deepest squat (the stroke's shortest leg) until lift-off, tucked back to
+    it in flight."""
+    deepest = leg_range.shortest_leg(spec)
     return JumpPlan(
         deepest, deepest, deepest, profiles.Velocity(math.inf, spec.actuators.knee_torque_limit), config=cfg
     )
@@ -198,6 +199,13 @@ def check_height(spec: RobotSpec, height: float) -> float:
             f"clears {top:.3f} m in simulation, below the least jump of {lo:.2f} m, where the model "
             f"gives {model:.3f} m ({how}): the push does not yet keep this robot's body upright "
             "(docs/known-limits.md)"
+        )
+    if top < lo and leg_range.cuts(spec):
+        shortest, longest = leg_range.stroke(spec)
+        raise InputError(
+            f"this robot cannot jump: its highest wheel clearance at full knee torque from its "
+            f"deepest squat is {top:.3f} m, below the least jump of {lo:.2f} m; its legs can squat "
+            f"only from {longest:.3f} to {shortest:.3f} m ({leg_range.stroke_note(spec)})"
         )
     if top < lo:
         raise InputError(

@@ -46,7 +46,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from wheeljump import kinematics
+from wheeljump import kinematics, leg_range
 from wheeljump.errors import InputError
 from wheeljump.robot import RobotSpec
 
@@ -323,12 +323,12 @@ def _bisect(f: Callable[[float], float], lo: float, hi: float, target: float, it
 
 def max_clearance(spec: RobotSpec, tuck_time: float = 0.08) -> float:
     """Highest wheel clearance (m) within the limits: full torque from the deepest squat
-    (``min_length``) until lift-off, tucking back to ``min_length`` (refined model)."""
+    (the stroke's shortest leg) until lift-off, tucking back to it (refined model)."""
     from wheeljump.profiles import Velocity
 
-    lg = spec.leg
+    deepest = leg_range.shortest_leg(spec)
     prof = Velocity(math.inf, spec.actuators.knee_torque_limit)
-    return predict(spec, prof, lg.min_length, lg.min_length, tuck_time).clearance
+    return predict(spec, prof, deepest, deepest, tuck_time).clearance
 
 
 _MODEL_REACH: dict[tuple[str, float], float] = {}
@@ -360,7 +360,7 @@ def solve_spring_squat(
         prof = Spring(stiffness, rest_length, lim)
         return predict(spec, prof, squat, squat, tuck_time, release_time=SPRING_RELEASE_TIME).clearance
 
-    lo = spec.leg.min_length
+    lo = leg_range.shortest_leg(spec)
     hi = min(rest_length, spec.max_length) - 1e-3
     return _bisect(f, hi, lo, clearance)
 

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from wheeljump import metrics, plans, sim
+from wheeljump import leg_range, metrics, plans, sim
 from wheeljump.plant import Disturbance
 from wheeljump.pool import limit_threads
 from wheeljump.robot import RobotSpec
@@ -56,7 +56,8 @@ class LandingResult:
 
 def _units(spec: RobotSpec) -> tuple[float, float, float]:
     """(shortest leg m, leg stroke m, fall time s): what the searched values are shares of."""
-    lo, stroke = spec.leg.min_length, spec.max_length - spec.leg.min_length
+    lo = leg_range.shortest_leg(spec)
+    stroke = spec.max_length - lo
     return lo, stroke, math.sqrt(spec.max_length / spec.gravity)
 
 

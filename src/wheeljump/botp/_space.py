@@ -27,7 +27,7 @@ from dataclasses import replace
 from wheeljump import kinematics, plans, wjbd
 from wheeljump.controller import ControllerConfig
 from wheeljump.errors import InputError
-from wheeljump.leg_range import at_share, squat_length, stance_length
+from wheeljump.leg_range import at_share, shortest_leg, squat_length, stance_length
 from wheeljump.robot import RobotSpec
 
 from ._settings import SPEED_BAND
@@ -81,7 +81,7 @@ def _tuck_time_range(spec: RobotSpec, top: float) -> tuple[float, float]:
     lo, hi = _mm(TUCK_TIME[0] * t), _mm(TUCK_TIME[1] * t)
     speed = spec.actuators.torque_speed("knee").no_load_speed  # rad/s, where the knee's torque is 0
     if math.isfinite(speed) and speed > 0:  # the quintic's peak knee rate within it
-        travel = abs(kinematics.knee_angle(spec, spec.leg.min_length) - kinematics.knee_angle(spec, top))
+        travel = abs(kinematics.knee_angle(spec, shortest_leg(spec)) - kinematics.knee_angle(spec, top))
         lo = max(lo, _mm(kinematics.MIN_JERK_PEAK * travel / speed))
     return min(lo, _mm(0.5 * hi)), hi
 
@@ -114,7 +114,7 @@ def search_space(
             space[f"knot{i}"] = KNOTS
         space["duration"] = (_mm(PUSH_DURATION[0] * t), _mm(PUSH_DURATION[1] * t))  # s
     space["squat_length"] = (floor, top)
-    space["tuck_length"] = (tuck_floor(spec) if robust else spec.leg.min_length, top)
+    space["tuck_length"] = (tuck_floor(spec) if robust else shortest_leg(spec), top)
     space["tuck_time"] = _tuck_time_range(spec, top)  # s, after the brake
     if robust:
         space["tracking_carry"] = plans.TRACKING_CARRY_RANGE
