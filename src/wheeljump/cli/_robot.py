@@ -23,7 +23,7 @@ def robot() -> None:
 @click.option("--json", "as_json", is_flag=True, help="Print JSON.")
 def robot_show(robot_file: str | None, as_json: bool) -> None:
     """Print the robot spec and its derived masses."""
-    from wheeljump import wjbd
+    from wheeljump import leg_range, wjbd
 
     spec = robot_spec(robot_file)
     data = robot_mod.to_dict(spec)
@@ -35,6 +35,9 @@ def robot_show(robot_file: str | None, as_json: bool) -> None:
         "max_clearance_model": wjbd.max_clearance(spec),
         **derived_quantities(spec),
     }
+    if leg_range.cuts(spec):
+        data["derived"]["stroke"] = list(leg_range.stroke(spec))
+        data["derived"]["stroke_cut"] = leg_range.stroke_note(spec)
     data["torque_speed"] = torque_speed_curves(spec)
     if as_json:
         click.echo(dumps_json(data, indent=2, default=str))
@@ -96,6 +99,9 @@ def robot_check(robot_file: str | None, as_json: bool) -> None:
         "reachable_clearance": [reach.LEAST_CLEARANCE, top],
         "default_height": reach.default_height(spec),
     }
+    cut = leg_range.stroke_note(spec)
+    if cut is not None:
+        legs["stroke_cut"] = cut
     out = {"legs": legs, "gains": gains, "damping_raised": raised, "postures": postures}
     if as_json:
         click.echo(dumps_json(out, indent=2))
@@ -105,6 +111,8 @@ def robot_check(robot_file: str | None, as_json: bool) -> None:
         f"reachable clearance {reach.LEAST_CLEARANCE:.2f}-{top:.3f} m "
         f"(a jump without --height asks {legs['default_height']:.3f} m)"
     )
+    if cut is not None:
+        console.print(f"  {cut}")
     console.print("[bold]joint gains[/bold] (per joint; designed from the inertia each moves)")
     for name, g in gains.items():
         bound = f", bounded by the drive's {g['bound']}" if g["bound"] else ""
