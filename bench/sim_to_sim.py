@@ -1,10 +1,13 @@
 """Sim to sim: wheeljump's controller on Upkie's own simulator (upkie 13.1.0, PyBullet), beside MuJoCo.
 
     python bench/sim_to_sim.py      (needs the extra: pip install 'wheeljump[upkie]')
+    python bench/sim_to_sim.py --robot tests/data/upkie.toml
+    python bench/sim_to_sim.py --edge   (diagnostic: the stroke down to the floor itself)
 
-The robot is ``tests/data/upkie.toml`` (the spec imported from upkie_description's URDF with
-``wheeljump robot import`` stands as well, but its reachable range is 0: the importer's knees
-lose all torque at the URDF's 28.8 rad/s, so there is no jump to plan for it). The same
+The robot is ``tests/data/upkie_envelope.toml`` (``tests/data/upkie.toml`` with Upkie's hip
+stops and its ankles' collision envelope; the spec imported from upkie_description's URDF
+with ``wheeljump robot import`` stands as well, but its reachable range is 0: the importer's
+knees lose all torque at the URDF's 28.8 rad/s, so there is no jump to plan for it). The same
 controller runs on our MuJoCo model of the spec (:class:`~wheeljump.mujoco_plant.MujocoPlant`)
 and on Upkie's env (:class:`~wheeljump.upkie_plant.UpkiePlant`, Upkie's URDF in PyBullet, at
 :data:`FREQUENCY`):
@@ -14,22 +17,30 @@ and on Upkie's env (:class:`~wheeljump.upkie_plant.UpkiePlant`, Upkie's URDF in 
   (``reach.reachable_max``): clearance error (PyBullet's wheel bottoms on the Upkie plant),
   landed, max |pitch|, the failure;
 
-each from the robot's own stance (``wheeljump robot show``'s) and from
-:data:`CLEAR_STANCE`, where the ankles' collision boxes clear the floor; on the Upkie plant
+each from the robot's own stance (``wheeljump robot show``'s), and for a robot without an
+envelope from :data:`CLEAR_STANCE`, where the ankles' collision boxes clear the floor; a robot
+whose reach is refused (``wheeljump robot check``'s line) stands only. On the Upkie plant
 also ``non_wheel_contacts`` (periods at which a link but a tyre touched the floor),
 ``joint_stop_steps`` (periods with a hip or knee within 0.01 rad of its URDF stop) and
 ``clamped_commands`` (periods with a command beyond the env's bounds). ``floor_clearance``
 is how far the lowest link but the tyres is above the tyres' bottom in the posture of each
-stance and of the jump's squat (negative: the robot stands on it). A last, diagnostic jump
+stance and of the jump's squat (negative: the robot stands on it), on PyBullet and, for a
+robot with an envelope, by :func:`wheeljump.envelope.floor_clearance`. A last, diagnostic jump
 switches the ankles' floor collisions off in PyBullet (not Upkie's model: it separates the
 ankles' part of a failure from the hips' stops), and a second one also moves the hips' stops
 to :data:`WIDE_HIPS`. ``joint_stop_steps`` counts against the URDF's stops throughout. Writes
 ``bench/results/sim_to_sim.json``.
+
+``--edge`` (a diagnostic, not the robot's stroke): the stroke ends where the envelope touches
+the floor with the body upright (``leg_range.FLOOR_CLEARANCE`` and ``STROKE_PITCH`` set to 0
+in this process, the disk cache off so no result is kept under the spec's hash); writes
+``bench/results/sim_to_sim_edge.json``.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import time
 from pathlib import Path
@@ -37,7 +48,18 @@ from typing import Any
 
 import numpy as np
 
-from wheeljump import kinematics, metrics, plans, reach, robot, sim, trajectory
+from wheeljump import (
+    disk_cache,
+    envelope,
+    kinematics,
+    leg_range,
+    metrics,
+    plans,
+    reach,
+    robot,
+    sim,
+    trajectory,
+)
 from wheeljump.commands import ACTUATORS
 from wheeljump.controller import ControllerConfig
 from wheeljump.files import write_json_atomic
@@ -47,7 +69,8 @@ from wheeljump.plant import Plant
 from wheeljump.sequencer import JumpSequencer
 from wheeljump.upkie_plant import UpkiePlant
 
-SPEC_FILE = Path(__file__).resolve().parents[1] / "tests" / "data" / "upkie.toml"
+ROOT = Path(__file__).resolve().parents[1]
+SPEC_FILE = ROOT / "tests" / "data" / "upkie_envelope.toml"
 FREQUENCY = 1000.0  # Hz, the control and physics rate of both plants
 STAND_TIME = 10.0  # s
 PUSH = 0.7  # N·s, at mid-stand (1 N·s per 7.8 kg, as bench/real_robots.py, on 5.3 kg)
@@ -189,34 +212,85 @@ def _cell(row: dict[str, Any]) -> str:
     return text + (f" ({row['failure']})" if row["failure"] else "")
 
 
+def edge_stroke() -> None:
+    """The diagnostic of ``--edge``: the stroke down to where the envelope touches the floor,
+    body upright; nothing computed under it is kept on disk."""
+    os.environ[disk_cache.CACHE_DIR_ENV] = ""
+    leg_range.FLOOR_CLEARANCE, leg_range.STROKE_PITCH = 0.0, 0.0
+    leg_range._PITCHES = (0.0,)
+    leg_range.stroke.cache_clear()
+    leg_range.cuts.cache_clear()
+
+
+def floor_clearances(spec: robot.RobotSpec, stances: dict[str, float], height: float | None) -> dict:
+    """Each stance's and its jump's squat's floor clearance (m), on PyBullet and by the model."""
+    upkie = UpkiePlant(spec, FREQUENCY)
+    out = {}
+    for name, length in stances.items():
+        legs = {"stance": length}
+        if height is not None:
+            legs["squat"] = squat_length(spec, height, length)
+        row: dict[str, Any] = {"leg_length": length}
+        for what, leg in legs.items():
+            c, link = upkie.floor_clearance(leg)
+            row[what] = c
+            row[f"{what}_link"] = link
+            if what == "squat":
+                row["squat_length"] = leg
+            if envelope.has_envelope(spec):
+                model = envelope.floor_clearance(spec, leg)
+                row[f"{what}_model"] = model.height
+            print(
+                f"{name}, {what} {leg:.3f} m: the lowest link but the tyres ({link}) is {1000 * c:+.1f} mm "
+                "above the tyres on PyBullet"
+                + (
+                    f", {1000 * row[f'{what}_model']:+.1f} mm by the envelope"
+                    if envelope.has_envelope(spec)
+                    else ""
+                ),
+                flush=True,
+            )
+        out[name] = row
+    upkie.close()
+    return out
+
+
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
+    ap.add_argument("--robot", type=Path, default=SPEC_FILE, help="robot TOML (Upkie's masses and links)")
+    ap.add_argument("--edge", action="store_true", help="diagnostic: the stroke down to the floor itself")
     args = ap.parse_args(argv)
+    if args.edge:
+        edge_stroke()
     t_start = time.perf_counter()
-    spec = robot.load(SPEC_FILE)
+    spec_file = args.robot.resolve()
+    spec = robot.load(spec_file)
     assert spec.sim.timestep * FREQUENCY == 1.0
-    top = reach.reachable_max(spec)
-    height = round(reach.LEAST_CLEARANCE + SHARE * (top - reach.LEAST_CLEARANCE), 3)
+    refused = reach.refusal(spec)
+    top = None if refused else reach.reachable_max(spec)
+    height = None if top is None else round(reach.LEAST_CLEARANCE + SHARE * (top - reach.LEAST_CLEARANCE), 3)
     own = stance_of(spec, ControllerConfig())
-    stances = {"own stance": own, "clear stance": CLEAR_STANCE}
-    upkie = UpkiePlant(spec, FREQUENCY)
-    clearance = {}
-    for name, length in stances.items():
-        squat = squat_length(spec, height, length)
-        (c_stance, link), (c_squat, _) = upkie.floor_clearance(length), upkie.floor_clearance(squat)
-        clearance[name] = {"leg_length": length, "stance": c_stance, "squat_length": squat, "squat": c_squat}
-        print(
-            f"{name} {length:.3f} m: the lowest link but the tyres ({link}) is {1000 * c_stance:+.1f} mm "
-            f"above the tyres; at the squat ({squat:.3f} m) {1000 * c_squat:+.1f} mm",
-            flush=True,
-        )
-    upkie.close()
-    print(f"Upkie ({SPEC_FILE.name}): reachable {reach.LEAST_CLEARANCE:.2f}-{top:.3f} m, jump {height:.3f} m")
+    stances = (
+        {"own stance": own}
+        if envelope.has_envelope(spec)
+        else {"own stance": own, "clear stance": CLEAR_STANCE}
+    )
+    lo, hi = leg_range.stroke(spec)
+    print(f"Upkie ({spec_file.name}): stroke {lo:.3f}-{hi:.3f} m, stance {own:.3f} m", flush=True)
+    if leg_range.stroke_note(spec):
+        print(f"  {leg_range.stroke_note(spec)}", flush=True)
+    clearance = floor_clearances(spec, stances, height)
+    if refused:
+        print(f"no jump: {refused}", flush=True)
+    else:
+        print(f"reachable {reach.LEAST_CLEARANCE:.2f}-{top:.3f} m, jump {height:.3f} m", flush=True)
     rows = []
     for name, length in stances.items():
         for plant_name, tests in PLANTS.items():
             for test in tests:
+                if test == "jump" and height is None:
+                    continue
                 plant = make_plant(plant_name, spec)
                 try:
                     if test == "stand":
@@ -231,18 +305,27 @@ def main(argv: list[str] | None = None) -> dict:
                 rows.append({"stance": name, "plant": plant_name, "test": test, **row})
                 print(f"  {name}, {plant_name}: {what}: {_cell(row)}", flush=True)
     out = {
-        "command": "python bench/sim_to_sim.py",
+        "command": "python bench/sim_to_sim.py"
+        + (" --edge" if args.edge else "")
+        + ("" if spec_file == SPEC_FILE else f" --robot {args.robot}"),
         "machine": f"{platform.node()}, Python {platform.python_version()}",
         "versions": {"upkie": _version("upkie"), "pybullet": _version("pybullet")},
-        "spec": str(SPEC_FILE.relative_to(SPEC_FILE.parents[2])),
+        "spec": str(spec_file.relative_to(ROOT)) if spec_file.is_relative_to(ROOT) else str(spec_file),
         "frequency": FREQUENCY,
+        "stroke": [lo, hi],
+        "stroke_cut": leg_range.stroke_note(spec),
+        "stroke_floor": {
+            "floor_clearance": leg_range.FLOOR_CLEARANCE,
+            "stroke_pitch": leg_range.STROKE_PITCH,
+        },
+        "jump_refused": refused,
         "reachable_max": top,
         "height": height,
         "floor_clearance": clearance,
         "rows": rows,
         "wall_time": time.perf_counter() - t_start,
     }
-    path = args.out / "sim_to_sim.json"
+    path = args.out / ("sim_to_sim_edge.json" if args.edge else "sim_to_sim.json")
     write_json_atomic(path, out)
     print(f"\n{time.perf_counter() - t_start:.0f} s -> {path}")
     return out
