@@ -28,8 +28,9 @@ stance and of the jump's squat (negative: the robot stands on it), on PyBullet a
 robot with an envelope, by :func:`wheeljump.envelope.floor_clearance`. A last, diagnostic jump
 switches the ankles' floor collisions off in PyBullet (not Upkie's model: it separates the
 ankles' part of a failure from the hips' stops), and a second one also moves the hips' stops
-to :data:`WIDE_HIPS`. ``joint_stop_steps`` counts against the URDF's stops throughout. Writes
-``bench/results/sim_to_sim.json``.
+to :data:`WIDE_HIPS`; a third pairs the controller's momentum balance with the timing of the
+env's accelerometer (:func:`imu_paired_with_its_period`). ``joint_stop_steps`` counts against
+the URDF's stops throughout. Writes ``bench/results/sim_to_sim.json``.
 
 ``--edge`` (a diagnostic, not the robot's stroke): the stroke ends where the envelope touches
 the floor with the body upright (``leg_range.FLOOR_CLEARANCE`` and ``STROKE_PITCH`` set to 0
@@ -43,6 +44,8 @@ import argparse
 import os
 import platform
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +61,7 @@ from wheeljump import (
     reach,
     robot,
     sim,
+    state_estimation,
     trajectory,
 )
 from wheeljump.commands import ACTUATORS
@@ -79,6 +83,7 @@ CLEAR_STANCE = 0.30  # m: at this leg the ankle boxes clear the floor by 4 mm
 DIAGNOSTIC = "upkie, ankle collisions off (diagnostic)"
 WIDE_HIPS = 1.6  # rad, the hips' stops of the second diagnostic (the URDF's: 1.26)
 DIAGNOSTIC_HIPS = f"upkie, ankle collisions off, hip stops at +-{WIDE_HIPS} rad (diagnostic)"
+DIAGNOSTIC_IMU = "upkie, ankle collisions off, the IMU paired with its own period (diagnostic)"
 ANKLE_LINKS = ("ankle_base", "ankle_plate", "ankle_mj5208_stator")  # each side's, URDF names
 
 
@@ -183,7 +188,46 @@ PLANTS = {
     "upkie": ("stand", "jump"),
     DIAGNOSTIC: ("jump",),
     DIAGNOSTIC_HIPS: ("jump",),
+    DIAGNOSTIC_IMU: ("jump",),
 }
+
+
+@contextmanager
+def imu_paired_with_its_period(active: bool) -> Iterator[None]:
+    """A diagnostic of the controller's contact estimate, not Upkie's robot: while ``active``,
+    the momentum balance (``state_estimation.ContactEstimator``) pairs the accelerometer read
+    now with the momentum change into now. Upkie's PyBullet backend gives the IMU's
+    acceleration as the backward difference of its velocity over the period just stepped, the
+    same period as the encoders' velocity change; the estimator, made on MuJoCo's sensors (the
+    acceleration at the period's start), pairs the last read's with it: at the push's first
+    period the estimate drops below the lift-off threshold and the push and the flight
+    alternate every period."""
+    if not active:
+        yield
+        return
+    est = state_estimation.ContactEstimator
+    original = est.update
+
+    def paired(self: Any, st: Any) -> bool:
+        momentum = state_estimation.relative_momentum(self.masses, self.spec, st)
+        last = self._last
+        self._last = (st.t, self.total_mass * state_estimation.vertical_specific_force(st), momentum)
+        if last is None or st.t <= last[0]:
+            return self.on_ground
+        self.ground_force = self._last[1] + (momentum - last[2]) / (st.t - last[0])
+        self.force_time = st.t
+        if self.loaded and self.ground_force < self.liftoff_force:
+            self.loaded = False
+        elif not self.loaded and self.ground_force > self.liftoff_force:
+            self.loaded = True
+        self._dwell(st.t)
+        return self.on_ground
+
+    est.update = paired
+    try:
+        yield
+    finally:
+        est.update = original
 
 
 def make_plant(name: str, spec: robot.RobotSpec) -> Plant:
@@ -191,7 +235,7 @@ def make_plant(name: str, spec: robot.RobotSpec) -> Plant:
     if name == "mujoco":
         return MujocoPlant(spec)
     plant = UpkiePlant(spec, FREQUENCY)
-    if name in (DIAGNOSTIC, DIAGNOSTIC_HIPS):
+    if name in (DIAGNOSTIC, DIAGNOSTIC_HIPS, DIAGNOSTIC_IMU):
         ankles_off(plant)
     if name == DIAGNOSTIC_HIPS:
         hips_widened(plant, WIDE_HIPS)
@@ -293,12 +337,13 @@ def main(argv: list[str] | None = None) -> dict:
                     continue
                 plant = make_plant(plant_name, spec)
                 try:
-                    if test == "stand":
-                        row = stand_row(plant, spec, length)
-                        what = f"stand {STAND_TIME:g} s, push {PUSH} N·s"
-                    else:
-                        row = jump_row(plant, spec, height, length)
-                        what = f"W-JBD {height:.3f} m"
+                    with imu_paired_with_its_period(plant_name == DIAGNOSTIC_IMU):
+                        if test == "stand":
+                            row = stand_row(plant, spec, length)
+                            what = f"stand {STAND_TIME:g} s, push {PUSH} N·s"
+                        else:
+                            row = jump_row(plant, spec, height, length)
+                            what = f"W-JBD {height:.3f} m"
                 finally:
                     if isinstance(plant, UpkiePlant):
                         plant.close()

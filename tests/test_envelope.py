@@ -188,3 +188,11 @@ def test_robot_show_and_check_say_what_cuts_the_stroke():
     r = subprocess.run([*cli, "check", "--robot", str(UPKIE_ENVELOPE)], capture_output=True, text=True)
     assert r.returncode != 0 and len(r.stderr.strip().splitlines()) == 1
     assert "cannot jump" in r.stderr and "calf envelope 0.122-0.311 m" in r.stderr
+
+
+def test_the_installed_upkie_description_gives_the_same_ankle():
+    upkie_description = pytest.importorskip("upkie_description")
+    urdf = Path(upkie_description.__file__).parent / "urdf" / "upkie.urdf"
+    installed = importer.import_model(urdf).spec.leg
+    ours = importer.import_model(UPKIE_URDF).spec.leg
+    assert installed.calf_envelope == ours.calf_envelope and installed.thigh_envelope == ours.thigh_envelope
