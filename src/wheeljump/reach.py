@@ -201,11 +201,14 @@ def check_height(spec: RobotSpec, height: float) -> float:
             "(docs/known-limits.md)"
         )
     if top < lo and leg_range.cuts(spec):
-        shortest, longest = leg_range.stroke(spec)
+        shortest = leg_range.shortest_leg(spec)
+        cfg = ControllerConfig()
+        push_end = cfg.extension_ratio * spec.max_length  # m, where the push ends at the latest
         raise InputError(
             f"this robot cannot jump: its highest wheel clearance at full knee torque from its "
-            f"deepest squat is {top:.3f} m, below the least jump of {lo:.2f} m; its legs can squat "
-            f"only from {longest:.3f} to {shortest:.3f} m ({leg_range.stroke_note(spec)})"
+            f"deepest squat ({shortest:.3f} m) is {top:.3f} m, below the least jump of {lo:.2f} m, "
+            f"with the push ending at {push_end:.3f} m ({cfg.extension_ratio:g} of the straight "
+            f"leg); {leg_range.stroke_note(spec)}"
         )
     if top < lo:
         raise InputError(
