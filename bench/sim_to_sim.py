@@ -261,7 +261,6 @@ def edge_stroke() -> None:
     body upright; nothing computed under it is kept on disk."""
     os.environ[disk_cache.CACHE_DIR_ENV] = ""
     leg_range.FLOOR_CLEARANCE, leg_range.STROKE_PITCH = 0.0, 0.0
-    leg_range._PITCHES = (0.0,)
     leg_range.stroke.cache_clear()
     leg_range.cuts.cache_clear()
 

@@ -100,6 +100,24 @@ def test_the_thigh_envelope_at_the_knee_is_a_calf_length_up():
         assert c.height == pytest.approx(DEFAULT.wheel.radius + pts.knee[1] - pts.axle[1], abs=1e-12)
 
 
+def test_the_lowest_over_a_pitch_range_is_the_swept_points_lowest():
+    # a dense sweep of the pitch finds what the closed form does, ends and interior alike: the
+    # point just forward of straight below the axle is lowest inside the range
+    l2 = DEFAULT.leg.calf_length
+    spec = with_leg(
+        calf_envelope=((l2 + 0.04, 0.002, 0.0), (l2 - 0.03, 0.05, 0.001), (l2 + 0.01, -0.045, 0.0))
+    )
+    for length in (0.2, 0.3, 0.44):
+        post = kinematics.inverse(spec, length)
+        for span in (0.0, 0.05, 0.3):
+            swept = min(
+                envelope.clearance_at(spec, post.q_hip, post.q_knee, p).height
+                for p in [span * (2 * i / 2000 - 1) for i in range(2001)]
+            )
+            closed = envelope.lowest_over_pitch(spec, post.q_hip, post.q_knee, span)
+            assert closed <= swept + 1e-12 and closed == pytest.approx(swept, abs=1e-8)
+
+
 def box_robot(spec: robot.RobotSpec = DEFAULT) -> robot.RobotSpec:
     """``spec`` with an ankle box like Upkie's (0.046 m either side of the calf, 0.032 m past
     and 0.036 m short of the axle): it reaches the floor as the calf tilts in a squat."""
@@ -112,10 +130,10 @@ def test_the_envelope_cuts_the_stroke_where_it_comes_within_the_clearance():
     spec = box_robot()
     lo, hi = leg_range.stroke(spec)
     assert hi == DEFAULT.max_length and 0.10 < lo < hi
-    pitches = (0.0, -leg_range.STROKE_PITCH, leg_range.STROKE_PITCH)
 
     def lowest(length: float) -> float:
-        return min(envelope.floor_clearance(spec, length, p).height for p in pitches)
+        post = kinematics.inverse(spec, length)
+        return envelope.lowest_over_pitch(spec, post.q_hip, post.q_knee, leg_range.STROKE_PITCH)
 
     # at the shortest leg the clearance is just the stated one, a micron shorter it is less
     assert lowest(lo) >= leg_range.FLOOR_CLEARANCE > lowest(lo - 2 * leg_range.EDGE_TOLERANCE)

@@ -81,6 +81,39 @@ def clearance_at(
     return best
 
 
+def lowest_over_pitch(
+    spec: RobotSpec, q_hip: float, q_knee: float, max_pitch: float, links: tuple[str, ...] = LINKS
+) -> float:
+    """The lowest height (m) the envelope of ``links`` reaches at joint angles ``q_hip``,
+    ``q_knee`` over every body pitch within ``±max_pitch`` (rad), the tyres on the floor: a
+    point at ``rho`` from the axle sweeps ``rho cos`` about it, so its lowest is at an end of
+    the range or, where the range holds it, straight below the axle. inf: no envelope."""
+    if not has_envelope(spec):
+        return math.inf
+    pts = kinematics.forward(spec, q_hip, q_knee)
+    frames = {"thigh": ((0.0, 0.0), pts.knee), "calf": (pts.knee, pts.axle)}
+    lowest = math.inf
+    for link in links:
+        points = model_points(spec, link)
+        if len(points) == 0:
+            continue
+        (x0, z0), (x1, z1) = frames[link]
+        length = math.hypot(x1 - x0, z1 - z0)
+        dx, dz = (x1 - x0) / length, (z1 - z0) / length
+        # each point from the axle at pitch 0, then turned by a pitch p: z = -x sin p + z cos p
+        rx = x0 + points[:, 0] * dx - points[:, 1] * dz - pts.axle[0]
+        rz = z0 + points[:, 0] * dz + points[:, 1] * dx - pts.axle[1]
+        ends = np.minimum(
+            -rx * math.sin(max_pitch) + rz * math.cos(max_pitch),
+            rx * math.sin(max_pitch) + rz * math.cos(max_pitch),
+        )
+        below = np.pi - np.arctan2(rx, rz)  # rad, the pitch that puts the point under the axle
+        below = (below + np.pi) % (2.0 * np.pi) - np.pi
+        z = np.where(np.abs(below) <= max_pitch, -np.hypot(rx, rz), ends)
+        lowest = min(lowest, float(np.min(spec.wheel.radius + z - points[:, 2])))
+    return lowest
+
+
 def floor_clearance(
     spec: RobotSpec, length: float, pitch: float = 0.0, links: tuple[str, ...] = LINKS
 ) -> Clearance:

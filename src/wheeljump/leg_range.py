@@ -57,7 +57,6 @@ def knee_allowed_longest(spec: RobotSpec) -> float:
 
 HIP_STOP = "hip stop"
 PARTS = (HIP_STOP, "thigh envelope", "calf envelope")  # what may rule a leg length out
-_PITCHES = (0.0, -STROKE_PITCH, STROKE_PITCH)  # rad; the clearance is monotonic in the pitch
 
 
 def _rules_out(spec: RobotSpec, length: float, part: str) -> bool:
@@ -69,8 +68,7 @@ def _rules_out(spec: RobotSpec, length: float, part: str) -> bool:
     link = part.split()[0]
     if not getattr(spec.leg, f"{link}_envelope"):
         return False
-    lowest = min(envelope.clearance_at(spec, post.q_hip, post.q_knee, p, (link,)).height for p in _PITCHES)
-    return lowest < FLOOR_CLEARANCE
+    return envelope.lowest_over_pitch(spec, post.q_hip, post.q_knee, STROKE_PITCH, (link,)) < FLOOR_CLEARANCE
 
 
 def blocked_by(spec: RobotSpec, length: float) -> str | None:
