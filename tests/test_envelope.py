@@ -182,6 +182,7 @@ def test_the_importer_finds_upkies_ankle_box():
     # its corners 56.0 (below the axle) and 58.4 mm (above) from the axle: the "57 mm" of the bench
     reach_ = {round(1000 * math.hypot(a - axle, f), 1) for a, f in flat if a > axle - 0.05}
     assert {56.0, 58.4} <= reach_ and max(reach_) == 58.4
+    assert any("calf envelope: 10 points" in n and "reaches 58.4 mm from the axle" in n for n in imp.notes)
     # the lowest point at the 0.252 m stance: the ankle box, 1.5 mm below the tyres' bottom; PyBullet
     # puts that box 1.09 mm below the floor with the axle a tyre radius above it (measured by
     # bench/sim_to_sim.py's plant); its tyre hull reaches 1.0 mm below the radius

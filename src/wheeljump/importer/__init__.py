@@ -67,6 +67,26 @@ __all__ = [
 ]
 
 
+def _envelope_notes(leg: dict[str, Any], calf_length: float, wheel_radius: float) -> list[str]:
+    """What the legs' collision envelopes hold: their points and, for the calf, how far its
+    parts reach from the axle against the tyre's radius (past it, they can touch the floor)."""
+    notes = []
+    for part in ("thigh", "calf"):
+        points = leg.get(f"{part}_envelope", [])
+        if not points:
+            continue
+        text = f"{part} envelope: {len(points)} points from its collision geoms"
+        lower = [(a, f, r) for a, f, r in points if a > 0.5 * calf_length]  # the calf's lower half
+        if part == "calf" and lower:
+            reach = max(math.hypot(a - calf_length, f) + r for a, f, r in lower)
+            text += (
+                f"; its lower half reaches {1000 * reach:.1f} mm from the axle (the tyre's "
+                f"radius: {1000 * wheel_radius:.1f} mm)"
+            )
+        notes.append(text)
+    return notes
+
+
 def import_model(
     path: str | Path,
     mapping: dict[str, str] | None = None,
@@ -288,6 +308,7 @@ def import_model(
         )
         for section, values in rich.items():
             data[section].update(values)
+        notes += _envelope_notes(data["leg"], avg("calf_length"), avg("wheel_radius"))
         notes.append(
             "optional fields filled: "
             + ", ".join(f"[{sec}] {k}" for sec, vals in rich.items() for k in vals)
