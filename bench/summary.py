@@ -759,18 +759,23 @@ def sim_to_sim(d: dict[str, Any]) -> str:
             result = r["failure"] or f"no fall, max pitch {r['max_pitch']:.3f} rad"
         else:
             error = f"{100 * r['height_error']:+.1f} %"
-            result = r["failure"] or (error + (", landed" if r["landed"] else ", not landed"))
+            result = (r["failure"] + ", " if r["failure"] else "") + error
+            result += ", landed" if r["landed"] else ", not landed"
         contacts = str(r.get("non_wheel_contacts", "-"))
         stops = str(r.get("joint_stop_steps", "-"))
         length = r.get("leg_length", r.get("stance_length"))
         rows.append([r["plant"], f"{r['stance']} ({length:.3f} m)", r["test"], result, contacts, stops])
+    jump = (
+        f"the W-JBD jump planned in MuJoCo at 50 % of its range ({d['height']:.3f} m)"
+        if d.get("height") is not None
+        else f"no jump ({d['jump_refused']})"
+    )
     return (
-        f"Upkie (`{d['spec']}`) at {d['frequency']:.0f} Hz: a 10 s stand with a 0.7 N·s push and the "
-        f"W-JBD jump planned in MuJoCo at 50 % of its range ({d['height']:.3f} m), flown on our MuJoCo "
-        "model and on Upkie's own env (`upkie.envs.UpkieServos`, PyBullet backend, Upkie's URDF), the "
-        "controller on the env's observation only. Non-wheel contacts and joint-stop steps count the "
-        "control periods with a link other than a tyre on the floor and with a hip or knee at its "
-        "URDF stop.\n\n"
+        f"Upkie (`{d['spec']}`; {d.get('stroke_cut') or 'stroke uncut'}) at {d['frequency']:.0f} Hz: "
+        f"a 10 s stand with a 0.7 N·s push and {jump}, flown on our MuJoCo model and on Upkie's own "
+        "env (`upkie.envs.UpkieServos`, PyBullet backend, Upkie's URDF), the controller on the env's "
+        "observation only. Non-wheel contacts and joint-stop steps count the control periods with a "
+        "link other than a tyre on the floor and with a hip or knee at its URDF stop.\n\n"
         + _table(["plant", "stance", "test", "result", "non-wheel contacts", "joint-stop steps"], rows)
     )
 
@@ -969,6 +974,13 @@ EXTRAS: list[tuple[str, str, Callable[[dict[str, Any]], str], str, str]] = [
     ("rolling.json", "## Jumps while rolling", rolling, "", ""),
     ("squat_cycle.json", "## Squat cycle", squat_cycle, "python bench/squat_cycle.py", ""),
     ("sim_to_sim.json", "## Upkie on its own simulator", sim_to_sim, "python bench/sim_to_sim.py", ""),
+    (
+        "sim_to_sim_edge.json",
+        "### The same with the stroke down to the ankles' floor contact (a diagnostic)",
+        sim_to_sim,
+        "python bench/sim_to_sim.py --edge",
+        "",
+    ),
 ]
 
 
