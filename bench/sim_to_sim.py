@@ -177,8 +177,8 @@ def hips_widened(plant: UpkiePlant, limit: float) -> None:
                 jointUpperLimit=limit,
                 physicsClientId=m.client,
             )
-            _, speed, torque = plant._bounds[i]
-            plant._bounds[i] = ((-limit, limit), speed, torque)
+            _, speed, torque = plant.servos.bounds[i]
+            plant.servos.bounds[i] = ((-limit, limit), speed, torque)
             plant.env._min_action[name]["position"], plant.env._max_action[name]["position"] = -limit, limit
 
 

@@ -154,7 +154,7 @@ def test_a_command_becomes_the_servos_action_with_upkies_signs_and_gain_scales(p
     hip = DriveCommand(position=-0.9, velocity=0.2, torque=0.5, kp=40.0, kd=2.0, torque_offset=0.1)
     wheel = torque_command(0.3)
     plant.drive([hip, torque_command(0.0), wheel, hip, torque_command(0.0), wheel])
-    left, right = plant._action["left_hip"], plant._action["right_hip"]
+    left, right = plant.servos.action["left_hip"], plant.servos.action["right_hip"]
     servo_kp, servo_kd = plant.backend.torque_control_kp, plant.backend.torque_control_kd
     for action, sign in ((left, -1.0), (right, 1.0)):  # Upkie's left hip is mirrored
         assert action["position"] == sign * -0.9 and action["velocity"] == sign * 0.2
@@ -162,10 +162,11 @@ def test_a_command_becomes_the_servos_action_with_upkies_signs_and_gain_scales(p
         assert action["kp_scale"] == 40.0 / servo_kp and action["kd_scale"] == 2.0 / servo_kd
         assert action["maximum_torque"] == UPKIE.actuators.hip_torque_limit
     # a pure torque: the servo's position loop off (NaN), no feedback
-    assert math.isnan(plant._action["left_wheel"]["position"])
-    assert plant._action["left_wheel"]["kp_scale"] == plant._action["left_wheel"]["kd_scale"] == 0.0
-    assert plant._action["left_wheel"]["feedforward_torque"] == 0.3
-    assert plant._action["right_wheel"]["feedforward_torque"] == -0.3  # Upkie's right wheel is mirrored
+    assert math.isnan(plant.servos.action["left_wheel"]["position"])
+    wheel = plant.servos.action["left_wheel"]
+    assert wheel["kp_scale"] == wheel["kd_scale"] == 0.0
+    assert plant.servos.action["left_wheel"]["feedforward_torque"] == 0.3
+    assert plant.servos.action["right_wheel"]["feedforward_torque"] == -0.3  # Upkie's right wheel is mirrored
     assert plant.clamped_commands == 0
 
 
@@ -182,14 +183,14 @@ def test_a_slew_limited_command_is_slewed_by_the_plant_as_a_feed_forward(plant):
         )
         sent.append(
             (
-                plant._action["left_knee"]["feedforward_torque"],
-                plant._action["right_knee"]["feedforward_torque"],
+                plant.servos.action["left_knee"]["feedforward_torque"],
+                plant.servos.action["right_knee"]["feedforward_torque"],
             )
         )
         plant.step()
     # our -1, -2, -3 N·m; Upkie's left knee mirrored
     assert sent == [pytest.approx((k, -k)) for k in (1.0, 2.0, 3.0)]
-    assert plant._action["left_knee"]["kp_scale"] == 0.0
+    assert plant.servos.action["left_knee"]["kp_scale"] == 0.0
 
 
 def test_a_reset_forgets_the_last_episodes_torques(plant):
@@ -211,7 +212,8 @@ def test_a_hip_sent_past_its_stop_is_clamped_and_counted(plant):
     plant.drive(
         [hip, torque_command(0.0), torque_command(0.0), hip, torque_command(0.0), torque_command(0.0)]
     )
-    assert plant._action["left_hip"]["position"] == 1.26 and plant._action["right_hip"]["position"] == -1.26
+    action = plant.servos.action
+    assert action["left_hip"]["position"] == 1.26 and action["right_hip"]["position"] == -1.26
     assert plant.clamped_commands == 1
 
 

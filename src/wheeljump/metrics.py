@@ -27,6 +27,9 @@ from typing import Any
 import numpy as np
 
 from wheeljump import kinematics
+from wheeljump.estimate_summary import ESTIMATE_FIELDS as ESTIMATE_FIELDS  # read here by the benches
+from wheeljump.estimate_summary import describe_estimates as describe_estimates
+from wheeljump.estimate_summary import worst_estimates as worst_estimates
 from wheeljump.robot import RobotSpec
 from wheeljump.trajectory import FLIGHT, LANDING, PUSH, Trajectory
 
@@ -231,37 +234,6 @@ def estimation_errors(tr: Trajectory, cont: Contacts | None = None) -> Estimatio
     weighed = tr.weight > 0.0 and tr.measured_weight > 0.0  # N, both recorded
     weighing = tr.measured_weight / tr.weight - 1.0 if weighed else math.nan
     return EstimationErrors(float(lift), float(touch), speed, float(weighing))
-
-
-ESTIMATE_FIELDS = (
-    "liftoff_detection_delay",
-    "touchdown_detection_delay",
-    "takeoff_speed_estimate_error",
-    "weighing_error",
-)
-
-
-def worst_estimates(jumps: list[dict]) -> dict[str, float]:
-    """The largest magnitude of each of :data:`ESTIMATE_FIELDS` over ``jumps`` (metrics as
-    dicts; nan where none has it), with its sign, and how many ``jumps``: what a bench reports
-    of its estimates."""
-    worst = {"jumps": float(len(jumps))}
-    for name in ESTIMATE_FIELDS:
-        values = [float(j[name]) for j in jumps if name in j and not math.isnan(float(j[name]))]
-        worst[name] = max(values, key=abs) if values else math.nan
-    return worst
-
-
-def describe_estimates(worst: dict[str, float]) -> str:
-    """One line of :func:`worst_estimates`."""
-    lift, touch = (1000 * worst[f"{event}_detection_delay"] for event in ("liftoff", "touchdown"))
-    speed = 100 * worst["takeoff_speed_estimate_error"]
-    weight = 100 * worst.get("weighing_error", math.nan)  # benches before it have none
-    return (
-        f"estimates, worst of {worst['jumps']:.0f} jumps: lift-off {lift:+.1f} ms and touchdown "
-        f"{touch:+.1f} ms after the truth, vertical speed at lift-off {speed:+.2f} %"
-        + ("" if math.isnan(weight) else f", weight measured standing {weight:+.2f} %")
-    )
 
 
 def jump_metrics(tr: Trajectory, desired_height: float) -> JumpMetrics:
