@@ -53,6 +53,16 @@ def model_points(spec: RobotSpec, link: str) -> np.ndarray:
     return points
 
 
+def _placed(pts: kinematics.LegPoints, link: str, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(x, z) in m, from the hip, of a link's envelope points (``[along, forward, radius]``
+    rows) with the leg at ``pts``: along the link from its proximal joint, and forward across
+    it, ``(-dz, dx)``, the +x axis when the link hangs straight down."""
+    (x0, z0), (x1, z1) = {"thigh": ((0.0, 0.0), pts.knee), "calf": (pts.knee, pts.axle)}[link]
+    length = math.hypot(x1 - x0, z1 - z0)
+    dx, dz = (x1 - x0) / length, (z1 - z0) / length  # along the link
+    return x0 + points[:, 0] * dx - points[:, 1] * dz, z0 + points[:, 0] * dz + points[:, 1] * dx
+
+
 def clearance_at(
     spec: RobotSpec, q_hip: float, q_knee: float, pitch: float = 0.0, links: tuple[str, ...] = LINKS
 ) -> Clearance:
@@ -61,19 +71,13 @@ def clearance_at(
     if not has_envelope(spec):
         return NO_ENVELOPE
     pts = kinematics.forward(spec, q_hip, q_knee, pitch)
-    hip = (0.0, 0.0)
-    frames = {"thigh": (hip, pts.knee), "calf": (pts.knee, pts.axle)}
     axle_height = spec.wheel.radius  # m above the floor
     best = NO_ENVELOPE
     for link in links:
         points = model_points(spec, link)
         if len(points) == 0:
             continue
-        (x0, z0), (x1, z1) = frames[link]
-        length = math.hypot(x1 - x0, z1 - z0)
-        dx, dz = (x1 - x0) / length, (z1 - z0) / length  # along the link
-        # forward across the link: (-dz, dx), the +x axis when the link hangs straight down
-        z = z0 + points[:, 0] * dz + points[:, 1] * dx
+        _, z = _placed(pts, link, points)
         heights = axle_height + (z - pts.axle[1]) - points[:, 2]
         i = int(np.argmin(heights))
         if float(heights[i]) < best.height:
@@ -91,18 +95,14 @@ def lowest_over_pitch(
     if not has_envelope(spec):
         return math.inf
     pts = kinematics.forward(spec, q_hip, q_knee)
-    frames = {"thigh": ((0.0, 0.0), pts.knee), "calf": (pts.knee, pts.axle)}
     lowest = math.inf
     for link in links:
         points = model_points(spec, link)
         if len(points) == 0:
             continue
-        (x0, z0), (x1, z1) = frames[link]
-        length = math.hypot(x1 - x0, z1 - z0)
-        dx, dz = (x1 - x0) / length, (z1 - z0) / length
         # each point from the axle at pitch 0, then turned by a pitch p: z = -x sin p + z cos p
-        rx = x0 + points[:, 0] * dx - points[:, 1] * dz - pts.axle[0]
-        rz = z0 + points[:, 0] * dz + points[:, 1] * dx - pts.axle[1]
+        x, z = _placed(pts, link, points)
+        rx, rz = x - pts.axle[0], z - pts.axle[1]
         ends = np.minimum(
             -rx * math.sin(max_pitch) + rz * math.cos(max_pitch),
             rx * math.sin(max_pitch) + rz * math.cos(max_pitch),
